@@ -1,0 +1,177 @@
+//! Rigid poses and pinhole cameras: the sensor geometry shared by visibility, the pipeline and
+//! the renderer. Rotations follow nuScenes (quaternion `[w, x, y, z]`, sensor -> parent frame).
+
+use glam::{DMat3, DQuat, DVec3};
+
+/// A rigid transform `child -> parent`: `p_parent = rotation * p_child + translation`.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Pose {
+    /// Rotation child -> parent.
+    pub rotation: DQuat,
+    /// Position of the child origin in the parent frame.
+    pub translation: DVec3,
+}
+
+impl Pose {
+    /// The identity.
+    pub const IDENTITY: Pose = Pose {
+        rotation: DQuat::IDENTITY,
+        translation: DVec3::ZERO,
+    };
+
+    /// From nuScenes fields: `translation [x, y, z]`, `rotation [w, x, y, z]`.
+    pub fn from_nuscenes(translation: [f64; 3], rotation_wxyz: [f64; 4]) -> Pose {
+        let [w, x, y, z] = rotation_wxyz;
+        Pose {
+            rotation: DQuat::from_xyzw(x, y, z, w).normalize(),
+            translation: DVec3::from(translation),
+        }
+    }
+
+    /// The rotation as nuScenes writes it, `[w, x, y, z]`.
+    pub fn rotation_wxyz(&self) -> [f64; 4] {
+        let q = self.rotation;
+        [q.w, q.x, q.y, q.z]
+    }
+
+    /// Maps a point from the child frame to the parent frame.
+    #[inline]
+    pub fn transform_point(&self, p: DVec3) -> DVec3 {
+        self.rotation * p + self.translation
+    }
+
+    /// Rotates a direction from the child frame to the parent frame.
+    #[inline]
+    pub fn transform_vector(&self, v: DVec3) -> DVec3 {
+        self.rotation * v
+    }
+
+    /// `parent -> child`.
+    pub fn inverse(&self) -> Pose {
+        let r = self.rotation.inverse();
+        Pose {
+            rotation: r,
+            translation: -(r * self.translation),
+        }
+    }
+
+    /// `self ∘ inner`: first `inner`, then `self` (`a->b` ∘ `c->a` = `c->b`).
+    pub fn compose(&self, inner: &Pose) -> Pose {
+        Pose {
+            rotation: self.rotation * inner.rotation,
+            translation: self.transform_point(inner.translation),
+        }
+    }
+
+    /// The row-major 4x4 matrix.
+    pub fn to_matrix(&self) -> [[f64; 4]; 4] {
+        let m = DMat3::from_quat(self.rotation);
+        let t = self.translation;
+        [
+            [m.x_axis.x, m.y_axis.x, m.z_axis.x, t.x],
+            [m.x_axis.y, m.y_axis.y, m.z_axis.y, t.y],
+            [m.x_axis.z, m.y_axis.z, m.z_axis.z, t.z],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    }
+}
+
+/// A pinhole camera: intrinsics, image size and its pose in the ego frame (camera frame: x right,
+/// y down, z forward, as nuScenes).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PinholeCamera {
+    /// Channel name (`CAM_FRONT`).
+    pub name: String,
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+    /// Row-major intrinsic matrix `K`.
+    pub intrinsics: [[f64; 3]; 3],
+    /// Camera -> ego.
+    pub cam_to_ego: Pose,
+}
+
+impl PinholeCamera {
+    /// Camera centre in the ego frame.
+    pub fn center(&self) -> DVec3 {
+        self.cam_to_ego.translation
+    }
+
+    fn k(&self) -> DMat3 {
+        DMat3::from_cols_array_2d(&self.intrinsics).transpose()
+    }
+
+    /// Ego-frame direction of the ray through image point `(u, v)` (pixel units, `(0.5, 0.5)` is
+    /// the centre of the top-left pixel), scaled so that its depth along the optical axis is 1.
+    pub fn pixel_ray(&self, u: f64, v: f64) -> DVec3 {
+        let d = self.k().inverse() * DVec3::new(u, v, 1.0);
+        self.cam_to_ego.transform_vector(d)
+    }
+
+    /// Projects an ego-frame point: `(u, v, depth)`, depth along the optical axis (may be <= 0
+    /// for points behind the camera).
+    pub fn project(&self, p_ego: DVec3) -> DVec3 {
+        let pc = self.cam_to_ego.inverse().transform_point(p_ego);
+        let uvw = self.k() * pc;
+        DVec3::new(uvw.x / uvw.z, uvw.y / uvw.z, pc.z)
+    }
+
+    /// Checks that the intrinsics are finite with a positive focal length and the size non-zero.
+    pub fn validate(&self) -> Result<(), String> {
+        let k = &self.intrinsics;
+        let finite = k.iter().flatten().all(|v| v.is_finite())
+            && self.cam_to_ego.translation.is_finite()
+            && self.cam_to_ego.rotation.is_finite();
+        if !finite || k[0][0] <= 0.0 || k[1][1] <= 0.0 || k[2] != [0.0, 0.0, 1.0] {
+            return Err(format!("camera {}: intrinsics must be finite, fx, fy > 0, last row [0, 0, 1]", self.name));
+        }
+        if self.width == 0 || self.height == 0 {
+            return Err(format!("camera {}: empty image size", self.name));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pose_inverse_and_compose() {
+        let a = Pose::from_nuscenes([1.0, 2.0, 3.0], [0.9, 0.1, -0.3, 0.2]);
+        let b = Pose::from_nuscenes([-4.0, 0.5, 1.0], [0.5, 0.5, 0.5, 0.5]);
+        let p = DVec3::new(0.3, -7.0, 2.0);
+        let q = a.inverse().transform_point(a.transform_point(p));
+        assert!((p - q).length() < 1e-12);
+        let ab = a.compose(&b);
+        assert!((ab.transform_point(p) - a.transform_point(b.transform_point(p))).length() < 1e-12);
+    }
+
+    #[test]
+    fn front_camera_projects_forward_points() {
+        // nuScenes-like front camera: camera z (forward) = ego x, camera x (right) = -ego y.
+        let rot = DQuat::from_mat3(&DMat3::from_cols(
+            DVec3::new(0.0, -1.0, 0.0),
+            DVec3::new(0.0, 0.0, -1.0),
+            DVec3::new(1.0, 0.0, 0.0),
+        ));
+        let cam = PinholeCamera {
+            name: "CAM_FRONT".into(),
+            width: 1600,
+            height: 900,
+            intrinsics: [[1266.0, 0.0, 816.0], [0.0, 1266.0, 491.0], [0.0, 0.0, 1.0]],
+            cam_to_ego: Pose {
+                rotation: rot,
+                translation: DVec3::new(1.7, 0.0, 1.5),
+            },
+        };
+        let uvd = cam.project(DVec3::new(11.7, 0.0, 1.5));
+        assert!((uvd.x - 816.0).abs() < 1e-9 && (uvd.y - 491.0).abs() < 1e-9);
+        assert!((uvd.z - 10.0).abs() < 1e-9);
+        let r = cam.pixel_ray(816.0, 491.0);
+        assert!((r - DVec3::X).length() < 1e-12);
+        let left = cam.project(DVec3::new(11.7, 1.0, 1.5));
+        assert!(left.x < 816.0, "a point to the left (ego +y) appears left in the image");
+    }
+}

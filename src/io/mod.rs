@@ -1,0 +1,7 @@
+//! File formats: `.npy` arrays, `.npz` archives and the Occ3D label files built on them.
+
+pub mod labels;
+pub mod npy;
+pub mod npz;
+
+pub use labels::{load_label, load_prediction, save_label};

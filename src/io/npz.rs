@@ -1,0 +1,161 @@
+//! `.npz` archives (numpy `savez` / `savez_compressed`: a zip of `.npy` entries) read key by key,
+//! so that a caller inflates only the arrays it needs, and written atomically.
+
+use std::io::{Cursor, Read, Write};
+use std::path::{Path, PathBuf};
+
+use super::npy::NpyArray;
+use crate::error::{Error, Result};
+
+/// An opened `.npz` archive. The file is read into memory once; entries inflate on demand.
+pub struct NpzReader {
+    path: PathBuf,
+    archive: zip::ZipArchive<Cursor<Vec<u8>>>,
+}
+
+impl NpzReader {
+    /// Opens `path`. Fails with a message naming the file when it is missing or not a zip.
+    pub fn open(path: impl AsRef<Path>) -> Result<NpzReader> {
+        let path = path.as_ref();
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        NpzReader::from_bytes(path, bytes)
+    }
+
+    /// Reads an archive held in memory; `path` is used in messages.
+    pub fn from_bytes(path: impl AsRef<Path>, bytes: Vec<u8>) -> Result<NpzReader> {
+        let path = path.as_ref().to_path_buf();
+        if bytes.is_empty() {
+            return Err(Error::bad_file(&path, "file is empty, not an npz archive"));
+        }
+        let archive = zip::ZipArchive::new(Cursor::new(bytes)).map_err(|e| {
+            Error::bad_file(
+                &path,
+                format!("not a readable npz archive (truncated or corrupt zip: {e})"),
+            )
+        })?;
+        Ok(NpzReader { path, archive })
+    }
+
+    /// The file this archive came from.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Array names (entry names without `.npy`), sorted.
+    pub fn keys(&self) -> Vec<String> {
+        let mut keys: Vec<String> = self
+            .archive
+            .file_names()
+            .filter_map(|n| n.ok())
+            .map(|n| n.strip_suffix(".npy").unwrap_or(&n).to_string())
+            .collect();
+        keys.sort();
+        keys
+    }
+
+    /// Whether the archive holds array `key`.
+    pub fn contains(&self, key: &str) -> bool {
+        self.archive.index_for_name(&format!("{key}.npy")).is_some()
+    }
+
+    /// Inflates and parses array `key`.
+    pub fn read(&mut self, key: &str) -> Result<NpyArray> {
+        if !self.contains(key) {
+            return Err(Error::bad_file(
+                &self.path,
+                format!(
+                    "missing array '{key}' (the archive holds: {})",
+                    self.keys().join(", ")
+                ),
+            ));
+        }
+        let name = format!("{key}.npy");
+        let mut entry = match self.archive.by_name(&name) {
+            Ok(e) => e,
+            Err(e) => {
+                return Err(Error::bad_file(
+                    &self.path,
+                    format!("cannot open array '{key}': {e}"),
+                ));
+            }
+        };
+        let mut raw = Vec::with_capacity(entry.size().min(1 << 32) as usize);
+        entry.read_to_end(&mut raw).map_err(|e| {
+            Error::bad_file(
+                &self.path,
+                format!("array '{key}' is corrupt (inflate or checksum failed: {e})"),
+            )
+        })?;
+        NpyArray::parse(raw).map_err(|m| Error::bad_file(&self.path, format!("array '{key}': {m}")))
+    }
+
+    /// Reads `key` when present.
+    pub fn read_optional(&mut self, key: &str) -> Result<Option<NpyArray>> {
+        if self.contains(key) {
+            self.read(key).map(Some)
+        } else {
+            Ok(None)
+        }
+    }
+
+    /// Error naming this archive.
+    pub fn error(&self, message: impl Into<String>) -> Error {
+        Error::bad_file(&self.path, message)
+    }
+}
+
+/// The bytes of a compressed `.npz` archive (`np.savez_compressed` layout) holding `arrays`.
+pub fn npz_bytes(arrays: &[(&str, &NpyArray)]) -> std::io::Result<Vec<u8>> {
+    let mut zip = zip::ZipWriter::new(Cursor::new(Vec::new()));
+    let options = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .large_file(false);
+    for (key, array) in arrays {
+        let bytes = array.to_npy_bytes();
+        let opts = options.large_file(bytes.len() as u64 >= u32::MAX as u64);
+        zip.start_file(format!("{key}.npy"), opts)
+            .map_err(std::io::Error::other)?;
+        zip.write_all(&bytes)?;
+    }
+    Ok(zip.finish().map_err(std::io::Error::other)?.into_inner())
+}
+
+/// Writes a compressed `.npz` at `path` atomically (see [`write_atomic`]).
+pub fn write_npz(path: impl AsRef<Path>, arrays: &[(&str, &NpyArray)]) -> Result<()> {
+    let path = path.as_ref();
+    let bytes = npz_bytes(arrays).map_err(|e| Error::io(path, e))?;
+    write_atomic(path, &bytes)
+}
+
+/// Writes `bytes` to `path` so that `path` always holds either its old content or all of the new:
+/// a temporary file in the same folder is written and fsynced, then renamed over `path`, and the
+/// folder is fsynced.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .ok_or_else(|| Error::Invalid(format!("{}: not a file path", path.display())))?;
+    let tmp = dir.join(format!(
+        ".{}.tmp-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        drop(f);
+        std::fs::rename(&tmp, path)?;
+        if let Ok(d) = std::fs::File::open(&dir) {
+            let _ = d.sync_all();
+        }
+        Ok(())
+    })();
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        Error::io(path, e)
+    })
+}

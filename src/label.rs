@@ -1,0 +1,167 @@
+//! `OccLabel`: one frame of occupancy ground truth (semantics, LiDAR and camera visibility masks,
+//! optional Waymo field-of-view mask, ego pose and general-object instances) on its grid.
+
+use crate::grid::{Dense3, GridSpec};
+use crate::taxonomy::{OCC3D_NUSCENES, OCC3D_WAYMO, Taxonomy};
+
+/// Which release a label follows; decides key names and class ids in files.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Flavour {
+    /// Occ3D-nuScenes (`semantics`, `mask_lidar`, `mask_camera`).
+    Nuscenes,
+    /// Occ3D-Waymo (`voxel_label`, `origin_voxel_state`, `final_voxel_state`, `infov`).
+    Waymo,
+}
+
+impl Flavour {
+    /// The class set of this flavour.
+    pub fn taxonomy(self) -> &'static Taxonomy {
+        match self {
+            Flavour::Nuscenes => &OCC3D_NUSCENES,
+            Flavour::Waymo => &OCC3D_WAYMO,
+        }
+    }
+}
+
+/// Semantic occupancy of one frame. Masks hold 0 (unobserved) or 1 (observed).
+#[derive(Clone, Debug, PartialEq)]
+pub struct OccLabel {
+    /// Metric grid the arrays live on.
+    pub grid: GridSpec,
+    /// Release flavour (class ids, file keys).
+    pub flavour: Flavour,
+    /// Class id per voxel; `taxonomy().free_id()` marks free space.
+    pub semantics: Dense3<u8>,
+    /// 1 where the aggregated LiDAR observed the voxel (hit or traversed).
+    pub mask_lidar: Dense3<u8>,
+    /// 1 where the current cameras observe the voxel (a subset of `mask_lidar`).
+    pub mask_camera: Dense3<u8>,
+    /// Waymo only: 1 inside the field of view of the cameras.
+    pub infov: Option<Dense3<u8>>,
+    /// Waymo only: the ego -> global pose, row-major 4x4.
+    pub ego2global: Option<[[f64; 4]; 4]>,
+    /// General-object instance id per voxel (0 = none), when computed.
+    pub go_instances: Option<Dense3<u16>>,
+}
+
+impl OccLabel {
+    /// An all-free, all-unobserved label on `grid`.
+    pub fn empty(grid: GridSpec, flavour: Flavour) -> OccLabel {
+        let free = flavour.taxonomy().free_id();
+        OccLabel {
+            grid,
+            flavour,
+            semantics: Dense3::filled(grid.dims, free),
+            mask_lidar: Dense3::filled(grid.dims, 0),
+            mask_camera: Dense3::filled(grid.dims, 0),
+            infov: None,
+            ego2global: None,
+            go_instances: None,
+        }
+    }
+
+    /// The class set.
+    pub fn taxonomy(&self) -> &'static Taxonomy {
+        self.flavour.taxonomy()
+    }
+
+    /// Voxel count per class id.
+    pub fn class_histogram(&self) -> Vec<u64> {
+        histogram(self.semantics.as_slice(), self.taxonomy().num_classes())
+    }
+
+    /// Voxel count per class id among voxels where `mask` is set.
+    pub fn masked_histogram(&self, mask: &Dense3<u8>) -> Vec<u64> {
+        let mut h = vec![0u64; self.taxonomy().num_classes()];
+        for (&s, &m) in self.semantics.as_slice().iter().zip(mask.as_slice()) {
+            if m != 0 {
+                h[s as usize] += 1;
+            }
+        }
+        h
+    }
+
+    /// Occupancy (1 where the voxel is not free).
+    pub fn occupancy(&self) -> Dense3<u8> {
+        let free = self.taxonomy().free_id();
+        self.semantics.map(|s| u8::from(s != free))
+    }
+
+    /// Checks the invariants: array shapes equal the grid, class ids in range, masks 0/1.
+    /// Returns a description of the first violation.
+    pub fn validate(&self) -> Result<(), String> {
+        let dims = self.grid.dims;
+        let named: [(&str, [usize; 3]); 3] = [
+            ("semantics", self.semantics.dims()),
+            ("mask_lidar", self.mask_lidar.dims()),
+            ("mask_camera", self.mask_camera.dims()),
+        ];
+        for (name, d) in named {
+            if d != dims {
+                return Err(format!("{name} has shape {d:?}, the grid is {dims:?}"));
+            }
+        }
+        check_class_ids(&self.semantics, self.taxonomy(), "semantics")?;
+        for (name, m) in [("mask_lidar", &self.mask_lidar), ("mask_camera", &self.mask_camera)] {
+            check_binary(m, name)?;
+        }
+        if let Some(infov) = &self.infov {
+            if infov.dims() != dims {
+                return Err(format!("infov has shape {:?}, the grid is {dims:?}", infov.dims()));
+            }
+            check_binary(infov, "infov")?;
+        }
+        if let Some(go) = &self.go_instances
+            && go.dims() != dims
+        {
+            return Err(format!("go_instances has shape {:?}, the grid is {dims:?}", go.dims()));
+        }
+        Ok(())
+    }
+}
+
+/// Counts of each value `0..n` in `values` (values >= n are ignored).
+pub fn histogram(values: &[u8], n: usize) -> Vec<u64> {
+    let mut full = [0u64; 256];
+    for &v in values {
+        full[v as usize] += 1;
+    }
+    full[..n].to_vec()
+}
+
+/// Fails naming the first voxel whose class id is outside the taxonomy.
+pub fn check_class_ids(a: &Dense3<u8>, taxonomy: &Taxonomy, what: &str) -> Result<(), String> {
+    let n = taxonomy.num_classes() as u8;
+    if let Some(pos) = a.as_slice().iter().position(|&v| v >= n) {
+        let bad = a.as_slice().iter().filter(|&&v| v >= n).count();
+        let ijk = unflat(a.dims(), pos);
+        return Err(format!(
+            "{what} has class id {} at voxel {ijk:?} ({bad} voxels out of range); {} ids are 0..{}",
+            a.as_slice()[pos],
+            taxonomy.name,
+            n - 1
+        ));
+    }
+    Ok(())
+}
+
+/// Fails naming the first element that is neither 0 nor 1.
+pub fn check_binary(a: &Dense3<u8>, what: &str) -> Result<(), String> {
+    if let Some(pos) = a.as_slice().iter().position(|&v| v > 1) {
+        return Err(format!(
+            "{what} holds {} at voxel {:?}; masks must be 0 or 1",
+            a.as_slice()[pos],
+            unflat(a.dims(), pos)
+        ));
+    }
+    Ok(())
+}
+
+fn unflat(dims: [usize; 3], flat: usize) -> [usize; 3] {
+    GridSpec {
+        min: [0.0; 3],
+        voxel_size: [1.0; 3],
+        dims,
+    }
+    .unflat(flat)
+}

@@ -1,0 +1,17 @@
+//! Occ3D Studio: 3D semantic occupancy labels of driving scenes — the label file formats, the
+//! voxel grid model, the ray casting and visibility reasoning of the Occ3D paper, and the
+//! benchmark metrics.
+
+pub mod error;
+pub mod grid;
+pub mod io;
+pub mod label;
+pub mod taxonomy;
+
+pub use error::{Error, Result};
+pub use grid::{Dense3, GridSpec};
+pub use label::{Flavour, OccLabel};
+pub mod geometry;
+pub mod raycast;
+pub mod visibility;
+pub mod metrics;

@@ -1,0 +1,153 @@
+//! The official Occ3D / CVPR 2023 challenge metric: one dataset-level `hist[gt][pred]` confusion
+//! matrix over the evaluated voxels, `IoU_c = hist[c][c] / (row_c + col_c - hist[c][c])`, classes
+//! with zero union skipped (NaN), `mIoU = nanmean(IoU over all classes but free) * 100`. Free
+//! stays in the matrix, so free voxels predicted as a class are false positives of that class.
+
+/// A square confusion matrix `counts[gt * n + pred]`.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct ConfusionMatrix {
+    n: usize,
+    counts: Vec<u64>,
+}
+
+impl ConfusionMatrix {
+    /// An empty `n x n` matrix (`n` includes free).
+    pub fn new(n: usize) -> ConfusionMatrix {
+        ConfusionMatrix {
+            n,
+            counts: vec![0; n * n],
+        }
+    }
+
+    /// Number of classes, free included.
+    pub fn num_classes(&self) -> usize {
+        self.n
+    }
+
+    /// `hist[gt][pred]`.
+    pub fn get(&self, gt: usize, pred: usize) -> u64 {
+        self.counts[gt * self.n + pred]
+    }
+
+    /// Rows of the matrix.
+    pub fn rows(&self) -> Vec<Vec<u64>> {
+        self.counts.chunks(self.n).map(|r| r.to_vec()).collect()
+    }
+
+    /// Adds every voxel where `mask` (if any) is non-zero and `gt < n`. `pred` values must be
+    /// `< n` (predictions are validated on load); larger ones are skipped.
+    pub fn add(&mut self, gt: &[u8], pred: &[u8], mask: Option<&[u8]>) {
+        assert_eq!(gt.len(), pred.len(), "gt and prediction sizes differ");
+        let n = self.n;
+        let mut local = vec![0u64; 256 * 256];
+        match mask {
+            Some(mask) => {
+                assert_eq!(gt.len(), mask.len(), "gt and mask sizes differ");
+                for ((&g, &p), &m) in gt.iter().zip(pred).zip(mask) {
+                    if m != 0 {
+                        local[((g as usize) << 8) | p as usize] += 1;
+                    }
+                }
+            }
+            None => {
+                for (&g, &p) in gt.iter().zip(pred) {
+                    local[((g as usize) << 8) | p as usize] += 1;
+                }
+            }
+        }
+        for g in 0..n {
+            for p in 0..n {
+                self.counts[g * n + p] += local[(g << 8) | p];
+            }
+        }
+    }
+
+    /// Adds another matrix of the same size.
+    pub fn merge(&mut self, other: &ConfusionMatrix) {
+        assert_eq!(self.n, other.n, "confusion matrices of different sizes");
+        for (a, b) in self.counts.iter_mut().zip(&other.counts) {
+            *a += b;
+        }
+    }
+
+    /// Per-class IoU in `[0, 1]`; `None` where the class has zero union.
+    pub fn iou(&self) -> Vec<Option<f64>> {
+        (0..self.n)
+            .map(|c| {
+                let tp = self.get(c, c);
+                let row: u64 = (0..self.n).map(|p| self.get(c, p)).sum();
+                let col: u64 = (0..self.n).map(|g| self.get(g, c)).sum();
+                let union = row + col - tp;
+                (union > 0).then(|| tp as f64 / union as f64)
+            })
+            .collect()
+    }
+
+    /// `nanmean(IoU_0 .. IoU_{n-2}) * 100` (free, the last class, left out); `None` when no
+    /// scored class has a union.
+    pub fn miou(&self) -> Option<f64> {
+        nanmean(&self.iou()[..self.n - 1]).map(|m| m * 100.0)
+    }
+
+    /// Number of voxels counted.
+    pub fn total(&self) -> u64 {
+        self.counts.iter().sum()
+    }
+}
+
+/// Mean of the present values; `None` when all are absent.
+pub fn nanmean(values: &[Option<f64>]) -> Option<f64> {
+    let present: Vec<f64> = values.iter().flatten().copied().collect();
+    (!present.is_empty()).then(|| present.iter().sum::<f64>() / present.len() as f64)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 4-class toy (0 = others, 1 = car, 2 = road, 3 = free), every count hand-computed.
+    #[test]
+    fn hand_computed_matrix() {
+        // gt:   car car car road road free free free others
+        // pred: car car road road road car  free free others
+        let gt = [1, 1, 1, 2, 2, 3, 3, 3, 0];
+        let pred = [1, 1, 2, 2, 2, 1, 3, 3, 0];
+        let mut m = ConfusionMatrix::new(4);
+        m.add(&gt, &pred, None);
+        assert_eq!(m.get(1, 1), 2);
+        assert_eq!(m.get(1, 2), 1);
+        assert_eq!(m.get(3, 1), 1, "free predicted as car");
+        let iou = m.iou();
+        // car: tp 2, row 3, col 3 (2 + free->car) -> 2 / 4.
+        assert_eq!(iou[1], Some(0.5));
+        // road: tp 2, row 2, col 3 -> 2 / 3.
+        assert_eq!(iou[2], Some(2.0 / 3.0));
+        assert_eq!(iou[0], Some(1.0));
+        // mIoU over 0..2 (free left out).
+        let expected = (1.0 + 0.5 + 2.0 / 3.0) / 3.0 * 100.0;
+        assert!((m.miou().unwrap() - expected).abs() < 1e-12);
+    }
+
+    #[test]
+    fn absent_class_is_skipped_and_mask_applies() {
+        // Class 0 appears in neither gt nor prediction: NaN, not zero.
+        let gt = [1, 1, 2, 2];
+        let pred = [1, 2, 2, 0];
+        let mask = [1, 1, 1, 0];
+        let mut m = ConfusionMatrix::new(4);
+        m.add(&gt, &pred, Some(&mask));
+        assert_eq!(m.total(), 3);
+        let iou = m.iou();
+        assert_eq!(iou[0], None);
+        assert_eq!(iou[1], Some(0.5));
+        assert_eq!(iou[2], Some(0.5));
+        assert_eq!(m.miou(), Some(50.0));
+    }
+
+    #[test]
+    fn gt_out_of_range_is_not_counted() {
+        let mut m = ConfusionMatrix::new(3);
+        m.add(&[0, 255, 1], &[0, 0, 1], None);
+        assert_eq!(m.total(), 2);
+    }
+}

@@ -1,0 +1,251 @@
+//! Voxel traversal of a segment (the paper's Appendix, Algorithm 1): Amanatides-Woo DDA with the
+//! paper's EPS nudge, clipped to the grid, as an allocation-free iterator.
+//!
+//! Semantics: the iterator yields, in order from `start` to `end`, every voxel of the grid whose
+//! interior the closed segment passes through. Start and end points lying exactly on a voxel face
+//! are nudged by `EPS` (in voxel units) along the ray, as in the paper, so a voxel that the
+//! segment only touches at an endpoint is not yielded. Unlike Algorithm 1 the voxel holding the
+//! start point is yielded too (callers such as LiDAR visibility, where that voxel is the hit, can
+//! treat it as they need), and a ray starting outside the grid is clipped to it instead of ending
+//! at once. A zero-length segment yields the voxel holding its point. Axes along which the ray
+//! does not move are not nudged; a ray lying in a voxel face belongs to the voxel on the positive
+//! side (the `floor` rule of the release).
+
+use glam::DVec3;
+
+use crate::grid::GridSpec;
+
+/// The paper's nudge, in voxel units.
+pub const EPS: f64 = 1e-9;
+
+/// One voxel on a ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RayVoxel {
+    /// Voxel index `[i, j, k]`.
+    pub ijk: [usize; 3],
+    /// Flat C-order index.
+    pub flat: usize,
+    /// Segment parameter (0 = start, 1 = end) where the ray enters this voxel.
+    pub t_enter: f64,
+    /// Segment parameter where the ray leaves this voxel (or ends inside it).
+    pub t_exit: f64,
+}
+
+/// Iterator over the voxels a segment passes through. See the module documentation.
+#[derive(Clone, Debug)]
+pub struct VoxelRay {
+    cur: [usize; 3],
+    flat: usize,
+    step: [isize; 3],
+    stride: [isize; 3],
+    t_max: [f64; 3],
+    t_delta: [f64; 3],
+    remaining: [usize; 3],
+    t: f64,
+    t_end: f64,
+    done: bool,
+}
+
+impl VoxelRay {
+    /// The traversal of the segment `start -> end` (metric, in the grid's frame).
+    /// Non-finite input gives an empty traversal.
+    pub fn new(grid: &GridSpec, start: DVec3, end: DVec3) -> VoxelRay {
+        let dims = grid.dims;
+        let s: [f64; 3] = std::array::from_fn(|k| (start[k] - grid.min[k]) / grid.voxel_size[k]);
+        let e: [f64; 3] = std::array::from_fn(|k| (end[k] - grid.min[k]) / grid.voxel_size[k]);
+        let d: [f64; 3] = std::array::from_fn(|k| e[k] - s[k]);
+        let empty = VoxelRay {
+            cur: [0; 3],
+            flat: 0,
+            step: [1; 3],
+            stride: [0; 3],
+            t_max: [f64::INFINITY; 3],
+            t_delta: [f64::INFINITY; 3],
+            remaining: [0; 3],
+            t: 0.0,
+            t_end: 0.0,
+            done: true,
+        };
+        if s.iter().chain(&e).any(|v| !v.is_finite()) || grid.is_empty() {
+            return empty;
+        }
+        // Clip to the box [0, dims] (Liang-Barsky); a ray parallel to an axis must lie in the
+        // half-open slab [0, dims) of that axis.
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        for k in 0..3 {
+            let n = dims[k] as f64;
+            if d[k] == 0.0 {
+                if s[k] < 0.0 || s[k] >= n {
+                    return empty;
+                }
+            } else {
+                let ta = -s[k] / d[k];
+                let tb = (n - s[k]) / d[k];
+                t0 = t0.max(ta.min(tb));
+                t1 = t1.min(ta.max(tb));
+            }
+        }
+        if t0 > t1 {
+            return empty;
+        }
+        let step: [isize; 3] = std::array::from_fn(|k| if d[k] >= 0.0 { 1 } else { -1 });
+        let mut cur = [0usize; 3];
+        let mut remaining = [0usize; 3];
+        let mut t_max = [f64::INFINITY; 3];
+        let mut t_delta = [f64::INFINITY; 3];
+        for k in 0..3 {
+            let hi = dims[k] as f64 - 1.0;
+            let (mut a, mut b) = (s[k] + t0 * d[k], s[k] + t1 * d[k]);
+            if d[k] != 0.0 {
+                a += step[k] as f64 * EPS;
+                b -= step[k] as f64 * EPS;
+                // Less than 2 EPS of the segment inside the grid: it only touches a face.
+                if (b - a) * (step[k] as f64) < 0.0 {
+                    return empty;
+                }
+            }
+            let first = a.floor().clamp(0.0, hi);
+            let last = b.floor().clamp(0.0, hi);
+            cur[k] = first as usize;
+            let span = (last - first) * step[k] as f64;
+            remaining[k] = if span > 0.0 { span as usize } else { 0 };
+            if remaining[k] > 0 {
+                t_delta[k] = 1.0 / d[k].abs();
+                let boundary = if step[k] > 0 { first + 1.0 } else { first };
+                t_max[k] = (boundary - s[k]) / d[k];
+            }
+        }
+        let stride = [(dims[1] * dims[2]) as isize, dims[2] as isize, 1];
+        VoxelRay {
+            cur,
+            flat: grid.flat(cur),
+            step: std::array::from_fn(|k| step[k]),
+            stride: std::array::from_fn(|k| stride[k] * step[k]),
+            t_max,
+            t_delta,
+            remaining,
+            t: t0,
+            t_end: t1,
+            done: false,
+        }
+    }
+}
+
+impl Iterator for VoxelRay {
+    type Item = RayVoxel;
+
+    #[inline]
+    fn next(&mut self) -> Option<RayVoxel> {
+        if self.done {
+            return None;
+        }
+        // The axis whose next face comes first; ties go to the later axis, as in Algorithm 1.
+        let axis = if self.t_max[0] < self.t_max[1] {
+            if self.t_max[0] < self.t_max[2] { 0 } else { 2 }
+        } else if self.t_max[1] < self.t_max[2] {
+            1
+        } else {
+            2
+        };
+        let item = RayVoxel {
+            ijk: self.cur,
+            flat: self.flat,
+            t_enter: self.t,
+            t_exit: self.t_max[axis].min(self.t_end),
+        };
+        if self.remaining[axis] == 0 {
+            self.done = true;
+        } else {
+            self.t = self.t_max[axis];
+            self.cur[axis] = (self.cur[axis] as isize + self.step[axis]) as usize;
+            self.flat = (self.flat as isize + self.stride[axis]) as usize;
+            self.remaining[axis] -= 1;
+            self.t_max[axis] = if self.remaining[axis] > 0 {
+                self.t_max[axis] + self.t_delta[axis]
+            } else {
+                f64::INFINITY
+            };
+        }
+        Some(item)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn unit_grid(dims: [usize; 3]) -> GridSpec {
+        GridSpec {
+            min: [0.0; 3],
+            voxel_size: [1.0; 3],
+            dims,
+        }
+    }
+
+    fn cells(g: &GridSpec, a: [f64; 3], b: [f64; 3]) -> Vec<[usize; 3]> {
+        VoxelRay::new(g, DVec3::from(a), DVec3::from(b))
+            .map(|v| v.ijk)
+            .collect()
+    }
+
+    #[test]
+    fn end_on_a_face_stops_before_it() {
+        let g = unit_grid([5, 5, 5]);
+        assert_eq!(
+            cells(&g, [0.5, 0.5, 0.5], [3.0, 0.5, 0.5]),
+            vec![[0, 0, 0], [1, 0, 0], [2, 0, 0]]
+        );
+        assert_eq!(
+            cells(&g, [3.0, 0.5, 0.5], [0.5, 0.5, 0.5]),
+            vec![[2, 0, 0], [1, 0, 0], [0, 0, 0]]
+        );
+    }
+
+    #[test]
+    fn ray_in_a_face_takes_the_positive_side() {
+        let g = unit_grid([5, 5, 5]);
+        assert_eq!(
+            cells(&g, [0.2, 1.0, 2.0], [2.5, 1.0, 2.0]),
+            vec![[0, 1, 2], [1, 1, 2], [2, 1, 2]]
+        );
+        // On the max face of the grid it belongs to no voxel.
+        assert!(cells(&g, [0.2, 5.0, 2.0], [2.5, 5.0, 2.0]).is_empty());
+    }
+
+    #[test]
+    fn zero_length_and_outside() {
+        let g = unit_grid([4, 4, 4]);
+        assert_eq!(cells(&g, [1.5, 2.5, 3.5], [1.5, 2.5, 3.5]), vec![[1, 2, 3]]);
+        assert!(cells(&g, [9.0, 9.0, 9.0], [9.0, 9.0, 9.0]).is_empty());
+        assert!(cells(&g, [-1.0, 0.5, 0.5], [-0.5, 3.5, 0.5]).is_empty());
+        assert!(cells(&g, [f64::NAN, 0.5, 0.5], [1.0, 1.0, 1.0]).is_empty());
+        // Ending exactly on the grid's min face only touches it.
+        assert!(cells(&g, [-1.0, 0.5, 0.5], [0.0, 0.5, 0.5]).is_empty());
+        // Starting outside: clipped at the grid face.
+        assert_eq!(
+            cells(&g, [-3.0, 0.5, 0.5], [1.5, 0.5, 0.5]),
+            vec![[0, 0, 0], [1, 0, 0]]
+        );
+    }
+
+    #[test]
+    fn diagonal_steps_are_face_neighbours() {
+        let g = unit_grid([4, 4, 4]);
+        let c = cells(&g, [0.5, 0.5, 0.5], [3.5, 3.5, 3.5]);
+        assert_eq!(c.first(), Some(&[0, 0, 0]));
+        assert_eq!(c.last(), Some(&[3, 3, 3]));
+        assert_eq!(c.len(), 10);
+    }
+
+    #[test]
+    fn t_values_are_monotone() {
+        let g = unit_grid([8, 8, 8]);
+        let v: Vec<_> = VoxelRay::new(&g, DVec3::new(0.3, 0.1, 0.7), DVec3::new(7.2, 5.9, 2.1)).collect();
+        assert!((v[0].t_enter - 0.0).abs() < 1e-12);
+        assert!((v.last().unwrap().t_exit - 1.0).abs() < 1e-12);
+        for w in v.windows(2) {
+            assert!(w[0].t_exit <= w[1].t_exit);
+            assert!((w[0].t_exit - w[1].t_enter).abs() < 1e-12);
+        }
+    }
+}

@@ -1,0 +1,103 @@
+//! Camera visibility (Algorithm 3): one ray per pixel from the camera centre to a virtual point
+//! `DEPTH_MAX` metres deep, traversed until the first occupied voxel. Every voxel the ray passes
+//! through up to and including that first occupied voxel is observed; voxels behind it are not.
+//! `mask_camera` is the observed set intersected with the LiDAR-observed set.
+//!
+//! Worked example (one row of voxels along a pixel ray, camera in voxel 0):
+//! occupancy `[free, free, car, free, wall]`, LiDAR mask `[1, 1, 1, 0, 1]`. The ray observes
+//! voxels 0, 1 and 2 (the car stops it); 3 and 4 are hidden. `mask_camera` = observed AND LiDAR =
+//! `[1, 1, 1, 0, 0]`: the wall is LiDAR-observed but occluded from this camera.
+
+use glam::DVec3;
+
+use super::blocks_with_or_map;
+use crate::error::{Error, Result};
+use crate::geometry::PinholeCamera;
+use crate::grid::{Dense3, GridSpec};
+use crate::raycast::VoxelRay;
+
+/// Depth of the virtual point each pixel ray is cast to (the paper's `DEPTH_MAX`), metres.
+pub const DEPTH_MAX: f64 = 1e3;
+
+/// Options of [`camera_observed`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct CameraVisibilityOptions {
+    /// Cast one ray every `pixel_stride` pixels in each image direction (1 = every pixel). The
+    /// ray goes through the centre of the sampled pixel.
+    pub pixel_stride: u32,
+}
+
+impl Default for CameraVisibilityOptions {
+    fn default() -> Self {
+        CameraVisibilityOptions { pixel_stride: 1 }
+    }
+}
+
+/// The voxels observed by `cameras` (1 = observed): rays through each sampled pixel centre stop
+/// at the first voxel where `occupied` is non-zero, which is itself observed.
+pub fn camera_observed(
+    grid: &GridSpec,
+    occupied: &Dense3<u8>,
+    cameras: &[PinholeCamera],
+    options: CameraVisibilityOptions,
+) -> Result<Dense3<u8>> {
+    if occupied.dims() != grid.dims {
+        return Err(Error::Invalid(format!(
+            "camera visibility: occupancy is {:?}, the grid is {:?}",
+            occupied.dims(),
+            grid.dims
+        )));
+    }
+    if options.pixel_stride == 0 {
+        return Err(Error::Invalid("camera visibility: pixel stride must be at least 1".into()));
+    }
+    for cam in cameras {
+        cam.validate().map_err(Error::Invalid)?;
+    }
+    let stride = options.pixel_stride;
+    // Work items are image rows: (camera, sampled row).
+    let rows: Vec<(usize, u32)> = cameras
+        .iter()
+        .enumerate()
+        .flat_map(|(c, cam)| (0..cam.height).step_by(stride as usize).map(move |v| (c, v)))
+        .collect();
+    let occ = occupied.as_slice();
+    let (observed, _) = blocks_with_or_map(rows.len(), grid.len(), |range, seen| {
+        for &(c, v) in &rows[range] {
+            let cam = &cameras[c];
+            let origin = cam.center();
+            for u in (0..cam.width).step_by(stride as usize) {
+                let dir = cam.pixel_ray(u as f64 + 0.5, v as f64 + 0.5);
+                trace_until_occupied(grid, occ, origin, origin + dir * DEPTH_MAX, seen);
+            }
+        }
+    });
+    Ok(Dense3::from_vec(grid.dims, observed).expect("grid-sized map"))
+}
+
+fn trace_until_occupied(grid: &GridSpec, occ: &[u8], from: DVec3, to: DVec3, seen: &mut [u8]) {
+    for v in VoxelRay::new(grid, from, to) {
+        seen[v.flat] = 1;
+        if occ[v.flat] != 0 {
+            break;
+        }
+    }
+}
+
+/// `mask_camera` = observed AND `mask_lidar`.
+pub fn camera_mask(observed: &Dense3<u8>, mask_lidar: &Dense3<u8>) -> Result<Dense3<u8>> {
+    if observed.dims() != mask_lidar.dims() {
+        return Err(Error::Invalid(format!(
+            "camera mask: observed set is {:?}, LiDAR mask is {:?}",
+            observed.dims(),
+            mask_lidar.dims()
+        )));
+    }
+    let data = observed
+        .as_slice()
+        .iter()
+        .zip(mask_lidar.as_slice())
+        .map(|(&o, &l)| u8::from(o != 0 && l != 0))
+        .collect();
+    Ok(Dense3::from_vec(observed.dims(), data).expect("same dims"))
+}

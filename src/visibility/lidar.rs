@@ -1,0 +1,145 @@
+//! Aggregated LiDAR visibility (Algorithm 2): one ray per point from the point back to its sensor
+//! origin. A voxel holding a point is occupied; a voxel only traversed is free; occupied wins over
+//! free; every other voxel stays unobserved. A voxel's label is the majority label of the points
+//! in it (ties go to the lowest class id), not the last point written as in the GPU original.
+
+use glam::Vec3;
+
+use super::blocks_with_or_map;
+use crate::error::{Error, Result};
+use crate::grid::{Dense3, GridSpec};
+use crate::raycast::VoxelRay;
+use crate::taxonomy::Taxonomy;
+
+/// Occupancy state of a voxel after LiDAR ray casting.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum VoxelState {
+    /// Neither hit nor traversed.
+    Unobserved = 0,
+    /// Traversed by at least one ray and holding no point.
+    Free = 1,
+    /// Holding at least one point.
+    Occupied = 2,
+}
+
+/// The rays of an aggregated point cloud: points, the sensor origin each was measured from, and
+/// each point's class id; all in the grid's (ego) frame.
+#[derive(Clone, Copy, Debug)]
+pub struct LidarRays<'a> {
+    /// Point positions.
+    pub points: &'a [Vec3],
+    /// Sensor origin of each point.
+    pub origins: &'a [Vec3],
+    /// Class id of each point.
+    pub labels: &'a [u8],
+}
+
+/// Options of [`lidar_visibility`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct LidarVisibilityOptions {
+    /// Also cast the rays of points outside the grid (they can only mark free space). The paper
+    /// filters such points out first; `false` follows it.
+    pub rays_of_points_outside_grid: bool,
+}
+
+/// Result of [`lidar_visibility`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LidarVisibility {
+    /// [`VoxelState`] per voxel, as `u8`.
+    pub state: Dense3<u8>,
+    /// Majority class of the points in each occupied voxel; free id elsewhere.
+    pub label: Dense3<u8>,
+}
+
+impl LidarVisibility {
+    /// `mask_lidar`: 1 where the state is not unobserved.
+    pub fn mask(&self) -> Dense3<u8> {
+        self.state.map(|s| u8::from(s != VoxelState::Unobserved as u8))
+    }
+}
+
+/// Casts every ray of `rays` through `grid` (see the module documentation). Fails on mismatched
+/// lengths, non-finite coordinates and class ids that are not object classes of `taxonomy`.
+pub fn lidar_visibility(
+    grid: &GridSpec,
+    taxonomy: &Taxonomy,
+    rays: LidarRays<'_>,
+    options: LidarVisibilityOptions,
+) -> Result<LidarVisibility> {
+    validate(taxonomy, &rays)?;
+    let n = rays.points.len();
+    let (free, hit_blocks) = blocks_with_or_map(n, grid.len(), |range, free| {
+        let mut hits: Vec<u64> = Vec::with_capacity(range.len());
+        for i in range {
+            let p = rays.points[i].as_dvec3();
+            let hit = grid.voxel_of(p);
+            if let Some(ijk) = hit {
+                hits.push(((grid.flat(ijk) as u64) << 8) | rays.labels[i] as u64);
+            } else if !options.rays_of_points_outside_grid {
+                continue;
+            }
+            for v in VoxelRay::new(grid, p, rays.origins[i].as_dvec3()) {
+                free[v.flat] = 1;
+            }
+        }
+        hits
+    });
+    let mut hits: Vec<u64> = hit_blocks.into_iter().flatten().collect();
+    sort_keys(&mut hits);
+    let free_id = taxonomy.free_id();
+    let mut state = Dense3::from_vec(grid.dims, free).expect("grid-sized map");
+    let mut label = Dense3::filled(grid.dims, free_id);
+    let (st, lb) = (state.as_mut_slice(), label.as_mut_slice());
+    for run in hits.chunk_by(|a, b| a >> 8 == b >> 8) {
+        let flat = (run[0] >> 8) as usize;
+        st[flat] = VoxelState::Occupied as u8;
+        lb[flat] = majority(run);
+    }
+    Ok(LidarVisibility { state, label })
+}
+
+/// The most frequent label of one voxel's sorted `(flat << 8 | label)` keys; ties go to the lowest
+/// label because runs come in ascending label order and only a strictly larger count replaces.
+fn majority(run: &[u64]) -> u8 {
+    let mut best = (0usize, 0u8);
+    for same in run.chunk_by(|a, b| a == b) {
+        if same.len() > best.0 {
+            best = (same.len(), (same[0] & 0xff) as u8);
+        }
+    }
+    best.1
+}
+
+fn sort_keys(keys: &mut [u64]) {
+    use rayon::slice::ParallelSliceMut;
+    keys.par_sort_unstable();
+}
+
+fn validate(taxonomy: &Taxonomy, rays: &LidarRays<'_>) -> Result<()> {
+    let n = rays.points.len();
+    if rays.origins.len() != n || rays.labels.len() != n {
+        return Err(Error::Invalid(format!(
+            "LiDAR rays: {n} points but {} origins and {} labels",
+            rays.origins.len(),
+            rays.labels.len()
+        )));
+    }
+    let finite = |v: &Vec3| v.is_finite();
+    if let Some(i) = rays.points.iter().position(|p| !finite(p)) {
+        return Err(Error::Invalid(format!("LiDAR point {i} is not finite: {:?}", rays.points[i])));
+    }
+    if let Some(i) = rays.origins.iter().position(|p| !finite(p)) {
+        return Err(Error::Invalid(format!("LiDAR origin {i} is not finite: {:?}", rays.origins[i])));
+    }
+    let free = taxonomy.free_id();
+    if let Some(i) = rays.labels.iter().position(|&l| l >= free) {
+        return Err(Error::Invalid(format!(
+            "LiDAR point {i} has class id {}, not an object class of {} (0..{})",
+            rays.labels[i],
+            taxonomy.name,
+            free - 1
+        )));
+    }
+    Ok(())
+}
