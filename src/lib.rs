@@ -15,3 +15,6 @@ pub mod geometry;
 pub mod raycast;
 pub mod visibility;
 pub mod metrics;
+pub mod release;
+pub mod eval;
+pub mod cli;

@@ -1,0 +1,119 @@
+//! `occ3d-studio eval`: the official mIoU (and optionally RayIoU) of predictions against ground
+//! truth.
+
+use std::path::PathBuf;
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::format::percent;
+use crate::error::Result;
+use crate::eval::{EvalOptions, EvalReport, MaskKind, count_frames, evaluate};
+use crate::metrics::rayiou::THRESHOLDS;
+
+/// Score predictions against Occ3D ground truth with the official challenge metric.
+///
+/// One dataset-level confusion matrix is summed over all voxels of all frames where the mask is
+/// set; per-class IoU and mIoU (the mean over all classes but free, NaN classes skipped) are
+/// printed with 2 decimals as the official script does. The ground truth is a release root
+/// (holding `gts/<scene>/<token>/labels.npz`), a `gts` folder, or one `labels.npz`. Predictions
+/// are found by sample token: `<token>.npz` anywhere below `--pred`, or the same tree layout
+/// (`<scene>/<token>/labels.npz`); their array may be named `semantics`, `arr_0` or `pred`.
+#[derive(clap::Args, Debug)]
+pub struct EvalArgs {
+    /// Ground truth: release root, gts folder or a single labels.npz.
+    #[arg(long)]
+    pub gt: PathBuf,
+    /// Predictions: folder of <token>.npz (or the gts tree layout) or a single file.
+    #[arg(long)]
+    pub pred: PathBuf,
+    /// Voxels to score: camera (official), lidar, or none (all voxels).
+    #[arg(long, value_enum, default_value_t = MaskKind::Camera)]
+    pub mask: MaskKind,
+    /// Score the frames that have predictions instead of failing on missing ones.
+    #[arg(long)]
+    pub allow_missing: bool,
+    /// Also compute RayIoU at 1, 2 and 4 m (SparseOcc's ray-based metric).
+    #[arg(long)]
+    pub rayiou: bool,
+    /// Write the full-precision report (per-class IoU, confusion matrix) as JSON here.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+pub fn run(args: EvalArgs) -> Result<()> {
+    let total = count_frames(&args.gt)?;
+    let bar = ProgressBar::new(total as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} frames {per_sec} eta {eta}").expect("template"),
+    );
+    let options = EvalOptions {
+        mask: args.mask,
+        allow_missing: args.allow_missing,
+        ray_iou: args.rayiou,
+    };
+    let report = evaluate(&args.gt, &args.pred, options, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let report = report?;
+    print_report(&report);
+    if let Some(path) = &args.json {
+        let json = report_json(&report);
+        crate::io::npz::write_atomic(path, json.as_bytes())?;
+    }
+    Ok(())
+}
+
+fn print_report(r: &EvalReport) {
+    let iou = r.confusion.iou();
+    let scored = r.class_names.len() - 1;
+    if !r.missing.is_empty() {
+        println!("skipped {} frames without a prediction", r.missing.len());
+    }
+    for (name, v) in r.class_names.iter().zip(&iou).take(scored) {
+        println!("===> {name} - IoU = {}", percent(v.map(|v| v * 100.0)));
+    }
+    println!(
+        "===> mIoU of {} samples ({} mask): {}",
+        r.frames,
+        mask_name(r.mask),
+        percent(r.confusion.miou())
+    );
+    if let Some(rays) = &r.ray_iou {
+        let per = rays.per_threshold();
+        for (t, v) in THRESHOLDS.iter().zip(&per) {
+            println!("===> RayIoU@{t} = {}", percent(*v));
+        }
+        println!("===> RayIoU = {}", percent(rays.ray_iou()));
+    }
+}
+
+fn mask_name(m: MaskKind) -> &'static str {
+    match m {
+        MaskKind::Camera => "camera",
+        MaskKind::Lidar => "lidar",
+        MaskKind::None => "no",
+    }
+}
+
+fn report_json(r: &EvalReport) -> String {
+    let iou = r.confusion.iou();
+    let per_class: serde_json::Map<String, serde_json::Value> = r
+        .class_names
+        .iter()
+        .zip(&iou)
+        .take(r.class_names.len() - 1)
+        .map(|(n, v)| (n.clone(), serde_json::json!(v.map(|v| v * 100.0))))
+        .collect();
+    let rays = r.ray_iou.as_ref().map(|c| {
+        serde_json::json!({
+            "thresholds_m": THRESHOLDS, "per_threshold": c.per_threshold(), "ray_iou": c.ray_iou(),
+            "per_class": c.iou(), "counts": c,
+        })
+    });
+    let doc = serde_json::json!({
+        "frames": r.frames, "mask": r.mask, "missing": r.missing, "miou": r.confusion.miou(),
+        "iou_per_class": per_class, "confusion_matrix": r.confusion.rows(), "class_names": r.class_names,
+        "rayiou": rays,
+    });
+    serde_json::to_string_pretty(&doc).expect("json") + "\n"
+}
+

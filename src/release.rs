@@ -1,0 +1,202 @@
+//! The Occ3D release layout: `gts/<scene>/<token>/labels.npz` and `annotations.json` (scene
+//! infos with ego poses, camera intrinsics/extrinsics, image paths, prev/next), and the lookup of
+//! prediction files by sample token.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use glam::DVec3;
+
+use crate::error::{Error, Result};
+use crate::geometry::Pose;
+
+/// A translation + `[w, x, y, z]` rotation as the release writes it.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct PoseRecord {
+    /// Metres.
+    pub translation: [f64; 3],
+    /// Quaternion `[w, x, y, z]`.
+    pub rotation: [f64; 4],
+}
+
+impl PoseRecord {
+    /// As a [`Pose`].
+    pub fn pose(&self) -> Pose {
+        Pose::from_nuscenes(self.translation, self.rotation)
+    }
+}
+
+/// One camera of a frame in `annotations.json`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CameraRecord {
+    /// Image path relative to the release root.
+    pub img_path: String,
+    /// 3x3 intrinsics.
+    pub intrinsic: [[f64; 3]; 3],
+    /// Camera -> ego.
+    pub extrinsic: PoseRecord,
+    /// Ego -> global at the image timestamp.
+    pub ego_pose: PoseRecord,
+}
+
+/// One keyframe in `annotations.json`.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct FrameRecord {
+    /// Microseconds.
+    pub timestamp: u64,
+    /// Ego -> global.
+    pub ego_pose: PoseRecord,
+    /// `gts/<scene>/<token>/labels.npz`.
+    pub gt_path: String,
+    /// Previous sample token ("" for none).
+    #[serde(default)]
+    pub prev: String,
+    /// Next sample token ("" for none).
+    #[serde(default)]
+    pub next: String,
+    /// Cameras by sample-data token.
+    #[serde(default)]
+    pub camera_sensor: BTreeMap<String, CameraRecord>,
+}
+
+/// `annotations.json`.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Annotations {
+    /// Training scene names.
+    #[serde(default)]
+    pub train_split: Vec<String>,
+    /// Validation scene names.
+    #[serde(default)]
+    pub val_split: Vec<String>,
+    /// `scene_infos[scene][token]`.
+    pub scene_infos: BTreeMap<String, BTreeMap<String, FrameRecord>>,
+}
+
+impl Annotations {
+    /// Reads `annotations.json`.
+    pub fn load(path: impl AsRef<Path>) -> Result<Annotations> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        serde_json::from_str(&text).map_err(|e| Error::bad_file(path, format!("not a valid Occ3D annotations.json: {e}")))
+    }
+
+    /// The scene holding `token`.
+    pub fn scene_of(&self, token: &str) -> Option<&str> {
+        self.scene_infos
+            .iter()
+            .find(|(_, frames)| frames.contains_key(token))
+            .map(|(s, _)| s.as_str())
+    }
+
+    /// Positions of the scene's keyframe LiDARs in the ego frame of `token`, in time order; the
+    /// LiDAR sits at `lidar_in_ego` in every ego frame.
+    pub fn keyframe_lidar_origins(&self, token: &str, lidar_in_ego: DVec3) -> Option<Vec<DVec3>> {
+        let scene = self.scene_infos.get(self.scene_of(token)?)?;
+        let to_current = scene.get(token)?.ego_pose.pose().inverse();
+        let mut frames: Vec<&FrameRecord> = scene.values().collect();
+        frames.sort_by_key(|f| f.timestamp);
+        Some(
+            frames
+                .iter()
+                .map(|f| to_current.transform_point(f.ego_pose.pose().transform_point(lidar_in_ego)))
+                .collect(),
+        )
+    }
+}
+
+/// One ground-truth frame found on disk.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub struct GtFrame {
+    /// Scene name ("" for a lone file).
+    pub scene: String,
+    /// Sample token.
+    pub token: String,
+    /// The label file or folder.
+    pub path: PathBuf,
+}
+
+/// Ground-truth frames under `root`: a single label file, a folder holding `gts/`, or a `gts`
+/// folder itself, laid out as `<scene>/<token>/labels.npz` (or the three-file form). Sorted.
+pub fn find_gt_frames(root: &Path) -> Result<Vec<GtFrame>> {
+    if root.is_file() {
+        let token = root
+            .parent()
+            .and_then(|p| p.file_name())
+            .filter(|_| root.file_name().is_some_and(|n| n == "labels.npz"))
+            .or_else(|| root.file_stem())
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        return Ok(vec![GtFrame {
+            scene: String::new(),
+            token,
+            path: root.to_path_buf(),
+        }]);
+    }
+    let gts = if root.join("gts").is_dir() { root.join("gts") } else { root.to_path_buf() };
+    let mut frames = Vec::new();
+    for scene in sorted_dirs(&gts)? {
+        for frame in sorted_dirs(&scene)? {
+            if frame.join("labels.npz").is_file() || frame.join("semantics.npz").is_file() {
+                frames.push(GtFrame {
+                    scene: file_name(&scene),
+                    token: file_name(&frame),
+                    path: frame.clone(),
+                });
+            }
+        }
+    }
+    if frames.is_empty() {
+        return Err(Error::bad_file(
+            root,
+            "no ground truth found: expected gts/<scene>/<token>/labels.npz or a labels.npz file",
+        ));
+    }
+    frames.sort();
+    Ok(frames)
+}
+
+/// Prediction files under `root` by token: `<token>.npz` anywhere below, or
+/// `<token>/labels.npz` (the release's own tree layout). Fails on a token found twice.
+pub fn index_predictions(root: &Path) -> Result<BTreeMap<String, PathBuf>> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        let entries = std::fs::read_dir(&dir).map_err(|e| Error::io(&dir, e))?;
+        for entry in entries {
+            let path = entry.map_err(|e| Error::io(&dir, e))?.path();
+            if path.is_dir() {
+                stack.push(path);
+                continue;
+            }
+            if path.extension().is_none_or(|e| e != "npz") {
+                continue;
+            }
+            let token = if path.file_name().is_some_and(|n| n == "labels.npz") {
+                file_name(path.parent().unwrap_or(root))
+            } else {
+                path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+            };
+            if let Some(previous) = out.insert(token.clone(), path.clone()) {
+                return Err(Error::bad_file(
+                    &path,
+                    format!("prediction for token {token} also found at {}", previous.display()),
+                ));
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn sorted_dirs(dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut dirs: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| Error::io(dir, e))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    dirs.sort();
+    Ok(dirs)
+}
+
+fn file_name(p: &Path) -> String {
+    p.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+}
