@@ -63,7 +63,12 @@ struct Job<'a> {
 /// Evaluates the predictions under `pred` against the ground truth under `gt` (a release root,
 /// a `gts` folder or a single label file; a prediction folder or a single file). `tick` is called
 /// once per frame done.
-pub fn evaluate(gt: &Path, pred: &Path, options: EvalOptions, tick: &(dyn Fn() + Sync)) -> Result<EvalReport> {
+pub fn evaluate(
+    gt: &Path,
+    pred: &Path,
+    options: EvalOptions,
+    tick: &(dyn Fn() + Sync),
+) -> Result<EvalReport> {
     let frames = find_gt_frames(gt)?;
     let (jobs, missing) = match_predictions(&frames, pred)?;
     if !missing.is_empty() && !options.allow_missing {
@@ -76,22 +81,41 @@ pub fn evaluate(gt: &Path, pred: &Path, options: EvalOptions, tick: &(dyn Fn() +
                 missing.len(),
                 frames.len(),
                 shown.join(", "),
-                if missing.len() > shown.len() { ", ..." } else { "" }
+                if missing.len() > shown.len() {
+                    ", ..."
+                } else {
+                    ""
+                }
             ),
         ));
     }
     if jobs.is_empty() {
-        return Err(Error::bad_file(pred, "no prediction matches any ground-truth frame"));
+        return Err(Error::bad_file(
+            pred,
+            "no prediction matches any ground-truth frame",
+        ));
     }
     let flavour = LabelFile::open(&jobs[0].gt.path)?.flavour();
     let annotations = load_annotations(gt)?;
-    let dirs = if options.ray_iou { rayiou::ray_directions() } else { Vec::new() };
+    let dirs = if options.ray_iou {
+        rayiou::ray_directions()
+    } else {
+        Vec::new()
+    };
     let n = flavour.taxonomy().num_classes();
     let empty = || (ConfusionMatrix::new(n), RayIouCounts::new(n));
     let (confusion, rays) = jobs
         .par_iter()
         .try_fold(empty, |(mut cm, mut rc), job| {
-            score_frame(job, flavour, options, annotations.as_ref(), &dirs, &mut cm, &mut rc)?;
+            score_frame(
+                job,
+                flavour,
+                options,
+                annotations.as_ref(),
+                &dirs,
+                &mut cm,
+                &mut rc,
+            )?;
             tick();
             Ok::<_, Error>((cm, rc))
         })
@@ -103,7 +127,12 @@ pub fn evaluate(gt: &Path, pred: &Path, options: EvalOptions, tick: &(dyn Fn() +
     Ok(EvalReport {
         frames: jobs.len(),
         missing,
-        class_names: flavour.taxonomy().classes.iter().map(|c| c.name.to_string()).collect(),
+        class_names: flavour
+            .taxonomy()
+            .classes
+            .iter()
+            .map(|c| c.name.to_string())
+            .collect(),
         mask: options.mask,
         confusion,
         ray_iou: options.ray_iou.then_some(rays),
@@ -115,25 +144,43 @@ pub fn count_frames(gt: &Path) -> Result<usize> {
     Ok(find_gt_frames(gt)?.len())
 }
 
-fn match_predictions<'a>(frames: &'a [GtFrame], pred: &Path) -> Result<(Vec<Job<'a>>, Vec<String>)> {
+fn match_predictions<'a>(
+    frames: &'a [GtFrame],
+    pred: &Path,
+) -> Result<(Vec<Job<'a>>, Vec<String>)> {
     if pred.is_file() {
         if frames.len() != 1 {
             return Err(Error::bad_file(
                 pred,
-                format!("a single prediction file cannot cover {} ground-truth frames", frames.len()),
+                format!(
+                    "a single prediction file cannot cover {} ground-truth frames",
+                    frames.len()
+                ),
             ));
         }
-        return Ok((vec![Job { gt: &frames[0], pred: pred.to_path_buf() }], Vec::new()));
+        return Ok((
+            vec![Job {
+                gt: &frames[0],
+                pred: pred.to_path_buf(),
+            }],
+            Vec::new(),
+        ));
     }
     if !pred.is_dir() {
-        return Err(Error::io(pred, std::io::Error::from(std::io::ErrorKind::NotFound)));
+        return Err(Error::io(
+            pred,
+            std::io::Error::from(std::io::ErrorKind::NotFound),
+        ));
     }
     let index: BTreeMap<String, PathBuf> = index_predictions(pred)?;
     let mut jobs = Vec::new();
     let mut missing = Vec::new();
     for f in frames {
         match index.get(&f.token) {
-            Some(p) => jobs.push(Job { gt: f, pred: p.clone() }),
+            Some(p) => jobs.push(Job {
+                gt: f,
+                pred: p.clone(),
+            }),
             None => missing.push(f.token.clone()),
         }
     }
@@ -159,7 +206,10 @@ fn score_frame(
 ) -> Result<()> {
     let mut file = LabelFile::open(&job.gt.path)?;
     if file.flavour() != flavour {
-        return Err(Error::bad_file(file.path(), "mixes Occ3D-nuScenes and Occ3D-Waymo frames"));
+        return Err(Error::bad_file(
+            file.path(),
+            "mixes Occ3D-nuScenes and Occ3D-Waymo frames",
+        ));
     }
     let semantics = file.read(Layer::Semantics)?;
     let mask = match options.mask {
@@ -177,7 +227,11 @@ fn score_frame(
         }
     };
     let pred = load_prediction(&job.pred, flavour, semantics.dims())?;
-    cm.add(semantics.as_slice(), pred.as_slice(), mask.as_ref().map(|m| m.as_slice()));
+    cm.add(
+        semantics.as_slice(),
+        pred.as_slice(),
+        mask.as_ref().map(|m| m.as_slice()),
+    );
     if !dirs.is_empty() {
         let grid = file.grid(semantics.dims())?;
         let lidar = DVec3::from(rayiou::NUSCENES_LIDAR_ORIGIN);

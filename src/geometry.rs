@@ -124,7 +124,10 @@ impl PinholeCamera {
             && self.cam_to_ego.translation.is_finite()
             && self.cam_to_ego.rotation.is_finite();
         if !finite || k[0][0] <= 0.0 || k[1][1] <= 0.0 || k[2] != [0.0, 0.0, 1.0] {
-            return Err(format!("camera {}: intrinsics must be finite, fx, fy > 0, last row [0, 0, 1]", self.name));
+            return Err(format!(
+                "camera {}: intrinsics must be finite, fx, fy > 0, last row [0, 0, 1]",
+                self.name
+            ));
         }
         if self.width == 0 || self.height == 0 {
             return Err(format!("camera {}: empty image size", self.name));
@@ -172,6 +175,9 @@ mod tests {
         let r = cam.pixel_ray(816.0, 491.0);
         assert!((r - DVec3::X).length() < 1e-12);
         let left = cam.project(DVec3::new(11.7, 1.0, 1.5));
-        assert!(left.x < 816.0, "a point to the left (ego +y) appears left in the image");
+        assert!(
+            left.x < 816.0,
+            "a point to the left (ego +y) appears left in the image"
+        );
     }
 }

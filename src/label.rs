@@ -102,19 +102,28 @@ impl OccLabel {
             }
         }
         check_class_ids(&self.semantics, self.taxonomy(), "semantics")?;
-        for (name, m) in [("mask_lidar", &self.mask_lidar), ("mask_camera", &self.mask_camera)] {
+        for (name, m) in [
+            ("mask_lidar", &self.mask_lidar),
+            ("mask_camera", &self.mask_camera),
+        ] {
             check_binary(m, name)?;
         }
         if let Some(infov) = &self.infov {
             if infov.dims() != dims {
-                return Err(format!("infov has shape {:?}, the grid is {dims:?}", infov.dims()));
+                return Err(format!(
+                    "infov has shape {:?}, the grid is {dims:?}",
+                    infov.dims()
+                ));
             }
             check_binary(infov, "infov")?;
         }
         if let Some(go) = &self.go_instances
             && go.dims() != dims
         {
-            return Err(format!("go_instances has shape {:?}, the grid is {dims:?}", go.dims()));
+            return Err(format!(
+                "go_instances has shape {:?}, the grid is {dims:?}",
+                go.dims()
+            ));
         }
         Ok(())
     }

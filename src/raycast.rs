@@ -240,7 +240,8 @@ mod tests {
     #[test]
     fn t_values_are_monotone() {
         let g = unit_grid([8, 8, 8]);
-        let v: Vec<_> = VoxelRay::new(&g, DVec3::new(0.3, 0.1, 0.7), DVec3::new(7.2, 5.9, 2.1)).collect();
+        let v: Vec<_> =
+            VoxelRay::new(&g, DVec3::new(0.3, 0.1, 0.7), DVec3::new(7.2, 5.9, 2.1)).collect();
         assert!((v[0].t_enter - 0.0).abs() < 1e-12);
         assert!((v.last().unwrap().t_exit - 1.0).abs() < 1e-12);
         for w in v.windows(2) {

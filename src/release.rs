@@ -77,7 +77,8 @@ impl Annotations {
     pub fn load(path: impl AsRef<Path>) -> Result<Annotations> {
         let path = path.as_ref();
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        serde_json::from_str(&text).map_err(|e| Error::bad_file(path, format!("not a valid Occ3D annotations.json: {e}")))
+        serde_json::from_str(&text)
+            .map_err(|e| Error::bad_file(path, format!("not a valid Occ3D annotations.json: {e}")))
     }
 
     /// The scene holding `token`.
@@ -98,7 +99,9 @@ impl Annotations {
         Some(
             frames
                 .iter()
-                .map(|f| to_current.transform_point(f.ego_pose.pose().transform_point(lidar_in_ego)))
+                .map(|f| {
+                    to_current.transform_point(f.ego_pose.pose().transform_point(lidar_in_ego))
+                })
                 .collect(),
         )
     }
@@ -132,7 +135,11 @@ pub fn find_gt_frames(root: &Path) -> Result<Vec<GtFrame>> {
             path: root.to_path_buf(),
         }]);
     }
-    let gts = if root.join("gts").is_dir() { root.join("gts") } else { root.to_path_buf() };
+    let gts = if root.join("gts").is_dir() {
+        root.join("gts")
+    } else {
+        root.to_path_buf()
+    };
     let mut frames = Vec::new();
     for scene in sorted_dirs(&gts)? {
         for frame in sorted_dirs(&scene)? {
@@ -174,12 +181,17 @@ pub fn index_predictions(root: &Path) -> Result<BTreeMap<String, PathBuf>> {
             let token = if path.file_name().is_some_and(|n| n == "labels.npz") {
                 file_name(path.parent().unwrap_or(root))
             } else {
-                path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+                path.file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default()
             };
             if let Some(previous) = out.insert(token.clone(), path.clone()) {
                 return Err(Error::bad_file(
                     &path,
-                    format!("prediction for token {token} also found at {}", previous.display()),
+                    format!(
+                        "prediction for token {token} also found at {}",
+                        previous.display()
+                    ),
                 ));
             }
         }
@@ -198,5 +210,7 @@ fn sorted_dirs(dir: &Path) -> Result<Vec<PathBuf>> {
 }
 
 fn file_name(p: &Path) -> String {
-    p.file_name().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default()
+    p.file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
 }

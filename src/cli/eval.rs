@@ -44,7 +44,8 @@ pub fn run(args: EvalArgs) -> Result<()> {
     let total = count_frames(&args.gt)?;
     let bar = ProgressBar::new(total as u64);
     bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} frames {per_sec} eta {eta}").expect("template"),
+        ProgressStyle::with_template("{bar:40} {pos}/{len} frames {per_sec} eta {eta}")
+            .expect("template"),
     );
     let options = EvalOptions {
         mask: args.mask,
@@ -116,4 +117,3 @@ fn report_json(r: &EvalReport) -> String {
     });
     serde_json::to_string_pretty(&doc).expect("json") + "\n"
 }
-

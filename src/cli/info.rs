@@ -68,7 +68,10 @@ pub fn run(args: InfoArgs) -> Result<()> {
     println!("grid:    {}", label.grid);
     println!("voxels:  {}", thousands(label.grid.len() as u64));
     println!();
-    println!("{:>3}  {:<22}{:>10}{:>10}{:>10}", "id", "class", "voxels", "lidar", "camera");
+    println!(
+        "{:>3}  {:<22}{:>10}{:>10}{:>10}",
+        "id", "class", "voxels", "lidar", "camera"
+    );
     for c in taxonomy.classes {
         let i = c.id as usize;
         println!(
@@ -83,7 +86,10 @@ pub fn run(args: InfoArgs) -> Result<()> {
     println!();
     let total = label.grid.len() as f64;
     println!("free voxels:            {}", thousands(hist[free]));
-    println!("occupied voxels:        {}", thousands(label.grid.len() as u64 - hist[free]));
+    println!(
+        "occupied voxels:        {}",
+        thousands(label.grid.len() as u64 - hist[free])
+    );
     println!(
         "LiDAR-observed voxels:  {} ({:.2} %)",
         thousands(n_lidar),
@@ -102,7 +108,10 @@ pub fn run(args: InfoArgs) -> Result<()> {
             format!("no ({} voxels outside)", thousands(camera_outside_lidar))
         }
     );
-    println!("occupied but LiDAR-unobserved: {}", thousands(occupied_unobserved));
+    println!(
+        "occupied but LiDAR-unobserved: {}",
+        thousands(occupied_unobserved)
+    );
     if let Some(n) = go_instances {
         println!("general-object instances: {n}");
     }

@@ -81,7 +81,7 @@ impl<T: Copy> Dense3<T> {
     }
 
     /// A new array of the same shape with `f` applied to every element.
-    pub fn map<U: Copy>(&self, f: impl Fn(T) -> U) -> Dense3<U> {
+    pub fn map<U: Copy>(&self, mut f: impl FnMut(T) -> U) -> Dense3<U> {
         Dense3 {
             dims: self.dims,
             data: self.data.iter().map(|&v| f(v)).collect(),

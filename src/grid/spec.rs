@@ -189,7 +189,8 @@ mod tests {
 
     #[test]
     fn from_range_builds_waymo_fine() {
-        let g = GridSpec::from_range([-80.0, -80.0, -5.0, 80.0, 80.0, 7.8], [0.1, 0.1, 0.2]).unwrap();
+        let g =
+            GridSpec::from_range([-80.0, -80.0, -5.0, 80.0, 80.0, 7.8], [0.1, 0.1, 0.2]).unwrap();
         assert_eq!(g.dims, [1600, 1600, 64]);
         assert!(GridSpec::from_range([0.0, 0.0, 0.0, 1.0, 1.0, 1.0], [0.3, 0.5, 0.5]).is_err());
     }

@@ -135,7 +135,10 @@ impl LabelFile {
         match &self.source {
             Source::Npz(npz) => npz.contains(layer.key(self.flavour)),
             Source::Split(dir) => {
-                layer != Layer::Infov && dir.join(format!("{}.npz", layer.key(Flavour::Nuscenes))).is_file()
+                layer != Layer::Infov
+                    && dir
+                        .join(format!("{}.npz", layer.key(Flavour::Nuscenes)))
+                        .is_file()
             }
         }
     }
@@ -148,7 +151,10 @@ impl LabelFile {
         let dims = shape3(&array.shape).ok_or_else(|| {
             Error::bad_file(
                 &file,
-                format!("'{key}' has shape {}, expected 3 dimensions [x, y, z]", shape_str(&array.shape)),
+                format!(
+                    "'{key}' has shape {}, expected 3 dimensions [x, y, z]",
+                    shape_str(&array.shape)
+                ),
             )
         })?;
         if let Some(expected) = self.dims
@@ -169,7 +175,10 @@ impl LabelFile {
         let out = match layer {
             Layer::Semantics => {
                 if dtype != DType::U8 {
-                    return Err(bad(format!("'{key}' has dtype {}, expected uint8", dtype.numpy_name())));
+                    return Err(bad(format!(
+                        "'{key}' has dtype {}, expected uint8",
+                        dtype.numpy_name()
+                    )));
                 }
                 let mut data = array.into_data();
                 if self.flavour == Flavour::Waymo {
@@ -201,7 +210,10 @@ impl LabelFile {
     /// matches the array shape.
     pub fn grid(&mut self, dims: [usize; 3]) -> Result<GridSpec> {
         let explicit = match &mut self.source {
-            Source::Npz(npz) => match (npz.read_optional(GRID_RANGE_KEY)?, npz.read_optional(VOXEL_SIZE_KEY)?) {
+            Source::Npz(npz) => match (
+                npz.read_optional(GRID_RANGE_KEY)?,
+                npz.read_optional(VOXEL_SIZE_KEY)?,
+            ) {
                 (Some(r), Some(v)) => Some((npz.path().to_path_buf(), r, v)),
                 _ => None,
             },
@@ -220,7 +232,10 @@ impl LabelFile {
             if grid.dims != dims {
                 return Err(Error::bad_file(
                     &file,
-                    format!("grid_range/voxel_size give {:?} voxels but the arrays are {dims:?}", grid.dims),
+                    format!(
+                        "grid_range/voxel_size give {:?} voxels but the arrays are {dims:?}",
+                        grid.dims
+                    ),
                 ));
             }
             return Ok(grid);
@@ -299,7 +314,10 @@ fn mask_from(array: NpyArray, flavour: Flavour, key: &str) -> Result<Dense3<u8>,
                 .collect();
             Dense3::from_vec(dims, data)
         }
-        (_, t) => Err(format!("'{key}' has dtype {}, expected uint8 or bool", t.numpy_name())),
+        (_, t) => Err(format!(
+            "'{key}' has dtype {}, expected uint8 or bool",
+            t.numpy_name()
+        )),
     }
 }
 
@@ -309,12 +327,17 @@ fn read_pose(npz: &mut NpzReader) -> Result<Option<[[f64; 4]; 4]>> {
     };
     let v = a.to_f64_vec();
     if a.shape != [4, 4] {
-        return Err(npz.error(format!("'ego2global' has shape {}, expected (4, 4)", shape_str(&a.shape))));
+        return Err(npz.error(format!(
+            "'ego2global' has shape {}, expected (4, 4)",
+            shape_str(&a.shape)
+        )));
     }
     if v.iter().any(|x| !x.is_finite()) {
         return Err(npz.error("'ego2global' holds non-finite numbers"));
     }
-    Ok(Some(std::array::from_fn(|r| std::array::from_fn(|c| v[r * 4 + c]))))
+    Ok(Some(std::array::from_fn(|r| {
+        std::array::from_fn(|c| v[r * 4 + c])
+    })))
 }
 
 fn read_go(npz: &mut NpzReader, dims: [usize; 3]) -> Result<Option<Dense3<u16>>> {
@@ -334,7 +357,9 @@ fn read_go(npz: &mut NpzReader, dims: [usize; 3]) -> Result<Option<Dense3<u16>>>
         .chunks_exact(2)
         .map(|c| u16::from_le_bytes([c[0], c[1]]))
         .collect();
-    Ok(Some(Dense3::from_vec(dims, data).map_err(|m| npz.error(m))?))
+    Ok(Some(
+        Dense3::from_vec(dims, data).map_err(|m| npz.error(m))?,
+    ))
 }
 
 /// Loads a label file of any supported flavour (see [`LabelFile::open`]).
@@ -348,16 +373,23 @@ pub const PREDICTION_KEYS: [&str; 4] = ["semantics", "arr_0", "pred", "voxel_lab
 
 /// Loads a prediction: the first of [`PREDICTION_KEYS`] present, any integer dtype (argmax
 /// output is often int64), values checked against the taxonomy of `flavour`, shape `dims`.
-pub fn load_prediction(path: impl AsRef<Path>, flavour: Flavour, dims: [usize; 3]) -> Result<Dense3<u8>> {
+pub fn load_prediction(
+    path: impl AsRef<Path>,
+    flavour: Flavour,
+    dims: [usize; 3],
+) -> Result<Dense3<u8>> {
     let path = path.as_ref();
     let mut npz = NpzReader::open(path)?;
-    let key = PREDICTION_KEYS.into_iter().find(|k| npz.contains(k)).ok_or_else(|| {
-        npz.error(format!(
-            "no prediction array (looked for {}); the archive holds: {}",
-            PREDICTION_KEYS.join(", "),
-            npz.keys().join(", ")
-        ))
-    })?;
+    let key = PREDICTION_KEYS
+        .into_iter()
+        .find(|k| npz.contains(k))
+        .ok_or_else(|| {
+            npz.error(format!(
+                "no prediction array (looked for {}); the archive holds: {}",
+                PREDICTION_KEYS.join(", "),
+                npz.keys().join(", ")
+            ))
+        })?;
     let array = npz.read(key)?;
     if shape3(&array.shape) != Some(dims) {
         return Err(npz.error(format!(
@@ -409,35 +441,66 @@ pub fn load_prediction(path: impl AsRef<Path>, flavour: Flavour, dims: [usize; 3
 /// `voxel_size` keys; GO instances are written as `go_instances` when present.
 pub fn save_label(path: impl AsRef<Path>, label: &OccLabel) -> Result<()> {
     let path = path.as_ref();
-    label.validate().map_err(|m| Error::Invalid(format!("{}: refusing to write: {m}", path.display())))?;
+    label
+        .validate()
+        .map_err(|m| Error::Invalid(format!("{}: refusing to write: {m}", path.display())))?;
     let dims = label.grid.dims.to_vec();
-    let u8_array = |d: &Dense3<u8>| NpyArray::new(DType::U8, dims.clone(), d.as_slice().to_vec()).expect("validated shape");
+    let u8_array = |d: &Dense3<u8>| {
+        NpyArray::new(DType::U8, dims.clone(), d.as_slice().to_vec()).expect("validated shape")
+    };
     let semantics = match label.flavour {
         Flavour::Nuscenes => u8_array(&label.semantics),
         Flavour::Waymo => {
             let free = label.taxonomy().free_id();
-            u8_array(&label.semantics.map(|v| if v == free { WAYMO_FREE_STORED } else { v }))
+            u8_array(
+                &label
+                    .semantics
+                    .map(|v| if v == free { WAYMO_FREE_STORED } else { v }),
+            )
         }
     };
     let mut arrays = vec![
         (Layer::Semantics.key(label.flavour), semantics),
-        (Layer::MaskLidar.key(label.flavour), u8_array(&label.mask_lidar)),
-        (Layer::MaskCamera.key(label.flavour), u8_array(&label.mask_camera)),
+        (
+            Layer::MaskLidar.key(label.flavour),
+            u8_array(&label.mask_lidar),
+        ),
+        (
+            Layer::MaskCamera.key(label.flavour),
+            u8_array(&label.mask_camera),
+        ),
     ];
     if let Some(infov) = &label.infov {
         arrays.push(("infov", u8_array(infov)));
     }
     if let Some(pose) = &label.ego2global {
-        let bytes = pose.iter().flatten().flat_map(|v| v.to_le_bytes()).collect();
-        arrays.push(("ego2global", NpyArray::new(DType::F64, vec![4, 4], bytes).expect("16 f64")));
+        let bytes = pose
+            .iter()
+            .flatten()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        arrays.push((
+            "ego2global",
+            NpyArray::new(DType::F64, vec![4, 4], bytes).expect("16 f64"),
+        ));
     }
     if let Some(go) = &label.go_instances {
         let bytes = go.as_slice().iter().flat_map(|v| v.to_le_bytes()).collect();
-        arrays.push((GO_KEY, NpyArray::new(DType::U16, dims.clone(), bytes).expect("validated shape")));
+        arrays.push((
+            GO_KEY,
+            NpyArray::new(DType::U16, dims.clone(), bytes).expect("validated shape"),
+        ));
     }
     let release = [GridSpec::OCC3D_NUSCENES, GridSpec::OCC3D_WAYMO_FINE];
     if !release.contains(&label.grid) {
-        let f64s = |v: &[f64]| NpyArray::new(DType::F64, vec![v.len()], v.iter().flat_map(|x| x.to_le_bytes()).collect()).expect("f64 vector");
+        let f64s = |v: &[f64]| {
+            NpyArray::new(
+                DType::F64,
+                vec![v.len()],
+                v.iter().flat_map(|x| x.to_le_bytes()).collect(),
+            )
+            .expect("f64 vector")
+        };
         arrays.push((GRID_RANGE_KEY, f64s(&label.grid.range())));
         arrays.push((VOXEL_SIZE_KEY, f64s(&label.grid.voxel_size)));
     }

@@ -37,7 +37,11 @@ pub fn ray_directions() -> Vec<DVec3> {
     for &pitch in &pitches {
         for az in 0..360 {
             let a = (az as f64).to_radians();
-            rays.push(DVec3::new(pitch.cos() * a.cos(), pitch.cos() * a.sin(), pitch.sin()));
+            rays.push(DVec3::new(
+                pitch.cos() * a.cos(),
+                pitch.cos() * a.sin(),
+                pitch.sin(),
+            ));
         }
     }
     rays
@@ -64,7 +68,11 @@ pub fn pick_origins(candidates: &[DVec3]) -> Vec<DVec3> {
 /// it; with no hit, free and the distance at which the ray leaves the grid (0 if it never enters).
 pub fn cast(grid: &GridSpec, semantics: &[u8], free: u8, origin: DVec3, dir: DVec3) -> (u8, f64) {
     let max = grid.max();
-    let reach = (0..3).map(|k| (max[k] - grid.min[k]).powi(2)).sum::<f64>().sqrt() * 2.0;
+    let reach = (0..3)
+        .map(|k| (max[k] - grid.min[k]).powi(2))
+        .sum::<f64>()
+        .sqrt()
+        * 2.0;
     let reach = reach + origin.length();
     let mut exit = 0.0;
     for v in VoxelRay::new(grid, origin, origin + dir * reach) {
@@ -101,7 +109,14 @@ impl RayIouCounts {
     }
 
     /// Casts every ray of `dirs` from every origin into both grids and adds the counts.
-    pub fn add_frame(&mut self, grid: &GridSpec, gt: &[u8], pred: &[u8], origins: &[DVec3], dirs: &[DVec3]) {
+    pub fn add_frame(
+        &mut self,
+        grid: &GridSpec,
+        gt: &[u8],
+        pred: &[u8],
+        origins: &[DVec3],
+        dirs: &[DVec3],
+    ) {
         let free = (self.num_classes - 1) as u8;
         for &o in origins {
             for &d in dirs {
@@ -153,7 +168,10 @@ impl RayIouCounts {
 
     /// RayIoU per threshold, x 100.
     pub fn per_threshold(&self) -> Vec<Option<f64>> {
-        self.iou().iter().map(|v| nanmean(v).map(|m| m * 100.0)).collect()
+        self.iou()
+            .iter()
+            .map(|v| nanmean(v).map(|m| m * 100.0))
+            .collect()
     }
 
     /// Mean of the three thresholds, x 100.
@@ -178,7 +196,9 @@ mod tests {
 
     #[test]
     fn origins_are_bounded_and_spread() {
-        let c: Vec<DVec3> = (0..20).map(|i| DVec3::new(i as f64 * 3.0 - 30.0, 0.0, 1.8)).collect();
+        let c: Vec<DVec3> = (0..20)
+            .map(|i| DVec3::new(i as f64 * 3.0 - 30.0, 0.0, 1.8))
+            .collect();
         let o = pick_origins(&c);
         assert_eq!(o.len(), 8);
         assert_eq!(o[0].x, -30.0);
@@ -190,7 +210,11 @@ mod tests {
     #[test]
     fn hand_computed_single_ray() {
         // 10 x 1 x 1 grid of 0.75 m voxels; a wall in voxel 6 in gt, in voxel 8 in the prediction.
-        let g = GridSpec { min: [0.0, 0.0, 0.0], voxel_size: [0.75; 3], dims: [10, 1, 1] };
+        let g = GridSpec {
+            min: [0.0, 0.0, 0.0],
+            voxel_size: [0.75; 3],
+            dims: [10, 1, 1],
+        };
         let free = 3u8;
         let mut gt = vec![free; 10];
         gt[6] = 1;

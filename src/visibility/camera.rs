@@ -49,7 +49,9 @@ pub fn camera_observed(
         )));
     }
     if options.pixel_stride == 0 {
-        return Err(Error::Invalid("camera visibility: pixel stride must be at least 1".into()));
+        return Err(Error::Invalid(
+            "camera visibility: pixel stride must be at least 1".into(),
+        ));
     }
     for cam in cameras {
         cam.validate().map_err(Error::Invalid)?;
@@ -59,7 +61,11 @@ pub fn camera_observed(
     let rows: Vec<(usize, u32)> = cameras
         .iter()
         .enumerate()
-        .flat_map(|(c, cam)| (0..cam.height).step_by(stride as usize).map(move |v| (c, v)))
+        .flat_map(|(c, cam)| {
+            (0..cam.height)
+                .step_by(stride as usize)
+                .map(move |v| (c, v))
+        })
         .collect();
     let occ = occupied.as_slice();
     let (observed, _) = blocks_with_or_map(rows.len(), grid.len(), |range, seen| {

@@ -55,7 +55,8 @@ pub struct LidarVisibility {
 impl LidarVisibility {
     /// `mask_lidar`: 1 where the state is not unobserved.
     pub fn mask(&self) -> Dense3<u8> {
-        self.state.map(|s| u8::from(s != VoxelState::Unobserved as u8))
+        self.state
+            .map(|s| u8::from(s != VoxelState::Unobserved as u8))
     }
 }
 
@@ -127,10 +128,16 @@ fn validate(taxonomy: &Taxonomy, rays: &LidarRays<'_>) -> Result<()> {
     }
     let finite = |v: &Vec3| v.is_finite();
     if let Some(i) = rays.points.iter().position(|p| !finite(p)) {
-        return Err(Error::Invalid(format!("LiDAR point {i} is not finite: {:?}", rays.points[i])));
+        return Err(Error::Invalid(format!(
+            "LiDAR point {i} is not finite: {:?}",
+            rays.points[i]
+        )));
     }
     if let Some(i) = rays.origins.iter().position(|p| !finite(p)) {
-        return Err(Error::Invalid(format!("LiDAR origin {i} is not finite: {:?}", rays.origins[i])));
+        return Err(Error::Invalid(format!(
+            "LiDAR origin {i} is not finite: {:?}",
+            rays.origins[i]
+        )));
     }
     let free = taxonomy.free_id();
     if let Some(i) = rays.labels.iter().position(|&l| l >= free) {

@@ -1,0 +1,182 @@
+//! Dataset evaluation against an independent per-class count and the official numpy formula.
+
+use occ3d_studio::eval::{EvalOptions, MaskKind, evaluate};
+use occ3d_studio::io::npy::{DType, NpyArray};
+use occ3d_studio::io::npz::write_npz;
+use occ3d_studio::io::save_label;
+use occ3d_studio::{Dense3, OccLabel};
+
+use crate::common::{TempDir, perturbed, random_label};
+
+struct Dataset {
+    dir: TempDir,
+    labels: Vec<OccLabel>,
+    preds: Vec<Dense3<u8>>,
+}
+
+fn dataset(frames: usize) -> Dataset {
+    let dir = TempDir::new("eval");
+    let mut labels = Vec::new();
+    let mut preds = Vec::new();
+    for f in 0..frames {
+        let scene = format!("scene-{:04}", f / 2);
+        let token = format!("tok{f:03}");
+        let label = random_label(100 + f as u64);
+        let gt_dir = dir.join(&format!("gts/{scene}/{token}"));
+        std::fs::create_dir_all(&gt_dir).unwrap();
+        save_label(gt_dir.join("labels.npz"), &label).unwrap();
+        let pred = perturbed(&label.semantics, 0.3, 200 + f as u64);
+        let a = NpyArray::new(DType::U8, vec![200, 200, 16], pred.as_slice().to_vec()).unwrap();
+        std::fs::create_dir_all(dir.join("pred")).unwrap();
+        write_npz(dir.join(&format!("pred/{token}.npz")), &[("arr_0", &a)]).unwrap();
+        labels.push(label);
+        preds.push(pred);
+    }
+    Dataset { dir, labels, preds }
+}
+
+/// Per-class TP / FP / FN counted directly, without a confusion matrix.
+fn reference_miou(labels: &[OccLabel], preds: &[Dense3<u8>], mask: MaskKind) -> f64 {
+    let mut tp = [0u64; 18];
+    let mut fp = [0u64; 18];
+    let mut fn_ = [0u64; 18];
+    for (l, p) in labels.iter().zip(preds) {
+        for i in 0..l.grid.len() {
+            let keep = match mask {
+                MaskKind::Camera => l.mask_camera.as_slice()[i] == 1,
+                MaskKind::Lidar => l.mask_lidar.as_slice()[i] == 1,
+                MaskKind::None => true,
+            };
+            if !keep {
+                continue;
+            }
+            let (g, q) = (l.semantics.as_slice()[i] as usize, p.as_slice()[i] as usize);
+            if g == q {
+                tp[g] += 1;
+            } else {
+                fn_[g] += 1;
+                fp[q] += 1;
+            }
+        }
+    }
+    let ious: Vec<f64> = (0..17)
+        .filter(|&c| tp[c] + fp[c] + fn_[c] > 0)
+        .map(|c| tp[c] as f64 / (tp[c] + fp[c] + fn_[c]) as f64)
+        .collect();
+    ious.iter().sum::<f64>() / ious.len() as f64 * 100.0
+}
+
+fn options(mask: MaskKind) -> EvalOptions {
+    EvalOptions {
+        mask,
+        allow_missing: false,
+        ray_iou: false,
+    }
+}
+
+#[test]
+fn miou_matches_independent_counts_for_every_mask() {
+    let d = dataset(4);
+    for mask in [MaskKind::Camera, MaskKind::Lidar, MaskKind::None] {
+        let r = evaluate(&d.dir.0, &d.dir.join("pred"), options(mask), &|| {}).unwrap();
+        assert_eq!(r.frames, 4);
+        let expected = reference_miou(&d.labels, &d.preds, mask);
+        assert!(
+            (r.confusion.miou().unwrap() - expected).abs() < 1e-9,
+            "{mask:?}"
+        );
+    }
+}
+
+#[test]
+fn miou_matches_the_official_numpy_formula() {
+    let d = dataset(3);
+    let script = r#"
+import sys, glob, os, numpy as np
+root, pred = sys.argv[1], sys.argv[2]
+hist = np.zeros((18, 18))
+for f in sorted(glob.glob(os.path.join(root, 'gts', '*', '*', 'labels.npz'))):
+    gt = np.load(f)
+    token = os.path.basename(os.path.dirname(f))
+    p = np.load(os.path.join(pred, token + '.npz'))['arr_0']
+    m = gt['mask_camera'].astype(bool)
+    a, b = gt['semantics'][m], p[m]
+    k = (a >= 0) & (a < 18)
+    hist += np.bincount(18 * a[k].astype(int) + b[k], minlength=18 ** 2).reshape(18, 18)
+iou = np.diag(hist) / (hist.sum(1) + hist.sum(0) - np.diag(hist))
+print(repr(float(np.nanmean(iou[:17]) * 100)))
+"#;
+    let out = std::process::Command::new("python3")
+        .args(["-c", script])
+        .arg(&d.dir.0)
+        .arg(d.dir.join("pred"))
+        .output()
+        .expect("python3 with numpy is needed");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let numpy: f64 = String::from_utf8(out.stdout)
+        .unwrap()
+        .trim()
+        .parse()
+        .unwrap();
+    let r = evaluate(
+        &d.dir.0,
+        &d.dir.join("pred"),
+        options(MaskKind::Camera),
+        &|| {},
+    )
+    .unwrap();
+    assert!(
+        (r.confusion.miou().unwrap() - numpy).abs() < 1e-9,
+        "ours {:?} numpy {numpy}",
+        r.confusion.miou()
+    );
+}
+
+#[test]
+fn perfect_prediction_scores_100_and_missing_ones_are_listed() {
+    let d = dataset(3);
+    let perfect = d.dir.join("perfect");
+    for (f, l) in d.labels.iter().enumerate() {
+        let dir = perfect.join(format!("scene/tok{f:03}"));
+        std::fs::create_dir_all(&dir).unwrap();
+        save_label(dir.join("labels.npz"), l).unwrap();
+    }
+    let r = evaluate(&d.dir.0, &perfect, options(MaskKind::Camera), &|| {}).unwrap();
+    assert_eq!(r.confusion.miou(), Some(100.0));
+    std::fs::remove_file(d.dir.join("pred/tok001.npz")).unwrap();
+    let e = evaluate(
+        &d.dir.0,
+        &d.dir.join("pred"),
+        options(MaskKind::Camera),
+        &|| {},
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("tok001") && e.to_string().contains("--allow-missing"),
+        "{e}"
+    );
+    let mut o = options(MaskKind::Camera);
+    o.allow_missing = true;
+    let r = evaluate(&d.dir.0, &d.dir.join("pred"), o, &|| {}).unwrap();
+    assert_eq!(
+        (r.frames, r.missing.clone()),
+        (2, vec!["tok001".to_string()])
+    );
+}
+
+#[test]
+fn rayiou_of_a_perfect_prediction_is_100() {
+    let d = dataset(1);
+    let gt = d.dir.join("gts/scene-0000/tok000/labels.npz");
+    let mut o = options(MaskKind::Camera);
+    o.ray_iou = true;
+    let r = evaluate(&gt, &gt, o, &|| {}).unwrap();
+    let rays = r.ray_iou.unwrap();
+    assert_eq!(rays.ray_iou(), Some(100.0));
+    // Random occupancy stops most rays within the grid: many rays are scored.
+    assert!(rays.gt.iter().sum::<u64>() > 10_000);
+}

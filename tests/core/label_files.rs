@@ -1,0 +1,301 @@
+//! Label files: the real sample, round trips and every kind of bad input.
+
+use std::io::Write;
+
+use occ3d_studio::io::labels::{LabelFile, Layer, load_prediction};
+use occ3d_studio::io::npy::{DType, NpyArray};
+use occ3d_studio::io::npz::{NpzReader, npz_bytes};
+use occ3d_studio::io::{load_label, save_label};
+use occ3d_studio::{Flavour, GridSpec, OccLabel};
+
+use crate::common::{TempDir, random_label, real_sample, u8_npz};
+
+#[test]
+fn real_sample_counts() {
+    let label = load_label(real_sample()).unwrap();
+    assert_eq!(label.flavour, Flavour::Nuscenes);
+    assert_eq!(label.grid, GridSpec::OCC3D_NUSCENES);
+    let hist = label.class_histogram();
+    assert_eq!(hist[17], 600_908);
+    assert_eq!(label.mask_lidar.count_nonzero(), 56_601);
+    assert_eq!(label.mask_camera.count_nonzero(), 43_355);
+    // mask_camera is a subset of mask_lidar.
+    let outside = label
+        .mask_camera
+        .as_slice()
+        .iter()
+        .zip(label.mask_lidar.as_slice())
+        .filter(|&(&c, &l)| c == 1 && l == 0)
+        .count();
+    assert_eq!(outside, 0);
+}
+
+#[test]
+fn real_sample_round_trips_to_identical_arrays() {
+    let dir = TempDir::new("roundtrip");
+    let label = load_label(real_sample()).unwrap();
+    let out = dir.join("labels.npz");
+    save_label(&out, &label).unwrap();
+    let mut original = NpzReader::open(real_sample()).unwrap();
+    let mut written = NpzReader::open(&out).unwrap();
+    assert_eq!(
+        written.keys(),
+        vec!["mask_camera", "mask_lidar", "semantics"]
+    );
+    for key in ["semantics", "mask_lidar", "mask_camera"] {
+        let a = original.read(key).unwrap();
+        let b = written.read(key).unwrap();
+        assert_eq!(a.dtype, b.dtype, "{key}");
+        assert_eq!(a.shape, b.shape, "{key}");
+        assert!(a.data() == b.data(), "{key} differs after the round trip");
+    }
+    assert_eq!(load_label(&out).unwrap(), label);
+}
+
+#[test]
+fn waymo_round_trip_maps_free_23() {
+    let dir = TempDir::new("waymo");
+    let mut label = OccLabel::empty(GridSpec::OCC3D_NUSCENES, Flavour::Waymo);
+    label.semantics.set([1, 2, 3], 13);
+    label.mask_lidar.set([1, 2, 3], 1);
+    label.infov = Some(label.mask_lidar.clone());
+    label.ego2global = Some([
+        [1.0, 0.0, 0.0, 5.0],
+        [0.0, 1.0, 0.0, 6.0],
+        [0.0, 0.0, 1.0, 7.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ]);
+    let out = dir.join("frame_04.npz");
+    save_label(&out, &label).unwrap();
+    let mut raw = NpzReader::open(&out).unwrap();
+    let stored = raw.read("voxel_label").unwrap();
+    assert_eq!(stored.data()[0], 23, "free is stored as 23");
+    assert_eq!(load_label(&out).unwrap(), label);
+}
+
+#[test]
+fn custom_grid_and_go_instances_round_trip() {
+    let dir = TempDir::new("custom");
+    let grid =
+        GridSpec::from_range([-10.0, -10.0, -2.0, 10.0, 10.0, 2.0], [0.5, 0.5, 0.5]).unwrap();
+    let mut label = OccLabel::empty(grid, Flavour::Nuscenes);
+    label.semantics.set([3, 4, 5], 0);
+    let mut go = occ3d_studio::Dense3::filled(grid.dims, 0u16);
+    go.set([3, 4, 5], 1);
+    label.go_instances = Some(go);
+    let out = dir.join("labels.npz");
+    save_label(&out, &label).unwrap();
+    assert_eq!(load_label(&out).unwrap(), label);
+}
+
+#[test]
+fn three_file_form_loads() {
+    let dir = TempDir::new("split");
+    let label = random_label(3);
+    for (name, a) in [
+        ("semantics", &label.semantics),
+        ("mask_lidar", &label.mask_lidar),
+        ("mask_camera", &label.mask_camera),
+    ] {
+        let bytes = u8_npz("arr_0", vec![200, 200, 16], a.as_slice().to_vec());
+        std::fs::write(dir.join(&format!("{name}.npz")), bytes).unwrap();
+    }
+    assert_eq!(load_label(&dir.0).unwrap(), label);
+    assert_eq!(load_label(dir.join("semantics.npz")).unwrap(), label);
+}
+
+fn expect_error(path: &std::path::Path, needles: &[&str]) {
+    let e = load_label(path)
+        .expect_err("bad input must fail")
+        .to_string();
+    assert!(
+        e.contains(&path.display().to_string()),
+        "error names the file: {e}"
+    );
+    for n in needles {
+        assert!(e.contains(n), "error {e:?} should mention {n:?}");
+    }
+}
+
+#[test]
+fn bad_inputs_are_named() {
+    let dir = TempDir::new("bad");
+    let missing = dir.join("nope.npz");
+    expect_error(&missing, &["No such file"]);
+
+    let real = std::fs::read(real_sample()).unwrap();
+    let truncated = dir.join("truncated.npz");
+    std::fs::write(&truncated, &real[..real.len() / 2]).unwrap();
+    expect_error(&truncated, &["truncated or corrupt"]);
+
+    let mut flipped = real.clone();
+    // Corrupt deflated payload in the middle of the first entry (CRC or inflate must catch it).
+    for b in &mut flipped[200..400] {
+        *b ^= 0x5a;
+    }
+    let corrupt = dir.join("corrupt.npz");
+    std::fs::write(&corrupt, &flipped).unwrap();
+    expect_error(&corrupt, &["corrupt"]);
+
+    let empty = dir.join("empty.npz");
+    std::fs::write(&empty, b"").unwrap();
+    expect_error(&empty, &["empty"]);
+
+    let shape = dir.join("shape.npz");
+    std::fs::write(
+        &shape,
+        u8_npz("semantics", vec![200, 3200], vec![17; 640_000]),
+    )
+    .unwrap();
+    expect_error(&shape, &["(200, 3200)", "3 dimensions"]);
+
+    let odd = dir.join("odd.npz");
+    std::fs::write(&odd, u8_npz("semantics", vec![10, 10, 10], vec![17; 1000])).unwrap();
+    let mut f = LabelFile::open(&odd).unwrap();
+    let e = f.grid([10, 10, 10]).unwrap_err().to_string();
+    assert!(
+        e.contains("(10, 10, 10)") && e.contains("grid_range"),
+        "{e}"
+    );
+
+    let dtype = dir.join("dtype.npz");
+    let floats = NpyArray::new(DType::F32, vec![200, 200, 16], vec![0; 640_000 * 4]).unwrap();
+    std::fs::write(&dtype, npz_bytes(&[("semantics", &floats)]).unwrap()).unwrap();
+    expect_error(&dtype, &["float32", "uint8"]);
+
+    let no_masks = dir.join("nomask.npz");
+    std::fs::write(
+        &no_masks,
+        u8_npz("semantics", vec![200, 200, 16], vec![17; 640_000]),
+    )
+    .unwrap();
+    expect_error(&no_masks, &["missing array 'mask_lidar'"]);
+
+    let wrong_key = dir.join("wrongkey.npz");
+    std::fs::write(
+        &wrong_key,
+        u8_npz("occupancy", vec![200, 200, 16], vec![17; 640_000]),
+    )
+    .unwrap();
+    expect_error(&wrong_key, &["not an Occ3D label file", "occupancy"]);
+
+    let mut sem = vec![17u8; 640_000];
+    sem[3200 * 5 + 16 * 7 + 2] = 40;
+    let class = dir.join("class.npz");
+    let label = random_label(1);
+    let arrays = [
+        (
+            "semantics",
+            NpyArray::new(DType::U8, vec![200, 200, 16], sem).unwrap(),
+        ),
+        (
+            "mask_lidar",
+            NpyArray::new(
+                DType::U8,
+                vec![200, 200, 16],
+                label.mask_lidar.as_slice().to_vec(),
+            )
+            .unwrap(),
+        ),
+        (
+            "mask_camera",
+            NpyArray::new(
+                DType::U8,
+                vec![200, 200, 16],
+                label.mask_camera.as_slice().to_vec(),
+            )
+            .unwrap(),
+        ),
+    ];
+    let refs: Vec<(&str, &NpyArray)> = arrays.iter().map(|(k, a)| (*k, a)).collect();
+    std::fs::write(&class, npz_bytes(&refs).unwrap()).unwrap();
+    expect_error(&class, &["class id 40", "[5, 7, 2]", "0..17"]);
+}
+
+#[test]
+fn fortran_order_is_rejected() {
+    let dir = TempDir::new("fortran");
+    let header = "{'descr': '|u1', 'fortran_order': True, 'shape': (200, 200, 16), }";
+    let mut npy = b"\x93NUMPY\x01\x00".to_vec();
+    let padded = format!("{header:<117}\n");
+    npy.extend_from_slice(&(padded.len() as u16).to_le_bytes());
+    npy.extend_from_slice(padded.as_bytes());
+    npy.extend(std::iter::repeat_n(17u8, 640_000));
+    let path = dir.join("fortran.npz");
+    let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
+    zip.start_file("semantics.npy", zip::write::SimpleFileOptions::default())
+        .unwrap();
+    zip.write_all(&npy).unwrap();
+    zip.finish().unwrap();
+    expect_error(&path, &["Fortran order"]);
+}
+
+#[test]
+fn waymo_non_finite_pose_is_rejected() {
+    let dir = TempDir::new("pose");
+    let n = 640_000;
+    let mut pose = vec![0u8; 16 * 8];
+    pose[..8].copy_from_slice(&f64::NAN.to_le_bytes());
+    let arrays = [
+        (
+            "voxel_label",
+            NpyArray::new(DType::U8, vec![200, 200, 16], vec![23; n]).unwrap(),
+        ),
+        (
+            "origin_voxel_state",
+            NpyArray::new(DType::Bool, vec![200, 200, 16], vec![0; n]).unwrap(),
+        ),
+        (
+            "final_voxel_state",
+            NpyArray::new(DType::Bool, vec![200, 200, 16], vec![0; n]).unwrap(),
+        ),
+        (
+            "ego2global",
+            NpyArray::new(DType::F64, vec![4, 4], pose).unwrap(),
+        ),
+    ];
+    let refs: Vec<(&str, &NpyArray)> = arrays.iter().map(|(k, a)| (*k, a)).collect();
+    let path = dir.join("waymo.npz");
+    std::fs::write(&path, npz_bytes(&refs).unwrap()).unwrap();
+    expect_error(&path, &["ego2global", "non-finite"]);
+}
+
+#[test]
+fn predictions_accept_every_key_and_integer_dtype() {
+    let dir = TempDir::new("pred");
+    let truth = random_label(9).semantics;
+    for key in ["semantics", "arr_0", "pred"] {
+        let wide: Vec<u8> = truth
+            .as_slice()
+            .iter()
+            .flat_map(|&v| (v as i64).to_le_bytes())
+            .collect();
+        let a = NpyArray::new(DType::I64, vec![200, 200, 16], wide).unwrap();
+        let path = dir.join(&format!("{key}.npz"));
+        std::fs::write(&path, npz_bytes(&[(key, &a)]).unwrap()).unwrap();
+        assert_eq!(
+            load_prediction(&path, Flavour::Nuscenes, [200, 200, 16]).unwrap(),
+            truth
+        );
+    }
+    let bad = dir.join("bad.npz");
+    let mut data = truth.as_slice().to_vec();
+    data[10] = 18;
+    std::fs::write(&bad, u8_npz("semantics", vec![200, 200, 16], data)).unwrap();
+    let e = load_prediction(&bad, Flavour::Nuscenes, [200, 200, 16])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("class id 18") && e.contains("bad.npz"), "{e}");
+    let e = load_prediction(&bad, Flavour::Nuscenes, [100, 100, 16])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("(200, 200, 16)"), "{e}");
+}
+
+#[test]
+fn layers_read_lazily() {
+    let mut f = LabelFile::open(real_sample()).unwrap();
+    let sem = f.read(Layer::Semantics).unwrap();
+    assert_eq!(sem.dims(), [200, 200, 16]);
+    assert_eq!(f.read(Layer::MaskCamera).unwrap().count_nonzero(), 43_355);
+}

@@ -1,0 +1,9 @@
+//! Integration tests of the core library and CLI, in one binary so that it links once.
+
+mod cli;
+mod common;
+mod eval;
+mod label_files;
+mod numpy_interop;
+mod raycast_reference;
+mod visibility;

@@ -1,0 +1,302 @@
+//! LiDAR and camera visibility: hand-computed cases, a straightforward sequential reference, and
+//! bit-identical results for 1 and N threads.
+
+use std::collections::BTreeMap;
+
+use glam::{DMat3, DQuat, DVec3, Vec3};
+use occ3d_studio::geometry::{PinholeCamera, Pose};
+use occ3d_studio::raycast::VoxelRay;
+use occ3d_studio::rng::Rng;
+use occ3d_studio::taxonomy::OCC3D_NUSCENES;
+use occ3d_studio::visibility::*;
+use occ3d_studio::{Dense3, GridSpec};
+
+fn line_grid(n: usize) -> GridSpec {
+    GridSpec {
+        min: [0.0, 0.0, 0.0],
+        voxel_size: [1.0; 3],
+        dims: [n, 1, 1],
+    }
+}
+
+#[test]
+fn lidar_hand_case_majority_and_occupied_wins() {
+    let g = line_grid(6);
+    let o = Vec3::new(0.5, 0.5, 0.5);
+    // Voxel 3: car, car, pedestrian -> car. Voxel 4: pedestrian, car (tie) -> car (lowest id).
+    let points = [3.2, 3.5, 3.7, 4.1, 4.9].map(|x| Vec3::new(x, 0.5, 0.5));
+    let labels = [4, 4, 7, 7, 4];
+    let rays = LidarRays {
+        points: &points,
+        origins: &[o; 5],
+        labels: &labels,
+    };
+    let v = lidar_visibility(&g, &OCC3D_NUSCENES, rays, LidarVisibilityOptions::default()).unwrap();
+    let s = |i| v.state.get([i, 0, 0]);
+    assert_eq!([s(0), s(1), s(2)], [1, 1, 1], "traversed voxels are free");
+    assert_eq!(
+        s(3),
+        VoxelState::Occupied as u8,
+        "occupied wins over the rays passing through it"
+    );
+    assert_eq!(s(4), VoxelState::Occupied as u8);
+    assert_eq!(s(5), VoxelState::Unobserved as u8);
+    assert_eq!(v.label.get([3, 0, 0]), 4);
+    assert_eq!(v.label.get([4, 0, 0]), 4);
+    assert_eq!(v.label.get([0, 0, 0]), 17);
+    assert_eq!(v.mask().as_slice(), &[1, 1, 1, 1, 1, 0]);
+}
+
+#[test]
+fn lidar_points_outside_grid_follow_the_option() {
+    let g = line_grid(4);
+    let points = [Vec3::new(9.0, 0.5, 0.5)];
+    let origins = [Vec3::new(0.5, 0.5, 0.5)];
+    let rays = LidarRays {
+        points: &points,
+        origins: &origins,
+        labels: &[15],
+    };
+    let paper =
+        lidar_visibility(&g, &OCC3D_NUSCENES, rays, LidarVisibilityOptions::default()).unwrap();
+    assert_eq!(
+        paper.state.count_nonzero(),
+        0,
+        "the paper filters points outside the range"
+    );
+    let carve = LidarVisibilityOptions {
+        rays_of_points_outside_grid: true,
+    };
+    let v = lidar_visibility(&g, &OCC3D_NUSCENES, rays, carve).unwrap();
+    assert_eq!(v.state.as_slice(), &[1, 1, 1, 1]);
+}
+
+#[test]
+fn lidar_rejects_bad_input() {
+    let g = line_grid(4);
+    let o = [Vec3::ZERO];
+    let nan = [Vec3::new(f32::NAN, 0.0, 0.0)];
+    let e = lidar_visibility(
+        &g,
+        &OCC3D_NUSCENES,
+        LidarRays {
+            points: &nan,
+            origins: &o,
+            labels: &[1],
+        },
+        Default::default(),
+    );
+    assert!(e.unwrap_err().to_string().contains("not finite"));
+    let p = [Vec3::ONE];
+    let e = lidar_visibility(
+        &g,
+        &OCC3D_NUSCENES,
+        LidarRays {
+            points: &p,
+            origins: &o,
+            labels: &[17],
+        },
+        Default::default(),
+    );
+    assert!(e.unwrap_err().to_string().contains("class id 17"));
+    let e = lidar_visibility(
+        &g,
+        &OCC3D_NUSCENES,
+        LidarRays {
+            points: &p,
+            origins: &[],
+            labels: &[1],
+        },
+        Default::default(),
+    );
+    assert!(e.unwrap_err().to_string().contains("origins"));
+}
+
+/// A cloud like a few LiDAR sweeps over a ground plane with boxes.
+fn cloud(n: usize, seed: u64) -> (Vec<Vec3>, Vec<Vec3>, Vec<u8>) {
+    let mut r = Rng::new(seed);
+    let mut points = Vec::with_capacity(n);
+    let mut origins = Vec::with_capacity(n);
+    let mut labels = Vec::with_capacity(n);
+    for _ in 0..n {
+        let o = Vec3::new(r.range(-5.0, 5.0) as f32, r.range(-1.0, 1.0) as f32, 1.84);
+        let az = r.range(0.0, std::f64::consts::TAU);
+        let el = r.range(-0.5, 0.17);
+        let d = DVec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
+        let range = if el < 0.0 {
+            (1.84 / -el.sin()).min(60.0)
+        } else {
+            r.range(5.0, 60.0)
+        };
+        let p = o.as_dvec3() + d * range * r.range(0.8, 1.0);
+        points.push(p.as_vec3());
+        origins.push(o);
+        labels.push(if el < 0.0 { 11 } else { r.below(17) as u8 });
+    }
+    (points, origins, labels)
+}
+
+#[test]
+fn lidar_matches_sequential_reference() {
+    let g = GridSpec::OCC3D_NUSCENES;
+    let (points, origins, labels) = cloud(20_000, 5);
+    let rays = LidarRays {
+        points: &points,
+        origins: &origins,
+        labels: &labels,
+    };
+    let v = lidar_visibility(&g, &OCC3D_NUSCENES, rays, Default::default()).unwrap();
+    // Reference: per-voxel label counts in a map, plain loops, no threads.
+    let mut counts: BTreeMap<usize, [u32; 17]> = BTreeMap::new();
+    let mut free = vec![false; g.len()];
+    for i in 0..points.len() {
+        let p = points[i].as_dvec3();
+        let Some(ijk) = g.voxel_of(p) else { continue };
+        counts.entry(g.flat(ijk)).or_insert([0; 17])[labels[i] as usize] += 1;
+        for vox in VoxelRay::new(&g, p, origins[i].as_dvec3()) {
+            free[vox.flat] = true;
+        }
+    }
+    for f in 0..g.len() {
+        let expected = match counts.get(&f) {
+            Some(c) => {
+                let best = (0..17)
+                    .max_by_key(|&l| (c[l], std::cmp::Reverse(l)))
+                    .unwrap();
+                (2, best as u8)
+            }
+            None if free[f] => (1, 17),
+            None => (0, 17),
+        };
+        assert_eq!(
+            (v.state.as_slice()[f], v.label.as_slice()[f]),
+            expected,
+            "voxel {:?}",
+            g.unflat(f)
+        );
+    }
+}
+
+fn front_camera(width: u32, height: u32) -> PinholeCamera {
+    let rot = DQuat::from_mat3(&DMat3::from_cols(
+        DVec3::new(0.0, -1.0, 0.0),
+        DVec3::new(0.0, 0.0, -1.0),
+        DVec3::new(1.0, 0.0, 0.0),
+    ));
+    PinholeCamera {
+        name: "CAM_FRONT".into(),
+        width,
+        height,
+        intrinsics: [
+            [width as f64 * 0.8, 0.0, width as f64 / 2.0],
+            [0.0, width as f64 * 0.8, height as f64 / 2.0],
+            [0.0, 0.0, 1.0],
+        ],
+        cam_to_ego: Pose {
+            rotation: rot,
+            translation: DVec3::new(1.5, 0.0, 1.6),
+        },
+    }
+}
+
+#[test]
+fn camera_worked_example_from_the_docs() {
+    // One pixel looking down +x along a row of 5 voxels: [free, free, car, free, wall].
+    let g = GridSpec {
+        min: [1.0, -0.5, 1.1],
+        voxel_size: [1.0; 3],
+        dims: [5, 1, 1],
+    };
+    let cam = PinholeCamera {
+        intrinsics: [[1.0, 0.0, 0.5], [0.0, 1.0, 0.5], [0.0, 0.0, 1.0]],
+        ..front_camera(1, 1)
+    };
+    let occupied = Dense3::from_vec([5, 1, 1], vec![0, 0, 1, 0, 1]).unwrap();
+    let observed =
+        camera_observed(&g, &occupied, &[cam], CameraVisibilityOptions::default()).unwrap();
+    assert_eq!(observed.as_slice(), &[1, 1, 1, 0, 0]);
+    let lidar = Dense3::from_vec([5, 1, 1], vec![1, 1, 1, 0, 1]).unwrap();
+    assert_eq!(
+        camera_mask(&observed, &lidar).unwrap().as_slice(),
+        &[1, 1, 1, 0, 0]
+    );
+}
+
+#[test]
+fn camera_observed_voxels_are_never_behind_an_occupied_one() {
+    let g = GridSpec::OCC3D_NUSCENES;
+    let mut r = Rng::new(21);
+    let mut occ = Dense3::filled(g.dims, 0u8);
+    for v in occ.as_mut_slice().iter_mut() {
+        *v = (r.f64() < 0.01) as u8;
+    }
+    let cam = front_camera(160, 90);
+    let observed = camera_observed(
+        &g,
+        &occ,
+        std::slice::from_ref(&cam),
+        CameraVisibilityOptions::default(),
+    )
+    .unwrap();
+    // Reference: walk every pixel ray and collect the voxels before and at the first hit.
+    let mut expected = vec![0u8; g.len()];
+    for v in 0..cam.height {
+        for u in 0..cam.width {
+            let dir = cam.pixel_ray(u as f64 + 0.5, v as f64 + 0.5);
+            for vox in VoxelRay::new(&g, cam.center(), cam.center() + dir * DEPTH_MAX) {
+                expected[vox.flat] = 1;
+                if occ.as_slice()[vox.flat] == 1 {
+                    break;
+                }
+            }
+        }
+    }
+    assert_eq!(observed.as_slice(), &expected[..]);
+    // Nothing behind the camera is observed.
+    let behind = (0..g.len())
+        .filter(|&f| observed.as_slice()[f] == 1 && g.voxel_center(g.unflat(f)).x < 0.0)
+        .count();
+    assert_eq!(behind, 0);
+}
+
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
+#[test]
+fn bit_identical_for_1_and_n_threads() {
+    let g = GridSpec::OCC3D_NUSCENES;
+    let (points, origins, labels) = cloud(50_000, 8);
+    let rays = LidarRays {
+        points: &points,
+        origins: &origins,
+        labels: &labels,
+    };
+    let run = || lidar_visibility(&g, &OCC3D_NUSCENES, rays, Default::default()).unwrap();
+    let one = in_pool(1, run);
+    for n in [2, 3, 7] {
+        assert_eq!(in_pool(n, run), one, "{n} threads");
+    }
+    let occ = one.state.map(|s| u8::from(s == 2));
+    let cams = [
+        front_camera(200, 100),
+        PinholeCamera {
+            cam_to_ego: Pose {
+                translation: DVec3::new(0.0, 0.5, 1.6),
+                ..front_camera(1, 1).cam_to_ego
+            },
+            ..front_camera(120, 80)
+        },
+    ];
+    let cam = |t| {
+        in_pool(t, || {
+            camera_observed(&g, &occ, &cams, CameraVisibilityOptions { pixel_stride: 2 }).unwrap()
+        })
+    };
+    let one = cam(1);
+    assert_eq!(cam(4), one);
+}
