@@ -1,1 +1,357 @@
-fn main() {}
+//! Benchmarks of the core library (issue targets in brackets):
+//! - LiDAR visibility, 2,000,000 aggregated 32-beam points into 200x200x16 at 0.4 m [<= 300 ms],
+//!   and into the Waymo fine grid 1600x1600x64 at 0.1/0.2 m;
+//! - camera visibility, 6 cameras at 1600x900, every pixel, 200x200x16 [<= 1 s];
+//! - evaluation of 1000 compressed frames against a straightforward numpy implementation run on
+//!   the same files in the same invocation [>= 10x its frames per second].
+//!
+//! `cargo bench --bench core [-- lidar|camera|eval]`. Medians of repeated runs are printed.
+
+use std::path::Path;
+use std::time::Instant;
+
+use glam::{DMat3, DQuat, DVec3, Vec3};
+use occ3d_studio::eval::{EvalOptions, MaskKind, evaluate};
+use occ3d_studio::geometry::{PinholeCamera, Pose};
+use occ3d_studio::io::npy::{DType, NpyArray};
+use occ3d_studio::io::npz::write_npz;
+use occ3d_studio::io::{load_label, save_label};
+use occ3d_studio::rng::Rng;
+use occ3d_studio::taxonomy::OCC3D_NUSCENES;
+use occ3d_studio::visibility::{
+    CameraVisibilityOptions, LidarRays, camera_observed, lidar_visibility,
+};
+use occ3d_studio::{Dense3, GridSpec, OccLabel};
+
+fn median_ms(runs: usize, mut f: impl FnMut()) -> (f64, f64) {
+    let mut t: Vec<f64> = (0..runs)
+        .map(|_| {
+            let s = Instant::now();
+            f();
+            s.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    (t[t.len() / 2], t[0])
+}
+
+/// Axis-aligned boxes of a simple street: buildings on both sides, parked cars, a ground plane.
+struct Street {
+    boxes: Vec<(DVec3, DVec3, u8)>,
+}
+
+impl Street {
+    fn new(seed: u64) -> Street {
+        let mut r = Rng::new(seed);
+        let mut boxes = Vec::new();
+        let mut x = -90.0;
+        while x < 90.0 {
+            let w = r.range(8.0, 20.0);
+            for side in [-1.0, 1.0] {
+                let y0 = side * r.range(12.0, 16.0);
+                let h = r.range(4.0, 15.0);
+                let (lo, hi) = if side > 0.0 {
+                    (y0, y0 + 10.0)
+                } else {
+                    (y0 - 10.0, y0)
+                };
+                boxes.push((DVec3::new(x, lo, 0.0), DVec3::new(x + w - 1.0, hi, h), 15));
+                if r.f64() < 0.6 {
+                    let cy = side * r.range(4.5, 6.0);
+                    boxes.push((
+                        DVec3::new(x + 1.0, cy - 0.9, 0.0),
+                        DVec3::new(x + 5.5, cy + 0.9, 1.6),
+                        4,
+                    ));
+                }
+            }
+            x += w;
+        }
+        Street { boxes }
+    }
+
+    /// Distance along unit `d` from `o` to the first surface and its class.
+    fn hit(&self, o: DVec3, d: DVec3) -> Option<(f64, u8)> {
+        let mut best = (d.z < 0.0).then(|| (-o.z / d.z, 11u8));
+        for (lo, hi, class) in &self.boxes {
+            let (mut t0, mut t1) = (0.0f64, f64::INFINITY);
+            for k in 0..3 {
+                let (a, b) = ((lo[k] - o[k]) / d[k], (hi[k] - o[k]) / d[k]);
+                t0 = t0.max(a.min(b));
+                t1 = t1.min(a.max(b));
+            }
+            if t0 <= t1 && best.is_none_or(|(t, _)| t0 < t) {
+                best = Some((t0, *class));
+            }
+        }
+        best.filter(|(t, _)| *t < 100.0)
+    }
+}
+
+/// `n` points of 32-beam sweeps (+10 to -30 degrees) taken along a 40 m drive, in the ego frame
+/// of the middle sweep, each with its sensor origin.
+fn aggregated_cloud(n: usize) -> (Vec<Vec3>, Vec<Vec3>, Vec<u8>) {
+    let street = Street::new(1);
+    let mut r = Rng::new(2);
+    let (mut points, mut origins, mut labels) = (Vec::new(), Vec::new(), Vec::new());
+    let mut sweep = 0;
+    while points.len() < n {
+        let origin = DVec3::new(-20.0 + (sweep % 80) as f64 * 0.5, 0.0, 1.84);
+        for beam in 0..32 {
+            let el = (10.0 - 40.0 * beam as f64 / 31.0).to_radians();
+            let mut az = r.range(0.0, 0.4);
+            while az < 360.0 && points.len() < n {
+                let a = az.to_radians();
+                let d = DVec3::new(el.cos() * a.cos(), el.cos() * a.sin(), el.sin());
+                if let Some((t, class)) = street.hit(origin, d)
+                    && r.f64() > 0.05
+                {
+                    let p = origin + d * (t + r.normal() * 0.02);
+                    points.push(p.as_vec3());
+                    origins.push(origin.as_vec3());
+                    labels.push(class);
+                }
+                az += 0.4;
+            }
+        }
+        sweep += 1;
+    }
+    (points, origins, labels)
+}
+
+fn bench_lidar() {
+    let (points, origins, labels) = aggregated_cloud(2_000_000);
+    let rays = LidarRays {
+        points: &points,
+        origins: &origins,
+        labels: &labels,
+    };
+    for (name, grid, runs) in [
+        ("200x200x16 @ 0.4 m", GridSpec::OCC3D_NUSCENES, 7),
+        ("1600x1600x64 @ 0.1/0.2 m", GridSpec::OCC3D_WAYMO_FINE, 3),
+    ] {
+        let mut occupied = 0;
+        let (med, min) = median_ms(runs, || {
+            let v = lidar_visibility(&grid, &OCC3D_NUSCENES, rays, Default::default()).unwrap();
+            occupied = v.state.as_slice().iter().filter(|&&s| s == 2).count();
+        });
+        println!(
+            "lidar_visibility {name}: {} points, median {med:.1} ms (min {min:.1}, {runs} runs), {occupied} occupied voxels",
+            points.len()
+        );
+    }
+}
+
+/// The six nuScenes cameras (yaw 0, -55, 55, -110, 110, 180 degrees) at 1600x900.
+fn nuscenes_cameras() -> Vec<PinholeCamera> {
+    let names = [
+        "CAM_FRONT",
+        "CAM_FRONT_RIGHT",
+        "CAM_FRONT_LEFT",
+        "CAM_BACK_RIGHT",
+        "CAM_BACK_LEFT",
+        "CAM_BACK",
+    ];
+    let yaws = [0.0f64, -55.0, 55.0, -110.0, 110.0, 180.0];
+    names
+        .iter()
+        .zip(yaws)
+        .map(|(name, yaw)| {
+            let base = DMat3::from_cols(
+                DVec3::new(0.0, -1.0, 0.0),
+                DVec3::new(0.0, 0.0, -1.0),
+                DVec3::new(1.0, 0.0, 0.0),
+            );
+            let rot = DMat3::from_rotation_z(yaw.to_radians()) * base;
+            let at = DMat3::from_rotation_z(yaw.to_radians()) * DVec3::new(1.0, 0.0, 0.0);
+            PinholeCamera {
+                name: name.to_string(),
+                width: 1600,
+                height: 900,
+                intrinsics: [[1266.0, 0.0, 800.0], [0.0, 1266.0, 450.0], [0.0, 0.0, 1.0]],
+                cam_to_ego: Pose {
+                    rotation: DQuat::from_mat3(&rot),
+                    translation: DVec3::new(1.0, 0.0, 1.6) + at * 0.5,
+                },
+            }
+        })
+        .collect()
+}
+
+fn bench_camera(sample: &Path) {
+    let label = load_label(sample).unwrap();
+    let occ = label.occupancy();
+    let cams = nuscenes_cameras();
+    let mut observed = 0;
+    let (med, min) = median_ms(5, || {
+        let o =
+            camera_observed(&label.grid, &occ, &cams, CameraVisibilityOptions::default()).unwrap();
+        observed = o.count_nonzero();
+    });
+    println!(
+        "camera_visibility 6 x 1600x900 rays, real frame 200x200x16: median {med:.1} ms (min {min:.1}, 5 runs), {observed} observed voxels"
+    );
+}
+
+/// A frame derived from the real one: rolled in x/y, optionally mirrored, so that the content
+/// and its compressibility stay realistic.
+fn derived(label: &OccLabel, f: usize) -> OccLabel {
+    let (dx, dy, flip) = (f % 37, (f * 7) % 41, f % 2 == 1);
+    let shift = |a: &Dense3<u8>| {
+        let mut out = a.clone();
+        for i in 0..200 {
+            for j in 0..200 {
+                let sj = if flip { 199 - j } else { j };
+                for k in 0..16 {
+                    out.set([i, j, k], a.get([(i + dx) % 200, (sj + dy) % 200, k]));
+                }
+            }
+        }
+        out
+    };
+    OccLabel {
+        semantics: shift(&label.semantics),
+        mask_lidar: shift(&label.mask_lidar),
+        mask_camera: shift(&label.mask_camera),
+        ..label.clone()
+    }
+}
+
+/// A plausible prediction: the truth with voxels blurred along x and a share relabelled.
+fn prediction(truth: &Dense3<u8>, seed: u64) -> Dense3<u8> {
+    let mut r = Rng::new(seed);
+    let mut out = truth.clone();
+    for i in 1..200 {
+        for j in 0..200 {
+            for k in 0..16 {
+                if r.f64() < 0.1 {
+                    out.set([i, j, k], truth.get([i - 1, j, k]));
+                }
+            }
+        }
+    }
+    out
+}
+
+const NUMPY_EVAL: &str = r#"
+import sys, os, glob, time, numpy as np
+root, pred = sys.argv[1], sys.argv[2]
+files = sorted(glob.glob(os.path.join(root, 'gts', '*', '*', 'labels.npz')))
+t = time.perf_counter()
+hist = np.zeros((18, 18), dtype=np.int64)
+for f in files:
+    gt = np.load(f)
+    token = os.path.basename(os.path.dirname(f))
+    p = np.load(os.path.join(pred, token + '.npz'))['semantics']
+    m = gt['mask_camera'].astype(bool)
+    a, b = gt['semantics'][m], p[m]
+    k = (a >= 0) & (a < 18)
+    hist += np.bincount(18 * a[k].astype(int) + b[k], minlength=18 ** 2).reshape(18, 18)
+iou = np.diag(hist) / (hist.sum(1) + hist.sum(0) - np.diag(hist))
+print(time.perf_counter() - t, np.nanmean(iou[:17]) * 100)
+"#;
+
+fn bench_eval(sample: &Path) {
+    // The frames are written once and kept under target/ for later runs.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/bench-eval-1000");
+    let done = dir.join("complete");
+    let real = load_label(sample).unwrap();
+    let frames = 1000;
+    let s = Instant::now();
+    for f in (0..frames).filter(|_| !done.is_file()) {
+        let label = derived(&real, f);
+        let token = format!("{f:032x}");
+        let gt_dir = dir.join(format!("gts/scene-{:04}/{token}", f / 40));
+        std::fs::create_dir_all(&gt_dir).unwrap();
+        save_label(gt_dir.join("labels.npz"), &label).unwrap();
+        let pred = prediction(&label.semantics, f as u64);
+        let a = NpyArray::new(DType::U8, vec![200, 200, 16], pred.into_vec()).unwrap();
+        std::fs::create_dir_all(dir.join("pred")).unwrap();
+        write_npz(dir.join(format!("pred/{token}.npz")), &[("semantics", &a)]).unwrap();
+    }
+    std::fs::write(&done, b"").unwrap();
+    let bytes: u64 = walk_size(&dir);
+    println!(
+        "eval data: {frames} frames ready in {:.1} s, {:.1} MB compressed",
+        s.elapsed().as_secs_f64(),
+        bytes as f64 / 1e6
+    );
+    let opts = EvalOptions {
+        mask: MaskKind::Camera,
+        allow_missing: false,
+        ray_iou: false,
+    };
+    let mut miou = 0.0;
+    let (ours, _) = median_ms(5, || {
+        miou = evaluate(&dir, &dir.join("pred"), opts, &|| {})
+            .unwrap()
+            .confusion
+            .miou()
+            .unwrap();
+    });
+    let mut numpy_s = Vec::new();
+    let mut numpy_miou = 0.0;
+    for _ in 0..3 {
+        let out = std::process::Command::new("python3")
+            .args(["-c", NUMPY_EVAL])
+            .arg(&dir)
+            .arg(dir.join("pred"))
+            .output()
+            .expect("python3 + numpy");
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8(out.stdout).unwrap();
+        let v: Vec<f64> = text
+            .split_whitespace()
+            .map(|x| x.parse().unwrap())
+            .collect();
+        numpy_s.push(v[0] * 1e3);
+        numpy_miou = v[1];
+    }
+    numpy_s.sort_by(f64::total_cmp);
+    let numpy = numpy_s[1];
+    println!(
+        "eval {frames} frames (camera mask): ours median {ours:.0} ms = {:.0} frames/s; numpy median {numpy:.0} ms = {:.0} frames/s; ratio {:.1}x; mIoU ours {miou:.6} numpy {numpy_miou:.6}",
+        frames as f64 / ours * 1e3,
+        frames as f64 / numpy * 1e3,
+        numpy / ours
+    );
+}
+
+fn walk_size(dir: &Path) -> u64 {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| {
+            let p = e.path();
+            if p.is_dir() {
+                walk_size(&p)
+            } else {
+                p.metadata().map(|m| m.len()).unwrap_or(0)
+            }
+        })
+        .sum()
+}
+
+fn main() {
+    let filter: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with('-'))
+        .collect();
+    let want = |name: &str| filter.is_empty() || filter.iter().any(|f| name.contains(f.as_str()));
+    let sample = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/reference/occ3d-nuscenes-sample/labels.npz");
+    println!("threads: {}", rayon::current_num_threads());
+    if want("lidar") {
+        bench_lidar();
+    }
+    if want("camera") {
+        bench_camera(&sample);
+    }
+    if want("eval") {
+        bench_eval(&sample);
+    }
+}

@@ -9,7 +9,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::io::labels::{LabelFile, Layer, load_prediction};
+use crate::io::labels::{LabelFile, Layer, read_prediction};
 use crate::label::Flavour;
 use crate::metrics::{ConfusionMatrix, RayIouCounts, rayiou};
 use crate::release::{Annotations, GtFrame, find_gt_frames, index_predictions};
@@ -103,26 +103,30 @@ pub fn evaluate(
         Vec::new()
     };
     let n = flavour.taxonomy().num_classes();
-    let empty = || (ConfusionMatrix::new(n), RayIouCounts::new(n));
-    let (confusion, rays) = jobs
+    let empty = || {
+        (
+            ConfusionMatrix::new(n),
+            RayIouCounts::new(n),
+            Buffers::default(),
+        )
+    };
+    let ctx = FrameContext {
+        flavour,
+        options,
+        annotations: annotations.as_ref(),
+        dirs: &dirs,
+    };
+    let (confusion, rays, _) = jobs
         .par_iter()
-        .try_fold(empty, |(mut cm, mut rc), job| {
-            score_frame(
-                job,
-                flavour,
-                options,
-                annotations.as_ref(),
-                &dirs,
-                &mut cm,
-                &mut rc,
-            )?;
+        .try_fold(empty, |(mut cm, mut rc, mut buffers), job| {
+            score_frame(job, &ctx, &mut cm, &mut rc, &mut buffers)?;
             tick();
-            Ok::<_, Error>((cm, rc))
+            Ok::<_, Error>((cm, rc, buffers))
         })
-        .try_reduce(empty, |(mut a, mut ar), (b, br)| {
+        .try_reduce(empty, |(mut a, mut ar, buffers), (b, br, _)| {
             a.merge(&b);
             ar.merge(&br);
-            Ok((a, ar))
+            Ok((a, ar, buffers))
         })?;
     Ok(EvalReport {
         frames: jobs.len(),
@@ -195,51 +199,69 @@ fn load_annotations(gt: &Path) -> Result<Option<Annotations>> {
     }
 }
 
-fn score_frame(
-    job: &Job<'_>,
+/// What every frame of one evaluation shares.
+struct FrameContext<'a> {
     flavour: Flavour,
     options: EvalOptions,
-    annotations: Option<&Annotations>,
-    dirs: &[DVec3],
+    annotations: Option<&'a Annotations>,
+    dirs: &'a [DVec3],
+}
+
+/// Inflate buffers reused from frame to frame (semantics, mask, prediction).
+#[derive(Default)]
+struct Buffers([Vec<u8>; 3]);
+
+fn score_frame(
+    job: &Job<'_>,
+    ctx: &FrameContext<'_>,
     cm: &mut ConfusionMatrix,
     rays: &mut RayIouCounts,
+    buffers: &mut Buffers,
 ) -> Result<()> {
+    let [sem_buf, mask_buf, pred_buf] = std::mem::take(&mut buffers.0);
     let mut file = LabelFile::open(&job.gt.path)?;
-    if file.flavour() != flavour {
+    if file.flavour() != ctx.flavour {
         return Err(Error::bad_file(
             file.path(),
             "mixes Occ3D-nuScenes and Occ3D-Waymo frames",
         ));
     }
-    let semantics = file.read(Layer::Semantics)?;
-    let mask = match options.mask {
+    let semantics = file.read_array(Layer::Semantics, sem_buf)?;
+    let dims = file.dims().expect("semantics read");
+    let mask = match ctx.options.mask {
         MaskKind::None => None,
-        MaskKind::Lidar => Some(file.read(Layer::MaskLidar)?),
+        MaskKind::Lidar => Some(file.read_array(Layer::MaskLidar, mask_buf)?),
         MaskKind::Camera => {
-            let mut m = file.read(Layer::MaskCamera)?;
-            if flavour == Flavour::Waymo {
+            let mut m = file.read_array(Layer::MaskCamera, mask_buf)?;
+            if ctx.flavour == Flavour::Waymo {
                 let infov = file.read(Layer::Infov)?;
-                for (a, b) in m.as_mut_slice().iter_mut().zip(infov.as_slice()) {
+                for (a, b) in m.data_mut().iter_mut().zip(infov.as_slice()) {
                     *a &= *b;
                 }
             }
             Some(m)
         }
     };
-    let pred = load_prediction(&job.pred, flavour, semantics.dims())?;
+    let pred = read_prediction(&job.pred, ctx.flavour, dims, pred_buf)?;
     cm.add(
-        semantics.as_slice(),
-        pred.as_slice(),
-        mask.as_ref().map(|m| m.as_slice()),
+        semantics.data(),
+        pred.data(),
+        mask.as_ref().map(|m| m.data()),
     );
-    if !dirs.is_empty() {
-        let grid = file.grid(semantics.dims())?;
+    if !ctx.dirs.is_empty() {
+        let grid = file.grid(dims)?;
         let lidar = DVec3::from(rayiou::NUSCENES_LIDAR_ORIGIN);
-        let candidates = annotations
+        let candidates = ctx
+            .annotations
             .and_then(|a| a.keyframe_lidar_origins(&job.gt.token, lidar))
             .unwrap_or_else(|| vec![lidar]);
         let origins = rayiou::pick_origins(&candidates);
-        rays.add_frame(&grid, semantics.as_slice(), pred.as_slice(), &origins, dirs);
+        rays.add_frame(&grid, semantics.data(), pred.data(), &origins, ctx.dirs);
     }
+    buffers.0 = [
+        semantics.into_buffer(),
+        mask.map(|m| m.into_buffer()).unwrap_or_default(),
+        pred.into_buffer(),
+    ];
     Ok(())
 }

@@ -105,8 +105,13 @@ impl PinholeCamera {
     /// Ego-frame direction of the ray through image point `(u, v)` (pixel units, `(0.5, 0.5)` is
     /// the centre of the top-left pixel), scaled so that its depth along the optical axis is 1.
     pub fn pixel_ray(&self, u: f64, v: f64) -> DVec3 {
-        let d = self.k().inverse() * DVec3::new(u, v, 1.0);
-        self.cam_to_ego.transform_vector(d)
+        self.pixel_to_ray_matrix() * DVec3::new(u, v, 1.0)
+    }
+
+    /// The matrix `R * K^-1` that maps a homogeneous pixel `(u, v, 1)` to its ego-frame ray
+    /// direction (see [`PinholeCamera::pixel_ray`]); hoist it out of per-pixel loops.
+    pub fn pixel_to_ray_matrix(&self) -> DMat3 {
+        DMat3::from_quat(self.cam_to_ego.rotation) * self.k().inverse()
     }
 
     /// Projects an ego-frame point: `(u, v, depth)`, depth along the optical axis (may be <= 0

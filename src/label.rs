@@ -101,12 +101,17 @@ impl OccLabel {
                 return Err(format!("{name} has shape {d:?}, the grid is {dims:?}"));
             }
         }
-        check_class_ids(&self.semantics, self.taxonomy(), "semantics")?;
+        check_class_ids(
+            self.semantics.as_slice(),
+            dims,
+            self.taxonomy(),
+            "semantics",
+        )?;
         for (name, m) in [
             ("mask_lidar", &self.mask_lidar),
             ("mask_camera", &self.mask_camera),
         ] {
-            check_binary(m, name)?;
+            check_binary(m.as_slice(), dims, name)?;
         }
         if let Some(infov) = &self.infov {
             if infov.dims() != dims {
@@ -115,7 +120,7 @@ impl OccLabel {
                     infov.dims()
                 ));
             }
-            check_binary(infov, "infov")?;
+            check_binary(infov.as_slice(), dims, "infov")?;
         }
         if let Some(go) = &self.go_instances
             && go.dims() != dims
@@ -138,15 +143,25 @@ pub fn histogram(values: &[u8], n: usize) -> Vec<u64> {
     full[..n].to_vec()
 }
 
-/// Fails naming the first voxel whose class id is outside the taxonomy.
-pub fn check_class_ids(a: &Dense3<u8>, taxonomy: &Taxonomy, what: &str) -> Result<(), String> {
+/// Fails naming the first voxel (of C-order `values` shaped `dims`) whose class id is outside
+/// the taxonomy.
+pub fn check_class_ids(
+    values: &[u8],
+    dims: [usize; 3],
+    taxonomy: &Taxonomy,
+    what: &str,
+) -> Result<(), String> {
     let n = taxonomy.num_classes() as u8;
-    if let Some(pos) = a.as_slice().iter().position(|&v| v >= n) {
-        let bad = a.as_slice().iter().filter(|&&v| v >= n).count();
-        let ijk = unflat(a.dims(), pos);
+    // A vectorised max first; the position is only searched for when something is wrong.
+    if values.iter().copied().max().unwrap_or(0) < n {
+        return Ok(());
+    }
+    if let Some(pos) = values.iter().position(|&v| v >= n) {
+        let bad = values.iter().filter(|&&v| v >= n).count();
+        let ijk = unflat(dims, pos);
         return Err(format!(
             "{what} has class id {} at voxel {ijk:?} ({bad} voxels out of range); {} ids are 0..{}",
-            a.as_slice()[pos],
+            values[pos],
             taxonomy.name,
             n - 1
         ));
@@ -154,13 +169,16 @@ pub fn check_class_ids(a: &Dense3<u8>, taxonomy: &Taxonomy, what: &str) -> Resul
     Ok(())
 }
 
-/// Fails naming the first element that is neither 0 nor 1.
-pub fn check_binary(a: &Dense3<u8>, what: &str) -> Result<(), String> {
-    if let Some(pos) = a.as_slice().iter().position(|&v| v > 1) {
+/// Fails naming the first element (of C-order `values` shaped `dims`) that is neither 0 nor 1.
+pub fn check_binary(values: &[u8], dims: [usize; 3], what: &str) -> Result<(), String> {
+    if values.iter().copied().max().unwrap_or(0) <= 1 {
+        return Ok(());
+    }
+    if let Some(pos) = values.iter().position(|&v| v > 1) {
         return Err(format!(
             "{what} holds {} at voxel {:?}; masks must be 0 or 1",
-            a.as_slice()[pos],
-            unflat(a.dims(), pos)
+            values[pos],
+            unflat(dims, pos)
         ));
     }
     Ok(())

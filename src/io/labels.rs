@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::npy::{DType, NpyArray, shape_str};
+use super::npy::{DType, NpyArray, element_i64, shape_str};
 use super::npz::{NpzReader, write_npz};
 use crate::error::{Error, Result};
 use crate::grid::{Dense3, GridSpec};
@@ -115,18 +115,26 @@ impl LabelFile {
         &self.path
     }
 
+    /// Shape of the arrays read so far.
+    pub fn dims(&self) -> Option<[usize; 3]> {
+        self.dims
+    }
+
     /// The release flavour detected from the keys.
     pub fn flavour(&self) -> Flavour {
         self.flavour
     }
 
-    fn raw(&mut self, layer: Layer) -> Result<(PathBuf, NpyArray)> {
+    fn raw(&mut self, layer: Layer, buffer: Vec<u8>) -> Result<(PathBuf, NpyArray)> {
         match &mut self.source {
-            Source::Npz(npz) => Ok((npz.path().to_path_buf(), npz.read(layer.key(self.flavour))?)),
+            Source::Npz(npz) => Ok((
+                npz.path().to_path_buf(),
+                npz.read_reusing(layer.key(self.flavour), buffer)?,
+            )),
             Source::Split(dir) => {
                 let file = dir.join(format!("{}.npz", layer.key(Flavour::Nuscenes)));
                 let mut npz = NpzReader::open(&file)?;
-                Ok((file, npz.read("arr_0")?))
+                Ok((file, npz.read_reusing("arr_0", buffer)?))
             }
         }
     }
@@ -146,7 +154,15 @@ impl LabelFile {
     /// Reads one layer as 0/1 masks or class ids (Waymo free 23 becomes 15), validating dtype,
     /// shape and values.
     pub fn read(&mut self, layer: Layer) -> Result<Dense3<u8>> {
-        let (file, array) = self.raw(layer)?;
+        let array = self.read_array(layer, Vec::new())?;
+        let dims = shape3(&array.shape).expect("validated");
+        Ok(Dense3::from_vec(dims, array.into_data()).expect("validated"))
+    }
+
+    /// [`LabelFile::read`] as a validated `uint8` array inflated into `buffer`'s allocation;
+    /// evaluation loops use it to read thousands of frames without allocating.
+    pub fn read_array(&mut self, layer: Layer, buffer: Vec<u8>) -> Result<NpyArray> {
+        let (file, array) = self.raw(layer, buffer)?;
         let key = layer.key(self.flavour);
         let dims = shape3(&array.shape).ok_or_else(|| {
             Error::bad_file(
@@ -171,19 +187,18 @@ impl LabelFile {
         }
         self.dims = Some(dims);
         let bad = |m: String| Error::bad_file(&file, m);
-        let dtype = array.dtype;
-        let out = match layer {
+        match layer {
             Layer::Semantics => {
-                if dtype != DType::U8 {
+                if array.dtype != DType::U8 {
                     return Err(bad(format!(
                         "'{key}' has dtype {}, expected uint8",
-                        dtype.numpy_name()
+                        array.dtype.numpy_name()
                     )));
                 }
-                let mut data = array.into_data();
+                let mut array = array;
                 if self.flavour == Flavour::Waymo {
                     let free = self.flavour.taxonomy().free_id();
-                    for v in &mut data {
+                    for v in array.data_mut() {
                         if *v == WAYMO_FREE_STORED {
                             *v = free;
                         } else if *v == free {
@@ -191,19 +206,17 @@ impl LabelFile {
                         }
                     }
                 }
-                let a = Dense3::from_vec(dims, data).map_err(&bad)?;
-                check_class_ids(&a, self.flavour.taxonomy(), key).map_err(|m| {
+                check_class_ids(array.data(), dims, self.flavour.taxonomy(), key).map_err(|m| {
                     if self.flavour == Flavour::Waymo {
                         bad(format!("{m} (free stored as {WAYMO_FREE_STORED})"))
                     } else {
                         bad(m)
                     }
                 })?;
-                a
+                Ok(array)
             }
-            _ => mask_from(array, self.flavour, key).map_err(&bad)?,
-        };
-        Ok(out)
+            _ => mask_from(array, self.flavour, key).map_err(bad),
+        }
     }
 
     /// The grid: from the optional `grid_range`/`voxel_size` keys, else the release grid that
@@ -295,24 +308,15 @@ fn shape3(shape: &[usize]) -> Option<[usize; 3]> {
 
 /// A mask as 0/1 bytes. nuScenes masks must be uint8 or bool holding 0/1; Waymo masks (dtypes
 /// unverified in the release) may be any integer type, non-zero meaning observed.
-fn mask_from(array: NpyArray, flavour: Flavour, key: &str) -> Result<Dense3<u8>, String> {
+fn mask_from(array: NpyArray, flavour: Flavour, key: &str) -> Result<NpyArray, String> {
     let dims = shape3(&array.shape).expect("checked by caller");
     match (flavour, array.dtype) {
-        (_, DType::U8 | DType::Bool) => {
-            let a = Dense3::from_vec(dims, array.into_data())?;
-            match flavour {
-                Flavour::Nuscenes => check_binary(&a, key).map(|_| a),
-                Flavour::Waymo => Ok(a.map(|v| u8::from(v != 0))),
-            }
+        (Flavour::Nuscenes, DType::U8 | DType::Bool) => {
+            check_binary(array.data(), dims, key)?;
+            Ok(array)
         }
         (Flavour::Waymo, t) if t.is_integer() => {
-            let size = t.size();
-            let data = array
-                .data()
-                .chunks_exact(size)
-                .map(|c| u8::from(c.iter().any(|&b| b != 0)))
-                .collect();
-            Dense3::from_vec(dims, data)
+            Ok(array.into_u8_with(|b| u8::from(b.iter().any(|&x| x != 0))))
         }
         (_, t) => Err(format!(
             "'{key}' has dtype {}, expected uint8 or bool",
@@ -378,6 +382,17 @@ pub fn load_prediction(
     flavour: Flavour,
     dims: [usize; 3],
 ) -> Result<Dense3<u8>> {
+    let array = read_prediction(path, flavour, dims, Vec::new())?;
+    Ok(Dense3::from_vec(dims, array.into_data()).expect("validated shape"))
+}
+
+/// [`load_prediction`] as a validated `uint8` array inflated into `buffer`'s allocation.
+pub fn read_prediction(
+    path: impl AsRef<Path>,
+    flavour: Flavour,
+    dims: [usize; 3],
+    buffer: Vec<u8>,
+) -> Result<NpyArray> {
     let path = path.as_ref();
     let mut npz = NpzReader::open(path)?;
     let key = PREDICTION_KEYS
@@ -390,7 +405,7 @@ pub fn load_prediction(
                 npz.keys().join(", ")
             ))
         })?;
-    let array = npz.read(key)?;
+    let array = npz.read_reusing(key, buffer)?;
     if shape3(&array.shape) != Some(dims) {
         return Err(npz.error(format!(
             "prediction '{key}' has shape {}, the ground truth is {}",
@@ -399,42 +414,39 @@ pub fn load_prediction(
         )));
     }
     let taxonomy = flavour.taxonomy();
+    let free = taxonomy.free_id();
+    let stored_free = match flavour {
+        Flavour::Waymo => WAYMO_FREE_STORED as i64,
+        Flavour::Nuscenes => free as i64,
+    };
     let n = taxonomy.num_classes() as i64;
-    let waymo = flavour == Flavour::Waymo;
-    let convert = |v: i64| -> Option<u8> {
-        match v {
-            v if waymo && v == WAYMO_FREE_STORED as i64 => Some(taxonomy.free_id()),
-            v if (0..n).contains(&v) => Some(v as u8),
-            _ => None,
-        }
-    };
-    let data: Vec<u8> = match array.dtype {
-        DType::U8 => array.into_data(),
-        t if t.is_integer() => {
-            let values = array.to_i64_vec().expect("integer dtype");
-            let mut out = Vec::with_capacity(values.len());
-            for v in values {
-                out.push(convert(v).unwrap_or(u8::MAX));
-            }
-            out
-        }
-        t => {
-            return Err(npz.error(format!(
-                "prediction '{key}' has dtype {}, expected an integer class id array",
-                t.numpy_name()
-            )));
-        }
-    };
-    let mut a = Dense3::from_vec(dims, data).map_err(|m| npz.error(m))?;
-    if waymo {
-        for v in a.as_mut_slice() {
-            if *v == WAYMO_FREE_STORED {
-                *v = taxonomy.free_id();
-            }
-        }
+    let dtype = array.dtype;
+    if !dtype.is_integer() {
+        return Err(npz.error(format!(
+            "prediction '{key}' has dtype {}, expected an integer class id array",
+            dtype.numpy_name()
+        )));
     }
-    check_class_ids(&a, taxonomy, &format!("prediction '{key}'")).map_err(|m| npz.error(m))?;
-    Ok(a)
+    // Out-of-range ids become 255 and are reported by the check below.
+    // Waymo predictions may hold free as stored (23) or as loaded (15).
+    let convert = |v: i64| match v {
+        v if v == stored_free => free,
+        v if (0..n).contains(&v) => v as u8,
+        _ => u8::MAX,
+    };
+    let mut array = array;
+    if dtype == DType::U8 {
+        if flavour == Flavour::Waymo {
+            for v in array.data_mut() {
+                *v = convert(*v as i64);
+            }
+        }
+    } else {
+        array = array.into_u8_with(|b| convert(element_i64(dtype, b)));
+    }
+    check_class_ids(array.data(), dims, taxonomy, &format!("prediction '{key}'"))
+        .map_err(|m| npz.error(m))?;
+    Ok(array)
 }
 
 /// Writes `label` atomically in its flavour's layout. Non-release grids get `grid_range` and

@@ -209,10 +209,36 @@ impl NpyArray {
         &self.raw[self.offset..]
     }
 
+    /// Element bytes, mutable.
+    pub fn data_mut(&mut self) -> &mut [u8] {
+        &mut self.raw[self.offset..]
+    }
+
     /// Takes the element bytes out.
     pub fn into_data(mut self) -> Vec<u8> {
         self.raw.drain(..self.offset);
         self.raw
+    }
+
+    /// Gives the whole buffer back (header included) for reuse by the next read.
+    pub fn into_buffer(self) -> Vec<u8> {
+        self.raw
+    }
+
+    /// Converts every element to one byte with `f` (given the element's little-endian bytes),
+    /// in place, and makes this a `uint8` array of the same shape.
+    pub fn into_u8_with(mut self, f: impl Fn(&[u8]) -> u8) -> NpyArray {
+        let size = self.dtype.size();
+        let n = self.len();
+        let o = self.offset;
+        for i in 0..n {
+            // Element i is read before byte o + i is written, and o + i <= o + i * size.
+            let v = f(&self.raw[o + i * size..o + (i + 1) * size]);
+            self.raw[o + i] = v;
+        }
+        self.raw.truncate(o + n);
+        self.dtype = DType::U8;
+        self
     }
 
     /// Number of elements.
@@ -258,7 +284,28 @@ impl NpyArray {
         if !self.dtype.is_integer() {
             return None;
         }
-        Some(self.to_f64_vec().into_iter().map(|v| v as i64).collect())
+        let s = self.dtype.size();
+        Some(
+            self.data()
+                .chunks_exact(s)
+                .map(|b| element_i64(self.dtype, b))
+                .collect(),
+        )
+    }
+}
+
+/// One little-endian element as `i64` (floats truncated toward zero).
+pub fn element_i64(dtype: DType, b: &[u8]) -> i64 {
+    match dtype {
+        DType::Bool | DType::U8 => b[0] as i64,
+        DType::I8 => b[0] as i8 as i64,
+        DType::U16 => u16::from_le_bytes([b[0], b[1]]) as i64,
+        DType::I16 => i16::from_le_bytes([b[0], b[1]]) as i64,
+        DType::U32 => u32::from_le_bytes(b.try_into().unwrap()) as i64,
+        DType::I32 => i32::from_le_bytes(b.try_into().unwrap()) as i64,
+        DType::U64 => u64::from_le_bytes(b.try_into().unwrap()).min(i64::MAX as u64) as i64,
+        DType::I64 => i64::from_le_bytes(b.try_into().unwrap()),
+        DType::F32 | DType::F64 => element_f64(dtype, b) as i64,
     }
 }
 

@@ -60,6 +60,12 @@ impl NpzReader {
 
     /// Inflates and parses array `key`.
     pub fn read(&mut self, key: &str) -> Result<NpyArray> {
+        self.read_reusing(key, Vec::new())
+    }
+
+    /// [`NpzReader::read`] into `buffer`'s allocation (see [`NpyArray::into_buffer`]), so that
+    /// loops over many files allocate nothing per array.
+    pub fn read_reusing(&mut self, key: &str, buffer: Vec<u8>) -> Result<NpyArray> {
         if !self.contains(key) {
             return Err(Error::bad_file(
                 &self.path,
@@ -69,24 +75,49 @@ impl NpzReader {
                 ),
             ));
         }
-        let name = format!("{key}.npy");
-        let mut entry = match self.archive.by_name(&name) {
-            Ok(e) => e,
-            Err(e) => {
-                return Err(Error::bad_file(
-                    &self.path,
-                    format!("cannot open array '{key}': {e}"),
-                ));
+        let raw = self
+            .inflate(&format!("{key}.npy"), buffer)
+            .map_err(|e| Error::bad_file(&self.path, format!("array '{key}' is corrupt ({e})")))?;
+        NpyArray::parse(raw).map_err(|m| Error::bad_file(&self.path, format!("array '{key}': {m}")))
+    }
+
+    /// The uncompressed bytes of entry `name`: deflated entries are inflated in one call into a
+    /// buffer of the recorded size and checked against the recorded CRC-32.
+    fn inflate(&mut self, name: &str, mut out: Vec<u8>) -> Result<Vec<u8>, String> {
+        let mut entry = self
+            .archive
+            .by_name_raw(name.as_bytes())
+            .map_err(|e| e.to_string())?;
+        let (size, crc) = (entry.size() as usize, entry.crc32());
+        let method = entry.compression();
+        let mut stored = Vec::with_capacity(entry.compressed_size() as usize);
+        entry.read_to_end(&mut stored).map_err(|e| e.to_string())?;
+        let data = match method {
+            zip::CompressionMethod::Stored => stored,
+            zip::CompressionMethod::Deflated => {
+                out.clear();
+                out.resize(size, 0);
+                let n = libdeflater::Decompressor::new()
+                    .deflate_decompress(&stored, &mut out)
+                    .map_err(|e| format!("inflate failed: {e:?}"))?;
+                if n != size {
+                    return Err(format!("inflated to {n} bytes, the archive records {size}"));
+                }
+                out
+            }
+            other => {
+                drop(entry);
+                out.clear();
+                let mut e = self.archive.by_name(name).map_err(|e| e.to_string())?;
+                e.read_to_end(&mut out)
+                    .map_err(|e| format!("{other:?} entry: {e}"))?;
+                return Ok(out);
             }
         };
-        let mut raw = Vec::with_capacity(entry.size().min(1 << 32) as usize);
-        entry.read_to_end(&mut raw).map_err(|e| {
-            Error::bad_file(
-                &self.path,
-                format!("array '{key}' is corrupt (inflate or checksum failed: {e})"),
-            )
-        })?;
-        NpyArray::parse(raw).map_err(|m| Error::bad_file(&self.path, format!("array '{key}': {m}")))
+        if libdeflater::crc32(&data) != crc {
+            return Err("CRC-32 mismatch".into());
+        }
+        Ok(data)
     }
 
     /// Reads `key` when present.

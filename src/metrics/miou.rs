@@ -3,6 +3,9 @@
 //! with zero union skipped (NaN), `mIoU = nanmean(IoU over all classes but free) * 100`. Free
 //! stays in the matrix, so free voxels predicted as a class are false positives of that class.
 
+/// Largest class count [`ConfusionMatrix::add`] handles (Occ3D has 18 and 16).
+pub const MAX_CLASSES: usize = 32;
+
 /// A square confusion matrix `counts[gt * n + pred]`.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
 pub struct ConfusionMatrix {
@@ -39,25 +42,52 @@ impl ConfusionMatrix {
     pub fn add(&mut self, gt: &[u8], pred: &[u8], mask: Option<&[u8]>) {
         assert_eq!(gt.len(), pred.len(), "gt and prediction sizes differ");
         let n = self.n;
-        let mut local = vec![0u64; 256 * 256];
+        assert!(n <= MAX_CLASSES, "at most {MAX_CLASSES} classes");
+        // Four tables used in turn: runs of equal (gt, pred) pairs, the common case, would
+        // otherwise wait on the previous increment of the same counter.
+        const TABLE: usize = MAX_CLASSES * MAX_CLASSES;
+        let mut local = vec![0u32; 4 * TABLE];
+        let mut turn = 0usize;
+        let mut count = |g: u8, p: u8| {
+            let (g, p) = (g as usize, p as usize);
+            if g < n && p < n {
+                local[turn * TABLE + g * MAX_CLASSES + p] += 1;
+                turn = (turn + 1) & 3;
+            }
+        };
         match mask {
             Some(mask) => {
                 assert_eq!(gt.len(), mask.len(), "gt and mask sizes differ");
-                for ((&g, &p), &m) in gt.iter().zip(pred).zip(mask) {
-                    if m != 0 {
-                        local[((g as usize) << 8) | p as usize] += 1;
+                // Evaluation masks are sparse and clustered: skip 8 voxels at a time.
+                const W: usize = 8;
+                let chunks = gt.len() / W;
+                const LOW7: u64 = 0x7f7f_7f7f_7f7f_7f7f;
+                for c in 0..chunks {
+                    let m = u64::from_le_bytes(mask[c * W..c * W + W].try_into().unwrap());
+                    // High bit of each byte set where that mask byte is non-zero.
+                    let mut set = (((m & LOW7) + LOW7) | m) & !LOW7;
+                    while set != 0 {
+                        let i = c * W + (set.trailing_zeros() / 8) as usize;
+                        count(gt[i], pred[i]);
+                        set &= set - 1;
+                    }
+                }
+                for i in chunks * W..gt.len() {
+                    if mask[i] != 0 {
+                        count(gt[i], pred[i]);
                     }
                 }
             }
             None => {
                 for (&g, &p) in gt.iter().zip(pred) {
-                    local[((g as usize) << 8) | p as usize] += 1;
+                    count(g, p);
                 }
             }
         }
         for g in 0..n {
             for p in 0..n {
-                self.counts[g * n + p] += local[(g << 8) | p];
+                let i = g * MAX_CLASSES + p;
+                self.counts[g * n + p] += (0..4).map(|t| local[t * TABLE + i] as u64).sum::<u64>();
             }
         }
     }

@@ -72,8 +72,10 @@ pub fn camera_observed(
         for &(c, v) in &rows[range] {
             let cam = &cameras[c];
             let origin = cam.center();
+            let m = cam.pixel_to_ray_matrix();
+            let row = m.y_axis * (v as f64 + 0.5) + m.z_axis;
             for u in (0..cam.width).step_by(stride as usize) {
-                let dir = cam.pixel_ray(u as f64 + 0.5, v as f64 + 0.5);
+                let dir = row + m.x_axis * (u as f64 + 0.5);
                 trace_until_occupied(grid, occ, origin, origin + dir * DEPTH_MAX, seen);
             }
         }
@@ -82,12 +84,10 @@ pub fn camera_observed(
 }
 
 fn trace_until_occupied(grid: &GridSpec, occ: &[u8], from: DVec3, to: DVec3, seen: &mut [u8]) {
-    for v in VoxelRay::new(grid, from, to) {
-        seen[v.flat] = 1;
-        if occ[v.flat] != 0 {
-            break;
-        }
-    }
+    VoxelRay::new(grid, from, to).for_each_flat(|f| {
+        seen[f] = 1;
+        occ[f] == 0
+    });
 }
 
 /// `mask_camera` = observed AND `mask_lidar`.

@@ -80,9 +80,10 @@ pub fn lidar_visibility(
             } else if !options.rays_of_points_outside_grid {
                 continue;
             }
-            for v in VoxelRay::new(grid, p, rays.origins[i].as_dvec3()) {
-                free[v.flat] = 1;
-            }
+            VoxelRay::new(grid, p, rays.origins[i].as_dvec3()).for_each_flat(|f| {
+                free[f] = 1;
+                true
+            });
         }
         hits
     });

@@ -48,6 +48,16 @@ fn voxel_units_length(g: &GridSpec, a: DVec3, b: DVec3) -> f64 {
 fn check(g: &GridSpec, a: DVec3, b: DVec3) {
     let got: Vec<_> = VoxelRay::new(g, a, b).collect();
     let set: HashSet<[usize; 3]> = got.iter().map(|v| v.ijk).collect();
+    let mut fast = Vec::new();
+    VoxelRay::new(g, a, b).for_each_flat(|f| {
+        fast.push(f);
+        true
+    });
+    assert_eq!(
+        fast,
+        got.iter().map(|v| v.flat).collect::<Vec<_>>(),
+        "for_each_flat = iterator"
+    );
     assert_eq!(set.len(), got.len(), "no voxel twice: {a} -> {b}");
     for v in &got {
         assert_eq!(v.flat, g.flat(v.ijk));

@@ -157,7 +157,7 @@ fn lidar_matches_sequential_reference() {
             free[vox.flat] = true;
         }
     }
-    for f in 0..g.len() {
+    for (f, &traversed) in free.iter().enumerate() {
         let expected = match counts.get(&f) {
             Some(c) => {
                 let best = (0..17)
@@ -165,7 +165,7 @@ fn lidar_matches_sequential_reference() {
                     .unwrap();
                 (2, best as u8)
             }
-            None if free[f] => (1, 17),
+            None if traversed => (1, 17),
             None => (0, 17),
         };
         assert_eq!(
