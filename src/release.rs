@@ -118,8 +118,8 @@ pub struct GtFrame {
     pub path: PathBuf,
 }
 
-/// Ground-truth frames under `root`: a single label file, a folder holding `gts/`, or a `gts`
-/// folder itself, laid out as `<scene>/<token>/labels.npz` (or the three-file form). Sorted.
+/// Ground-truth frames under `root`: a single label file (or a folder holding `labels.npz`), a
+/// folder holding `gts/`, or a `gts` folder itself, laid out as `<scene>/<token>/labels.npz` (or the three-file form). Sorted.
 pub fn find_gt_frames(root: &Path) -> Result<Vec<GtFrame>> {
     if root.is_file() {
         let token = root
@@ -134,6 +134,9 @@ pub fn find_gt_frames(root: &Path) -> Result<Vec<GtFrame>> {
             token,
             path: root.to_path_buf(),
         }]);
+    }
+    if root.join("labels.npz").is_file() {
+        return find_gt_frames(&root.join("labels.npz"));
     }
     let gts = if root.join("gts").is_dir() {
         root.join("gts")
