@@ -217,3 +217,32 @@ fn file_name(p: &Path) -> String {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keyframe_origins_in_the_current_ego_frame() {
+        // Two keyframes: the second 10 m further along global x, the ego yawed by 90 degrees.
+        let json = r#"{"scene_infos": {"scene-0001": {
+            "a": {"timestamp": 1, "ego_pose": {"translation": [100, 0, 0], "rotation": [0.7071067811865476, 0, 0, 0.7071067811865476]}, "gt_path": "gts/scene-0001/a/labels.npz", "prev": "", "next": "b"},
+            "b": {"timestamp": 2, "ego_pose": {"translation": [100, 10, 0], "rotation": [0.7071067811865476, 0, 0, 0.7071067811865476]}, "gt_path": "gts/scene-0001/b/labels.npz", "prev": "a", "next": ""}
+        }}}"#;
+        let ann: Annotations = serde_json::from_str(json).unwrap();
+        assert_eq!(ann.scene_of("b"), Some("scene-0001"));
+        let lidar = DVec3::new(1.0, 0.0, 1.8);
+        let o = ann.keyframe_lidar_origins("a", lidar).unwrap();
+        assert!(
+            (o[0] - lidar).length() < 1e-9,
+            "own keyframe: the LiDAR in its ego frame"
+        );
+        // Keyframe b is 10 m ahead along the ego's forward axis (global +y after the yaw).
+        assert!(
+            (o[1] - (lidar + DVec3::new(10.0, 0.0, 0.0))).length() < 1e-9,
+            "{:?}",
+            o[1]
+        );
+        assert!(ann.keyframe_lidar_origins("zzz", lidar).is_none());
+    }
+}
