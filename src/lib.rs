@@ -19,3 +19,4 @@ pub mod raycast;
 pub mod release;
 pub mod rng;
 pub mod visibility;
+pub mod scene;
