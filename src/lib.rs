@@ -18,5 +18,6 @@ pub mod metrics;
 pub mod raycast;
 pub mod release;
 pub mod rng;
-pub mod visibility;
 pub mod scene;
+pub mod synth;
+pub mod visibility;

@@ -4,6 +4,7 @@
 mod eval;
 mod format;
 mod info;
+mod synth;
 
 use std::process::ExitCode;
 
@@ -21,6 +22,7 @@ struct Cli {
 enum Command {
     Info(info::InfoArgs),
     Eval(eval::EvalArgs),
+    Synth(synth::SynthArgs),
 }
 
 /// Parses the arguments and runs the subcommand.
@@ -29,6 +31,7 @@ pub fn run() -> ExitCode {
     let result = match cli.command {
         Command::Info(a) => info::run(a),
         Command::Eval(a) => eval::run(a),
+        Command::Synth(a) => synth::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -42,7 +42,10 @@ pub struct NuScenes {
 }
 
 fn by_token<T>(records: Vec<T>, token: impl Fn(&T) -> &String) -> HashMap<String, T> {
-    records.into_iter().map(|r| (token(&r).clone(), r)).collect()
+    records
+        .into_iter()
+        .map(|r| (token(&r).clone(), r))
+        .collect()
 }
 
 impl NuScenes {
@@ -95,9 +98,10 @@ impl NuScenes {
             sample_data: by_token(sample_data, |r| &r.token),
             data_by_sample,
             ego_poses: by_token(read_table(dir, "ego_pose")?, |r: &EgoPoseRecord| &r.token),
-            calibrated: by_token(read_table(dir, "calibrated_sensor")?, |r: &CalibratedSensorRecord| {
-                &r.token
-            }),
+            calibrated: by_token(
+                read_table(dir, "calibrated_sensor")?,
+                |r: &CalibratedSensorRecord| &r.token,
+            ),
             sensors: by_token(read_table(dir, "sensor")?, |r: &SensorRecord| &r.token),
             annotations_by_sample,
             instances: by_token(read_table(dir, "instance")?, |r: &InstanceRecord| &r.token),
@@ -129,11 +133,17 @@ impl NuScenes {
         let cs = self
             .calibrated
             .get(&sd.calibrated_sensor_token)
-            .ok_or_else(|| self.dangling("sample_data", "sample_data", &sd.token, "calibrated_sensor"))?;
-        let sensor = self
-            .sensors
-            .get(&cs.sensor_token)
-            .ok_or_else(|| self.dangling("calibrated_sensor", "calibrated_sensor", &cs.token, "sensor"))?;
+            .ok_or_else(|| {
+                self.dangling("sample_data", "sample_data", &sd.token, "calibrated_sensor")
+            })?;
+        let sensor = self.sensors.get(&cs.sensor_token).ok_or_else(|| {
+            self.dangling(
+                "calibrated_sensor",
+                "calibrated_sensor",
+                &cs.token,
+                "sensor",
+            )
+        })?;
         Ok((cs, sensor))
     }
 
@@ -169,7 +179,11 @@ impl NuScenes {
     }
 
     /// Follows a `prev`/`next` chain of sample_data from `start`, `start` excluded.
-    fn chain<'a>(&'a self, start: &'a SampleDataRecord, forward: bool) -> Result<Vec<&'a SampleDataRecord>> {
+    fn chain<'a>(
+        &'a self,
+        start: &'a SampleDataRecord,
+        forward: bool,
+    ) -> Result<Vec<&'a SampleDataRecord>> {
         let mut out = Vec::new();
         let mut cur = start;
         loop {
@@ -177,12 +191,21 @@ impl NuScenes {
             if next.is_empty() {
                 return Ok(out);
             }
-            cur = self
-                .sample_data
-                .get(next)
-                .ok_or_else(|| self.dangling("sample_data", "sample_data", &cur.token, "prev/next sample_data"))?;
+            cur = self.sample_data.get(next).ok_or_else(|| {
+                self.dangling(
+                    "sample_data",
+                    "sample_data",
+                    &cur.token,
+                    "prev/next sample_data",
+                )
+            })?;
             if out.len() > self.sample_data.len() {
-                return Err(self.dangling("sample_data", "chain at", &cur.token, "end (the chain loops)"));
+                return Err(self.dangling(
+                    "sample_data",
+                    "chain at",
+                    &cur.token,
+                    "end (the chain loops)",
+                ));
             }
             out.push(cur);
         }
@@ -193,7 +216,10 @@ impl NuScenes {
         let scene = self.scenes.iter().find(|s| s.name == name).ok_or_else(|| {
             Error::bad_file(
                 self.table_dir.join("scene.json"),
-                format!("no scene named {name} (scenes: {})", self.scene_names().join(", ")),
+                format!(
+                    "no scene named {name} (scenes: {})",
+                    self.scene_names().join(", ")
+                ),
             )
         })?;
         let mut keyframes = Vec::new();
@@ -204,9 +230,11 @@ impl NuScenes {
                 .samples
                 .get(&token)
                 .ok_or_else(|| self.dangling("scene", "scene", &scene.token, "sample"))?;
-            let lidar = self.channel_data(&sample.token, LIDAR_CHANNEL)?.ok_or_else(|| {
-                self.dangling("sample_data", "sample", &sample.token, "LIDAR_TOP keyframe")
-            })?;
+            let lidar = self
+                .channel_data(&sample.token, LIDAR_CHANNEL)?
+                .ok_or_else(|| {
+                    self.dangling("sample_data", "sample", &sample.token, "LIDAR_TOP keyframe")
+                })?;
             lidar_tokens.push(lidar.token.clone());
             keyframes.push(Keyframe {
                 token: sample.token.clone(),
@@ -216,7 +244,12 @@ impl NuScenes {
                 cameras: self.cameras(&sample.token)?,
             });
             if keyframes.len() > self.samples.len() {
-                return Err(self.dangling("sample", "sample chain at", &sample.token, "end (the chain loops)"));
+                return Err(self.dangling(
+                    "sample",
+                    "sample chain at",
+                    &sample.token,
+                    "end (the chain loops)",
+                ));
             }
             token = sample.next.clone();
         }
@@ -235,7 +268,10 @@ impl NuScenes {
             }
         };
         for (kf, lidar) in keyframes.iter_mut().zip(&lidar_tokens) {
-            kf.lidar = sweeps.iter().position(|s| &s.token == lidar).expect("keyframe sweep in chain");
+            kf.lidar = sweeps
+                .iter()
+                .position(|s| &s.token == lidar)
+                .expect("keyframe sweep in chain");
         }
         Ok(Sequence {
             name: scene.name.clone(),
@@ -248,10 +284,14 @@ impl NuScenes {
     fn boxes(&self, sample: &str) -> Result<Vec<Box3>> {
         let mut out = Vec::new();
         for a in self.annotations_by_sample.get(sample).into_iter().flatten() {
-            let inst = self
-                .instances
-                .get(&a.instance_token)
-                .ok_or_else(|| self.dangling("sample_annotation", "sample_annotation", &a.token, "instance"))?;
+            let inst = self.instances.get(&a.instance_token).ok_or_else(|| {
+                self.dangling(
+                    "sample_annotation",
+                    "sample_annotation",
+                    &a.token,
+                    "instance",
+                )
+            })?;
             let cat = self
                 .categories
                 .get(&inst.category_token)
@@ -279,7 +319,10 @@ impl NuScenes {
             if k.len() != 3 || k.iter().any(|r| r.len() != 3) {
                 return Err(Error::bad_file(
                     self.table_dir.join("calibrated_sensor.json"),
-                    format!("calibrated_sensor {} of {channel} has no 3x3 camera_intrinsic", cs.token),
+                    format!(
+                        "calibrated_sensor {} of {channel} has no 3x3 camera_intrinsic",
+                        cs.token
+                    ),
                 ));
             }
             let semantic = self
@@ -310,15 +353,29 @@ fn find_version(root: &Path) -> Result<PathBuf> {
     let mut found: Vec<PathBuf> = std::fs::read_dir(root)
         .map_err(|e| Error::io(root, e))?
         .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_dir() && p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("v1.0-")))
+        .filter(|p| {
+            p.is_dir()
+                && p.file_name()
+                    .is_some_and(|n| n.to_string_lossy().starts_with("v1.0-"))
+        })
         .collect();
     found.sort();
     match found.len() {
         1 => Ok(found.remove(0)),
-        0 => Err(Error::bad_file(root, "no v1.0-* table folder: not a nuScenes dataset root")),
+        0 => Err(Error::bad_file(
+            root,
+            "no v1.0-* table folder: not a nuScenes dataset root",
+        )),
         _ => Err(Error::bad_file(
             root,
-            format!("several table folders ({}); choose one with --version", found.iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect::<Vec<_>>().join(", ")),
+            format!(
+                "several table folders ({}); choose one with --version",
+                found
+                    .iter()
+                    .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
         )),
     }
 }

@@ -71,10 +71,7 @@ pub fn read_lidarseg(path: &Path, n_points: usize) -> Result<Vec<u8>> {
     if labels.len() != n_points {
         return Err(Error::bad_file(
             path,
-            format!(
-                "{} labels for a cloud of {n_points} points",
-                labels.len()
-            ),
+            format!("{} labels for a cloud of {n_points} points", labels.len()),
         ));
     }
     if let Some(i) = labels.iter().position(|&l| l >= 32) {

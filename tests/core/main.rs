@@ -6,4 +6,5 @@ mod eval;
 mod label_files;
 mod numpy_interop;
 mod raycast_reference;
+mod synth_scenes;
 mod visibility;

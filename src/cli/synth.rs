@@ -1,0 +1,102 @@
+//! `occ3d-studio synth`: generate a synthetic driving scene in the nuScenes layout.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use super::format::thousands;
+use crate::error::{Error, Result};
+use crate::synth::{SynthConfig, generate};
+
+/// Generate a synthetic driving sequence with exact ground truth, in the nuScenes v1.0 layout.
+///
+/// A procedural street (road with lanes, raised sidewalks and curbs, terrain, a parking pad,
+/// buildings, walls, fences, trees, poles, signs, barriers, cones, parked and moving cars, a
+/// truck, a bus, a trailer, a construction vehicle whose arm sticks out of its box, walking
+/// pedestrians, cyclists, motorcycles and unlabelled general objects) is driven through by a car
+/// with a 32-beam spinning LiDAR and six cameras. Writes `v1.0-mini/*.json`, `samples/`,
+/// `sweeps/`, `lidarseg/`, `semantic2d/<camera>/<token>.png` (Occ3D ids, 255 = sky),
+/// `truth/<scene>/<token>/labels.npz` (exact occupancy and masks from true lines of sight) and
+/// `synth-report.json`. The same options always give byte-identical files.
+#[derive(clap::Args, Debug)]
+pub struct SynthArgs {
+    /// Output folder (the nuScenes dataroot).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Seed of the street layout, traffic and noise.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Length of the drive in seconds (keyframes every 0.5 s).
+    #[arg(long, default_value_t = 4.0)]
+    pub seconds: f64,
+    /// LiDAR rate in Hz; even (keyframes are at 2 Hz). nuScenes: 20.
+    #[arg(long, default_value_t = 20)]
+    pub lidar_hz: u32,
+    /// Camera image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "800x450")]
+    pub size: String,
+    /// Move the sensor during each LiDAR sweep (motion distortion).
+    #[arg(long)]
+    pub lidar_motion: bool,
+    /// LiDAR range noise, standard deviation in metres.
+    #[arg(long, default_value_t = 0.02)]
+    pub range_noise: f64,
+    /// Probability that a LiDAR return is lost.
+    #[arg(long, default_value_t = 0.03)]
+    pub dropout: f64,
+    /// Error of the recorded ego poses: translation sigma in metres.
+    #[arg(long, default_value_t = 0.0)]
+    pub pose_noise_m: f64,
+    /// Error of the recorded ego poses: yaw sigma in degrees.
+    #[arg(long, default_value_t = 0.0)]
+    pub pose_noise_deg: f64,
+    /// LiDAR-camera calibration error: rotation sigma of the recorded camera extrinsics, degrees.
+    #[arg(long, default_value_t = 0.0)]
+    pub calibration_error_deg: f64,
+    /// LiDAR-camera calibration error: translation sigma of the recorded extrinsics, metres.
+    #[arg(long, default_value_t = 0.0)]
+    pub calibration_error_m: f64,
+    /// Pedestrians' arm swing amplitude in degrees (non-rigid motion; 0 = rigid).
+    #[arg(long, default_value_t = 25.0)]
+    pub arm_swing: f64,
+    /// Also write truth on a finer grid (`labels_fine.npz`) with this voxel size in metres.
+    #[arg(long)]
+    pub fine_truth_voxel: Option<f64>,
+}
+
+fn parse_size(s: &str) -> Result<[u32; 2]> {
+    let bad = || Error::Invalid(format!("--size {s}: expected WIDTHxHEIGHT, e.g. 800x450"));
+    let (w, h) = s.split_once('x').ok_or_else(bad)?;
+    Ok([w.parse().map_err(|_| bad())?, h.parse().map_err(|_| bad())?])
+}
+
+pub fn run(a: SynthArgs) -> Result<()> {
+    let config = SynthConfig {
+        seed: a.seed,
+        seconds: a.seconds,
+        lidar_hz: a.lidar_hz,
+        image_size: parse_size(&a.size)?,
+        lidar_motion: a.lidar_motion,
+        range_noise: a.range_noise,
+        dropout: a.dropout,
+        pose_noise: [a.pose_noise_m, a.pose_noise_deg],
+        calibration_error: [a.calibration_error_deg, a.calibration_error_m],
+        arm_swing_deg: a.arm_swing,
+        fine_truth_voxel: a.fine_truth_voxel,
+        ..SynthConfig::default()
+    };
+    let start = Instant::now();
+    let report = generate(&config, &a.out)?;
+    let points: usize = report.keyframes.iter().map(|k| k.lidar_points).sum();
+    println!(
+        "wrote scene {} to {}: {} sweeps, {} keyframes ({} keyframe points, {} boxes), {:.1} MB in {:.1} s",
+        report.scene,
+        a.out.display(),
+        report.sweeps,
+        report.keyframes.len(),
+        thousands(points as u64),
+        report.keyframes.iter().map(|k| k.boxes).sum::<usize>(),
+        report.bytes as f64 / 1e6,
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}

@@ -1,0 +1,105 @@
+//! A spinning 32-beam LiDAR modelled on the nuScenes HDL-32E: beams from +10.67 to -30.67 degrees
+//! (1.33 degree spacing), 1084 columns per turn, returns up to 100 m with range noise and
+//! dropout; the sensor pose may move during the sweep.
+
+use glam::DVec3;
+
+use super::bvh::Bvh;
+use crate::geometry::Pose;
+use crate::rng::Rng;
+use crate::scene::points::LidarPoint;
+
+/// Beam count.
+pub const BEAMS: usize = 32;
+/// Columns (firings) per revolution.
+pub const COLUMNS: usize = 1084;
+/// Maximum range, m.
+pub const MAX_RANGE: f64 = 100.0;
+
+/// Elevation of beam `b` in radians (beam 0 highest).
+pub fn elevation(b: usize) -> f64 {
+    (10.67 - 1.33 * b as f64).to_radians()
+}
+
+/// Sensor-frame unit direction of beam `b` at column `c` (column 0 looks along sensor +x).
+pub fn direction(b: usize, c: usize) -> DVec3 {
+    let el = elevation(b);
+    let az = std::f64::consts::TAU * c as f64 / COLUMNS as f64;
+    DVec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin())
+}
+
+/// Noise model of a scan.
+#[derive(Clone, Copy, Debug)]
+pub struct Noise {
+    /// Standard deviation of the range, m.
+    pub range_sigma: f64,
+    /// Probability that a return is lost.
+    pub dropout: f64,
+}
+
+/// One return: the point in the sensor frame, its lidarseg class and the object it hit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Return {
+    /// The point (sensor frame), intensity and ring.
+    pub point: LidarPoint,
+    /// Lidarseg class of the surface hit.
+    pub class: u8,
+    /// Index of the object hit.
+    pub object: u32,
+}
+
+/// Scans `world` (posed for this sweep) from `sensor_at(fraction)`, the sensor -> street pose
+/// at each fraction `[0, 1)` of the revolution; with `noise` None the scan is ideal (no noise,
+/// no dropout). Rays that hit nothing give no return.
+pub fn scan(
+    world: &Bvh,
+    sensor_at: &dyn Fn(f64) -> Pose,
+    noise: Option<(Noise, &mut Rng)>,
+) -> Vec<Return> {
+    let mut noise = noise;
+    let mut out = Vec::with_capacity(BEAMS * COLUMNS);
+    for c in 0..COLUMNS {
+        let pose = sensor_at(c as f64 / COLUMNS as f64);
+        for b in 0..BEAMS {
+            let d_sensor = direction(b, c);
+            let d = pose.transform_vector(d_sensor);
+            let Some(h) = world.cast(pose.translation, d, MAX_RANGE) else {
+                continue;
+            };
+            let mut range = h.hit.t;
+            if let Some((n, rng)) = noise.as_mut() {
+                if rng.f64() < n.dropout {
+                    continue;
+                }
+                range += rng.normal() * n.range_sigma;
+            }
+            let part = world.parts()[h.part];
+            let p = d_sensor * range;
+            let incidence = h.hit.normal.dot(-d).clamp(0.0, 1.0);
+            let intensity = (reflectivity(part.class) * (0.3 + 0.7 * incidence) * 255.0).round();
+            out.push(Return {
+                point: LidarPoint {
+                    xyz: [p.x as f32, p.y as f32, p.z as f32],
+                    intensity: intensity as f32,
+                    ring: b as f32,
+                },
+                class: part.class,
+                object: part.object,
+            });
+        }
+    }
+    out
+}
+
+/// Relative reflectivity by lidarseg class (road markings aside, asphalt is dark, signs bright).
+fn reflectivity(class: u8) -> f64 {
+    use super::world::class::*;
+    match class {
+        DRIVEABLE => 0.08,
+        SIDEWALK | OTHER_FLAT => 0.15,
+        TERRAIN | VEGETATION => 0.2,
+        CAR | TRUCK | BUS | TRAILER | CONSTRUCTION | MOTORCYCLE | BICYCLE => 0.35,
+        BARRIER | TRAFFIC_CONE => 0.6,
+        _ => 0.25,
+    }
+}

@@ -1,0 +1,391 @@
+//! Synthetic driving scenes with exact ground truth: a procedural street ([`world`]), a spinning
+//! LiDAR ([`lidar`]) and six cameras ([`camera`]) ray cast against the same solids, exact
+//! occupancy ([`truth`]), all written in the nuScenes v1.0 layout ([`writer`]) so that every
+//! reader of nuScenes, ours and the official devkit, reads them.
+
+pub mod bvh;
+pub mod camera;
+pub mod lidar;
+pub mod rig;
+pub mod solid;
+mod tables_out;
+pub mod truth;
+pub mod world;
+mod writer;
+
+use std::path::Path;
+
+use glam::{DQuat, DVec3, Vec3};
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::geometry::{PinholeCamera, Pose};
+use crate::grid::GridSpec;
+use crate::label::{Flavour, OccLabel};
+use crate::rng::Rng;
+use crate::taxonomy::{OCC3D_NUSCENES, lidarseg_index_to_occ3d};
+use crate::visibility::{
+    CameraVisibilityOptions, LidarRays, LidarVisibilityOptions, camera_mask, camera_observed,
+    lidar_visibility,
+};
+use bvh::{Bvh, Part};
+use world::World;
+
+pub use writer::SynthReport;
+
+/// Everything that shapes a generated scene. Same config, same bytes.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SynthConfig {
+    /// Seed of the street layout, traffic and sensor noise.
+    pub seed: u64,
+    /// Length of the drive in seconds.
+    pub seconds: f64,
+    /// LiDAR rate in Hz (nuScenes: 20); keyframes come at 2 Hz, so it must be even.
+    pub lidar_hz: u32,
+    /// Camera image width and height in pixels.
+    pub image_size: [u32; 2],
+    /// Move the sensor during each sweep (rolling-shutter-like LiDAR motion).
+    pub lidar_motion: bool,
+    /// LiDAR range noise (standard deviation, m).
+    pub range_noise: f64,
+    /// Probability that a LiDAR return is lost.
+    pub dropout: f64,
+    /// Error of the recorded ego poses: translation sigma (m) and yaw sigma (degrees).
+    pub pose_noise: [f64; 2],
+    /// Error of the recorded camera extrinsics: rotation sigma (degrees), translation sigma (m).
+    pub calibration_error: [f64; 2],
+    /// Amplitude of the pedestrians' arm swing in degrees (0 = rigid bodies).
+    pub arm_swing_deg: f64,
+    /// Also write truth on a finer grid with this voxel size (same range).
+    pub fine_truth_voxel: Option<f64>,
+    /// Sweeps on either side of a keyframe whose ideal rays define the truth LiDAR mask.
+    pub truth_window: usize,
+}
+
+impl Default for SynthConfig {
+    fn default() -> Self {
+        SynthConfig {
+            seed: 0,
+            seconds: 4.0,
+            lidar_hz: 20,
+            image_size: [800, 450],
+            lidar_motion: false,
+            range_noise: 0.02,
+            dropout: 0.03,
+            pose_noise: [0.0, 0.0],
+            calibration_error: [0.0, 0.0],
+            arm_swing_deg: 25.0,
+            fine_truth_voxel: None,
+            truth_window: 10,
+        }
+    }
+}
+
+impl SynthConfig {
+    fn validate(&self) -> Result<()> {
+        let bad = |m: &str| Err(Error::Invalid(format!("synth: {m}")));
+        if !(self.seconds.is_finite() && self.seconds > 0.0 && self.seconds <= 60.0) {
+            return bad("--seconds must be in (0, 60]");
+        }
+        if self.lidar_hz < 2 || !self.lidar_hz.is_multiple_of(2) || self.lidar_hz > 40 {
+            return bad("--lidar-hz must be even, 2..40 (keyframes are at 2 Hz)");
+        }
+        if self.image_size.iter().any(|&s| !(16..=4096).contains(&s)) {
+            return bad("image sides must be 16..4096 pixels");
+        }
+        let knobs = [
+            self.range_noise,
+            self.dropout,
+            self.pose_noise[0],
+            self.pose_noise[1],
+            self.calibration_error[0],
+            self.calibration_error[1],
+            self.arm_swing_deg,
+        ];
+        if knobs.iter().any(|v| !v.is_finite() || *v < 0.0) || self.dropout >= 1.0 {
+            return bad("noise knobs must be finite and non-negative, dropout below 1");
+        }
+        if let Some(v) = self.fine_truth_voxel
+            && GridSpec::from_range(GridSpec::OCC3D_NUSCENES.range(), [v; 3]).is_err()
+        {
+            return bad("--fine-truth-voxel must divide 80 m and 6.4 m (e.g. 0.2 or 0.1)");
+        }
+        Ok(())
+    }
+}
+
+/// The synthetic street's frame placed in a "global" frame away from the origin, so that
+/// readers must apply the poses.
+fn street_to_global() -> Pose {
+    Pose {
+        rotation: DQuat::from_rotation_z(0.4),
+        translation: DVec3::new(612.0, 1187.0, 0.0),
+    }
+}
+
+/// One simulated LiDAR sweep.
+struct SimSweep {
+    time: f64,
+    returns: Vec<lidar::Return>,
+}
+
+/// One simulated camera image.
+struct SimImage {
+    time: f64,
+    rendered: camera::Rendered,
+}
+
+/// An annotated object at a keyframe, in the street frame.
+struct SimBox {
+    object: usize,
+    pose: Pose,
+    num_lidar_pts: u32,
+}
+
+/// One simulated keyframe.
+struct SimKeyframe {
+    sweep: usize,
+    boxes: Vec<SimBox>,
+    images: Vec<SimImage>,
+    truth: OccLabel,
+    fine_truth: Option<OccLabel>,
+}
+
+/// Everything a scene consists of before it is written.
+struct Simulation {
+    world: World,
+    sweeps: Vec<SimSweep>,
+    keyframes: Vec<SimKeyframe>,
+    cameras: Vec<PinholeCamera>,
+}
+
+/// Generates the scene of `config` under `out` (created if needed) and reports what it wrote.
+pub fn generate(config: &SynthConfig, out: &Path) -> Result<SynthReport> {
+    config.validate()?;
+    let sim = simulate(config)?;
+    writer::write(config, &sim, out)
+}
+
+fn simulate(config: &SynthConfig) -> Result<Simulation> {
+    let world = World::generate(config.seed, config.seconds, config.arm_swing_deg);
+    let hz = config.lidar_hz as f64;
+    let n_sweeps = (config.seconds * hz).round() as usize + 1;
+    let noise = lidar::Noise {
+        range_sigma: config.range_noise,
+        dropout: config.dropout,
+    };
+    let lidar_ext = rig::lidar_to_ego();
+    let sweeps: Vec<SimSweep> = (0..n_sweeps)
+        .into_par_iter()
+        .map(|i| {
+            let time = i as f64 / hz;
+            let bvh = Bvh::new(world.parts_at(time));
+            let sensor_at = |f: f64| {
+                let t = if config.lidar_motion {
+                    time + f / hz
+                } else {
+                    time
+                };
+                world.ego.pose(t).compose(&lidar_ext)
+            };
+            let mut rng = Rng::new(mix(config.seed, 1, i as u64));
+            SimSweep {
+                time,
+                returns: lidar::scan(&bvh, &sensor_at, Some((noise, &mut rng))),
+            }
+        })
+        .collect();
+    let cameras = rig::cameras(config.image_size[0], config.image_size[1]);
+    let per_key = (config.lidar_hz / 2) as usize;
+    let keyframes = (0..n_sweeps)
+        .step_by(per_key)
+        .collect::<Vec<_>>()
+        .into_par_iter()
+        .map(|i| keyframe(config, &world, &sweeps, &cameras, i))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(Simulation {
+        world,
+        sweeps,
+        keyframes,
+        cameras,
+    })
+}
+
+/// Camera `c` fires `c * 8 ms` after the keyframe LiDAR, as nuScenes' cameras fire in turn.
+fn image_time(keyframe_time: f64, c: usize) -> f64 {
+    keyframe_time + 0.008 * c as f64
+}
+
+/// Objects farther than this from the ego get no box.
+const ANNOTATION_RANGE: f64 = 60.0;
+
+fn keyframe(
+    config: &SynthConfig,
+    world: &World,
+    sweeps: &[SimSweep],
+    cameras: &[PinholeCamera],
+    i: usize,
+) -> Result<SimKeyframe> {
+    let time = sweeps[i].time;
+    let ego = world.ego.pose(time);
+    let lidar_pose = ego.compose(&rig::lidar_to_ego());
+    let points_street: Vec<DVec3> = sweeps[i]
+        .returns
+        .iter()
+        .map(|r| lidar_pose.transform_point(Vec3::from(r.point.xyz).as_dvec3()))
+        .collect();
+    let boxes = world
+        .objects
+        .iter()
+        .enumerate()
+        .filter_map(|(o, obj)| {
+            let a = obj.annotation?;
+            let base = obj.pose(time);
+            if (base.translation - ego.translation).length() > ANNOTATION_RANGE {
+                return None;
+            }
+            let pose = base.compose(&Pose {
+                rotation: DQuat::IDENTITY,
+                translation: DVec3::new(0.0, 0.0, a.size[2] / 2.0),
+            });
+            let inv = pose.inverse();
+            let num = points_street
+                .iter()
+                .filter(|p| {
+                    let l = inv.transform_point(**p);
+                    l.x.abs() <= a.size[1] / 2.0
+                        && l.y.abs() <= a.size[0] / 2.0
+                        && l.z.abs() <= a.size[2] / 2.0
+                })
+                .count() as u32;
+            Some(SimBox {
+                object: o,
+                pose,
+                num_lidar_pts: num,
+            })
+        })
+        .collect();
+    let images = cameras
+        .iter()
+        .enumerate()
+        .map(|(c, cam)| {
+            let t = image_time(time, c);
+            // The cameras sit above the body and see nothing of the ego car.
+            let ego_object = world.objects.len() as u32;
+            let bvh = Bvh::new(
+                world
+                    .parts_at(t)
+                    .into_iter()
+                    .filter(|p| p.object != ego_object)
+                    .collect(),
+            );
+            SimImage {
+                time: t,
+                rendered: camera::render(&bvh, cam, &world.ego.pose(t)),
+            }
+        })
+        .collect();
+    let truth = truth_label(config, world, sweeps, cameras, i, GridSpec::OCC3D_NUSCENES)?;
+    let fine_truth = match config.fine_truth_voxel {
+        Some(v) => Some(truth_label(
+            config,
+            world,
+            sweeps,
+            cameras,
+            i,
+            GridSpec::from_range(GridSpec::OCC3D_NUSCENES.range(), [v; 3])
+                .map_err(Error::Invalid)?,
+        )?),
+        None => None,
+    };
+    Ok(SimKeyframe {
+        sweep: i,
+        boxes,
+        images,
+        truth,
+        fine_truth,
+    })
+}
+
+/// Exact semantics, and masks from the true lines of sight: the ideal (noise-free) rays of the
+/// sweeps within `truth_window` of the keyframe, cast from their sensor origins into the
+/// keyframe's geometry, and the cameras' pixel rays.
+fn truth_label(
+    config: &SynthConfig,
+    world: &World,
+    sweeps: &[SimSweep],
+    cameras: &[PinholeCamera],
+    i: usize,
+    grid: GridSpec,
+) -> Result<OccLabel> {
+    let time = sweeps[i].time;
+    let street_to_ego = world.ego.pose(time).inverse();
+    let parts = world.parts_at(time);
+    let ego_object = world.objects.len() as u32;
+    let in_ego: Vec<Part> = parts
+        .iter()
+        .map(|p| Part {
+            shape: p.shape.transformed(&street_to_ego),
+            ..*p
+        })
+        .collect();
+    let semantics = truth::voxelize(&grid, &in_ego, ego_object);
+    let bvh = Bvh::new(parts);
+    let (mut points, mut origins, mut labels) = (Vec::new(), Vec::new(), Vec::new());
+    let lo = i.saturating_sub(config.truth_window);
+    let hi = (i + config.truth_window).min(sweeps.len() - 1);
+    for s in &sweeps[lo..=hi] {
+        let sensor = world.ego.pose(s.time).compose(&rig::lidar_to_ego());
+        let origin = street_to_ego.transform_point(sensor.translation).as_vec3();
+        for c in 0..lidar::COLUMNS {
+            for b in 0..lidar::BEAMS {
+                let d = sensor.transform_vector(lidar::direction(b, c));
+                let (end, label) = match bvh.cast(sensor.translation, d, lidar::MAX_RANGE) {
+                    Some(h) if bvh.parts()[h.part].object == ego_object => continue,
+                    Some(h) => (
+                        sensor.translation + d * h.hit.t,
+                        lidarseg_index_to_occ3d(bvh.parts()[h.part].class).unwrap_or(0),
+                    ),
+                    None => (sensor.translation + d * lidar::MAX_RANGE, 0),
+                };
+                // Nudge hits just inside the surface so they fall in the voxel of the solid.
+                let end = street_to_ego.transform_point(end + d * 1e-4);
+                points.push(end.as_vec3());
+                origins.push(origin);
+                labels.push(label);
+            }
+        }
+    }
+    let rays = LidarRays {
+        points: &points,
+        origins: &origins,
+        labels: &labels,
+    };
+    let options = LidarVisibilityOptions {
+        rays_of_points_outside_grid: true,
+    };
+    let mask_lidar = lidar_visibility(&grid, &OCC3D_NUSCENES, rays, options)?.mask();
+    let free = OCC3D_NUSCENES.free_id();
+    let occupancy = semantics.map(|s| u8::from(s != free));
+    let observed = camera_observed(
+        &grid,
+        &occupancy,
+        cameras,
+        CameraVisibilityOptions::default(),
+    )?;
+    let mask_camera = camera_mask(&observed, &mask_lidar)?;
+    Ok(OccLabel {
+        mask_lidar,
+        mask_camera,
+        semantics,
+        ..OccLabel::empty(grid, Flavour::Nuscenes)
+    })
+}
+
+/// A seed for stream `kind`, item `i` of the scene seeded `seed`.
+fn mix(seed: u64, kind: u64, i: u64) -> u64 {
+    let mut r = Rng::new(
+        seed ^ kind.wrapping_mul(0x9e37_79b9_7f4a_7c15) ^ i.wrapping_mul(0xd1b5_4a32_d192_ed03),
+    );
+    r.next_u64()
+}

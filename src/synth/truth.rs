@@ -1,0 +1,112 @@
+//! Exact occupancy of a keyframe from the true geometry: every voxel is sampled at 4 x 4 x 4
+//! points; a voxel is occupied when any sample lies inside a solid, and takes the Occ3D class
+//! held by most of its inside samples (ties: lowest id). The ego body is left out, as the release
+//! leaves the ego's own voxels free.
+
+use super::bvh::Part;
+use crate::grid::{Dense3, GridSpec};
+use crate::taxonomy::{OCC3D_NUSCENES, lidarseg_index_to_occ3d};
+
+/// Samples per voxel edge.
+pub const SAMPLES: usize = 4;
+
+/// Occ3D semantics of `parts` (given in the grid's frame) on `grid`; parts of object
+/// `skip_object` (the ego) are ignored.
+pub fn voxelize(grid: &GridSpec, parts: &[Part], skip_object: u32) -> Dense3<u8> {
+    let scored = OCC3D_NUSCENES.num_scored();
+    let mut counts = vec![0u8; grid.len() * scored];
+    for part in parts.iter().filter(|p| p.object != skip_object) {
+        let id = lidarseg_index_to_occ3d(part.class).unwrap_or(0) as usize;
+        let (lo, hi) = part.shape.aabb();
+        let range: Option<[(usize, usize); 3]> = (0..3)
+            .map(|k| {
+                let a = ((lo[k] - grid.min[k]) / grid.voxel_size[k])
+                    .floor()
+                    .max(0.0);
+                let b = ((hi[k] - grid.min[k]) / grid.voxel_size[k])
+                    .floor()
+                    .min(grid.dims[k] as f64 - 1.0);
+                (a <= b).then_some((a as usize, b as usize))
+            })
+            .collect::<Option<Vec<_>>>()
+            .map(|v| [v[0], v[1], v[2]]);
+        let Some([(i0, i1), (j0, j1), (k0, k1)]) = range else {
+            continue;
+        };
+        for i in i0..=i1 {
+            for j in j0..=j1 {
+                for k in k0..=k1 {
+                    let inside = inside_samples(grid, [i, j, k], part);
+                    if inside > 0 {
+                        let c = &mut counts[grid.flat([i, j, k]) * scored + id];
+                        *c = c.saturating_add(inside);
+                    }
+                }
+            }
+        }
+    }
+    let free = OCC3D_NUSCENES.free_id();
+    let data = counts
+        .chunks_exact(scored)
+        .map(|c| {
+            let (best, n) =
+                c.iter().enumerate().fold(
+                    (free as usize, 0u8),
+                    |b, (i, &n)| if n > b.1 { (i, n) } else { b },
+                );
+            if n == 0 { free } else { best as u8 }
+        })
+        .collect();
+    Dense3::from_vec(grid.dims, data).expect("grid-sized")
+}
+
+fn inside_samples(grid: &GridSpec, ijk: [usize; 3], part: &Part) -> u8 {
+    let mut n = 0u8;
+    for a in 0..SAMPLES {
+        for b in 0..SAMPLES {
+            for c in 0..SAMPLES {
+                let f = |k: usize, s: usize| {
+                    grid.min[k]
+                        + (ijk[k] as f64 + (s as f64 + 0.5) / SAMPLES as f64) * grid.voxel_size[k]
+                };
+                let p = glam::DVec3::new(f(0, a), f(1, b), f(2, c));
+                n += part.shape.contains(p) as u8;
+            }
+        }
+    }
+    n
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::synth::solid::Shape;
+    use glam::{DQuat, DVec3};
+
+    #[test]
+    fn a_box_fills_exactly_its_voxels() {
+        let grid = GridSpec {
+            min: [0.0; 3],
+            voxel_size: [1.0; 3],
+            dims: [6, 6, 6],
+        };
+        // A car box from (1, 1, 0) to (3, 2, 1): voxels i in 1..3, j = 1, k = 0.
+        let car = Part {
+            shape: Shape::Box {
+                center: DVec3::new(2.0, 1.5, 0.5),
+                half: DVec3::new(1.0, 0.5, 0.5),
+                rotation: DQuat::IDENTITY,
+            },
+            class: 17,
+            object: 0,
+        };
+        let ego = Part { object: 9, ..car };
+        let s = voxelize(&grid, &[car, ego], 9);
+        let occupied: Vec<[usize; 3]> = (0..grid.len())
+            .filter(|&f| s.as_slice()[f] != 17)
+            .map(|f| grid.unflat(f))
+            .collect();
+        assert_eq!(occupied, vec![[1, 1, 0], [2, 1, 0]]);
+        assert_eq!(s.get([1, 1, 0]), 4, "vehicle.car is Occ3D car");
+    }
+}

@@ -1,0 +1,167 @@
+//! Synthetic scenes: determinism, and our nuScenes reader reading back what the generator
+//! reports.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use glam::Vec3;
+use occ3d_studio::io::load_label;
+use occ3d_studio::scene::nuscenes::{CAMERA_CHANNELS, NuScenes};
+use occ3d_studio::synth::{SynthConfig, SynthReport, generate};
+
+use crate::common::TempDir;
+
+/// A small scene: 1 s at 10 Hz (3 keyframes, 11 sweeps), small images.
+pub fn small_config(seed: u64) -> SynthConfig {
+    SynthConfig {
+        seed,
+        seconds: 1.0,
+        lidar_hz: 10,
+        image_size: [160, 90],
+        truth_window: 3,
+        ..SynthConfig::default()
+    }
+}
+
+fn files(root: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                out.insert(
+                    p.strip_prefix(root).unwrap().to_path_buf(),
+                    std::fs::read(&p).unwrap(),
+                );
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn same_seed_same_bytes_other_seed_other_street() {
+    let a = TempDir::new("synth-a");
+    let b = TempDir::new("synth-b");
+    let c = TempDir::new("synth-c");
+    generate(&small_config(3), &a.0).unwrap();
+    generate(&small_config(3), &b.0).unwrap();
+    generate(&small_config(4), &c.0).unwrap();
+    let (fa, fb, fc) = (files(&a.0), files(&b.0), files(&c.0));
+    assert_eq!(fa.keys().collect::<Vec<_>>(), fb.keys().collect::<Vec<_>>());
+    for (k, v) in &fa {
+        assert!(v == &fb[k], "{} differs between two runs", k.display());
+    }
+    let scene = |f: &BTreeMap<PathBuf, Vec<u8>>| f[Path::new("v1.0-mini/scene.json")].clone();
+    assert_ne!(scene(&fa), scene(&fc), "another seed gives another street");
+}
+
+#[test]
+fn reader_reads_back_what_the_generator_wrote() {
+    let dir = TempDir::new("synth-read");
+    let report: SynthReport = generate(&small_config(5), &dir.0).unwrap();
+    let ds = NuScenes::open(&dir.0, None).unwrap();
+    assert_eq!(ds.scene_names(), vec![report.scene.as_str()]);
+    let seq = ds.sequence(&report.scene).unwrap();
+    assert_eq!(seq.sweeps.len(), report.sweeps);
+    assert_eq!(seq.keyframes.len(), report.keyframes.len());
+    for w in seq.sweeps.windows(2) {
+        assert!(w[0].timestamp < w[1].timestamp, "sweeps in time order");
+    }
+    for (kf, rep) in seq.keyframes.iter().zip(&report.keyframes) {
+        assert_eq!(kf.token, rep.token);
+        let sweep = &seq.sweeps[kf.lidar];
+        assert!(sweep.is_key_frame);
+        assert_eq!(sweep.token, rep.lidar_token);
+        let points = sweep.load_points().unwrap();
+        assert_eq!(points.len(), rep.lidar_points);
+        let labels = sweep
+            .load_lidarseg(points.len())
+            .unwrap()
+            .expect("keyframes have lidarseg");
+        assert!(labels.iter().all(|&l| l < 32));
+        assert_eq!(kf.boxes.len(), rep.boxes);
+        let names: Vec<&str> = kf.cameras.iter().map(|c| c.camera.name.as_str()).collect();
+        assert_eq!(names, CAMERA_CHANNELS.to_vec());
+        let tokens: Vec<&String> = kf.cameras.iter().map(|c| &c.token).collect();
+        assert_eq!(tokens, rep.camera_tokens.iter().collect::<Vec<_>>());
+        for cam in &kf.cameras {
+            assert!(
+                cam.image_path.is_file() && cam.semantic_path.as_ref().is_some_and(|p| p.is_file())
+            );
+            assert_eq!((cam.camera.width, cam.camera.height), (160, 90));
+        }
+        let truth =
+            load_label(dir.join(&format!("truth/{}/{}/labels.npz", report.scene, kf.token)))
+                .unwrap();
+        let occupied = truth
+            .semantics
+            .as_slice()
+            .iter()
+            .filter(|&&s| s != 17)
+            .count();
+        assert_eq!(occupied, rep.truth_occupied);
+        // Road points of the keyframe sweep lie at the ground: the poses place them right.
+        let pose = sweep.sensor_to_global();
+        let ego = sweep.ego_to_global.inverse();
+        let road: Vec<f64> = points
+            .iter()
+            .zip(&labels)
+            .filter(|(_, l)| **l == 24)
+            .map(|(p, _)| {
+                ego.transform_point(pose.transform_point(Vec3::from(p.xyz).as_dvec3()))
+                    .z
+            })
+            .collect();
+        assert!(road.len() > 1000, "many road returns");
+        let mean = road.iter().sum::<f64>() / road.len() as f64;
+        assert!(
+            mean.abs() < 0.05,
+            "road at z = 0 in the ego frame, got {mean}"
+        );
+    }
+}
+
+#[test]
+fn reader_rejects_broken_datasets() {
+    let dir = TempDir::new("synth-broken");
+    let report = generate(&small_config(6), &dir.0).unwrap();
+    // A point file whose size is not a whole number of points.
+    let ds = NuScenes::open(&dir.0, None).unwrap();
+    let seq = ds.sequence(&report.scene).unwrap();
+    let sweep = &seq.sweeps[1];
+    let mut bytes = std::fs::read(&sweep.points_path).unwrap();
+    bytes.truncate(bytes.len() - 7);
+    std::fs::write(&sweep.points_path, &bytes).unwrap();
+    let e = sweep.load_points().unwrap_err().to_string();
+    assert!(
+        e.contains("20-byte") && e.contains(&sweep.points_path.display().to_string()),
+        "{e}"
+    );
+    // A lidarseg file of the wrong length.
+    let kf = &seq.sweeps[seq.keyframes[0].lidar];
+    let n = kf.load_points().unwrap().len();
+    let e = kf.load_lidarseg(n + 1).unwrap_err().to_string();
+    assert!(e.contains("labels for a cloud of"), "{e}");
+    // A dangling token.
+    let sd = dir.join("v1.0-mini/sample_data.json");
+    let text = std::fs::read_to_string(&sd).unwrap();
+    let calib = &text[text.find("\"calibrated_sensor_token\": \"").unwrap() + 28..][..32];
+    std::fs::write(&sd, text.replace(calib, "ffffffffffffffffffffffffffffffff")).unwrap();
+    let e = NuScenes::open(&dir.0, None)
+        .unwrap()
+        .sequence(&report.scene)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("missing calibrated_sensor") && e.contains("sample_data.json"),
+        "{e}"
+    );
+    // A missing table.
+    std::fs::remove_file(dir.join("v1.0-mini/ego_pose.json")).unwrap();
+    let e = NuScenes::open(&dir.0, None).err().unwrap().to_string();
+    assert!(e.contains("ego_pose.json"), "{e}");
+}
