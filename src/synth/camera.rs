@@ -112,7 +112,8 @@ fn material(fine: u8, object: u32, p: DVec3, n: DVec3) -> [f64; 3] {
             let dash = (p.x.rem_euclid(6.0)) < 3.0;
             let centre = p.y.abs() < 0.12;
             let lane = (p.y.abs() - 3.5).abs() < 0.08 && dash;
-            if centre || lane {
+            let edge = (p.y.abs() - 7.0).abs() < 0.08;
+            if centre || lane || edge {
                 [235.0, 235.0, 225.0]
             } else {
                 tint([85.0, 87.0, 92.0], grain)

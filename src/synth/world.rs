@@ -235,7 +235,8 @@ fn ego_body() -> Vec<LocalPart> {
 }
 
 /// Road and cross-section widths (street frame, y).
-const ROAD_HALF: f64 = 7.0;
+/// Four 3.5 m traffic lanes (|y| < 7) and a 2 m parking strip on each side.
+const ROAD_HALF: f64 = 9.0;
 const SIDEWALK: f64 = 3.0;
 const STRIP: f64 = 2.5;
 
@@ -402,7 +403,7 @@ impl Builder {
 
     /// Trash bins, a shopping cart, a board and a banner: class `static.other`, no boxes.
     fn general_objects(&mut self, side: f64) {
-        let y = side * (ROAD_HALF + SIDEWALK - 0.6);
+        let y = side * (ROAD_HALF + SIDEWALK - 0.35);
         let mut x = self.x_min + self.r.range(5.0, 15.0);
         while x < self.x_max {
             match self.r.below(4) {
@@ -422,7 +423,7 @@ impl Builder {
         }
         // One banner across two poles over the sidewalk.
         let bx_ = self.r.range(self.x_min + 20.0, self.x_max - 20.0);
-        let yb = side * (ROAD_HALF + SIDEWALK / 2.0);
+        let yb = side * (ROAD_HALF + SIDEWALK + STRIP / 2.0);
         self.stat(vec![
             cyl([bx_ - 1.6, yb], 0.15, 0.05, 0.05, 3.2, class::STATIC_OTHER),
             cyl([bx_ + 1.6, yb], 0.15, 0.05, 0.05, 3.2, class::STATIC_OTHER),
@@ -445,10 +446,34 @@ impl Builder {
     /// Vehicles, pedestrians, cyclists, barriers and cones.
     fn traffic(&mut self, ego: &EgoPath) {
         let span = self.x_max - self.x_min;
+        // A construction zone: trailer, construction vehicle with its arm sticking out of its box,
+        // barriers and cones.
+        let zx = self
+            .r
+            .range(self.x_min + 0.3 * span, self.x_max - 0.3 * span);
+        let zs = if self.r.below(2) == 0 { 1.0 } else { -1.0 };
+        self.annotated(
+            trailer(),
+            [zx - 14.0, zs * (ROAD_HALF + 1.5)],
+            0.0,
+            0.0,
+            ann("vehicle.trailer", "vehicle.parked", [2.5, 8.0, 3.2]),
+        );
+        self.annotated(
+            construction_vehicle(),
+            [zx, zs * (ROAD_HALF + 2.0)],
+            0.0,
+            0.0,
+            ann("vehicle.construction", "vehicle.parked", [2.6, 5.5, 2.8]),
+        );
         let mut x = self.x_min + 5.0;
         // Parked cars on both lane edges, a parked motorcycle now and then.
         while x < self.x_max - 5.0 {
             for side in [1.0, -1.0] {
+                let in_zone = side == zs && (x - zx).abs() < 24.0;
+                if in_zone {
+                    continue;
+                }
                 if self.r.below(3) > 0 {
                     let (l, w) = (self.r.range(4.0, 4.8), self.r.range(1.7, 1.95));
                     let yaw = if side > 0.0 {
@@ -456,7 +481,7 @@ impl Builder {
                     } else {
                         0.0
                     };
-                    let at = [x + self.r.range(-1.0, 1.0), side * 5.6];
+                    let at = [x + self.r.range(-1.0, 1.0), side * 8.0];
                     self.annotated(
                         car(l, w),
                         at,
@@ -467,7 +492,7 @@ impl Builder {
                 } else if self.r.below(2) == 0 {
                     self.annotated(
                         motorcycle(),
-                        [x, side * (ROAD_HALF + 0.9)],
+                        [x, side * 8.0],
                         0.3 * side,
                         0.0,
                         ann("vehicle.motorcycle", "cycle.without_rider", [0.8, 2.1, 1.3]),
@@ -516,26 +541,6 @@ impl Builder {
                 x += self.r.range(18.0, 40.0);
             }
         }
-        // A construction zone: trailer, construction vehicle with its arm sticking out of its box,
-        // barriers and cones.
-        let zx = self
-            .r
-            .range(self.x_min + 0.3 * span, self.x_max - 0.3 * span);
-        let zs = if self.r.below(2) == 0 { 1.0 } else { -1.0 };
-        self.annotated(
-            trailer(),
-            [zx - 14.0, zs * (ROAD_HALF + 1.5)],
-            0.0,
-            0.0,
-            ann("vehicle.trailer", "vehicle.parked", [2.5, 8.0, 3.2]),
-        );
-        self.annotated(
-            construction_vehicle(),
-            [zx, zs * (ROAD_HALF + 2.0)],
-            0.0,
-            0.0,
-            ann("vehicle.construction", "vehicle.parked", [2.6, 5.5, 2.8]),
-        );
         for i in 0..5 {
             let bxp = zx - 6.0 + i as f64 * 2.1;
             self.annotated(
@@ -566,7 +571,7 @@ impl Builder {
                 } else {
                     std::f64::consts::PI
                 };
-                let y = side * (ROAD_HALF + self.r.range(0.8, SIDEWALK - 0.4));
+                let y = side * (ROAD_HALF + self.r.range(1.1, 2.0));
                 let speed = self.r.range(1.0, 1.6);
                 self.annotated(
                     pedestrian(),
@@ -589,7 +594,7 @@ impl Builder {
             let speed = self.r.range(3.0, 5.0);
             self.annotated(
                 cyclist(),
-                [x, side * (ROAD_HALF - 0.8)],
+                [x, side * 6.6],
                 yaw,
                 speed,
                 ann("vehicle.bicycle", "cycle.with_rider", [0.7, 1.8, 1.8]),

@@ -6,6 +6,24 @@ use occ3d_studio::io::npy::{DType, NpyArray};
 use occ3d_studio::rng::Rng;
 use occ3d_studio::{Dense3, Flavour, GridSpec, OccLabel};
 
+/// A `python3` of the test environment (numpy and the nuScenes devkit, pinned in
+/// `tests/python/requirements.txt`), created under `target/py-venv` on first use.
+pub fn python() -> std::process::Command {
+    static READY: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    let python = READY.get_or_init(|| {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+        let venv = root.join("target/py-venv");
+        let status = std::process::Command::new("bash")
+            .arg(root.join("tests/python/setup-venv.sh"))
+            .arg(&venv)
+            .status()
+            .expect("bash runs tests/python/setup-venv.sh");
+        assert!(status.success(), "could not create the Python test environment (needs python3 with venv and access to PyPI)");
+        venv.join("bin/python")
+    });
+    std::process::Command::new(python)
+}
+
 /// The real Occ3D-nuScenes frame in `../shared`.
 pub fn real_sample() -> PathBuf {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))

@@ -106,7 +106,7 @@ for f in sorted(glob.glob(os.path.join(root, 'gts', '*', '*', 'labels.npz'))):
 iou = np.diag(hist) / (hist.sum(1) + hist.sum(0) - np.diag(hist))
 print(repr(float(np.nanmean(iou[:17]) * 100)))
 "#;
-    let out = std::process::Command::new("python3")
+    let out = crate::common::python()
         .args(["-c", script])
         .arg(&d.dir.0)
         .arg(d.dir.join("pred"))

@@ -1,25 +1,23 @@
 //! Files we write load in numpy with the same keys, dtypes, shapes and values, and files numpy
 //! writes (compressed or not, bool masks, int64 predictions, Fortran order) load here or fail
-//! clearly. Needs `python3` with numpy (`.ci/run` installs it).
-
-use std::process::Command;
+//! clearly. Runs numpy from the test environment (`common::python`).
 
 use occ3d_studio::Flavour;
 use occ3d_studio::io::labels::load_prediction;
 use occ3d_studio::io::{load_label, save_label};
 
-use crate::common::{TempDir, random_label};
+use crate::common::{TempDir, python, random_label};
 
-fn python(script: &str, args: &[&std::path::Path]) -> String {
-    let out = Command::new("python3")
+fn run_python(script: &str, args: &[&std::path::Path]) -> String {
+    let out = python()
         .arg("-c")
         .arg(script)
         .args(args)
         .output()
-        .expect("python3 must be installed for the numpy interop tests");
+        .expect("the test Python runs");
     assert!(
         out.status.success(),
-        "python failed (is numpy installed? `python3 -m pip install numpy`):\n{}",
+        "python failed:\n{}",
         String::from_utf8_lossy(&out.stderr)
     );
     String::from_utf8(out.stdout).unwrap()
@@ -41,7 +39,7 @@ for k in sorted(d.files):
     a = d[k]
     print(k, a.dtype, a.shape, int(a.astype(np.int64).sum()), int((a.astype(np.int64) * np.arange(a.size).reshape(a.shape) % 1000003).sum()), a.flags['C_CONTIGUOUS'])
 "#;
-    let out = python(script, &[&path]);
+    let out = run_python(script, &[&path]);
     let checksum = |v: &[u8]| -> (i64, i64) {
         let sum = v.iter().map(|&x| x as i64).sum();
         let weighted = v
@@ -84,7 +82,7 @@ np.savez_compressed(os.path.join(out, 'fortran.npz'), semantics=np.asfortranarra
 np.savez_compressed(os.path.join(out, 'pred.npz'), pred=sem.astype(np.int64))
 print(int(sem.sum()), int(lidar.sum()), int(cam.sum()))
 "#;
-    let out = python(script, &[&dir.0]);
+    let out = run_python(script, &[&dir.0]);
     let nums: Vec<u64> = out.split_whitespace().map(|s| s.parse().unwrap()).collect();
     for name in ["compressed.npz", "stored_bool.npz"] {
         let label = load_label(dir.join(name)).unwrap();
