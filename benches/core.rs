@@ -5,7 +5,10 @@
 //! - evaluation of 1000 compressed frames against a straightforward numpy implementation run on
 //!   the same files in the same invocation [>= 10x its frames per second].
 //!
-//! `cargo bench --bench core [-- lidar|camera|eval]`. Medians of repeated runs are printed.
+//! - generating the bundled sample scene [<= 60 s], and loading one keyframe with its +-10 sweeps
+//!   through the nuScenes reader.
+//!
+//! `cargo bench --bench core [-- lidar|camera|eval|scene]`. Medians of repeated runs are printed.
 
 use std::path::Path;
 use std::time::Instant;
@@ -17,6 +20,8 @@ use occ3d_studio::io::npy::{DType, NpyArray};
 use occ3d_studio::io::npz::write_npz;
 use occ3d_studio::io::{load_label, save_label};
 use occ3d_studio::rng::Rng;
+use occ3d_studio::scene::nuscenes::NuScenes;
+use occ3d_studio::synth::{SynthConfig, generate};
 use occ3d_studio::taxonomy::OCC3D_NUSCENES;
 use occ3d_studio::visibility::{
     CameraVisibilityOptions, LidarRays, camera_observed, lidar_visibility,
@@ -336,6 +341,50 @@ fn walk_size(dir: &Path) -> u64 {
         .sum()
 }
 
+fn bench_scene() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/bench-scene");
+    let bundled = SynthConfig {
+        seed: 1,
+        seconds: 1.5,
+        lidar_hz: 10,
+        ..SynthConfig::default()
+    };
+    let (gen_ms, _) = median_ms(3, || {
+        generate(&bundled, &dir.join("bundled")).unwrap();
+    });
+    println!(
+        "synth bundled sample scene (1.5 s, 10 Hz, 6 cameras 800x450): median {gen_ms:.0} ms (3 runs)"
+    );
+    // A nuScenes-rate scene: 2 s at 20 Hz, the middle keyframe has +-10 sweeps.
+    let root = dir.join("nuscenes-rate");
+    generate(
+        &SynthConfig {
+            seed: 2,
+            seconds: 2.0,
+            ..SynthConfig::default()
+        },
+        &root,
+    )
+    .unwrap();
+    let mut loaded = 0;
+    let (load_ms, min) = median_ms(7, || {
+        let ds = NuScenes::open(&root, None).unwrap();
+        let seq = ds.sequence(ds.scene_names()[0]).unwrap();
+        let kf = &seq.keyframes[seq.keyframes.len() / 2];
+        loaded = 0;
+        for s in &seq.sweeps[kf.lidar - 10..=kf.lidar + 10] {
+            let points = s.load_points().unwrap();
+            if let Some(labels) = s.load_lidarseg(points.len()).unwrap() {
+                assert_eq!(labels.len(), points.len());
+            }
+            loaded += points.len();
+        }
+    });
+    println!(
+        "reader: open tables + sequence + keyframe with +-10 sweeps ({loaded} points): median {load_ms:.1} ms (min {min:.1}, 7 runs)"
+    );
+}
+
 fn main() {
     let filter: Vec<String> = std::env::args()
         .skip(1)
@@ -353,5 +402,8 @@ fn main() {
     }
     if want("eval") {
         bench_eval(&sample);
+    }
+    if want("scene") {
+        bench_scene();
     }
 }

@@ -313,13 +313,21 @@ impl Builder {
     fn roadside(&mut self, side: f64) {
         let front = ROAD_HALF + SIDEWALK + STRIP;
         let mut x = self.x_min;
+        let mut slot = 0;
         while x < self.x_max {
             let width = self.r.range(8.0, 24.0);
             let depth = self.r.range(8.0, 16.0);
             let height = self.r.range(4.0, 18.0);
             let setback = self.r.range(0.0, 3.0);
             let yc = side * (front + setback + depth / 2.0);
-            match self.r.below(10) {
+            // Every street has at least one wall and one fence: the first slot of each side.
+            let kind = match slot {
+                0 if side > 0.0 => 0,
+                0 => 1,
+                _ => self.r.below(10),
+            };
+            slot += 1;
+            match kind {
                 0 => {
                     // A gap closed by a wall.
                     self.stat(vec![bx(
@@ -405,8 +413,11 @@ impl Builder {
     fn general_objects(&mut self, side: f64) {
         let y = side * (ROAD_HALF + SIDEWALK - 0.35);
         let mut x = self.x_min + self.r.range(5.0, 15.0);
+        let mut spot = 0;
         while x < self.x_max {
-            match self.r.below(4) {
+            // Bins, a cart and a board in turn, so that every street has each.
+            spot += 1;
+            match spot % 4 {
                 0 | 1 => self.stat(vec![bx([x, y, 0.65], [0.6, 0.6, 1.0], class::STATIC_OTHER)]),
                 2 => self.stat(vec![
                     bx([x, y, 0.6], [0.9, 0.55, 0.5], class::STATIC_OTHER),
@@ -474,7 +485,9 @@ impl Builder {
                 if in_zone {
                     continue;
                 }
-                if self.r.below(3) > 0 {
+                // The first parking spot on the left holds a motorcycle.
+                let first_spot = x == self.x_min + 5.0 && side > 0.0;
+                if !first_spot && self.r.below(3) > 0 {
                     let (l, w) = (self.r.range(4.0, 4.8), self.r.range(1.7, 1.95));
                     let yaw = if side > 0.0 {
                         std::f64::consts::PI
@@ -489,7 +502,7 @@ impl Builder {
                         0.0,
                         ann("vehicle.car", "vehicle.parked", [w, l, 1.6]),
                     );
-                } else if self.r.below(2) == 0 {
+                } else if first_spot || self.r.below(2) == 0 {
                     self.annotated(
                         motorcycle(),
                         [x, side * 8.0],
@@ -510,8 +523,17 @@ impl Builder {
         for lane in [1.75, -5.25, 5.25] {
             let dir = if lane > 0.0 { -1.0 } else { 1.0 };
             let mut x = self.x_min + self.r.range(0.0, 15.0);
+            let mut first = true;
             while x < self.x_max {
-                let pick = self.r.below(7);
+                // Every street has a truck and a bus near the ego: the first vehicles of the outer
+                // lanes past 10 m ahead of its start.
+                let forced = first && x > ego.x0 + 10.0;
+                let pick = match (forced, lane) {
+                    (true, -5.25) => 5,
+                    (true, 5.25) => 6,
+                    _ => self.r.below(7),
+                };
+                first &= !forced;
                 let (cat, _) = if pick < 5 {
                     kinds[0]
                 } else if pick == 5 {

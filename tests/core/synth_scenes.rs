@@ -184,3 +184,89 @@ fn the_official_devkit_reads_a_generated_scene() {
     );
     assert_eq!(text.lines().count(), 3, "one line per keyframe:\n{text}");
 }
+
+#[test]
+fn every_object_kind_of_the_street_is_there() {
+    let dir = TempDir::new("synth-kinds");
+    let report = generate(&small_config(8), &dir.0).unwrap();
+    let read = |t: &str| -> Vec<serde_json::Value> {
+        serde_json::from_str(
+            &std::fs::read_to_string(dir.join(&format!("v1.0-mini/{t}.json"))).unwrap(),
+        )
+        .unwrap()
+    };
+    let names: BTreeMap<String, String> = read("category")
+        .iter()
+        .map(|c| {
+            (
+                c["token"].as_str().unwrap().to_string(),
+                c["name"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    let kinds: std::collections::BTreeSet<String> = read("instance")
+        .iter()
+        .map(|i| names[i["category_token"].as_str().unwrap()].clone())
+        .collect();
+    for k in [
+        "vehicle.car",
+        "vehicle.truck",
+        "vehicle.bus.rigid",
+        "vehicle.trailer",
+        "vehicle.construction",
+        "vehicle.motorcycle",
+        "vehicle.bicycle",
+        "human.pedestrian.adult",
+        "movable_object.barrier",
+        "movable_object.trafficcone",
+    ] {
+        assert!(kinds.contains(k), "no {k} annotated: {kinds:?}");
+    }
+    // Stuff and general objects (others) are in the truth.
+    let kf = &report.keyframes[1];
+    let truth =
+        load_label(dir.join(&format!("truth/{}/{}/labels.npz", report.scene, kf.token))).unwrap();
+    let hist = truth.class_histogram();
+    for (id, name) in [
+        (0, "others"),
+        (11, "driveable_surface"),
+        (12, "other_flat"),
+        (13, "sidewalk"),
+        (14, "terrain"),
+        (15, "manmade"),
+        (16, "vegetation"),
+    ] {
+        assert!(hist[id] > 0, "no {name} voxels in the truth");
+    }
+}
+
+/// The options of the bundled scene; `sample-scenes/README.md` gives the same as a command.
+fn bundled_config() -> SynthConfig {
+    SynthConfig {
+        seed: 1,
+        seconds: 1.5,
+        lidar_hz: 10,
+        ..SynthConfig::default()
+    }
+}
+
+#[test]
+fn bundled_sample_scene_regenerates_byte_identically() {
+    let bundled = Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes/synth-0001");
+    let dir = TempDir::new("synth-bundled");
+    generate(&bundled_config(), &dir.0).unwrap();
+    let (want, got) = (files(&bundled), files(&dir.0));
+    let generated: Vec<&PathBuf> = got.keys().collect();
+    assert_eq!(
+        want.keys().filter(|k| got.contains_key(*k)).count(),
+        generated.len(),
+        "every generated file is bundled"
+    );
+    for (k, v) in &got {
+        assert!(
+            want[k] == *v,
+            "{} differs from the bundled scene: regenerate it (sample-scenes/README.md)",
+            k.display()
+        );
+    }
+}
