@@ -238,24 +238,6 @@ fn prediction(truth: &Dense3<u8>, seed: u64) -> Dense3<u8> {
     out
 }
 
-const NUMPY_EVAL: &str = r#"
-import sys, os, glob, time, numpy as np
-root, pred = sys.argv[1], sys.argv[2]
-files = sorted(glob.glob(os.path.join(root, 'gts', '*', '*', 'labels.npz')))
-t = time.perf_counter()
-hist = np.zeros((18, 18), dtype=np.int64)
-for f in files:
-    gt = np.load(f)
-    token = os.path.basename(os.path.dirname(f))
-    p = np.load(os.path.join(pred, token + '.npz'))['semantics']
-    m = gt['mask_camera'].astype(bool)
-    a, b = gt['semantics'][m], p[m]
-    k = (a >= 0) & (a < 18)
-    hist += np.bincount(18 * a[k].astype(int) + b[k], minlength=18 ** 2).reshape(18, 18)
-iou = np.diag(hist) / (hist.sum(1) + hist.sum(0) - np.diag(hist))
-print(time.perf_counter() - t, np.nanmean(iou[:17]) * 100)
-"#;
-
 fn bench_eval(sample: &Path) {
     // The frames are written once and kept under target/ for later runs.
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/bench-eval-1000");
@@ -294,15 +276,26 @@ fn bench_eval(sample: &Path) {
             .miou()
             .unwrap();
     });
+    // The numpy of the test environment (tests/python/requirements.txt).
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let python = root.join("target/py-venv/bin/python");
+    let setup = std::process::Command::new("bash")
+        .arg(root.join("tests/python/setup-venv.sh"))
+        .status();
+    assert!(
+        setup.is_ok_and(|s| s.success()),
+        "tests/python/setup-venv.sh failed"
+    );
     let mut numpy_s = Vec::new();
     let mut numpy_miou = 0.0;
     for _ in 0..3 {
-        let out = std::process::Command::new("python3")
-            .args(["-c", NUMPY_EVAL])
+        let out = std::process::Command::new(&python)
+            .arg(root.join("tests/python/official_miou.py"))
             .arg(&dir)
             .arg(dir.join("pred"))
+            .arg("semantics")
             .output()
-            .expect("python3 + numpy");
+            .expect("the test Python runs");
         assert!(
             out.status.success(),
             "{}",

@@ -311,16 +311,10 @@ pub fn element_i64(dtype: DType, b: &[u8]) -> i64 {
 
 fn element_f64(dtype: DType, b: &[u8]) -> f64 {
     match dtype {
-        DType::Bool | DType::U8 => b[0] as f64,
-        DType::I8 => b[0] as i8 as f64,
-        DType::U16 => u16::from_le_bytes([b[0], b[1]]) as f64,
-        DType::I16 => i16::from_le_bytes([b[0], b[1]]) as f64,
-        DType::U32 => u32::from_le_bytes(b.try_into().unwrap()) as f64,
-        DType::I32 => i32::from_le_bytes(b.try_into().unwrap()) as f64,
-        DType::U64 => u64::from_le_bytes(b.try_into().unwrap()) as f64,
-        DType::I64 => i64::from_le_bytes(b.try_into().unwrap()) as f64,
         DType::F32 => f32::from_le_bytes(b.try_into().unwrap()) as f64,
         DType::F64 => f64::from_le_bytes(b.try_into().unwrap()),
+        DType::U64 => u64::from_le_bytes(b.try_into().unwrap()) as f64,
+        _ => element_i64(dtype, b) as f64,
     }
 }
 

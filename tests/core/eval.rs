@@ -1,5 +1,7 @@
 //! Dataset evaluation against an independent per-class count and the official numpy formula.
 
+use std::path::Path;
+
 use occ3d_studio::eval::{EvalOptions, MaskKind, evaluate};
 use occ3d_studio::io::npy::{DType, NpyArray};
 use occ3d_studio::io::npz::write_npz;
@@ -91,25 +93,12 @@ fn miou_matches_independent_counts_for_every_mask() {
 #[test]
 fn miou_matches_the_official_numpy_formula() {
     let d = dataset(3);
-    let script = r#"
-import sys, glob, os, numpy as np
-root, pred = sys.argv[1], sys.argv[2]
-hist = np.zeros((18, 18))
-for f in sorted(glob.glob(os.path.join(root, 'gts', '*', '*', 'labels.npz'))):
-    gt = np.load(f)
-    token = os.path.basename(os.path.dirname(f))
-    p = np.load(os.path.join(pred, token + '.npz'))['arr_0']
-    m = gt['mask_camera'].astype(bool)
-    a, b = gt['semantics'][m], p[m]
-    k = (a >= 0) & (a < 18)
-    hist += np.bincount(18 * a[k].astype(int) + b[k], minlength=18 ** 2).reshape(18, 18)
-iou = np.diag(hist) / (hist.sum(1) + hist.sum(0) - np.diag(hist))
-print(repr(float(np.nanmean(iou[:17]) * 100)))
-"#;
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/official_miou.py");
     let out = crate::common::python()
-        .args(["-c", script])
+        .arg(script)
         .arg(&d.dir.0)
         .arg(d.dir.join("pred"))
+        .arg("arr_0")
         .output()
         .expect("python3 with numpy is needed");
     assert!(
@@ -117,11 +106,8 @@ print(repr(float(np.nanmean(iou[:17]) * 100)))
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let numpy: f64 = String::from_utf8(out.stdout)
-        .unwrap()
-        .trim()
-        .parse()
-        .unwrap();
+    let text = String::from_utf8(out.stdout).unwrap();
+    let numpy: f64 = text.split_whitespace().nth(1).unwrap().parse().unwrap();
     let r = evaluate(
         &d.dir.0,
         &d.dir.join("pred"),
