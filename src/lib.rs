@@ -17,6 +17,7 @@ pub mod geometry;
 pub mod metrics;
 pub mod raycast;
 pub mod release;
+pub mod render;
 pub mod rng;
 pub mod scene;
 pub mod synth;

@@ -4,6 +4,7 @@
 mod eval;
 mod format;
 mod info;
+mod render;
 mod synth;
 
 use std::process::ExitCode;
@@ -23,6 +24,7 @@ enum Command {
     Info(info::InfoArgs),
     Eval(eval::EvalArgs),
     Synth(synth::SynthArgs),
+    Render(render::RenderArgs),
 }
 
 /// Parses the arguments and runs the subcommand.
@@ -32,6 +34,7 @@ pub fn run() -> ExitCode {
         Command::Info(a) => info::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Synth(a) => synth::run(a),
+        Command::Render(a) => render::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,215 @@
+// Voxel ray marching: each pixel's ray (an affine function of the pixel, see render/view.rs) is
+// traversed Amanatides-Woo style through an 8^3 brick table, skipping empty bricks, then voxel by
+// voxel inside occupied ones; the first non-empty display code is shaded per face with thin dark
+// edges. A second target receives 1 + the flat index of the voxel hit (0 for none).
+
+struct Params {
+    origin: vec4<f32>,
+    ox: vec4<f32>,
+    oy: vec4<f32>,
+    dir0: vec4<f32>,
+    dx: vec4<f32>,
+    dy: vec4<f32>,
+    grid_min: vec4<f32>,
+    inv_voxel: vec4<f32>,
+    // xyz: voxels per axis; w: width of the brick pool texture.
+    dims: vec4<u32>,
+    background: vec4<f32>,
+    // Ego box in voxel units; ego_min.w = 1 draws it.
+    ego_min: vec4<f32>,
+    ego_max: vec4<f32>,
+    // x: voxel opacity over the camera image; y: edge width (pixels); z: 1 = camera image.
+    style: vec4<f32>,
+};
+
+@group(0) @binding(0) var<uniform> P: Params;
+@group(0) @binding(1) var brick_table: texture_3d<u32>;
+@group(0) @binding(2) var brick_pool: texture_2d<u32>;
+@group(0) @binding(3) var palette: texture_2d<f32>;
+@group(0) @binding(4) var camera_image: texture_2d<f32>;
+
+struct FragOut {
+    @location(0) color: vec4<f32>,
+    @location(1) id: u32,
+};
+
+@vertex
+fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
+    let x = f32(i32(i & 1u) * 4 - 1);
+    let y = f32(i32(i >> 1u) * 4 - 1);
+    return vec4<f32>(x, y, 0.0, 1.0);
+}
+
+fn code_at(brick: u32, local: vec3<u32>) -> u32 {
+    let l = (local.x * 8u + local.y) * 8u + local.z;
+    let texel = brick * 128u + l / 4u;
+    let w = P.dims.w;
+    let word = textureLoad(brick_pool, vec2<u32>(texel % w, texel / w), 0).r;
+    return (word >> (8u * (l % 4u))) & 0xffu;
+}
+
+fn safe_inv(d: vec3<f32>) -> vec3<f32> {
+    let tiny = vec3<f32>(1e-20);
+    let s = select(vec3<f32>(-1.0), vec3<f32>(1.0), d >= vec3<f32>(0.0));
+    return 1.0 / select(d, s * tiny, abs(d) < tiny);
+}
+
+fn argmin3(v: vec3<f32>) -> u32 {
+    if v.x < v.y && v.x < v.z {
+        return 0u;
+    }
+    if v.y < v.z {
+        return 1u;
+    }
+    return 2u;
+}
+
+fn argmax3(v: vec3<f32>) -> u32 {
+    if v.x > v.y && v.x > v.z {
+        return 0u;
+    }
+    if v.y > v.z {
+        return 1u;
+    }
+    return 2u;
+}
+
+struct Hit {
+    found: bool,
+    t: f32,
+    axis: u32,
+    voxel: vec3<i32>,
+    code: u32,
+};
+
+fn march(o: vec3<f32>, d: vec3<f32>) -> Hit {
+    var hit = Hit(false, 0.0, 2u, vec3<i32>(0), 0u);
+    let dims = vec3<f32>(P.dims.xyz);
+    let inv = safe_inv(d);
+    let ta = (vec3<f32>(0.0) - o) * inv;
+    let tb = (dims - o) * inv;
+    let near = min(ta, tb);
+    let far = max(ta, tb);
+    let t0 = max(max(near.x, near.y), max(near.z, 0.0));
+    let t1 = min(min(far.x, far.y), far.z);
+    if t0 > t1 {
+        return hit;
+    }
+    let stepf = select(vec3<f32>(-1.0), vec3<f32>(1.0), d >= vec3<f32>(0.0));
+    let step = vec3<i32>(stepf);
+    let tdelta = abs(inv);
+    let idims = vec3<i32>(P.dims.xyz);
+    var t = t0;
+    var axis = argmax3(near);
+    var restart = true;
+    var cur = vec3<i32>(0);
+    var tmax = vec3<f32>(0.0);
+    let limit = 4u * (P.dims.x + P.dims.y + P.dims.z) + 64u;
+    for (var i = 0u; i < limit; i = i + 1u) {
+        if restart {
+            // (Re)start the traversal at parameter t, nudged into the voxel being entered.
+            let p = o + d * t + stepf * 1e-4;
+            cur = clamp(vec3<i32>(floor(p)), vec3<i32>(0), idims - vec3<i32>(1));
+            let bound = vec3<f32>(cur) + select(vec3<f32>(0.0), vec3<f32>(1.0), step > vec3<i32>(0));
+            tmax = (bound - o) * inv;
+            restart = false;
+        }
+        let brick = vec3<u32>(cur) / 8u;
+        let id = textureLoad(brick_table, brick, 0).r;
+        if id == 0u {
+            // Jump to where the ray leaves this empty brick.
+            let lo = vec3<f32>(brick * 8u);
+            let bound = lo + select(vec3<f32>(0.0), vec3<f32>(8.0), step > vec3<i32>(0));
+            let te = (bound - o) * inv;
+            let exit_axis = argmin3(te);
+            let texit = te[exit_axis];
+            if texit >= t1 {
+                return hit;
+            }
+            t = texit;
+            axis = exit_axis;
+            restart = true;
+            continue;
+        }
+        let code = code_at(id - 1u, vec3<u32>(cur) % 8u);
+        if code != 0u {
+            hit = Hit(true, t, axis, cur, code);
+            return hit;
+        }
+        axis = argmin3(tmax);
+        t = tmax[axis];
+        if t > t1 {
+            return hit;
+        }
+        cur[axis] = cur[axis] + step[axis];
+        tmax[axis] = tmax[axis] + tdelta[axis];
+        if cur[axis] < 0 || cur[axis] >= idims[axis] {
+            return hit;
+        }
+    }
+    return hit;
+}
+
+fn face_shade(axis: u32) -> f32 {
+    if axis == 2u {
+        return 1.0;
+    }
+    if axis == 0u {
+        return 0.8;
+    }
+    return 0.66;
+}
+
+@fragment
+fn fs_main(@builtin(position) pos: vec4<f32>) -> FragOut {
+    let px = pos.x;
+    let py = pos.y;
+    let origin = P.origin.xyz + P.ox.xyz * px + P.oy.xyz * py;
+    let dir = P.dir0.xyz + P.dx.xyz * px + P.dy.xyz * py;
+    let o = (origin - P.grid_min.xyz) * P.inv_voxel.xyz;
+    let d = normalize(dir * P.inv_voxel.xyz);
+    var background = P.background;
+    if P.style.z > 0.5 {
+        background = textureLoad(camera_image, vec2<i32>(i32(px), i32(py)), 0);
+    }
+    var out: FragOut;
+    out.color = background;
+    out.id = 0u;
+    let h = march(o, d);
+    var t_hit = 1e30;
+    if h.found {
+        t_hit = h.t;
+        var c = textureLoad(palette, vec2<i32>(i32(h.code), 0), 0).rgb * face_shade(h.axis);
+        let p = o + d * h.t - vec3<f32>(h.voxel);
+        let a = (h.axis + 1u) % 3u;
+        let b = (h.axis + 2u) % 3u;
+        let e = min(min(p[a], 1.0 - p[a]), min(p[b], 1.0 - p[b]));
+        // Edges a fixed number of pixels wide; none once voxels shrink below ~3 pixels, where
+        // they would only alias.
+        let footprint = length(P.ox.xyz * P.inv_voxel.xyz)
+            + length(P.dx.xyz * P.inv_voxel.xyz) / length(dir * P.inv_voxel.xyz) * h.t;
+        if footprint < 0.35 && e < max(P.style.y * footprint, 0.02) {
+            c = c * 0.3;
+        }
+        let alpha = select(1.0, P.style.x, P.style.z > 0.5);
+        out.color = vec4<f32>(mix(background.rgb, c, alpha), 1.0);
+        let dims = P.dims.xyz;
+        let v = vec3<u32>(h.voxel);
+        out.id = (v.x * dims.y + v.y) * dims.z + v.z + 1u;
+    }
+    if P.ego_min.w > 0.5 {
+        let inv = safe_inv(d);
+        let ea = (P.ego_min.xyz - o) * inv;
+        let eb = (P.ego_max.xyz - o) * inv;
+        let en = min(ea, eb);
+        let ef = max(ea, eb);
+        let te0 = max(max(en.x, en.y), max(en.z, 0.0));
+        let te1 = min(min(ef.x, ef.y), ef.z);
+        if te0 <= te1 && te0 < t_hit {
+            let shade = face_shade(argmax3(en));
+            out.color = vec4<f32>(vec3<f32>(0.55, 1.0, 1.0) * shade, 1.0);
+            out.id = 0u;
+        }
+    }
+    return out;
+}

@@ -1,0 +1,279 @@
+//! `occ3d-studio render`: headless renders of labels (perspective, bird's-eye, dataset camera
+//! views, the three official panels) to PNG.
+
+use std::path::{Path, PathBuf};
+
+use glam::DVec3;
+
+use crate::error::{Error, Result};
+use crate::io::load_label;
+use crate::label::OccLabel;
+use crate::render::layers::OFFICIAL_UNOBSERVED_FLOOR;
+use crate::render::{Frame, Gpu, Layer, LayerOptions, View, VoxelRenderer, display_codes, palette};
+use crate::scene::nuscenes::NuScenes;
+use crate::scene::{CameraFrame, Keyframe, Sequence};
+
+/// Render a label with no window and no display, on any adapter wgpu finds.
+///
+/// The input is a label file (`labels.npz`, the three-file form, Waymo npz) or a nuScenes-layout
+/// root with `--token`: then the label is `truth/<scene>/<token>/labels.npz` (or `--labels`) and
+/// camera views composite the voxels over that keyframe's image. Colours are the taxonomy's
+/// palette; voxels are shaded per face with thin dark edges; x points up the bird's-eye image and
+/// y to its left. `--panels` draws semantics | LiDAR mask | camera mask side by side like the
+/// official figure. Set WGPU_BACKEND=vulkan or gl to choose the backend.
+#[derive(clap::Args, Debug)]
+pub struct RenderArgs {
+    /// Label file, or a nuScenes-layout root (with --token).
+    pub input: PathBuf,
+    /// Sample token of the keyframe to render (nuScenes-layout roots).
+    #[arg(long)]
+    pub token: Option<String>,
+    /// Label file to draw instead of the root's truth for --token.
+    #[arg(long)]
+    pub labels: Option<PathBuf>,
+    /// View: persp (orbit camera), bev (orthographic top-down) or camera:CAM_FRONT (any channel).
+    #[arg(long, default_value = "persp")]
+    pub view: String,
+    /// Layer: semantics, lidar-mask (unobserved grey) or camera-mask (LiDAR-only white).
+    #[arg(long, value_enum, default_value_t = Layer::Semantics)]
+    pub layer: Layer,
+    /// The three official panels side by side (semantics | LiDAR mask | camera mask).
+    #[arg(long)]
+    pub panels: bool,
+    /// Image size WIDTHxHEIGHT (camera views use the image's own size).
+    #[arg(long, default_value = "1280x720")]
+    pub size: String,
+    /// Orbit: direction from the target to the eye, degrees (180 = from behind).
+    #[arg(long, default_value_t = 180.0)]
+    pub yaw: f64,
+    /// Orbit: eye elevation, degrees (90 = straight down).
+    #[arg(long, default_value_t = 80.0)]
+    pub pitch: f64,
+    /// Orbit: eye distance in metres.
+    #[arg(long, default_value_t = 100.0)]
+    pub distance: f64,
+    /// Classes to hide, by name (comma-separated).
+    #[arg(long, value_delimiter = ',')]
+    pub hide: Vec<String>,
+    /// Only draw z indices LO:HI (inclusive).
+    #[arg(long)]
+    pub z_range: Option<String>,
+    /// Draw the difference against this label's semantics (added green, removed red,
+    /// relabelled yellow).
+    #[arg(long)]
+    pub diff: Option<PathBuf>,
+    /// Voxel opacity over the camera image (camera views).
+    #[arg(long, default_value_t = 0.6)]
+    pub opacity: f32,
+    /// Do not draw the ego vehicle.
+    #[arg(long)]
+    pub no_ego: bool,
+    /// Output PNG.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+fn parse_pair<T: std::str::FromStr>(s: &str, sep: char, what: &str) -> Result<(T, T)> {
+    let bad = || Error::Invalid(format!("{what} {s}: expected A{sep}B"));
+    let (a, b) = s.split_once(sep).ok_or_else(bad)?;
+    Ok((
+        a.trim().parse().map_err(|_| bad())?,
+        b.trim().parse().map_err(|_| bad())?,
+    ))
+}
+
+/// A keyframe's camera expressed in the keyframe's ego frame (the labels' frame), with its image.
+fn camera_in_keyframe(
+    seq: &Sequence,
+    kf: &Keyframe,
+    cam: &CameraFrame,
+) -> crate::geometry::PinholeCamera {
+    let ego_kf = seq.sweeps[kf.lidar].ego_to_global;
+    let cam_to_ego_kf = ego_kf
+        .inverse()
+        .compose(&cam.ego_to_global)
+        .compose(&cam.camera.cam_to_ego);
+    crate::geometry::PinholeCamera {
+        cam_to_ego: cam_to_ego_kf,
+        ..cam.camera.clone()
+    }
+}
+
+fn load_rgba(path: &Path, w: u32, h: u32) -> Result<Vec<u8>> {
+    let img = image::open(path)
+        .map_err(|e| Error::bad_file(path, format!("cannot read the camera image: {e}")))?;
+    let img = img.to_rgba8();
+    if img.dimensions() != (w, h) {
+        return Err(Error::bad_file(
+            path,
+            format!(
+                "image is {:?}, the calibration says {w}x{h}",
+                img.dimensions()
+            ),
+        ));
+    }
+    Ok(img.into_raw())
+}
+
+pub fn run(a: RenderArgs) -> Result<()> {
+    let (label, camera) = inputs(&a)?;
+    let (mut w, mut h) = parse_pair::<u32>(&a.size, 'x', "--size")?;
+    let view = match (a.view.as_str(), &camera) {
+        ("persp", _) => View::Orbit {
+            target: DVec3::ZERO,
+            yaw_deg: a.yaw,
+            pitch_deg: a.pitch,
+            distance: a.distance,
+            fov_y_deg: 50.0,
+        },
+        ("bev", _) => View::Bev {
+            center: DVec3::ZERO,
+            height_m: (label.grid.max()[0] - label.grid.min[0]) * 1.02,
+        },
+        (v, Some((cam, _))) if v.starts_with("camera:") => {
+            w = cam.width;
+            h = cam.height;
+            View::Camera(cam.clone())
+        }
+        (v, None) if v.starts_with("camera:") => {
+            return Err(Error::Invalid(format!(
+                "--view {v} needs a nuScenes-layout root and --token (a label file has no cameras)"
+            )));
+        }
+        (v, _) => {
+            return Err(Error::Invalid(format!(
+                "--view {v}: expected persp, bev or camera:CHANNEL"
+            )));
+        }
+    };
+    let mut options = LayerOptions {
+        layer: a.layer,
+        unobserved_free_layers: Some(OFFICIAL_UNOBSERVED_FLOOR),
+        ..Default::default()
+    };
+    for name in &a.hide {
+        let id = label.taxonomy().id_of(name).ok_or_else(|| {
+            Error::Invalid(format!(
+                "--hide {name}: no such class in {}",
+                label.taxonomy().name
+            ))
+        })?;
+        options.hidden_classes.push(id);
+    }
+    if let Some(z) = &a.z_range {
+        options.z_range = Some(parse_pair::<usize>(z, ':', "--z-range")?);
+    }
+    if let Some(d) = &a.diff {
+        let other = load_label(d)?;
+        if other.grid.dims != label.grid.dims {
+            return Err(Error::bad_file(
+                d,
+                format!(
+                    "grid {:?} differs from the rendered label's {:?}",
+                    other.grid.dims, label.grid.dims
+                ),
+            ));
+        }
+        options.diff_against = Some(other.semantics);
+    }
+    let gpu = Gpu::headless()?;
+    let mut renderer = VoxelRenderer::new(&gpu);
+    let overlay = match (&camera, &view) {
+        (Some((cam, path)), View::Camera(_)) => Some(load_rgba(path, cam.width, cam.height)?),
+        _ => None,
+    };
+    let layers = if a.panels {
+        vec![Layer::Semantics, Layer::LidarMask, Layer::CameraMask]
+    } else {
+        vec![options.layer]
+    };
+    let mut panels = Vec::new();
+    for layer in layers {
+        let codes = display_codes(
+            &label,
+            &LayerOptions {
+                layer,
+                ..options.clone()
+            },
+        );
+        renderer.upload(&gpu, &label.grid, &codes, &palette(&label))?;
+        let background = if layer == Layer::Semantics {
+            [255, 255, 255, 255]
+        } else {
+            [0, 0, 0, 255]
+        };
+        let frame = Frame {
+            view: &view,
+            width: w,
+            height: h,
+            background,
+            ego: !a.no_ego,
+            overlay: overlay.as_deref().map(|o| (o, a.opacity)),
+        };
+        panels.push(renderer.render(&gpu, &frame)?);
+    }
+    let out_w = w * panels.len() as u32;
+    let mut out = image::RgbaImage::new(out_w, h);
+    for (i, p) in panels.iter().enumerate() {
+        let img = image::RgbaImage::from_raw(w, h, p.rgba.clone()).expect("size");
+        image::imageops::replace(&mut out, &img, (i as u32 * w) as i64, 0);
+    }
+    out.save(&a.out)
+        .map_err(|e| Error::bad_file(&a.out, format!("cannot write the PNG: {e}")))?;
+    println!(
+        "wrote {} ({out_w}x{h}, {} on {:?})",
+        a.out.display(),
+        gpu.info.name,
+        gpu.info.backend
+    );
+    Ok(())
+}
+
+type CameraChoice = Option<(crate::geometry::PinholeCamera, PathBuf)>;
+
+fn inputs(a: &RenderArgs) -> Result<(OccLabel, CameraChoice)> {
+    if a.input.is_file() || a.token.is_none() {
+        return Ok((load_label(&a.input)?, None));
+    }
+    let token = a.token.as_deref().expect("checked");
+    let ds = NuScenes::open(&a.input, None)?;
+    for name in ds.scene_names() {
+        let seq = ds.sequence(name)?;
+        let Some(kf) = seq.keyframes.iter().find(|k| k.token == token) else {
+            continue;
+        };
+        let label_path = a.labels.clone().unwrap_or_else(|| {
+            a.input
+                .join("truth")
+                .join(&seq.name)
+                .join(token)
+                .join("labels.npz")
+        });
+        let label = load_label(&label_path)?;
+        let camera = match a.view.strip_prefix("camera:") {
+            Some(channel) => {
+                let cam = kf
+                    .cameras
+                    .iter()
+                    .find(|c| c.camera.name == channel)
+                    .ok_or_else(|| {
+                        Error::Invalid(format!(
+                            "keyframe {token} has no camera {channel} ({})",
+                            kf.cameras
+                                .iter()
+                                .map(|c| c.camera.name.as_str())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ))
+                    })?;
+                Some((camera_in_keyframe(&seq, kf, cam), cam.image_path.clone()))
+            }
+            None => None,
+        };
+        return Ok((label, camera));
+    }
+    Err(Error::bad_file(
+        &a.input,
+        format!("no keyframe with token {token}"),
+    ))
+}

@@ -1,0 +1,641 @@
+//! The wgpu side of the renderer: a headless device on whatever adapter wgpu finds (a CPU one in
+//! CI), the ray-marching pipeline, uploads of the brick table, pool and palette, and rendering
+//! into textures the renderer owns, read back as RGBA pixels and per-pixel voxel ids.
+
+use std::time::Duration;
+
+use bytemuck::{Pod, Zeroable};
+use glam::DVec3;
+use wgpu::util::DeviceExt;
+
+use super::bricks::Bricks;
+use super::view::View;
+use crate::error::{Error, Result};
+use crate::grid::{Dense3, GridSpec};
+
+/// A device and queue.
+pub struct Gpu {
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// What the adapter is (name, backend).
+    pub info: wgpu::AdapterInfo,
+}
+
+const NO_ADAPTER: &str = "no graphics adapter found: install a software one (Debian: \
+    `apt-get install mesa-vulkan-drivers libvulkan1` for lavapipe, or libegl1 + libgl1-mesa-dri \
+    for llvmpipe) or a GPU driver; WGPU_BACKEND=vulkan|gl selects the backend";
+
+impl Gpu {
+    /// A headless device (no window, no display) on the adapter wgpu prefers, honouring
+    /// `WGPU_BACKEND`; requests the adapter's real limits rather than the defaults.
+    pub fn headless() -> Result<Gpu> {
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let options = wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        };
+        let adapter = pollster::block_on(instance.request_adapter(&options))
+            .map_err(|e| Error::Invalid(format!("{NO_ADAPTER} ({e})")))?;
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("occ3d-studio"),
+            required_features: wgpu::Features::empty(),
+            required_limits: adapter.limits(),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .map_err(|e| Error::Invalid(format!("could not open the graphics device: {e}")))?;
+        Ok(Gpu {
+            device,
+            queue,
+            info: adapter.get_info(),
+        })
+    }
+}
+
+/// The uniform block of `shaders/voxels.wgsl`.
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct Params {
+    origin: [f32; 4],
+    ox: [f32; 4],
+    oy: [f32; 4],
+    dir0: [f32; 4],
+    dx: [f32; 4],
+    dy: [f32; 4],
+    grid_min: [f32; 4],
+    inv_voxel: [f32; 4],
+    dims: [u32; 4],
+    background: [f32; 4],
+    ego_min: [f32; 4],
+    ego_max: [f32; 4],
+    style: [f32; 4],
+}
+
+fn v4(v: DVec3, w: f32) -> [f32; 4] {
+    [v.x as f32, v.y as f32, v.z as f32, w]
+}
+
+/// How one frame is drawn.
+#[derive(Clone, Debug)]
+pub struct Frame<'a> {
+    /// Where from.
+    pub view: &'a View,
+    /// Image width.
+    pub width: u32,
+    /// Image height.
+    pub height: u32,
+    /// Background colour (sRGB RGBA).
+    pub background: [u8; 4],
+    /// Draw the ego vehicle as a box at the origin.
+    pub ego: bool,
+    /// A camera image (RGBA, `width` x `height`) under the voxels, with the voxels' opacity.
+    pub overlay: Option<(&'a [u8], f32)>,
+}
+
+/// A rendered frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Image {
+    /// Width.
+    pub width: u32,
+    /// Height.
+    pub height: u32,
+    /// RGBA bytes, row-major.
+    pub rgba: Vec<u8>,
+    /// Per pixel: 1 + the flat index of the voxel drawn, 0 for none.
+    pub ids: Vec<u32>,
+}
+
+/// What an upload cost.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UploadStats {
+    /// Bricks stored.
+    pub bricks: usize,
+    /// Bytes of GPU textures.
+    pub gpu_bytes: u64,
+}
+
+struct Scene {
+    grid: GridSpec,
+    table: wgpu::TextureView,
+    pool: wgpu::TextureView,
+    pool_width: u32,
+}
+
+/// The voxel renderer: fed plain data (a grid of display codes and a palette), it draws into
+/// textures it owns; it knows nothing of any UI.
+pub struct VoxelRenderer {
+    pipeline: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+    palette: wgpu::TextureView,
+    scene: Option<Scene>,
+}
+
+const COLOR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+const ID: wgpu::TextureFormat = wgpu::TextureFormat::R32Uint;
+/// Ego body in the ego frame (rear axle at the origin), metres.
+const EGO_MIN: DVec3 = DVec3::new(-1.0, -0.95, 0.0);
+const EGO_MAX: DVec3 = DVec3::new(3.7, 0.95, 1.6);
+/// Width of the voxel outlines, pixels.
+const EDGE: f32 = 0.9;
+
+fn texture(
+    gpu: &Gpu,
+    size: wgpu::Extent3d,
+    dim: wgpu::TextureDimension,
+    format: wgpu::TextureFormat,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: None,
+        size,
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: dim,
+        format,
+        usage,
+        view_formats: &[],
+    })
+}
+
+fn write(
+    gpu: &Gpu,
+    tex: &wgpu::Texture,
+    bytes: &[u8],
+    bytes_per_row: u32,
+    rows: u32,
+    size: wgpu::Extent3d,
+) {
+    gpu.queue.write_texture(
+        wgpu::TexelCopyTextureInfo {
+            texture: tex,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        bytes,
+        wgpu::TexelCopyBufferLayout {
+            offset: 0,
+            bytes_per_row: Some(bytes_per_row),
+            rows_per_image: Some(rows),
+        },
+        size,
+    );
+}
+
+impl VoxelRenderer {
+    /// Compiles the pipeline (`shaders/voxels.wgsl`).
+    pub fn new(gpu: &Gpu) -> VoxelRenderer {
+        let shader = gpu
+            .device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("voxels"),
+                source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/voxels.wgsl").into()),
+            });
+        let tex_entry = |binding, sample_type, dim| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type,
+                view_dimension: dim,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let layout = gpu
+            .device
+            .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("voxels"),
+                entries: &[
+                    wgpu::BindGroupLayoutEntry {
+                        binding: 0,
+                        visibility: wgpu::ShaderStages::FRAGMENT,
+                        ty: wgpu::BindingType::Buffer {
+                            ty: wgpu::BufferBindingType::Uniform,
+                            has_dynamic_offset: false,
+                            min_binding_size: None,
+                        },
+                        count: None,
+                    },
+                    tex_entry(
+                        1,
+                        wgpu::TextureSampleType::Uint,
+                        wgpu::TextureViewDimension::D3,
+                    ),
+                    tex_entry(
+                        2,
+                        wgpu::TextureSampleType::Uint,
+                        wgpu::TextureViewDimension::D2,
+                    ),
+                    tex_entry(
+                        3,
+                        wgpu::TextureSampleType::Float { filterable: false },
+                        wgpu::TextureViewDimension::D2,
+                    ),
+                    tex_entry(
+                        4,
+                        wgpu::TextureSampleType::Float { filterable: false },
+                        wgpu::TextureViewDimension::D2,
+                    ),
+                ],
+            });
+        let pipeline_layout = gpu
+            .device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("voxels"),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            });
+        let pipeline = gpu
+            .device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("voxels"),
+                layout: Some(&pipeline_layout),
+                vertex: wgpu::VertexState {
+                    module: &shader,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &shader,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &[
+                        Some(wgpu::ColorTargetState {
+                            format: COLOR,
+                            blend: None,
+                            write_mask: wgpu::ColorWrites::ALL,
+                        }),
+                        Some(wgpu::ColorTargetState {
+                            format: ID,
+                            blend: None,
+                            write_mask: wgpu::ColorWrites::ALL,
+                        }),
+                    ],
+                }),
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState::default(),
+                multiview_mask: None,
+                cache: None,
+            });
+        let palette = texture(
+            gpu,
+            wgpu::Extent3d {
+                width: 256,
+                height: 1,
+                depth_or_array_layers: 1,
+            },
+            wgpu::TextureDimension::D2,
+            COLOR,
+            wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        );
+        VoxelRenderer {
+            pipeline,
+            layout,
+            palette: palette.create_view(&Default::default()),
+            scene: None,
+        }
+    }
+
+    /// Uploads a grid of display codes (see `render::layers`) and its palette, as bricks.
+    pub fn upload(
+        &mut self,
+        gpu: &Gpu,
+        grid: &GridSpec,
+        codes: &Dense3<u8>,
+        palette: &[[u8; 4]; 256],
+    ) -> Result<UploadStats> {
+        if codes.dims() != grid.dims {
+            return Err(Error::Invalid(format!(
+                "render: codes are {:?}, the grid is {:?}",
+                codes.dims(),
+                grid.dims
+            )));
+        }
+        let bricks = Bricks::build(codes);
+        let limits = gpu.device.limits();
+        if bricks
+            .dims
+            .iter()
+            .any(|&d| d as u32 > limits.max_texture_dimension_3d)
+        {
+            return Err(Error::Invalid(format!(
+                "render: {:?} bricks exceed the adapter's 3D texture limit {}",
+                bricks.dims, limits.max_texture_dimension_3d
+            )));
+        }
+        let pool_width = limits.max_texture_dimension_2d.min(4096);
+        let texels = bricks.pool.len().max(1) as u32;
+        let pool_height = texels.div_ceil(pool_width);
+        if pool_height > limits.max_texture_dimension_2d {
+            return Err(Error::Invalid(format!(
+                "render: {} occupied bricks exceed the adapter's texture limits",
+                bricks.stored()
+            )));
+        }
+        let [bx, by, bz] = bricks.dims.map(|d| d as u32);
+        // The shader reads bricks as (x, y, z) texel coordinates; the table is C order with z
+        // fastest, so it is uploaded as a texture of width bz, height by, depth bx... transposed
+        // here into x fastest.
+        let mut table = vec![0u32; bricks.table.len()];
+        for x in 0..bx as usize {
+            for y in 0..by as usize {
+                for z in 0..bz as usize {
+                    table[(z * by as usize + y) * bx as usize + x] =
+                        bricks.table[(x * by as usize + y) * bz as usize + z];
+                }
+            }
+        }
+        let tsize = wgpu::Extent3d {
+            width: bx,
+            height: by,
+            depth_or_array_layers: bz,
+        };
+        let usage = wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST;
+        let table_tex = texture(
+            gpu,
+            tsize,
+            wgpu::TextureDimension::D3,
+            wgpu::TextureFormat::R32Uint,
+            usage,
+        );
+        write(
+            gpu,
+            &table_tex,
+            bytemuck::cast_slice(&table),
+            bx * 4,
+            by,
+            tsize,
+        );
+        let mut pool = bricks.pool;
+        pool.resize((pool_width * pool_height) as usize, 0);
+        let psize = wgpu::Extent3d {
+            width: pool_width,
+            height: pool_height,
+            depth_or_array_layers: 1,
+        };
+        let pool_tex = texture(
+            gpu,
+            psize,
+            wgpu::TextureDimension::D2,
+            wgpu::TextureFormat::R32Uint,
+            usage,
+        );
+        write(
+            gpu,
+            &pool_tex,
+            bytemuck::cast_slice(&pool),
+            pool_width * 4,
+            pool_height,
+            psize,
+        );
+        let palette_tex = self.palette.texture();
+        write(
+            gpu,
+            palette_tex,
+            bytemuck::cast_slice(palette.as_slice()),
+            256 * 4,
+            1,
+            wgpu::Extent3d {
+                width: 256,
+                height: 1,
+                depth_or_array_layers: 1,
+            },
+        );
+        let gpu_bytes = (table.len() * 4 + pool.len() * 4 + 1024) as u64;
+        let stored = pool.len() / super::bricks::WORDS_PER_BRICK;
+        self.scene = Some(Scene {
+            grid: *grid,
+            table: table_tex.create_view(&Default::default()),
+            pool: pool_tex.create_view(&Default::default()),
+            pool_width,
+        });
+        Ok(UploadStats {
+            bricks: stored.min(bx as usize * by as usize * bz as usize),
+            gpu_bytes,
+        })
+    }
+
+    /// Renders `frame` into owned textures and reads the pixels and voxel ids back.
+    pub fn render(&self, gpu: &Gpu, frame: &Frame<'_>) -> Result<Image> {
+        let scene = self
+            .scene
+            .as_ref()
+            .ok_or_else(|| Error::Invalid("render: nothing uploaded".into()))?;
+        let (w, h) = (frame.width, frame.height);
+        let limits = gpu.device.limits();
+        if w == 0
+            || h == 0
+            || w > limits.max_texture_dimension_2d
+            || h > limits.max_texture_dimension_2d
+        {
+            return Err(Error::Invalid(format!(
+                "render: image size {w}x{h} is outside 1..{}",
+                limits.max_texture_dimension_2d
+            )));
+        }
+        let size = wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        };
+        let target = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
+        let color = texture(gpu, size, wgpu::TextureDimension::D2, COLOR, target);
+        let ids = texture(gpu, size, wgpu::TextureDimension::D2, ID, target);
+        let image_size = if frame.overlay.is_some() {
+            size
+        } else {
+            wgpu::Extent3d {
+                width: 1,
+                height: 1,
+                depth_or_array_layers: 1,
+            }
+        };
+        let image = texture(
+            gpu,
+            image_size,
+            wgpu::TextureDimension::D2,
+            COLOR,
+            wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+        );
+        let mut opacity = 1.0;
+        if let Some((rgba, alpha)) = frame.overlay {
+            if rgba.len() != (w * h * 4) as usize {
+                return Err(Error::Invalid(format!(
+                    "render: overlay image is not {w}x{h} RGBA"
+                )));
+            }
+            write(gpu, &image, rgba, w * 4, h, size);
+            opacity = alpha;
+        }
+        let params = self.params(scene, frame, opacity);
+        let uniform = gpu
+            .device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("voxels"),
+                contents: bytemuck::bytes_of(&params),
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+        let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("voxels"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: uniform.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&scene.table),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(&scene.pool),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&self.palette),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::TextureView(
+                        &image.create_view(&Default::default()),
+                    ),
+                },
+            ],
+        });
+        let color_view = color.create_view(&Default::default());
+        let id_view = ids.create_view(&Default::default());
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        {
+            let attachment = |view| {
+                Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })
+            };
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("voxels"),
+                color_attachments: &[attachment(&color_view), attachment(&id_view)],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &bind, &[]);
+            pass.draw(0..3, 0..1);
+        }
+        let padded = (w * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let readback = |tex: &wgpu::Texture, encoder: &mut wgpu::CommandEncoder| {
+            let buf = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: None,
+                size: (padded * h) as u64,
+                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            });
+            encoder.copy_texture_to_buffer(
+                wgpu::TexelCopyTextureInfo {
+                    texture: tex,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d::ZERO,
+                    aspect: wgpu::TextureAspect::All,
+                },
+                wgpu::TexelCopyBufferInfo {
+                    buffer: &buf,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(padded),
+                        rows_per_image: Some(h),
+                    },
+                },
+                size,
+            );
+            buf
+        };
+        let color_buf = readback(&color, &mut encoder);
+        let id_buf = readback(&ids, &mut encoder);
+        let submission = gpu.queue.submit([encoder.finish()]);
+        let rgba = map(gpu, &color_buf, submission.clone(), padded, w, h)?;
+        let id_bytes = map(gpu, &id_buf, submission, padded, w, h)?;
+        Ok(Image {
+            width: w,
+            height: h,
+            rgba,
+            ids: bytemuck::pod_collect_to_vec(&id_bytes),
+        })
+    }
+
+    fn params(&self, scene: &Scene, frame: &Frame<'_>, opacity: f32) -> Params {
+        let g = &scene.grid;
+        let rays = frame.view.rays(frame.width, frame.height);
+        let min = DVec3::from(g.min);
+        let inv = DVec3::from(g.voxel_size).recip();
+        let to_voxel = |p: DVec3| (p - min) * inv;
+        let bg = frame.background.map(|c| c as f32 / 255.0);
+        Params {
+            origin: v4(rays.origin, 0.0),
+            ox: v4(rays.ox, 0.0),
+            oy: v4(rays.oy, 0.0),
+            dir0: v4(rays.dir0, 0.0),
+            dx: v4(rays.dx, 0.0),
+            dy: v4(rays.dy, 0.0),
+            grid_min: v4(min, 0.0),
+            inv_voxel: v4(inv, 0.0),
+            dims: [
+                g.dims[0] as u32,
+                g.dims[1] as u32,
+                g.dims[2] as u32,
+                scene.pool_width,
+            ],
+            background: bg,
+            ego_min: v4(to_voxel(EGO_MIN), if frame.ego { 1.0 } else { 0.0 }),
+            ego_max: v4(to_voxel(EGO_MAX), 0.0),
+            style: [
+                opacity,
+                EDGE,
+                if frame.overlay.is_some() { 1.0 } else { 0.0 },
+                0.0,
+            ],
+        }
+    }
+}
+
+fn map(
+    gpu: &Gpu,
+    buf: &wgpu::Buffer,
+    submission: wgpu::SubmissionIndex,
+    padded: u32,
+    w: u32,
+    h: u32,
+) -> Result<Vec<u8>> {
+    let slice = buf.slice(..);
+    slice.map_async(wgpu::MapMode::Read, |_| {});
+    gpu.device
+        .poll(wgpu::PollType::Wait {
+            submission_index: Some(submission),
+            timeout: Some(Duration::from_secs(60)),
+        })
+        .map_err(|e| Error::Invalid(format!("render: the GPU did not finish: {e}")))?;
+    let data = slice
+        .get_mapped_range()
+        .map_err(|e| Error::Invalid(format!("render: readback failed: {e:?}")))?;
+    let mut out = Vec::with_capacity((w * h * 4) as usize);
+    for row in data.chunks(padded as usize).take(h as usize) {
+        out.extend_from_slice(&row[..(w * 4) as usize]);
+    }
+    Ok(out)
+}
