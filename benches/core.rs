@@ -8,7 +8,12 @@
 //! - generating the bundled sample scene [<= 60 s], and loading one keyframe with its +-10 sweeps
 //!   through the nuScenes reader.
 //!
-//! `cargo bench --bench core [-- lidar|camera|eval|scene]`. Medians of repeated runs are printed.
+//! - rendering on the adapter wgpu finds (WGPU_BACKEND selects it): the real 200x200x16 frame at
+//!   1280x720 [<= 40 ms a frame after upload, upload <= 20 ms] and a dense synthetic
+//!   1600x1600x64 grid [<= 400 ms a frame on the CPU adapter], with upload time and GPU memory.
+//!
+//! `cargo bench --bench core [-- lidar|camera|eval|scene|render]`. Medians of repeated runs are
+//! printed.
 
 use std::path::Path;
 use std::time::Instant;
@@ -378,6 +383,119 @@ fn bench_scene() {
     );
 }
 
+/// A dense street-like 1600x1600x64 grid: ground everywhere, blocks of buildings and cars.
+fn dense_fine_label() -> OccLabel {
+    let grid = GridSpec::OCC3D_WAYMO_FINE;
+    let mut label = OccLabel::empty(grid, occ3d_studio::Flavour::Waymo);
+    let mut r = Rng::new(5);
+    let sem = label.semantics.as_mut_slice();
+    let [nx, ny, nz] = grid.dims;
+    for i in 0..nx {
+        for j in 0..ny {
+            for k in 0..4 {
+                sem[(i * ny + j) * nz + k] = 13;
+            }
+        }
+    }
+    for _ in 0..1500 {
+        let (x0, y0) = (
+            r.below(nx as u64 - 80) as usize,
+            r.below(ny as u64 - 80) as usize,
+        );
+        let (w, d, h) = (
+            20 + r.below(60) as usize,
+            20 + r.below(60) as usize,
+            8 + r.below(56) as usize,
+        );
+        let class = [1u8, 10, 11][r.below(3) as usize];
+        for i in x0..x0 + w {
+            for j in y0..y0 + d {
+                for k in 4..(4 + h).min(nz) {
+                    sem[(i * ny + j) * nz + k] = class;
+                }
+            }
+        }
+    }
+    label.mask_lidar = label.semantics.map(|_| 1);
+    label.mask_camera = label.mask_lidar.clone();
+    label
+}
+
+fn bench_render(sample: &Path) {
+    use occ3d_studio::render::{
+        Frame, Gpu, LayerOptions, View, VoxelRenderer, display_codes, palette,
+    };
+    let gpu = match Gpu::headless() {
+        Ok(g) => g,
+        Err(e) => {
+            println!("render: skipped, {e}");
+            return;
+        }
+    };
+    println!("render adapter: {} ({:?})", gpu.info.name, gpu.info.backend);
+    let mut renderer = VoxelRenderer::new(&gpu);
+    let view = View::official_orbit();
+    for (name, label, runs) in [
+        ("real 200x200x16", load_label(sample).unwrap(), 9),
+        ("dense synthetic 1600x1600x64", dense_fine_label(), 3),
+    ] {
+        let codes = display_codes(&label, &LayerOptions::default());
+        let mut stats = None;
+        let (upload, _) = median_ms(runs, || {
+            stats = Some(
+                renderer
+                    .upload(&gpu, &label.grid, &codes, &palette(&label))
+                    .unwrap(),
+            );
+            gpu.device
+                .poll(wgpu::PollType::Wait {
+                    submission_index: None,
+                    timeout: None,
+                })
+                .unwrap();
+        });
+        let stats = stats.unwrap();
+        let frame = Frame {
+            view: &view,
+            width: 1280,
+            height: 720,
+            background: [255; 4],
+            ego: true,
+            overlay: None,
+            ids: false,
+        };
+        renderer.render(&gpu, &frame).unwrap();
+        let sky = View::Orbit {
+            target: DVec3::new(0.0, 0.0, 500.0),
+            yaw_deg: 0.0,
+            pitch_deg: -10.0,
+            distance: 10.0,
+            fov_y_deg: 50.0,
+        };
+        let sky_frame = Frame {
+            view: &sky,
+            ..frame.clone()
+        };
+        let (empty, _) = median_ms(runs, || {
+            let s = renderer.draw(&gpu, &sky_frame).unwrap();
+            renderer.wait(&gpu, s).unwrap();
+        });
+        println!("  (a frame whose rays all miss the grid: {empty:.1} ms)");
+        let (draw, min) = median_ms(runs, || {
+            let s = renderer.draw(&gpu, &frame).unwrap();
+            renderer.wait(&gpu, s).unwrap();
+        });
+        let (with_readback, _) = median_ms(runs, || {
+            renderer.render(&gpu, &frame).unwrap();
+        });
+        println!(
+            "render {name}: upload median {upload:.1} ms ({} bricks, {:.1} MB GPU textures); frame 1280x720 median {draw:.1} ms (min {min:.1}), with readback {with_readback:.1} ms ({runs} runs)",
+            stats.bricks,
+            stats.gpu_bytes as f64 / 1e6
+        );
+    }
+}
+
 fn main() {
     let filter: Vec<String> = std::env::args()
         .skip(1)
@@ -398,5 +516,8 @@ fn main() {
     }
     if want("scene") {
         bench_scene();
+    }
+    if want("render") {
+        bench_render(&sample);
     }
 }

@@ -105,6 +105,9 @@ fn march(o: vec3<f32>, d: vec3<f32>) -> Hit {
     var cur = vec3<i32>(0);
     var tmax = vec3<f32>(0.0);
     let limit = 4u * (P.dims.x + P.dims.y + P.dims.z) + 64u;
+    // The brick table is read once per brick entered, not per voxel.
+    var brick = vec3<u32>(0xffffffffu);
+    var id = 0u;
     for (var i = 0u; i < limit; i = i + 1u) {
         if restart {
             // (Re)start the traversal at parameter t, nudged into the voxel being entered.
@@ -114,8 +117,11 @@ fn march(o: vec3<f32>, d: vec3<f32>) -> Hit {
             tmax = (bound - o) * inv;
             restart = false;
         }
-        let brick = vec3<u32>(cur) / 8u;
-        let id = textureLoad(brick_table, brick, 0).r;
+        let b = vec3<u32>(cur) / 8u;
+        if any(b != brick) {
+            brick = b;
+            id = textureLoad(brick_table, brick, 0).r;
+        }
         if id == 0u {
             // Jump to where the ray leaves this empty brick.
             let lo = vec3<f32>(brick * 8u);
@@ -160,8 +166,7 @@ fn face_shade(axis: u32) -> f32 {
     return 0.66;
 }
 
-@fragment
-fn fs_main(@builtin(position) pos: vec4<f32>) -> FragOut {
+fn shade_pixel(pos: vec4<f32>) -> FragOut {
     let px = pos.x;
     let py = pos.y;
     let origin = P.origin.xyz + P.ox.xyz * px + P.oy.xyz * py;
@@ -203,13 +208,25 @@ fn fs_main(@builtin(position) pos: vec4<f32>) -> FragOut {
         let eb = (P.ego_max.xyz - o) * inv;
         let en = min(ea, eb);
         let ef = max(ea, eb);
-        let te0 = max(max(en.x, en.y), max(en.z, 0.0));
+        // Only from outside: a camera mounted on the ego sees out of it.
+        let te0 = max(max(en.x, en.y), en.z);
         let te1 = min(min(ef.x, ef.y), ef.z);
-        if te0 <= te1 && te0 < t_hit {
+        if te0 > 0.0 && te0 <= te1 && te0 < t_hit {
             let shade = face_shade(argmax3(en));
             out.color = vec4<f32>(vec3<f32>(0.55, 1.0, 1.0) * shade, 1.0);
             out.id = 0u;
         }
     }
     return out;
+}
+
+@fragment
+fn fs_main(@builtin(position) pos: vec4<f32>) -> FragOut {
+    return shade_pixel(pos);
+}
+
+// Colour only: interactive frames, where picking is done on the CPU with the same rays.
+@fragment
+fn fs_color(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {
+    return shade_pixel(pos).color;
 }

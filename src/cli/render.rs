@@ -207,8 +207,9 @@ pub fn run(a: RenderArgs) -> Result<()> {
             width: w,
             height: h,
             background,
-            ego: !a.no_ego,
+            ego: !a.no_ego && !matches!(view, View::Camera(_)),
             overlay: overlay.as_deref().map(|o| (o, a.opacity)),
+            ids: false,
         };
         panels.push(renderer.render(&gpu, &frame)?);
     }

@@ -96,6 +96,9 @@ pub struct Frame<'a> {
     pub ego: bool,
     /// A camera image (RGBA, `width` x `height`) under the voxels, with the voxels' opacity.
     pub overlay: Option<(&'a [u8], f32)>,
+    /// Also write the voxel id of every pixel (GPU picking, tests); otherwise only colour is
+    /// drawn and [`Image::ids`] holds zeros.
+    pub ids: bool,
 }
 
 /// A rendered frame.
@@ -120,6 +123,32 @@ pub struct UploadStats {
     pub gpu_bytes: u64,
 }
 
+/// The colour and id textures frames are drawn into.
+struct Targets {
+    size: wgpu::Extent3d,
+    color: wgpu::Texture,
+    ids: wgpu::Texture,
+    color_view: wgpu::TextureView,
+    id_view: wgpu::TextureView,
+}
+
+impl Targets {
+    fn new(gpu: &Gpu, size: wgpu::Extent3d) -> Targets {
+        let usage = wgpu::TextureUsages::RENDER_ATTACHMENT
+            | wgpu::TextureUsages::COPY_SRC
+            | wgpu::TextureUsages::TEXTURE_BINDING;
+        let color = texture(gpu, size, wgpu::TextureDimension::D2, COLOR, usage);
+        let ids = texture(gpu, size, wgpu::TextureDimension::D2, ID, usage);
+        Targets {
+            size,
+            color_view: color.create_view(&Default::default()),
+            id_view: ids.create_view(&Default::default()),
+            color,
+            ids,
+        }
+    }
+}
+
 struct Scene {
     grid: GridSpec,
     table: wgpu::TextureView,
@@ -130,10 +159,16 @@ struct Scene {
 /// The voxel renderer: fed plain data (a grid of display codes and a palette), it draws into
 /// textures it owns; it knows nothing of any UI.
 pub struct VoxelRenderer {
-    pipeline: wgpu::RenderPipeline,
+    /// Writes colour and voxel ids.
+    with_ids: wgpu::RenderPipeline,
+    /// Writes colour only.
+    color_only: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
     palette: wgpu::TextureView,
+    /// A 1x1 stand-in bound when no camera image is drawn.
+    no_image: wgpu::TextureView,
     scene: Option<Scene>,
+    targets: Option<Targets>,
 }
 
 const COLOR: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -189,7 +224,8 @@ fn write(
 }
 
 impl VoxelRenderer {
-    /// Compiles the pipeline (`shaders/voxels.wgsl`).
+    /// Compiles the pipelines (`shaders/voxels.wgsl`): fragment passes with and without the id
+    /// target. (A compute-shader variant measured 40 % slower on lavapipe.)
     pub fn new(gpu: &Gpu) -> VoxelRenderer {
         let shader = gpu
             .device
@@ -197,110 +233,125 @@ impl VoxelRenderer {
                 label: Some("voxels"),
                 source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/voxels.wgsl").into()),
             });
-        let tex_entry = |binding, sample_type, dim| wgpu::BindGroupLayoutEntry {
+        let stages = wgpu::ShaderStages::FRAGMENT;
+        let tex = |binding, sample_type, view_dimension| wgpu::BindGroupLayoutEntry {
             binding,
-            visibility: wgpu::ShaderStages::FRAGMENT,
+            visibility: stages,
             ty: wgpu::BindingType::Texture {
                 sample_type,
-                view_dimension: dim,
+                view_dimension,
                 multisampled: false,
             },
             count: None,
         };
+        let float = wgpu::TextureSampleType::Float { filterable: false };
+        let entries = [
+            wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: stages,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            },
+            tex(
+                1,
+                wgpu::TextureSampleType::Uint,
+                wgpu::TextureViewDimension::D3,
+            ),
+            tex(
+                2,
+                wgpu::TextureSampleType::Uint,
+                wgpu::TextureViewDimension::D2,
+            ),
+            tex(3, float, wgpu::TextureViewDimension::D2),
+            tex(4, float, wgpu::TextureViewDimension::D2),
+        ];
         let layout = gpu
             .device
             .create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("voxels"),
-                entries: &[
-                    wgpu::BindGroupLayoutEntry {
-                        binding: 0,
-                        visibility: wgpu::ShaderStages::FRAGMENT,
-                        ty: wgpu::BindingType::Buffer {
-                            ty: wgpu::BufferBindingType::Uniform,
-                            has_dynamic_offset: false,
-                            min_binding_size: None,
-                        },
-                        count: None,
-                    },
-                    tex_entry(
-                        1,
-                        wgpu::TextureSampleType::Uint,
-                        wgpu::TextureViewDimension::D3,
-                    ),
-                    tex_entry(
-                        2,
-                        wgpu::TextureSampleType::Uint,
-                        wgpu::TextureViewDimension::D2,
-                    ),
-                    tex_entry(
-                        3,
-                        wgpu::TextureSampleType::Float { filterable: false },
-                        wgpu::TextureViewDimension::D2,
-                    ),
-                    tex_entry(
-                        4,
-                        wgpu::TextureSampleType::Float { filterable: false },
-                        wgpu::TextureViewDimension::D2,
-                    ),
-                ],
+                entries: &entries,
             });
-        let pipeline_layout = gpu
+        let render_layout = gpu
             .device
             .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("voxels"),
                 bind_group_layouts: &[Some(&layout)],
                 immediate_size: 0,
             });
-        let pipeline = gpu
-            .device
-            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("voxels"),
-                layout: Some(&pipeline_layout),
-                vertex: wgpu::VertexState {
-                    module: &shader,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
+        let color_target = Some(wgpu::ColorTargetState {
+            format: COLOR,
+            blend: None,
+            write_mask: wgpu::ColorWrites::ALL,
+        });
+        let id_target = Some(wgpu::ColorTargetState {
+            format: ID,
+            blend: None,
+            write_mask: wgpu::ColorWrites::ALL,
+        });
+        let make = |entry: &str, targets: &[Option<wgpu::ColorTargetState>]| {
+            gpu.device
+                .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                    label: Some("voxels"),
+                    layout: Some(&render_layout),
+                    vertex: wgpu::VertexState {
+                        module: &shader,
+                        entry_point: Some("vs_main"),
+                        compilation_options: Default::default(),
+                        buffers: &[],
+                    },
+                    fragment: Some(wgpu::FragmentState {
+                        module: &shader,
+                        entry_point: Some(entry),
+                        compilation_options: Default::default(),
+                        targets,
+                    }),
+                    primitive: wgpu::PrimitiveState::default(),
+                    depth_stencil: None,
+                    multisample: wgpu::MultisampleState::default(),
+                    multiview_mask: None,
+                    cache: None,
+                })
+        };
+        let with_ids = make("fs_main", &[color_target.clone(), id_target]);
+        let color_only = make("fs_color", &[color_target]);
+        let small = |usage| {
+            texture(
+                gpu,
+                wgpu::Extent3d {
+                    width: 256,
+                    height: 1,
+                    depth_or_array_layers: 1,
                 },
-                fragment: Some(wgpu::FragmentState {
-                    module: &shader,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
-                    targets: &[
-                        Some(wgpu::ColorTargetState {
-                            format: COLOR,
-                            blend: None,
-                            write_mask: wgpu::ColorWrites::ALL,
-                        }),
-                        Some(wgpu::ColorTargetState {
-                            format: ID,
-                            blend: None,
-                            write_mask: wgpu::ColorWrites::ALL,
-                        }),
-                    ],
-                }),
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: None,
-                multisample: wgpu::MultisampleState::default(),
-                multiview_mask: None,
-                cache: None,
-            });
-        let palette = texture(
+                wgpu::TextureDimension::D2,
+                COLOR,
+                usage,
+            )
+        };
+        let palette = small(wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST);
+        let one = wgpu::Extent3d {
+            width: 1,
+            height: 1,
+            depth_or_array_layers: 1,
+        };
+        let no_image = texture(
             gpu,
-            wgpu::Extent3d {
-                width: 256,
-                height: 1,
-                depth_or_array_layers: 1,
-            },
+            one,
             wgpu::TextureDimension::D2,
             COLOR,
             wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
         );
         VoxelRenderer {
-            pipeline,
+            with_ids,
+            color_only,
             layout,
             palette: palette.create_view(&Default::default()),
+            no_image: no_image.create_view(&Default::default()),
             scene: None,
+            targets: None,
         }
     }
 
@@ -424,21 +475,23 @@ impl VoxelRenderer {
     }
 
     /// Renders `frame` into owned textures and reads the pixels and voxel ids back.
-    pub fn render(&self, gpu: &Gpu, frame: &Frame<'_>) -> Result<Image> {
+    pub fn render(&mut self, gpu: &Gpu, frame: &Frame<'_>) -> Result<Image> {
+        self.draw(gpu, frame)?;
+        self.read(gpu)
+    }
+
+    /// Renders `frame` into the renderer's colour and id textures (kept between frames of the
+    /// same size) without reading them back: the per-frame cost of an interactive viewport.
+    pub fn draw(&mut self, gpu: &Gpu, frame: &Frame<'_>) -> Result<wgpu::SubmissionIndex> {
         let scene = self
             .scene
             .as_ref()
             .ok_or_else(|| Error::Invalid("render: nothing uploaded".into()))?;
         let (w, h) = (frame.width, frame.height);
-        let limits = gpu.device.limits();
-        if w == 0
-            || h == 0
-            || w > limits.max_texture_dimension_2d
-            || h > limits.max_texture_dimension_2d
-        {
+        let max = gpu.device.limits().max_texture_dimension_2d;
+        if w == 0 || h == 0 || w > max || h > max {
             return Err(Error::Invalid(format!(
-                "render: image size {w}x{h} is outside 1..{}",
-                limits.max_texture_dimension_2d
+                "render: image size {w}x{h} is outside 1..{max}"
             )));
         }
         let size = wgpu::Extent3d {
@@ -446,35 +499,31 @@ impl VoxelRenderer {
             height: h,
             depth_or_array_layers: 1,
         };
-        let target = wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC;
-        let color = texture(gpu, size, wgpu::TextureDimension::D2, COLOR, target);
-        let ids = texture(gpu, size, wgpu::TextureDimension::D2, ID, target);
-        let image_size = if frame.overlay.is_some() {
-            size
-        } else {
-            wgpu::Extent3d {
-                width: 1,
-                height: 1,
-                depth_or_array_layers: 1,
-            }
-        };
-        let image = texture(
-            gpu,
-            image_size,
-            wgpu::TextureDimension::D2,
-            COLOR,
-            wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-        );
-        let mut opacity = 1.0;
-        if let Some((rgba, alpha)) = frame.overlay {
-            if rgba.len() != (w * h * 4) as usize {
-                return Err(Error::Invalid(format!(
-                    "render: overlay image is not {w}x{h} RGBA"
-                )));
-            }
-            write(gpu, &image, rgba, w * 4, h, size);
-            opacity = alpha;
+        if self.targets.as_ref().is_none_or(|t| t.size != size) {
+            self.targets = Some(Targets::new(gpu, size));
         }
+        let targets = self.targets.as_ref().expect("just made");
+        let mut opacity = 1.0;
+        let image = match frame.overlay {
+            Some((rgba, alpha)) => {
+                if rgba.len() != (w * h * 4) as usize {
+                    return Err(Error::Invalid(format!(
+                        "render: overlay image is not {w}x{h} RGBA"
+                    )));
+                }
+                let tex = texture(
+                    gpu,
+                    size,
+                    wgpu::TextureDimension::D2,
+                    COLOR,
+                    wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                );
+                write(gpu, &tex, rgba, w * 4, h, size);
+                opacity = alpha;
+                tex.create_view(&Default::default())
+            }
+            None => self.no_image.clone(),
+        };
         let params = self.params(scene, frame, opacity);
         let uniform = gpu
             .device
@@ -483,38 +532,35 @@ impl VoxelRenderer {
                 contents: bytemuck::bytes_of(&params),
                 usage: wgpu::BufferUsages::UNIFORM,
             });
-        let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("voxels"),
-            layout: &self.layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniform.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&scene.table),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::TextureView(&scene.pool),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: wgpu::BindingResource::TextureView(&self.palette),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: wgpu::BindingResource::TextureView(
-                        &image.create_view(&Default::default()),
-                    ),
-                },
-            ],
-        });
-        let color_view = color.create_view(&Default::default());
-        let id_view = ids.create_view(&Default::default());
+        let entries = [
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniform.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::TextureView(&scene.table),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: wgpu::BindingResource::TextureView(&scene.pool),
+            },
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: wgpu::BindingResource::TextureView(&self.palette),
+            },
+            wgpu::BindGroupEntry {
+                binding: 4,
+                resource: wgpu::BindingResource::TextureView(&image),
+            },
+        ];
         let mut encoder = gpu.device.create_command_encoder(&Default::default());
         {
+            let bind = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("voxels"),
+                layout: &self.layout,
+                entries: &entries,
+            });
             let attachment = |view| {
                 Some(wgpu::RenderPassColorAttachment {
                     view,
@@ -526,21 +572,40 @@ impl VoxelRenderer {
                     },
                 })
             };
+            let both = [
+                attachment(&targets.color_view),
+                attachment(&targets.id_view),
+            ];
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("voxels"),
-                color_attachments: &[attachment(&color_view), attachment(&id_view)],
+                color_attachments: if frame.ids { &both } else { &both[..1] },
                 depth_stencil_attachment: None,
                 timestamp_writes: None,
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(&self.pipeline);
+            pass.set_pipeline(if frame.ids {
+                &self.with_ids
+            } else {
+                &self.color_only
+            });
             pass.set_bind_group(0, &bind, &[]);
             pass.draw(0..3, 0..1);
         }
+        Ok(gpu.queue.submit([encoder.finish()]))
+    }
+
+    /// Reads the colour and id textures back (after the frames drawn so far have executed).
+    pub fn read(&self, gpu: &Gpu) -> Result<Image> {
+        let t = self
+            .targets
+            .as_ref()
+            .ok_or_else(|| Error::Invalid("render: nothing drawn".into()))?;
+        let (w, h) = (t.size.width, t.size.height);
         let padded = (w * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
             * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let readback = |tex: &wgpu::Texture, encoder: &mut wgpu::CommandEncoder| {
+        let mut encoder = gpu.device.create_command_encoder(&Default::default());
+        let mut copy = |tex: &wgpu::Texture| {
             let buf = gpu.device.create_buffer(&wgpu::BufferDescriptor {
                 label: None,
                 size: (padded * h) as u64,
@@ -562,21 +627,32 @@ impl VoxelRenderer {
                         rows_per_image: Some(h),
                     },
                 },
-                size,
+                t.size,
             );
             buf
         };
-        let color_buf = readback(&color, &mut encoder);
-        let id_buf = readback(&ids, &mut encoder);
-        let submission = gpu.queue.submit([encoder.finish()]);
-        let rgba = map(gpu, &color_buf, submission.clone(), padded, w, h)?;
-        let id_bytes = map(gpu, &id_buf, submission, padded, w, h)?;
+        let color_buf = copy(&t.color);
+        let id_buf = copy(&t.ids);
+        let done = gpu.queue.submit([encoder.finish()]);
+        let rgba = map(gpu, &color_buf, done.clone(), padded, w, h)?;
+        let id_bytes = map(gpu, &id_buf, done, padded, w, h)?;
         Ok(Image {
             width: w,
             height: h,
             rgba,
             ids: bytemuck::pod_collect_to_vec(&id_bytes),
         })
+    }
+
+    /// Waits until `submission` has executed (for timing [`VoxelRenderer::draw`]).
+    pub fn wait(&self, gpu: &Gpu, submission: wgpu::SubmissionIndex) -> Result<()> {
+        gpu.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(submission),
+                timeout: Some(Duration::from_secs(60)),
+            })
+            .map(|_| ())
+            .map_err(|e| Error::Invalid(format!("render: the GPU did not finish: {e}")))
     }
 
     fn params(&self, scene: &Scene, frame: &Frame<'_>, opacity: f32) -> Params {

@@ -4,6 +4,8 @@
 //! `dir0 + px * dx + py * dy`. The GPU shader and CPU picking use the same basis, so both cast
 //! the same ray for a pixel.
 
+use std::f64::consts::FRAC_PI_2;
+
 use glam::{DMat3, DQuat, DVec3};
 
 use crate::geometry::{PinholeCamera, Pose};
@@ -62,7 +64,9 @@ impl View {
             } => {
                 let (yaw, pitch) = (
                     yaw_deg.to_radians(),
-                    pitch_deg.to_radians().clamp(-1.5707, 1.5707),
+                    pitch_deg
+                        .to_radians()
+                        .clamp(-FRAC_PI_2 + 1e-4, FRAC_PI_2 - 1e-4),
                 );
                 let eye = *target
                     + DVec3::new(

@@ -6,5 +6,6 @@ mod eval;
 mod label_files;
 mod numpy_interop;
 mod raycast_reference;
+mod render;
 mod synth_scenes;
 mod visibility;

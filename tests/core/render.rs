@@ -1,0 +1,326 @@
+//! The renderer on the software adapter: GPU voxel ids equal the CPU ray cast for the same pixel
+//! rays, and golden images of the real frame and of a bundled-scene camera overlay.
+//!
+//! Snapshots live in `tests/snapshots/`; a pixel differs when a channel is off by more than
+//! [`CHANNEL_TOLERANCE`], and an image matches when at most [`PIXEL_TOLERANCE`] of its pixels
+//! differ. `UPDATE_SNAPSHOTS=1 cargo test` rewrites the golden images (look at them first).
+
+use std::path::{Path, PathBuf};
+use std::sync::{Mutex, OnceLock};
+
+use glam::DVec3;
+use occ3d_studio::io::load_label;
+use occ3d_studio::label::OccLabel;
+use occ3d_studio::render::layers::OFFICIAL_UNOBSERVED_FLOOR;
+use occ3d_studio::render::{
+    Frame, Gpu, Layer, LayerOptions, View, VoxelRenderer, display_codes, palette, pick,
+};
+use occ3d_studio::scene::nuscenes::NuScenes;
+
+use crate::common::real_sample;
+
+/// Largest per-channel difference of a matching pixel.
+const CHANNEL_TOLERANCE: u8 = 24;
+/// Largest share of differing pixels in a matching image.
+const PIXEL_TOLERANCE: f64 = 0.005;
+
+/// One device for the whole test binary (lavapipe is slow to start), used by one test at a time.
+fn gpu() -> std::sync::MutexGuard<'static, Gpu> {
+    static GPU: OnceLock<Mutex<Gpu>> = OnceLock::new();
+    GPU.get_or_init(|| {
+        Mutex::new(Gpu::headless().expect("a graphics adapter (CI installs lavapipe)"))
+    })
+    .lock()
+    .unwrap_or_else(|e| e.into_inner())
+}
+
+fn render(
+    label: &OccLabel,
+    options: &LayerOptions,
+    view: &View,
+    size: (u32, u32),
+    overlay: Option<(&[u8], f32)>,
+    ego: bool,
+) -> occ3d_studio::render::Image {
+    let gpu = gpu();
+    let mut r = VoxelRenderer::new(&gpu);
+    r.upload(
+        &gpu,
+        &label.grid,
+        &display_codes(label, options),
+        &palette(label),
+    )
+    .unwrap();
+    let background = if options.layer == Layer::Semantics {
+        [255; 4]
+    } else {
+        [0, 0, 0, 255]
+    };
+    r.render(
+        &gpu,
+        &Frame {
+            view,
+            width: size.0,
+            height: size.1,
+            background,
+            ego,
+            overlay,
+            ids: true,
+        },
+    )
+    .unwrap()
+}
+
+/// GPU ids against CPU picks of every `stride`-th pixel: returns (pixels compared, mismatches
+/// that are not neighbouring voxels).
+fn compare_ids(
+    label: &OccLabel,
+    options: &LayerOptions,
+    view: &View,
+    size: (u32, u32),
+    stride: u32,
+) -> (usize, usize, usize) {
+    // No ego box: it hides voxels on the GPU that the CPU ray cast knows nothing of.
+    let img = render(label, options, view, size, None, false);
+    let codes = display_codes(label, options);
+    let basis = view.rays(size.0, size.1);
+    let (mut n, mut differ, mut far) = (0, 0, 0);
+    for y in (0..size.1).step_by(stride as usize) {
+        for x in (0..size.0).step_by(stride as usize) {
+            let gpu_id = img.ids[(y * size.0 + x) as usize];
+            let cpu = pick(&label.grid, &codes, &basis, x, y)
+                .map(|ijk| label.grid.flat(ijk) as u32 + 1)
+                .unwrap_or(0);
+            n += 1;
+            if gpu_id != cpu {
+                differ += 1;
+                let near = gpu_id != 0 && cpu != 0 && {
+                    let (a, b) = (
+                        label.grid.unflat(gpu_id as usize - 1),
+                        label.grid.unflat(cpu as usize - 1),
+                    );
+                    (0..3).all(|k| a[k].abs_diff(b[k]) <= 1)
+                };
+                // A ray that only grazes the CPU's voxel (a chord under 1 % of a voxel) may miss
+                // it in f32 and hit what lies behind.
+                let grazing = first_chord(label, &codes, &basis, x, y) < 0.01;
+                far += usize::from(!near && !grazing);
+            }
+        }
+    }
+    (n, differ, far)
+}
+
+/// Length, in voxels, of the ray's chord through the first drawn voxel (infinite if none).
+fn first_chord(
+    label: &OccLabel,
+    codes: &occ3d_studio::Dense3<u8>,
+    basis: &occ3d_studio::render::RayBasis,
+    x: u32,
+    y: u32,
+) -> f64 {
+    let (o, d) = basis.ray(x as f64 + 0.5, y as f64 + 0.5);
+    let reach = 2000.0;
+    let end = o + d.normalize() * reach;
+    occ3d_studio::raycast::VoxelRay::new(&label.grid, o, end)
+        .find(|v| codes.as_slice()[v.flat] != 0)
+        .map_or(f64::INFINITY, |v| {
+            (v.t_exit - v.t_enter) * reach / label.grid.voxel_size[0]
+        })
+}
+
+#[test]
+fn gpu_ids_equal_the_cpu_ray_cast() {
+    let label = load_label(real_sample()).unwrap();
+    let views = [
+        View::official_orbit(),
+        View::Orbit {
+            target: DVec3::new(5.0, 3.0, 0.0),
+            yaw_deg: 230.0,
+            pitch_deg: 35.0,
+            distance: 30.0,
+            fov_y_deg: 60.0,
+        },
+        View::Bev {
+            center: DVec3::ZERO,
+            height_m: 82.0,
+        },
+    ];
+    for layer in [Layer::Semantics, Layer::CameraMask] {
+        let options = LayerOptions {
+            layer,
+            unobserved_free_layers: Some(OFFICIAL_UNOBSERVED_FLOOR),
+            ..Default::default()
+        };
+        for view in &views {
+            let (n, differ, far) = compare_ids(&label, &options, view, (320, 200), 2);
+            // f32 on the GPU against f64 here: rays grazing a voxel edge may pick its neighbour.
+            assert!(
+                differ * 200 <= n,
+                "{layer:?} {view:?}: {differ} of {n} pixels differ"
+            );
+            assert_eq!(
+                far, 0,
+                "{layer:?} {view:?}: mismatches must be neighbouring voxels"
+            );
+        }
+    }
+}
+
+fn bundled() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes/synth-0001")
+}
+
+/// The bundled scene's second keyframe: its truth label and CAM_FRONT in the keyframe ego frame.
+fn bundled_camera() -> (OccLabel, occ3d_studio::geometry::PinholeCamera, Vec<u8>) {
+    let ds = NuScenes::open(bundled(), None).unwrap();
+    let seq = ds.sequence(ds.scene_names()[0]).unwrap();
+    let kf = &seq.keyframes[1];
+    let cam = &kf.cameras[0];
+    let ego = seq.sweeps[kf.lidar].ego_to_global.inverse();
+    let camera = occ3d_studio::geometry::PinholeCamera {
+        cam_to_ego: ego
+            .compose(&cam.ego_to_global)
+            .compose(&cam.camera.cam_to_ego),
+        ..cam.camera.clone()
+    };
+    let label =
+        load_label(bundled().join(format!("truth/{}/{}/labels.npz", seq.name, kf.token))).unwrap();
+    let image = image::open(&cam.image_path).unwrap().to_rgba8().into_raw();
+    (label, camera, image)
+}
+
+#[test]
+fn camera_view_ids_equal_the_cpu_ray_cast() {
+    let (label, camera, _) = bundled_camera();
+    let size = (camera.width, camera.height);
+    let (n, differ, far) = compare_ids(
+        &label,
+        &LayerOptions::default(),
+        &View::Camera(camera),
+        size,
+        5,
+    );
+    assert!(n > 10_000);
+    assert!(differ * 200 <= n, "{differ} of {n} pixels differ");
+    assert_eq!(far, 0);
+}
+
+fn snapshot(name: &str, img: &occ3d_studio::render::Image) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/snapshots/{name}.png"));
+    let got = image::RgbaImage::from_raw(img.width, img.height, img.rgba.clone()).unwrap();
+    if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
+        got.save(&path).unwrap();
+        return;
+    }
+    let want = image::open(&path)
+        .unwrap_or_else(|e| {
+            panic!(
+                "missing snapshot {} ({e}); run with UPDATE_SNAPSHOTS=1",
+                path.display()
+            )
+        })
+        .to_rgba8();
+    assert_eq!(want.dimensions(), got.dimensions(), "{name}: size");
+    let differ = want
+        .pixels()
+        .zip(got.pixels())
+        .filter(|(a, b)| {
+            a.0.iter()
+                .zip(b.0.iter())
+                .any(|(x, y)| x.abs_diff(*y) > CHANNEL_TOLERANCE)
+        })
+        .count();
+    let share = differ as f64 / (img.width * img.height) as f64;
+    if share > PIXEL_TOLERANCE {
+        let new = path.with_extension("new.png");
+        got.save(&new).unwrap();
+        panic!(
+            "{name}: {:.2} % of pixels differ from {} (new image: {})",
+            share * 100.0,
+            path.display(),
+            new.display()
+        );
+    }
+}
+
+#[test]
+fn snapshots_of_the_real_frame() {
+    let label = load_label(real_sample()).unwrap();
+    let floor = Some(OFFICIAL_UNOBSERVED_FLOOR);
+    for (name, layer) in [
+        ("real-semantics", Layer::Semantics),
+        ("real-lidar-mask", Layer::LidarMask),
+        ("real-camera-mask", Layer::CameraMask),
+    ] {
+        let options = LayerOptions {
+            layer,
+            unobserved_free_layers: floor,
+            ..Default::default()
+        };
+        snapshot(
+            name,
+            &render(
+                &label,
+                &options,
+                &View::official_orbit(),
+                (400, 300),
+                None,
+                true,
+            ),
+        );
+    }
+    let persp = View::Orbit {
+        target: DVec3::new(4.0, 0.0, 0.0),
+        yaw_deg: 200.0,
+        pitch_deg: 45.0,
+        distance: 40.0,
+        fov_y_deg: 50.0,
+    };
+    snapshot(
+        "real-perspective",
+        &render(
+            &label,
+            &LayerOptions::default(),
+            &persp,
+            (480, 270),
+            None,
+            true,
+        ),
+    );
+    let slice = LayerOptions {
+        z_range: Some((0, 3)),
+        ..Default::default()
+    };
+    snapshot(
+        "real-z-slice-0-3",
+        &render(
+            &label,
+            &slice,
+            &View::Bev {
+                center: DVec3::ZERO,
+                height_m: 82.0,
+            },
+            (300, 300),
+            None,
+            true,
+        ),
+    );
+}
+
+#[test]
+fn snapshot_of_a_bundled_camera_overlay() {
+    let (label, camera, image) = bundled_camera();
+    let (w, h) = (camera.width, camera.height);
+    snapshot(
+        "synth-0001-cam-front-overlay",
+        &render(
+            &label,
+            &LayerOptions::default(),
+            &View::Camera(camera),
+            (w, h),
+            Some((&image, 0.5)),
+            true,
+        ),
+    );
+}
