@@ -18,15 +18,21 @@ struct Params {
     // Ego box in voxel units; ego_min.w = 1 draws it.
     ego_min: vec4<f32>,
     ego_max: vec4<f32>,
-    // x: voxel opacity over the camera image; y: edge width (pixels); z: 1 = camera image.
+    // x: voxel opacity over the camera image; y: edge width (pixels).
     style: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> P: Params;
 @group(0) @binding(1) var brick_table: texture_3d<u32>;
 @group(0) @binding(2) var brick_pool: texture_2d<u32>;
-@group(0) @binding(3) var palette: texture_2d<f32>;
+// The palette lives in a uniform block: llvmpipe pays for texture fetches even in branches no
+// pixel of a SIMD group takes.
+@group(0) @binding(3) var<uniform> palette: array<vec4<f32>, 256>;
 @group(0) @binding(4) var camera_image: texture_2d<f32>;
+
+// Pipeline constants: whether a camera image lies under the voxels. A constant rather than a
+// uniform so that pipelines without an image carry no texture fetch at all.
+override OVERLAY: bool = false;
 
 struct FragOut {
     @location(0) color: vec4<f32>,
@@ -174,7 +180,7 @@ fn shade_pixel(pos: vec4<f32>) -> FragOut {
     let o = (origin - P.grid_min.xyz) * P.inv_voxel.xyz;
     let d = normalize(dir * P.inv_voxel.xyz);
     var background = P.background;
-    if P.style.z > 0.5 {
+    if OVERLAY {
         background = textureLoad(camera_image, vec2<i32>(i32(px), i32(py)), 0);
     }
     var out: FragOut;
@@ -184,7 +190,7 @@ fn shade_pixel(pos: vec4<f32>) -> FragOut {
     var t_hit = 1e30;
     if h.found {
         t_hit = h.t;
-        var c = textureLoad(palette, vec2<i32>(i32(h.code), 0), 0).rgb * face_shade(h.axis);
+        var c = palette[h.code].rgb * face_shade(h.axis);
         let p = o + d * h.t - vec3<f32>(h.voxel);
         let a = (h.axis + 1u) % 3u;
         let b = (h.axis + 2u) % 3u;
@@ -196,7 +202,7 @@ fn shade_pixel(pos: vec4<f32>) -> FragOut {
         if footprint < 0.35 && e < max(P.style.y * footprint, 0.02) {
             c = c * 0.3;
         }
-        let alpha = select(1.0, P.style.x, P.style.z > 0.5);
+        let alpha = select(1.0, P.style.x, OVERLAY);
         out.color = vec4<f32>(mix(background.rgb, c, alpha), 1.0);
         let dims = P.dims.xyz;
         let v = vec3<u32>(h.voxel);

@@ -159,12 +159,11 @@ struct Scene {
 /// The voxel renderer: fed plain data (a grid of display codes and a palette), it draws into
 /// textures it owns; it knows nothing of any UI.
 pub struct VoxelRenderer {
-    /// Writes colour and voxel ids.
-    with_ids: wgpu::RenderPipeline,
-    /// Writes colour only.
-    color_only: wgpu::RenderPipeline,
+    /// By [with voxel ids][with a camera image]: pipelines that write only what a frame needs.
+    pipelines: [[wgpu::RenderPipeline; 2]; 2],
     layout: wgpu::BindGroupLayout,
-    palette: wgpu::TextureView,
+    /// 256 RGBA colours as `vec4<f32>`, a uniform block.
+    palette: wgpu::Buffer,
     /// A 1x1 stand-in bound when no camera image is drawn.
     no_image: wgpu::TextureView,
     scene: Option<Scene>,
@@ -266,7 +265,16 @@ impl VoxelRenderer {
                 wgpu::TextureSampleType::Uint,
                 wgpu::TextureViewDimension::D2,
             ),
-            tex(3, float, wgpu::TextureViewDimension::D2),
+            wgpu::BindGroupLayoutEntry {
+                binding: 3,
+                visibility: stages,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            },
             tex(4, float, wgpu::TextureViewDimension::D2),
         ];
         let layout = gpu
@@ -292,7 +300,8 @@ impl VoxelRenderer {
             blend: None,
             write_mask: wgpu::ColorWrites::ALL,
         });
-        let make = |entry: &str, targets: &[Option<wgpu::ColorTargetState>]| {
+        let make = |entry: &str, targets: &[Option<wgpu::ColorTargetState>], overlay: bool| {
+            let constants = [("OVERLAY", if overlay { 1.0 } else { 0.0 })];
             gpu.device
                 .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                     label: Some("voxels"),
@@ -306,7 +315,10 @@ impl VoxelRenderer {
                     fragment: Some(wgpu::FragmentState {
                         module: &shader,
                         entry_point: Some(entry),
-                        compilation_options: Default::default(),
+                        compilation_options: wgpu::PipelineCompilationOptions {
+                            constants: &constants,
+                            ..Default::default()
+                        },
                         targets,
                     }),
                     primitive: wgpu::PrimitiveState::default(),
@@ -316,22 +328,20 @@ impl VoxelRenderer {
                     cache: None,
                 })
         };
-        let with_ids = make("fs_main", &[color_target.clone(), id_target]);
-        let color_only = make("fs_color", &[color_target]);
-        let small = |usage| {
-            texture(
-                gpu,
-                wgpu::Extent3d {
-                    width: 256,
-                    height: 1,
-                    depth_or_array_layers: 1,
-                },
-                wgpu::TextureDimension::D2,
-                COLOR,
-                usage,
-            )
-        };
-        let palette = small(wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST);
+        let both = [color_target.clone(), id_target];
+        let one = [color_target];
+        let pipelines = [false, true].map(|ids| {
+            [false, true].map(|overlay| match ids {
+                true => make("fs_main", &both, overlay),
+                false => make("fs_color", &one, overlay),
+            })
+        });
+        let palette = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("palette"),
+            size: 256 * 16,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
         let one = wgpu::Extent3d {
             width: 1,
             height: 1,
@@ -345,10 +355,9 @@ impl VoxelRenderer {
             wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
         );
         VoxelRenderer {
-            with_ids,
-            color_only,
+            pipelines,
             layout,
-            palette: palette.create_view(&Default::default()),
+            palette,
             no_image: no_image.create_view(&Default::default()),
             scene: None,
             targets: None,
@@ -447,19 +456,13 @@ impl VoxelRenderer {
             pool_height,
             psize,
         );
-        let palette_tex = self.palette.texture();
-        write(
-            gpu,
-            palette_tex,
-            bytemuck::cast_slice(palette.as_slice()),
-            256 * 4,
-            1,
-            wgpu::Extent3d {
-                width: 256,
-                height: 1,
-                depth_or_array_layers: 1,
-            },
-        );
+        let colours: Vec<f32> = palette
+            .iter()
+            .flatten()
+            .map(|&c| c as f32 / 255.0)
+            .collect();
+        gpu.queue
+            .write_buffer(&self.palette, 0, bytemuck::cast_slice(&colours));
         let gpu_bytes = (table.len() * 4 + pool.len() * 4 + 1024) as u64;
         let stored = pool.len() / super::bricks::WORDS_PER_BRICK;
         self.scene = Some(Scene {
@@ -547,7 +550,7 @@ impl VoxelRenderer {
             },
             wgpu::BindGroupEntry {
                 binding: 3,
-                resource: wgpu::BindingResource::TextureView(&self.palette),
+                resource: self.palette.as_entire_binding(),
             },
             wgpu::BindGroupEntry {
                 binding: 4,
@@ -584,11 +587,9 @@ impl VoxelRenderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(if frame.ids {
-                &self.with_ids
-            } else {
-                &self.color_only
-            });
+            pass.set_pipeline(
+                &self.pipelines[frame.ids as usize][frame.overlay.is_some() as usize],
+            );
             pass.set_bind_group(0, &bind, &[]);
             pass.draw(0..3, 0..1);
         }
@@ -680,12 +681,7 @@ impl VoxelRenderer {
             background: bg,
             ego_min: v4(to_voxel(EGO_MIN), if frame.ego { 1.0 } else { 0.0 }),
             ego_max: v4(to_voxel(EGO_MAX), 0.0),
-            style: [
-                opacity,
-                EDGE,
-                if frame.overlay.is_some() { 1.0 } else { 0.0 },
-                0.0,
-            ],
+            style: [opacity, EDGE, 0.0, 0.0],
         }
     }
 }
