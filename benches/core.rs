@@ -383,21 +383,18 @@ fn bench_scene() {
     );
 }
 
-/// A dense street-like 1600x1600x64 grid: ground everywhere, blocks of buildings and cars.
-fn dense_fine_label() -> OccLabel {
-    let grid = GridSpec::OCC3D_WAYMO_FINE;
-    let mut label = OccLabel::empty(grid, occ3d_studio::Flavour::Waymo);
+/// Display codes of a dense street-like grid: ground everywhere, blocks of buildings and cars
+/// (as many per square metre as on the 1600 grid).
+fn street_codes(grid: &GridSpec) -> Dense3<u8> {
+    let mut codes = Dense3::filled(grid.dims, 0u8);
     let mut r = Rng::new(5);
-    let sem = label.semantics.as_mut_slice();
     let [nx, ny, nz] = grid.dims;
-    for i in 0..nx {
-        for j in 0..ny {
-            for k in 0..4 {
-                sem[(i * ny + j) * nz + k] = 13;
-            }
-        }
+    let c = codes.as_mut_slice();
+    for col in c.chunks_mut(nz) {
+        col[..4].fill(14);
     }
-    for _ in 0..1500 {
+    let blocks = 1500 * (nx * ny) / (1600 * 1600);
+    for _ in 0..blocks {
         let (x0, y0) = (
             r.below(nx as u64 - 80) as usize,
             r.below(ny as u64 - 80) as usize,
@@ -407,18 +404,15 @@ fn dense_fine_label() -> OccLabel {
             20 + r.below(60) as usize,
             8 + r.below(56) as usize,
         );
-        let class = [1u8, 10, 11][r.below(3) as usize];
+        let code = [2u8, 11, 12][r.below(3) as usize];
         for i in x0..x0 + w {
             for j in y0..y0 + d {
-                for k in 4..(4 + h).min(nz) {
-                    sem[(i * ny + j) * nz + k] = class;
-                }
+                let col = (i * ny + j) * nz;
+                c[col + 4..col + (4 + h).min(nz)].fill(code);
             }
         }
     }
-    label.mask_lidar = label.semantics.map(|_| 1);
-    label.mask_camera = label.mask_lidar.clone();
-    label
+    codes
 }
 
 fn bench_render(sample: &Path) {
@@ -435,16 +429,35 @@ fn bench_render(sample: &Path) {
     println!("render adapter: {} ({:?})", gpu.info.name, gpu.info.backend);
     let mut renderer = VoxelRenderer::new(&gpu);
     let view = View::official_orbit();
-    for (name, label, runs) in [
-        ("real 200x200x16", load_label(sample).unwrap(), 9),
-        ("dense synthetic 1600x1600x64", dense_fine_label(), 3),
-    ] {
-        let codes = display_codes(&label, &LayerOptions::default());
+    let real = load_label(sample).unwrap();
+    let huge =
+        GridSpec::from_range([-160.0, -160.0, -10.0, 160.0, 160.0, 15.6], [0.1, 0.1, 0.2]).unwrap();
+    let cases = [
+        (
+            "real 200x200x16",
+            real.grid,
+            display_codes(&real, &LayerOptions::default()),
+            9,
+        ),
+        (
+            "dense synthetic 1600x1600x64",
+            GridSpec::OCC3D_WAYMO_FINE,
+            street_codes(&GridSpec::OCC3D_WAYMO_FINE),
+            3,
+        ),
+        (
+            "dense synthetic 3200x3200x128",
+            huge,
+            street_codes(&huge),
+            1,
+        ),
+    ];
+    for (name, grid, codes, runs) in cases {
         let mut stats = None;
         let (upload, _) = median_ms(runs, || {
             stats = Some(
                 renderer
-                    .upload(&gpu, &label.grid, &codes, &palette(&label))
+                    .upload(&gpu, &grid, &codes, &palette(&real))
                     .unwrap(),
             );
             gpu.device

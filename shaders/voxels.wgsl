@@ -12,19 +12,20 @@ struct Params {
     dy: vec4<f32>,
     grid_min: vec4<f32>,
     inv_voxel: vec4<f32>,
-    // xyz: voxels per axis; w: width of the brick pool texture.
+    // xyz: voxels per axis; w: width of the brick pool texture's layers.
     dims: vec4<u32>,
     background: vec4<f32>,
     // Ego box in voxel units; ego_min.w = 1 draws it.
     ego_min: vec4<f32>,
     ego_max: vec4<f32>,
-    // x: voxel opacity over the camera image; y: edge width (pixels).
+    // x: voxel opacity over the camera image; y: edge width (pixels); z: height of the brick
+    // pool texture's layers.
     style: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> P: Params;
 @group(0) @binding(1) var brick_table: texture_3d<u32>;
-@group(0) @binding(2) var brick_pool: texture_2d<u32>;
+@group(0) @binding(2) var brick_pool: texture_3d<u32>;
 // The palette lives in a uniform block: llvmpipe pays for texture fetches even in branches no
 // pixel of a SIMD group takes.
 @group(0) @binding(3) var<uniform> palette: array<vec4<f32>, 256>;
@@ -50,7 +51,8 @@ fn code_at(brick: u32, local: vec3<u32>) -> u32 {
     let l = (local.x * 8u + local.y) * 8u + local.z;
     let texel = brick * 128u + l / 4u;
     let w = P.dims.w;
-    let word = textureLoad(brick_pool, vec2<u32>(texel % w, texel / w), 0).r;
+    let h = u32(P.style.z);
+    let word = textureLoad(brick_pool, vec3<u32>(texel % w, (texel / w) % h, texel / (w * h)), 0).r;
     return (word >> (8u * (l % 4u))) & 0xffu;
 }
 

@@ -153,7 +153,8 @@ struct Scene {
     grid: GridSpec,
     table: wgpu::TextureView,
     pool: wgpu::TextureView,
-    pool_width: u32,
+    /// Width and height of the pool texture's layers.
+    pool_size: [u32; 2],
 }
 
 /// The voxel renderer: fed plain data (a grid of display codes and a palette), it draws into
@@ -263,7 +264,7 @@ impl VoxelRenderer {
             tex(
                 2,
                 wgpu::TextureSampleType::Uint,
-                wgpu::TextureViewDimension::D2,
+                wgpu::TextureViewDimension::D3,
             ),
             wgpu::BindGroupLayoutEntry {
                 binding: 3,
@@ -391,12 +392,17 @@ impl VoxelRenderer {
                 bricks.dims, limits.max_texture_dimension_3d
             )));
         }
-        let pool_width = limits.max_texture_dimension_2d.min(4096);
-        let texels = bricks.pool.len().max(1) as u32;
-        let pool_height = texels.div_ceil(pool_width);
-        if pool_height > limits.max_texture_dimension_2d {
+        // The pool is a 3D texture of bricks' words, filled layer by layer (slab uploads).
+        let side = limits.max_texture_dimension_3d.min(2048) as usize;
+        let texels = bricks.pool.len().max(1);
+        let pool_dims = [
+            side,
+            texels.div_ceil(side).min(side),
+            texels.div_ceil(side * side),
+        ];
+        if pool_dims[2] > side {
             return Err(Error::Invalid(format!(
-                "render: {} occupied bricks exceed the adapter's texture limits",
+                "render: {} occupied bricks exceed the adapter's 3D texture limit {side}",
                 bricks.stored()
             )));
         }
@@ -434,28 +440,47 @@ impl VoxelRenderer {
             by,
             tsize,
         );
+        let stored = bricks.stored();
         let mut pool = bricks.pool;
-        pool.resize((pool_width * pool_height) as usize, 0);
-        let psize = wgpu::Extent3d {
-            width: pool_width,
-            height: pool_height,
-            depth_or_array_layers: 1,
-        };
+        let layer = pool_dims[0] * pool_dims[1];
+        pool.resize(layer * pool_dims[2], 0);
+        let [pw, ph, pd] = pool_dims.map(|d| d as u32);
         let pool_tex = texture(
             gpu,
-            psize,
-            wgpu::TextureDimension::D2,
+            wgpu::Extent3d {
+                width: pw,
+                height: ph,
+                depth_or_array_layers: pd,
+            },
+            wgpu::TextureDimension::D3,
             wgpu::TextureFormat::R32Uint,
             usage,
         );
-        write(
-            gpu,
-            &pool_tex,
-            bytemuck::cast_slice(&pool),
-            pool_width * 4,
-            pool_height,
-            psize,
-        );
+        for (z, slab) in pool.chunks(layer).enumerate() {
+            gpu.queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &pool_tex,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d {
+                        x: 0,
+                        y: 0,
+                        z: z as u32,
+                    },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                bytemuck::cast_slice(slab),
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(pw * 4),
+                    rows_per_image: Some(ph),
+                },
+                wgpu::Extent3d {
+                    width: pw,
+                    height: ph,
+                    depth_or_array_layers: 1,
+                },
+            );
+        }
         let colours: Vec<f32> = palette
             .iter()
             .flatten()
@@ -463,16 +488,15 @@ impl VoxelRenderer {
             .collect();
         gpu.queue
             .write_buffer(&self.palette, 0, bytemuck::cast_slice(&colours));
-        let gpu_bytes = (table.len() * 4 + pool.len() * 4 + 1024) as u64;
-        let stored = pool.len() / super::bricks::WORDS_PER_BRICK;
+        let gpu_bytes = (table.len() * 4 + pool.len() * 4 + 256 * 16) as u64;
         self.scene = Some(Scene {
             grid: *grid,
             table: table_tex.create_view(&Default::default()),
             pool: pool_tex.create_view(&Default::default()),
-            pool_width,
+            pool_size: [pw, ph],
         });
         Ok(UploadStats {
-            bricks: stored.min(bx as usize * by as usize * bz as usize),
+            bricks: stored,
             gpu_bytes,
         })
     }
@@ -676,12 +700,12 @@ impl VoxelRenderer {
                 g.dims[0] as u32,
                 g.dims[1] as u32,
                 g.dims[2] as u32,
-                scene.pool_width,
+                scene.pool_size[0],
             ],
             background: bg,
             ego_min: v4(to_voxel(EGO_MIN), if frame.ego { 1.0 } else { 0.0 }),
             ego_max: v4(to_voxel(EGO_MAX), 0.0),
-            style: [opacity, EDGE, 0.0, 0.0],
+            style: [opacity, EDGE, scene.pool_size[1] as f32, 0.0],
         }
     }
 }
