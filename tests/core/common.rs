@@ -24,6 +24,19 @@ pub fn python() -> std::process::Command {
     std::process::Command::new(python)
 }
 
+/// Runs the test Python with `args`; fails the test, showing what it printed, unless it succeeds.
+/// Returns its standard output.
+pub fn run_python<S: AsRef<std::ffi::OsStr>>(args: impl IntoIterator<Item = S>) -> String {
+    let out = python().args(args).output().expect("the test Python runs");
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(
+        out.status.success(),
+        "python failed:\n{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    stdout
+}
+
 /// The real Occ3D-nuScenes frame in `../shared`.
 pub fn real_sample() -> PathBuf {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))

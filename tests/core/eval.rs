@@ -94,19 +94,13 @@ fn miou_matches_independent_counts_for_every_mask() {
 fn miou_matches_the_official_numpy_formula() {
     let d = dataset(3);
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/official_miou.py");
-    let out = crate::common::python()
-        .arg(script)
-        .arg(&d.dir.0)
-        .arg(d.dir.join("pred"))
-        .arg("arr_0")
-        .output()
-        .expect("python3 with numpy is needed");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
+    let pred = d.dir.join("pred");
+    let text = crate::common::run_python([
+        script.as_os_str(),
+        d.dir.0.as_os_str(),
+        pred.as_os_str(),
+        "arr_0".as_ref(),
+    ]);
     let numpy: f64 = text.split_whitespace().nth(1).unwrap().parse().unwrap();
     let r = evaluate(
         &d.dir.0,

@@ -6,22 +6,7 @@ use occ3d_studio::Flavour;
 use occ3d_studio::io::labels::load_prediction;
 use occ3d_studio::io::{load_label, save_label};
 
-use crate::common::{TempDir, python, random_label};
-
-fn run_python(script: &str, args: &[&std::path::Path]) -> String {
-    let out = python()
-        .arg("-c")
-        .arg(script)
-        .args(args)
-        .output()
-        .expect("the test Python runs");
-    assert!(
-        out.status.success(),
-        "python failed:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
+use crate::common::{TempDir, random_label, run_python};
 
 #[test]
 fn numpy_reads_what_we_write() {
@@ -39,7 +24,11 @@ for k in sorted(d.files):
     a = d[k]
     print(k, a.dtype, a.shape, int(a.astype(np.int64).sum()), int((a.astype(np.int64) * np.arange(a.size).reshape(a.shape) % 1000003).sum()), a.flags['C_CONTIGUOUS'])
 "#;
-    let out = run_python(script, &[&path]);
+    let out = run_python([
+        std::ffi::OsStr::new("-c"),
+        script.as_ref(),
+        path.as_os_str(),
+    ]);
     let checksum = |v: &[u8]| -> (i64, i64) {
         let sum = v.iter().map(|&x| x as i64).sum();
         let weighted = v
@@ -82,7 +71,11 @@ np.savez_compressed(os.path.join(out, 'fortran.npz'), semantics=np.asfortranarra
 np.savez_compressed(os.path.join(out, 'pred.npz'), pred=sem.astype(np.int64))
 print(int(sem.sum()), int(lidar.sum()), int(cam.sum()))
 "#;
-    let out = run_python(script, &[&dir.0]);
+    let out = run_python([
+        std::ffi::OsStr::new("-c"),
+        script.as_ref(),
+        dir.0.as_os_str(),
+    ]);
     let nums: Vec<u64> = out.split_whitespace().map(|s| s.parse().unwrap()).collect();
     for name in ["compressed.npz", "stored_bool.npz"] {
         let label = load_label(dir.join(name)).unwrap();

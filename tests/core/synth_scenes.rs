@@ -171,17 +171,7 @@ fn the_official_devkit_reads_a_generated_scene() {
     let dir = TempDir::new("synth-devkit");
     generate(&small_config(7), &dir.0).unwrap();
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/devkit_check.py");
-    let out = crate::common::python()
-        .arg(script)
-        .arg(&dir.0)
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "devkit check failed:\n{text}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let text = crate::common::run_python([script.as_os_str(), dir.0.as_os_str()]);
     assert_eq!(text.lines().count(), 3, "one line per keyframe:\n{text}");
 }
 
