@@ -12,14 +12,14 @@ struct Params {
     dy: vec4<f32>,
     grid_min: vec4<f32>,
     inv_voxel: vec4<f32>,
-    // xyz: voxels per axis; w: width of the brick pool texture's layers.
+    // xyz: voxels per axis; w: log2 of the width of the brick pool texture's layers.
     dims: vec4<u32>,
     background: vec4<f32>,
     // Ego box in voxel units; ego_min.w = 1 draws it.
     ego_min: vec4<f32>,
     ego_max: vec4<f32>,
-    // x: voxel opacity over the camera image; y: edge width (pixels); z: height of the brick
-    // pool texture's layers.
+    // x: voxel opacity over the camera image; y: edge width (pixels); z: log2 of the height of
+    // the brick pool texture's layers.
     style: vec4<f32>,
 };
 
@@ -50,9 +50,11 @@ fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
 fn code_at(brick: u32, local: vec3<u32>) -> u32 {
     let l = (local.x * 8u + local.y) * 8u + local.z;
     let texel = brick * 128u + l / 4u;
-    let w = P.dims.w;
-    let h = u32(P.style.z);
-    let word = textureLoad(brick_pool, vec3<u32>(texel % w, (texel / w) % h, texel / (w * h)), 0).r;
+    // Layer sides are powers of two: dims.w = log2 width, style.z = log2 height.
+    let wb = P.dims.w;
+    let hb = u32(P.style.z);
+    let xy = vec2<u32>(texel & ((1u << wb) - 1u), (texel >> wb) & ((1u << hb) - 1u));
+    let word = textureLoad(brick_pool, vec3<u32>(xy, texel >> (wb + hb)), 0).r;
     return (word >> (8u * (l % 4u))) & 0xffu;
 }
 
@@ -62,14 +64,11 @@ fn safe_inv(d: vec3<f32>) -> vec3<f32> {
     return 1.0 / select(d, s * tiny, abs(d) < tiny);
 }
 
-fn argmin3(v: vec3<f32>) -> u32 {
-    if v.x < v.y && v.x < v.z {
-        return 0u;
-    }
-    if v.y < v.z {
-        return 1u;
-    }
-    return 2u;
+/// Which axis Algorithm 1 steps: x if strictly first, else y if before z, else z.
+fn first_axis(v: vec3<f32>) -> vec3<bool> {
+    let x = v.x < v.y && v.x < v.z;
+    let y = !x && v.y < v.z;
+    return vec3<bool>(x, y, !x && !y);
 }
 
 fn argmax3(v: vec3<f32>) -> u32 {
@@ -135,8 +134,9 @@ fn march(o: vec3<f32>, d: vec3<f32>) -> Hit {
             let lo = vec3<f32>(brick * 8u);
             let bound = lo + select(vec3<f32>(0.0), vec3<f32>(8.0), step > vec3<i32>(0));
             let te = (bound - o) * inv;
-            let exit_axis = argmin3(te);
-            let texit = te[exit_axis];
+            let em = first_axis(te);
+            let exit_axis = select(select(2u, 1u, em.y), 0u, em.x);
+            let texit = min(min(te.x, te.y), te.z);
             if texit >= t1 {
                 return hit;
             }
@@ -150,14 +150,17 @@ fn march(o: vec3<f32>, d: vec3<f32>) -> Hit {
             hit = Hit(true, t, axis, cur, code);
             return hit;
         }
-        axis = argmin3(tmax);
-        t = tmax[axis];
+        // Step along the axis whose face comes first, with lane-wise selects rather than
+        // dynamic vector indexing (which CPU rasterisers scalarise).
+        let m = first_axis(tmax);
+        axis = select(select(2u, 1u, m.y), 0u, m.x);
+        t = min(min(tmax.x, tmax.y), tmax.z);
         if t > t1 {
             return hit;
         }
-        cur[axis] = cur[axis] + step[axis];
-        tmax[axis] = tmax[axis] + tdelta[axis];
-        if cur[axis] < 0 || cur[axis] >= idims[axis] {
+        cur = cur + select(vec3<i32>(0), step, m);
+        tmax = tmax + select(vec3<f32>(0.0), tdelta, m);
+        if any(cur < vec3<i32>(0)) || any(cur >= idims) {
             return hit;
         }
     }

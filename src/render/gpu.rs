@@ -153,7 +153,7 @@ struct Scene {
     grid: GridSpec,
     table: wgpu::TextureView,
     pool: wgpu::TextureView,
-    /// Width and height of the pool texture's layers.
+    /// Width and height of the pool texture's layers (powers of two).
     pool_size: [u32; 2],
 }
 
@@ -393,13 +393,12 @@ impl VoxelRenderer {
             )));
         }
         // The pool is a 3D texture of bricks' words, filled layer by layer (slab uploads).
-        let side = limits.max_texture_dimension_3d.min(2048) as usize;
+        // Power-of-two layer sides, so that the shader addresses texels with shifts and masks
+        // (integer division is scalarised on CPU rasterisers).
+        let side = prev_power_of_two(limits.max_texture_dimension_3d.min(2048)) as usize;
         let texels = bricks.pool.len().max(1);
-        let pool_dims = [
-            side,
-            texels.div_ceil(side).min(side),
-            texels.div_ceil(side * side),
-        ];
+        let rows = texels.div_ceil(side).next_power_of_two().min(side);
+        let pool_dims = [side, rows, texels.div_ceil(side * rows)];
         if pool_dims[2] > side {
             return Err(Error::Invalid(format!(
                 "render: {} occupied bricks exceed the adapter's 3D texture limit {side}",
@@ -700,14 +699,24 @@ impl VoxelRenderer {
                 g.dims[0] as u32,
                 g.dims[1] as u32,
                 g.dims[2] as u32,
-                scene.pool_size[0],
+                scene.pool_size[0].trailing_zeros(),
             ],
             background: bg,
             ego_min: v4(to_voxel(EGO_MIN), if frame.ego { 1.0 } else { 0.0 }),
             ego_max: v4(to_voxel(EGO_MAX), 0.0),
-            style: [opacity, EDGE, scene.pool_size[1] as f32, 0.0],
+            style: [
+                opacity,
+                EDGE,
+                scene.pool_size[1].trailing_zeros() as f32,
+                0.0,
+            ],
         }
     }
+}
+
+/// The largest power of two not above `n` (n >= 1).
+fn prev_power_of_two(n: u32) -> u32 {
+    1 << (31 - n.leading_zeros())
 }
 
 fn map(
