@@ -21,6 +21,10 @@ struct Params {
     // x: voxel opacity over the camera image; y: edge width (pixels); z: log2 of the height of
     // the brick pool texture's layers.
     style: vec4<f32>,
+    // World -> clip space of this view, and the grid box in world coordinates.
+    to_clip: mat4x4<f32>,
+    box_min: vec4<f32>,
+    box_max: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> P: Params;
@@ -45,6 +49,23 @@ fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
     let x = f32(i32(i & 1u) * 4 - 1);
     let y = f32(i32(i >> 1u) * 4 - 1);
     return vec4<f32>(x, y, 0.0, 1.0);
+}
+
+// The 12 triangles of the grid box (corner bits: x = 1, y = 2, z = 4). Drawn with front faces
+// culled, the back faces cover each pixel whose ray can reach the grid exactly once, from inside
+// the box too; pixels outside are never shaded.
+const BOX: array<u32, 36> = array<u32, 36>(
+    0u, 2u, 1u, 1u, 2u, 3u, 4u, 5u, 6u, 5u, 7u, 6u,
+    0u, 1u, 4u, 1u, 5u, 4u, 2u, 6u, 3u, 3u, 6u, 7u,
+    0u, 4u, 2u, 2u, 4u, 6u, 1u, 3u, 5u, 3u, 7u, 5u,
+);
+
+@vertex
+fn vs_box(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
+    let c = BOX[i];
+    let bits = vec3<f32>(f32(c & 1u), f32((c >> 1u) & 1u), f32((c >> 2u) & 1u));
+    let p = mix(P.box_min.xyz, P.box_max.xyz, bits);
+    return P.to_clip * vec4<f32>(p, 1.0);
 }
 
 fn code_at(brick: u32, local: vec3<u32>) -> u32 {

@@ -75,6 +75,9 @@ struct Params {
     ego_min: [f32; 4],
     ego_max: [f32; 4],
     style: [f32; 4],
+    to_clip: [[f32; 4]; 4],
+    box_min: [f32; 4],
+    box_max: [f32; 4],
 }
 
 fn v4(v: DVec3, w: f32) -> [f32; 4] {
@@ -233,7 +236,7 @@ impl VoxelRenderer {
                 label: Some("voxels"),
                 source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/voxels.wgsl").into()),
             });
-        let stages = wgpu::ShaderStages::FRAGMENT;
+        let stages = wgpu::ShaderStages::VERTEX_FRAGMENT;
         let tex = |binding, sample_type, view_dimension| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: stages,
@@ -301,15 +304,22 @@ impl VoxelRenderer {
             blend: None,
             write_mask: wgpu::ColorWrites::ALL,
         });
+        // Frames over a camera image shade every pixel (full-screen triangle); the others only
+        // the pixels covered by the grid box.
         let make = |entry: &str, targets: &[Option<wgpu::ColorTargetState>], overlay: bool| {
             let constants = [("OVERLAY", if overlay { 1.0 } else { 0.0 })];
+            let (vertex, cull_mode) = if overlay {
+                ("vs_main", None)
+            } else {
+                ("vs_box", Some(wgpu::Face::Front))
+            };
             gpu.device
                 .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                     label: Some("voxels"),
                     layout: Some(&render_layout),
                     vertex: wgpu::VertexState {
                         module: &shader,
-                        entry_point: Some("vs_main"),
+                        entry_point: Some(vertex),
                         compilation_options: Default::default(),
                         buffers: &[],
                     },
@@ -322,7 +332,10 @@ impl VoxelRenderer {
                         },
                         targets,
                     }),
-                    primitive: wgpu::PrimitiveState::default(),
+                    primitive: wgpu::PrimitiveState {
+                        cull_mode,
+                        ..Default::default()
+                    },
                     depth_stencil: None,
                     multisample: wgpu::MultisampleState::default(),
                     multiview_mask: None,
@@ -587,20 +600,22 @@ impl VoxelRenderer {
                 layout: &self.layout,
                 entries: &entries,
             });
-            let attachment = |view| {
+            let [r, g, b, a] = frame.background.map(|c| c as f64 / 255.0);
+            let bg = wgpu::Color { r, g, b, a };
+            let attachment = |view, clear| {
                 Some(wgpu::RenderPassColorAttachment {
                     view,
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                        load: wgpu::LoadOp::Clear(clear),
                         store: wgpu::StoreOp::Store,
                     },
                 })
             };
             let both = [
-                attachment(&targets.color_view),
-                attachment(&targets.id_view),
+                attachment(&targets.color_view, bg),
+                attachment(&targets.id_view, wgpu::Color::TRANSPARENT),
             ];
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("voxels"),
@@ -614,7 +629,7 @@ impl VoxelRenderer {
                 &self.pipelines[frame.ids as usize][frame.overlay.is_some() as usize],
             );
             pass.set_bind_group(0, &bind, &[]);
-            pass.draw(0..3, 0..1);
+            pass.draw(if frame.overlay.is_some() { 0..3 } else { 0..36 }, 0..1);
         }
         Ok(gpu.queue.submit([encoder.finish()]))
     }
@@ -682,6 +697,10 @@ impl VoxelRenderer {
     fn params(&self, scene: &Scene, frame: &Frame<'_>, opacity: f32) -> Params {
         let g = &scene.grid;
         let rays = frame.view.rays(frame.width, frame.height);
+        // Every view is a pinhole or an orthographic basis, so the projection exists.
+        let to_clip = rays
+            .world_to_clip(frame.width, frame.height)
+            .map_or([[0.0; 4]; 4], |m| m.as_mat4().to_cols_array_2d());
         let min = DVec3::from(g.min);
         let inv = DVec3::from(g.voxel_size).recip();
         let to_voxel = |p: DVec3| (p - min) * inv;
@@ -710,6 +729,9 @@ impl VoxelRenderer {
                 scene.pool_size[1].trailing_zeros() as f32,
                 0.0,
             ],
+            to_clip,
+            box_min: v4(min, 0.0),
+            box_max: v4(DVec3::from(g.max()), 0.0),
         }
     }
 }

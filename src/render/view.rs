@@ -6,7 +6,7 @@
 
 use std::f64::consts::FRAC_PI_2;
 
-use glam::{DMat3, DQuat, DVec3};
+use glam::{DMat3, DMat4, DQuat, DVec3, DVec4};
 
 use crate::geometry::{PinholeCamera, Pose};
 use crate::grid::{Dense3, GridSpec};
@@ -145,6 +145,40 @@ impl RayBasis {
         }
     }
 
+    /// The matrix taking a world point to clip space for an image of `width` x `height`, so
+    /// that rasterising geometry covers exactly the pixels whose rays reach it: for a pinhole
+    /// basis (one origin) the projection, for an orthographic one (one direction) the affine map.
+    /// `None` for other bases.
+    pub fn world_to_clip(&self, width: u32, height: u32) -> Option<DMat4> {
+        let (w, h) = (width as f64, height as f64);
+        // Maps (px, py, s) to clip space for either form below.
+        let screen = DMat4::from_cols(
+            DVec4::new(2.0 / w, 0.0, 0.0, 0.0),
+            DVec4::new(0.0, -2.0 / h, 0.0, 0.0),
+            DVec4::new(-1.0, 1.0, 0.5, 1.0),
+            DVec4::ZERO,
+        );
+        if self.ox == DVec3::ZERO && self.oy == DVec3::ZERO {
+            // d = [dx dy dir0] (px, py, 1) up to scale: (px w, py w, w) = M^-1 (p - o).
+            let inv = DMat3::from_cols(self.dx, self.dy, self.dir0).inverse();
+            let q = DMat4::from_mat3(inv) * DMat4::from_translation(-self.origin);
+            Some(screen * q)
+        } else if self.dx == DVec3::ZERO && self.dy == DVec3::ZERO {
+            // p = o + px ox + py oy + t dir0: (px, py, t) = N^-1 (p - o); then w = 1.
+            let inv = DMat3::from_cols(self.ox, self.oy, self.dir0).inverse();
+            let q = DMat4::from_mat3(inv) * DMat4::from_translation(-self.origin);
+            let ortho = DMat4::from_cols(
+                DVec4::new(2.0 / w, 0.0, 0.0, 0.0),
+                DVec4::new(0.0, -2.0 / h, 0.0, 0.0),
+                DVec4::ZERO,
+                DVec4::new(-1.0, 1.0, 0.5, 1.0),
+            );
+            Some(ortho * q)
+        } else {
+            None
+        }
+    }
+
     /// Origin and (unnormalised) direction of the ray through `(px, py)`.
     pub fn ray(&self, px: f64, py: f64) -> (DVec3, DVec3) {
         (
@@ -188,6 +222,29 @@ mod tests {
         let (left, _) = b.ray(0.0, 50.0);
         assert!((top.x - 40.0).abs() < 1e-9, "top of the image is +x");
         assert!((left.y - 40.0).abs() < 1e-9, "left of the image is +y");
+    }
+
+    #[test]
+    fn world_to_clip_lands_on_the_pixel_whose_ray_passes() {
+        for view in [
+            View::official_orbit(),
+            View::Bev {
+                center: DVec3::new(3.0, 1.0, 0.0),
+                height_m: 60.0,
+            },
+        ] {
+            let b = view.rays(320, 200);
+            let m = b.world_to_clip(320, 200).unwrap();
+            let (o, d) = b.ray(101.5, 37.5);
+            let p = o + d * 3.7;
+            let c = m * DVec4::new(p.x, p.y, p.z, 1.0);
+            let (px, py) = ((c.x / c.w + 1.0) * 160.0, (1.0 - c.y / c.w) * 100.0);
+            assert!(
+                (px - 101.5).abs() < 1e-6 && (py - 37.5).abs() < 1e-6,
+                "{view:?}: {px}, {py}"
+            );
+            assert!(c.w > 0.0 && (0.0..=c.w).contains(&c.z));
+        }
     }
 
     #[test]
