@@ -78,7 +78,7 @@ fn eval_prints_the_official_table_and_json() {
 
 #[test]
 fn every_subcommand_has_help() {
-    for sub in ["info", "eval"] {
+    for sub in ["info", "eval", "synth", "render"] {
         let out = studio(&[sub, "--help"]);
         assert!(out.status.success());
         let text = String::from_utf8(out.stdout).unwrap();
@@ -86,5 +86,31 @@ fn every_subcommand_has_help() {
             text.len() > 300,
             "{sub} --help is real documentation:\n{text}"
         );
+    }
+}
+
+#[test]
+fn render_refuses_bad_requests_in_one_line() {
+    let sample = real_sample();
+    let dir = TempDir::new("cli-render");
+    let out_png = dir.join("x.png");
+    let cases: [&[&str]; 3] = [
+        &["--view", "camera:CAM_FRONT"],
+        &["--hide", "unicorn"],
+        &["--size", "12by34"],
+    ];
+    for extra in cases {
+        let mut args = vec![
+            "render",
+            sample.to_str().unwrap(),
+            "--out",
+            out_png.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let out = studio(&args);
+        assert_eq!(out.status.code(), Some(2), "{extra:?}");
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(err.lines().count(), 1, "{extra:?}: {err}");
+        assert!(!out_png.exists());
     }
 }
