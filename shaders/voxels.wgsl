@@ -1,5 +1,5 @@
 // Voxel ray marching: each pixel's ray (an affine function of the pixel, see render/view.rs) is
-// traversed Amanatides-Woo style through an 8^3 brick table, skipping empty bricks, then voxel by
+// traversed Amanatides-Woo style through a 4^3 brick table, skipping empty bricks, then voxel by
 // voxel inside occupied ones; the first non-empty display code is shaded per face with thin dark
 // edges. A second target receives 1 + the flat index of the voxel hit (0 for none).
 
@@ -68,9 +68,12 @@ fn vs_box(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
     return P.to_clip * vec4<f32>(p, 1.0);
 }
 
+// Brick edge in voxels, set from render/bricks.rs when the pipelines are made.
+override BRICK: u32 = 4u;
+
 fn code_at(brick: u32, local: vec3<u32>) -> u32 {
-    let l = (local.x * 8u + local.y) * 8u + local.z;
-    let texel = brick * 128u + l / 4u;
+    let l = (local.x * BRICK + local.y) * BRICK + local.z;
+    let texel = brick * (BRICK * BRICK * BRICK / 4u) + l / 4u;
     // Layer sides are powers of two: dims.w = log2 width, style.z = log2 height.
     let wb = P.dims.w;
     let hb = u32(P.style.z);
@@ -145,15 +148,15 @@ fn march(o: vec3<f32>, d: vec3<f32>) -> Hit {
             tmax = (bound - o) * inv;
             restart = false;
         }
-        let b = vec3<u32>(cur) / 8u;
+        let b = vec3<u32>(cur) / BRICK;
         if any(b != brick) {
             brick = b;
             id = textureLoad(brick_table, brick, 0).r;
         }
         if id == 0u {
             // Jump to where the ray leaves this empty brick.
-            let lo = vec3<f32>(brick * 8u);
-            let bound = lo + select(vec3<f32>(0.0), vec3<f32>(8.0), step > vec3<i32>(0));
+            let lo = vec3<f32>(brick * BRICK);
+            let bound = lo + select(vec3<f32>(0.0), vec3<f32>(f32(BRICK)), step > vec3<i32>(0));
             let te = (bound - o) * inv;
             let em = first_axis(te);
             let exit_axis = select(select(2u, 1u, em.y), 0u, em.x);
@@ -166,7 +169,7 @@ fn march(o: vec3<f32>, d: vec3<f32>) -> Hit {
             restart = true;
             continue;
         }
-        let code = code_at(id - 1u, vec3<u32>(cur) % 8u);
+        let code = code_at(id - 1u, vec3<u32>(cur) % BRICK);
         if code != 0u {
             hit = Hit(true, t, axis, cur, code);
             return hit;

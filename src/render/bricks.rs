@@ -1,5 +1,6 @@
-//! Sparse bricks for large grids: the grid is cut into 8 x 8 x 8 bricks; a brick table holds for
-//! each brick 0 (nothing drawn inside: skipped by the ray march) or 1 + its slot in a pool that
+//! Sparse bricks for large grids: the grid is cut into 4 x 4 x 4 bricks (measured faster than
+//! 8^3 on lavapipe, as more empty space is skipped per fetch); a brick table holds for each
+//! brick 0 (nothing drawn inside: skipped by the ray march) or 1 + its slot in a pool that
 //! stores only the non-empty bricks, four display codes per 32-bit word. GPU memory grows with
 //! the occupied bricks, not the grid, and the empty ones cost one texel each.
 
@@ -8,7 +9,7 @@ use rayon::prelude::*;
 use crate::grid::Dense3;
 
 /// Brick edge in voxels.
-pub const BRICK: usize = 8;
+pub const BRICK: usize = 4;
 /// 32-bit words per brick.
 pub const WORDS_PER_BRICK: usize = BRICK * BRICK * BRICK / 4;
 
@@ -20,7 +21,7 @@ pub struct Bricks {
     /// Per brick (C order): 0 = empty, else 1 + pool slot.
     pub table: Vec<u32>,
     /// [`WORDS_PER_BRICK`] words per stored brick; code of local voxel `(x, y, z)` is byte
-    /// `l % 4` of word `l / 4`, `l = (x * 8 + y) * 8 + z`.
+    /// `l % 4` of word `l / 4`, `l = (x * BRICK + y) * BRICK + z`.
     pub pool: Vec<u32>,
 }
 
@@ -120,7 +121,7 @@ mod tests {
             .collect();
         let codes = Dense3::from_vec(dims, data).unwrap();
         let b = Bricks::build(&codes);
-        assert_eq!(b.dims, [3, 2, 2]);
+        assert_eq!(b.dims, dims.map(|d| d.div_ceil(BRICK)));
         for i in 0..dims[0] {
             for j in 0..dims[1] {
                 for k in 0..dims[2] {

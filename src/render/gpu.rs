@@ -307,7 +307,10 @@ impl VoxelRenderer {
         // Frames over a camera image shade every pixel (full-screen triangle); the others only
         // the pixels covered by the grid box.
         let make = |entry: &str, targets: &[Option<wgpu::ColorTargetState>], overlay: bool| {
-            let constants = [("OVERLAY", if overlay { 1.0 } else { 0.0 })];
+            let constants = [
+                ("OVERLAY", if overlay { 1.0 } else { 0.0 }),
+                ("BRICK", super::bricks::BRICK as f64),
+            ];
             let (vertex, cull_mode) = if overlay {
                 ("vs_main", None)
             } else {

@@ -5,7 +5,7 @@
 //!
 //! Why ray marching: on the CPU rasterisers CI has, a DDA ray march in a fragment shader measured
 //! about 5x faster than instanced cubes for a 200x200x16 grid (RUST-STACK.md), and on a GPU both
-//! are fast. Bricks of 8^3 keep memory proportional to what is drawn and let the march skip empty
+//! are fast. Bricks of 4^3 keep memory proportional to what is drawn and let the march skip empty
 //! space, so 1600x1600x64 and larger grids fit the device limits.
 
 pub mod bricks;
