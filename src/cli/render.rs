@@ -11,7 +11,6 @@ use crate::label::OccLabel;
 use crate::render::layers::OFFICIAL_UNOBSERVED_FLOOR;
 use crate::render::{Frame, Gpu, Layer, LayerOptions, View, VoxelRenderer, display_codes, palette};
 use crate::scene::nuscenes::NuScenes;
-use crate::scene::{CameraFrame, Keyframe, Sequence};
 
 /// Render a label with no window and no display, on any adapter wgpu finds.
 ///
@@ -80,23 +79,6 @@ fn parse_pair<T: std::str::FromStr>(s: &str, sep: char, what: &str) -> Result<(T
         a.trim().parse().map_err(|_| bad())?,
         b.trim().parse().map_err(|_| bad())?,
     ))
-}
-
-/// A keyframe's camera expressed in the keyframe's ego frame (the labels' frame), with its image.
-fn camera_in_keyframe(
-    seq: &Sequence,
-    kf: &Keyframe,
-    cam: &CameraFrame,
-) -> crate::geometry::PinholeCamera {
-    let ego_kf = seq.sweeps[kf.lidar].ego_to_global;
-    let cam_to_ego_kf = ego_kf
-        .inverse()
-        .compose(&cam.ego_to_global)
-        .compose(&cam.camera.cam_to_ego);
-    crate::geometry::PinholeCamera {
-        cam_to_ego: cam_to_ego_kf,
-        ..cam.camera.clone()
-    }
 }
 
 fn load_rgba(path: &Path, w: u32, h: u32) -> Result<Vec<u8>> {
@@ -267,7 +249,7 @@ fn inputs(a: &RenderArgs) -> Result<(OccLabel, CameraChoice)> {
                                 .join(", ")
                         ))
                     })?;
-                Some((camera_in_keyframe(&seq, kf, cam), cam.image_path.clone()))
+                Some((seq.camera_in_keyframe(kf, cam), cam.image_path.clone()))
             }
             None => None,
         };

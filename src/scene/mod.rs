@@ -119,6 +119,22 @@ pub struct Keyframe {
     pub cameras: Vec<CameraFrame>,
 }
 
+impl Sequence {
+    /// Camera `cam` of keyframe `kf` expressed in the keyframe's ego frame (the frame its labels
+    /// live in): the image was taken at its own ego pose, a few milliseconds off the LiDAR's.
+    pub fn camera_in_keyframe(&self, kf: &Keyframe, cam: &CameraFrame) -> PinholeCamera {
+        let ego_kf = self.sweeps[kf.lidar].ego_to_global;
+        let cam_to_ego = ego_kf
+            .inverse()
+            .compose(&cam.ego_to_global)
+            .compose(&cam.camera.cam_to_ego);
+        PinholeCamera {
+            cam_to_ego,
+            ..cam.camera.clone()
+        }
+    }
+}
+
 /// A driving sequence (one nuScenes scene).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sequence {

@@ -177,13 +177,7 @@ fn bundled_camera() -> (OccLabel, occ3d_studio::geometry::PinholeCamera, Vec<u8>
     let seq = ds.sequence(ds.scene_names()[0]).unwrap();
     let kf = &seq.keyframes[1];
     let cam = &kf.cameras[0];
-    let ego = seq.sweeps[kf.lidar].ego_to_global.inverse();
-    let camera = occ3d_studio::geometry::PinholeCamera {
-        cam_to_ego: ego
-            .compose(&cam.ego_to_global)
-            .compose(&cam.camera.cam_to_ego),
-        ..cam.camera.clone()
-    };
+    let camera = seq.camera_in_keyframe(kf, cam);
     let label =
         load_label(bundled().join(format!("truth/{}/{}/labels.npz", seq.name, kf.token))).unwrap();
     let image = image::open(&cam.image_path).unwrap().to_rgba8().into_raw();
