@@ -275,7 +275,7 @@ fn bench_eval(sample: &Path) {
     };
     let mut miou = 0.0;
     let (ours, _) = median_ms(5, || {
-        miou = evaluate(&dir, &dir.join("pred"), opts, &|| {})
+        miou = evaluate(&dir, &dir.join("pred"), opts, &|_| {})
             .unwrap()
             .confusion
             .miou()

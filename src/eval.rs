@@ -62,12 +62,12 @@ struct Job<'a> {
 
 /// Evaluates the predictions under `pred` against the ground truth under `gt` (a release root,
 /// a `gts` folder or a single label file; a prediction folder or a single file). `tick` is called
-/// once per frame done.
+/// once per frame scored, with the number of frames to score.
 pub fn evaluate(
     gt: &Path,
     pred: &Path,
     options: EvalOptions,
-    tick: &(dyn Fn() + Sync),
+    tick: &(dyn Fn(usize) + Sync),
 ) -> Result<EvalReport> {
     let frames = find_gt_frames(gt)?;
     let (jobs, missing) = match_predictions(&frames, pred)?;
@@ -120,7 +120,7 @@ pub fn evaluate(
         .par_iter()
         .try_fold(empty, |(mut cm, mut rc, mut buffers), job| {
             score_frame(job, &ctx, &mut cm, &mut rc, &mut buffers)?;
-            tick();
+            tick(jobs.len());
             Ok::<_, Error>((cm, rc, buffers))
         })
         .try_reduce(empty, |(mut a, mut ar, buffers), (b, br, _)| {
@@ -141,11 +141,6 @@ pub fn evaluate(
         confusion,
         ray_iou: options.ray_iou.then_some(rays),
     })
-}
-
-/// Number of ground-truth frames under `gt` (for progress bars).
-pub fn count_frames(gt: &Path) -> Result<usize> {
-    Ok(find_gt_frames(gt)?.len())
 }
 
 fn match_predictions<'a>(

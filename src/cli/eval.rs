@@ -7,7 +7,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::format::percent;
 use crate::error::Result;
-use crate::eval::{EvalOptions, EvalReport, MaskKind, count_frames, evaluate};
+use crate::eval::{EvalOptions, EvalReport, MaskKind, evaluate};
 use crate::metrics::rayiou::THRESHOLDS;
 
 /// Score predictions against Occ3D ground truth with the official challenge metric.
@@ -41,8 +41,7 @@ pub struct EvalArgs {
 }
 
 pub fn run(args: EvalArgs) -> Result<()> {
-    let total = count_frames(&args.gt)?;
-    let bar = ProgressBar::new(total as u64);
+    let bar = ProgressBar::new(0);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} frames {per_sec} eta {eta}")
             .expect("template"),
@@ -52,7 +51,10 @@ pub fn run(args: EvalArgs) -> Result<()> {
         allow_missing: args.allow_missing,
         ray_iou: args.rayiou,
     };
-    let report = evaluate(&args.gt, &args.pred, options, &|| bar.inc(1));
+    let report = evaluate(&args.gt, &args.pred, options, &|total| {
+        bar.set_length(total as u64);
+        bar.inc(1);
+    });
     bar.finish_and_clear();
     let report = report?;
     print_report(&report);

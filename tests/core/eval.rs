@@ -80,7 +80,7 @@ fn options(mask: MaskKind) -> EvalOptions {
 fn miou_matches_independent_counts_for_every_mask() {
     let d = dataset(4);
     for mask in [MaskKind::Camera, MaskKind::Lidar, MaskKind::None] {
-        let r = evaluate(&d.dir.0, &d.dir.join("pred"), options(mask), &|| {}).unwrap();
+        let r = evaluate(&d.dir.0, &d.dir.join("pred"), options(mask), &|_| {}).unwrap();
         assert_eq!(r.frames, 4);
         let expected = reference_miou(&d.labels, &d.preds, mask);
         assert!(
@@ -106,7 +106,7 @@ fn miou_matches_the_official_numpy_formula() {
         &d.dir.0,
         &d.dir.join("pred"),
         options(MaskKind::Camera),
-        &|| {},
+        &|_| {},
     )
     .unwrap();
     assert!(
@@ -125,14 +125,14 @@ fn perfect_prediction_scores_100_and_missing_ones_are_listed() {
         std::fs::create_dir_all(&dir).unwrap();
         save_label(dir.join("labels.npz"), l).unwrap();
     }
-    let r = evaluate(&d.dir.0, &perfect, options(MaskKind::Camera), &|| {}).unwrap();
+    let r = evaluate(&d.dir.0, &perfect, options(MaskKind::Camera), &|_| {}).unwrap();
     assert_eq!(r.confusion.miou(), Some(100.0));
     std::fs::remove_file(d.dir.join("pred/tok001.npz")).unwrap();
     let e = evaluate(
         &d.dir.0,
         &d.dir.join("pred"),
         options(MaskKind::Camera),
-        &|| {},
+        &|_| {},
     )
     .unwrap_err();
     assert!(
@@ -141,7 +141,7 @@ fn perfect_prediction_scores_100_and_missing_ones_are_listed() {
     );
     let mut o = options(MaskKind::Camera);
     o.allow_missing = true;
-    let r = evaluate(&d.dir.0, &d.dir.join("pred"), o, &|| {}).unwrap();
+    let r = evaluate(&d.dir.0, &d.dir.join("pred"), o, &|_| {}).unwrap();
     assert_eq!(
         (r.frames, r.missing.clone()),
         (2, vec!["tok001".to_string()])
@@ -154,7 +154,7 @@ fn rayiou_of_a_perfect_prediction_is_100() {
     let gt = d.dir.join("gts/scene-0000/tok000/labels.npz");
     let mut o = options(MaskKind::Camera);
     o.ray_iou = true;
-    let r = evaluate(&gt, &gt, o, &|| {}).unwrap();
+    let r = evaluate(&gt, &gt, o, &|_| {}).unwrap();
     let rays = r.ray_iou.unwrap();
     assert_eq!(rays.ray_iou(), Some(100.0));
     // Random occupancy stops most rays within the grid: many rays are scored.
