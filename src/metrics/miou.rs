@@ -43,16 +43,11 @@ impl ConfusionMatrix {
         assert_eq!(gt.len(), pred.len(), "gt and prediction sizes differ");
         let n = self.n;
         assert!(n <= MAX_CLASSES, "at most {MAX_CLASSES} classes");
-        // Four tables used in turn: runs of equal (gt, pred) pairs, the common case, would
-        // otherwise wait on the previous increment of the same counter.
-        const TABLE: usize = MAX_CLASSES * MAX_CLASSES;
-        let mut local = vec![0u32; 4 * TABLE];
-        let mut turn = 0usize;
+        let mut local = [0u32; MAX_CLASSES * MAX_CLASSES];
         let mut count = |g: u8, p: u8| {
             let (g, p) = (g as usize, p as usize);
             if g < n && p < n {
-                local[turn * TABLE + g * MAX_CLASSES + p] += 1;
-                turn = (turn + 1) & 3;
+                local[g * MAX_CLASSES + p] += 1;
             }
         };
         match mask {
@@ -86,8 +81,7 @@ impl ConfusionMatrix {
         }
         for g in 0..n {
             for p in 0..n {
-                let i = g * MAX_CLASSES + p;
-                self.counts[g * n + p] += (0..4).map(|t| local[t * TABLE + i] as u64).sum::<u64>();
+                self.counts[g * n + p] += local[g * MAX_CLASSES + p] as u64;
             }
         }
     }
