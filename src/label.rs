@@ -1,7 +1,7 @@
 //! `OccLabel`: one frame of occupancy ground truth (semantics, LiDAR and camera visibility masks,
 //! optional Waymo field-of-view mask, ego pose and general-object instances) on its grid.
 
-use crate::grid::{Dense3, GridSpec};
+use crate::grid::{Dense3, GridSpec, unflat};
 use crate::taxonomy::{OCC3D_NUSCENES, OCC3D_WAYMO, Taxonomy};
 
 /// Which release a label follows; decides key names and class ids in files.
@@ -182,13 +182,4 @@ pub fn check_binary(values: &[u8], dims: [usize; 3], what: &str) -> Result<(), S
         ));
     }
     Ok(())
-}
-
-fn unflat(dims: [usize; 3], flat: usize) -> [usize; 3] {
-    GridSpec {
-        min: [0.0; 3],
-        voxel_size: [1.0; 3],
-        dims,
-    }
-    .unflat(flat)
 }

@@ -4,4 +4,4 @@ mod dense;
 mod spec;
 
 pub use dense::Dense3;
-pub use spec::GridSpec;
+pub use spec::{GridSpec, unflat};

@@ -80,9 +80,7 @@ impl GridSpec {
     /// Inverse of [`GridSpec::flat`].
     #[inline]
     pub fn unflat(&self, flat: usize) -> [usize; 3] {
-        let k = flat % self.dims[2];
-        let rest = flat / self.dims[2];
-        [rest / self.dims[1], rest % self.dims[1], k]
+        unflat(self.dims, flat)
     }
 
     /// Metric centre of voxel `ijk`: `min + (idx + 0.5) * size`.
@@ -137,6 +135,14 @@ impl GridSpec {
             max[2],
         ]
     }
+}
+
+/// `[i, j, k]` of C-order flat index `flat` in an array of `dims`.
+#[inline]
+pub fn unflat(dims: [usize; 3], flat: usize) -> [usize; 3] {
+    let k = flat % dims[2];
+    let rest = flat / dims[2];
+    [rest / dims[1], rest % dims[1], k]
 }
 
 impl std::fmt::Display for GridSpec {
