@@ -15,6 +15,8 @@ pub mod cli;
 pub mod eval;
 pub mod geometry;
 pub mod metrics;
+pub mod pipeline;
+pub mod quality;
 pub mod raycast;
 pub mod release;
 pub mod render;

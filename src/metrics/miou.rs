@@ -107,6 +107,26 @@ impl ConfusionMatrix {
             .collect()
     }
 
+    /// Per-class recall `hist[c][c] / row_c`; `None` where no ground truth is `c`.
+    pub fn recall(&self) -> Vec<Option<f64>> {
+        (0..self.n)
+            .map(|c| {
+                let row: u64 = (0..self.n).map(|p| self.get(c, p)).sum();
+                (row > 0).then(|| self.get(c, c) as f64 / row as f64)
+            })
+            .collect()
+    }
+
+    /// Per-class precision `hist[c][c] / col_c`; `None` where nothing is predicted as `c`.
+    pub fn precision(&self) -> Vec<Option<f64>> {
+        (0..self.n)
+            .map(|c| {
+                let col: u64 = (0..self.n).map(|g| self.get(g, c)).sum();
+                (col > 0).then(|| self.get(c, c) as f64 / col as f64)
+            })
+            .collect()
+    }
+
     /// `nanmean(IoU_0 .. IoU_{n-2}) * 100` (free, the last class, left out); `None` when no
     /// scored class has a union.
     pub fn miou(&self) -> Option<f64> {

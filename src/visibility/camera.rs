@@ -10,7 +10,7 @@
 
 use glam::DVec3;
 
-use super::blocks_with_or_map;
+use super::blocks_with_map;
 use crate::error::{Error, Result};
 use crate::geometry::PinholeCamera;
 use crate::grid::{Dense3, GridSpec};
@@ -56,31 +56,48 @@ pub fn camera_observed(
     for cam in cameras {
         cam.validate().map_err(Error::Invalid)?;
     }
-    let stride = options.pixel_stride;
+    let occ = occupied.as_slice();
+    let observed = for_each_pixel_ray(
+        grid.len(),
+        cameras,
+        options.pixel_stride,
+        |a: &mut u8, b| *a |= b,
+        |_, _, _, origin, dir, seen| {
+            trace_until_occupied(grid, occ, origin, origin + dir * DEPTH_MAX, seen)
+        },
+    );
+    Ok(Dense3::from_vec(grid.dims, observed).expect("grid-sized map"))
+}
+
+/// Calls `ray(camera, u, v, origin, direction, marks)` for every `stride`-th pixel centre of
+/// every camera (rows split across threads, each with its own zeroed map of `n_voxels`) and
+/// returns the maps combined by `combine`. `direction` has unit depth along the optical axis.
+pub fn for_each_pixel_ray<T: Copy + Default + Send + Sync>(
+    n_voxels: usize,
+    cameras: &[PinholeCamera],
+    stride: u32,
+    combine: impl Fn(&mut T, T) + Sync,
+    ray: impl Fn(usize, u32, u32, DVec3, DVec3, &mut [T]) + Sync,
+) -> Vec<T> {
+    let stride = stride.max(1) as usize;
     // Work items are image rows: (camera, sampled row).
     let rows: Vec<(usize, u32)> = cameras
         .iter()
         .enumerate()
-        .flat_map(|(c, cam)| {
-            (0..cam.height)
-                .step_by(stride as usize)
-                .map(move |v| (c, v))
-        })
+        .flat_map(|(c, cam)| (0..cam.height).step_by(stride).map(move |v| (c, v)))
         .collect();
-    let occ = occupied.as_slice();
-    let (observed, _) = blocks_with_or_map(rows.len(), grid.len(), |range, seen| {
+    let (marks, _) = blocks_with_map(rows.len(), n_voxels, combine, |range, marks| {
         for &(c, v) in &rows[range] {
             let cam = &cameras[c];
             let origin = cam.center();
             let m = cam.pixel_to_ray_matrix();
             let row = m.y_axis * (v as f64 + 0.5) + m.z_axis;
-            for u in (0..cam.width).step_by(stride as usize) {
-                let dir = row + m.x_axis * (u as f64 + 0.5);
-                trace_until_occupied(grid, occ, origin, origin + dir * DEPTH_MAX, seen);
+            for u in (0..cam.width).step_by(stride) {
+                ray(c, u, v, origin, row + m.x_axis * (u as f64 + 0.5), marks);
             }
         }
     });
-    Ok(Dense3::from_vec(grid.dims, observed).expect("grid-sized map"))
+    marks
 }
 
 fn trace_until_occupied(grid: &GridSpec, occ: &[u8], from: DVec3, to: DVec3, seen: &mut [u8]) {

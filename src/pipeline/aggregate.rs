@@ -1,0 +1,195 @@
+//! Stage 2, multi-frame aggregation: one dense cloud per keyframe in its ego frame. Static points
+//! of the sweeps within `aggregation.static_window_sweeps` of the keyframe are accumulated in the
+//! global frame and brought into the keyframe's ego frame; every instance annotated in the
+//! keyframe contributes all its box-frame points of the whole sequence, placed with the
+//! keyframe's box. Unlabelled points get their labels here (stage 3): static ones by KNN over the
+//! window's keyframe points, dynamic ones by KNN over their instance's labelled box-frame points,
+//! falling back to the instance's category.
+
+use glam::Vec3;
+
+use super::config::{AggregationConfig, KnnConfig};
+use super::knn::{LabelIndex, assign_labels};
+use super::split::{SplitScene, UNLABELLED};
+use crate::error::{Error, Result};
+use crate::geometry::Pose;
+use crate::scene::Sequence;
+
+/// Where a point of a keyframe cloud comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Source {
+    /// Static scene, measured in some sweep of the window.
+    Static,
+    /// A dynamic instance, measured in the keyframe's own sweep: its ray is real.
+    DynamicCurrent,
+    /// A dynamic instance measured in another sweep and moved with its box: its ray is only
+    /// meaningful near the object.
+    DynamicMoved,
+}
+
+/// A labelled point cloud in a keyframe's ego frame.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Cloud {
+    /// Positions.
+    pub points: Vec<Vec3>,
+    /// Sensor origin of each point.
+    pub origins: Vec<Vec3>,
+    /// Occ3D class of each point (never [`UNLABELLED`] after [`aggregate_keyframe`]).
+    pub labels: Vec<u8>,
+    /// Where each point comes from.
+    pub sources: Vec<Source>,
+}
+
+impl Cloud {
+    fn push(&mut self, p: Vec3, origin: Vec3, label: u8, source: Source) {
+        self.points.push(p);
+        self.origins.push(origin);
+        self.labels.push(label);
+        self.sources.push(source);
+    }
+
+    /// Keeps the points `keep` says yes to.
+    pub fn retain(&mut self, keep: impl Fn(usize) -> bool) {
+        let idx: Vec<usize> = (0..self.points.len()).filter(|&i| keep(i)).collect();
+        self.points = idx.iter().map(|&i| self.points[i]).collect();
+        self.origins = idx.iter().map(|&i| self.origins[i]).collect();
+        self.labels = idx.iter().map(|&i| self.labels[i]).collect();
+        self.sources = idx.iter().map(|&i| self.sources[i]).collect();
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Whether there are no points.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+}
+
+/// One instance's points over the whole sequence, in its box frame.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct InstanceCloud {
+    /// Box-frame positions.
+    pub points: Vec<Vec3>,
+    /// Box-frame sensor origins.
+    pub origins: Vec<Vec3>,
+    /// Classes (labelled once per sequence).
+    pub labels: Vec<u8>,
+    /// Sweep each point was measured in.
+    pub sweeps: Vec<usize>,
+}
+
+/// Dynamic points of every instance over the whole sequence.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InstanceClouds {
+    /// In instance order.
+    pub per_instance: Vec<InstanceCloud>,
+}
+
+/// Collects and labels the dynamic points of every instance.
+pub fn instance_clouds(scene: &SplitScene, knn: &KnnConfig) -> InstanceClouds {
+    let mut per_instance = vec![InstanceCloud::default(); scene.instances.len()];
+    for (s, sweep) in scene.sweeps.iter().enumerate() {
+        let Ok(sweep) = sweep else { continue };
+        for d in &sweep.dynamic {
+            let entry = &mut per_instance[d.instance as usize];
+            entry.points.push(d.local);
+            entry.origins.push(d.origin_local);
+            entry.labels.push(d.label);
+            entry.sweeps.push(s);
+        }
+    }
+    for (inst, cloud) in scene.instances.iter().zip(per_instance.iter_mut()) {
+        assign_labels(&cloud.points, &mut cloud.labels, knn.k, knn.max_distance);
+        for l in cloud.labels.iter_mut().filter(|l| **l == UNLABELLED) {
+            *l = inst.class;
+        }
+    }
+    InstanceClouds { per_instance }
+}
+
+/// The aggregated cloud of keyframe `kf` in its ego frame, every point labelled (points that
+/// KNN could not label are dropped; their count is returned too). Fails when a sweep of its
+/// window could not be read.
+pub fn aggregate_keyframe(
+    seq: &Sequence,
+    scene: &SplitScene,
+    instances: &InstanceClouds,
+    kf: usize,
+    config: &AggregationConfig,
+    knn: &KnnConfig,
+) -> Result<(Cloud, usize)> {
+    let keyframe = &seq.keyframes[kf];
+    let own = keyframe.lidar;
+    let to_ego = seq.sweeps[own]
+        .ego_to_global
+        .inverse()
+        .compose(&scene.scene_to_global());
+    let window = if config.enabled {
+        own.saturating_sub(config.static_window_sweeps)
+            ..(own + config.static_window_sweeps + 1).min(scene.sweeps.len())
+    } else {
+        own..own + 1
+    };
+    let mut cloud = Cloud::default();
+    for s in window {
+        let sweep = scene.sweeps[s]
+            .as_ref()
+            .map_err(|e| Error::Invalid(e.clone()))?;
+        let origin = to_ego.transform_point(sweep.origin.as_dvec3()).as_vec3();
+        for (p, &l) in sweep.static_points.iter().zip(&sweep.static_labels) {
+            cloud.push(
+                to_ego.transform_point(p.as_dvec3()).as_vec3(),
+                origin,
+                l,
+                Source::Static,
+            );
+        }
+    }
+    let unlabelled = assign_labels(&cloud.points, &mut cloud.labels, knn.k, knn.max_distance);
+    let ego_inv = seq.sweeps[own].ego_to_global.inverse();
+    for b in &keyframe.boxes {
+        let Some(i) = scene
+            .instances
+            .iter()
+            .position(|x| x.token == b.instance_token)
+        else {
+            continue;
+        };
+        let box_to_ego: Pose = ego_inv.compose(&b.pose());
+        let inst = &instances.per_instance[i];
+        for j in 0..inst.points.len() {
+            let current = inst.sweeps[j] == own;
+            if !config.enabled && !current {
+                continue;
+            }
+            let source = if current {
+                Source::DynamicCurrent
+            } else {
+                Source::DynamicMoved
+            };
+            cloud.push(
+                box_to_ego
+                    .transform_point(inst.points[j].as_dvec3())
+                    .as_vec3(),
+                box_to_ego
+                    .transform_point(inst.origins[j].as_dvec3())
+                    .as_vec3(),
+                inst.labels[j],
+                source,
+            );
+        }
+    }
+    if unlabelled > 0 {
+        let labels = cloud.labels.clone();
+        cloud.retain(|i| labels[i] != UNLABELLED);
+    }
+    Ok((cloud, unlabelled))
+}
+
+/// Index over a cloud's labels, for labelling mesh samples.
+pub fn label_index(cloud: &Cloud, max_distance: f64) -> LabelIndex<'_> {
+    LabelIndex::new(&cloud.points, &cloud.labels, max_distance)
+}

@@ -1,0 +1,328 @@
+//! `PipelineConfig`: every knob of the label generation pipeline in one serde struct, read from
+//! JSON or TOML. Unknown keys are errors. Where the paper gives a value (`EPS`, `DEPTH_MAX`, the
+//! 0.4 m Occ3D-nuScenes grid) it is the default; every other default is ours and documented here
+//! and in `docs/PIPELINE.md`.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::grid::GridSpec;
+
+/// The whole pipeline's configuration. Each stage has an `enabled` switch for ablation.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PipelineConfig {
+    /// Target grid (stage 5).
+    pub grid: GridConfig,
+    /// Stage 1: dynamic/static split.
+    pub split: SplitConfig,
+    /// Stage 2: multi-frame aggregation.
+    pub aggregation: AggregationConfig,
+    /// Stage 3: KNN label assignment (also labels the mesh samples of stage 4).
+    pub knn: KnnConfig,
+    /// Stage 4: TSDF mesh of non-ground classes.
+    pub mesh: MeshConfig,
+    /// Stage 4: local surfaces of the ground classes.
+    pub ground: GroundConfig,
+    /// Stage 6: visibility masks.
+    pub visibility: VisibilityConfig,
+    /// Stage 7: image-guided refinement.
+    pub refine: RefineConfig,
+    /// Stage 8: general-object instances.
+    pub general_objects: GeneralObjectsConfig,
+}
+
+/// The target grid: metric range `[xmin, ymin, zmin, xmax, ymax, zmax]` and voxel size.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GridConfig {
+    /// Metres, ego frame.
+    pub range: [f64; 6],
+    /// Metres.
+    pub voxel_size: [f64; 3],
+}
+
+impl Default for GridConfig {
+    /// The Occ3D-nuScenes grid: [-40, 40] x [-40, 40] x [-1, 5.4] m at 0.4 m.
+    fn default() -> Self {
+        let g = GridSpec::OCC3D_NUSCENES;
+        GridConfig {
+            range: g.range(),
+            voxel_size: g.voxel_size,
+        }
+    }
+}
+
+impl GridConfig {
+    /// As a [`GridSpec`].
+    pub fn spec(&self) -> Result<GridSpec> {
+        GridSpec::from_range(self.range, self.voxel_size)
+            .map_err(|e| Error::Invalid(format!("config grid: {e}")))
+    }
+}
+
+/// Stage 1 parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SplitConfig {
+    /// Boxes are grown by this many metres on every side before testing points (annotated boxes
+    /// are tight; points on the surface and LiDAR range noise fall just outside).
+    pub box_margin: f64,
+    /// A sweep outside an instance's annotated time span still uses its nearest box when it is
+    /// at most this many seconds away (tracks start and end between keyframes).
+    pub box_extrapolation_s: f64,
+    /// Points inside this ego-frame box are the ego vehicle's own and are removed (metres,
+    /// `[xmin, ymin, zmin]`); covers the nuScenes Renault Zoe with the rear axle at the origin.
+    pub ego_box_min: [f64; 3],
+    /// Upper corner of the ego box.
+    pub ego_box_max: [f64; 3],
+}
+
+impl Default for SplitConfig {
+    fn default() -> Self {
+        SplitConfig {
+            box_margin: 0.2,
+            box_extrapolation_s: 0.25,
+            ego_box_min: [-1.1, -1.05, -0.5],
+            ego_box_max: [3.9, 1.05, 2.0],
+        }
+    }
+}
+
+/// Stage 2 parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AggregationConfig {
+    /// Off: a keyframe uses its own sweep only (single-frame points).
+    pub enabled: bool,
+    /// Static points come from this many sweeps before and after the keyframe's own.
+    pub static_window_sweeps: usize,
+}
+
+impl Default for AggregationConfig {
+    fn default() -> Self {
+        AggregationConfig {
+            enabled: true,
+            static_window_sweeps: 10,
+        }
+    }
+}
+
+/// Stage 3 parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct KnnConfig {
+    /// Neighbours that vote.
+    pub k: usize,
+    /// Neighbours farther than this (metres) do not vote; a point with no voter stays
+    /// unlabelled and is dropped.
+    pub max_distance: f64,
+}
+
+impl Default for KnnConfig {
+    fn default() -> Self {
+        KnnConfig {
+            k: 5,
+            max_distance: 1.0,
+        }
+    }
+}
+
+/// Stage 4 TSDF parameters (VDBFusion's names).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MeshConfig {
+    /// Off: no mesh samples are added.
+    pub enabled: bool,
+    /// TSDF voxel edge, metres.
+    pub voxel_size: f64,
+    /// Truncation distance `sdf_trunc`, metres.
+    pub truncation: f64,
+    /// Surface cells need every corner integrated at least this many times.
+    pub min_weight: u32,
+    /// Also integrate the free part of each ray (origin to surface - truncation). Slow: every
+    /// voxel along every ray; VDBFusion's default is off too.
+    pub space_carving: bool,
+    /// Mesh samples are spaced at most this far apart (metres).
+    pub sample_spacing: f64,
+    /// A mesh sample takes the KNN label of labelled points within this distance, else it is
+    /// dropped.
+    pub label_max_distance: f64,
+}
+
+impl Default for MeshConfig {
+    fn default() -> Self {
+        MeshConfig {
+            enabled: true,
+            voxel_size: 0.2,
+            truncation: 0.5,
+            min_weight: 1,
+            space_carving: false,
+            sample_spacing: 0.1,
+            label_max_distance: 0.6,
+        }
+    }
+}
+
+/// Stage 4 ground parameters: planes fitted on a uniform virtual xy grid.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GroundConfig {
+    /// Off: no ground samples are added.
+    pub enabled: bool,
+    /// Virtual grid spacing (metres); one plane per cell.
+    pub cell_size: f64,
+    /// Ground points within this xy distance of the cell centre take part in its fit.
+    pub radius: f64,
+    /// Cells with fewer points are left as they are.
+    pub min_points: usize,
+    /// Fits whose RMS residual exceeds this (metres) are rejected (curbs, clutter).
+    pub max_rms: f64,
+}
+
+impl Default for GroundConfig {
+    fn default() -> Self {
+        GroundConfig {
+            enabled: true,
+            cell_size: 0.4,
+            radius: 0.8,
+            min_points: 6,
+            max_rms: 0.08,
+        }
+    }
+}
+
+/// Stage 6 parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VisibilityConfig {
+    /// One camera-visibility ray every this many pixels in each direction.
+    pub camera_pixel_stride: u32,
+}
+
+impl Default for VisibilityConfig {
+    fn default() -> Self {
+        VisibilityConfig {
+            camera_pixel_stride: 1,
+        }
+    }
+}
+
+/// What image-guided refinement does with a pixel ray that never meets a voxel of its label.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UnmatchedRays {
+    /// Change nothing along it: the label may be missing from the grid (beyond the range) or the
+    /// 2D mask may be wrong. Sky pixels (no label) are always unmatched.
+    #[default]
+    Keep,
+    /// Free every occupied voxel it traverses before leaving the grid.
+    FreeTraversed,
+}
+
+/// Stage 7 parameters.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RefineConfig {
+    /// Off: no voxel is freed by the images.
+    pub enabled: bool,
+    /// One ray every this many pixels in each direction.
+    pub pixel_stride: u32,
+    /// Rays that never meet their label.
+    pub unmatched: UnmatchedRays,
+    /// Class names that refinement never frees.
+    pub protect: Vec<String>,
+    /// A voxel is freed when at least this share of the rays reaching it pass through it to
+    /// their label (0: any one ray frees it, the paper's rule).
+    pub min_free_fraction: f64,
+}
+
+impl Default for RefineConfig {
+    fn default() -> Self {
+        RefineConfig {
+            enabled: true,
+            pixel_stride: 1,
+            unmatched: UnmatchedRays::Keep,
+            protect: Vec::new(),
+            min_free_fraction: 0.5,
+        }
+    }
+}
+
+/// Stage 8 parameters. Instances are 26-connected components (faces, edges and corners touch).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GeneralObjectsConfig {
+    /// Off: no `go_instances` array is written.
+    pub enabled: bool,
+    /// The class whose voxels are grouped.
+    pub class: String,
+    /// Components smaller than this get no instance id.
+    pub min_voxels: usize,
+}
+
+impl Default for GeneralObjectsConfig {
+    fn default() -> Self {
+        GeneralObjectsConfig {
+            enabled: true,
+            class: "others".into(),
+            min_voxels: 1,
+        }
+    }
+}
+
+impl PipelineConfig {
+    /// Reads a `.json` or `.toml` file; unknown keys and bad values name the file.
+    pub fn load(path: &Path) -> Result<PipelineConfig> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let is_toml = path.extension().is_some_and(|e| e == "toml");
+        let config: PipelineConfig = if is_toml {
+            toml::from_str(&text).map_err(|e| Error::bad_file(path, e.to_string()))?
+        } else {
+            serde_json::from_str(&text).map_err(|e| Error::bad_file(path, e.to_string()))?
+        };
+        config
+            .validate()
+            .map_err(|e| Error::bad_file(path, e.to_string()))?;
+        Ok(config)
+    }
+
+    /// Checks value ranges.
+    pub fn validate(&self) -> Result<()> {
+        self.grid.spec()?;
+        let positive = [
+            ("mesh.voxel_size", self.mesh.voxel_size),
+            ("mesh.truncation", self.mesh.truncation),
+            ("mesh.sample_spacing", self.mesh.sample_spacing),
+            ("ground.cell_size", self.ground.cell_size),
+            ("ground.radius", self.ground.radius),
+            ("knn.max_distance", self.knn.max_distance),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(Error::Invalid(format!("{name} must be > 0, got {v}")));
+            }
+        }
+        let strides = [
+            ("knn.k", self.knn.k as u64),
+            (
+                "visibility.camera_pixel_stride",
+                self.visibility.camera_pixel_stride as u64,
+            ),
+            ("refine.pixel_stride", self.refine.pixel_stride as u64),
+        ];
+        for (name, v) in strides {
+            if v == 0 {
+                return Err(Error::Invalid(format!("{name} must be at least 1")));
+            }
+        }
+        if !(self.split.box_margin >= 0.0 && self.split.box_extrapolation_s >= 0.0) {
+            return Err(Error::Invalid(
+                "split.box_margin and split.box_extrapolation_s must be >= 0".into(),
+            ));
+        }
+        Ok(())
+    }
+}

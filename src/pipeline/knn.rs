@@ -1,0 +1,254 @@
+//! Stage 3, KNN label assignment: a point without a label takes the majority label of its `k`
+//! nearest labelled points within `knn.max_distance` (ties go to the lowest class id). The search
+//! is exact: labelled points are bucketed in a hash grid of cells a quarter of the cap wide, and
+//! shells of cells around the query are visited outwards until the `k`-th neighbour found is
+//! nearer than any unvisited cell can be, or the cap is reached. Equal distances are ordered by
+//! point index, which makes the answer independent of the thread count.
+
+use glam::Vec3;
+use rayon::prelude::*;
+use rustc_hash::FxHashMap;
+
+use super::split::UNLABELLED;
+
+/// Cells per cap length.
+const CELLS_PER_CAP: f32 = 4.0;
+
+/// Labelled points bucketed for radius-capped k-nearest-neighbour queries.
+pub struct LabelIndex<'a> {
+    points: &'a [Vec3],
+    labels: &'a [u8],
+    cell: f32,
+    max_d2: f32,
+    /// Shells needed to cover the cap.
+    shells: i32,
+    /// Point indices sorted by cell.
+    order: Vec<u32>,
+    /// Cell key -> range in `order`.
+    cells: FxHashMap<u64, (u32, u32)>,
+}
+
+fn cell_of(p: Vec3, cell: f32) -> [i32; 3] {
+    let c = (p / cell).floor();
+    [c.x as i32, c.y as i32, c.z as i32]
+}
+
+fn key(c: [i32; 3]) -> u64 {
+    let k = |v: i32| (v as u32 as u64) & 0x1f_ffff;
+    (k(c[0]) << 42) | (k(c[1]) << 21) | k(c[2])
+}
+
+impl<'a> LabelIndex<'a> {
+    /// Indexes `points` with their `labels`; neighbours farther than `max_distance` are never
+    /// returned.
+    pub fn new(points: &'a [Vec3], labels: &'a [u8], max_distance: f64) -> LabelIndex<'a> {
+        let cap = max_distance as f32;
+        let cell = cap / CELLS_PER_CAP;
+        let mut keyed: Vec<(u64, u32)> = points
+            .par_iter()
+            .enumerate()
+            .map(|(i, p)| (key(cell_of(*p, cell)), i as u32))
+            .collect();
+        keyed.par_sort_unstable();
+        let mut cells = FxHashMap::default();
+        cells.reserve(keyed.len() / 4);
+        let mut start = 0;
+        for run in keyed.chunk_by(|a, b| a.0 == b.0) {
+            cells.insert(run[0].0, (start, start + run.len() as u32));
+            start += run.len() as u32;
+        }
+        LabelIndex {
+            points,
+            labels,
+            cell,
+            max_d2: cap * cap,
+            shells: CELLS_PER_CAP as i32,
+            order: keyed.into_iter().map(|(_, i)| i).collect(),
+            cells,
+        }
+    }
+
+    /// Visits the points of the cells at Chebyshev distance `r` from cell `c`.
+    fn shell(&self, c: [i32; 3], r: i32, mut visit: impl FnMut(u32, Vec3)) {
+        for dx in -r..=r {
+            for dy in -r..=r {
+                let edge = dx.abs() == r || dy.abs() == r;
+                let step = if edge { 1 } else { (2 * r).max(1) };
+                let mut dz = -r;
+                while dz <= r {
+                    if let Some(&(s, e)) = self.cells.get(&key([c[0] + dx, c[1] + dy, c[2] + dz])) {
+                        for &i in &self.order[s as usize..e as usize] {
+                            visit(i, self.points[i as usize]);
+                        }
+                    }
+                    dz += step;
+                }
+            }
+        }
+    }
+
+    /// Every indexed point within the cap of `q`, in index order.
+    pub fn within(&self, q: Vec3, out: &mut Vec<u32>) {
+        out.clear();
+        let c = cell_of(q, self.cell);
+        for r in 0..=self.shells {
+            self.shell(c, r, |i, p| {
+                if p.distance_squared(q) <= self.max_d2 {
+                    out.push(i);
+                }
+            });
+        }
+        out.sort_unstable();
+    }
+
+    /// The `k` nearest indexed points within the cap as `(squared distance, index)`, nearest
+    /// first (ties by index).
+    pub fn nearest(&self, q: Vec3, k: usize, out: &mut Vec<(f32, u32)>) {
+        out.clear();
+        let c = cell_of(q, self.cell);
+        for r in 0..=self.shells {
+            self.shell(c, r, |i, p| {
+                let d2 = p.distance_squared(q);
+                if d2 > self.max_d2 {
+                    return;
+                }
+                let cand = (d2, i);
+                if out.len() == k && cand >= out[k - 1] {
+                    return;
+                }
+                let at = out.partition_point(|x| *x < cand);
+                if out.len() == k {
+                    out.pop();
+                }
+                out.insert(at, cand);
+            });
+            // Cells of shell r + 1 are at least r cells from the query's own cell.
+            let reach = r as f32 * self.cell;
+            if out.len() == k && out[k - 1].0 < reach * reach {
+                return;
+            }
+        }
+    }
+
+    /// The majority label of the `k` nearest points of `q`, or [`UNLABELLED`] when none is
+    /// within the cap.
+    pub fn vote(&self, q: Vec3, k: usize, scratch: &mut Vec<(f32, u32)>) -> u8 {
+        self.nearest(q, k, scratch);
+        majority(scratch.iter().map(|&(_, i)| self.labels[i as usize]))
+    }
+
+    /// [`LabelIndex::vote`] for every query, in parallel.
+    pub fn vote_all(&self, queries: &[Vec3], k: usize) -> Vec<u8> {
+        queries
+            .par_iter()
+            .map_init(Vec::new, |scratch, &q| self.vote(q, k, scratch))
+            .collect()
+    }
+}
+
+/// The most frequent label (ties: lowest id); [`UNLABELLED`] for no labels.
+pub fn majority(labels: impl Iterator<Item = u8>) -> u8 {
+    let mut counts = [0u16; 256];
+    let mut any = false;
+    for l in labels {
+        counts[l as usize] += 1;
+        any = true;
+    }
+    if !any {
+        return UNLABELLED;
+    }
+    let mut best = 0;
+    for l in 1..256 {
+        if counts[l] > counts[best] {
+            best = l;
+        }
+    }
+    best as u8
+}
+
+/// Labels every [`UNLABELLED`] entry of `labels` from the labelled ones (in place); returns how
+/// many stayed unlabelled.
+pub fn assign_labels(points: &[Vec3], labels: &mut [u8], k: usize, max_distance: f64) -> usize {
+    let (ref_points, ref_labels): (Vec<Vec3>, Vec<u8>) = points
+        .iter()
+        .zip(labels.iter())
+        .filter(|(_, l)| **l != UNLABELLED)
+        .map(|(p, l)| (*p, *l))
+        .unzip();
+    let queries: Vec<usize> = (0..points.len())
+        .filter(|&i| labels[i] == UNLABELLED)
+        .collect();
+    if queries.is_empty() {
+        return 0;
+    }
+    let index = LabelIndex::new(&ref_points, &ref_labels, max_distance);
+    let query_points: Vec<Vec3> = queries.iter().map(|&i| points[i]).collect();
+    let votes = index.vote_all(&query_points, k);
+    for (&i, v) in queries.iter().zip(votes) {
+        labels[i] = v;
+    }
+    labels.iter().filter(|&&l| l == UNLABELLED).count()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    fn brute(points: &[Vec3], labels: &[u8], q: Vec3, k: usize, cap: f32) -> u8 {
+        let mut d: Vec<(f32, u32)> = points
+            .iter()
+            .enumerate()
+            .map(|(i, p)| (p.distance_squared(q), i as u32))
+            .filter(|(d2, _)| *d2 <= cap * cap)
+            .collect();
+        d.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        d.truncate(k);
+        majority(d.iter().map(|&(_, i)| labels[i as usize]))
+    }
+
+    #[test]
+    fn votes_match_brute_force() {
+        let mut r = Rng::new(7);
+        let points: Vec<Vec3> = (0..3000)
+            .map(|_| {
+                Vec3::new(
+                    r.f64() as f32 * 20.0 - 10.0,
+                    r.f64() as f32 * 20.0 - 10.0,
+                    r.f64() as f32 * 3.0,
+                )
+            })
+            .collect();
+        let labels: Vec<u8> = (0..3000).map(|_| (r.f64() * 4.0) as u8).collect();
+        let index = LabelIndex::new(&points, &labels, 0.8);
+        let mut scratch = Vec::new();
+        for _ in 0..2000 {
+            let q = Vec3::new(
+                r.f64() as f32 * 22.0 - 11.0,
+                r.f64() as f32 * 22.0 - 11.0,
+                r.f64() as f32 * 3.0,
+            );
+            for k in [1, 3, 5] {
+                assert_eq!(
+                    index.vote(q, k, &mut scratch),
+                    brute(&points, &labels, q, k, 0.8)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn majority_ties_go_to_the_lowest_id_and_far_points_do_not_vote() {
+        assert_eq!(majority([4u8, 2, 4, 2].into_iter()), 2);
+        assert_eq!(majority(std::iter::empty()), UNLABELLED);
+        let points = [
+            Vec3::ZERO,
+            Vec3::new(0.1, 0.0, 0.0),
+            Vec3::new(5.0, 0.0, 0.0),
+            Vec3::new(0.0, 3.0, 0.0),
+        ];
+        let mut labels = [7, UNLABELLED, 9, UNLABELLED];
+        assert_eq!(assign_labels(&points, &mut labels, 3, 1.0), 1);
+        assert_eq!(labels, [7, 7, 9, UNLABELLED]);
+    }
+}

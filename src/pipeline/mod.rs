@@ -1,0 +1,331 @@
+//! The label generation pipeline of the paper (Section 3.3 and the Appendix), one module per
+//! stage, all configured by one [`PipelineConfig`]:
+//!
+//! 1. [`split`]: dynamic/static split by (interpolated, enlarged) boxes, ego points removed;
+//! 2. [`aggregate`]: multi-frame aggregation into one cloud per keyframe;
+//! 3. [`knn`]: KNN label assignment of unlabelled points;
+//! 4. [`tsdf`] + [`surface`] (non-ground mesh) and [`ground`] (fitted ground), sampled densely
+//!    and labelled by KNN;
+//! 5. [`voxelize`]: onto the target grid, with the LiDAR visibility of stage 6;
+//! 7. [`refine`]: image-guided refinement with the 2D semantic masks, then camera visibility;
+//! 8. [`general_objects`]: connected components of `others`.
+//!
+//! Refinement runs before camera visibility so that `mask_camera` sees the refined geometry
+//! (rays pass where voxels were freed); the paper lists the two the other way round.
+
+pub mod aggregate;
+pub mod config;
+pub mod general_objects;
+pub mod ground;
+pub mod knn;
+pub mod output;
+pub mod refine;
+pub mod split;
+pub mod surface;
+pub mod timings;
+pub mod tsdf;
+pub mod voxelize;
+
+use std::path::Path;
+
+use glam::Vec3;
+
+pub use config::PipelineConfig;
+pub use timings::Timings;
+
+use crate::error::{Error, Result};
+use crate::geometry::PinholeCamera;
+use crate::grid::GridSpec;
+use crate::label::{Flavour, OccLabel};
+use crate::scene::Sequence;
+use crate::visibility::{CameraVisibilityOptions, camera_mask, camera_observed};
+use aggregate::{Cloud, InstanceClouds, Source};
+use knn::LabelIndex;
+use refine::MaskedCamera;
+use split::{SplitScene, UNLABELLED};
+use tsdf::{Tsdf, TsdfRay};
+
+/// A sequence after the per-sequence stages (split, dynamic aggregation).
+pub struct PreparedSequence<'a> {
+    /// The sequence.
+    pub seq: &'a Sequence,
+    /// Stage 1 output.
+    pub split: SplitScene,
+    /// Stage 2 per-instance clouds.
+    pub instances: InstanceClouds,
+}
+
+/// What one keyframe produced, with its intermediate cloud (the ablation scores it).
+pub struct KeyframeResult {
+    /// The label.
+    pub label: OccLabel,
+    /// The aggregated, labelled cloud (before mesh samples).
+    pub cloud: Cloud,
+    /// Counts of what each stage did.
+    pub stats: KeyframeStats,
+}
+
+/// Counts of one keyframe's stages.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct KeyframeStats {
+    /// Points in the aggregated cloud.
+    pub points: usize,
+    /// Points KNN could not label (dropped).
+    pub unlabelled: usize,
+    /// TSDF bricks allocated.
+    pub tsdf_bricks: usize,
+    /// Mesh quads.
+    pub mesh_quads: usize,
+    /// Labelled mesh samples.
+    pub mesh_samples: usize,
+    /// Labelled ground samples.
+    pub ground_samples: usize,
+    /// Voxels freed by refinement.
+    pub refined_voxels: usize,
+    /// Cameras with a 2D mask.
+    pub masked_cameras: usize,
+    /// General-object instances.
+    pub general_objects: usize,
+}
+
+/// Runs the per-sequence stages.
+pub fn prepare<'a>(
+    seq: &'a Sequence,
+    config: &PipelineConfig,
+    timings: &Timings,
+) -> Result<PreparedSequence<'a>> {
+    let split = timings.time("1 split", || split::split_sequence(seq, &config.split))?;
+    let instances = timings.time("2 aggregate", || {
+        aggregate::instance_clouds(&split, &config.knn)
+    });
+    Ok(PreparedSequence {
+        seq,
+        split,
+        instances,
+    })
+}
+
+/// Runs the per-keyframe stages for keyframe `kf`.
+pub fn generate_keyframe(
+    prep: &PreparedSequence<'_>,
+    kf: usize,
+    config: &PipelineConfig,
+    timings: &Timings,
+) -> Result<KeyframeResult> {
+    let grid = config.grid.spec()?;
+    let taxonomy = Flavour::Nuscenes.taxonomy();
+    let seq = prep.seq;
+    let (cloud, unlabelled) = timings.time("2 aggregate", || {
+        aggregate::aggregate_keyframe(
+            seq,
+            &prep.split,
+            &prep.instances,
+            kf,
+            &config.aggregation,
+            &config.knn,
+        )
+    })?;
+    if cloud.is_empty() {
+        return Err(Error::Invalid(format!(
+            "keyframe {}: no labelled LiDAR points (empty frame)",
+            seq.keyframes[kf].token
+        )));
+    }
+    let mut stats = KeyframeStats {
+        points: cloud.len(),
+        unlabelled,
+        ..KeyframeStats::default()
+    };
+    let (mut samples, mut sample_labels) = (Vec::new(), Vec::new());
+    if config.mesh.enabled {
+        let (s, l) = timings.time("4 mesh", || mesh_samples(&grid, &cloud, config, &mut stats));
+        stats.mesh_samples = s.len();
+        samples.extend(s);
+        sample_labels.extend(l);
+    }
+    if config.ground.enabled {
+        let (s, l) = timings.time("4 ground", || ground_samples(&grid, &cloud, config));
+        stats.ground_samples = s.len();
+        samples.extend(s);
+        sample_labels.extend(l);
+    }
+    let vis = timings.time("5 voxelize", || {
+        voxelize::voxelize(&grid, taxonomy, &cloud, (&samples, &sample_labels))
+    })?;
+    let mask_lidar = vis.mask();
+    let mut semantics = vis.label;
+    let cameras: Vec<PinholeCamera> = seq.keyframes[kf]
+        .cameras
+        .iter()
+        .map(|c| seq.camera_in_keyframe(&seq.keyframes[kf], c))
+        .collect();
+    if config.refine.enabled {
+        let masked = timings.time("7 refine", || masked_cameras(seq, kf, &cameras))?;
+        stats.masked_cameras = masked.len();
+        stats.refined_voxels = timings.time("7 refine", || {
+            refine::refine(&grid, taxonomy, &mut semantics, &masked, &config.refine)
+        })?;
+    }
+    let free = taxonomy.free_id();
+    let mask_camera = timings.time("6 camera visibility", || {
+        let occupied = semantics.map(|s| u8::from(s != free));
+        let options = CameraVisibilityOptions {
+            pixel_stride: config.visibility.camera_pixel_stride,
+        };
+        camera_observed(&grid, &occupied, &cameras, options)
+            .and_then(|o| camera_mask(&o, &mask_lidar))
+    })?;
+    let go_instances = if config.general_objects.enabled {
+        let class = taxonomy
+            .id_of(&config.general_objects.class)
+            .ok_or_else(|| {
+                Error::Invalid(format!(
+                    "general_objects.class: {} is not a {} class",
+                    config.general_objects.class, taxonomy.name
+                ))
+            })?;
+        let ids = timings.time("8 general objects", || {
+            general_objects::general_objects(&semantics, class, config.general_objects.min_voxels)
+        })?;
+        stats.general_objects = ids.as_slice().iter().copied().max().unwrap_or(0) as usize;
+        Some(ids)
+    } else {
+        None
+    };
+    let label = OccLabel {
+        grid,
+        flavour: Flavour::Nuscenes,
+        semantics,
+        mask_lidar,
+        mask_camera,
+        infov: None,
+        ego2global: None,
+        go_instances,
+    };
+    Ok(KeyframeResult {
+        label,
+        cloud,
+        stats,
+    })
+}
+
+/// Stage 4 for the non-ground classes: TSDF, surface nets, samples labelled by KNN.
+fn mesh_samples(
+    grid: &GridSpec,
+    cloud: &Cloud,
+    config: &PipelineConfig,
+    stats: &mut KeyframeStats,
+) -> (Vec<Vec3>, Vec<u8>) {
+    let m = &config.mesh;
+    let pad = m.truncation + m.voxel_size;
+    let r = grid.range();
+    let lattice = GridSpec::from_range(
+        [
+            r[0] - pad,
+            r[1] - pad,
+            r[2] - pad,
+            r[3] + pad,
+            r[4] + pad,
+            r[5] + pad,
+        ],
+        [m.voxel_size; 3],
+    )
+    .expect("validated sizes");
+    let non_ground: Vec<usize> = (0..cloud.len())
+        .filter(|&i| !ground::is_ground(cloud.labels[i]))
+        .collect();
+    let rays: Vec<TsdfRay> = non_ground
+        .iter()
+        .map(|&i| TsdfRay {
+            origin: cloud.origins[i],
+            point: cloud.points[i],
+            carve: m.space_carving && cloud.sources[i] == Source::Static,
+        })
+        .collect();
+    let tsdf = Tsdf::integrate(lattice, m.truncation, &rays);
+    let mesh = surface::surface_nets(&tsdf, m.min_weight);
+    stats.tsdf_bricks = tsdf.num_bricks();
+    stats.mesh_quads = mesh.quads.len();
+    let samples = surface::sample_quads(&mesh, m.sample_spacing);
+    let ref_points: Vec<Vec3> = non_ground.iter().map(|&i| cloud.points[i]).collect();
+    let ref_labels: Vec<u8> = non_ground.iter().map(|&i| cloud.labels[i]).collect();
+    let index = LabelIndex::new(&ref_points, &ref_labels, m.label_max_distance);
+    keep_labelled(samples, &index, config.knn.k)
+}
+
+/// Stage 4 for the ground classes: fitted planes, samples labelled by KNN.
+fn ground_samples(grid: &GridSpec, cloud: &Cloud, config: &PipelineConfig) -> (Vec<Vec3>, Vec<u8>) {
+    let g = &config.ground;
+    let idx: Vec<usize> = (0..cloud.len())
+        .filter(|&i| ground::is_ground(cloud.labels[i]))
+        .collect();
+    let points: Vec<Vec3> = idx.iter().map(|&i| cloud.points[i]).collect();
+    let labels: Vec<u8> = idx.iter().map(|&i| cloud.labels[i]).collect();
+    let flat: Vec<Vec3> = points.iter().map(|p| Vec3::new(p.x, p.y, 0.0)).collect();
+    let flat_index = LabelIndex::new(&flat, &labels, g.radius);
+    let r = grid.range();
+    let samples = ground::fit_ground(
+        &points,
+        &flat_index,
+        [r[0], r[1], r[3], r[4]],
+        g,
+        config.mesh.sample_spacing,
+    );
+    let index = LabelIndex::new(&points, &labels, g.radius);
+    keep_labelled(samples, &index, config.knn.k)
+}
+
+/// Labels `samples` by KNN over `index`, dropping those with no labelled neighbour.
+fn keep_labelled(samples: Vec<Vec3>, index: &LabelIndex<'_>, k: usize) -> (Vec<Vec3>, Vec<u8>) {
+    let labels = index.vote_all(&samples, k);
+    samples
+        .into_iter()
+        .zip(labels)
+        .filter(|(_, l)| *l != UNLABELLED)
+        .unzip()
+}
+
+/// The keyframe's cameras that have a 2D semantic mask, with the mask.
+pub fn masked_cameras(
+    seq: &Sequence,
+    kf: usize,
+    cameras: &[PinholeCamera],
+) -> Result<Vec<MaskedCamera>> {
+    let mut out = Vec::new();
+    for (frame, camera) in seq.keyframes[kf].cameras.iter().zip(cameras) {
+        let Some(path) = &frame.semantic_path else {
+            continue;
+        };
+        out.push(MaskedCamera {
+            camera: camera.clone(),
+            mask: load_mask(path, camera)?,
+        });
+    }
+    Ok(out)
+}
+
+/// Reads a 2D semantic mask PNG (8-bit grey, Occ3D ids, 255 = no label) of `camera`'s size.
+pub fn load_mask(path: &Path, camera: &PinholeCamera) -> Result<Vec<u8>> {
+    let img = image::open(path)
+        .map_err(|e| Error::bad_file(path, format!("not a readable 2D mask image: {e}")))?;
+    if (img.width(), img.height()) != (camera.width, camera.height) {
+        return Err(Error::bad_file(
+            path,
+            format!(
+                "2D mask is {}x{}, camera {} is {}x{}",
+                img.width(),
+                img.height(),
+                camera.name,
+                camera.width,
+                camera.height
+            ),
+        ));
+    }
+    match img {
+        image::DynamicImage::ImageLuma8(g) => Ok(g.into_raw()),
+        other => Err(Error::bad_file(
+            path,
+            format!("2D mask must be 8-bit greyscale, found {:?}", other.color()),
+        )),
+    }
+}

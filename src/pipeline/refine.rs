@@ -1,0 +1,182 @@
+//! Stage 7, image-guided voxel refinement: along each pixel ray of a camera with a 2D semantic
+//! mask, the occupied voxels traversed before the first voxel whose class equals the pixel's are
+//! set free. A ray that never meets its class (including every sky pixel, label 255) follows
+//! `refine.unmatched`. Classes in `refine.protect` are never freed.
+//!
+//! The paper frees a voxel as soon as one ray passes through it on the way to its label. On a
+//! 0.4 m grid every voxel of a small object is also crossed by rays of the background pixels
+//! around its image, so that rule erases pedestrians, cones and poles. A voxel is therefore
+//! freed when its share of "pass" votes among the rays that reach it (passing, or stopping
+//! because it carries their label) is at least `refine.min_free_fraction`; 0 is the paper's rule.
+//!
+//! Every ray reads the labels as they were before refinement and the voxels to free are the
+//! union over rays, so the result does not depend on ray order or thread count.
+
+use super::config::{RefineConfig, UnmatchedRays};
+use crate::error::{Error, Result};
+use crate::geometry::PinholeCamera;
+use crate::grid::{Dense3, GridSpec};
+use crate::raycast::VoxelRay;
+use crate::taxonomy::Taxonomy;
+use crate::visibility::{DEPTH_MAX, for_each_pixel_ray};
+
+/// A camera with its 2D semantic mask (Occ3D ids, 255 = no label), row-major.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MaskedCamera {
+    /// The camera in the label's frame.
+    pub camera: PinholeCamera,
+    /// One class id per pixel.
+    pub mask: Vec<u8>,
+}
+
+/// Frees misaligned voxels of `semantics` in place; returns how many were freed.
+pub fn refine(
+    grid: &GridSpec,
+    taxonomy: &Taxonomy,
+    semantics: &mut Dense3<u8>,
+    cameras: &[MaskedCamera],
+    config: &RefineConfig,
+) -> Result<usize> {
+    let mut protect = [false; 256];
+    for name in &config.protect {
+        let id = taxonomy.id_of(name).ok_or_else(|| {
+            Error::Invalid(format!(
+                "refine.protect: {name} is not a {} class",
+                taxonomy.name
+            ))
+        })?;
+        protect[id as usize] = true;
+    }
+    for c in cameras {
+        let want = c.camera.width as usize * c.camera.height as usize;
+        if c.mask.len() != want {
+            return Err(Error::Invalid(format!(
+                "camera {}: 2D mask has {} pixels, the image {want}",
+                c.camera.name,
+                c.mask.len()
+            )));
+        }
+    }
+    let free = taxonomy.free_id();
+    let cams: Vec<PinholeCamera> = cameras.iter().map(|c| c.camera.clone()).collect();
+    let sem = semantics.as_slice();
+    let unmatched_frees = config.unmatched == UnmatchedRays::FreeTraversed;
+    // Per voxel: rays that passed through it on the way to their label (high 32 bits, votes to
+    // free) and rays that stopped at it because it has their label (low 32 bits, votes to keep).
+    const FREE_VOTE: u64 = 1 << 32;
+    let votes = for_each_pixel_ray(
+        grid.len(),
+        &cams,
+        config.pixel_stride,
+        |a: &mut u64, b| *a += b,
+        |c, u, v, origin, dir, votes| {
+            let cam = &cameras[c];
+            let want = cam.mask[v as usize * cam.camera.width as usize + u as usize];
+            let mut passed: Vec<usize> = Vec::new();
+            let mut matched = None;
+            VoxelRay::new(grid, origin, origin + dir * DEPTH_MAX).for_each_flat(|f| {
+                let s = sem[f];
+                if s == want {
+                    matched = Some(f);
+                    return false;
+                }
+                if s != free && !protect[s as usize] {
+                    passed.push(f);
+                }
+                true
+            });
+            if let Some(f) = matched {
+                votes[f] += 1;
+            }
+            if matched.is_some() || unmatched_frees {
+                for f in passed {
+                    votes[f] += FREE_VOTE;
+                }
+            }
+        },
+    );
+    let mut freed = 0;
+    for (s, v) in semantics.as_mut_slice().iter_mut().zip(votes) {
+        let (to_free, to_keep) = ((v >> 32) as f64, (v & 0xffff_ffff) as f64);
+        if to_free > 0.0 && to_free >= config.min_free_fraction * (to_free + to_keep) && *s != free
+        {
+            *s = free;
+            freed += 1;
+        }
+    }
+    Ok(freed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::taxonomy::OCC3D_NUSCENES;
+    use glam::DVec3;
+
+    /// A one-row camera in voxel 0 looking along +x.
+    fn along_x(width: u32) -> PinholeCamera {
+        use crate::geometry::Pose;
+        use glam::DQuat;
+        // Camera z (optical axis) along ego +x, image x along ego -y, image y along ego -z.
+        let rot = DQuat::from_mat3(&glam::DMat3::from_cols(
+            DVec3::new(0.0, -1.0, 0.0),
+            DVec3::new(0.0, 0.0, -1.0),
+            DVec3::new(1.0, 0.0, 0.0),
+        ));
+        PinholeCamera {
+            name: "CAM".into(),
+            width,
+            height: 1,
+            intrinsics: [
+                [1.0, 0.0, width as f64 / 2.0],
+                [0.0, 1.0, 0.5],
+                [0.0, 0.0, 1.0],
+            ],
+            cam_to_ego: Pose {
+                rotation: rot,
+                translation: DVec3::new(0.2, 0.2, 0.2),
+            },
+        }
+    }
+
+    #[test]
+    fn voxels_before_the_first_matching_voxel_are_freed() {
+        // One row of voxels along x; the single pixel's ray runs down the row's axis.
+        let grid = GridSpec::from_range([0.0, 0.0, 0.0, 2.4, 0.4, 0.4], [0.4; 3]).unwrap();
+        let (car, wall, free) = (4u8, 15u8, 17u8);
+        let row = [free, wall, car, wall, car, free];
+        let cam = along_x(1);
+        let run = |mask: u8, unmatched: UnmatchedRays, protect: Vec<String>| {
+            let mut sem = Dense3::from_vec(grid.dims, row.to_vec()).unwrap();
+            let config = RefineConfig {
+                unmatched,
+                protect,
+                ..RefineConfig::default()
+            };
+            let cams = [MaskedCamera {
+                camera: cam.clone(),
+                mask: vec![mask],
+            }];
+            let n = refine(&grid, &OCC3D_NUSCENES, &mut sem, &cams, &config).unwrap();
+            (n, sem.into_vec())
+        };
+        // Pixel says car: the wall in front of the first car goes; everything behind stays.
+        assert_eq!(
+            run(car, UnmatchedRays::Keep, vec![]),
+            (1, vec![free, free, car, wall, car, free])
+        );
+        // Pixel says wall: the first voxel already matches.
+        assert_eq!(run(wall, UnmatchedRays::Keep, vec![]).0, 0);
+        // Pixel says pedestrian (never met): kept, or everything freed.
+        assert_eq!(run(7, UnmatchedRays::Keep, vec![]).0, 0);
+        assert_eq!(
+            run(7, UnmatchedRays::FreeTraversed, vec![]),
+            (4, vec![free; 6])
+        );
+        // Sky (255) behaves as unmatched; protected classes survive.
+        assert_eq!(
+            run(255, UnmatchedRays::FreeTraversed, vec!["manmade".into()]),
+            (2, vec![free, wall, free, wall, free, free])
+        );
+    }
+}

@@ -1,0 +1,68 @@
+//! Stage 5 with the LiDAR half of stage 6: the labelled points go onto the target grid through
+//! the core library's aggregated LiDAR visibility (Algorithm 2). A voxel holding points takes
+//! their majority class; a voxel only crossed by rays is free; the rest stay unobserved.
+//! Real rays are cast from each point's sensor origin: static points and the keyframe sweep's
+//! own dynamic points. Points moved with their box, and mesh and ground samples, have no real
+//! line of sight and only occupy their voxel (a zero-length ray). Measured points outrank
+//! reconstructed samples: a voxel holding points takes their majority, and samples only label
+//! voxels no point fell in (dense samples would otherwise outvote the measured classes of small
+//! objects standing on the ground).
+
+use glam::Vec3;
+
+use super::aggregate::{Cloud, Source};
+use crate::error::Result;
+use crate::grid::GridSpec;
+use crate::taxonomy::Taxonomy;
+use crate::visibility::{
+    LidarRays, LidarVisibility, LidarVisibilityOptions, VoxelState, lidar_visibility,
+};
+
+/// Voxelises `cloud` plus the labelled `samples` onto `grid`.
+pub fn voxelize(
+    grid: &GridSpec,
+    taxonomy: &Taxonomy,
+    cloud: &Cloud,
+    samples: (&[Vec3], &[u8]),
+) -> Result<LidarVisibility> {
+    let mut origins = Vec::with_capacity(cloud.len());
+    for i in 0..cloud.len() {
+        origins.push(match cloud.sources[i] {
+            Source::Static | Source::DynamicCurrent => cloud.origins[i],
+            Source::DynamicMoved => cloud.points[i],
+        });
+    }
+    let rays = |points, origins, labels| LidarRays {
+        points,
+        origins,
+        labels,
+    };
+    let options = LidarVisibilityOptions::default();
+    let mut measured = lidar_visibility(
+        grid,
+        taxonomy,
+        rays(&cloud.points, &origins, &cloud.labels),
+        options,
+    )?;
+    if samples.0.is_empty() {
+        return Ok(measured);
+    }
+    let filled = lidar_visibility(
+        grid,
+        taxonomy,
+        rays(samples.0, samples.0, samples.1),
+        options,
+    )?;
+    let occupied = VoxelState::Occupied as u8;
+    let state = measured.state.as_mut_slice().iter_mut();
+    for ((s, l), (fs, fl)) in state
+        .zip(measured.label.as_mut_slice())
+        .zip(filled.state.as_slice().iter().zip(filled.label.as_slice()))
+    {
+        if *fs == occupied && *s != occupied {
+            *s = occupied;
+            *l = *fl;
+        }
+    }
+    Ok(measured)
+}
