@@ -12,7 +12,11 @@
 //!   1280x720 [<= 40 ms a frame after upload, upload <= 20 ms] and a dense synthetic
 //!   1600x1600x64 grid [<= 400 ms a frame on the CPU adapter], with upload time and GPU memory.
 //!
-//! `cargo bench --bench core [-- lidar|camera|eval|scene|render]`. Medians of repeated runs are
+//! - the label generation pipeline on one nuScenes-like keyframe (+-10 sweeps at 20 Hz of about
+//!   31,500 points, all instances, 6 cameras at 800x450, 200x200x16) end to end [<= 3 s], with
+//!   per-stage times.
+//!
+//! `cargo bench --bench core [-- lidar|camera|eval|scene|render|pipeline]`. Medians of repeated runs are
 //! printed.
 
 use std::path::Path;
@@ -24,6 +28,7 @@ use occ3d_studio::geometry::{PinholeCamera, Pose};
 use occ3d_studio::io::npy::{DType, NpyArray};
 use occ3d_studio::io::npz::write_npz;
 use occ3d_studio::io::{load_label, save_label};
+use occ3d_studio::pipeline::{PipelineConfig, Timings, generate_keyframe, prepare};
 use occ3d_studio::rng::Rng;
 use occ3d_studio::scene::nuscenes::NuScenes;
 use occ3d_studio::synth::{SynthConfig, generate};
@@ -509,6 +514,38 @@ fn bench_render(sample: &Path) {
     }
 }
 
+fn bench_pipeline() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/bench-pipeline");
+    if !root.join("synth-report.json").is_file() {
+        let config = SynthConfig {
+            seed: 2,
+            seconds: 2.0,
+            ..SynthConfig::default()
+        };
+        generate(&config, &root).unwrap();
+    }
+    let ds = NuScenes::open(&root, None).unwrap();
+    let seq = ds.sequence(ds.scene_names()[0]).unwrap();
+    let kf = seq.keyframes.len() / 2;
+    let config = PipelineConfig::default();
+    let mut stages = Timings::default();
+    let mut points = 0;
+    let (ms, min) = median_ms(5, || {
+        let timings = Timings::default();
+        let prep = prepare(&seq, &config, &timings).unwrap();
+        let r = generate_keyframe(&prep, kf, &config, &timings).unwrap();
+        points = r.stats.points;
+        stages = timings;
+    });
+    println!(
+        "pipeline: one keyframe end to end ({} sweeps loaded and split, {points} points aggregated, 6 cameras 800x450): median {ms:.0} ms (min {min:.0}, 5 runs); stages of the last run:",
+        seq.sweeps.len()
+    );
+    for (stage, secs, _) in stages.entries() {
+        println!("  {stage:<22} {:>7.1} ms", secs * 1e3);
+    }
+}
+
 fn main() {
     let filter: Vec<String> = std::env::args()
         .skip(1)
@@ -532,5 +569,8 @@ fn main() {
     }
     if want("render") {
         bench_render(&sample);
+    }
+    if want("pipeline") {
+        bench_pipeline();
     }
 }

@@ -1,9 +1,13 @@
 //! Command-line interface: one file per subcommand; each prints one clear line and exits with
 //! code 2 on bad input.
 
+mod ablate;
+mod check;
 mod eval;
 mod format;
+mod generate;
 mod info;
+mod quality_table;
 mod render;
 mod synth;
 
@@ -25,6 +29,9 @@ enum Command {
     Eval(eval::EvalArgs),
     Synth(synth::SynthArgs),
     Render(render::RenderArgs),
+    Generate(generate::GenerateArgs),
+    Check(check::CheckArgs),
+    Ablate(ablate::AblateArgs),
 }
 
 /// Parses the arguments and runs the subcommand.
@@ -35,6 +42,9 @@ pub fn run() -> ExitCode {
         Command::Eval(a) => eval::run(a),
         Command::Synth(a) => synth::run(a),
         Command::Render(a) => render::run(a),
+        Command::Generate(a) => generate::run(a),
+        Command::Check(a) => check::run(a),
+        Command::Ablate(a) => ablate::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -5,6 +5,7 @@ mod common;
 mod eval;
 mod label_files;
 mod numpy_interop;
+mod pipeline;
 mod raycast_reference;
 mod render;
 mod synth_scenes;

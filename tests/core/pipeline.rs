@@ -1,0 +1,264 @@
+//! The label generation pipeline end to end on the bundled synthetic scene: determinism across
+//! thread counts, the bundled labels, quality against the exact truth, the quality checks and
+//! failure handling.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use occ3d_studio::io::load_label;
+use occ3d_studio::pipeline::{PipelineConfig, Timings, generate_keyframe, prepare};
+use occ3d_studio::quality::truth::TruthQuality;
+use occ3d_studio::scene::nuscenes::NuScenes;
+
+use crate::common::{TempDir, run_python};
+
+fn studio(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_occ3d-studio"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes")
+}
+
+fn label_files(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let gts = dir.join("gts/synth-0001");
+    for token in std::fs::read_dir(&gts).unwrap() {
+        out.push(token.unwrap().path().join("labels.npz"));
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn generation_is_bit_identical_for_1_and_3_threads_and_matches_the_bundled_labels() {
+    let dir = TempDir::new("generate-threads");
+    let scene = root().join("synth-0001");
+    for threads in ["1", "3"] {
+        let out = dir.join(threads);
+        let run = studio(&[
+            "generate",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--threads",
+            threads,
+        ]);
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+    }
+    let bundled = label_files(&root().join("synth-0001-occ3d"));
+    assert_eq!(bundled.len(), 4, "the bundled scene has 4 keyframes");
+    for path in &bundled {
+        let rel = path.strip_prefix(root().join("synth-0001-occ3d")).unwrap();
+        let want = std::fs::read(path).unwrap();
+        for threads in ["1", "3"] {
+            let got = std::fs::read(dir.join(threads).join(rel)).unwrap();
+            assert!(
+                got == want,
+                "{} with {threads} threads differs from the bundled labels: regenerate them (sample-scenes/README.md)",
+                rel.display()
+            );
+        }
+    }
+    let ann: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("1/annotations.json")).unwrap()).unwrap();
+    let frames = ann["scene_infos"]["synth-0001"].as_object().unwrap();
+    assert_eq!(frames.len(), 4);
+    let first = frames.values().find(|f| f["prev"] == "").unwrap();
+    assert_eq!(first["camera_sensor"].as_object().unwrap().len(), 6);
+    let img = first["camera_sensor"]
+        .as_object()
+        .unwrap()
+        .values()
+        .next()
+        .unwrap()["img_path"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert!(
+        dir.join("1").join(&img).is_file(),
+        "image path {img} resolves from the root"
+    );
+}
+
+#[test]
+fn numpy_reads_the_general_object_instances() {
+    let files: Vec<String> = label_files(&root().join("synth-0001-occ3d"))
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect();
+    let script = r#"
+import sys, numpy as np
+total = 0
+for f in sys.argv[1:]:
+    d = np.load(f)
+    g, s = d['go_instances'], d['semantics']
+    assert g.dtype == np.uint16 and g.shape == (200, 200, 16), (g.dtype, g.shape)
+    assert ((g > 0) == (s == 0)).all(), 'instances cover exactly the others voxels'
+    ids = np.unique(g[g > 0])
+    assert (ids == np.arange(1, len(ids) + 1)).all(), 'ids are 1..n'
+    total += len(ids)
+print(total)
+"#;
+    let mut args = vec!["-c".to_string(), script.to_string()];
+    args.extend(files);
+    let total: usize = run_python(args).trim().parse().unwrap();
+    assert!(
+        total >= 4,
+        "every keyframe sees general objects, got {total}"
+    );
+}
+
+#[test]
+fn generated_labels_are_close_to_the_truth() {
+    // The bundled labels (default configuration, refinement on).
+    let mut bundled = TruthQuality::new(18);
+    for path in label_files(&root().join("synth-0001-occ3d")) {
+        let token = path
+            .parent()
+            .unwrap()
+            .file_name()
+            .unwrap()
+            .to_str()
+            .unwrap();
+        let truth = root()
+            .join("synth-0001/truth/synth-0001")
+            .join(token)
+            .join("labels.npz");
+        bundled
+            .add(&load_label(&path).unwrap(), &load_label(&truth).unwrap())
+            .unwrap();
+    }
+    let miou = bundled.in_camera_mask.miou().unwrap();
+    let (_, geo) = bundled.geometric_iou();
+    assert!(
+        miou > 45.0,
+        "truth mIoU in the camera mask {miou:.2} (measured 49)"
+    );
+    assert!(geo.unwrap() > 0.68, "geometric IoU {geo:?} (measured 0.73)");
+    // Without refinement, one keyframe through the library.
+    let ds = NuScenes::open(root().join("synth-0001"), None).unwrap();
+    let seq = ds.sequence("synth-0001").unwrap();
+    let mut config = PipelineConfig::default();
+    config.refine.enabled = false;
+    let timings = Timings::default();
+    let prep = prepare(&seq, &config, &timings).unwrap();
+    let result = generate_keyframe(&prep, 2, &config, &timings).unwrap();
+    let truth = load_label(
+        root()
+            .join("synth-0001/truth/synth-0001")
+            .join(&seq.keyframes[2].token)
+            .join("labels.npz"),
+    )
+    .unwrap();
+    let mut q = TruthQuality::new(18);
+    q.add(&result.label, &truth).unwrap();
+    let miou = q.in_camera_mask.miou().unwrap();
+    assert!(
+        miou > 58.0,
+        "without refinement {miou:.2} (measured 66 over the scene)"
+    );
+    assert!(result.stats.mesh_samples > 0 && result.stats.ground_samples > 0);
+    let stages: Vec<String> = timings.entries().into_iter().map(|e| e.0).collect();
+    assert!(stages.iter().any(|s| s == "4 mesh"), "{stages:?}");
+}
+
+#[test]
+fn check_reports_consistency_per_camera_and_truth_quality() {
+    let dir = TempDir::new("check");
+    let json = dir.join("check.json");
+    let out = studio(&[
+        "check",
+        root().join("synth-0001-occ3d").to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("3D-2D consistency over 4 keyframes"),
+        "{text}"
+    );
+    assert!(
+        text.contains("CAM_BACK_LEFT") && text.contains("against truth"),
+        "{text}"
+    );
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(v["keyframes"], 4);
+    assert_eq!(v["per_camera"].as_array().unwrap().len(), 6);
+}
+
+#[test]
+fn a_broken_sweep_fails_only_the_keyframes_that_need_it() {
+    let dir = TempDir::new("generate-broken");
+    let scene = dir.join("scene");
+    copy_dir(&root().join("synth-0001"), &scene);
+    let ds = NuScenes::open(&scene, None).unwrap();
+    let seq = ds.sequence("synth-0001").unwrap();
+    let broken = &seq.sweeps[seq.keyframes[0].lidar].points_path;
+    std::fs::write(broken, b"1234567").unwrap();
+    let config = dir.join("narrow.toml");
+    std::fs::write(&config, "[aggregation]\nstatic_window_sweeps = 1\n").unwrap();
+    let out_dir = dir.join("out");
+    let out = studio(&[
+        "generate",
+        scene.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--config",
+        config.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    let first = &seq.keyframes[0].token;
+    assert!(err.contains(&format!("keyframe {first}")), "{err}");
+    assert!(
+        err.contains("not a whole number of 20-byte points"),
+        "{err}"
+    );
+    assert!(err.contains("1 of 4 keyframes failed"), "{err}");
+    for kf in &seq.keyframes[1..] {
+        let label = out_dir
+            .join("gts/synth-0001")
+            .join(&kf.token)
+            .join("labels.npz");
+        assert!(label.is_file(), "{} was not written", label.display());
+    }
+    // A configuration with an unknown key names the file and the key.
+    std::fs::write(&config, "[knn]\nkay = 3\n").unwrap();
+    let out = studio(&[
+        "generate",
+        scene.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--config",
+        config.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("narrow.toml") && err.contains("kay"), "{err}");
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let path = entry.unwrap().path();
+        let target = to.join(path.file_name().unwrap());
+        if path.is_dir() {
+            copy_dir(&path, &target);
+        } else {
+            std::fs::copy(&path, &target).unwrap();
+        }
+    }
+}
