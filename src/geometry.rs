@@ -122,6 +122,25 @@ impl PinholeCamera {
         DVec3::new(uvw.x / uvw.z, uvw.y / uvw.z, pc.z)
     }
 
+    /// The same camera for an image scaled to `width` x `height` pixels.
+    pub fn scaled(&self, width: u32, height: u32) -> PinholeCamera {
+        let (sx, sy) = (
+            width as f64 / self.width as f64,
+            height as f64 / self.height as f64,
+        );
+        let k = &self.intrinsics;
+        PinholeCamera {
+            width,
+            height,
+            intrinsics: [
+                [k[0][0] * sx, k[0][1] * sx, k[0][2] * sx],
+                [k[1][0] * sy, k[1][1] * sy, k[1][2] * sy],
+                k[2],
+            ],
+            ..self.clone()
+        }
+    }
+
     /// Checks that the intrinsics are finite with a positive focal length and the size non-zero.
     pub fn validate(&self) -> Result<(), String> {
         let k = &self.intrinsics;

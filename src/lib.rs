@@ -4,6 +4,7 @@
 
 pub mod error;
 pub mod grid;
+pub mod inspect;
 pub mod io;
 pub mod label;
 pub mod taxonomy;
@@ -11,6 +12,7 @@ pub mod taxonomy;
 pub use error::{Error, Result};
 pub use grid::{Dense3, GridSpec};
 pub use label::{Flavour, OccLabel};
+pub mod app;
 pub mod cli;
 pub mod eval;
 pub mod geometry;

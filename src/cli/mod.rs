@@ -4,12 +4,13 @@
 mod ablate;
 mod check;
 mod eval;
-mod format;
+pub(crate) mod format;
 mod generate;
 mod info;
 mod quality_table;
 mod render;
 mod synth;
+mod view;
 
 use std::process::ExitCode;
 
@@ -20,7 +21,7 @@ use clap::{Parser, Subcommand};
 #[command(name = "occ3d-studio", version, about, long_about = None)]
 struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -32,12 +33,16 @@ enum Command {
     Generate(generate::GenerateArgs),
     Check(check::CheckArgs),
     Ablate(ablate::AblateArgs),
+    View(view::ViewArgs),
 }
 
 /// Parses the arguments and runs the subcommand.
 pub fn run() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
+    let command = cli
+        .command
+        .unwrap_or(Command::View(view::ViewArgs { path: None }));
+    let result = match command {
         Command::Info(a) => info::run(a),
         Command::Eval(a) => eval::run(a),
         Command::Synth(a) => synth::run(a),
@@ -45,6 +50,7 @@ pub fn run() -> ExitCode {
         Command::Generate(a) => generate::run(a),
         Command::Check(a) => check::run(a),
         Command::Ablate(a) => ablate::run(a),
+        Command::View(a) => view::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -201,8 +201,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
         let img = image::RgbaImage::from_raw(w, h, p.rgba.clone()).expect("size");
         image::imageops::replace(&mut out, &img, (i as u32 * w) as i64, 0);
     }
-    out.save(&a.out)
-        .map_err(|e| Error::bad_file(&a.out, format!("cannot write the PNG: {e}")))?;
+    crate::io::png::save_png(&a.out, out_w, h, out.as_raw())?;
     println!(
         "wrote {} ({out_w}x{h}, {} on {:?})",
         a.out.display(),

@@ -3,5 +3,6 @@
 pub mod labels;
 pub mod npy;
 pub mod npz;
+pub mod png;
 
 pub use labels::{load_label, load_prediction, save_label};

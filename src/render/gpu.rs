@@ -686,6 +686,12 @@ impl VoxelRenderer {
         })
     }
 
+    /// The colour texture the last frame was drawn into (sRGB bytes in an `Rgba8Unorm` texture),
+    /// for compositing into a UI; `None` before the first draw.
+    pub fn color_view(&self) -> Option<&wgpu::TextureView> {
+        self.targets.as_ref().map(|t| &t.color_view)
+    }
+
     /// Waits until `submission` has executed (for timing [`VoxelRenderer::draw`]).
     pub fn wait(&self, gpu: &Gpu, submission: wgpu::SubmissionIndex) -> Result<()> {
         gpu.device

@@ -143,6 +143,40 @@ pub fn palette(label: &OccLabel) -> [[u8; 4]; 256] {
     p
 }
 
+/// Classes that form the background of a driving scene (ground, buildings, vegetation) in both
+/// taxonomies.
+const BACKGROUND_CLASSES: [&str; 10] = [
+    "driveable_surface",
+    "other_flat",
+    "sidewalk",
+    "terrain",
+    "manmade",
+    "vegetation",
+    "road",
+    "building",
+    "walkable",
+    "tree_trunk",
+];
+
+/// [`palette`] with the background classes faded towards grey, so that objects stand out.
+pub fn muted_palette(label: &OccLabel) -> [[u8; 4]; 256] {
+    let mut p = palette(label);
+    for c in label.taxonomy().classes {
+        if BACKGROUND_CLASSES.contains(&c.name) {
+            for code in [
+                c.id as usize + 1,
+                c.id as usize + 1 + code::HIGHLIGHT as usize,
+            ] {
+                let [r, g, b, a] = p[code];
+                let grey = ((r as u16 + g as u16 + b as u16) / 3) as u8;
+                let fade = |v: u8| ((v as u16 + 3 * grey as u16 + 160) / 5) as u8;
+                p[code] = [fade(r), fade(g), fade(b), a];
+            }
+        }
+    }
+    p
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -14,5 +14,5 @@ pub mod layers;
 pub mod view;
 
 pub use gpu::{Frame, Gpu, Image, VoxelRenderer};
-pub use layers::{Layer, LayerOptions, display_codes, palette};
+pub use layers::{Layer, LayerOptions, display_codes, muted_palette, palette};
 pub use view::{RayBasis, View, pick};

@@ -3,6 +3,7 @@
 mod cli;
 mod common;
 mod eval;
+mod inspector;
 mod label_files;
 mod numpy_interop;
 mod pipeline;

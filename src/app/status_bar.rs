@@ -1,0 +1,57 @@
+//! The status bar: file, frame, voxel counts, loading state and the (absence of) unsaved edits.
+
+use super::Inspector;
+use crate::cli::format::thousands;
+
+pub fn show(app: &Inspector, ui: &mut egui::Ui) {
+    egui::Panel::bottom("status").show(ui, |ui| {
+        ui.horizontal(|ui| {
+            if app.is_loading() {
+                ui.spinner();
+                let what = match (app.wanted, &app.source) {
+                    (Some((i, _)), Some(s)) => {
+                        format!("loading frame {} of {}…", i + 1, s.frames.len())
+                    }
+                    _ => "opening…".to_string(),
+                };
+                ui.label(what);
+                ui.separator();
+            }
+            match &app.frame {
+                Some(f) => {
+                    let cwd = std::env::current_dir().unwrap_or_default();
+                    let path = f.frame.label.strip_prefix(&cwd).unwrap_or(&f.frame.label);
+                    ui.label(path.display().to_string());
+                    ui.separator();
+                    let n = app.source.as_ref().map_or(1, |s| s.frames.len());
+                    ui.label(format!("frame {}/{n}", f.index + 1));
+                    ui.separator();
+                    let l = &f.label;
+                    let free = l.taxonomy().free_id();
+                    let occupied = l
+                        .semantics
+                        .as_slice()
+                        .iter()
+                        .filter(|&&s| s != free)
+                        .count();
+                    ui.label(format!(
+                        "{} occupied · {} LiDAR-observed · {} camera-observed",
+                        thousands(occupied as u64),
+                        thousands(l.mask_lidar.count_nonzero() as u64),
+                        thousands(l.mask_camera.count_nonzero() as u64)
+                    ));
+                    ui.separator();
+                    ui.label("no unsaved changes");
+                    if let Some(ms) = app.last_switch_ms {
+                        ui.separator();
+                        ui.label(format!("loaded in {ms:.0} ms"));
+                    }
+                }
+                None if !app.is_loading() => {
+                    ui.label("nothing open: File > Open");
+                }
+                None => {}
+            }
+        });
+    });
+}

@@ -1,0 +1,128 @@
+//! The central 3D viewport: pointer and wheel control the orbit (drag rotates, right/middle or
+//! Shift-drag pans, wheel zooms), the renderer draws through an egui-wgpu callback, and the
+//! voxel under the pointer is found by the same ray the GPU casts for that pixel.
+
+use super::Inspector;
+use super::viewport_gpu::ViewportCallback;
+use crate::grid::Dense3;
+use crate::inspect::probe::VoxelFacts;
+use crate::render::pick;
+
+/// Viewport background.
+const BACKGROUND: [u8; 4] = [250, 250, 250, 255];
+
+pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
+    let rect = ui.available_rect_before_wrap();
+    let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+    app.viewport_rect = Some(rect);
+    let shift = ui.input(|i| i.modifiers.shift);
+    let drag = response.drag_delta();
+    if response.dragged_by(egui::PointerButton::Primary) && !shift {
+        app.orbit.rotate(drag.x as f64, drag.y as f64);
+    } else if response.dragged() {
+        app.orbit
+            .pan(drag.x as f64, drag.y as f64, rect.height() as f64);
+    }
+    if response.hovered() {
+        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+        if scroll != 0.0 {
+            app.orbit.zoom((scroll as f64 * 0.004).exp());
+        }
+    }
+    let ppp = ui.ctx().pixels_per_point();
+    let size = [
+        (rect.width() * ppp).round().max(1.0) as u32,
+        (rect.height() * ppp).round().max(1.0) as u32,
+    ];
+    let view = app.orbit.view();
+    if let (Some(scene), true) = (&app.scene, app.gpu_ready) {
+        ui.painter()
+            .add(eframe::egui_wgpu::Callback::new_paint_callback(
+                rect,
+                ViewportCallback {
+                    scene: scene.clone(),
+                    view: view.clone(),
+                    size,
+                    background: BACKGROUND,
+                    ego: true,
+                },
+            ));
+        if let Some(drawn) = app
+            .wanted
+            .take_if(|(i, _)| app.frame.as_ref().is_some_and(|f| f.index == *i))
+        {
+            app.drawn = Some(drawn);
+            ui.ctx().request_repaint();
+        }
+    } else if !app.gpu_ready {
+        ui.painter().text(
+            rect.center(),
+            egui::Align2::CENTER_CENTER,
+            "no wgpu device: the viewport cannot draw",
+            egui::FontId::proportional(16.0),
+            egui::Color32::RED,
+        );
+    }
+    let hovered = response.hover_pos().and_then(|p| {
+        let (frame, scene) = (app.frame.as_ref()?, app.scene.as_ref()?);
+        let local = (p - rect.min) * ppp;
+        let basis = view.rays(size[0], size[1]);
+        let ijk = pick(
+            &scene.grid,
+            &scene.codes,
+            &basis,
+            local.x as u32,
+            local.y as u32,
+        )?;
+        Some(VoxelFacts::of(frame, frame.label.grid.flat(ijk)))
+    });
+    app.hover = hovered.clone();
+    if response.clicked() {
+        app.selected = hovered;
+        highlight_instance(app);
+    }
+    if app.is_loading() {
+        ui.put(
+            egui::Rect::from_center_size(rect.center(), egui::vec2(48.0, 48.0)),
+            egui::Spinner::new().size(40.0),
+        );
+    }
+    if let Some(e) = &app.error {
+        let banner = egui::Rect::from_min_size(
+            rect.min + egui::vec2(8.0, 8.0),
+            egui::vec2(rect.width() - 16.0, 40.0),
+        );
+        ui.painter()
+            .rect_filled(banner, 4.0, egui::Color32::from_rgb(120, 20, 20));
+        ui.painter().text(
+            banner.left_center() + egui::vec2(8.0, 0.0),
+            egui::Align2::LEFT_CENTER,
+            e,
+            egui::FontId::proportional(14.0),
+            egui::Color32::WHITE,
+        );
+    }
+}
+
+/// Highlights the general object of the clicked voxel, if it has one.
+fn highlight_instance(app: &mut Inspector) {
+    let (Some(frame), Some(state)) = (&app.frame, &mut app.layers) else {
+        return;
+    };
+    let id = app
+        .selected
+        .as_ref()
+        .and_then(|f| f.go_instance)
+        .filter(|&id| id != 0);
+    state.highlight = match (id, &frame.label.go_instances) {
+        (Some(id), Some(ids)) => Some(
+            Dense3::from_vec(
+                ids.dims(),
+                ids.as_slice().iter().map(|&v| u8::from(v == id)).collect(),
+            )
+            .expect("same dims"),
+        ),
+        _ => None,
+    };
+    app.scene_dirty = true;
+}

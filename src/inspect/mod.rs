@@ -1,0 +1,9 @@
+//! The inspector's data model, free of any UI: what can be opened ([`Source`]), what one frame
+//! holds ([`LoadedFrame`]), and voxel queries for the hover inspector.
+
+pub mod frame;
+pub mod probe;
+pub mod source;
+
+pub use frame::{CameraImage, LoadedFrame, Rgba};
+pub use source::{FrameRef, Source, SourceKind};

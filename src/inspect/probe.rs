@@ -1,0 +1,79 @@
+//! What the hover/click inspector says about one voxel.
+
+use glam::DVec3;
+
+use super::frame::LoadedFrame;
+
+/// The facts of one voxel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VoxelFacts {
+    /// Grid index.
+    pub ijk: [usize; 3],
+    /// Metric centre (ego frame).
+    pub center: DVec3,
+    /// Class name.
+    pub class: &'static str,
+    /// Observed by the LiDAR.
+    pub lidar: bool,
+    /// Observed by the cameras.
+    pub camera: bool,
+    /// General-object instance (0 = none), when the file has instances.
+    pub go_instance: Option<u16>,
+    /// Truth class name, when truth is loaded.
+    pub truth: Option<&'static str>,
+    /// Prediction class name, when a prediction is loaded.
+    pub prediction: Option<&'static str>,
+}
+
+impl VoxelFacts {
+    /// The facts of voxel `flat` of `frame`.
+    pub fn of(frame: &LoadedFrame, flat: usize) -> VoxelFacts {
+        let label = &frame.label;
+        let tax = label.taxonomy();
+        let ijk = label.grid.unflat(flat);
+        VoxelFacts {
+            ijk,
+            center: label.grid.voxel_center(ijk),
+            class: tax.name(label.semantics.as_slice()[flat]),
+            lidar: label.mask_lidar.as_slice()[flat] != 0,
+            camera: label.mask_camera.as_slice()[flat] != 0,
+            go_instance: label.go_instances.as_ref().map(|g| g.as_slice()[flat]),
+            truth: frame
+                .truth
+                .as_ref()
+                .map(|t| tax.name(t.semantics.as_slice()[flat])),
+            prediction: frame
+                .prediction
+                .as_ref()
+                .map(|p| tax.name(p.as_slice()[flat])),
+        }
+    }
+
+    /// Lines of text for the inspector panel.
+    pub fn lines(&self) -> Vec<String> {
+        let yes = |b: bool| if b { "observed" } else { "unobserved" };
+        let mut out = vec![
+            format!("voxel [{}, {}, {}]", self.ijk[0], self.ijk[1], self.ijk[2]),
+            format!(
+                "centre ({:.2}, {:.2}, {:.2}) m",
+                self.center.x, self.center.y, self.center.z
+            ),
+            format!("class {}", self.class),
+            format!("LiDAR {}, camera {}", yes(self.lidar), yes(self.camera)),
+        ];
+        if let Some(id) = self.go_instance {
+            out.push(if id == 0 {
+                "GO instance: none".into()
+            } else {
+                format!("GO instance {id}")
+            });
+        }
+        if let Some(t) = self.truth {
+            out.push(format!("truth {t}"));
+        }
+        if let Some(p) = self.prediction {
+            out.push(format!("prediction {p}"));
+        }
+        out
+    }
+}

@@ -1,0 +1,178 @@
+//! What the inspector can open, found from one path: a single label file, an Occ3D release root
+//! (`gts/` + `annotations.json`, images under the root), or a root written by `generate` whose
+//! `generation.json` points at its nuScenes-layout scene (then camera images, 2D masks, truth
+//! and single-frame LiDAR for the consistency figures are available).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::pipeline::output::GenerationRecord;
+use crate::release::{Annotations, find_gt_frames, index_predictions};
+use crate::scene::Sequence;
+use crate::scene::nuscenes::NuScenes;
+
+/// What kind of thing was opened.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SourceKind {
+    /// One `labels.npz` (or a folder holding one).
+    LabelFile,
+    /// A release root: `gts/` and, when present, `annotations.json`.
+    Release,
+    /// A `generate` output beside its nuScenes-layout scene.
+    Generated,
+}
+
+/// One frame of a source.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct FrameRef {
+    /// Scene name ("" for a lone file).
+    pub scene: String,
+    /// Sample token.
+    pub token: String,
+    /// The label file.
+    pub label: PathBuf,
+}
+
+/// An opened source: its frames in scene and time order.
+#[derive(Clone)]
+pub struct Source {
+    /// The path opened.
+    pub root: PathBuf,
+    /// Its kind.
+    pub kind: SourceKind,
+    /// Frames, grouped by scene, in time order where the source says it.
+    pub frames: Vec<FrameRef>,
+    /// Release metadata (cameras), when present.
+    pub annotations: Option<Annotations>,
+    /// The scene sequences of a generated root, by scene name.
+    pub sequences: BTreeMap<String, Sequence>,
+    /// The nuScenes-layout root of a generated root.
+    pub scene_root: Option<PathBuf>,
+    /// Prediction files by token, once a prediction folder is opened.
+    pub predictions: BTreeMap<String, PathBuf>,
+}
+
+impl Source {
+    /// Opens `path` (see the module documentation).
+    pub fn open(path: &Path) -> Result<Source> {
+        if !path.exists() {
+            return Err(Error::bad_file(path, "no such file or folder"));
+        }
+        let mut source = Source {
+            root: path.to_path_buf(),
+            kind: SourceKind::LabelFile,
+            frames: Vec::new(),
+            annotations: None,
+            sequences: BTreeMap::new(),
+            scene_root: None,
+            predictions: BTreeMap::new(),
+        };
+        let gt = find_gt_frames(path)?;
+        source.frames = gt
+            .into_iter()
+            .map(|f| FrameRef {
+                label: if f.path.is_dir() {
+                    f.path.join("labels.npz")
+                } else {
+                    f.path
+                },
+                scene: f.scene,
+                token: f.token,
+            })
+            .collect();
+        if path.is_file() {
+            return Ok(source);
+        }
+        source.kind = SourceKind::Release;
+        let ann = path.join("annotations.json");
+        if ann.is_file() {
+            source.annotations = Some(Annotations::load(&ann)?);
+        }
+        if path.join("generation.json").is_file() {
+            let record = GenerationRecord::load(path)?;
+            let scene_root = record.source_root(path);
+            let ds = NuScenes::open(&scene_root, record.version.as_deref())?;
+            let scenes: Vec<String> = source.frames.iter().map(|f| f.scene.clone()).collect();
+            for name in scenes {
+                if !source.sequences.contains_key(&name) {
+                    source.sequences.insert(name.clone(), ds.sequence(&name)?);
+                }
+            }
+            source.kind = SourceKind::Generated;
+            source.scene_root = Some(scene_root);
+        }
+        source.sort_by_time();
+        Ok(source)
+    }
+
+    /// Orders frames within each scene by timestamp where the metadata has one.
+    fn sort_by_time(&mut self) {
+        let time = |f: &FrameRef| -> Option<u64> {
+            if let Some(seq) = self.sequences.get(&f.scene) {
+                return seq
+                    .keyframes
+                    .iter()
+                    .find(|k| k.token == f.token)
+                    .map(|k| k.timestamp);
+            }
+            let ann = self.annotations.as_ref()?;
+            ann.scene_infos
+                .get(&f.scene)?
+                .get(&f.token)
+                .map(|r| r.timestamp)
+        };
+        let mut keyed: Vec<(String, u64, FrameRef)> = self
+            .frames
+            .drain(..)
+            .map(|f| (f.scene.clone(), time(&f).unwrap_or(0), f))
+            .collect();
+        keyed.sort_by(|a, b| (&a.0, a.1, &a.2.token).cmp(&(&b.0, b.1, &b.2.token)));
+        self.frames = keyed.into_iter().map(|(_, _, f)| f).collect();
+    }
+
+    /// Scene names in frame order.
+    pub fn scenes(&self) -> Vec<String> {
+        let mut out: Vec<String> = Vec::new();
+        for f in &self.frames {
+            if out.last() != Some(&f.scene) {
+                out.push(f.scene.clone());
+            }
+        }
+        out
+    }
+
+    /// Index of the first frame of `scene`.
+    pub fn first_frame_of(&self, scene: &str) -> Option<usize> {
+        self.frames.iter().position(|f| f.scene == scene)
+    }
+
+    /// Opens a folder of predictions (matched by token; see `eval`).
+    pub fn open_predictions(&mut self, dir: &Path) -> Result<usize> {
+        self.predictions = index_predictions(dir)?;
+        Ok(self
+            .frames
+            .iter()
+            .filter(|f| self.predictions.contains_key(&f.token))
+            .count())
+    }
+
+    /// The keyframe of a generated root's frame: its sequence and index.
+    pub fn keyframe(&self, frame: &FrameRef) -> Option<(&Sequence, usize)> {
+        let seq = self.sequences.get(&frame.scene)?;
+        let kf = seq.keyframes.iter().position(|k| k.token == frame.token)?;
+        Some((seq, kf))
+    }
+
+    /// The truth label of a generated root's frame, when the scene has one.
+    pub fn truth_path(&self, frame: &FrameRef) -> Option<PathBuf> {
+        let path = self
+            .scene_root
+            .as_ref()?
+            .join("truth")
+            .join(&frame.scene)
+            .join(&frame.token)
+            .join("labels.npz");
+        path.is_file().then_some(path)
+    }
+}

@@ -1,0 +1,190 @@
+//! The inspector driven as a person would, through egui_kittest on the software adapter: open
+//! the bundled sample, toggle a class, change layers, step frames, pick a voxel, export a
+//! screenshot, and compare a snapshot of the whole window.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use egui_kittest::kittest::Queryable;
+use egui_kittest::{Harness, SnapshotOptions};
+use occ3d_studio::app::{ExportTarget, Inspector, bundled_sample};
+use occ3d_studio::io::load_label;
+use occ3d_studio::render::{Frame, Gpu, Layer, View, VoxelRenderer, display_codes, palette, pick};
+
+use crate::common::TempDir;
+
+fn inspector(path: PathBuf) -> Harness<'static, Inspector> {
+    Harness::builder()
+        .with_size(egui::vec2(1400.0, 900.0))
+        .wgpu()
+        .build_eframe(move |cc| Inspector::new(cc, Some(path)))
+}
+
+/// Steps the UI until `done` holds (the loader works on its own thread).
+fn wait_for(h: &mut Harness<'_, Inspector>, what: &str, done: impl Fn(&Inspector) -> bool) {
+    let start = Instant::now();
+    while !done(h.state()) {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "timed out waiting for {what}"
+        );
+        h.step();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    h.step();
+}
+
+fn loaded(index: usize) -> impl Fn(&Inspector) -> bool {
+    move |s: &Inspector| !s.is_loading() && s.frame().is_some_and(|f| f.index == index)
+}
+
+#[test]
+fn open_toggle_layers_step_and_pick_on_the_bundled_sample() {
+    let mut h = inspector(bundled_sample());
+    wait_for(&mut h, "the first frame", loaded(0));
+    let source = h.state().source().unwrap();
+    assert_eq!(source.frames.len(), 4);
+    let frame = h.state().frame().unwrap();
+    assert_eq!(frame.cameras.len(), 6);
+    assert!(frame.truth.is_some(), "the synthetic scene has truth");
+
+    // Hide cars from the legend.
+    h.get_by_label("car").click();
+    h.run_steps(2);
+    assert!(!h.state().layers().unwrap().visible(4));
+    let codes = h.state().scene_codes().unwrap();
+    assert!(
+        !codes.as_slice().contains(&5),
+        "no voxel drawn with the car code"
+    );
+    assert!(
+        codes.as_slice().contains(&12),
+        "driveable surface still drawn"
+    );
+
+    // Switch to the LiDAR mask layer.
+    h.get_by_label("LiDAR mask  2").click();
+    h.run_steps(2);
+    assert_eq!(h.state().layers().unwrap().layer, Layer::LidarMask);
+    h.key_press(egui::Key::Num1);
+    h.run_steps(2);
+    assert_eq!(h.state().layers().unwrap().layer, Layer::Semantics);
+
+    // Step to the next frame: the view and the layer choices are kept.
+    let orbit = *h.state().orbit();
+    h.key_press(egui::Key::ArrowRight);
+    wait_for(&mut h, "frame 2", loaded(1));
+    assert_eq!(*h.state().orbit(), orbit);
+    assert!(!h.state().layers().unwrap().visible(4), "cars stay hidden");
+    h.get_by_label("< Previous").click();
+    wait_for(&mut h, "frame 1 again", loaded(0));
+
+    // Hover the middle of the viewport: the inspector names the voxel the renderer's ray finds.
+    let rect = h.state().viewport_rect().unwrap();
+    let at = rect.center() + egui::vec2(-30.0, 40.0);
+    h.hover_at(at);
+    h.run_steps(2);
+    let ppp = h.ctx.pixels_per_point();
+    let size = [
+        (rect.width() * ppp).round() as u32,
+        (rect.height() * ppp).round() as u32,
+    ];
+    let local = (at - rect.min) * ppp;
+    let label = &h.state().frame().unwrap().label;
+    let want = pick(
+        &label.grid,
+        h.state().scene_codes().unwrap(),
+        &h.state().orbit().view().rays(size[0], size[1]),
+        local.x as u32,
+        local.y as u32,
+    )
+    .expect("a voxel under the pointer");
+    let text = format!("voxel [{}, {}, {}]", want[0], want[1], want[2]);
+    h.get_by_label(&text);
+    let class = label.taxonomy().name(label.semantics.get(want));
+    h.get_by_label(&format!("class {class}"));
+}
+
+#[test]
+fn export_matches_the_headless_renderer() {
+    let mut h = inspector(bundled_sample());
+    wait_for(&mut h, "the first frame", loaded(0));
+    let dir = TempDir::new("inspector-export");
+    let out = dir.join("view.png");
+    h.state_mut()
+        .export_png(&out, ExportTarget::Viewport, [320, 200])
+        .unwrap();
+    let png = image::open(&out).unwrap().to_rgba8();
+    assert_eq!(png.dimensions(), (320, 200));
+    // The same label, options and view through the headless path.
+    let state = h.state();
+    let frame = state.frame().unwrap();
+    let label = load_label(&frame.frame.label).unwrap();
+    let options = state.layers().unwrap().options(frame);
+    let gpu = Gpu::headless().unwrap();
+    let mut r = VoxelRenderer::new(&gpu);
+    r.upload(
+        &gpu,
+        &label.grid,
+        &display_codes(&label, &options),
+        &palette(&label),
+    )
+    .unwrap();
+    let view: View = state.orbit().view();
+    let want = r
+        .render(
+            &gpu,
+            &Frame {
+                view: &view,
+                width: 320,
+                height: 200,
+                background: [255, 255, 255, 255],
+                ego: true,
+                overlay: None,
+                ids: false,
+            },
+        )
+        .unwrap();
+    let differ = want
+        .rgba
+        .chunks(4)
+        .zip(png.as_raw().chunks(4))
+        .filter(|(a, b)| a.iter().zip(*b).any(|(x, y)| x.abs_diff(*y) > 24))
+        .count();
+    assert!(
+        differ * 200 <= 320 * 200,
+        "{differ} pixels differ from the headless render"
+    );
+}
+
+#[test]
+fn a_corrupt_file_shows_an_error_and_the_app_keeps_running() {
+    let dir = TempDir::new("inspector-bad");
+    let junk = dir.join("labels.npz");
+    std::fs::write(&junk, b"definitely not a zip archive").unwrap();
+    let mut h = inspector(junk.clone());
+    wait_for(&mut h, "the error", |s| s.error().is_some());
+    let e = h.state().error().unwrap().to_string();
+    assert!(e.contains("labels.npz"), "{e}");
+    assert!(h.state().frame().is_none());
+    // The window still works: the help overlay opens.
+    h.key_press(egui::Key::F1);
+    h.run_steps(2);
+    h.get_by_label("bird's-eye view on / off");
+}
+
+#[test]
+fn whole_window_snapshot() {
+    let mut h = inspector(bundled_sample());
+    wait_for(&mut h, "the first frame", loaded(0));
+    wait_for(&mut h, "the camera strip", |s| s.cameras_ready());
+    h.run_steps(3);
+    let timing = h.get_by_label_contains("loaded in").rect();
+    h.mask(timing);
+    // Software rendering differs slightly between Mesa versions: allow small colour noise on a
+    // few pixels.
+    let options = SnapshotOptions::new()
+        .threshold(2.0)
+        .max_failed_pixels(6300);
+    h.snapshot_options("inspector_bundled_sample", &options);
+}
