@@ -16,15 +16,22 @@
 //!   31,500 points, all instances, 6 cameras at 800x450, 200x200x16) end to end [<= 3 s], with
 //!   per-stage times.
 //!
-//! `cargo bench --bench core [-- lidar|camera|eval|scene|render|pipeline]`. Medians of repeated runs are
+//! - editing: applying and undoing a 100k-voxel edit [<= 30 ms each], saving a 200x200x16
+//!   label atomically [<= 100 ms];
+//! - the inspector's data side: opening the bundled generated root and loading one frame (label,
+//!   truth, 6 camera images and masks, thumbnails), the work behind a frame switch.
+//!
+//! `cargo bench --bench core [-- lidar|camera|eval|scene|render|pipeline|edit|inspector]`. Medians of repeated runs are
 //! printed.
 
 use std::path::Path;
 use std::time::Instant;
 
 use glam::{DMat3, DQuat, DVec3, Vec3};
+use occ3d_studio::edit::{EditCommand, EditSession};
 use occ3d_studio::eval::{EvalOptions, MaskKind, evaluate};
 use occ3d_studio::geometry::{PinholeCamera, Pose};
+use occ3d_studio::inspect::Source;
 use occ3d_studio::io::npy::{DType, NpyArray};
 use occ3d_studio::io::npz::write_npz;
 use occ3d_studio::io::{load_label, save_label};
@@ -546,6 +553,56 @@ fn bench_pipeline() {
     }
 }
 
+fn bench_edit(sample: &Path) {
+    let label = load_label(sample).unwrap();
+    let mut session = EditSession::new(label.clone());
+    let n = label.grid.len() as u32;
+    let voxels: Vec<u32> = (0..100_000u32).map(|i| (i * 6 + 1) % n).collect();
+    let (mut apply, mut undo) = (Vec::new(), Vec::new());
+    for round in 0..9 {
+        let cmd = EditCommand::SetClass {
+            voxels: voxels.clone(),
+            class: (round % 16) as u8,
+        };
+        let t = Instant::now();
+        session.apply("bench", cmd).unwrap();
+        apply.push(t.elapsed().as_secs_f64() * 1e3);
+        let t = Instant::now();
+        session.undo();
+        undo.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    apply.sort_by(f64::total_cmp);
+    undo.sort_by(f64::total_cmp);
+    println!(
+        "edit: set class on 100,000 voxels: apply median {:.1} ms, undo median {:.1} ms (9 runs)",
+        apply[4], undo[4]
+    );
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/bench-edit");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("labels.npz");
+    let (ms, min) = median_ms(9, || save_label(&path, &label).unwrap());
+    println!(
+        "edit: save 200x200x16 label (temp file, fsync, rename): median {ms:.1} ms (min {min:.1}, 9 runs)"
+    );
+}
+
+fn bench_inspector() {
+    let root = occ3d_studio::app::bundled_sample();
+    let (open_ms, min) = median_ms(5, || {
+        Source::open(&root).unwrap();
+    });
+    println!(
+        "inspector: open the bundled generated root: median {open_ms:.1} ms (min {min:.1}, 5 runs)"
+    );
+    let source = Source::open(&root).unwrap();
+    let (ms, min) = median_ms(9, || {
+        source.load(1).unwrap();
+    });
+    println!(
+        "inspector: load one frame (label, truth, 6 images + masks + thumbnails): median {ms:.1} ms (min {min:.1}, 9 runs)"
+    );
+}
+
 fn main() {
     let filter: Vec<String> = std::env::args()
         .skip(1)
@@ -572,5 +629,11 @@ fn main() {
     }
     if want("pipeline") {
         bench_pipeline();
+    }
+    if want("edit") {
+        bench_edit(&sample);
+    }
+    if want("inspector") {
+        bench_inspector();
     }
 }

@@ -2,6 +2,7 @@
 //! voxel grid model, the ray casting and visibility reasoning of the Occ3D paper, and the
 //! benchmark metrics.
 
+pub mod edit;
 pub mod error;
 pub mod grid;
 pub mod inspect;

@@ -3,7 +3,7 @@
 use super::Inspector;
 
 /// `(keys, action)` for the overlay.
-pub const SHORTCUTS: [(&str, &str); 17] = [
+pub const SHORTCUTS: [(&str, &str); 21] = [
     ("Left drag", "orbit"),
     ("Right / middle / Shift + drag", "pan"),
     ("Wheel", "zoom"),
@@ -25,6 +25,13 @@ pub const SHORTCUTS: [(&str, &str); 17] = [
     ),
     ("Click a camera", "enlarge it"),
     ("Ctrl+Shift+S", "export a screenshot"),
+    (
+        "Ctrl+S",
+        "save the edits (keeps labels.orig.npz, writes the journal)",
+    ),
+    ("Ctrl+Z", "undo"),
+    ("Ctrl+Shift+Z or Ctrl+Y", "redo"),
+    ("Click (paint / erase on)", "paint or erase with the brush"),
     ("Ctrl+O", "open a file"),
     ("Ctrl+Shift+O", "open a folder"),
     ("F1 or ?", "this help"),

@@ -4,6 +4,8 @@
 //! lives in the library (`inspect`, `render`, `quality`).
 
 mod cameras;
+mod edit_panel;
+mod editing;
 mod export;
 mod help;
 mod layer_panel;
@@ -24,6 +26,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
+pub use editing::{Brush, Editor, Pending};
 pub use export::Target as ExportTarget;
 pub use layer_state::{DiffMode, LayerState};
 pub use orbit::Orbit;
@@ -117,6 +120,8 @@ pub struct Inspector {
     gpu_ready: bool,
     /// The viewport's rectangle in the last pass (points).
     viewport_rect: Option<egui::Rect>,
+    /// Editing state and tools.
+    editor: Editor,
 }
 
 impl Inspector {
@@ -162,6 +167,7 @@ impl Inspector {
             log_timings: std::env::var_os("OCC3D_STUDIO_TIMINGS").is_some(),
             gpu_ready,
             viewport_rect: None,
+            editor: Editor::default(),
         };
         app.apply_theme(&cc.egui_ctx);
         if let Some(p) = path.or_else(|| app.settings.last_path.clone()) {
@@ -177,8 +183,18 @@ impl Inspector {
         self.loader.send(Request::Open(path, 0));
     }
 
-    /// Starts loading frame `index` of the open source (the view is kept).
+    /// Starts loading frame `index` of the open source (the view is kept); with unsaved edits
+    /// it asks first.
     pub fn go_to(&mut self, index: usize) {
+        if self.is_dirty() && self.frame.as_ref().is_some_and(|f| f.index != index) {
+            self.editor.pending = Some(Pending::Frame(index));
+            return;
+        }
+        self.load_frame(index);
+    }
+
+    /// Loads frame `index` without asking.
+    fn load_frame(&mut self, index: usize) {
         let Some(source) = &self.source else { return };
         if index >= source.frames.len() || self.frame.as_ref().is_some_and(|f| f.index == index) {
             return;
@@ -336,6 +352,7 @@ impl Inspector {
         self.enlarged = None;
         self.frame = Some(frame);
         self.scene_dirty = true;
+        self.editor_frame_changed();
     }
 
     /// Rebuilds the display codes after a change of frame or layers.
@@ -348,10 +365,19 @@ impl Inspector {
             return;
         };
         self.scene_version += 1;
+        let codes = match &self.editor.preview {
+            // A region preview: the refined label's difference to the current one.
+            Some(p) => {
+                let mut options = layers.options(frame);
+                options.diff_against = Some(frame.label.semantics.clone());
+                display_codes(&p.label, &options)
+            }
+            None => display_codes(&frame.label, &layers.options(frame)),
+        };
         self.scene = Some(Scene {
             version: self.scene_version,
             grid: frame.label.grid,
-            codes: Arc::new(display_codes(&frame.label, &layers.options(frame))),
+            codes: Arc::new(codes),
             palette: Arc::new(layers.palette(frame)),
         });
         self.tiles_dirty = true;
@@ -371,6 +397,7 @@ impl Inspector {
         let mut fly = [0.0f64; 3];
         let mut screenshot = false;
         let mut open: Option<bool> = None;
+        let mut edit: Option<EditKey> = None;
         ctx.input(|i| {
             let speed = if i.modifiers.shift { 4.0 } else { 1.0 };
             for e in &i.events {
@@ -391,12 +418,18 @@ impl Inspector {
                         egui::Key::Num2 => layer = Some(Layer::LidarMask),
                         egui::Key::Num3 => layer = Some(Layer::CameraMask),
                         egui::Key::S if modifiers.ctrl && modifiers.shift => screenshot = true,
+                        egui::Key::S if modifiers.command => edit = Some(EditKey::Save),
+                        egui::Key::Z if modifiers.command && modifiers.shift => {
+                            edit = Some(EditKey::Redo)
+                        }
+                        egui::Key::Z if modifiers.command => edit = Some(EditKey::Undo),
+                        egui::Key::Y if modifiers.command => edit = Some(EditKey::Redo),
                         egui::Key::O if modifiers.ctrl => open = Some(modifiers.shift),
                         _ => {}
                     }
                 }
             }
-            if !i.modifiers.ctrl {
+            if !i.modifiers.command {
                 let held = |k| if i.key_down(k) { 1.0 } else { 0.0 };
                 let dt = i.stable_dt.min(0.1) as f64 * 15.0 * speed;
                 fly[0] = (held(egui::Key::W) - held(egui::Key::S)) * dt;
@@ -426,6 +459,20 @@ impl Inspector {
         if screenshot {
             self.export.open = true;
         }
+        match edit {
+            Some(EditKey::Undo) => {
+                self.undo();
+            }
+            Some(EditKey::Redo) => {
+                self.redo();
+            }
+            Some(EditKey::Save) => {
+                if let Err(e) = self.save() {
+                    self.error = Some(e.to_string());
+                }
+            }
+            None => {}
+        }
         let picked = match open {
             Some(true) => rfd::FileDialog::new().pick_folder(),
             Some(false) => rfd::FileDialog::new()
@@ -443,10 +490,21 @@ impl Inspector {
     }
 }
 
+/// Editing shortcuts.
+enum EditKey {
+    Undo,
+    Redo,
+    Save,
+}
+
 impl eframe::App for Inspector {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
         self.finish_switch_timing();
+        if ctx.input(|i| i.viewport().close_requested()) && self.is_dirty() {
+            ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+            self.editor.pending = Some(Pending::Quit);
+        }
         self.receive();
         self.handle_keys(&ctx);
         self.refresh_scene();
@@ -466,9 +524,13 @@ impl eframe::App for Inspector {
             });
         egui::Panel::right("inspector")
             .resizable(true)
-            .default_size(240.0)
+            .default_size(260.0)
             .show(ui, |ui| {
-                probe_panel::show(self, ui);
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    probe_panel::show(self, ui);
+                    ui.separator();
+                    edit_panel::show(self, ui);
+                });
             });
         if self.frame.as_ref().is_some_and(|f| !f.cameras.is_empty()) {
             egui::Panel::bottom("cameras")
@@ -484,6 +546,7 @@ impl eframe::App for Inspector {
         cameras::enlarged_window(self, &ctx);
         export::window(self, &ctx);
         help::window(self, &ctx);
+        edit_panel::dialogs(self, &ctx);
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {

@@ -41,7 +41,11 @@ pub fn show(app: &Inspector, ui: &mut egui::Ui) {
                         thousands(l.mask_camera.count_nonzero() as u64)
                     ));
                     ui.separator();
-                    ui.label("no unsaved changes");
+                    if app.is_dirty() {
+                        ui.colored_label(egui::Color32::from_rgb(230, 160, 40), "unsaved changes");
+                    } else {
+                        ui.label("no unsaved changes");
+                    }
                     if let Some(ms) = app.last_switch_ms {
                         ui.separator();
                         ui.label(format!("loaded in {ms:.0} ms"));

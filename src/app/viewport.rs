@@ -78,8 +78,33 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
     });
     app.hover = hovered.clone();
     if response.clicked() {
-        app.selected = hovered;
-        highlight_instance(app);
+        let flat = hovered
+            .as_ref()
+            .zip(app.frame.as_ref())
+            .map(|(h, f)| f.label.grid.flat(h.ijk));
+        match (app.editor.brush, flat) {
+            (super::Brush::Off, _) => {
+                app.selected = hovered;
+                highlight_instance(app);
+            }
+            (_, Some(flat)) => {
+                if let Err(e) = app.paint_at(flat) {
+                    app.error = Some(e.to_string());
+                }
+            }
+            _ => {}
+        }
+    }
+    if app.editor.brush != super::Brush::Off
+        && let Some(p) = response.hover_pos()
+    {
+        ui.painter().text(
+            p + egui::vec2(14.0, -14.0),
+            egui::Align2::LEFT_BOTTOM,
+            format!("brush r = {} voxels", app.editor.radius),
+            egui::FontId::proportional(13.0),
+            egui::Color32::BLACK,
+        );
     }
     if app.is_loading() {
         ui.put(

@@ -2,6 +2,7 @@
 //! code 2 on bad input.
 
 mod ablate;
+mod apply_edits;
 mod check;
 mod eval;
 pub(crate) mod format;
@@ -34,6 +35,7 @@ enum Command {
     Check(check::CheckArgs),
     Ablate(ablate::AblateArgs),
     View(view::ViewArgs),
+    ApplyEdits(apply_edits::ApplyEditsArgs),
 }
 
 /// Parses the arguments and runs the subcommand.
@@ -51,6 +53,7 @@ pub fn run() -> ExitCode {
         Command::Check(a) => check::run(a),
         Command::Ablate(a) => ablate::run(a),
         Command::View(a) => view::run(a),
+        Command::ApplyEdits(a) => apply_edits::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,6 +2,7 @@
 //! holds ([`LoadedFrame`]), and voxel queries for the hover inspector.
 
 pub mod frame;
+pub mod instances;
 pub mod probe;
 pub mod source;
 

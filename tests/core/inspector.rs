@@ -188,3 +188,165 @@ fn whole_window_snapshot() {
         .max_failed_pixels(6300);
     h.snapshot_options("inspector_bundled_sample", &options);
 }
+
+/// A writable copy of the bundled generated root (its scene stays where it is).
+fn writable_sample(dir: &TempDir) -> PathBuf {
+    let root = dir.join("occ3d");
+    let src = bundled_sample();
+    let scene = src.join("../synth-0001").canonicalize().unwrap();
+    for entry in walk(&src) {
+        let rel = entry.strip_prefix(&src).unwrap();
+        let to = root.join(rel);
+        std::fs::create_dir_all(to.parent().unwrap()).unwrap();
+        std::fs::copy(&entry, &to).unwrap();
+    }
+    let gen_path = root.join("generation.json");
+    let mut record: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&gen_path).unwrap()).unwrap();
+    record["source"] = serde_json::Value::String(scene.display().to_string());
+    std::fs::write(&gen_path, serde_json::to_vec(&record).unwrap()).unwrap();
+    root
+}
+
+fn walk(dir: &std::path::Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            out.extend(walk(&p));
+        } else {
+            out.push(p);
+        }
+    }
+    out
+}
+
+#[test]
+fn relabel_a_general_object_undo_redo_save_and_reopen() {
+    use occ3d_studio::edit::journal::{journal_path, original_path};
+    let dir = TempDir::new("inspector-edit");
+    let root = writable_sample(&dir);
+    let mut h = inspector(root);
+    wait_for(&mut h, "the first frame", loaded(0));
+    let path = h.state().frame().unwrap().frame.label.clone();
+    let before = load_label(&path).unwrap();
+    let members: Vec<usize> = before
+        .go_instances
+        .as_ref()
+        .unwrap()
+        .as_slice()
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| **v == 1)
+        .map(|(i, _)| i)
+        .collect();
+    assert!(!members.is_empty());
+
+    h.get_by_label("General objects").click();
+    h.run_steps(2);
+    h.get_by_label_contains("GO 1 ·").click();
+    h.run_steps(2);
+    assert_eq!(h.state().editor().go_selected, Some(1));
+    assert!(
+        h.state().layers().unwrap().highlight.is_some(),
+        "the instance is highlighted"
+    );
+    h.state_mut().editor_mut().relabel_class = 8;
+    h.get_by_label("Relabel").click();
+    h.run_steps(2);
+    let label = &h.state().frame().unwrap().label;
+    assert!(members.iter().all(|&f| label.semantics.as_slice()[f] == 8));
+    assert!(h.state().is_dirty());
+    h.get_by_label_contains("go-relabel: relabel GO 1");
+
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
+    h.run_steps(2);
+    assert!(
+        h.state().frame().unwrap().label == before,
+        "undo restores the label"
+    );
+    h.key_press_modifiers(
+        egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
+        egui::Key::Z,
+    );
+    h.run_steps(2);
+    let edited = h.state().frame().unwrap().label.clone();
+    assert!(members.iter().all(|&f| edited.semantics.as_slice()[f] == 8));
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::S);
+    h.run_steps(2);
+    assert!(!h.state().is_dirty());
+    drop(h);
+
+    let saved = load_label(&path).unwrap();
+    assert!(saved == edited, "the saved arrays are the edited label");
+    assert!(
+        members
+            .iter()
+            .all(|&f| saved.go_instances.as_ref().unwrap().as_slice()[f] == 0)
+    );
+    assert!(
+        load_label(original_path(&path)).unwrap() == before,
+        "the original is kept"
+    );
+    assert!(journal_path(&path).is_file());
+}
+
+#[test]
+fn refine_region_previews_the_library_result_and_applies_it() {
+    use occ3d_studio::edit::region::refine_region;
+    use occ3d_studio::pipeline::config::RefineConfig;
+    use occ3d_studio::pipeline::refine::MaskedCamera;
+    let dir = TempDir::new("inspector-region");
+    let mut h = inspector(writable_sample(&dir));
+    wait_for(&mut h, "the first frame", loaded(0));
+    let (min, max) = ([80, 80, 0], [130, 120, 15]);
+    h.state_mut().editor_mut().region = (min, max);
+    // The bundled labels were refined with the defaults; the paper's any-ray rule frees more.
+    h.state_mut().editor_mut().refine.min_free_fraction = 0.0;
+    h.get_by_label("Region").click();
+    h.run_steps(2);
+    h.get_by_label("Refine region").click();
+    h.run_steps(2);
+    let counts = h
+        .state()
+        .editor()
+        .preview
+        .as_ref()
+        .expect("a preview")
+        .counts;
+    // The library on the same label and cameras.
+    let frame = h.state().frame().unwrap();
+    let masked: Vec<MaskedCamera> = frame
+        .cameras
+        .iter()
+        .map(|c| MaskedCamera {
+            camera: c.camera.clone(),
+            mask: c.mask.clone().unwrap(),
+        })
+        .collect();
+    let cams: Vec<_> = frame.cameras.iter().map(|c| c.camera.clone()).collect();
+    let config = RefineConfig {
+        min_free_fraction: 0.0,
+        ..RefineConfig::default()
+    };
+    let cmd = refine_region(&frame.label, &masked, &cams, &config, min, max).unwrap();
+    let mut want = frame.label.clone();
+    cmd.apply(&mut want).unwrap();
+    let free = 17;
+    let removed = want
+        .semantics
+        .as_slice()
+        .iter()
+        .zip(frame.label.semantics.as_slice())
+        .filter(|(a, b)| **a == free && **b != free)
+        .count();
+    assert_eq!(counts, [0, removed, 0], "refinement only frees voxels");
+    assert!(removed > 0, "the region has misaligned voxels to free");
+    h.get_by_label(&format!(
+        "preview: 0 added · {removed} removed · 0 relabelled"
+    ));
+    h.get_by_label("Apply").click();
+    h.run_steps(2);
+    assert!(h.state().frame().unwrap().label == want);
+    assert!(h.state().is_dirty());
+}

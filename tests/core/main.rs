@@ -2,6 +2,7 @@
 
 mod cli;
 mod common;
+mod editing;
 mod eval;
 mod inspector;
 mod label_files;
