@@ -133,21 +133,14 @@ pub fn sample_quads(mesh: &QuadMesh, spacing: f64) -> Vec<Vec3> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::tsdf::TsdfRay;
+    use super::super::tsdf::wall_rays;
     use super::*;
     use crate::grid::GridSpec;
 
     #[test]
     fn a_scanned_wall_becomes_a_flat_sheet_of_quads_at_the_wall() {
         let grid = GridSpec::from_range([-1.0, -2.0, -2.0, 6.0, 2.0, 2.0], [0.1; 3]).unwrap();
-        let rays: Vec<TsdfRay> = (0..60)
-            .flat_map(|a| (0..60).map(move |b| (a, b)))
-            .map(|(a, b)| TsdfRay {
-                origin: Vec3::ZERO,
-                point: Vec3::new(4.03, a as f32 * 0.03 - 0.9, b as f32 * 0.03 - 0.9),
-                carve: false,
-            })
-            .collect();
+        let rays = wall_rays(4.03, 60, 0.03);
         let tsdf = Tsdf::integrate(grid, 0.3, &rays);
         let mesh = surface_nets(&tsdf, 1);
         assert!(mesh.quads.len() > 100, "{} quads", mesh.quads.len());

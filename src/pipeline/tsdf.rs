@@ -158,6 +158,21 @@ fn ray_updates(grid: &GridSpec, trunc: f64, r: &TsdfRay, out: &mut Vec<(u32, f32
     });
 }
 
+/// Rays from the origin to an `n` x `n` lattice of points, `spacing` apart, on the wall
+/// x = `x` (centred on the x axis): a test scan.
+#[cfg(test)]
+pub(crate) fn wall_rays(x: f32, n: usize, spacing: f32) -> Vec<TsdfRay> {
+    let half = n as f32 * spacing / 2.0;
+    (0..n)
+        .flat_map(|a| (0..n).map(move |b| (a, b)))
+        .map(|(a, b)| TsdfRay {
+            origin: Vec3::ZERO,
+            point: Vec3::new(x, a as f32 * spacing - half, b as f32 * spacing - half),
+            carve: false,
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -165,14 +180,7 @@ mod tests {
     #[test]
     fn a_wall_scanned_head_on_has_its_zero_crossing_at_the_wall() {
         let grid = GridSpec::from_range([-1.0, -2.0, -2.0, 6.0, 2.0, 2.0], [0.1; 3]).unwrap();
-        let rays: Vec<TsdfRay> = (0..40)
-            .flat_map(|a| (0..40).map(move |b| (a, b)))
-            .map(|(a, b)| TsdfRay {
-                origin: Vec3::ZERO,
-                point: Vec3::new(4.0, a as f32 * 0.05 - 1.0, b as f32 * 0.05 - 1.0),
-                carve: false,
-            })
-            .collect();
+        let rays = wall_rays(4.0, 40, 0.05);
         let tsdf = Tsdf::integrate(grid, 0.3, &rays);
         // Along the x axis: voxel centres 3.85 (in front, +0.15) and 4.15 (behind, -0.15); the
         // projective distance of near-axis rays is close to the x difference.

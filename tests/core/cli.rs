@@ -1,22 +1,11 @@
 //! The command line as a user runs it: output, exit codes and one-line errors.
 
-use std::process::{Command, Output};
-
-use crate::common::{TempDir, real_sample};
-
-fn studio(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_occ3d-studio"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use crate::common::{TempDir, real_sample, studio, studio_ok};
 
 #[test]
 fn info_reports_the_real_sample() {
     let sample = real_sample();
-    let out = studio(&["info", sample.to_str().unwrap()]);
-    assert!(out.status.success());
-    let text = String::from_utf8(out.stdout).unwrap();
+    let text = studio_ok(&["info", sample.to_str().unwrap()]);
     assert!(text.contains("free voxels:            600,908"), "{text}");
     assert!(text.contains("LiDAR-observed voxels:  56,601"), "{text}");
     assert!(text.contains("camera-observed voxels: 43,355"), "{text}");
@@ -49,7 +38,7 @@ fn eval_prints_the_official_table_and_json() {
     let dir = TempDir::new("cli-eval");
     let sample = real_sample();
     let json = dir.join("report.json");
-    let out = studio(&[
+    let text = studio_ok(&[
         "eval",
         "--gt",
         sample.to_str().unwrap(),
@@ -58,12 +47,6 @@ fn eval_prints_the_official_table_and_json() {
         "--json",
         json.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.contains("===> car - IoU = 100.00"), "{text}");
     assert!(text.contains("===> bicycle - IoU = nan"), "{text}");
     assert!(

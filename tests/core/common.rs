@@ -37,6 +37,25 @@ pub fn run_python<S: AsRef<std::ffi::OsStr>>(args: impl IntoIterator<Item = S>) 
     stdout
 }
 
+/// Runs the `occ3d-studio` binary with `args` and collects its output.
+pub fn studio(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_occ3d-studio"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// Runs the binary, fails the test (showing stderr) unless it succeeds, returns its stdout.
+pub fn studio_ok(args: &[&str]) -> String {
+    let out = studio(args);
+    assert!(
+        out.status.success(),
+        "occ3d-studio {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
 /// The real Occ3D-nuScenes frame in `../shared`.
 pub fn real_sample() -> PathBuf {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))

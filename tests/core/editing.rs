@@ -6,6 +6,7 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Duration;
 
+use occ3d_studio::edit::command::instance_voxels;
 use occ3d_studio::edit::journal::{
     autosave_path, journal_path, original_path, read_journal, replay,
 };
@@ -68,15 +69,9 @@ fn random_command(r: &mut Rng, label: &OccLabel) -> EditCommand {
         }
         4 if !ids.is_empty() => {
             let instance = pick(r);
-            let members: Vec<u32> = label
-                .go_instances
-                .as_ref()
-                .unwrap()
-                .as_slice()
-                .iter()
-                .enumerate()
-                .filter(|(_, v)| **v == instance)
-                .map(|(i, _)| i as u32)
+            let members: Vec<u32> = instance_voxels(label, instance)
+                .into_iter()
+                .map(|f| f as u32)
                 .step_by(2)
                 .collect();
             EditCommand::SplitInstance {

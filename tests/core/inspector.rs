@@ -230,16 +230,7 @@ fn relabel_a_general_object_undo_redo_save_and_reopen() {
     wait_for(&mut h, "the first frame", loaded(0));
     let path = h.state().frame().unwrap().frame.label.clone();
     let before = load_label(&path).unwrap();
-    let members: Vec<usize> = before
-        .go_instances
-        .as_ref()
-        .unwrap()
-        .as_slice()
-        .iter()
-        .enumerate()
-        .filter(|(_, v)| **v == 1)
-        .map(|(i, _)| i)
-        .collect();
+    let members = occ3d_studio::edit::command::instance_voxels(&before, 1);
     assert!(!members.is_empty());
 
     h.get_by_label("General objects").click();

@@ -3,21 +3,13 @@
 //! failure handling.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use occ3d_studio::io::load_label;
 use occ3d_studio::pipeline::{PipelineConfig, Timings, generate_keyframe, prepare};
 use occ3d_studio::quality::truth::TruthQuality;
 use occ3d_studio::scene::nuscenes::NuScenes;
 
-use crate::common::{TempDir, run_python};
-
-fn studio(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_occ3d-studio"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use crate::common::{TempDir, run_python, studio, studio_ok};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes")
@@ -174,18 +166,12 @@ fn generated_labels_are_close_to_the_truth() {
 fn check_reports_consistency_per_camera_and_truth_quality() {
     let dir = TempDir::new("check");
     let json = dir.join("check.json");
-    let out = studio(&[
+    let text = studio_ok(&[
         "check",
         root().join("synth-0001-occ3d").to_str().unwrap(),
         "--json",
         json.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
     assert!(
         text.contains("3D-2D consistency over 4 keyframes"),
         "{text}"
@@ -211,14 +197,17 @@ fn a_broken_sweep_fails_only_the_keyframes_that_need_it() {
     let config = dir.join("narrow.toml");
     std::fs::write(&config, "[aggregation]\nstatic_window_sweeps = 1\n").unwrap();
     let out_dir = dir.join("out");
-    let out = studio(&[
-        "generate",
-        scene.to_str().unwrap(),
-        "--out",
-        out_dir.to_str().unwrap(),
-        "--config",
-        config.to_str().unwrap(),
-    ]);
+    let generate_with = |config: &Path| {
+        studio(&[
+            "generate",
+            scene.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+            "--config",
+            config.to_str().unwrap(),
+        ])
+    };
+    let out = generate_with(&config);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8(out.stderr).unwrap();
     let first = &seq.keyframes[0].token;
@@ -237,14 +226,7 @@ fn a_broken_sweep_fails_only_the_keyframes_that_need_it() {
     }
     // A configuration with an unknown key names the file and the key.
     std::fs::write(&config, "[knn]\nkay = 3\n").unwrap();
-    let out = studio(&[
-        "generate",
-        scene.to_str().unwrap(),
-        "--out",
-        out_dir.to_str().unwrap(),
-        "--config",
-        config.to_str().unwrap(),
-    ]);
+    let out = generate_with(&config);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("narrow.toml") && err.contains("kay"), "{err}");
