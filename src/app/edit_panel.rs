@@ -2,7 +2,7 @@
 //! (select, frame, relabel, merge, split by the region box, mark reviewed), the region tool
 //! (refine with preview, apply or discard), and the dialogs about unsaved edits and recovery.
 
-use super::editing::{Brush, Pending};
+use super::editing::{Brush, GoSort, Pending};
 use super::{Inspector, Orbit};
 use crate::edit::EditCommand;
 use crate::edit::command::instance_voxels;
@@ -86,6 +86,18 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
     egui::CollapsingHeader::new("General objects").show(ui, |ui| {
         if list.is_empty() {
             ui.weak("no general-object instances in this frame");
+        }
+        ui.horizontal(|ui| {
+            ui.label("sort by");
+            ui.radio_value(&mut app.editor.go_sort, GoSort::Id, "id");
+            ui.radio_value(&mut app.editor.go_sort, GoSort::Size, "size");
+            ui.radio_value(&mut app.editor.go_sort, GoSort::Distance, "distance");
+        });
+        let mut list = list.clone();
+        match app.editor.go_sort {
+            GoSort::Id => {}
+            GoSort::Size => list.sort_by_key(|i| std::cmp::Reverse(i.voxels)),
+            GoSort::Distance => list.sort_by(|a, b| a.distance.total_cmp(&b.distance)),
         }
         let mut select = None;
         egui::Grid::new("go-list").striped(true).show(ui, |ui| {
@@ -312,7 +324,12 @@ pub fn dialogs(app: &mut Inspector, ctx: &egui::Context) {
                     }
                 },
                 1 => {
-                    app.editor.doc = None;
+                    // Discarded on purpose: no recovery offer next time.
+                    if let Some(doc) = app.editor.doc.take()
+                        && let Err(e) = crate::edit::Document::discard_autosave(&doc.path)
+                    {
+                        app.error = Some(e.to_string());
+                    }
                     true
                 }
                 _ => false,

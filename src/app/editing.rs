@@ -26,6 +26,18 @@ pub enum Brush {
     Erase,
 }
 
+/// Order of the general-object list.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum GoSort {
+    /// By instance id.
+    #[default]
+    Id,
+    /// Largest first.
+    Size,
+    /// Nearest to the ego first.
+    Distance,
+}
+
 /// What waits for the user's answer about unsaved edits.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Pending {
@@ -63,6 +75,8 @@ pub struct Editor {
     pub camera_visible_only: bool,
     /// Selected general object.
     pub go_selected: Option<u16>,
+    /// Order of the GO list.
+    pub go_sort: GoSort,
     /// Class for relabelling.
     pub relabel_class: u8,
     /// Instance to merge into the selected one.
@@ -94,6 +108,7 @@ impl Default for Editor {
             protect: [false; 32],
             camera_visible_only: false,
             go_selected: None,
+            go_sort: GoSort::Id,
             relabel_class: 4,
             merge_from: None,
             reviewed: BTreeSet::new(),

@@ -3,7 +3,7 @@
 use super::Inspector;
 
 /// `(keys, action)` for the overlay.
-pub const SHORTCUTS: [(&str, &str); 21] = [
+pub const SHORTCUTS: [(&str, &str); 22] = [
     ("Left drag", "orbit"),
     ("Right / middle / Shift + drag", "pan"),
     ("Wheel", "zoom"),
@@ -32,6 +32,10 @@ pub const SHORTCUTS: [(&str, &str); 21] = [
     ("Ctrl+Z", "undo"),
     ("Ctrl+Shift+Z or Ctrl+Y", "redo"),
     ("Click (paint / erase on)", "paint or erase with the brush"),
+    (
+        "Ctrl + drag in bird's-eye view",
+        "draw the region tool's box",
+    ),
     ("Ctrl+O", "open a file"),
     ("Ctrl+Shift+O", "open a folder"),
     ("F1 or ?", "this help"),

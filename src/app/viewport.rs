@@ -17,7 +17,10 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
     app.viewport_rect = Some(rect);
     let shift = ui.input(|i| i.modifiers.shift);
     let drag = response.drag_delta();
-    if response.dragged_by(egui::PointerButton::Primary) && !shift {
+    let command = ui.input(|i| i.modifiers.command);
+    if app.orbit.bev && command && response.dragged_by(egui::PointerButton::Primary) {
+        region_drag(app, ui, &response, rect);
+    } else if response.dragged_by(egui::PointerButton::Primary) && !shift {
         app.orbit.rotate(drag.x as f64, drag.y as f64);
     } else if response.dragged() {
         app.orbit
@@ -127,6 +130,45 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
             egui::Color32::WHITE,
         );
     }
+}
+
+/// Ctrl-drag in the bird's-eye view draws the region tool's box (its z range is kept).
+fn region_drag(app: &mut Inspector, ui: &egui::Ui, response: &egui::Response, rect: egui::Rect) {
+    let (Some(origin), Some(now), Some(frame)) = (
+        ui.input(|i| i.pointer.press_origin()),
+        response.interact_pointer_pos(),
+        &app.frame,
+    ) else {
+        return;
+    };
+    let ppp = ui.ctx().pixels_per_point();
+    let size = [
+        (rect.width() * ppp).round() as u32,
+        (rect.height() * ppp).round() as u32,
+    ];
+    let basis = app.orbit.view().rays(size[0], size[1]);
+    let grid = &frame.label.grid;
+    let cell = |p: egui::Pos2| {
+        let local = (p - rect.min) * ppp;
+        let (o, _) = basis.ray(local.x as f64, local.y as f64);
+        let c = ((o - glam::DVec3::from(grid.min)) / glam::DVec3::from(grid.voxel_size)).floor();
+        [
+            c.x.clamp(0.0, grid.dims[0] as f64 - 1.0) as usize,
+            c.y.clamp(0.0, grid.dims[1] as f64 - 1.0) as usize,
+        ]
+    };
+    let (a, b) = (cell(origin), cell(now));
+    let (min, max) = &mut app.editor.region;
+    for axis in 0..2 {
+        min[axis] = a[axis].min(b[axis]);
+        max[axis] = a[axis].max(b[axis]);
+    }
+    ui.painter().rect_stroke(
+        egui::Rect::from_two_pos(origin, now),
+        0.0,
+        egui::Stroke::new(2.0, egui::Color32::from_rgb(220, 40, 200)),
+        egui::StrokeKind::Middle,
+    );
 }
 
 /// Highlights the general object of the clicked voxel, if it has one.
