@@ -34,7 +34,9 @@ pub enum Op {
         command: EditCommand,
         /// Voxels it changed.
         affected: usize,
-        /// The changes, for auditing (replay recomputes them and checks).
+        /// The changes, for auditing (replay recomputes them; hand-written journals may leave
+        /// them out).
+        #[serde(default)]
         delta: Delta,
     },
     /// The last command was undone.

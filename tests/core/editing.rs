@@ -302,3 +302,41 @@ fn a_save_killed_midway_leaves_the_old_or_the_new_file() {
     ]);
     assert_eq!(out.trim(), "ok");
 }
+
+#[test]
+fn the_readme_apply_edits_example_replays_the_bundled_journal() {
+    let dir = TempDir::new("edit-example");
+    let out = dir.join("edited.npz");
+    let journal = Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes/example-edits.jsonl");
+    let text = crate::common::studio_ok(&[
+        "apply-edits",
+        bundled_label().to_str().unwrap(),
+        journal.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        text.contains("replayed 4 journal entries (2 commands in effect"),
+        "{text}"
+    );
+    let before = load_label(bundled_label()).unwrap();
+    let after = load_label(&out).unwrap();
+    for f in instance_voxels(&before, 3) {
+        assert_eq!(after.semantics.as_slice()[f], 1, "GO 3 is barrier now");
+        assert_eq!(after.go_instances.as_ref().unwrap().as_slice()[f], 0);
+    }
+    for f in instance_voxels(&before, 7) {
+        assert_eq!(
+            after.go_instances.as_ref().unwrap().as_slice()[f],
+            6,
+            "GO 7 merged into 6"
+        );
+    }
+    for f in [320008, 320009, 320010] {
+        assert_eq!(
+            after.semantics.get(before.grid.unflat(f)),
+            before.semantics.as_slice()[f],
+            "the paint was undone"
+        );
+    }
+}
