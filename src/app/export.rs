@@ -65,6 +65,7 @@ pub fn window(app: &mut Inspector, ctx: &egui::Context) {
         .unwrap_or_default();
     let mut open = true;
     let mut save = false;
+    let dialog = app.file_dialog();
     let d = &mut app.export;
     egui::Window::new("Export screenshot")
         .open(&mut open)
@@ -94,9 +95,7 @@ pub fn window(app: &mut Inspector, ctx: &egui::Context) {
             ui.horizontal(|ui| {
                 ui.text_edit_singleline(&mut d.path);
                 if ui.button("Browse…").clicked()
-                    && let Some(p) = rfd::FileDialog::new()
-                        .add_filter("PNG", &["png"])
-                        .save_file()
+                    && let Some(p) = dialog.add_filter("PNG", &["png"]).save_file()
                 {
                     d.path = p.display().to_string();
                 }

@@ -9,16 +9,13 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
             ui.menu_button("File", |ui| {
                 if ui.button("Open labels file…").clicked() {
                     ui.close();
-                    if let Some(p) = rfd::FileDialog::new()
-                        .add_filter("npz", &["npz"])
-                        .pick_file()
-                    {
+                    if let Some(p) = app.file_dialog().add_filter("npz", &["npz"]).pick_file() {
                         app.open(p);
                     }
                 }
                 if ui.button("Open folder…").clicked() {
                     ui.close();
-                    if let Some(p) = rfd::FileDialog::new().pick_folder() {
+                    if let Some(p) = app.file_dialog().pick_folder() {
                         app.open(p);
                     }
                 }
@@ -29,7 +26,7 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
                 {
                     ui.close();
                     if let (Some(dir), Some(source)) =
-                        (rfd::FileDialog::new().pick_folder(), app.source.clone())
+                        (app.file_dialog().pick_folder(), app.source.clone())
                     {
                         let index = app.frame.as_ref().map_or(0, |f| f.index);
                         app.wanted = Some((index, std::time::Instant::now()));

@@ -176,6 +176,22 @@ impl Inspector {
         app
     }
 
+    /// A native file dialog starting in the folder of the last opened path.
+    fn file_dialog(&self) -> rfd::FileDialog {
+        let dialog = rfd::FileDialog::new();
+        let dir = self.settings.last_path.as_ref().map(|p| {
+            if p.is_dir() {
+                p.clone()
+            } else {
+                p.parent().map(PathBuf::from).unwrap_or_default()
+            }
+        });
+        match dir {
+            Some(d) if d.is_dir() => dialog.set_directory(d),
+            _ => dialog,
+        }
+    }
+
     /// Starts opening `path` (a file or a folder).
     pub fn open(&mut self, path: PathBuf) {
         self.settings.last_path = Some(path.clone());
@@ -474,10 +490,8 @@ impl Inspector {
             None => {}
         }
         let picked = match open {
-            Some(true) => rfd::FileDialog::new().pick_folder(),
-            Some(false) => rfd::FileDialog::new()
-                .add_filter("npz", &["npz"])
-                .pick_file(),
+            Some(true) => self.file_dialog().pick_folder(),
+            Some(false) => self.file_dialog().add_filter("npz", &["npz"]).pick_file(),
             None => None,
         };
         if let Some(p) = picked {
