@@ -24,6 +24,7 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
     let tax = frame.label.taxonomy();
     let names: Vec<&'static str> = tax.classes.iter().map(|c| c.name).collect();
     let list = instances(&frame.label);
+    let reviewed = app.reviewed();
     let mut result: Option<crate::error::Result<usize>> = None;
 
     ui.heading("Edit");
@@ -115,13 +116,13 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
                 {
                     select = Some(inst.id);
                 }
-                let mut reviewed = app.editor.reviewed.contains(&inst.id);
-                if ui.checkbox(&mut reviewed, "reviewed").changed() {
-                    if reviewed {
-                        app.editor.reviewed.insert(inst.id);
-                    } else {
-                        app.editor.reviewed.remove(&inst.id);
-                    }
+                let mut mark = reviewed.contains(&inst.id);
+                if ui.checkbox(&mut mark, "reviewed").changed() {
+                    let command = EditCommand::MarkReviewed {
+                        instance: inst.id,
+                        reviewed: mark,
+                    };
+                    result = Some(app.apply_edit("go-review", command));
                 }
                 ui.end_row();
             }

@@ -3,8 +3,6 @@
 //! (paint, GO instances, connected components, region refinement). Every change is an
 //! `edit::EditCommand` applied through the library's edit model.
 
-use std::collections::BTreeSet;
-
 use super::Inspector;
 use crate::edit::region::refine_region;
 use crate::edit::{Document, EditCommand};
@@ -81,8 +79,6 @@ pub struct Editor {
     pub relabel_class: u8,
     /// Instance to merge into the selected one.
     pub merge_from: Option<u16>,
-    /// Instances marked reviewed (this session).
-    pub reviewed: BTreeSet<u16>,
     /// Region box, voxel indices (inclusive).
     pub region: ([usize; 3], [usize; 3]),
     /// Refinement parameters of the region tool.
@@ -111,7 +107,6 @@ impl Default for Editor {
             go_sort: GoSort::Id,
             relabel_class: 4,
             merge_from: None,
-            reviewed: BTreeSet::new(),
             region: ([90, 90, 0], [110, 110, 15]),
             refine: RefineConfig::default(),
             preview: None,
@@ -207,9 +202,23 @@ impl Inspector {
         Ok(())
     }
 
-    /// Called when a new frame is shown: drops the old document and offers recovery.
+    /// The instances marked reviewed (journaled with the edits, so they persist).
+    pub fn reviewed(&self) -> std::collections::BTreeSet<u16> {
+        self.editor
+            .doc
+            .as_ref()
+            .map(|d| d.reviewed())
+            .unwrap_or_default()
+    }
+
+    /// Called when a new frame is shown: opens its document (with the journal of earlier
+    /// sessions) and offers recovery of an autosave.
     pub(super) fn editor_frame_changed(&mut self) {
-        self.editor.doc = None;
+        self.editor.doc = self.frame.as_ref().and_then(|f| {
+            Document::with_label(&f.frame.label, f.label.clone())
+                .map_err(|e| self.error = Some(e.to_string()))
+                .ok()
+        });
         self.editor.preview = None;
         self.editor.go_selected = None;
         self.editor.offer_recovery = self

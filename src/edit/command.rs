@@ -71,6 +71,13 @@ pub enum EditCommand {
         /// Flat indices of the voxels that form the new instance.
         voxels: Vec<u32>,
     },
+    /// Mark instance `instance` as reviewed (or not); changes no voxel, lives in the journal.
+    MarkReviewed {
+        /// Instance id.
+        instance: u16,
+        /// Reviewed or not.
+        reviewed: bool,
+    },
 }
 
 impl EditCommand {
@@ -98,6 +105,16 @@ impl EditCommand {
             EditCommand::MergeInstances { keep, merge } => format!("merge GO {merge} into {keep}"),
             EditCommand::SplitInstance { instance, voxels } => {
                 format!("split {} voxels off GO {instance}", voxels.len())
+            }
+            EditCommand::MarkReviewed { instance, reviewed } => {
+                format!(
+                    "mark GO {instance} {}",
+                    if *reviewed {
+                        "reviewed"
+                    } else {
+                        "not reviewed"
+                    }
+                )
             }
         }
     }
@@ -170,6 +187,7 @@ impl EditCommand {
                     }
                 }
             }
+            EditCommand::MarkReviewed { .. } => {}
         }
         Ok(d)
     }
@@ -255,6 +273,7 @@ impl EditCommand {
                 check_voxels(voxels)?;
                 check_instance(*instance)
             }
+            EditCommand::MarkReviewed { instance, .. } => check_instance(*instance),
         }
     }
 }

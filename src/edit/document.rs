@@ -53,6 +53,11 @@ impl Document {
         all
     }
 
+    /// The general-object instances marked reviewed, over every session.
+    pub fn reviewed(&self) -> std::collections::BTreeSet<u16> {
+        super::journal::reviewed(&self.journal())
+    }
+
     /// Whether an autosave of an unsaved session exists beside the file.
     pub fn has_autosave(path: &Path) -> bool {
         autosave_path(path).is_file()

@@ -95,6 +95,33 @@ pub fn read_journal(path: &Path) -> Result<Vec<Entry>> {
         .collect()
 }
 
+/// The general-object instances marked reviewed by the commands in effect after `entries`
+/// (undone marks do not count).
+pub fn reviewed(entries: &[Entry]) -> std::collections::BTreeSet<u16> {
+    let (mut done, mut undone): (Vec<&EditCommand>, Vec<&EditCommand>) = (Vec::new(), Vec::new());
+    for e in entries {
+        match &e.op {
+            Op::Apply { command, .. } => {
+                done.push(command);
+                undone.clear();
+            }
+            Op::Undo => undone.extend(done.pop()),
+            Op::Redo => done.extend(undone.pop()),
+        }
+    }
+    let mut set = std::collections::BTreeSet::new();
+    for c in done {
+        if let EditCommand::MarkReviewed { instance, reviewed } = c {
+            if *reviewed {
+                set.insert(*instance);
+            } else {
+                set.remove(instance);
+            }
+        }
+    }
+    set
+}
+
 /// Replays `entries` on `original`; fails when a command fails or changes a different number of
 /// voxels than the journal recorded (the journal does not belong to this label).
 pub fn replay(original: OccLabel, entries: &[Entry]) -> Result<EditSession> {

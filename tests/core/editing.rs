@@ -340,3 +340,30 @@ fn the_readme_apply_edits_example_replays_the_bundled_journal() {
         );
     }
 }
+
+#[test]
+fn reviewed_marks_are_journaled_undoable_and_persist() {
+    let dir = TempDir::new("edit-reviewed");
+    let path = dir.join("labels.npz");
+    std::fs::copy(bundled_label(), &path).unwrap();
+    let mut doc = Document::open(&path).unwrap();
+    let mark = |instance, reviewed| EditCommand::MarkReviewed { instance, reviewed };
+    assert_eq!(doc.session.apply("go-review", mark(2, true)).unwrap(), 0);
+    doc.session.apply("go-review", mark(5, true)).unwrap();
+    doc.session.undo();
+    assert_eq!(doc.reviewed().into_iter().collect::<Vec<_>>(), vec![2]);
+    assert!(doc.session.is_dirty(), "a mark is an edit to save");
+    doc.save().unwrap();
+    let mut doc = Document::open(&path).unwrap();
+    assert_eq!(
+        doc.reviewed().into_iter().collect::<Vec<_>>(),
+        vec![2],
+        "persisted"
+    );
+    doc.session.apply("go-review", mark(2, false)).unwrap();
+    assert!(doc.reviewed().is_empty());
+    assert!(
+        doc.session.apply("go-review", mark(999, true)).is_err(),
+        "no such instance"
+    );
+}
