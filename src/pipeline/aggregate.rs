@@ -9,7 +9,7 @@
 use glam::Vec3;
 
 use super::config::{AggregationConfig, KnnConfig};
-use super::knn::{LabelIndex, assign_labels};
+use super::knn::assign_labels;
 use super::split::{SplitScene, UNLABELLED};
 use crate::error::{Error, Result};
 use crate::geometry::Pose;
@@ -187,9 +187,4 @@ pub fn aggregate_keyframe(
         cloud.retain(|i| labels[i] != UNLABELLED);
     }
     Ok((cloud, unlabelled))
-}
-
-/// Index over a cloud's labels, for labelling mesh samples.
-pub fn label_index(cloud: &Cloud, max_distance: f64) -> LabelIndex<'_> {
-    LabelIndex::new(&cloud.points, &cloud.labels, max_distance)
 }

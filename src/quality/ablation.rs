@@ -26,7 +26,8 @@ pub struct AblationRow {
     pub truth: Option<TruthQuality>,
 }
 
-/// The configurations of the rows: `(name, config, scored as points)`.
+/// The configurations of the rows: `(name, config, scored as points)`. They differ only in the
+/// per-keyframe stages, so one `prepare` serves them all.
 fn variants(base: &PipelineConfig) -> Vec<(&'static str, PipelineConfig, bool)> {
     let mut sfp = base.clone();
     sfp.aggregation.enabled = false;
@@ -60,9 +61,10 @@ pub fn ablate(
     let n = taxonomy.num_classes();
     let timings = Timings::default();
     let mut rows = Vec::new();
+    // The rows differ only in per-keyframe stages: the sequence is split once.
+    let prep = prepare(seq, base, &timings)?;
     for (name, config, as_points) in variants(base) {
         progress(name);
-        let prep = prepare(seq, &config, &timings)?;
         let mut row = AblationRow {
             stage: name.to_string(),
             consistency: ConfusionMatrix::new(n),
