@@ -53,6 +53,11 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
         .default_open(true)
         .show(ui, |ui| match &app.editor.doc {
             Some(d) if !d.session.history().is_empty() || !d.session.redoable().is_empty() => {
+                ui.weak(format!(
+                    "{} edits, {:.1} KB of deltas",
+                    d.session.history().len() + d.session.redoable().len(),
+                    d.session.history_bytes() as f64 / 1024.0
+                ));
                 for a in d.session.history() {
                     ui.label(format!("{}: {}", a.tool, a.command.name()));
                 }
@@ -191,12 +196,10 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
             {
                 let (min, max) = app.editor.region;
                 let label = &app.frame.as_ref().expect("shown").label;
+                let region = crate::edit::voxel_box::VoxelBox { min, max };
                 let voxels = instance_voxels(label, id)
                     .into_iter()
-                    .filter(|&f| {
-                        let ijk = label.grid.unflat(f);
-                        (0..3).all(|a| (min[a]..=max[a]).contains(&ijk[a]))
-                    })
+                    .filter(|&f| region.contains(label.grid.unflat(f)))
                     .map(|f| f as u32)
                     .collect();
                 result = Some(app.apply_edit(

@@ -2,6 +2,7 @@
 //! replayed. Applying one to a label records a sparse [`Delta`].
 
 use super::delta::{Delta, Field};
+use super::voxel_box::VoxelBox;
 use crate::error::{Error, Result};
 use crate::label::OccLabel;
 
@@ -151,21 +152,17 @@ impl EditCommand {
                 mask_lidar,
                 mask_camera,
             } => {
-                let mut n = 0;
-                let mut touched = Vec::new();
-                for i in min[0]..=max[0] {
-                    for j in min[1]..=max[1] {
-                        for k in min[2]..=max[2] {
-                            let f = label.grid.flat([i, j, k]);
-                            d.set(label, Field::Semantics, f, semantics[n] as u16);
-                            d.set(label, Field::MaskLidar, f, mask_lidar[n] as u16);
-                            d.set(label, Field::MaskCamera, f, mask_camera[n] as u16);
-                            touched.push(f);
-                            n += 1;
-                        }
-                    }
+                let flats = VoxelBox {
+                    min: *min,
+                    max: *max,
                 }
-                sync_instances(label, &mut d, touched.into_iter());
+                .flats(&label.grid);
+                for (n, &f) in flats.iter().enumerate() {
+                    d.set(label, Field::Semantics, f, semantics[n] as u16);
+                    d.set(label, Field::MaskLidar, f, mask_lidar[n] as u16);
+                    d.set(label, Field::MaskCamera, f, mask_camera[n] as u16);
+                }
+                sync_instances(label, &mut d, flats.into_iter());
             }
             EditCommand::RelabelInstance { instance, class } => {
                 let members = instance_voxels(label, *instance);
@@ -243,13 +240,17 @@ impl EditCommand {
                 mask_camera,
             } => {
                 let dims = label.grid.dims;
-                if (0..3).any(|a| min[a] > max[a] || max[a] >= dims[a]) {
+                let region = VoxelBox {
+                    min: *min,
+                    max: *max,
+                };
+                if !region.fits(dims) {
                     return Err(Error::Invalid(format!(
                         "{}: the box is not inside the grid {dims:?}",
                         self.name()
                     )));
                 }
-                let len: usize = (0..3).map(|a| max[a] - min[a] + 1).product();
+                let len = region.len();
                 if [semantics.len(), mask_lidar.len(), mask_camera.len()] != [len; 3] {
                     return Err(Error::Invalid(format!(
                         "{}: arrays must hold the box's {len} voxels",

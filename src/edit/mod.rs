@@ -8,6 +8,7 @@ pub mod document;
 pub mod journal;
 pub mod region;
 pub mod session;
+pub mod voxel_box;
 
 pub use command::{EditCommand, Mask};
 pub use document::Document;

@@ -5,6 +5,7 @@
 //! unchanged.
 
 use super::command::EditCommand;
+use super::voxel_box::VoxelBox;
 use crate::error::{Error, Result};
 use crate::geometry::PinholeCamera;
 use crate::label::OccLabel;
@@ -22,7 +23,8 @@ pub fn refine_region(
     max: [usize; 3],
 ) -> Result<EditCommand> {
     let dims = label.grid.dims;
-    if (0..3).any(|a| min[a] > max[a] || max[a] >= dims[a]) {
+    let region = VoxelBox { min, max };
+    if !region.fits(dims) {
         return Err(Error::Invalid(format!(
             "refine region: {min:?}..{max:?} is not a box inside the grid {dims:?}"
         )));
@@ -36,11 +38,9 @@ pub fn refine_region(
     let mut refined = label.semantics.clone();
     refine(&label.grid, tax, &mut refined, masked, config)?;
     let mut semantics = label.semantics.clone();
-    let inside = |ijk: [usize; 3]| (0..3).all(|a| (min[a]..=max[a]).contains(&ijk[a]));
-    for f in 0..semantics.len() {
-        if inside(label.grid.unflat(f)) {
-            semantics.as_mut_slice()[f] = refined.as_slice()[f];
-        }
+    let flats = region.flats(&label.grid);
+    for &f in &flats {
+        semantics.as_mut_slice()[f] = refined.as_slice()[f];
     }
     let free = tax.free_id();
     let occupied = semantics.map(|s| u8::from(s != free));
@@ -51,22 +51,12 @@ pub fn refine_region(
         CameraVisibilityOptions::default(),
     )?;
     let mask_camera = camera_mask(&observed, &label.mask_lidar)?;
-    let (mut s, mut l, mut c) = (Vec::new(), Vec::new(), Vec::new());
-    for i in min[0]..=max[0] {
-        for j in min[1]..=max[1] {
-            for k in min[2]..=max[2] {
-                let f = label.grid.flat([i, j, k]);
-                s.push(semantics.as_slice()[f]);
-                l.push(label.mask_lidar.as_slice()[f]);
-                c.push(mask_camera.as_slice()[f]);
-            }
-        }
-    }
+    let pick = |a: &[u8]| flats.iter().map(|&f| a[f]).collect();
     Ok(EditCommand::ReplaceRegion {
         min,
         max,
-        semantics: s,
-        mask_lidar: l,
-        mask_camera: c,
+        semantics: pick(semantics.as_slice()),
+        mask_lidar: pick(label.mask_lidar.as_slice()),
+        mask_camera: pick(mask_camera.as_slice()),
     })
 }
