@@ -8,9 +8,9 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender, channel};
 
-use crate::grid::Dense3;
-use crate::inspect::{LoadedFrame, Source};
-use crate::metrics::ConfusionMatrix;
+use crate::inspect::{FrameRef, LoadedFrame, Source};
+use crate::label::OccLabel;
+use crate::quality::CameraConsistency;
 
 /// Work for the loader.
 pub enum Request {
@@ -20,8 +20,8 @@ pub enum Request {
     Predictions(Arc<Source>, PathBuf, usize),
     /// Load frame `index` of `source`.
     Frame(Arc<Source>, usize),
-    /// Compute the per-camera consistency of these semantics for a loaded frame.
-    Consistency(Arc<Source>, Box<LoadedFrame>, Arc<Dense3<u8>>),
+    /// Compute the per-camera consistency of this label of frame `index`.
+    Consistency(Arc<Source>, usize, FrameRef, Arc<OccLabel>),
 }
 
 /// What the loader sends back.
@@ -31,7 +31,7 @@ pub enum Reply {
     /// A frame was loaded.
     Frame(Box<LoadedFrame>),
     /// Per-camera consistency of frame `index`.
-    Consistency(usize, Vec<Option<ConfusionMatrix>>),
+    Consistency(usize, Vec<CameraConsistency>),
     /// Something failed; the message names the file and the problem.
     Failed(String),
 }
@@ -224,9 +224,9 @@ fn handle(request: Request, cache: &mut Prefetch) -> Vec<Reply> {
                 None => load(&source, index),
             }
         }
-        Request::Consistency(source, frame, semantics) => {
-            match source.consistency(&frame, &semantics) {
-                Ok(c) => vec![Reply::Consistency(frame.index, c)],
+        Request::Consistency(source, index, frame, label) => {
+            match source.consistency(&frame, &label) {
+                Ok(c) => vec![Reply::Consistency(index, c)],
                 Err(e) => failed(e),
             }
         }

@@ -315,9 +315,12 @@ impl Inspector {
                 }
                 Reply::Frame(frame) => self.show_frame(*frame),
                 Reply::Consistency(index, per_camera) => {
-                    if self.frame.as_ref().is_some_and(|f| f.index == index) {
-                        for (tile, c) in self.tiles.iter_mut().zip(per_camera) {
-                            tile.consistency_miou = c.and_then(|h| h.miou());
+                    if let Some(frame) = self.frame.as_ref().filter(|f| f.index == index) {
+                        for (tile, cam) in self.tiles.iter_mut().zip(&frame.cameras) {
+                            tile.consistency_miou = per_camera
+                                .iter()
+                                .find(|c| c.camera == cam.camera.name)
+                                .and_then(|c| c.hist.miou());
                         }
                     }
                 }
@@ -356,11 +359,11 @@ impl Inspector {
         if let Some(source) = &self.source
             && frame.cameras.iter().any(|c| c.mask.is_some())
         {
-            let semantics = Arc::new(frame.label.semantics.clone());
             self.loader.send(Request::Consistency(
                 source.clone(),
-                Box::new(frame.clone()),
-                semantics,
+                frame.index,
+                frame.frame.clone(),
+                Arc::new(frame.label.clone()),
             ));
         }
         self.selected = None;

@@ -13,7 +13,7 @@ use crate::metrics::ConfusionMatrix;
 use crate::pipeline::config::SplitConfig;
 use crate::pipeline::load_mask;
 use crate::quality::consistency::Labels3d;
-use crate::quality::{keyframe_consistency, single_frame_points};
+use crate::quality::{CameraConsistency, keyframe_consistency, single_frame_points};
 
 /// A decoded RGBA image.
 #[derive(Clone, Debug, PartialEq)]
@@ -190,30 +190,21 @@ impl Source {
         Ok(out)
     }
 
-    /// The 3D-2D consistency of `semantics` per camera of `frame`, in the order of its cameras
-    /// (`None` for cameras without a mask, or for sources without LiDAR sweeps).
+    /// The 3D-2D consistency of `label` for each camera of `frame` that has a 2D mask (empty
+    /// for sources without LiDAR sweeps).
     pub fn consistency(
         &self,
-        frame: &LoadedFrame,
-        semantics: &Dense3<u8>,
-    ) -> Result<Vec<Option<ConfusionMatrix>>> {
-        let Some((seq, kf)) = self.keyframe(&frame.frame) else {
-            return Ok(vec![None; frame.cameras.len()]);
+        frame: &FrameRef,
+        label: &OccLabel,
+    ) -> Result<Vec<CameraConsistency>> {
+        let Some((seq, kf)) = self.keyframe(frame) else {
+            return Ok(Vec::new());
         };
         let single = single_frame_points(seq, kf, &SplitConfig::default())?;
         let labels = Labels3d::Voxels {
-            grid: &frame.label.grid,
-            semantics,
+            grid: &label.grid,
+            semantics: &label.semantics,
         };
-        let per = keyframe_consistency(seq, kf, frame.label.taxonomy(), labels, &single)?;
-        Ok(frame
-            .cameras
-            .iter()
-            .map(|c| {
-                per.iter()
-                    .find(|p| p.camera == c.camera.name)
-                    .map(|p| p.hist.clone())
-            })
-            .collect())
+        keyframe_consistency(seq, kf, label.taxonomy(), labels, &single)
     }
 }
