@@ -28,22 +28,22 @@ use std::path::Path;
 use std::time::Instant;
 
 use glam::{DMat3, DQuat, DVec3, Vec3};
-use occ3d_studio::edit::{EditCommand, EditSession};
-use occ3d_studio::eval::{EvalOptions, MaskKind, evaluate};
-use occ3d_studio::geometry::{PinholeCamera, Pose};
-use occ3d_studio::inspect::Source;
-use occ3d_studio::io::npy::{DType, NpyArray};
-use occ3d_studio::io::npz::write_npz;
-use occ3d_studio::io::{load_label, save_label};
-use occ3d_studio::pipeline::{PipelineConfig, Timings, generate_keyframe, prepare};
-use occ3d_studio::rng::Rng;
-use occ3d_studio::scene::nuscenes::NuScenes;
-use occ3d_studio::synth::{SynthConfig, generate};
-use occ3d_studio::taxonomy::OCC3D_NUSCENES;
-use occ3d_studio::visibility::{
+use occ3d_core::edit::{EditCommand, EditSession};
+use occ3d_core::eval::{EvalOptions, MaskKind, evaluate};
+use occ3d_core::geometry::{PinholeCamera, Pose};
+use occ3d_core::inspect::Source;
+use occ3d_core::io::npy::{DType, NpyArray};
+use occ3d_core::io::npz::write_npz;
+use occ3d_core::io::{load_label, save_label};
+use occ3d_core::pipeline::{PipelineConfig, Timings, generate_keyframe, prepare};
+use occ3d_core::rng::Rng;
+use occ3d_core::scene::nuscenes::NuScenes;
+use occ3d_core::synth::{SynthConfig, generate};
+use occ3d_core::taxonomy::OCC3D_NUSCENES;
+use occ3d_core::visibility::{
     CameraVisibilityOptions, LidarRays, camera_observed, lidar_visibility,
 };
-use occ3d_studio::{Dense3, GridSpec, OccLabel};
+use occ3d_core::{Dense3, GridSpec, OccLabel};
 
 fn median_ms(runs: usize, mut f: impl FnMut()) -> (f64, f64) {
     let mut t: Vec<f64> = (0..runs)
@@ -428,9 +428,7 @@ fn street_codes(grid: &GridSpec) -> Dense3<u8> {
 }
 
 fn bench_render(sample: &Path) {
-    use occ3d_studio::render::{
-        Frame, Gpu, LayerOptions, View, VoxelRenderer, display_codes, palette,
-    };
+    use occ3d_render::{Frame, Gpu, LayerOptions, View, VoxelRenderer, display_codes, palette};
     let gpu = match Gpu::headless() {
         Ok(g) => g,
         Err(e) => {
@@ -587,7 +585,7 @@ fn bench_edit(sample: &Path) {
 }
 
 fn bench_inspector() {
-    let root = occ3d_studio::app::bundled_sample();
+    let root = occ3d_inspector::bundled_sample().unwrap();
     let (open_ms, min) = median_ms(5, || {
         Source::open(&root).unwrap();
     });

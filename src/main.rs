@@ -1,4 +1,6 @@
-//! The `occ3d-studio` command line.
+//! The `occ3d-studio` command line, and with no command the inspector on the bundled sample.
+
+mod cli;
 
 fn main() -> std::process::ExitCode {
     // Piped into `head`, exit quietly on a closed pipe as Unix tools do, instead of panicking in
@@ -7,5 +9,5 @@ fn main() -> std::process::ExitCode {
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
-    occ3d_studio::cli::run()
+    cli::run()
 }

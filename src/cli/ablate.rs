@@ -3,11 +3,11 @@
 
 use std::path::PathBuf;
 
-use crate::error::{Error, Result};
-use crate::pipeline::PipelineConfig;
-use crate::quality::ablation::{ablate, markdown};
-use crate::scene::nuscenes::NuScenes;
-use crate::taxonomy::OCC3D_NUSCENES;
+use occ3d_core::error::{Error, Result};
+use occ3d_core::pipeline::PipelineConfig;
+use occ3d_core::quality::ablation::{ablate, markdown};
+use occ3d_core::scene::nuscenes::NuScenes;
+use occ3d_core::taxonomy::OCC3D_NUSCENES;
 
 /// Ablate the pipeline stages on one scene, like the paper's Table 2.
 ///
@@ -57,11 +57,11 @@ pub fn run(args: AblateArgs) -> Result<()> {
     let table = markdown(&rows, &OCC3D_NUSCENES);
     print!("{table}");
     if let Some(path) = &args.markdown {
-        crate::io::npz::write_atomic(path, table.as_bytes())?;
+        occ3d_core::io::npz::write_atomic(path, table.as_bytes())?;
     }
     if let Some(path) = &args.json {
         let json = serde_json::to_string_pretty(&rows).expect("serialisable");
-        crate::io::npz::write_atomic(path, json.as_bytes())?;
+        occ3d_core::io::npz::write_atomic(path, json.as_bytes())?;
     }
     Ok(())
 }

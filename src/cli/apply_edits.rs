@@ -2,9 +2,10 @@
 
 use std::path::PathBuf;
 
-use crate::edit::journal::{read_journal, replay};
-use crate::error::Result;
-use crate::io::{load_label, save_label};
+use occ3d_core::edit::EditSession;
+use occ3d_core::edit::journal::read_journal;
+use occ3d_core::error::Result;
+use occ3d_core::io::{load_label, save_label};
 
 /// Replay an edit journal (written by the inspector beside the labels) on a label file.
 ///
@@ -25,7 +26,7 @@ pub struct ApplyEditsArgs {
 
 pub fn run(args: ApplyEditsArgs) -> Result<()> {
     let entries = read_journal(&args.journal)?;
-    let session = replay(load_label(&args.labels)?, &entries)?;
+    let session = EditSession::replay(load_label(&args.labels)?, &entries)?;
     save_label(&args.out, session.label())?;
     let changed: usize = session.history().iter().map(|a| a.delta.voxels()).sum();
     println!(

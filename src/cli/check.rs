@@ -5,14 +5,14 @@ use std::path::PathBuf;
 
 use super::generate::open_source;
 use super::quality_table::{print_consistency, print_truth};
-use crate::error::{Error, Result};
-use crate::io::load_label;
-use crate::metrics::ConfusionMatrix;
-use crate::pipeline::output::label_path;
-use crate::quality::consistency::Labels3d;
-use crate::quality::truth::TruthQuality;
-use crate::quality::{keyframe_consistency, single_frame_points};
-use crate::taxonomy::OCC3D_NUSCENES;
+use occ3d_core::error::{Error, Result};
+use occ3d_core::io::load_label;
+use occ3d_core::metrics::ConfusionMatrix;
+use occ3d_core::pipeline::output::label_path;
+use occ3d_core::quality::consistency::Labels3d;
+use occ3d_core::quality::truth::TruthQuality;
+use occ3d_core::quality::{keyframe_consistency, single_frame_points};
+use occ3d_core::taxonomy::OCC3D_NUSCENES;
 
 /// Check generated labels: 3D-2D consistency (paper Section 4.1) and truth quality.
 ///
@@ -97,14 +97,14 @@ pub fn run(args: CheckArgs) -> Result<()> {
     println!("3D-2D consistency over {} keyframes", report.keyframes);
     print_consistency(&report.consistency, taxonomy);
     for (cam, h) in &report.per_camera {
-        println!("  {cam:<18} mIoU {}", super::format::percent(h.miou()));
+        println!("  {cam:<18} mIoU {}", occ3d_core::format::percent(h.miou()));
     }
     if let Some(t) = &report.truth {
         print_truth(t, taxonomy);
     }
     if let Some(path) = &args.json {
         let json = serde_json::to_string_pretty(&report).expect("serialisable");
-        crate::io::npz::write_atomic(path, json.as_bytes())?;
+        occ3d_core::io::npz::write_atomic(path, json.as_bytes())?;
     }
     Ok(())
 }

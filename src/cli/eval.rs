@@ -5,10 +5,10 @@ use std::path::PathBuf;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::format::percent;
-use crate::error::Result;
-use crate::eval::{EvalOptions, EvalReport, MaskKind, evaluate};
-use crate::metrics::rayiou::THRESHOLDS;
+use occ3d_core::error::Result;
+use occ3d_core::eval::{EvalOptions, EvalReport, MaskKind, evaluate};
+use occ3d_core::format::percent;
+use occ3d_core::metrics::rayiou::THRESHOLDS;
 
 /// Score predictions against Occ3D ground truth with the official challenge metric.
 ///
@@ -60,7 +60,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
     print_report(&report);
     if let Some(path) = &args.json {
         let json = report_json(&report);
-        crate::io::npz::write_atomic(path, json.as_bytes())?;
+        occ3d_core::io::npz::write_atomic(path, json.as_bytes())?;
     }
     Ok(())
 }

@@ -7,13 +7,15 @@ use std::time::Instant;
 use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 
-use super::format::thousands;
-use crate::error::{Error, Result};
-use crate::io::save_label;
-use crate::pipeline::output::{GenerationRecord, label_path, relative, scene_infos, write_index};
-use crate::pipeline::{KeyframeStats, PipelineConfig, Timings, generate_keyframe, prepare};
-use crate::release::Annotations;
-use crate::scene::nuscenes::NuScenes;
+use occ3d_core::error::{Error, Result};
+use occ3d_core::format::thousands;
+use occ3d_core::io::save_label;
+use occ3d_core::pipeline::output::{
+    GenerationRecord, label_path, relative, scene_infos, write_index,
+};
+use occ3d_core::pipeline::{KeyframeStats, PipelineConfig, Timings, generate_keyframe, prepare};
+use occ3d_core::release::Annotations;
+use occ3d_core::scene::nuscenes::NuScenes;
 
 /// Generate Occ3D labels from a nuScenes-layout dataset (paper Section 3.3).
 ///

@@ -2,9 +2,9 @@
 
 use std::path::PathBuf;
 
-use super::format::thousands;
-use crate::error::Result;
-use crate::io::load_label;
+use occ3d_core::error::Result;
+use occ3d_core::format::thousands;
+use occ3d_core::io::load_label;
 
 /// Print the grid, the per-class voxel histogram (with LiDAR- and camera-observed counts) and
 /// the mask statistics of a label file.

@@ -5,7 +5,6 @@ mod ablate;
 mod apply_edits;
 mod check;
 mod eval;
-pub(crate) mod format;
 mod generate;
 mod info;
 mod quality_table;

@@ -1,9 +1,9 @@
 //! Tables of the quality subcommands (`check`, `ablate`).
 
-use super::format::percent;
-use crate::metrics::ConfusionMatrix;
-use crate::quality::truth::TruthQuality;
-use crate::taxonomy::Taxonomy;
+use occ3d_core::format::percent;
+use occ3d_core::metrics::ConfusionMatrix;
+use occ3d_core::quality::truth::TruthQuality;
+use occ3d_core::taxonomy::Taxonomy;
 
 fn pct(v: Option<f64>) -> String {
     percent(v.map(|v| v * 100.0))

@@ -5,12 +5,12 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 
-use crate::error::{Error, Result};
-use crate::io::load_label;
-use crate::label::OccLabel;
-use crate::render::layers::OFFICIAL_UNOBSERVED_FLOOR;
-use crate::render::{Frame, Gpu, Layer, LayerOptions, View, VoxelRenderer, display_codes, palette};
-use crate::scene::nuscenes::NuScenes;
+use occ3d_core::error::{Error, Result};
+use occ3d_core::io::load_label;
+use occ3d_core::label::OccLabel;
+use occ3d_core::scene::nuscenes::NuScenes;
+use occ3d_render::layers::OFFICIAL_UNOBSERVED_FLOOR;
+use occ3d_render::{Frame, Gpu, Layer, LayerOptions, View, VoxelRenderer, display_codes, palette};
 
 /// Render a label with no window and no display, on any adapter wgpu finds.
 ///
@@ -201,7 +201,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
         let img = image::RgbaImage::from_raw(w, h, p.rgba.clone()).expect("size");
         image::imageops::replace(&mut out, &img, (i as u32 * w) as i64, 0);
     }
-    crate::io::png::save_png(&a.out, out_w, h, out.as_raw())?;
+    occ3d_core::io::png::save_png(&a.out, out_w, h, out.as_raw())?;
     println!(
         "wrote {} ({out_w}x{h}, {} on {:?})",
         a.out.display(),
@@ -211,7 +211,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
     Ok(())
 }
 
-type CameraChoice = Option<(crate::geometry::PinholeCamera, PathBuf)>;
+type CameraChoice = Option<(occ3d_core::geometry::PinholeCamera, PathBuf)>;
 
 fn inputs(a: &RenderArgs) -> Result<(OccLabel, CameraChoice)> {
     if a.input.is_file() || a.token.is_none() {

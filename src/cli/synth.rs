@@ -3,9 +3,9 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use super::format::thousands;
-use crate::error::{Error, Result};
-use crate::synth::{SynthConfig, generate};
+use occ3d_core::error::{Error, Result};
+use occ3d_core::format::thousands;
+use occ3d_core::synth::{SynthConfig, generate};
 
 /// Generate a synthetic driving sequence with exact ground truth, in the nuScenes v1.0 layout.
 ///

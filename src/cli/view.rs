@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use crate::error::Result;
+use occ3d_core::error::Result;
 
 /// Open the inspector on a label file, an Occ3D release root or a generated root.
 ///
@@ -17,5 +17,9 @@ pub struct ViewArgs {
 }
 
 pub fn run(args: ViewArgs) -> Result<()> {
-    crate::app::run(args.path.unwrap_or_else(crate::app::bundled_sample))
+    let path = match args.path {
+        Some(p) => p,
+        None => occ3d_inspector::bundled_sample()?,
+    };
+    occ3d_inspector::run(path)
 }

@@ -1,6 +1,6 @@
 //! The command line as a user runs it: output, exit codes and one-line errors.
 
-use crate::common::{TempDir, real_sample, studio, studio_ok};
+use crate::common::{real_sample, studio, studio_ok, temp_dir};
 
 #[test]
 fn info_reports_the_real_sample() {
@@ -18,10 +18,10 @@ fn info_reports_the_real_sample() {
 
 #[test]
 fn bad_input_is_one_line_and_exit_code_2() {
-    let dir = TempDir::new("cli");
-    let junk = dir.join("junk.npz");
+    let dir = temp_dir("cli");
+    let junk = dir.path().join("junk.npz");
     std::fs::write(&junk, b"this is not a zip file at all").unwrap();
-    for path in [junk, dir.join("missing.npz")] {
+    for path in [junk, dir.path().join("missing.npz")] {
         let out = studio(&["info", path.to_str().unwrap()]);
         assert_eq!(out.status.code(), Some(2));
         let err = String::from_utf8(out.stderr).unwrap();
@@ -35,9 +35,9 @@ fn bad_input_is_one_line_and_exit_code_2() {
 
 #[test]
 fn eval_prints_the_official_table_and_json() {
-    let dir = TempDir::new("cli-eval");
+    let dir = temp_dir("cli-eval");
     let sample = real_sample();
-    let json = dir.join("report.json");
+    let json = dir.path().join("report.json");
     let text = studio_ok(&[
         "eval",
         "--gt",
@@ -75,8 +75,8 @@ fn every_subcommand_has_help() {
 #[test]
 fn render_refuses_bad_requests_in_one_line() {
     let sample = real_sample();
-    let dir = TempDir::new("cli-render");
-    let out_png = dir.join("x.png");
+    let dir = temp_dir("cli-render");
+    let out_png = dir.path().join("x.png");
     let cases: [&[&str]; 3] = [
         &["--view", "camera:CAM_FRONT"],
         &["--hide", "unicorn"],

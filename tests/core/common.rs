@@ -2,9 +2,9 @@
 
 use std::path::{Path, PathBuf};
 
-use occ3d_studio::io::npy::{DType, NpyArray};
-use occ3d_studio::rng::Rng;
-use occ3d_studio::{Dense3, Flavour, GridSpec, OccLabel};
+use occ3d_core::io::npy::{DType, NpyArray};
+use occ3d_core::rng::Rng;
+use occ3d_core::{Dense3, Flavour, GridSpec, OccLabel};
 
 /// A `python3` of the test environment (numpy and the nuScenes devkit, pinned in
 /// `tests/python/requirements.txt`), created under `target/py-venv` on first use.
@@ -56,45 +56,18 @@ pub fn studio_ok(args: &[&str]) -> String {
     String::from_utf8(out.stdout).unwrap()
 }
 
-/// The real Occ3D-nuScenes frame in `../shared`.
+/// The real Occ3D-nuScenes frame, as the repository bundles it (the same bytes as
+/// `../shared/reference/occ3d-nuscenes-sample/labels.npz`).
 pub fn real_sample() -> PathBuf {
-    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/reference/occ3d-nuscenes-sample/labels.npz");
-    assert!(
-        p.is_file(),
-        "the shared real sample is missing at {}",
-        p.display()
-    );
-    p
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes/occ3d-nuscenes-sample/labels.npz")
 }
 
-/// A fresh temporary folder, removed when dropped.
-pub struct TempDir(pub PathBuf);
-
-impl TempDir {
-    pub fn new(tag: &str) -> TempDir {
-        let mut r = Rng::new(std::process::id() as u64 ^ tag.len() as u64 ^ nanos());
-        let p = std::env::temp_dir().join(format!("occ3d-test-{tag}-{:x}", r.next_u64()));
-        std::fs::create_dir_all(&p).unwrap();
-        TempDir(p)
-    }
-
-    pub fn join(&self, p: &str) -> PathBuf {
-        self.0.join(p)
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn nanos() -> u64 {
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .unwrap()
-        .as_nanos() as u64
+/// A fresh temporary folder named after `tag`, removed when dropped.
+pub fn temp_dir(tag: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("occ3d-test-{tag}-"))
+        .tempdir()
+        .expect("a temporary folder")
 }
 
 /// A random but plausible nuScenes label: mostly free, masks nested (camera within LiDAR).
@@ -126,5 +99,5 @@ pub fn perturbed(semantics: &Dense3<u8>, fraction: f64, seed: u64) -> Dense3<u8>
 /// An npz with one uint8 array under `key`.
 pub fn u8_npz(key: &str, shape: Vec<usize>, data: Vec<u8>) -> Vec<u8> {
     let a = NpyArray::new(DType::U8, shape, data).unwrap();
-    occ3d_studio::io::npz::npz_bytes(&[(key, &a)]).unwrap()
+    occ3d_core::io::npz::npz_bytes(&[(key, &a)]).unwrap()
 }

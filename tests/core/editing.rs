@@ -6,16 +6,14 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Duration;
 
-use occ3d_studio::edit::command::instance_voxels;
-use occ3d_studio::edit::journal::{
-    autosave_path, journal_path, original_path, read_journal, replay,
-};
-use occ3d_studio::edit::{Document, EditCommand, EditSession, Mask};
-use occ3d_studio::io::{load_label, save_label};
-use occ3d_studio::label::OccLabel;
-use occ3d_studio::rng::Rng;
+use occ3d_core::edit::command::instance_voxels;
+use occ3d_core::edit::journal::{autosave_path, journal_path, original_path, read_journal};
+use occ3d_core::edit::{Document, EditCommand, EditSession, Mask};
+use occ3d_core::io::{load_label, save_label};
+use occ3d_core::label::OccLabel;
+use occ3d_core::rng::Rng;
 
-use crate::common::{TempDir, run_python};
+use crate::common::{run_python, temp_dir};
 
 fn bundled_label() -> std::path::PathBuf {
     let gts = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -99,8 +97,8 @@ fn random_command(r: &mut Rng, label: &OccLabel) -> EditCommand {
     }
 }
 
-fn npz_bytes(label: &OccLabel, dir: &TempDir, name: &str) -> Vec<u8> {
-    let p = dir.join(name);
+fn npz_bytes(label: &OccLabel, dir: &tempfile::TempDir, name: &str) -> Vec<u8> {
+    let p = dir.path().join(name);
     save_label(&p, label).unwrap();
     std::fs::read(p).unwrap()
 }
@@ -108,7 +106,7 @@ fn npz_bytes(label: &OccLabel, dir: &TempDir, name: &str) -> Vec<u8> {
 #[test]
 fn random_edit_sequences_undo_redo_and_replay_exactly() {
     let original = load_label(bundled_label()).unwrap();
-    let dir = TempDir::new("edit-property");
+    let dir = temp_dir("edit-property");
     let original_bytes = npz_bytes(&original, &dir, "orig.npz");
     for seed in 0..6 {
         let mut r = Rng::new(seed);
@@ -130,9 +128,10 @@ fn random_edit_sequences_undo_redo_and_replay_exactly() {
         let edited = s.label().clone();
         assert_eq!(s.is_dirty(), !s.history().is_empty());
         // Journal replay (through JSON) gives the edited state.
-        let path = dir.join(&format!("journal-{seed}.jsonl"));
-        occ3d_studio::edit::journal::write_journal(&path, s.journal()).unwrap();
-        let replayed = replay(original.clone(), &read_journal(&path).unwrap()).unwrap();
+        let path = dir.path().join(format!("journal-{seed}.jsonl"));
+        occ3d_core::edit::journal::write_journal(&path, s.journal()).unwrap();
+        let replayed =
+            EditSession::replay(original.clone(), &read_journal(&path).unwrap()).unwrap();
         assert!(replayed.label() == &edited, "seed {seed}: replay differs");
         // Undo all: the original byte for byte; redo all: every command of both stacks in effect.
         let mut ahead = s.clone();
@@ -184,8 +183,8 @@ fn bad_commands_change_nothing() {
 
 #[test]
 fn save_keeps_the_original_writes_the_journal_and_recovers_an_autosave() {
-    let dir = TempDir::new("edit-save");
-    let path = dir.join("labels.npz");
+    let dir = temp_dir("edit-save");
+    let path = dir.path().join("labels.npz");
     std::fs::copy(bundled_label(), &path).unwrap();
     let before = std::fs::read(&path).unwrap();
     let mut doc = Document::open(&path).unwrap();
@@ -229,7 +228,7 @@ fn save_keeps_the_original_writes_the_journal_and_recovers_an_autosave() {
     assert!(recovered.session.label() == &edited);
     assert!(recovered.session.is_dirty());
     // apply-edits replays the saved journal on the original to the saved file's arrays.
-    let out = dir.join("replayed.npz");
+    let out = dir.path().join("replayed.npz");
     let run = Command::new(env!("CARGO_BIN_EXE_occ3d-studio"))
         .args(["apply-edits"])
         .arg(original_path(&path))
@@ -252,7 +251,7 @@ fn save_keeps_the_original_writes_the_journal_and_recovers_an_autosave() {
 
 #[test]
 fn a_save_killed_midway_leaves_the_old_or_the_new_file() {
-    let dir = TempDir::new("edit-kill");
+    let dir = temp_dir("edit-kill");
     let original = load_label(bundled_label()).unwrap();
     let mut s = EditSession::new(original.clone());
     let mut r = Rng::new(11);
@@ -260,11 +259,11 @@ fn a_save_killed_midway_leaves_the_old_or_the_new_file() {
         let cmd = random_command(&mut r, s.label());
         s.apply("test", cmd).unwrap();
     }
-    let orig_path = dir.join("orig.npz");
+    let orig_path = dir.path().join("orig.npz");
     save_label(&orig_path, &original).unwrap();
-    let journal = dir.join("edits.jsonl");
-    occ3d_studio::edit::journal::write_journal(&journal, s.journal()).unwrap();
-    let target = dir.join("labels.npz");
+    let journal = dir.path().join("edits.jsonl");
+    occ3d_core::edit::journal::write_journal(&journal, s.journal()).unwrap();
+    let target = dir.path().join("labels.npz");
     let old = std::fs::read(&orig_path).unwrap();
     let new = npz_bytes(s.label(), &dir, "new.npz");
     let mut outcomes = [0usize; 2];
@@ -297,7 +296,7 @@ fn a_save_killed_midway_leaves_the_old_or_the_new_file() {
         "-c",
         check,
         orig_path.to_str().unwrap(),
-        dir.join("new.npz").to_str().unwrap(),
+        dir.path().join("new.npz").to_str().unwrap(),
         target.to_str().unwrap(),
     ]);
     assert_eq!(out.trim(), "ok");
@@ -305,8 +304,8 @@ fn a_save_killed_midway_leaves_the_old_or_the_new_file() {
 
 #[test]
 fn the_readme_apply_edits_example_replays_the_bundled_journal() {
-    let dir = TempDir::new("edit-example");
-    let out = dir.join("edited.npz");
+    let dir = temp_dir("edit-example");
+    let out = dir.path().join("edited.npz");
     let journal = Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes/example-edits.jsonl");
     let text = crate::common::studio_ok(&[
         "apply-edits",
@@ -343,20 +342,20 @@ fn the_readme_apply_edits_example_replays_the_bundled_journal() {
 
 #[test]
 fn reviewed_marks_are_journaled_undoable_and_persist() {
-    let dir = TempDir::new("edit-reviewed");
-    let path = dir.join("labels.npz");
+    let dir = temp_dir("edit-reviewed");
+    let path = dir.path().join("labels.npz");
     std::fs::copy(bundled_label(), &path).unwrap();
     let mut doc = Document::open(&path).unwrap();
     let mark = |instance, reviewed| EditCommand::MarkReviewed { instance, reviewed };
     assert_eq!(doc.session.apply("go-review", mark(2, true)).unwrap(), 0);
     doc.session.apply("go-review", mark(5, true)).unwrap();
     doc.session.undo();
-    assert_eq!(doc.reviewed().into_iter().collect::<Vec<_>>(), vec![2]);
+    assert_eq!(doc.reviewed().iter().copied().collect::<Vec<_>>(), vec![2]);
     assert!(doc.session.is_dirty(), "a mark is an edit to save");
     doc.save().unwrap();
     let mut doc = Document::open(&path).unwrap();
     assert_eq!(
-        doc.reviewed().into_iter().collect::<Vec<_>>(),
+        doc.reviewed().iter().copied().collect::<Vec<_>>(),
         vec![2],
         "persisted"
     );

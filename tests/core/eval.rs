@@ -2,35 +2,39 @@
 
 use std::path::Path;
 
-use occ3d_studio::eval::{EvalOptions, MaskKind, evaluate};
-use occ3d_studio::io::npy::{DType, NpyArray};
-use occ3d_studio::io::npz::write_npz;
-use occ3d_studio::io::save_label;
-use occ3d_studio::{Dense3, OccLabel};
+use occ3d_core::eval::{EvalOptions, MaskKind, evaluate};
+use occ3d_core::io::npy::{DType, NpyArray};
+use occ3d_core::io::npz::write_npz;
+use occ3d_core::io::save_label;
+use occ3d_core::{Dense3, OccLabel};
 
-use crate::common::{TempDir, perturbed, random_label};
+use crate::common::{perturbed, random_label, temp_dir};
 
 struct Dataset {
-    dir: TempDir,
+    dir: tempfile::TempDir,
     labels: Vec<OccLabel>,
     preds: Vec<Dense3<u8>>,
 }
 
 fn dataset(frames: usize) -> Dataset {
-    let dir = TempDir::new("eval");
+    let dir = temp_dir("eval");
     let mut labels = Vec::new();
     let mut preds = Vec::new();
     for f in 0..frames {
         let scene = format!("scene-{:04}", f / 2);
         let token = format!("tok{f:03}");
         let label = random_label(100 + f as u64);
-        let gt_dir = dir.join(&format!("gts/{scene}/{token}"));
+        let gt_dir = dir.path().join(format!("gts/{scene}/{token}"));
         std::fs::create_dir_all(&gt_dir).unwrap();
         save_label(gt_dir.join("labels.npz"), &label).unwrap();
         let pred = perturbed(&label.semantics, 0.3, 200 + f as u64);
         let a = NpyArray::new(DType::U8, vec![200, 200, 16], pred.as_slice().to_vec()).unwrap();
-        std::fs::create_dir_all(dir.join("pred")).unwrap();
-        write_npz(dir.join(&format!("pred/{token}.npz")), &[("arr_0", &a)]).unwrap();
+        std::fs::create_dir_all(dir.path().join("pred")).unwrap();
+        write_npz(
+            dir.path().join(format!("pred/{token}.npz")),
+            &[("arr_0", &a)],
+        )
+        .unwrap();
         labels.push(label);
         preds.push(pred);
     }
@@ -80,7 +84,13 @@ fn options(mask: MaskKind) -> EvalOptions {
 fn miou_matches_independent_counts_for_every_mask() {
     let d = dataset(4);
     for mask in [MaskKind::Camera, MaskKind::Lidar, MaskKind::None] {
-        let r = evaluate(&d.dir.0, &d.dir.join("pred"), options(mask), &|_| {}).unwrap();
+        let r = evaluate(
+            d.dir.path(),
+            &d.dir.path().join("pred"),
+            options(mask),
+            &|_| {},
+        )
+        .unwrap();
         assert_eq!(r.frames, 4);
         let expected = reference_miou(&d.labels, &d.preds, mask);
         assert!(
@@ -94,17 +104,17 @@ fn miou_matches_independent_counts_for_every_mask() {
 fn miou_matches_the_official_numpy_formula() {
     let d = dataset(3);
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/official_miou.py");
-    let pred = d.dir.join("pred");
+    let pred = d.dir.path().join("pred");
     let text = crate::common::run_python([
         script.as_os_str(),
-        d.dir.0.as_os_str(),
+        d.dir.path().as_os_str(),
         pred.as_os_str(),
         "arr_0".as_ref(),
     ]);
     let numpy: f64 = text.split_whitespace().nth(1).unwrap().parse().unwrap();
     let r = evaluate(
-        &d.dir.0,
-        &d.dir.join("pred"),
+        d.dir.path(),
+        &d.dir.path().join("pred"),
         options(MaskKind::Camera),
         &|_| {},
     )
@@ -119,18 +129,18 @@ fn miou_matches_the_official_numpy_formula() {
 #[test]
 fn perfect_prediction_scores_100_and_missing_ones_are_listed() {
     let d = dataset(3);
-    let perfect = d.dir.join("perfect");
+    let perfect = d.dir.path().join("perfect");
     for (f, l) in d.labels.iter().enumerate() {
         let dir = perfect.join(format!("scene/tok{f:03}"));
         std::fs::create_dir_all(&dir).unwrap();
         save_label(dir.join("labels.npz"), l).unwrap();
     }
-    let r = evaluate(&d.dir.0, &perfect, options(MaskKind::Camera), &|_| {}).unwrap();
+    let r = evaluate(d.dir.path(), &perfect, options(MaskKind::Camera), &|_| {}).unwrap();
     assert_eq!(r.confusion.miou(), Some(100.0));
-    std::fs::remove_file(d.dir.join("pred/tok001.npz")).unwrap();
+    std::fs::remove_file(d.dir.path().join("pred/tok001.npz")).unwrap();
     let e = evaluate(
-        &d.dir.0,
-        &d.dir.join("pred"),
+        d.dir.path(),
+        &d.dir.path().join("pred"),
         options(MaskKind::Camera),
         &|_| {},
     )
@@ -141,7 +151,7 @@ fn perfect_prediction_scores_100_and_missing_ones_are_listed() {
     );
     let mut o = options(MaskKind::Camera);
     o.allow_missing = true;
-    let r = evaluate(&d.dir.0, &d.dir.join("pred"), o, &|_| {}).unwrap();
+    let r = evaluate(d.dir.path(), &d.dir.path().join("pred"), o, &|_| {}).unwrap();
     assert_eq!(
         (r.frames, r.missing.clone()),
         (2, vec!["tok001".to_string()])
@@ -151,7 +161,7 @@ fn perfect_prediction_scores_100_and_missing_ones_are_listed() {
 #[test]
 fn rayiou_of_a_perfect_prediction_is_100() {
     let d = dataset(1);
-    let gt = d.dir.join("gts/scene-0000/tok000/labels.npz");
+    let gt = d.dir.path().join("gts/scene-0000/tok000/labels.npz");
     let mut o = options(MaskKind::Camera);
     o.ray_iou = true;
     let r = evaluate(&gt, &gt, o, &|_| {}).unwrap();

@@ -7,11 +7,16 @@ use std::time::{Duration, Instant};
 
 use egui_kittest::kittest::Queryable;
 use egui_kittest::{Harness, SnapshotOptions};
-use occ3d_studio::app::{ExportTarget, Inspector, bundled_sample};
-use occ3d_studio::io::load_label;
-use occ3d_studio::render::{Frame, Gpu, Layer, View, VoxelRenderer, display_codes, palette, pick};
+use occ3d_core::io::load_label;
+use occ3d_inspector::{BUNDLED_SAMPLE, ExportTarget, Inspector};
+use occ3d_render::{Frame, Gpu, Layer, View, VoxelRenderer, display_codes, palette, pick};
 
-use crate::common::TempDir;
+use crate::common::temp_dir;
+
+/// The bundled sample of this checkout.
+fn bundled_sample() -> PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(BUNDLED_SAMPLE)
+}
 
 fn inspector(path: PathBuf) -> Harness<'static, Inspector> {
     Harness::builder()
@@ -109,8 +114,8 @@ fn open_toggle_layers_step_and_pick_on_the_bundled_sample() {
 fn export_matches_the_headless_renderer() {
     let mut h = inspector(bundled_sample());
     wait_for(&mut h, "the first frame", loaded(0));
-    let dir = TempDir::new("inspector-export");
-    let out = dir.join("view.png");
+    let dir = temp_dir("inspector-export");
+    let out = dir.path().join("view.png");
     h.state_mut()
         .export_png(&out, ExportTarget::Viewport, [320, 200])
         .unwrap();
@@ -159,8 +164,8 @@ fn export_matches_the_headless_renderer() {
 
 #[test]
 fn a_corrupt_file_shows_an_error_and_the_app_keeps_running() {
-    let dir = TempDir::new("inspector-bad");
-    let junk = dir.join("labels.npz");
+    let dir = temp_dir("inspector-bad");
+    let junk = dir.path().join("labels.npz");
     std::fs::write(&junk, b"definitely not a zip archive").unwrap();
     let mut h = inspector(junk.clone());
     wait_for(&mut h, "the error", |s| s.error().is_some());
@@ -190,8 +195,8 @@ fn whole_window_snapshot() {
 }
 
 /// A writable copy of the bundled generated root (its scene stays where it is).
-fn writable_sample(dir: &TempDir) -> PathBuf {
-    let root = dir.join("occ3d");
+fn writable_sample(dir: &tempfile::TempDir) -> PathBuf {
+    let root = dir.path().join("occ3d");
     let src = bundled_sample();
     let scene = src.join("../synth-0001").canonicalize().unwrap();
     for entry in walk(&src) {
@@ -223,14 +228,14 @@ fn walk(dir: &std::path::Path) -> Vec<PathBuf> {
 
 #[test]
 fn relabel_a_general_object_undo_redo_save_and_reopen() {
-    use occ3d_studio::edit::journal::{journal_path, original_path};
-    let dir = TempDir::new("inspector-edit");
+    use occ3d_core::edit::journal::{journal_path, original_path};
+    let dir = temp_dir("inspector-edit");
     let root = writable_sample(&dir);
     let mut h = inspector(root);
     wait_for(&mut h, "the first frame", loaded(0));
     let path = h.state().frame().unwrap().frame.label.clone();
     let before = load_label(&path).unwrap();
-    let members = occ3d_studio::edit::command::instance_voxels(&before, 1);
+    let members = occ3d_core::edit::command::instance_voxels(&before, 1);
     assert!(!members.is_empty());
 
     h.get_by_label("General objects").click();
@@ -284,10 +289,10 @@ fn relabel_a_general_object_undo_redo_save_and_reopen() {
 
 #[test]
 fn refine_region_previews_the_library_result_and_applies_it() {
-    use occ3d_studio::edit::region::refine_region;
-    use occ3d_studio::pipeline::config::RefineConfig;
-    use occ3d_studio::pipeline::refine::MaskedCamera;
-    let dir = TempDir::new("inspector-region");
+    use occ3d_core::edit::region::refine_region;
+    use occ3d_core::pipeline::config::RefineConfig;
+    use occ3d_core::pipeline::refine::MaskedCamera;
+    let dir = temp_dir("inspector-region");
     let mut h = inspector(writable_sample(&dir));
     wait_for(&mut h, "the first frame", loaded(0));
     let (min, max) = ([80, 80, 0], [130, 120, 15]);
@@ -331,7 +336,11 @@ fn refine_region_previews_the_library_result_and_applies_it() {
         .zip(frame.label.semantics.as_slice())
         .filter(|(a, b)| **a == free && **b != free)
         .count();
-    assert_eq!(counts, [0, removed, 0], "refinement only frees voxels");
+    assert_eq!(
+        [counts.added, counts.removed, counts.relabelled],
+        [0, removed, 0],
+        "refinement only frees voxels"
+    );
     assert!(removed > 0, "the region has misaligned voxels to free");
     h.get_by_label(&format!(
         "preview: 0 added · {removed} removed · 0 relabelled"

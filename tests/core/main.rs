@@ -1,5 +1,6 @@
 //! Integration tests of the core library and CLI, in one binary so that it links once.
 
+mod architecture;
 mod cli;
 mod common;
 mod editing;

@@ -2,20 +2,20 @@
 //! writes (compressed or not, bool masks, int64 predictions, Fortran order) load here or fail
 //! clearly. Runs numpy from the test environment (`common::python`).
 
-use occ3d_studio::Flavour;
-use occ3d_studio::io::labels::load_prediction;
-use occ3d_studio::io::{load_label, save_label};
+use occ3d_core::Flavour;
+use occ3d_core::io::labels::load_prediction;
+use occ3d_core::io::{load_label, save_label};
 
-use crate::common::{TempDir, random_label, run_python};
+use crate::common::{random_label, run_python, temp_dir};
 
 #[test]
 fn numpy_reads_what_we_write() {
-    let dir = TempDir::new("np-read");
+    let dir = temp_dir("np-read");
     let mut label = random_label(42);
-    let mut go = occ3d_studio::Dense3::filled(label.grid.dims, 0u16);
+    let mut go = occ3d_core::Dense3::filled(label.grid.dims, 0u16);
     go.set([7, 8, 9], 513);
     label.go_instances = Some(go);
-    let path = dir.join("labels.npz");
+    let path = dir.path().join("labels.npz");
     save_label(&path, &label).unwrap();
     let script = r#"
 import sys, numpy as np
@@ -57,7 +57,7 @@ for k in sorted(d.files):
 
 #[test]
 fn we_read_what_numpy_writes() {
-    let dir = TempDir::new("np-write");
+    let dir = temp_dir("np-write");
     let script = r#"
 import sys, os, numpy as np
 out = sys.argv[1]
@@ -74,22 +74,29 @@ print(int(sem.sum()), int(lidar.sum()), int(cam.sum()))
     let out = run_python([
         std::ffi::OsStr::new("-c"),
         script.as_ref(),
-        dir.0.as_os_str(),
+        dir.path().as_os_str(),
     ]);
     let nums: Vec<u64> = out.split_whitespace().map(|s| s.parse().unwrap()).collect();
     for name in ["compressed.npz", "stored_bool.npz"] {
-        let label = load_label(dir.join(name)).unwrap();
+        let label = load_label(dir.path().join(name)).unwrap();
         let sum: u64 = label.semantics.as_slice().iter().map(|&v| v as u64).sum();
         assert_eq!(sum, nums[0], "{name}");
         assert_eq!(label.mask_lidar.count_nonzero() as u64, nums[1], "{name}");
         assert_eq!(label.mask_camera.count_nonzero() as u64, nums[2], "{name}");
     }
-    let e = load_label(dir.join("fortran.npz")).unwrap_err().to_string();
+    let e = load_label(dir.path().join("fortran.npz"))
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("Fortran order") && e.contains("fortran.npz"),
         "{e}"
     );
-    let pred = load_prediction(dir.join("pred.npz"), Flavour::Nuscenes, [200, 200, 16]).unwrap();
-    let label = load_label(dir.join("compressed.npz")).unwrap();
+    let pred = load_prediction(
+        dir.path().join("pred.npz"),
+        Flavour::Nuscenes,
+        [200, 200, 16],
+    )
+    .unwrap();
+    let label = load_label(dir.path().join("compressed.npz")).unwrap();
     assert_eq!(pred, label.semantics);
 }

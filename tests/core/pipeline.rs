@@ -4,12 +4,12 @@
 
 use std::path::{Path, PathBuf};
 
-use occ3d_studio::io::load_label;
-use occ3d_studio::pipeline::{PipelineConfig, Timings, generate_keyframe, prepare};
-use occ3d_studio::quality::truth::TruthQuality;
-use occ3d_studio::scene::nuscenes::NuScenes;
+use occ3d_core::io::load_label;
+use occ3d_core::pipeline::{PipelineConfig, Timings, generate_keyframe, prepare};
+use occ3d_core::quality::truth::TruthQuality;
+use occ3d_core::scene::nuscenes::NuScenes;
 
-use crate::common::{TempDir, run_python, studio, studio_ok};
+use crate::common::{run_python, studio, studio_ok, temp_dir};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes")
@@ -27,10 +27,10 @@ fn label_files(dir: &Path) -> Vec<PathBuf> {
 
 #[test]
 fn generation_is_bit_identical_for_1_and_3_threads_and_matches_the_bundled_labels() {
-    let dir = TempDir::new("generate-threads");
+    let dir = temp_dir("generate-threads");
     let scene = root().join("synth-0001");
     for threads in ["1", "3"] {
-        let out = dir.join(threads);
+        let out = dir.path().join(threads);
         let run = studio(&[
             "generate",
             scene.to_str().unwrap(),
@@ -51,7 +51,7 @@ fn generation_is_bit_identical_for_1_and_3_threads_and_matches_the_bundled_label
         let rel = path.strip_prefix(root().join("synth-0001-occ3d")).unwrap();
         let want = std::fs::read(path).unwrap();
         for threads in ["1", "3"] {
-            let got = std::fs::read(dir.join(threads).join(rel)).unwrap();
+            let got = std::fs::read(dir.path().join(threads).join(rel)).unwrap();
             assert!(
                 got == want,
                 "{} with {threads} threads differs from the bundled labels: regenerate them (sample-scenes/README.md)",
@@ -60,7 +60,8 @@ fn generation_is_bit_identical_for_1_and_3_threads_and_matches_the_bundled_label
         }
     }
     let ann: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(dir.join("1/annotations.json")).unwrap()).unwrap();
+        serde_json::from_slice(&std::fs::read(dir.path().join("1/annotations.json")).unwrap())
+            .unwrap();
     let frames = ann["scene_infos"]["synth-0001"].as_object().unwrap();
     assert_eq!(frames.len(), 4);
     let first = frames.values().find(|f| f["prev"] == "").unwrap();
@@ -75,7 +76,7 @@ fn generation_is_bit_identical_for_1_and_3_threads_and_matches_the_bundled_label
         .unwrap()
         .to_string();
     assert!(
-        dir.join("1").join(&img).is_file(),
+        dir.path().join("1").join(&img).is_file(),
         "image path {img} resolves from the root"
     );
 }
@@ -164,8 +165,8 @@ fn generated_labels_are_close_to_the_truth() {
 
 #[test]
 fn check_reports_consistency_per_camera_and_truth_quality() {
-    let dir = TempDir::new("check");
-    let json = dir.join("check.json");
+    let dir = temp_dir("check");
+    let json = dir.path().join("check.json");
     let text = studio_ok(&[
         "check",
         root().join("synth-0001-occ3d").to_str().unwrap(),
@@ -187,16 +188,16 @@ fn check_reports_consistency_per_camera_and_truth_quality() {
 
 #[test]
 fn a_broken_sweep_fails_only_the_keyframes_that_need_it() {
-    let dir = TempDir::new("generate-broken");
-    let scene = dir.join("scene");
+    let dir = temp_dir("generate-broken");
+    let scene = dir.path().join("scene");
     copy_dir(&root().join("synth-0001"), &scene);
     let ds = NuScenes::open(&scene, None).unwrap();
     let seq = ds.sequence("synth-0001").unwrap();
     let broken = &seq.sweeps[seq.keyframes[0].lidar].points_path;
     std::fs::write(broken, b"1234567").unwrap();
-    let config = dir.join("narrow.toml");
+    let config = dir.path().join("narrow.toml");
     std::fs::write(&config, "[aggregation]\nstatic_window_sweeps = 1\n").unwrap();
-    let out_dir = dir.join("out");
+    let out_dir = dir.path().join("out");
     let generate_with = |config: &Path| {
         studio(&[
             "generate",

@@ -3,9 +3,9 @@
 use std::collections::HashSet;
 
 use glam::DVec3;
-use occ3d_studio::GridSpec;
-use occ3d_studio::raycast::VoxelRay;
-use occ3d_studio::rng::Rng;
+use occ3d_core::GridSpec;
+use occ3d_core::raycast::VoxelRay;
+use occ3d_core::rng::Rng;
 
 /// An off-origin grid with unequal voxel sizes.
 fn grid() -> GridSpec {

@@ -9,13 +9,13 @@ use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
 
 use glam::DVec3;
-use occ3d_studio::io::load_label;
-use occ3d_studio::label::OccLabel;
-use occ3d_studio::render::layers::OFFICIAL_UNOBSERVED_FLOOR;
-use occ3d_studio::render::{
+use occ3d_core::io::load_label;
+use occ3d_core::label::OccLabel;
+use occ3d_core::scene::nuscenes::NuScenes;
+use occ3d_render::layers::OFFICIAL_UNOBSERVED_FLOOR;
+use occ3d_render::{
     Frame, Gpu, Layer, LayerOptions, View, VoxelRenderer, display_codes, palette, pick,
 };
-use occ3d_studio::scene::nuscenes::NuScenes;
 
 use crate::common::real_sample;
 
@@ -41,7 +41,7 @@ fn render(
     size: (u32, u32),
     overlay: Option<(&[u8], f32)>,
     ego: bool,
-) -> occ3d_studio::render::Image {
+) -> occ3d_render::Image {
     let gpu = gpu();
     let mut r = VoxelRenderer::new(&gpu);
     r.upload(
@@ -114,15 +114,15 @@ fn compare_ids(
 /// Length, in voxels, of the ray's chord through the first drawn voxel (infinite if none).
 fn first_chord(
     label: &OccLabel,
-    codes: &occ3d_studio::Dense3<u8>,
-    basis: &occ3d_studio::render::RayBasis,
+    codes: &occ3d_core::Dense3<u8>,
+    basis: &occ3d_render::RayBasis,
     x: u32,
     y: u32,
 ) -> f64 {
     let (o, d) = basis.ray(x as f64 + 0.5, y as f64 + 0.5);
     let reach = 2000.0;
     let end = o + d.normalize() * reach;
-    occ3d_studio::raycast::VoxelRay::new(&label.grid, o, end)
+    occ3d_core::raycast::VoxelRay::new(&label.grid, o, end)
         .find(|v| codes.as_slice()[v.flat] != 0)
         .map_or(f64::INFINITY, |v| {
             (v.t_exit - v.t_enter) * reach / label.grid.voxel_size[0]
@@ -172,7 +172,7 @@ fn bundled() -> PathBuf {
 }
 
 /// The bundled scene's second keyframe: its truth label and CAM_FRONT in the keyframe ego frame.
-fn bundled_camera() -> (OccLabel, occ3d_studio::geometry::PinholeCamera, Vec<u8>) {
+fn bundled_camera() -> (OccLabel, occ3d_core::geometry::PinholeCamera, Vec<u8>) {
     let ds = NuScenes::open(bundled(), None).unwrap();
     let seq = ds.sequence(ds.scene_names()[0]).unwrap();
     let kf = &seq.keyframes[1];
@@ -200,7 +200,7 @@ fn camera_view_ids_equal_the_cpu_ray_cast() {
     assert_eq!(far, 0);
 }
 
-fn snapshot(name: &str, img: &occ3d_studio::render::Image) {
+fn snapshot(name: &str, img: &occ3d_render::Image) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/snapshots/{name}.png"));
     let got = image::RgbaImage::from_raw(img.width, img.height, img.rgba.clone()).unwrap();
     if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {

@@ -5,11 +5,11 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use glam::Vec3;
-use occ3d_studio::io::load_label;
-use occ3d_studio::scene::nuscenes::{CAMERA_CHANNELS, NuScenes};
-use occ3d_studio::synth::{SynthConfig, SynthReport, generate};
+use occ3d_core::io::load_label;
+use occ3d_core::scene::nuscenes::{CAMERA_CHANNELS, NuScenes};
+use occ3d_core::synth::{SynthConfig, SynthReport, generate};
 
-use crate::common::TempDir;
+use crate::common::temp_dir;
 
 /// A small scene: 1 s at 10 Hz (3 keyframes, 11 sweeps), small images.
 pub fn small_config(seed: u64) -> SynthConfig {
@@ -44,13 +44,13 @@ fn files(root: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
 
 #[test]
 fn same_seed_same_bytes_other_seed_other_street() {
-    let a = TempDir::new("synth-a");
-    let b = TempDir::new("synth-b");
-    let c = TempDir::new("synth-c");
-    generate(&small_config(3), &a.0).unwrap();
-    generate(&small_config(3), &b.0).unwrap();
-    generate(&small_config(4), &c.0).unwrap();
-    let (fa, fb, fc) = (files(&a.0), files(&b.0), files(&c.0));
+    let a = temp_dir("synth-a");
+    let b = temp_dir("synth-b");
+    let c = temp_dir("synth-c");
+    generate(&small_config(3), a.path()).unwrap();
+    generate(&small_config(3), b.path()).unwrap();
+    generate(&small_config(4), c.path()).unwrap();
+    let (fa, fb, fc) = (files(a.path()), files(b.path()), files(c.path()));
     assert_eq!(fa.keys().collect::<Vec<_>>(), fb.keys().collect::<Vec<_>>());
     for (k, v) in &fa {
         assert!(v == &fb[k], "{} differs between two runs", k.display());
@@ -61,9 +61,9 @@ fn same_seed_same_bytes_other_seed_other_street() {
 
 #[test]
 fn reader_reads_back_what_the_generator_wrote() {
-    let dir = TempDir::new("synth-read");
-    let report: SynthReport = generate(&small_config(5), &dir.0).unwrap();
-    let ds = NuScenes::open(&dir.0, None).unwrap();
+    let dir = temp_dir("synth-read");
+    let report: SynthReport = generate(&small_config(5), dir.path()).unwrap();
+    let ds = NuScenes::open(dir.path(), None).unwrap();
     assert_eq!(ds.scene_names(), vec![report.scene.as_str()]);
     let seq = ds.sequence(&report.scene).unwrap();
     assert_eq!(seq.sweeps.len(), report.sweeps);
@@ -94,9 +94,11 @@ fn reader_reads_back_what_the_generator_wrote() {
             );
             assert_eq!((cam.camera.width, cam.camera.height), (160, 90));
         }
-        let truth =
-            load_label(dir.join(&format!("truth/{}/{}/labels.npz", report.scene, kf.token)))
-                .unwrap();
+        let truth = load_label(
+            dir.path()
+                .join(format!("truth/{}/{}/labels.npz", report.scene, kf.token)),
+        )
+        .unwrap();
         let occupied = truth
             .semantics
             .as_slice()
@@ -127,10 +129,10 @@ fn reader_reads_back_what_the_generator_wrote() {
 
 #[test]
 fn reader_rejects_broken_datasets() {
-    let dir = TempDir::new("synth-broken");
-    let report = generate(&small_config(6), &dir.0).unwrap();
+    let dir = temp_dir("synth-broken");
+    let report = generate(&small_config(6), dir.path()).unwrap();
     // A point file whose size is not a whole number of points.
-    let ds = NuScenes::open(&dir.0, None).unwrap();
+    let ds = NuScenes::open(dir.path(), None).unwrap();
     let seq = ds.sequence(&report.scene).unwrap();
     let sweep = &seq.sweeps[1];
     let mut bytes = std::fs::read(&sweep.points_path).unwrap();
@@ -147,11 +149,11 @@ fn reader_rejects_broken_datasets() {
     let e = kf.load_lidarseg(n + 1).unwrap_err().to_string();
     assert!(e.contains("labels for a cloud of"), "{e}");
     // A dangling token.
-    let sd = dir.join("v1.0-mini/sample_data.json");
+    let sd = dir.path().join("v1.0-mini/sample_data.json");
     let text = std::fs::read_to_string(&sd).unwrap();
     let calib = &text[text.find("\"calibrated_sensor_token\": \"").unwrap() + 28..][..32];
     std::fs::write(&sd, text.replace(calib, "ffffffffffffffffffffffffffffffff")).unwrap();
-    let e = NuScenes::open(&dir.0, None)
+    let e = NuScenes::open(dir.path(), None)
         .unwrap()
         .sequence(&report.scene)
         .unwrap_err()
@@ -161,27 +163,27 @@ fn reader_rejects_broken_datasets() {
         "{e}"
     );
     // A missing table.
-    std::fs::remove_file(dir.join("v1.0-mini/ego_pose.json")).unwrap();
-    let e = NuScenes::open(&dir.0, None).err().unwrap().to_string();
+    std::fs::remove_file(dir.path().join("v1.0-mini/ego_pose.json")).unwrap();
+    let e = NuScenes::open(dir.path(), None).err().unwrap().to_string();
     assert!(e.contains("ego_pose.json"), "{e}");
 }
 
 #[test]
 fn the_official_devkit_reads_a_generated_scene() {
-    let dir = TempDir::new("synth-devkit");
-    generate(&small_config(7), &dir.0).unwrap();
+    let dir = temp_dir("synth-devkit");
+    generate(&small_config(7), dir.path()).unwrap();
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/devkit_check.py");
-    let text = crate::common::run_python([script.as_os_str(), dir.0.as_os_str()]);
+    let text = crate::common::run_python([script.as_os_str(), dir.path().as_os_str()]);
     assert_eq!(text.lines().count(), 3, "one line per keyframe:\n{text}");
 }
 
 #[test]
 fn every_object_kind_of_the_street_is_there() {
-    let dir = TempDir::new("synth-kinds");
-    let report = generate(&small_config(8), &dir.0).unwrap();
+    let dir = temp_dir("synth-kinds");
+    let report = generate(&small_config(8), dir.path()).unwrap();
     let read = |t: &str| -> Vec<serde_json::Value> {
         serde_json::from_str(
-            &std::fs::read_to_string(dir.join(&format!("v1.0-mini/{t}.json"))).unwrap(),
+            &std::fs::read_to_string(dir.path().join(format!("v1.0-mini/{t}.json"))).unwrap(),
         )
         .unwrap()
     };
@@ -214,8 +216,11 @@ fn every_object_kind_of_the_street_is_there() {
     }
     // Stuff and general objects (others) are in the truth.
     let kf = &report.keyframes[1];
-    let truth =
-        load_label(dir.join(&format!("truth/{}/{}/labels.npz", report.scene, kf.token))).unwrap();
+    let truth = load_label(
+        dir.path()
+            .join(format!("truth/{}/{}/labels.npz", report.scene, kf.token)),
+    )
+    .unwrap();
     let hist = truth.class_histogram();
     for (id, name) in [
         (0, "others"),
@@ -243,9 +248,9 @@ fn bundled_config() -> SynthConfig {
 #[test]
 fn bundled_sample_scene_regenerates_byte_identically() {
     let bundled = Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes/synth-0001");
-    let dir = TempDir::new("synth-bundled");
-    generate(&bundled_config(), &dir.0).unwrap();
-    let (want, got) = (files(&bundled), files(&dir.0));
+    let dir = temp_dir("synth-bundled");
+    generate(&bundled_config(), dir.path()).unwrap();
+    let (want, got) = (files(&bundled), files(dir.path()));
     let generated: Vec<&PathBuf> = got.keys().collect();
     assert_eq!(
         want.keys().filter(|k| got.contains_key(*k)).count(),

@@ -4,12 +4,12 @@
 use std::collections::BTreeMap;
 
 use glam::{DMat3, DQuat, DVec3, Vec3};
-use occ3d_studio::geometry::{PinholeCamera, Pose};
-use occ3d_studio::raycast::VoxelRay;
-use occ3d_studio::rng::Rng;
-use occ3d_studio::taxonomy::OCC3D_NUSCENES;
-use occ3d_studio::visibility::*;
-use occ3d_studio::{Dense3, GridSpec};
+use occ3d_core::geometry::{PinholeCamera, Pose};
+use occ3d_core::raycast::VoxelRay;
+use occ3d_core::rng::Rng;
+use occ3d_core::taxonomy::OCC3D_NUSCENES;
+use occ3d_core::visibility::*;
+use occ3d_core::{Dense3, GridSpec};
 
 fn line_grid(n: usize) -> GridSpec {
     GridSpec {

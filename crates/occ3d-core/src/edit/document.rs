@@ -1,0 +1,139 @@
+//! A label file being edited: its session, the journal of earlier sessions, and safe saving.
+//! Saving writes `labels.npz` atomically (temp file, fsync, rename), keeps the file as it was
+//! before the first save as `labels.orig.npz`, and writes the whole journal (every session since
+//! the original) as `labels.journal.jsonl`. After every edit the journal is autosaved as
+//! `labels.autosave.jsonl` (written whole once, then appended to edit by edit); when one is
+//! found on opening, the unsaved session can be recovered by replaying it on the original.
+
+use std::path::{Path, PathBuf};
+
+use super::journal::{
+    Entry, append_journal, autosave_path, journal_path, original_path, read_journal,
+    read_journal_lines, reviewed_in, write_journal,
+};
+use super::session::EditSession;
+use crate::error::{Error, Result};
+use crate::io::npz::write_atomic;
+use crate::io::{load_label, save_label};
+
+/// An open, editable label file.
+pub struct Document {
+    /// The label file.
+    pub path: PathBuf,
+    /// The edits of this session.
+    pub session: EditSession,
+    /// Journal entries of earlier sessions (relative to the original).
+    earlier: Vec<Entry>,
+    /// How many of the session's journal entries the autosave file holds (0: none written yet).
+    autosaved: usize,
+}
+
+impl Document {
+    /// Opens `path` for editing.
+    pub fn open(path: &Path) -> Result<Document> {
+        Document::with_label(path, load_label(path)?)
+    }
+
+    /// The journal of earlier sessions saved beside `path` (empty when there is none).
+    fn earlier_journal(path: &Path) -> Result<Vec<Entry>> {
+        let journal = journal_path(path);
+        if journal.is_file() && original_path(path).is_file() {
+            read_journal(&journal)
+        } else {
+            Ok(Vec::new())
+        }
+    }
+
+    /// The general objects marked reviewed in the journal saved beside `path`, without opening
+    /// the label (what a viewer shows before anything is edited).
+    pub fn saved_reviewed(path: &Path) -> Result<std::collections::BTreeSet<u16>> {
+        Ok(reviewed_in(&Document::earlier_journal(path)?))
+    }
+
+    /// Starts editing `label`, already loaded from `path`.
+    pub fn with_label(path: &Path, label: crate::label::OccLabel) -> Result<Document> {
+        let earlier = Document::earlier_journal(path)?;
+        let reviewed = reviewed_in(&earlier);
+        Ok(Document {
+            path: path.to_path_buf(),
+            session: EditSession::with_reviewed(label, reviewed),
+            earlier,
+            autosaved: 0,
+        })
+    }
+
+    /// The full journal: earlier sessions and this one.
+    pub fn journal(&self) -> impl Iterator<Item = &Entry> {
+        self.earlier.iter().chain(self.session.journal())
+    }
+
+    /// The general-object instances marked reviewed, over every session (kept up to date by
+    /// the session, never recomputed from the journal).
+    pub fn reviewed(&self) -> &std::collections::BTreeSet<u16> {
+        self.session.reviewed()
+    }
+
+    /// Whether an autosave of an unsaved session exists beside the file.
+    pub fn has_autosave(path: &Path) -> bool {
+        autosave_path(path).is_file()
+    }
+
+    /// Recovers the session autosaved beside `path`: its journal (everything since the
+    /// original) replayed on the original. The recovered session is unsaved and can be undone
+    /// back to the original.
+    pub fn recover(path: &Path) -> Result<Document> {
+        let entries = read_journal_lines(&autosave_path(path), true)?;
+        let orig = original_path(path);
+        let base = if orig.is_file() {
+            orig
+        } else {
+            path.to_path_buf()
+        };
+        let session = EditSession::replay(load_label(&base)?, &entries)?;
+        Ok(Document {
+            path: path.to_path_buf(),
+            session,
+            earlier: Vec::new(),
+            autosaved: 0,
+        })
+    }
+
+    /// Deletes the autosave (after a save, or when the user declines recovery).
+    pub fn discard_autosave(path: &Path) -> Result<()> {
+        let p = autosave_path(path);
+        if p.is_file() {
+            std::fs::remove_file(&p).map_err(|e| Error::io(&p, e))?;
+        }
+        Ok(())
+    }
+
+    /// Brings the autosave journal up to date (call after every edit): the first call of a
+    /// session writes it whole (earlier sessions and this one) atomically, later ones append the
+    /// entries made since.
+    pub fn autosave(&mut self) -> Result<()> {
+        let path = autosave_path(&self.path);
+        let entries = self.session.journal();
+        if self.autosaved == 0 || !path.is_file() {
+            write_journal(&path, self.journal())?;
+        } else {
+            append_journal(&path, &entries[self.autosaved..])?;
+        }
+        self.autosaved = entries.len();
+        Ok(())
+    }
+
+    /// Saves: keeps the original on the first save, writes the label atomically, then the
+    /// journal, then drops the autosave.
+    pub fn save(&mut self) -> Result<()> {
+        let orig = original_path(&self.path);
+        if !orig.is_file() {
+            let bytes = std::fs::read(&self.path).map_err(|e| Error::io(&self.path, e))?;
+            write_atomic(&orig, &bytes)?;
+        }
+        save_label(&self.path, self.session.label())?;
+        write_journal(&journal_path(&self.path), self.journal())?;
+        self.session.mark_saved();
+        self.autosaved = 0;
+        Document::discard_autosave(&self.path)
+    }
+}

@@ -1,0 +1,85 @@
+//! The general-object instances of a label, summarised for the GO list: size, centroid and
+//! distance to the ego.
+
+use glam::DVec3;
+
+use crate::grid::Dense3;
+use crate::label::OccLabel;
+
+/// One general-object instance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InstanceInfo {
+    /// Instance id (1..).
+    pub id: u16,
+    /// Voxels in it.
+    pub voxels: usize,
+    /// Mean voxel centre (ego frame).
+    pub centroid: DVec3,
+    /// Horizontal distance of the centroid to the ego origin, metres.
+    pub distance: f64,
+}
+
+/// Every instance of `label`, by id.
+pub fn instances(label: &OccLabel) -> Vec<InstanceInfo> {
+    super::stats::FrameStats::of(label).instances()
+}
+
+/// The viewport highlight of instance `id`: 1 on its voxels, 0 elsewhere; `None` when the label
+/// has no instances or `id` is 0 (no instance).
+pub fn highlight_mask(label: &OccLabel, id: u16) -> Option<Dense3<u8>> {
+    let ids = label.go_instances.as_ref().filter(|_| id != 0)?;
+    Some(ids.map(|v| u8::from(v == id)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::edit::EditCommand;
+    use crate::edit::command::split_by_box;
+    use crate::edit::voxel_box::VoxelBox;
+    use crate::grid::GridSpec;
+    use crate::label::Flavour;
+
+    /// Instance 2 on voxels (5..=9, 3, 1), instance 1 on (0, 0, 0).
+    fn label() -> OccLabel {
+        let mut l = OccLabel::empty(GridSpec::OCC3D_NUSCENES, Flavour::Nuscenes);
+        let mut ids = Dense3::from_vec(l.grid.dims, vec![0u16; l.grid.len()]).unwrap();
+        for i in 5..=9 {
+            let f = l.grid.flat([i, 3, 1]);
+            ids.as_mut_slice()[f] = 2;
+            l.semantics.as_mut_slice()[f] = 0;
+        }
+        ids.as_mut_slice()[0] = 1;
+        l.go_instances = Some(ids);
+        l
+    }
+
+    #[test]
+    fn highlight_marks_exactly_the_instance() {
+        let l = label();
+        let h = highlight_mask(&l, 2).unwrap();
+        let marked: Vec<usize> = (0..l.grid.len())
+            .filter(|&f| h.as_slice()[f] == 1)
+            .collect();
+        let want: Vec<usize> = (5..=9).map(|i| l.grid.flat([i, 3, 1])).collect();
+        assert_eq!(marked, want);
+        assert!(highlight_mask(&l, 0).is_none());
+    }
+
+    #[test]
+    fn split_by_box_takes_the_instance_voxels_inside_the_box_only() {
+        let l = label();
+        let region = VoxelBox {
+            min: [0, 0, 0],
+            max: [6, 10, 2],
+        };
+        let want = vec![l.grid.flat([5, 3, 1]) as u32, l.grid.flat([6, 3, 1]) as u32];
+        assert_eq!(
+            split_by_box(&l, 2, &region),
+            EditCommand::SplitInstance {
+                instance: 2,
+                voxels: want
+            }
+        );
+    }
+}

@@ -1,0 +1,12 @@
+//! The inspector's data model, free of any UI: what can be opened ([`Source`]), what one frame
+//! holds ([`LoadedFrame`]), its statistics kept up to date through edits ([`stats::FrameStats`]),
+//! and voxel queries for the hover inspector.
+
+pub mod frame;
+pub mod instances;
+pub mod probe;
+pub mod source;
+pub mod stats;
+
+pub use frame::{CameraImage, LoadedFrame, Rgba};
+pub use source::{FrameRef, Source, SourceKind};

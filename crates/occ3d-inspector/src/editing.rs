@@ -1,0 +1,395 @@
+//! The inspector's editing state and actions: the document of the shown frame, undo/redo, safe
+//! saving with confirmation before unsaved edits are dropped, autosave recovery, and the tools
+//! (paint, GO instances, connected components, region refinement). Every change is an
+//! `edit::EditCommand` applied through the library's edit model.
+
+use super::Inspector;
+use occ3d_core::edit::brush::BrushShape;
+use occ3d_core::edit::component::connected_component;
+use occ3d_core::edit::diff::DiffCounts;
+use occ3d_core::edit::region::refine_region;
+use occ3d_core::edit::voxel_box::VoxelBox;
+use occ3d_core::edit::{Document, EditCommand};
+use occ3d_core::error::{Error, Result};
+use occ3d_core::inspect::stats::FrameStats;
+use occ3d_core::label::OccLabel;
+use occ3d_core::pipeline::config::RefineConfig;
+use occ3d_core::pipeline::refine::MaskedCamera;
+
+/// The paint tool's mode.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Brush {
+    /// Clicks inspect.
+    #[default]
+    Off,
+    /// Clicks set the brush class.
+    Paint,
+    /// Clicks free voxels.
+    Erase,
+}
+
+/// Order of the general-object list.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum GoSort {
+    /// By instance id.
+    #[default]
+    Id,
+    /// Largest first.
+    Size,
+    /// Nearest to the ego first.
+    Distance,
+}
+
+/// Which way an edit step moved the label.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Step {
+    /// An apply or a redo.
+    Forwards,
+    /// An undo.
+    Backwards,
+}
+
+/// What waits for the user's answer about unsaved edits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pending {
+    /// Switch to this frame.
+    Frame(usize),
+    /// Close the window.
+    Quit,
+}
+
+/// A refined region shown as a diff before it is applied.
+pub struct RegionPreview {
+    /// The command to apply.
+    pub command: EditCommand,
+    /// The label as it would be.
+    pub label: OccLabel,
+    /// Added, removed and relabelled voxels.
+    pub counts: DiffCounts,
+}
+
+/// Editing state of the inspector.
+pub struct Editor {
+    /// The document of the shown frame, once edited.
+    pub doc: Option<Document>,
+    /// Paint mode.
+    pub brush: Brush,
+    /// Which voxels a stroke covers: radius, pierce, protected classes, camera-visible only.
+    pub shape: BrushShape,
+    /// Class painted.
+    pub class: u8,
+    /// Selected general object.
+    pub go_selected: Option<u16>,
+    /// Order of the GO list.
+    pub go_sort: GoSort,
+    /// Class for relabelling (the general-object class of the taxonomy until one is picked).
+    pub relabel_class: u8,
+    /// The taxonomy the class choices were made for.
+    taxonomy: Option<&'static str>,
+    /// Instance to merge into the selected one.
+    pub merge_from: Option<u16>,
+    /// Region box, voxel indices (inclusive).
+    pub region: ([usize; 3], [usize; 3]),
+    /// Refinement parameters of the region tool.
+    pub refine: RefineConfig,
+    /// The previewed region result.
+    pub preview: Option<RegionPreview>,
+    /// A question about unsaved edits.
+    pub pending: Option<Pending>,
+    /// General objects marked reviewed (saved journal, then the session).
+    pub reviewed: std::collections::BTreeSet<u16>,
+    /// An autosave exists for the shown frame: offer recovery.
+    pub offer_recovery: bool,
+    /// Result of the last action.
+    pub message: Option<String>,
+}
+
+impl Default for Editor {
+    fn default() -> Self {
+        Editor {
+            doc: None,
+            brush: Brush::Off,
+            shape: BrushShape::default(),
+            class: 0,
+            go_selected: None,
+            go_sort: GoSort::Id,
+            relabel_class: 0,
+            taxonomy: None,
+            merge_from: None,
+            region: ([0; 3], [0; 3]),
+            refine: RefineConfig::default(),
+            preview: None,
+            pending: None,
+            reviewed: Default::default(),
+            offer_recovery: false,
+            message: None,
+        }
+    }
+}
+
+/// The region tool's starting box on a grid of `dims`: the central tenth of the columns, every
+/// height (voxels 90..=110 x 90..=110 x 0..=15 on the 200x200x16 grid).
+fn central_region(dims: [usize; 3]) -> ([usize; 3], [usize; 3]) {
+    let lo = |n: usize| n * 9 / 20;
+    let hi = |n: usize| (n * 11 / 20).min(n - 1);
+    (
+        [lo(dims[0]), lo(dims[1]), 0],
+        [hi(dims[0]), hi(dims[1]), dims[2] - 1],
+    )
+}
+
+impl Inspector {
+    /// Whether the shown frame has unsaved edits.
+    pub fn is_dirty(&self) -> bool {
+        self.editor
+            .doc
+            .as_ref()
+            .is_some_and(|d| d.session.is_dirty())
+    }
+
+    /// The editing state.
+    pub fn editor(&self) -> &Editor {
+        &self.editor
+    }
+
+    /// The editing state, mutably (tool options).
+    pub fn editor_mut(&mut self) -> &mut Editor {
+        &mut self.editor
+    }
+
+    fn document(&mut self) -> Result<&mut Document> {
+        if self.editor.doc.is_none() {
+            let frame = self
+                .frame
+                .as_ref()
+                .ok_or_else(|| Error::Invalid("no frame to edit".into()))?;
+            self.editor.doc = Some(Document::with_label(
+                &frame.frame.label,
+                frame.label.clone(),
+            )?);
+        }
+        Ok(self.editor.doc.as_mut().expect("just made"))
+    }
+
+    /// Applies `command` from `tool`; returns the voxels changed.
+    pub fn apply_edit(&mut self, tool: &str, command: EditCommand) -> Result<usize> {
+        let doc = self.document()?;
+        let n = doc.session.apply(tool, command)?;
+        self.autosave_and_follow(Step::Forwards);
+        Ok(n)
+    }
+
+    /// Undoes the last edit.
+    pub fn undo(&mut self) -> bool {
+        let done = self.editor.doc.as_mut().is_some_and(|d| d.session.undo());
+        if done {
+            self.autosave_and_follow(Step::Backwards);
+        }
+        done
+    }
+
+    /// Redoes the last undone edit.
+    pub fn redo(&mut self) -> bool {
+        let done = self.editor.doc.as_mut().is_some_and(|d| d.session.redo());
+        if done {
+            self.autosave_and_follow(Step::Forwards);
+        }
+        done
+    }
+
+    fn autosave_and_follow(&mut self, step: Step) {
+        let Some(doc) = self.editor.doc.as_mut() else {
+            return;
+        };
+        if let Err(e) = doc.autosave() {
+            self.error = Some(e.to_string());
+        }
+        // The shown label and its statistics follow the edit's delta: the cost is the edit's,
+        // not the grid's.
+        let applied = match step {
+            Step::Forwards => doc.session.history().last(),
+            Step::Backwards => doc.session.redoable().last(),
+        };
+        if let (Some(a), Some(frame)) = (applied, &mut self.frame) {
+            match step {
+                Step::Forwards => a.delta.redo(&mut frame.label),
+                Step::Backwards => a.delta.undo(&mut frame.label),
+            }
+            frame.stats.follow(&a.delta, step == Step::Forwards);
+        }
+        self.editor.reviewed = doc.reviewed().clone();
+        self.editor.preview = None;
+        self.scene_dirty = true;
+    }
+
+    /// Saves the shown frame's edits (Ctrl+S).
+    pub fn save(&mut self) -> Result<()> {
+        let Some(doc) = &mut self.editor.doc else {
+            return Ok(());
+        };
+        doc.save()?;
+        self.editor.message = Some(format!("saved {}", doc.path.display()));
+        Ok(())
+    }
+
+    /// The instances marked reviewed (journaled with the edits, so they persist); read from
+    /// the saved journal when the frame opens and kept by the edit session after that.
+    pub fn reviewed(&self) -> &std::collections::BTreeSet<u16> {
+        &self.editor.reviewed
+    }
+
+    /// Called when a new frame is shown: reads the reviewed marks of earlier sessions and offers
+    /// recovery of an autosave. The document itself opens on the first edit.
+    pub(super) fn editor_frame_changed(&mut self) {
+        self.editor.doc = None;
+        self.editor.preview = None;
+        self.editor.go_selected = None;
+        if let Some(f) = &self.frame {
+            let dims = f.label.grid.dims;
+            let (min, max) = self.editor.region;
+            if !(VoxelBox { min, max }).fits(dims) || self.editor.region == ([0; 3], [0; 3]) {
+                self.editor.region = central_region(dims);
+            }
+            let tax = f.label.taxonomy();
+            if self.editor.taxonomy != Some(tax.name) {
+                self.editor.taxonomy = Some(tax.name);
+                self.editor.relabel_class = tax.general_object;
+                self.editor.class = tax.general_object;
+            }
+        }
+        let path = self.frame.as_ref().map(|f| f.frame.label.clone());
+        self.editor.reviewed = match path.as_deref().map(Document::saved_reviewed) {
+            Some(Ok(set)) => set,
+            Some(Err(e)) => {
+                self.error = Some(e.to_string());
+                Default::default()
+            }
+            None => Default::default(),
+        };
+        self.editor.offer_recovery = path.as_deref().is_some_and(Document::has_autosave);
+    }
+
+    /// Recovers the autosaved session of the shown frame.
+    pub fn recover(&mut self) -> Result<()> {
+        let path = self
+            .frame
+            .as_ref()
+            .map(|f| f.frame.label.clone())
+            .ok_or_else(|| Error::Invalid("no frame".into()))?;
+        let doc = Document::recover(&path)?;
+        if let Some(frame) = &mut self.frame {
+            frame.label = doc.session.label().clone();
+            frame.stats = FrameStats::of(&frame.label);
+        }
+        self.editor.reviewed = doc.reviewed().clone();
+        self.editor.doc = Some(doc);
+        self.editor.offer_recovery = false;
+        self.editor.preview = None;
+        self.scene_dirty = true;
+        Ok(())
+    }
+
+    /// Declines recovery: the autosave is deleted.
+    pub fn discard_recovery(&mut self) -> Result<()> {
+        self.editor.offer_recovery = false;
+        match &self.frame {
+            Some(f) => Document::discard_autosave(&f.frame.label),
+            None => Ok(()),
+        }
+    }
+
+    /// Paints (or erases) around voxel `flat` with the brush options.
+    pub fn paint_at(&mut self, flat: usize) -> Result<usize> {
+        let Some(frame) = &self.frame else {
+            return Ok(0);
+        };
+        let label = &frame.label;
+        let e = &self.editor;
+        let voxels = e.shape.voxels(label, label.grid.unflat(flat));
+        let (tool, class) = if e.brush == Brush::Erase {
+            ("erase", label.taxonomy().free_id())
+        } else {
+            ("paint", e.class)
+        };
+        self.apply_edit(tool, EditCommand::SetClass { voxels, class })
+    }
+
+    /// Relabels the 26-connected component of same-class voxels containing `flat`.
+    pub fn relabel_component(&mut self, flat: usize, class: u8) -> Result<usize> {
+        let Some(frame) = &self.frame else {
+            return Ok(0);
+        };
+        let label = &frame.label;
+        if label.semantics.as_slice()[flat] == label.taxonomy().free_id() {
+            return Err(Error::Invalid("the clicked voxel is free".into()));
+        }
+        let voxels = connected_component(&label.semantics, flat);
+        self.apply_edit("component-relabel", EditCommand::SetClass { voxels, class })
+    }
+
+    /// Whether region refinement can run on the shown frame, or why not.
+    pub fn region_refinable(&self) -> std::result::Result<(), &'static str> {
+        match &self.frame {
+            None => Err("no frame loaded"),
+            Some(f) if !f.cameras.iter().any(|c| c.mask.is_some()) => Err(
+                "only labels are loaded: refinement needs the scene's cameras and 2D masks (open a generate output beside its scene)",
+            ),
+            Some(_) => Ok(()),
+        }
+    }
+
+    /// Computes the refined region as a preview (not applied).
+    pub fn preview_region(&mut self) -> Result<DiffCounts> {
+        self.region_refinable()
+            .map_err(|e| Error::Invalid(e.into()))?;
+        let frame = self.frame.as_ref().expect("checked");
+        let masked: Vec<MaskedCamera> = frame
+            .cameras
+            .iter()
+            .filter_map(|c| {
+                c.mask.as_ref().map(|m| MaskedCamera {
+                    camera: c.camera.clone(),
+                    mask: m.clone(),
+                })
+            })
+            .collect();
+        let cameras: Vec<_> = frame.cameras.iter().map(|c| c.camera.clone()).collect();
+        let (min, max) = self.editor.region;
+        let command = refine_region(
+            &frame.label,
+            &masked,
+            &cameras,
+            &self.editor.refine,
+            min,
+            max,
+        )?;
+        let mut label = frame.label.clone();
+        command.apply(&mut label)?;
+        let counts = DiffCounts::between(
+            label.semantics.as_slice(),
+            frame.label.semantics.as_slice(),
+            label.taxonomy().free_id(),
+        );
+        self.editor.preview = Some(RegionPreview {
+            command,
+            label,
+            counts,
+        });
+        self.scene_dirty = true;
+        Ok(counts)
+    }
+
+    /// Applies the previewed region.
+    pub fn apply_preview(&mut self) -> Result<usize> {
+        match self.editor.preview.take() {
+            Some(p) => self.apply_edit("refine-region", p.command),
+            None => Ok(0),
+        }
+    }
+
+    /// Drops the preview.
+    pub fn discard_preview(&mut self) {
+        self.editor.preview = None;
+        self.scene_dirty = true;
+    }
+}

@@ -1,0 +1,253 @@
+//! The keyboard shortcuts: one table that both the key handling and the F1 help overlay read,
+//! so the overlay cannot list a key that does nothing or miss one that does something.
+
+use occ3d_render::Layer;
+
+/// What a shortcut does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Action {
+    /// Show the next frame.
+    NextFrame,
+    /// Show the previous frame.
+    PreviousFrame,
+    /// Bird's-eye view on or off.
+    ToggleBev,
+    /// Reset the view.
+    ResetView,
+    /// Show a layer.
+    Layer(Layer),
+    /// Open the screenshot export.
+    Screenshot,
+    /// Save the edits.
+    Save,
+    /// Undo the last edit.
+    Undo,
+    /// Redo the last undone edit.
+    Redo,
+    /// Open a label file.
+    OpenFile,
+    /// Open a folder.
+    OpenFolder,
+    /// Show or hide the shortcut overlay.
+    Help,
+}
+
+/// A key with the modifiers it needs. Without Ctrl the chord matches only while no Ctrl (or
+/// Cmd) is held; Shift is required when `shift` and ignored otherwise, so Ctrl+Shift chords
+/// come before their Ctrl-only twins in [`SHORTCUTS`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Chord {
+    /// The key.
+    pub key: egui::Key,
+    /// Ctrl (Cmd on macOS) held.
+    pub ctrl: bool,
+    /// Shift held.
+    pub shift: bool,
+}
+
+const fn plain(key: egui::Key) -> Chord {
+    Chord {
+        key,
+        ctrl: false,
+        shift: false,
+    }
+}
+
+const fn ctrl(key: egui::Key) -> Chord {
+    Chord {
+        key,
+        ctrl: true,
+        shift: false,
+    }
+}
+
+const fn ctrl_shift(key: egui::Key) -> Chord {
+    Chord {
+        key,
+        ctrl: true,
+        shift: true,
+    }
+}
+
+/// One shortcut: its chords, its action and the overlay's description.
+pub struct Shortcut {
+    /// Any of these triggers it.
+    pub chords: &'static [Chord],
+    /// What it does.
+    pub action: Action,
+    /// The help overlay's text.
+    pub help: &'static str,
+}
+
+use egui::Key;
+
+/// Every keyboard shortcut, in the order the overlay lists them (and chords are matched).
+pub const SHORTCUTS: &[Shortcut] = &[
+    Shortcut {
+        chords: &[plain(Key::ArrowLeft), plain(Key::PageUp), plain(Key::P)],
+        action: Action::PreviousFrame,
+        help: "previous frame",
+    },
+    Shortcut {
+        chords: &[plain(Key::ArrowRight), plain(Key::PageDown), plain(Key::N)],
+        action: Action::NextFrame,
+        help: "next frame",
+    },
+    Shortcut {
+        chords: &[plain(Key::B)],
+        action: Action::ToggleBev,
+        help: "bird's-eye view on / off",
+    },
+    Shortcut {
+        chords: &[plain(Key::R)],
+        action: Action::ResetView,
+        help: "reset the view",
+    },
+    Shortcut {
+        chords: &[plain(Key::Num1)],
+        action: Action::Layer(Layer::Semantics),
+        help: "semantics",
+    },
+    Shortcut {
+        chords: &[plain(Key::Num2)],
+        action: Action::Layer(Layer::LidarMask),
+        help: "LiDAR mask",
+    },
+    Shortcut {
+        chords: &[plain(Key::Num3)],
+        action: Action::Layer(Layer::CameraMask),
+        help: "camera mask",
+    },
+    Shortcut {
+        chords: &[ctrl_shift(Key::S)],
+        action: Action::Screenshot,
+        help: "export a screenshot",
+    },
+    Shortcut {
+        chords: &[ctrl(Key::S)],
+        action: Action::Save,
+        help: "save the edits (keeps labels.orig.npz, writes the journal)",
+    },
+    Shortcut {
+        chords: &[ctrl_shift(Key::Z), ctrl(Key::Y)],
+        action: Action::Redo,
+        help: "redo",
+    },
+    Shortcut {
+        chords: &[ctrl(Key::Z)],
+        action: Action::Undo,
+        help: "undo",
+    },
+    Shortcut {
+        chords: &[ctrl_shift(Key::O)],
+        action: Action::OpenFolder,
+        help: "open a folder",
+    },
+    Shortcut {
+        chords: &[ctrl(Key::O)],
+        action: Action::OpenFile,
+        help: "open a file",
+    },
+    Shortcut {
+        chords: &[plain(Key::F1), plain(Key::Questionmark)],
+        action: Action::Help,
+        help: "this help",
+    },
+];
+
+/// Keys held down rather than pressed, and pointer gestures (the overlay lists them too).
+pub const GESTURES: &[(&str, &str)] = &[
+    ("Left drag", "orbit"),
+    ("Right / middle / Shift + drag", "pan"),
+    ("Wheel", "zoom"),
+    (
+        "W A S D",
+        "fly forward / left / back / right (Shift: faster)",
+    ),
+    ("Q / E", "fly down / up"),
+    (
+        "Click a voxel",
+        "pin it in the inspector, highlight its general object",
+    ),
+    ("Click a camera", "enlarge it"),
+    ("Click (paint / erase on)", "paint or erase with the brush"),
+    (
+        "Ctrl + drag in bird's-eye view",
+        "draw the region tool's box",
+    ),
+    ("Legend: checkbox / solo", "hide a class / show only it"),
+    ("Esc", "close this help"),
+];
+
+impl Chord {
+    /// Whether a press of `key` with `modifiers` is this chord.
+    pub fn matches(&self, key: egui::Key, modifiers: egui::Modifiers) -> bool {
+        key == self.key && modifiers.command == self.ctrl && (!self.shift || modifiers.shift)
+    }
+
+    /// `Ctrl+Shift+S`, `→`.
+    pub fn text(&self) -> String {
+        let mut s = String::new();
+        if self.ctrl {
+            s += "Ctrl+";
+        }
+        if self.shift {
+            s += "Shift+";
+        }
+        // Symbols the bundled fonts have (egui's own arrow symbols are not in them).
+        s + match self.key {
+            egui::Key::ArrowLeft => "←",
+            egui::Key::ArrowRight => "→",
+            egui::Key::Questionmark => "?",
+            k => k.name(),
+        }
+    }
+}
+
+impl Shortcut {
+    /// The chords as the overlay shows them: `← / PageUp / P`.
+    pub fn keys_text(&self) -> String {
+        let texts: Vec<String> = self.chords.iter().map(Chord::text).collect();
+        texts.join(" / ")
+    }
+}
+
+/// The action of a key press, if any.
+pub fn action_for(key: egui::Key, modifiers: egui::Modifiers) -> Option<Action> {
+    SHORTCUTS
+        .iter()
+        .find(|s| s.chords.iter().any(|c| c.matches(key, modifiers)))
+        .map(|s| s.action)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ctrl_shift_chords_win_over_their_ctrl_twins_and_plain_keys_need_no_ctrl() {
+        let m = |command, shift| egui::Modifiers {
+            ctrl: command,
+            command,
+            shift,
+            ..Default::default()
+        };
+        assert_eq!(action_for(Key::S, m(true, true)), Some(Action::Screenshot));
+        assert_eq!(action_for(Key::S, m(true, false)), Some(Action::Save));
+        assert_eq!(action_for(Key::S, m(false, false)), None, "plain S flies");
+        assert_eq!(action_for(Key::Z, m(true, true)), Some(Action::Redo));
+        assert_eq!(action_for(Key::Z, m(true, false)), Some(Action::Undo));
+        assert_eq!(action_for(Key::N, m(false, true)), Some(Action::NextFrame));
+        assert_eq!(action_for(Key::N, m(true, false)), None);
+        assert_eq!(SHORTCUTS[0].keys_text(), "← / PageUp / P");
+        assert_eq!(SHORTCUTS[10].keys_text(), "Ctrl+Z");
+    }
+
+    #[test]
+    fn no_chord_is_bound_twice() {
+        let chords: Vec<&Chord> = SHORTCUTS.iter().flat_map(|s| s.chords).collect();
+        for (i, a) in chords.iter().enumerate() {
+            assert!(!chords[i + 1..].contains(a), "{} is bound twice", a.text());
+        }
+    }
+}

@@ -1,0 +1,241 @@
+//! Loading off the UI thread: one worker opens sources and loads frames, another computes
+//! their consistency figures, and both post the results back; the UI polls them every frame, so it stays
+//! responsive while a frame loads. After answering a frame request the worker prefetches the
+//! frames before and after it, so that stepping through a scene does not wait for the disk.
+
+use std::collections::VecDeque;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, Sender, channel};
+
+use occ3d_core::inspect::{FrameRef, LoadedFrame, Source};
+use occ3d_core::label::OccLabel;
+use occ3d_core::quality::CameraConsistency;
+
+/// Work for the loader.
+pub enum Request {
+    /// Open a source and load its frame `index`.
+    Open(PathBuf, usize),
+    /// Open a prediction folder beside `source`, then reload frame `index`.
+    Predictions(Arc<Source>, PathBuf, usize),
+    /// Load frame `index` of `source`.
+    Frame(Arc<Source>, usize),
+    /// Compute the per-camera consistency of this label of frame `index`.
+    Consistency(Arc<Source>, usize, FrameRef, Arc<OccLabel>),
+}
+
+/// What the loader sends back.
+pub enum Reply {
+    /// A source was opened.
+    Opened(Arc<Source>),
+    /// A frame was loaded.
+    Frame(Box<LoadedFrame>),
+    /// Per-camera consistency of frame `index`.
+    Consistency(usize, Vec<CameraConsistency>),
+    /// Something failed; the message names the file and the problem.
+    Failed(String),
+}
+
+/// The workers and their channels.
+pub struct Loader {
+    frames: Sender<Request>,
+    figures: Sender<Request>,
+    replies: Receiver<Reply>,
+    /// Frame requests sent and not yet answered.
+    pub pending: usize,
+}
+
+impl Loader {
+    /// Starts the workers (one for sources and frames, one for the consistency figures, so that
+    /// a figure being computed never delays a frame); `wake` is called after each reply.
+    pub fn start(wake: impl Fn() + Send + Sync + 'static) -> Loader {
+        let wake = Arc::new(wake);
+        let (outbox, replies) = channel::<Reply>();
+        let (frames, frame_inbox) = channel::<Request>();
+        let (figures, figure_inbox) = channel::<Request>();
+        let (out, w) = (outbox.clone(), wake.clone());
+        spawn("occ3d-loader", move || frame_worker(frame_inbox, out, w));
+        spawn("occ3d-figures", move || {
+            for request in figure_inbox {
+                for reply in handle(request, &mut Prefetch::default()) {
+                    if outbox.send(reply).is_err() {
+                        return;
+                    }
+                    wake();
+                }
+            }
+        });
+        Loader {
+            frames,
+            figures,
+            replies,
+            pending: 0,
+        }
+    }
+
+    /// Queues `request`.
+    pub fn send(&mut self, request: Request) {
+        match request {
+            Request::Consistency(..) => {
+                let _ = self.figures.send(request);
+            }
+            _ => {
+                if self.frames.send(request).is_ok() {
+                    self.pending += 1;
+                }
+            }
+        }
+    }
+
+    /// The replies that arrived.
+    pub fn poll(&mut self) -> Vec<Reply> {
+        let replies: Vec<Reply> = self.replies.try_iter().collect();
+        let finished = replies
+            .iter()
+            .filter(|r| matches!(r, Reply::Frame(_) | Reply::Failed(_)))
+            .count();
+        self.pending = self.pending.saturating_sub(finished);
+        replies
+    }
+}
+
+fn spawn(name: &str, f: impl FnOnce() + Send + 'static) {
+    std::thread::Builder::new()
+        .name(name.into())
+        .spawn(f)
+        .expect("spawn a loader thread");
+}
+
+/// Answers requests in order; after each frame, prefetches its neighbours while no request
+/// waits.
+fn frame_worker(
+    inbox: Receiver<Request>,
+    outbox: Sender<Reply>,
+    wake: Arc<dyn Fn() + Send + Sync>,
+) {
+    let mut cache = Prefetch::default();
+    let mut queue: VecDeque<Request> = VecDeque::new();
+    loop {
+        let request = match queue.pop_front() {
+            Some(r) => r,
+            None => match inbox.recv() {
+                Ok(r) => r,
+                Err(_) => return,
+            },
+        };
+        let replies = handle(request, &mut cache);
+        let mut shown = None;
+        for reply in replies {
+            if let Reply::Frame(f) = &reply {
+                shown = Some(f.index);
+            }
+            if let Reply::Opened(s) = &reply {
+                cache.source(s);
+            }
+            if outbox.send(reply).is_err() {
+                return;
+            }
+            wake();
+        }
+        let (Some(index), Some(source)) = (shown, cache.current.clone()) else {
+            continue;
+        };
+        for i in [index + 1, index.wrapping_sub(1)] {
+            queue.extend(inbox.try_iter());
+            if queue.is_empty() && i < source.frames.len() {
+                cache.fill(&source, i);
+            }
+        }
+    }
+}
+
+/// Frames loaded ahead of time, for one source (identified by its allocation).
+#[derive(Default)]
+struct Prefetch {
+    source: usize,
+    current: Option<Arc<Source>>,
+    frames: Vec<LoadedFrame>,
+}
+
+impl Prefetch {
+    fn key(source: &Arc<Source>) -> usize {
+        Arc::as_ptr(source) as usize
+    }
+
+    /// Switches to `source`, dropping frames of another one.
+    fn source(&mut self, source: &Arc<Source>) {
+        if self.source != Self::key(source) {
+            self.source = Self::key(source);
+            self.current = Some(source.clone());
+            self.frames.clear();
+        }
+    }
+
+    fn fill(&mut self, source: &Arc<Source>, index: usize) {
+        self.source(source);
+        if self.frames.iter().any(|f| f.index == index) {
+            return;
+        }
+        if let Ok(frame) = source.load(index) {
+            self.frames.push(frame);
+            if self.frames.len() > 4 {
+                self.frames.remove(0);
+            }
+        }
+    }
+
+    fn take(&mut self, source: &Arc<Source>, index: usize) -> Option<LoadedFrame> {
+        if self.source != Self::key(source) {
+            return None;
+        }
+        let at = self.frames.iter().position(|f| f.index == index)?;
+        Some(self.frames.remove(at))
+    }
+}
+
+fn handle(request: Request, cache: &mut Prefetch) -> Vec<Reply> {
+    let failed = |e: occ3d_core::error::Error| vec![Reply::Failed(e.to_string())];
+    match request {
+        Request::Open(path, index) => match Source::open(&path) {
+            Ok(source) => {
+                let source = Arc::new(source);
+                let mut out = vec![Reply::Opened(source.clone())];
+                out.extend(load(&source, index));
+                out
+            }
+            Err(e) => failed(e),
+        },
+        Request::Predictions(source, dir, index) => {
+            let mut with = (*source).clone();
+            match with.open_predictions(&dir) {
+                Ok(_) => {
+                    let source = Arc::new(with);
+                    let mut out = vec![Reply::Opened(source.clone())];
+                    out.extend(load(&source, index));
+                    out
+                }
+                Err(e) => failed(e),
+            }
+        }
+        Request::Frame(source, index) => {
+            cache.source(&source);
+            match cache.take(&source, index) {
+                Some(frame) => vec![Reply::Frame(Box::new(frame))],
+                None => load(&source, index),
+            }
+        }
+        Request::Consistency(source, index, frame, label) => {
+            match source.consistency(&frame, &label) {
+                Ok(c) => vec![Reply::Consistency(index, c)],
+                Err(e) => failed(e),
+            }
+        }
+    }
+}
+
+fn load(source: &Source, index: usize) -> Vec<Reply> {
+    match source.load(index.min(source.frames.len().saturating_sub(1))) {
+        Ok(frame) => vec![Reply::Frame(Box::new(frame))],
+        Err(e) => vec![Reply::Failed(e.to_string())],
+    }
+}

@@ -1,0 +1,186 @@
+//! The central 3D viewport: pointer and wheel control the orbit (drag rotates, right/middle or
+//! Shift-drag pans, wheel zooms), the renderer draws through an egui-wgpu callback, and the
+//! voxel under the pointer is found by the same ray the GPU casts for that pixel.
+
+use super::Inspector;
+use super::viewport_gpu::ViewportCallback;
+use occ3d_core::inspect::instances::highlight_mask;
+use occ3d_core::inspect::probe::VoxelFacts;
+use occ3d_render::pick;
+
+/// Viewport background.
+const BACKGROUND: [u8; 4] = [250, 250, 250, 255];
+
+pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
+    let rect = ui.available_rect_before_wrap();
+    let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
+    app.viewport_rect = Some(rect);
+    let shift = ui.input(|i| i.modifiers.shift);
+    let drag = response.drag_delta();
+    let command = ui.input(|i| i.modifiers.command);
+    if app.orbit.bev && command && response.dragged_by(egui::PointerButton::Primary) {
+        region_drag(app, ui, &response, rect);
+    } else if response.dragged_by(egui::PointerButton::Primary) && !shift {
+        app.orbit.rotate(drag.x as f64, drag.y as f64);
+    } else if response.dragged() {
+        app.orbit
+            .pan(drag.x as f64, drag.y as f64, rect.height() as f64);
+    }
+    if response.hovered() {
+        let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+        if scroll != 0.0 {
+            app.orbit.zoom((scroll as f64 * 0.004).exp());
+        }
+    }
+    let ppp = ui.ctx().pixels_per_point();
+    let size = [
+        (rect.width() * ppp).round().max(1.0) as u32,
+        (rect.height() * ppp).round().max(1.0) as u32,
+    ];
+    let view = app.orbit.view();
+    if let (Some(scene), true) = (&app.scene, app.gpu_ready) {
+        ui.painter()
+            .add(eframe::egui_wgpu::Callback::new_paint_callback(
+                rect,
+                ViewportCallback {
+                    scene: scene.clone(),
+                    view: view.clone(),
+                    size,
+                    background: BACKGROUND,
+                    ego: true,
+                },
+            ));
+        if let Some(drawn) = app
+            .wanted
+            .take_if(|(i, _)| app.frame.as_ref().is_some_and(|f| f.index == *i))
+        {
+            app.drawn = Some(drawn);
+            ui.ctx().request_repaint();
+        }
+    } else if !app.gpu_ready {
+        ui.painter().text(
+            rect.center(),
+            egui::Align2::CENTER_CENTER,
+            "no wgpu device: the viewport cannot draw",
+            egui::FontId::proportional(16.0),
+            egui::Color32::RED,
+        );
+    }
+    let hovered = response.hover_pos().and_then(|p| {
+        let (frame, scene) = (app.frame.as_ref()?, app.scene.as_ref()?);
+        let local = (p - rect.min) * ppp;
+        let basis = view.rays(size[0], size[1]);
+        let ijk = pick(
+            &scene.grid,
+            &scene.codes,
+            &basis,
+            local.x as u32,
+            local.y as u32,
+        )?;
+        Some(VoxelFacts::of(frame, frame.label.grid.flat(ijk)))
+    });
+    app.hover = hovered.clone();
+    if response.clicked() {
+        let flat = hovered
+            .as_ref()
+            .zip(app.frame.as_ref())
+            .map(|(h, f)| f.label.grid.flat(h.ijk));
+        match (app.editor.brush, flat) {
+            (super::Brush::Off, _) => {
+                app.selected = hovered;
+                highlight_instance(app);
+            }
+            (_, Some(flat)) => {
+                if let Err(e) = app.paint_at(flat) {
+                    app.error = Some(e.to_string());
+                }
+            }
+            _ => {}
+        }
+    }
+    if app.editor.brush != super::Brush::Off
+        && let Some(p) = response.hover_pos()
+    {
+        ui.painter().text(
+            p + egui::vec2(14.0, -14.0),
+            egui::Align2::LEFT_BOTTOM,
+            format!("brush r = {} voxels", app.editor.shape.radius),
+            egui::FontId::proportional(13.0),
+            egui::Color32::BLACK,
+        );
+    }
+    if app.is_loading() {
+        ui.put(
+            egui::Rect::from_center_size(rect.center(), egui::vec2(48.0, 48.0)),
+            egui::Spinner::new().size(40.0),
+        );
+    }
+    if let Some(e) = &app.error {
+        let banner = egui::Rect::from_min_size(
+            rect.min + egui::vec2(8.0, 8.0),
+            egui::vec2(rect.width() - 16.0, 40.0),
+        );
+        ui.painter()
+            .rect_filled(banner, 4.0, egui::Color32::from_rgb(120, 20, 20));
+        ui.painter().text(
+            banner.left_center() + egui::vec2(8.0, 0.0),
+            egui::Align2::LEFT_CENTER,
+            e,
+            egui::FontId::proportional(14.0),
+            egui::Color32::WHITE,
+        );
+    }
+}
+
+/// Ctrl-drag in the bird's-eye view draws the region tool's box (its z range is kept).
+fn region_drag(app: &mut Inspector, ui: &egui::Ui, response: &egui::Response, rect: egui::Rect) {
+    let (Some(origin), Some(now), Some(frame)) = (
+        ui.input(|i| i.pointer.press_origin()),
+        response.interact_pointer_pos(),
+        &app.frame,
+    ) else {
+        return;
+    };
+    let ppp = ui.ctx().pixels_per_point();
+    let size = [
+        (rect.width() * ppp).round() as u32,
+        (rect.height() * ppp).round() as u32,
+    ];
+    let basis = app.orbit.view().rays(size[0], size[1]);
+    let grid = &frame.label.grid;
+    let cell = |p: egui::Pos2| {
+        let local = (p - rect.min) * ppp;
+        let (o, _) = basis.ray(local.x as f64, local.y as f64);
+        let c = ((o - glam::DVec3::from(grid.min)) / glam::DVec3::from(grid.voxel_size)).floor();
+        [
+            c.x.clamp(0.0, grid.dims[0] as f64 - 1.0) as usize,
+            c.y.clamp(0.0, grid.dims[1] as f64 - 1.0) as usize,
+        ]
+    };
+    let (a, b) = (cell(origin), cell(now));
+    let (min, max) = &mut app.editor.region;
+    for axis in 0..2 {
+        min[axis] = a[axis].min(b[axis]);
+        max[axis] = a[axis].max(b[axis]);
+    }
+    ui.painter().rect_stroke(
+        egui::Rect::from_two_pos(origin, now),
+        0.0,
+        egui::Stroke::new(2.0, egui::Color32::from_rgb(220, 40, 200)),
+        egui::StrokeKind::Middle,
+    );
+}
+
+/// Highlights the general object of the clicked voxel, if it has one.
+fn highlight_instance(app: &mut Inspector) {
+    let (Some(frame), Some(state)) = (&app.frame, &mut app.layers) else {
+        return;
+    };
+    let id = app
+        .selected
+        .as_ref()
+        .and_then(|f| f.go_instance)
+        .filter(|&id| id != 0);
+    state.highlight = id.and_then(|id| highlight_mask(&frame.label, id));
+    app.scene_dirty = true;
+}

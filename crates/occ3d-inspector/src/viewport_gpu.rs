@@ -1,0 +1,220 @@
+//! The 3D viewport on the GPU: the renderer (`render::VoxelRenderer`) draws into its own target
+//! during egui-wgpu's prepare step, and a small blit pipeline composites that target into egui's
+//! render pass during paint. Uploads happen only when the displayed grid changes.
+
+use std::sync::Arc;
+
+use eframe::egui_wgpu::{self, CallbackResources, CallbackTrait, ScreenDescriptor};
+use egui::PaintCallbackInfo;
+
+use occ3d_core::grid::{Dense3, GridSpec};
+use occ3d_render::{Frame, Gpu, View, VoxelRenderer};
+
+/// A grid of display codes to show, with a version that changes when its content does.
+#[derive(Clone)]
+pub struct Scene {
+    /// Bumped on every change.
+    pub version: u64,
+    /// The grid.
+    pub grid: GridSpec,
+    /// Display codes.
+    pub codes: Arc<Dense3<u8>>,
+    /// Palette of the codes.
+    pub palette: Arc<[[u8; 4]; 256]>,
+}
+
+/// GPU state kept by egui-wgpu between frames.
+pub struct ViewportResources {
+    gpu: Gpu,
+    renderer: VoxelRenderer,
+    uploaded: Option<u64>,
+    blit: wgpu::RenderPipeline,
+    layout: wgpu::BindGroupLayout,
+    params: wgpu::Buffer,
+    bind: Option<(wgpu::Extent3d, wgpu::BindGroup)>,
+    /// The last draw failed with this message.
+    pub error: Option<String>,
+}
+
+impl ViewportResources {
+    /// Builds the renderer on eframe's device and registers it with egui-wgpu.
+    pub fn install(state: &egui_wgpu::RenderState) {
+        let gpu = Gpu {
+            device: state.device.clone(),
+            queue: state.queue.clone(),
+            info: state.adapter.get_info(),
+        };
+        let renderer = VoxelRenderer::new(&gpu);
+        let device = &gpu.device;
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("blit"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../../shaders/blit.wgsl").into()),
+        });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("blit"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("blit"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let blit = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("blit"),
+            layout: Some(&pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(state.target_format.into())],
+            }),
+            primitive: Default::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            multiview_mask: None,
+            cache: None,
+        });
+        let decode = u32::from(state.target_format.is_srgb());
+        let params = wgpu::util::DeviceExt::create_buffer_init(
+            device,
+            &wgpu::util::BufferInitDescriptor {
+                label: Some("blit"),
+                contents: bytemuck::cast_slice(&[decode, 0, 0, 0]),
+                usage: wgpu::BufferUsages::UNIFORM,
+            },
+        );
+        let resources = ViewportResources {
+            gpu,
+            renderer,
+            uploaded: None,
+            blit,
+            layout,
+            params,
+            bind: None,
+            error: None,
+        };
+        state.renderer.write().callback_resources.insert(resources);
+    }
+
+    fn prepare(&mut self, scene: &Scene, frame: &Frame<'_>) -> occ3d_core::error::Result<()> {
+        if self.uploaded != Some(scene.version) {
+            self.renderer
+                .upload(&self.gpu, &scene.grid, &scene.codes, &scene.palette)?;
+            self.uploaded = Some(scene.version);
+        }
+        self.renderer.draw(&self.gpu, frame)?;
+        let size = wgpu::Extent3d {
+            width: frame.width,
+            height: frame.height,
+            depth_or_array_layers: 1,
+        };
+        if self.bind.as_ref().is_none_or(|(s, _)| *s != size) {
+            let view = self.renderer.color_view().expect("just drawn");
+            let bind = self
+                .gpu
+                .device
+                .create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("blit"),
+                    layout: &self.layout,
+                    entries: &[
+                        wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: wgpu::BindingResource::TextureView(view),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: 1,
+                            resource: self.params.as_entire_binding(),
+                        },
+                    ],
+                });
+            self.bind = Some((size, bind));
+        }
+        Ok(())
+    }
+}
+
+/// One frame of the viewport.
+pub struct ViewportCallback {
+    /// What to draw.
+    pub scene: Scene,
+    /// From where.
+    pub view: View,
+    /// Target size in physical pixels.
+    pub size: [u32; 2],
+    /// Background colour.
+    pub background: [u8; 4],
+    /// Draw the ego box.
+    pub ego: bool,
+}
+
+impl CallbackTrait for ViewportCallback {
+    fn prepare(
+        &self,
+        _device: &wgpu::Device,
+        _queue: &wgpu::Queue,
+        _screen: &ScreenDescriptor,
+        _encoder: &mut wgpu::CommandEncoder,
+        resources: &mut CallbackResources,
+    ) -> Vec<wgpu::CommandBuffer> {
+        let Some(res) = resources.get_mut::<ViewportResources>() else {
+            return Vec::new();
+        };
+        let frame = Frame {
+            view: &self.view,
+            width: self.size[0].max(1),
+            height: self.size[1].max(1),
+            background: self.background,
+            ego: self.ego,
+            overlay: None,
+            ids: false,
+        };
+        res.error = res
+            .prepare(&self.scene, &frame)
+            .err()
+            .map(|e| e.to_string());
+        Vec::new()
+    }
+
+    fn paint(
+        &self,
+        _info: PaintCallbackInfo,
+        pass: &mut wgpu::RenderPass<'static>,
+        resources: &CallbackResources,
+    ) {
+        let Some(res) = resources.get::<ViewportResources>() else {
+            return;
+        };
+        if let (Some((_, bind)), None) = (&res.bind, &res.error) {
+            pass.set_pipeline(&res.blit);
+            pass.set_bind_group(0, bind, &[]);
+            pass.draw(0..3, 0..1);
+        }
+    }
+}

@@ -1,0 +1,252 @@
+//! What each voxel looks like: the layer options (semantics, LiDAR mask, camera mask, class
+//! filter, z-slice, highlight set, diff between two grids) turn a label into one display code
+//! per voxel, and a palette gives each code its colour. Code 0 is empty (not drawn).
+
+use occ3d_core::edit::diff::{VoxelChange, classify};
+use occ3d_core::grid::Dense3;
+use occ3d_core::label::OccLabel;
+
+/// Which of the official panels to draw.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum Layer {
+    /// Class colours, free space hidden.
+    #[default]
+    Semantics,
+    /// As the official middle panel: LiDAR-unobserved voxels (free or not) drawn grey.
+    LidarMask,
+    /// As the official right panel: unobserved grey, occupied voxels seen by the LiDAR but not by
+    /// the cameras white.
+    CameraMask,
+}
+
+/// Display codes. Class `c` is drawn with code `c + 1`; codes at and above [`HIGHLIGHT`] are the
+/// highlighted version of `code - HIGHLIGHT`.
+pub mod code {
+    /// Not drawn.
+    pub const EMPTY: u8 = 0;
+    /// Unobserved by the LiDAR.
+    pub const UNOBSERVED: u8 = 40;
+    /// Observed by the LiDAR, not by the cameras.
+    pub const LIDAR_ONLY: u8 = 41;
+    /// Diff: occupied here, free in the other grid.
+    pub const ADDED: u8 = 42;
+    /// Diff: free here, occupied in the other grid.
+    pub const REMOVED: u8 = 43;
+    /// Diff: occupied in both with different classes.
+    pub const RELABELLED: u8 = 44;
+    /// Offset of highlighted codes.
+    pub const HIGHLIGHT: u8 = 128;
+}
+
+/// Everything that decides which voxels are drawn and how.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LayerOptions {
+    /// The panel.
+    pub layer: Layer,
+    /// Classes not drawn (by id).
+    pub hidden_classes: Vec<u8>,
+    /// Only z indices in this inclusive range are drawn.
+    pub z_range: Option<(usize, usize)>,
+    /// Voxels drawn highlighted (1 = highlighted), e.g. a selection or a GO instance.
+    pub highlight: Option<Dense3<u8>>,
+    /// Draw the difference against these semantics instead of the layer: added, removed and
+    /// relabelled voxels in three colours, unchanged voxels hidden.
+    pub diff_against: Option<Dense3<u8>>,
+    /// Mask panels: free unobserved voxels are drawn grey only in this many bottom layers of the
+    /// grid, so that the unobserved air does not cover the scene; occupied unobserved voxels are
+    /// always grey. `None` draws every unobserved voxel.
+    pub unobserved_free_layers: Option<usize>,
+}
+
+/// The official panels' look: free unobserved space shown as the floor of the grid (the real
+/// Occ3D-nuScenes frames have their road in the bottom layer).
+pub const OFFICIAL_UNOBSERVED_FLOOR: usize = 1;
+
+/// One display code per voxel for `label` under `options`.
+pub fn display_codes(label: &OccLabel, options: &LayerOptions) -> Dense3<u8> {
+    let free = label.taxonomy().free_id();
+    let sem = label.semantics.as_slice();
+    let lidar = label.mask_lidar.as_slice();
+    let camera = label.mask_camera.as_slice();
+    let mut hidden = [false; 256];
+    for &c in &options.hidden_classes {
+        hidden[c as usize] = true;
+    }
+    let nz = label.grid.dims[2];
+    let free_grey_k = options.unobserved_free_layers.unwrap_or(nz);
+    let diff = options.diff_against.as_ref().map(|d| d.as_slice());
+    let highlight = options.highlight.as_ref().map(|h| h.as_slice());
+    let data = (0..sem.len())
+        .map(|i| {
+            let k = i % nz;
+            if options.z_range.is_some_and(|(lo, hi)| k < lo || k > hi) {
+                return code::EMPTY;
+            }
+            let s = sem[i];
+            let c = if let Some(other) = diff {
+                match classify(s, other[i], free) {
+                    Some(VoxelChange::Added) => code::ADDED,
+                    Some(VoxelChange::Removed) => code::REMOVED,
+                    Some(VoxelChange::Relabelled) => code::RELABELLED,
+                    None => code::EMPTY,
+                }
+            } else if hidden[s as usize] {
+                code::EMPTY
+            } else {
+                match options.layer {
+                    Layer::Semantics if s == free => code::EMPTY,
+                    Layer::Semantics => s + 1,
+                    _ if lidar[i] == 0 && (s != free || k < free_grey_k) => code::UNOBSERVED,
+                    _ if lidar[i] == 0 => code::EMPTY,
+                    _ if s == free => code::EMPTY,
+                    Layer::CameraMask if camera[i] == 0 => code::LIDAR_ONLY,
+                    _ => s + 1,
+                }
+            };
+            if c != code::EMPTY && highlight.is_some_and(|h| h[i] != 0) {
+                c + code::HIGHLIGHT
+            } else {
+                c
+            }
+        })
+        .collect();
+    Dense3::from_vec(label.grid.dims, data).expect("grid-sized")
+}
+
+/// RGBA colour of every display code for a label's taxonomy.
+pub fn palette(label: &OccLabel) -> [[u8; 4]; 256] {
+    let mut p = [[0u8, 0, 0, 255]; 256];
+    for c in label.taxonomy().classes {
+        let [r, g, b] = c.color;
+        p[c.id as usize + 1] = [r, g, b, 255];
+    }
+    p[code::UNOBSERVED as usize] = [128, 128, 128, 255];
+    p[code::LIDAR_ONLY as usize] = [255, 255, 255, 255];
+    p[code::ADDED as usize] = [40, 200, 60, 255];
+    p[code::REMOVED as usize] = [220, 40, 40, 255];
+    p[code::RELABELLED as usize] = [250, 200, 20, 255];
+    for i in 0..code::HIGHLIGHT as usize {
+        let [r, g, b, a] = p[i];
+        let mix = |v: u8, t: u8| ((v as u16 + t as u16) / 2) as u8;
+        p[i + code::HIGHLIGHT as usize] = [mix(r, 255), mix(g, 235), mix(b, 0), a];
+    }
+    p
+}
+
+/// Classes that form the background of a driving scene (ground, buildings, vegetation) in both
+/// taxonomies.
+const BACKGROUND_CLASSES: [&str; 10] = [
+    "driveable_surface",
+    "other_flat",
+    "sidewalk",
+    "terrain",
+    "manmade",
+    "vegetation",
+    "road",
+    "building",
+    "walkable",
+    "tree_trunk",
+];
+
+/// [`palette`] with the background classes faded towards grey, so that objects stand out.
+pub fn muted_palette(label: &OccLabel) -> [[u8; 4]; 256] {
+    let mut p = palette(label);
+    for c in label.taxonomy().classes {
+        if BACKGROUND_CLASSES.contains(&c.name) {
+            for code in [
+                c.id as usize + 1,
+                c.id as usize + 1 + code::HIGHLIGHT as usize,
+            ] {
+                let [r, g, b, a] = p[code];
+                let grey = ((r as u16 + g as u16 + b as u16) / 3) as u8;
+                let fade = |v: u8| ((v as u16 + 3 * grey as u16 + 160) / 5) as u8;
+                p[code] = [fade(r), fade(g), fade(b), a];
+            }
+        }
+    }
+    p
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use occ3d_core::grid::GridSpec;
+    use occ3d_core::label::Flavour;
+
+    fn label() -> OccLabel {
+        let g = GridSpec {
+            min: [0.0; 3],
+            voxel_size: [1.0; 3],
+            dims: [1, 1, 5],
+        };
+        let mut l = OccLabel::empty(g, Flavour::Nuscenes);
+        // k: 0 car seen by both, 1 car LiDAR only, 2 free observed, 3 free unobserved, 4 road unobserved
+        l.semantics = Dense3::from_vec([1, 1, 5], vec![4, 4, 17, 17, 11]).unwrap();
+        l.mask_lidar = Dense3::from_vec([1, 1, 5], vec![1, 1, 1, 0, 0]).unwrap();
+        l.mask_camera = Dense3::from_vec([1, 1, 5], vec![1, 0, 0, 0, 0]).unwrap();
+        l
+    }
+
+    #[test]
+    fn panels_follow_the_official_figure() {
+        let l = label();
+        let codes = |layer| {
+            display_codes(
+                &l,
+                &LayerOptions {
+                    layer,
+                    ..Default::default()
+                },
+            )
+            .into_vec()
+        };
+        assert_eq!(codes(Layer::Semantics), vec![5, 5, 0, 0, 12]);
+        assert_eq!(
+            codes(Layer::LidarMask),
+            vec![5, 5, 0, code::UNOBSERVED, code::UNOBSERVED]
+        );
+        assert_eq!(
+            codes(Layer::CameraMask),
+            vec![5, code::LIDAR_ONLY, 0, code::UNOBSERVED, code::UNOBSERVED]
+        );
+        // With the official floor only the unobserved free voxel of layer 0 would stay grey;
+        // here layer 3 is free and unobserved and so is hidden, the road at 4 stays grey.
+        let floor = LayerOptions {
+            layer: Layer::LidarMask,
+            unobserved_free_layers: Some(1),
+            ..Default::default()
+        };
+        assert_eq!(
+            display_codes(&l, &floor).into_vec(),
+            vec![5, 5, 0, 0, code::UNOBSERVED]
+        );
+    }
+
+    #[test]
+    fn filters_slices_highlights_and_diffs() {
+        let l = label();
+        let o = LayerOptions {
+            hidden_classes: vec![11],
+            z_range: Some((1, 4)),
+            highlight: Some(Dense3::from_vec([1, 1, 5], vec![0, 1, 0, 0, 0]).unwrap()),
+            ..Default::default()
+        };
+        assert_eq!(
+            display_codes(&l, &o).into_vec(),
+            vec![0, 5 + code::HIGHLIGHT, 0, 0, 0]
+        );
+        let other = Dense3::from_vec([1, 1, 5], vec![4, 7, 11, 17, 17]).unwrap();
+        let d = LayerOptions {
+            diff_against: Some(other),
+            ..Default::default()
+        };
+        assert_eq!(
+            display_codes(&l, &d).into_vec(),
+            vec![0, code::RELABELLED, code::REMOVED, 0, code::ADDED]
+        );
+        let p = palette(&l);
+        assert_eq!(p[5], [255, 158, 0, 255], "car colour");
+        assert_ne!(p[code::ADDED as usize], p[code::REMOVED as usize]);
+    }
+}
