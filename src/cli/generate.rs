@@ -79,6 +79,9 @@ pub fn run(args: GenerateArgs) -> Result<()> {
 fn generate(args: &GenerateArgs, root: &Path, out: &Path, config: &PipelineConfig) -> Result<()> {
     let start = Instant::now();
     let ds = NuScenes::open(root, args.version.as_deref())?;
+    for w in ds.warnings() {
+        eprintln!("warning: {w}");
+    }
     let names: Vec<String> = if args.scenes.is_empty() {
         ds.scene_names().into_iter().map(String::from).collect()
     } else {
@@ -94,6 +97,9 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path, config: &PipelineConfi
     let mut totals = KeyframeStats::default();
     for name in &names {
         let seq = ds.sequence(name)?;
+        for note in &seq.notes {
+            eprintln!("warning: {note}");
+        }
         let bar = multi.add(ProgressBar::new(seq.keyframes.len() as u64));
         bar.set_style(style.clone());
         bar.set_prefix(name.clone());
@@ -147,6 +153,13 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path, config: &PipelineConfi
         thousands(totals.refined_voxels as u64),
         totals.general_objects,
     );
+    if totals.unlabelled > 0 {
+        eprintln!(
+            "warning: {} aggregated points had no labelled neighbour within knn.max_distance \
+             and were dropped (no lidarseg labels, or sweeps far from the labelled keyframes)",
+            thousands(totals.unlabelled as u64)
+        );
+    }
     if args.timings {
         print_timings(&timings, written.max(1));
     }
@@ -165,6 +178,7 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path, config: &PipelineConfi
 
 fn add_stats(total: &mut KeyframeStats, s: &KeyframeStats) {
     total.points += s.points;
+    total.unlabelled += s.unlabelled;
     total.mesh_samples += s.mesh_samples;
     total.ground_samples += s.ground_samples;
     total.refined_voxels += s.refined_voxels;

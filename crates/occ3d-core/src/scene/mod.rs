@@ -146,4 +146,6 @@ pub struct Sequence {
     pub keyframes: Vec<Keyframe>,
     /// Every LiDAR sweep (keyframes' included) in time order.
     pub sweeps: Vec<Sweep>,
+    /// What the reader did about gaps in the data (one line each), for the user to see.
+    pub notes: Vec<String>,
 }

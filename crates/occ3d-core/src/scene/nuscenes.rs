@@ -39,7 +39,11 @@ pub struct NuScenes {
     instances: HashMap<String, InstanceRecord>,
     categories: HashMap<String, CategoryRecord>,
     lidarseg: HashMap<String, String>,
+    warnings: Vec<String>,
 }
+
+/// Tables of the nuScenes layout that label generation does not read.
+const OPTIONAL_TABLES: [&str; 4] = ["log", "attribute", "visibility", "map"];
 
 fn by_token<T>(records: Vec<T>, token: impl Fn(&T) -> &String) -> HashMap<String, T> {
     records
@@ -85,12 +89,24 @@ impl NuScenes {
         } else {
             HashMap::new()
         };
-        // Tables the devkit requires but sequences do not use are still checked for presence.
-        for t in ["log", "attribute", "visibility", "map"] {
+        // Tables the devkit has but label generation does not use: real extracts often lack
+        // them, so each missing one is a warning, not an error.
+        let mut warnings = Vec::new();
+        for t in OPTIONAL_TABLES {
             let p = dir.join(format!("{t}.json"));
             if !p.is_file() {
-                return Err(Error::bad_file(&p, "missing nuScenes table"));
+                warnings.push(format!(
+                    "{}: missing; not needed to generate labels, ignored",
+                    p.display()
+                ));
             }
+        }
+        if lidarseg.is_empty() {
+            warnings.push(format!(
+                "{}: no lidarseg labels; static points without a labelled neighbour are \
+                 dropped by the KNN stage (generate reports how many)",
+                dir.join("lidarseg.json").display()
+            ));
         }
         Ok(NuScenes {
             scenes: read_table(dir, "scene")?,
@@ -109,7 +125,14 @@ impl NuScenes {
             lidarseg,
             root,
             table_dir,
+            warnings,
         })
+    }
+
+    /// What the reader tolerated in the tables (one line each): missing optional tables, no
+    /// lidarseg labels.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     /// The dataset root.
@@ -178,7 +201,8 @@ impl NuScenes {
         Ok(None)
     }
 
-    /// Follows a `prev`/`next` chain of sample_data from `start`, `start` excluded.
+    /// Follows a `prev`/`next` chain of sample_data from `start`, `start` excluded. A pointer to
+    /// a row that is not in the table (an extract cut the chain) ends the chain there.
     fn chain<'a>(
         &'a self,
         start: &'a SampleDataRecord,
@@ -188,17 +212,10 @@ impl NuScenes {
         let mut cur = start;
         loop {
             let next = if forward { &cur.next } else { &cur.prev };
-            if next.is_empty() {
+            let Some(row) = self.sample_data.get(next) else {
                 return Ok(out);
-            }
-            cur = self.sample_data.get(next).ok_or_else(|| {
-                self.dangling(
-                    "sample_data",
-                    "sample_data",
-                    &cur.token,
-                    "prev/next sample_data",
-                )
-            })?;
+            };
+            cur = row;
             if out.len() > self.sample_data.len() {
                 return Err(self.dangling(
                     "sample_data",
@@ -253,31 +270,59 @@ impl NuScenes {
             }
             token = sample.next.clone();
         }
-        let sweeps = match lidar_tokens.first() {
-            None => Vec::new(),
-            Some(first) => {
-                let first = &self.sample_data[first];
-                let mut all: Vec<&SampleDataRecord> = self.chain(first, false)?;
-                all.reverse();
-                all.push(first);
-                all.extend(self.chain(first, true)?);
-                // A scene's sample_data chain starts and ends with the scene.
-                all.into_iter()
-                    .map(|sd| self.sweep(sd))
-                    .collect::<Result<Vec<_>>>()?
+        // Every sweep reachable from a keyframe's LIDAR_TOP row; a chain with a gap is joined
+        // from the keyframes on both sides of it.
+        let mut rows: Vec<&SampleDataRecord> = Vec::new();
+        let mut seen = std::collections::HashSet::new();
+        for token in &lidar_tokens {
+            if seen.contains(token.as_str()) {
+                continue;
             }
-        };
+            let first = &self.sample_data[token];
+            let mut chain = self.chain(first, false)?;
+            chain.push(first);
+            chain.extend(self.chain(first, true)?);
+            for sd in chain {
+                if seen.insert(sd.token.as_str()) {
+                    rows.push(sd);
+                }
+            }
+        }
+        rows.sort_by(|a, b| (a.timestamp, &a.token).cmp(&(b.timestamp, &b.token)));
+        // Sweep rows whose point files are absent (extracts often ship keyframes only) are left
+        // out; a keyframe's own file stays, so its absence is that keyframe's error.
+        let listed = rows.len();
+        rows.retain(|sd| sd.is_key_frame || self.root.join(&sd.filename).is_file());
+        let sweeps = rows
+            .into_iter()
+            .map(|sd| self.sweep(sd))
+            .collect::<Result<Vec<_>>>()?;
         for (kf, lidar) in keyframes.iter_mut().zip(&lidar_tokens) {
             kf.lidar = sweeps
                 .iter()
                 .position(|s| &s.token == lidar)
-                .expect("keyframe sweep in chain");
+                .ok_or_else(|| self.dangling("sample", "sample", &kf.token, "LIDAR_TOP row"))?;
+        }
+        let mut notes = Vec::new();
+        if sweeps.len() < listed {
+            let mode = if sweeps.len() == keyframes.len() {
+                "keyframe-only data (2 Hz): each keyframe aggregates the keyframes in its window"
+            } else {
+                "aggregation uses the sweeps that exist"
+            };
+            notes.push(format!(
+                "{name}: {} of {listed} LIDAR_TOP sample_data rows have their point file ({} \
+                 keyframes); {mode}",
+                sweeps.len(),
+                keyframes.len()
+            ));
         }
         Ok(Sequence {
             name: scene.name.clone(),
             token: scene.token.clone(),
             keyframes,
             sweeps,
+            notes,
         })
     }
 
