@@ -62,6 +62,27 @@ pub fn real_sample() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes/occ3d-nuscenes-sample/labels.npz")
 }
 
+/// `../shared/<rel>` when it exists. Otherwise prints why the caller skips and returns `None`,
+/// or fails when `OCC3D_REQUIRE_SHARED` is set (`.ci/run` sets it: CI always has `../shared`).
+pub fn shared(rel: &str) -> Option<PathBuf> {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared")
+        .join(rel);
+    if p.exists() {
+        return Some(p);
+    }
+    assert!(
+        std::env::var_os("OCC3D_REQUIRE_SHARED").is_none(),
+        "OCC3D_REQUIRE_SHARED is set but {} is missing",
+        p.display()
+    );
+    eprintln!(
+        "skipped: {} is not there (real data lives beside the repository)",
+        p.display()
+    );
+    None
+}
+
 /// A fresh temporary folder named after `tag`, removed when dropped.
 pub fn temp_dir(tag: &str) -> tempfile::TempDir {
     tempfile::Builder::new()

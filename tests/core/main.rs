@@ -10,6 +10,7 @@ mod label_files;
 mod numpy_interop;
 mod pipeline;
 mod raycast_reference;
+mod real_data;
 mod render;
 mod synth_scenes;
 mod visibility;
