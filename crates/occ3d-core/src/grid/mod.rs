@@ -1,6 +1,7 @@
-//! Voxel grid model: the metric grid description and dense per-voxel arrays.
+//! Voxel grid model: the metric grid description, dense per-voxel arrays and connectivity.
 
 mod dense;
+pub mod flood;
 mod spec;
 
 pub use dense::Dense3;

@@ -6,6 +6,7 @@
 
 use crate::error::{Error, Result};
 use crate::grid::Dense3;
+use crate::grid::flood::{Visited, flood_fill_26};
 
 /// Instance ids of the connected components of voxels equal to `class`.
 pub fn general_objects(
@@ -13,45 +14,18 @@ pub fn general_objects(
     class: u8,
     min_voxels: usize,
 ) -> Result<Dense3<u16>> {
-    let [nx, ny, nz] = semantics.dims();
     let sem = semantics.as_slice();
     let mut ids = vec![0u16; sem.len()];
-    let mut seen = vec![false; sem.len()];
+    let mut visited = Visited::new(sem.len());
     let mut next: u32 = 1;
-    let mut stack = Vec::new();
     let mut members = Vec::new();
     for start in 0..sem.len() {
-        if sem[start] != class || seen[start] {
+        if sem[start] != class || visited.contains(start) {
             continue;
         }
-        seen[start] = true;
-        stack.push(start);
         members.clear();
-        while let Some(f) = stack.pop() {
-            members.push(f);
-            let (i, j, k) = (f / (ny * nz), f / nz % ny, f % nz);
-            for di in -1i64..=1 {
-                for dj in -1i64..=1 {
-                    for dk in -1i64..=1 {
-                        let (a, b, c) = (i as i64 + di, j as i64 + dj, k as i64 + dk);
-                        if a < 0
-                            || b < 0
-                            || c < 0
-                            || a >= nx as i64
-                            || b >= ny as i64
-                            || c >= nz as i64
-                        {
-                            continue;
-                        }
-                        let n = (a as usize * ny + b as usize) * nz + c as usize;
-                        if sem[n] == class && !seen[n] {
-                            seen[n] = true;
-                            stack.push(n);
-                        }
-                    }
-                }
-            }
-        }
+        let inside = |g: usize| sem[g] == class;
+        flood_fill_26(semantics.dims(), start, inside, &mut visited, &mut members);
         if members.len() < min_voxels {
             continue;
         }
