@@ -45,37 +45,20 @@ fn assert_free_of(package: &str, forbidden: &[&str]) {
     assert!(found.is_empty(), "{package} depends on {found:?}");
 }
 
+/// Window, UI-toolkit and command-line crates: neither library may pull them in.
+const UI_AND_CLI: [&str; 6] = ["egui", "eframe", "rfd", "clap", "indicatif", "winit"];
+
 #[test]
 fn the_core_library_has_no_gui_gpu_or_cli_dependency() {
-    assert_free_of(
-        "occ3d-core",
-        &[
-            "wgpu",
-            "egui",
-            "eframe",
-            "rfd",
-            "clap",
-            "indicatif",
-            "winit",
-            "naga",
-            "occ3d-render",
-        ],
-    );
+    let gpu_and_renderer = ["wgpu", "naga", "occ3d-render"];
+    assert_free_of("occ3d-core", &[&UI_AND_CLI[..], &gpu_and_renderer].concat());
 }
 
 #[test]
 fn the_renderer_knows_no_ui_toolkit_or_command_line() {
     assert_free_of(
         "occ3d-render",
-        &[
-            "egui",
-            "eframe",
-            "rfd",
-            "clap",
-            "indicatif",
-            "winit",
-            "occ3d-inspector",
-        ],
+        &[&UI_AND_CLI[..], &["occ3d-inspector"]].concat(),
     );
     // It does draw with wgpu: the check above looks at a real tree.
     assert!(dependency_names("occ3d-render").iter().any(|n| n == "wgpu"));

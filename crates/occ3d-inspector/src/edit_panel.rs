@@ -24,7 +24,7 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
     let Some(frame) = &app.frame else { return };
     let tax = frame.label.taxonomy();
     let names: Vec<&'static str> = tax.classes.iter().map(|c| c.name).collect();
-    let list = frame.stats.instances();
+    let mut list = frame.stats.instances();
     let mut result: Option<occ3d_core::error::Result<usize>> = None;
 
     ui.heading("Edit");
@@ -100,7 +100,6 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
             ui.radio_value(&mut app.editor.go_sort, GoSort::Size, "size");
             ui.radio_value(&mut app.editor.go_sort, GoSort::Distance, "distance");
         });
-        let mut list = list.clone();
         match app.editor.go_sort {
             GoSort::Id => {}
             GoSort::Size => list.sort_by_key(|i| std::cmp::Reverse(i.voxels)),

@@ -8,7 +8,6 @@ use occ3d_core::edit::brush::BrushShape;
 use occ3d_core::edit::component::connected_component;
 use occ3d_core::edit::diff::DiffCounts;
 use occ3d_core::edit::region::refine_region;
-use occ3d_core::edit::voxel_box::VoxelBox;
 use occ3d_core::edit::{Document, EditCommand};
 use occ3d_core::error::{Error, Result};
 use occ3d_core::inspect::stats::FrameStats;
@@ -84,8 +83,9 @@ pub struct Editor {
     pub go_sort: GoSort,
     /// Class for relabelling (the general-object class of the taxonomy until one is picked).
     pub relabel_class: u8,
-    /// The taxonomy the class choices were made for.
-    taxonomy: Option<&'static str>,
+    /// The taxonomy and grid the region and class choices were made for: a frame of another
+    /// kind resets them.
+    made_for: Option<(&'static str, [usize; 3])>,
     /// Instance to merge into the selected one.
     pub merge_from: Option<u16>,
     /// Region box, voxel indices (inclusive).
@@ -96,8 +96,8 @@ pub struct Editor {
     pub preview: Option<RegionPreview>,
     /// A question about unsaved edits.
     pub pending: Option<Pending>,
-    /// General objects marked reviewed (saved journal, then the session).
-    pub reviewed: std::collections::BTreeSet<u16>,
+    /// General objects marked reviewed in the saved journal (before the frame is edited).
+    saved_reviewed: std::collections::BTreeSet<u16>,
     /// An autosave exists for the shown frame: offer recovery.
     pub offer_recovery: bool,
     /// Result of the last action.
@@ -114,13 +114,13 @@ impl Default for Editor {
             go_selected: None,
             go_sort: GoSort::Id,
             relabel_class: 0,
-            taxonomy: None,
+            made_for: None,
             merge_from: None,
             region: ([0; 3], [0; 3]),
             refine: RefineConfig::default(),
             preview: None,
             pending: None,
-            reviewed: Default::default(),
+            saved_reviewed: Default::default(),
             offer_recovery: false,
             message: None,
         }
@@ -217,7 +217,6 @@ impl Inspector {
             }
             frame.stats.follow(&a.delta, step == Step::Forwards);
         }
-        self.editor.reviewed = doc.reviewed().clone();
         self.editor.preview = None;
         self.scene_dirty = true;
     }
@@ -232,10 +231,13 @@ impl Inspector {
         Ok(())
     }
 
-    /// The instances marked reviewed (journaled with the edits, so they persist); read from
-    /// the saved journal when the frame opens and kept by the edit session after that.
+    /// The instances marked reviewed (journaled with the edits, so they persist): the edit
+    /// session's once the frame is edited, the saved journal's before.
     pub fn reviewed(&self) -> &std::collections::BTreeSet<u16> {
-        &self.editor.reviewed
+        match &self.editor.doc {
+            Some(doc) => doc.reviewed(),
+            None => &self.editor.saved_reviewed,
+        }
     }
 
     /// Called when a new frame is shown: reads the reviewed marks of earlier sessions and offers
@@ -245,20 +247,17 @@ impl Inspector {
         self.editor.preview = None;
         self.editor.go_selected = None;
         if let Some(f) = &self.frame {
-            let dims = f.label.grid.dims;
-            let (min, max) = self.editor.region;
-            if !(VoxelBox { min, max }).fits(dims) || self.editor.region == ([0; 3], [0; 3]) {
-                self.editor.region = central_region(dims);
-            }
             let tax = f.label.taxonomy();
-            if self.editor.taxonomy != Some(tax.name) {
-                self.editor.taxonomy = Some(tax.name);
+            let kind = (tax.name, f.label.grid.dims);
+            if self.editor.made_for != Some(kind) {
+                self.editor.made_for = Some(kind);
+                self.editor.region = central_region(kind.1);
                 self.editor.relabel_class = tax.general_object;
                 self.editor.class = tax.general_object;
             }
         }
         let path = self.frame.as_ref().map(|f| f.frame.label.clone());
-        self.editor.reviewed = match path.as_deref().map(Document::saved_reviewed) {
+        self.editor.saved_reviewed = match path.as_deref().map(Document::saved_reviewed) {
             Some(Ok(set)) => set,
             Some(Err(e)) => {
                 self.error = Some(e.to_string());
@@ -281,7 +280,6 @@ impl Inspector {
             frame.label = doc.session.label().clone();
             frame.stats = FrameStats::of(&frame.label);
         }
-        self.editor.reviewed = doc.reviewed().clone();
         self.editor.doc = Some(doc);
         self.editor.offer_recovery = false;
         self.editor.preview = None;

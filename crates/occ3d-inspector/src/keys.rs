@@ -1,6 +1,7 @@
 //! The keyboard shortcuts: one table that both the key handling and the F1 help overlay read,
 //! so the overlay cannot list a key that does nothing or miss one that does something.
 
+use egui::Key;
 use occ3d_render::Layer;
 
 /// What a shortcut does.
@@ -38,14 +39,14 @@ pub enum Action {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Chord {
     /// The key.
-    pub key: egui::Key,
+    pub key: Key,
     /// Ctrl (Cmd on macOS) held.
     pub ctrl: bool,
     /// Shift held.
     pub shift: bool,
 }
 
-const fn plain(key: egui::Key) -> Chord {
+const fn plain(key: Key) -> Chord {
     Chord {
         key,
         ctrl: false,
@@ -53,7 +54,7 @@ const fn plain(key: egui::Key) -> Chord {
     }
 }
 
-const fn ctrl(key: egui::Key) -> Chord {
+const fn ctrl(key: Key) -> Chord {
     Chord {
         key,
         ctrl: true,
@@ -61,7 +62,7 @@ const fn ctrl(key: egui::Key) -> Chord {
     }
 }
 
-const fn ctrl_shift(key: egui::Key) -> Chord {
+const fn ctrl_shift(key: Key) -> Chord {
     Chord {
         key,
         ctrl: true,
@@ -78,8 +79,6 @@ pub struct Shortcut {
     /// The help overlay's text.
     pub help: &'static str,
 }
-
-use egui::Key;
 
 /// Every keyboard shortcut, in the order the overlay lists them (and chords are matched).
 pub const SHORTCUTS: &[Shortcut] = &[
@@ -181,7 +180,7 @@ pub const GESTURES: &[(&str, &str)] = &[
 
 impl Chord {
     /// Whether a press of `key` with `modifiers` is this chord.
-    pub fn matches(&self, key: egui::Key, modifiers: egui::Modifiers) -> bool {
+    pub fn matches(&self, key: Key, modifiers: egui::Modifiers) -> bool {
         key == self.key && modifiers.command == self.ctrl && (!self.shift || modifiers.shift)
     }
 
@@ -196,9 +195,9 @@ impl Chord {
         }
         // Symbols the bundled fonts have (egui's own arrow symbols are not in them).
         s + match self.key {
-            egui::Key::ArrowLeft => "←",
-            egui::Key::ArrowRight => "→",
-            egui::Key::Questionmark => "?",
+            Key::ArrowLeft => "←",
+            Key::ArrowRight => "→",
+            Key::Questionmark => "?",
             k => k.name(),
         }
     }
@@ -213,7 +212,7 @@ impl Shortcut {
 }
 
 /// The action of a key press, if any.
-pub fn action_for(key: egui::Key, modifiers: egui::Modifiers) -> Option<Action> {
+pub fn action_for(key: Key, modifiers: egui::Modifiers) -> Option<Action> {
     SHORTCUTS
         .iter()
         .find(|s| s.chords.iter().any(|c| c.matches(key, modifiers)))

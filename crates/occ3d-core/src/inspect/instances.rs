@@ -1,5 +1,6 @@
-//! The general-object instances of a label, summarised for the GO list: size, centroid and
-//! distance to the ego.
+//! The general-object instances of a label as the GO list shows them (size, centroid and
+//! distance to the ego; [`super::stats::FrameStats`] keeps them up to date), and the viewport
+//! highlight of one.
 
 use glam::DVec3;
 
@@ -17,11 +18,6 @@ pub struct InstanceInfo {
     pub centroid: DVec3,
     /// Horizontal distance of the centroid to the ego origin, metres.
     pub distance: f64,
-}
-
-/// Every instance of `label`, by id.
-pub fn instances(label: &OccLabel) -> Vec<InstanceInfo> {
-    super::stats::FrameStats::of(label).instances()
 }
 
 /// The viewport highlight of instance `id`: 1 on its voxels, 0 elsewhere; `None` when the label

@@ -197,9 +197,25 @@ mod tests {
             );
             assert_eq!(stats, FrameStats::of(session.label()), "step {step}");
         }
-        assert_eq!(
-            stats.instances(),
-            super::super::instances::instances(session.label())
-        );
+        // The instances against sums of voxel centres taken straight from the final label.
+        let label = session.label();
+        let mut want: BTreeMap<u16, (usize, DVec3)> = BTreeMap::new();
+        let ids = label.go_instances.as_ref().unwrap();
+        for (f, &id) in ids
+            .as_slice()
+            .iter()
+            .enumerate()
+            .filter(|(_, id)| **id != 0)
+        {
+            let e = want.entry(id).or_insert((0, DVec3::ZERO));
+            e.0 += 1;
+            e.1 += label.grid.voxel_center(label.grid.unflat(f));
+        }
+        let got = stats.instances();
+        assert_eq!(got.len(), want.len());
+        for (info, (&id, &(n, sum))) in got.iter().zip(&want) {
+            assert_eq!((info.id, info.voxels), (id, n));
+            assert!((info.centroid - sum / n as f64).length() < 1e-9, "GO {id}");
+        }
     }
 }
