@@ -585,7 +585,7 @@ fn bench_edit(sample: &Path) {
 }
 
 fn bench_inspector() {
-    let root = occ3d_inspector::bundled_sample().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join(occ3d_inspector::BUNDLED_SAMPLE);
     let (open_ms, min) = median_ms(5, || {
         Source::open(&root).unwrap();
     });
@@ -608,7 +608,7 @@ fn main() {
         .collect();
     let want = |name: &str| filter.is_empty() || filter.iter().any(|f| name.contains(f.as_str()));
     let sample = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/reference/occ3d-nuscenes-sample/labels.npz");
+        .join("sample-scenes/occ3d-nuscenes-sample/labels.npz");
     println!("threads: {}", rayon::current_num_threads());
     if want("lidar") {
         bench_lidar();
