@@ -1,6 +1,6 @@
 //! The edit model: random edit sequences against undo, redo and journal replay, safe saving with
 //! the original kept, recovery of an autosaved session, headless replay with `apply-edits`, and
-//! a process killed in the middle of a save.
+//! a process that dies in the middle of a save (at each point of the save path, and killed).
 
 use std::path::Path;
 use std::process::Command;
@@ -250,7 +250,7 @@ fn save_keeps_the_original_writes_the_journal_and_recovers_an_autosave() {
 }
 
 #[test]
-fn a_save_killed_midway_leaves_the_old_or_the_new_file() {
+fn a_save_that_dies_midway_leaves_the_old_or_the_new_file() {
     let dir = temp_dir("edit-kill");
     let original = load_label(bundled_label()).unwrap();
     let mut s = EditSession::new(original.clone());
@@ -266,17 +266,38 @@ fn a_save_killed_midway_leaves_the_old_or_the_new_file() {
     let target = dir.path().join("labels.npz");
     let old = std::fs::read(&orig_path).unwrap();
     let new = npz_bytes(s.label(), &dir, "new.npz");
-    let mut outcomes = [0usize; 2];
-    for i in 0..16u64 {
+    let replay = |crash_at: Option<&str>| {
         std::fs::write(&target, &old).unwrap();
-        let mut child = Command::new(env!("CARGO_BIN_EXE_occ3d-studio"))
-            .arg("apply-edits")
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_occ3d-studio"));
+        cmd.arg("apply-edits")
             .arg(&orig_path)
             .arg(&journal)
             .arg("--out")
-            .arg(&target)
-            .spawn()
-            .unwrap();
+            .arg(&target);
+        if let Some(point) = crash_at {
+            cmd.env("OCC3D_STUDIO_CRASH_AT", point);
+        }
+        cmd
+    };
+    // Deterministic: the process dies at each point of the save path.
+    for (point, want_new) in [
+        ("partial-write", false),
+        ("before-rename", false),
+        ("after-rename", true),
+    ] {
+        let status = replay(Some(point)).status().unwrap();
+        assert!(!status.success(), "the process was to die at {point}");
+        let got = std::fs::read(&target).unwrap();
+        let want = if want_new { &new } else { &old };
+        assert!(
+            got == *want,
+            "crash at {point}: the file is not the {} label",
+            if want_new { "new" } else { "old" }
+        );
+    }
+    // Real kills at arbitrary moments: whenever they land, no torn file.
+    for i in 0..16u64 {
+        let mut child = replay(None).spawn().unwrap();
         std::thread::sleep(Duration::from_millis(5 + i * 9));
         let _ = child.kill();
         let _ = child.wait();
@@ -285,12 +306,7 @@ fn a_save_killed_midway_leaves_the_old_or_the_new_file() {
             got == old || got == new,
             "kill {i}: the file is neither the old nor the new label"
         );
-        outcomes[(got == new) as usize] += 1;
     }
-    assert!(
-        outcomes[0] > 0 && outcomes[1] > 0,
-        "kills landed before and after the rename: {outcomes:?}"
-    );
     let check = "import numpy as np, sys\nfor f in sys.argv[1:]:\n    d = np.load(f)\n    assert d['semantics'].shape == (200, 200, 16)\nprint('ok')";
     let out = run_python([
         "-c",

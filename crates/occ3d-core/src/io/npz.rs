@@ -224,6 +224,19 @@ pub fn write_npz(path: impl AsRef<Path>, arrays: &[(&str, &NpyArray)]) -> Result
     write_atomic(path, &bytes)
 }
 
+/// The points of [`write_atomic`] where a test can make the process die, named by the
+/// `OCC3D_STUDIO_CRASH_AT` environment variable: half the temporary file written, the whole of
+/// it written and fsynced, and the rename done. The process aborts there as a kill would (no
+/// clean-up runs), so the crash-safety tests need no timing.
+const CRASH_POINTS: [&str; 3] = ["partial-write", "before-rename", "after-rename"];
+
+fn crash_point(name: &str) {
+    debug_assert!(CRASH_POINTS.contains(&name));
+    if std::env::var_os("OCC3D_STUDIO_CRASH_AT").is_some_and(|v| v == name) {
+        std::process::abort();
+    }
+}
+
 /// Writes `bytes` to `path` so that `path` always holds either its old content or all of the new:
 /// a temporary file in the same folder is written and fsynced, then renamed over `path`, and the
 /// folder is fsynced.
@@ -242,10 +255,15 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     ));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
+        let (head, tail) = bytes.split_at(bytes.len() / 2);
+        f.write_all(head)?;
+        crash_point("partial-write");
+        f.write_all(tail)?;
         f.sync_all()?;
         drop(f);
+        crash_point("before-rename");
         std::fs::rename(&tmp, path)?;
+        crash_point("after-rename");
         if let Ok(d) = std::fs::File::open(&dir) {
             let _ = d.sync_all();
         }
