@@ -10,6 +10,7 @@ use rayon::prelude::*;
 use occ3d_core::error::{Error, Result};
 use occ3d_core::format::thousands;
 use occ3d_core::io::save_label;
+use occ3d_core::pipeline::config::UnlabelledRule;
 use occ3d_core::pipeline::output::{
     GenerationRecord, label_path, relative, scene_infos, write_index,
 };
@@ -95,6 +96,7 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path, config: &PipelineConfi
     let mut failures: Vec<String> = Vec::new();
     let mut written = 0usize;
     let mut totals = KeyframeStats::default();
+    let mut per_keyframe = std::collections::BTreeMap::new();
     for name in &names {
         let seq = ds.sequence(name)?;
         for note in &seq.notes {
@@ -106,7 +108,7 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path, config: &PipelineConfi
         bar.set_message("loading sweeps");
         let prep = prepare(&seq, config, &timings)?;
         bar.set_message("");
-        let results: Vec<Result<KeyframeStats>> = (0..seq.keyframes.len())
+        let results: Vec<Result<(String, KeyframeStats)>> = (0..seq.keyframes.len())
             .into_par_iter()
             .map(|kf| {
                 let token = &seq.keyframes[kf].token;
@@ -115,7 +117,7 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path, config: &PipelineConfi
                     let dir = path.parent().expect("gts/<scene>/<token>");
                     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
                     timings.time("9 write", || save_label(&path, &r.label))?;
-                    Ok(r.stats)
+                    Ok((token.clone(), r.stats))
                 });
                 bar.inc(1);
                 result.map_err(|e| Error::Invalid(format!("scene {name} keyframe {token}: {e}")))
@@ -124,9 +126,10 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path, config: &PipelineConfi
         bar.finish();
         for r in results {
             match r {
-                Ok(s) => {
+                Ok((token, s)) => {
                     written += 1;
                     add_stats(&mut totals, &s);
+                    per_keyframe.insert(token, s);
                 }
                 Err(e) => failures.push(e.to_string()),
             }
@@ -140,6 +143,7 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path, config: &PipelineConfi
         source: relative(root, out),
         version: args.version.clone(),
         config: config.clone(),
+        keyframes: per_keyframe,
     };
     write_index(out, &annotations, &record)?;
     println!(
@@ -154,9 +158,17 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path, config: &PipelineConfi
         totals.general_objects,
     );
     if totals.unlabelled > 0 {
+        let fate = match config.unlabelled.rule {
+            UnlabelledRule::HeightSplit => format!(
+                "labelled {} / {} by height above the local ground (unlabelled.rule; per \
+                 keyframe in generation.json)",
+                config.unlabelled.ground_class, config.unlabelled.other_class
+            ),
+            UnlabelledRule::Drop => "dropped (unlabelled.rule = \"drop\")".to_string(),
+        };
         eprintln!(
-            "warning: {} aggregated points had no labelled neighbour within knn.max_distance \
-             and were dropped (no lidarseg labels, or sweeps far from the labelled keyframes)",
+            "warning: {} static points had no labelled neighbour within knn.max_distance (no \
+             lidarseg labels, or sweeps far from the labelled keyframes): {fate}",
             thousands(totals.unlabelled as u64)
         );
     }
@@ -179,6 +191,7 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path, config: &PipelineConfi
 fn add_stats(total: &mut KeyframeStats, s: &KeyframeStats) {
     total.points += s.points;
     total.unlabelled += s.unlabelled;
+    total.labelled_by_rule += s.labelled_by_rule;
     total.mesh_samples += s.mesh_samples;
     total.ground_samples += s.ground_samples;
     total.refined_voxels += s.refined_voxels;

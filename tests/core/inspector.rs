@@ -18,7 +18,7 @@ fn bundled_sample() -> PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(BUNDLED_SAMPLE)
 }
 
-fn inspector(path: PathBuf) -> Harness<'static, Inspector> {
+pub fn inspector(path: PathBuf) -> Harness<'static, Inspector> {
     Harness::builder()
         .with_size(egui::vec2(1400.0, 900.0))
         .wgpu()
@@ -26,7 +26,7 @@ fn inspector(path: PathBuf) -> Harness<'static, Inspector> {
 }
 
 /// Steps the UI until `done` holds (the loader works on its own thread).
-fn wait_for(h: &mut Harness<'_, Inspector>, what: &str, done: impl Fn(&Inspector) -> bool) {
+pub fn wait_for(h: &mut Harness<'_, Inspector>, what: &str, done: impl Fn(&Inspector) -> bool) {
     let start = Instant::now();
     while !done(h.state()) {
         assert!(
@@ -39,7 +39,7 @@ fn wait_for(h: &mut Harness<'_, Inspector>, what: &str, done: impl Fn(&Inspector
     h.step();
 }
 
-fn loaded(index: usize) -> impl Fn(&Inspector) -> bool {
+pub fn loaded(index: usize) -> impl Fn(&Inspector) -> bool {
     move |s: &Inspector| !s.is_loading() && s.frame().is_some_and(|f| f.index == index)
 }
 

@@ -82,3 +82,99 @@ fn a_chain_cut_between_keyframes_and_absent_sweep_files_are_tolerated() {
     }
     assert_eq!(seq.notes.len(), 1, "{:?}", seq.notes);
 }
+
+/// Share of the keyframe's own in-grid LiDAR returns (ego body excluded) that lie in occupied
+/// voxels of `label`, and the share of the ego's lane (columns within 1.6 m of its axis, 2-8 m
+/// behind the rear axle and 4-10 m ahead of it) with an occupied voxel in the lowest three
+/// layers (z below 0.2 m: the road).
+fn own_returns_and_road(
+    sweep: &occ3d_core::scene::Sweep,
+    label: &occ3d_core::OccLabel,
+) -> (f64, f64) {
+    let split = occ3d_core::pipeline::config::SplitConfig::default();
+    let in_ego = |p: glam::DVec3| {
+        (0..3).all(|a| p[a] >= split.ego_box_min[a] && p[a] <= split.ego_box_max[a])
+    };
+    let free = label.taxonomy().free_id();
+    let (mut inside, mut occupied) = (0usize, 0usize);
+    for p in sweep.load_points().unwrap() {
+        let ego = sweep
+            .sensor_to_ego
+            .transform_point(glam::Vec3::from(p.xyz).as_dvec3());
+        let Some(ijk) = label.grid.voxel_of(ego) else {
+            continue;
+        };
+        if in_ego(ego) {
+            continue;
+        }
+        inside += 1;
+        occupied += usize::from(label.semantics.as_slice()[label.grid.flat(ijk)] != free);
+    }
+    let (mut ring, mut road) = (0usize, 0usize);
+    let [nx, ny, _] = label.grid.dims;
+    for i in 0..nx {
+        for j in 0..ny {
+            let c = label.grid.voxel_center([i, j, 0]);
+            let along = (-8.0..=-2.0).contains(&c.x) || (4.0..=10.0).contains(&c.x);
+            if !along || c.y.abs() > 1.6 {
+                continue;
+            }
+            ring += 1;
+            road += usize::from((0..3).any(|k| label.semantics.get([i, j, k]) != free));
+        }
+    }
+    (
+        occupied as f64 / inside.max(1) as f64,
+        road as f64 / ring.max(1) as f64,
+    )
+}
+
+#[test]
+fn generate_on_the_real_extract_keeps_the_static_world() {
+    let Some(root) = real_extract() else { return };
+    let out = temp_dir("real-generate");
+    let run = crate::common::studio(&[
+        "generate",
+        root.to_str().unwrap(),
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("labelled driveable_surface / manmade"),
+        "{stderr}"
+    );
+    let record = occ3d_core::pipeline::output::GenerationRecord::load(out.path()).unwrap();
+    let seq = NuScenes::open(&root, None)
+        .unwrap()
+        .sequence("scene-0523")
+        .unwrap();
+    assert_eq!(record.keyframes.len(), 6);
+    for kf in &seq.keyframes {
+        let stats = &record.keyframes[&kf.token];
+        assert!(
+            stats.unlabelled > 0 && stats.labelled_by_rule == stats.unlabelled,
+            "{stats:?}"
+        );
+        let label = occ3d_core::io::load_label(occ3d_core::pipeline::output::label_path(
+            out.path(),
+            "scene-0523",
+            &kf.token,
+        ))
+        .unwrap();
+        let (own, road) = own_returns_and_road(&seq.sweeps[kf.lidar], &label);
+        eprintln!(
+            "{}: {:.1}% of own in-grid returns in occupied voxels, {:.1}% of the ego lane's road occupied",
+            kf.token,
+            100.0 * own,
+            100.0 * road
+        );
+        assert!(own >= 0.95, "keyframe {}: {own}", kf.token);
+        assert!(
+            road >= 0.95,
+            "keyframe {}: road of the ego lane {road}",
+            kf.token
+        );
+    }
+}

@@ -32,6 +32,23 @@ pub fn show(app: &Inspector, ui: &mut egui::Ui) {
                         thousands(f.stats.lidar_observed()),
                         thousands(f.stats.camera_observed())
                     ));
+                    if let Some(n) = app
+                        .source
+                        .as_ref()
+                        .and_then(|s| s.labelled_by_rule(&f.frame))
+                    {
+                        ui.separator();
+                        ui.colored_label(
+                            egui::Color32::from_rgb(230, 160, 40),
+                            "static labels by rule",
+                        )
+                        .on_hover_text(format!(
+                            "{} static points had no labelled neighbour (no lidarseg, or far \
+                                 sweeps) and were labelled by height above the ground \
+                                 (generation.json, unlabelled.rule)",
+                            thousands(n as u64)
+                        ));
+                    }
                     ui.separator();
                     if app.is_dirty() {
                         ui.colored_label(egui::Color32::from_rgb(230, 160, 40), "unsaved changes");

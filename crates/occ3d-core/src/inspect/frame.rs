@@ -203,7 +203,12 @@ impl Source {
         let Some((seq, kf)) = self.keyframe(frame) else {
             return Ok(Vec::new());
         };
-        let single = single_frame_points(seq, kf, &SplitConfig::default())?;
+        // The split the labels were generated with, as `check` uses.
+        let split = self
+            .generation
+            .as_ref()
+            .map_or_else(SplitConfig::default, |g| g.config.split);
+        let single = single_frame_points(seq, kf, &split)?;
         let labels = Labels3d::Voxels {
             grid: &label.grid,
             semantics: &label.semantics,

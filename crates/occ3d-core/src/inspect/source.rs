@@ -12,6 +12,10 @@ use crate::release::{Annotations, find_gt_frames, index_predictions};
 use crate::scene::Sequence;
 use crate::scene::nuscenes::NuScenes;
 
+/// The share of a keyframe's points labelled by the unlabelled-points rule from which the
+/// inspector says that its static labels come from the rule (a few far sweep points do not).
+pub const RULE_LABELLED_NOTICE: f64 = 0.1;
+
 /// What kind of thing was opened.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SourceKind {
@@ -49,6 +53,9 @@ pub struct Source {
     pub sequences: BTreeMap<String, Sequence>,
     /// The nuScenes-layout root of a generated root.
     pub scene_root: Option<PathBuf>,
+    /// A generated root's `generation.json`: the configuration (which `check` uses too) and what
+    /// each keyframe's stages did.
+    pub generation: Option<GenerationRecord>,
     /// Prediction files by token, once a prediction folder is opened.
     pub predictions: BTreeMap<String, PathBuf>,
 }
@@ -66,6 +73,7 @@ impl Source {
             annotations: None,
             sequences: BTreeMap::new(),
             scene_root: None,
+            generation: None,
             predictions: BTreeMap::new(),
         };
         let gt = find_gt_frames(path)?;
@@ -101,6 +109,7 @@ impl Source {
             }
             source.kind = SourceKind::Generated;
             source.scene_root = Some(scene_root);
+            source.generation = Some(record);
         }
         source.sort_by_time();
         Ok(source)
@@ -129,6 +138,16 @@ impl Source {
             .collect();
         keyed.sort_by(|a, b| (&a.0, a.1, &a.2.token).cmp(&(&b.0, b.1, &b.2.token)));
         self.frames = keyed.into_iter().map(|(_, _, f)| f).collect();
+    }
+
+    /// The share of `frame`'s aggregated points that had no labelled neighbour and got their
+    /// class from the pipeline's unlabelled-points rule, when it is at least
+    /// [`RULE_LABELLED_NOTICE`] (a generated root records the counts per keyframe). On data
+    /// without lidarseg it is most of the static world.
+    pub fn labelled_by_rule(&self, frame: &FrameRef) -> Option<f64> {
+        let stats = self.generation.as_ref()?.keyframes.get(&frame.token)?;
+        let share = stats.labelled_by_rule as f64 / stats.points.max(1) as f64;
+        Some(share).filter(|&s| s >= RULE_LABELLED_NOTICE)
     }
 
     /// Scene names in frame order.

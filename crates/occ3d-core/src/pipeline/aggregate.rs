@@ -8,9 +8,11 @@
 
 use glam::Vec3;
 
+use super::config::UnlabelledConfig;
 use super::config::{AggregationConfig, KnnConfig};
 use super::knn::assign_labels;
 use super::split::{SplitScene, UNLABELLED};
+use super::unlabelled::{HeightClasses, label_unlabelled};
 use crate::error::{Error, Result};
 use crate::geometry::Pose;
 use crate::scene::Sequence;
@@ -110,9 +112,18 @@ pub fn instance_clouds(scene: &SplitScene, knn: &KnnConfig) -> InstanceClouds {
     InstanceClouds { per_instance }
 }
 
-/// The aggregated cloud of keyframe `kf` in its ego frame, every point labelled (points that
-/// KNN could not label are dropped; their count is returned too). Fails when a sweep of its
-/// window could not be read.
+/// Points of an aggregated cloud that KNN could not label, and what stage 3b made of them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Unlabelled {
+    /// Static points with no labelled neighbour within `knn.max_distance`.
+    pub knn_missed: usize,
+    /// Of those, labelled by the `unlabelled` rule (the rest were dropped).
+    pub by_rule: usize,
+}
+
+/// The aggregated cloud of keyframe `kf` in its ego frame, every point labelled: static points
+/// KNN could not label go through stage 3b (`unlabelled`), which labels them or drops them.
+/// Fails when a sweep of its window could not be read.
 pub fn aggregate_keyframe(
     seq: &Sequence,
     scene: &SplitScene,
@@ -120,7 +131,8 @@ pub fn aggregate_keyframe(
     kf: usize,
     config: &AggregationConfig,
     knn: &KnnConfig,
-) -> Result<(Cloud, usize)> {
+    fallback: (&UnlabelledConfig, HeightClasses),
+) -> Result<(Cloud, Unlabelled)> {
     let keyframe = &seq.keyframes[kf];
     let own = keyframe.lidar;
     let to_ego = seq.sweeps[own]
@@ -148,7 +160,8 @@ pub fn aggregate_keyframe(
             );
         }
     }
-    let unlabelled = assign_labels(&cloud.points, &mut cloud.labels, knn.k, knn.max_distance);
+    let knn_missed = assign_labels(&cloud.points, &mut cloud.labels, knn.k, knn.max_distance);
+    let by_rule = label_unlabelled(&cloud.points, &mut cloud.labels, fallback.0, fallback.1);
     let ego_inv = seq.sweeps[own].ego_to_global.inverse();
     for b in &keyframe.boxes {
         let Some(i) = scene
@@ -182,9 +195,15 @@ pub fn aggregate_keyframe(
             );
         }
     }
-    if unlabelled > 0 {
+    if by_rule < knn_missed {
         let labels = cloud.labels.clone();
         cloud.retain(|i| labels[i] != UNLABELLED);
     }
-    Ok((cloud, unlabelled))
+    Ok((
+        cloud,
+        Unlabelled {
+            knn_missed,
+            by_rule,
+        },
+    ))
 }

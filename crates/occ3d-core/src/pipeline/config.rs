@@ -22,6 +22,8 @@ pub struct PipelineConfig {
     pub aggregation: AggregationConfig,
     /// Stage 3: KNN label assignment (also labels the mesh samples of stage 4).
     pub knn: KnnConfig,
+    /// Stage 3b: what becomes of static points KNN could not label.
+    pub unlabelled: UnlabelledConfig,
     /// Stage 4: TSDF mesh of non-ground classes.
     pub mesh: MeshConfig,
     /// Stage 4: local surfaces of the ground classes.
@@ -117,7 +119,7 @@ pub struct KnnConfig {
     /// Neighbours that vote.
     pub k: usize,
     /// Neighbours farther than this (metres) do not vote; a point with no voter stays
-    /// unlabelled and is dropped.
+    /// unlabelled for stage 3b (`unlabelled`).
     pub max_distance: f64,
 }
 
@@ -126,6 +128,47 @@ impl Default for KnnConfig {
         KnnConfig {
             k: 5,
             max_distance: 1.0,
+        }
+    }
+}
+
+/// What stage 3b does with static points no labelled neighbour reaches.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UnlabelledRule {
+    /// Label them by their height above the local ground.
+    HeightSplit,
+    /// Drop them (their count is still reported).
+    Drop,
+}
+
+/// Stage 3b parameters (see `pipeline/unlabelled.rs`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct UnlabelledConfig {
+    /// The rule.
+    pub rule: UnlabelledRule,
+    /// Class of points near the ground.
+    pub ground_class: String,
+    /// Class of the other points.
+    pub other_class: String,
+    /// Side of the square ground cells, metres.
+    pub cell_size: f64,
+    /// The quantile of a cell's point heights taken as its ground.
+    pub ground_quantile: f64,
+    /// Points at most this far above their cell's ground are ground, metres.
+    pub ground_height: f64,
+}
+
+impl Default for UnlabelledConfig {
+    fn default() -> Self {
+        UnlabelledConfig {
+            rule: UnlabelledRule::HeightSplit,
+            ground_class: "driveable_surface".into(),
+            other_class: "manmade".into(),
+            cell_size: 2.0,
+            ground_quantile: 0.05,
+            ground_height: 0.3,
         }
     }
 }
@@ -299,6 +342,7 @@ impl PipelineConfig {
             ("ground.cell_size", self.ground.cell_size),
             ("ground.radius", self.ground.radius),
             ("knn.max_distance", self.knn.max_distance),
+            ("unlabelled.cell_size", self.unlabelled.cell_size),
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
@@ -317,6 +361,13 @@ impl PipelineConfig {
             if v == 0 {
                 return Err(Error::Invalid(format!("{name} must be at least 1")));
             }
+        }
+        let u = &self.unlabelled;
+        if !((0.0..=1.0).contains(&u.ground_quantile) && u.ground_height >= 0.0) {
+            return Err(Error::Invalid(
+                "unlabelled.ground_quantile must be in [0, 1] and unlabelled.ground_height >= 0"
+                    .into(),
+            ));
         }
         if !(self.split.box_margin >= 0.0 && self.split.box_extrapolation_s >= 0.0) {
             return Err(Error::Invalid(

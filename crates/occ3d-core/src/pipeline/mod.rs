@@ -3,7 +3,8 @@
 //!
 //! 1. [`split`]: dynamic/static split by (interpolated, enlarged) boxes, ego points removed;
 //! 2. [`aggregate`]: multi-frame aggregation into one cloud per keyframe;
-//! 3. [`knn`]: KNN label assignment of unlabelled points;
+//! 3. [`knn`]: KNN label assignment of unlabelled points, then [`unlabelled`]: a height rule
+//!    for the static points no labelled neighbour reaches (no lidarseg, far sweeps);
 //! 4. [`tsdf`] + [`surface`] (non-ground mesh) and [`ground`] (fitted ground), sampled densely
 //!    and labelled by KNN;
 //! 5. [`voxelize`]: onto the target grid, with the LiDAR visibility of stage 6;
@@ -24,6 +25,7 @@ pub mod split;
 pub mod surface;
 pub mod timings;
 pub mod tsdf;
+pub mod unlabelled;
 pub mod voxelize;
 
 use std::path::Path;
@@ -66,12 +68,14 @@ pub struct KeyframeResult {
 }
 
 /// Counts of one keyframe's stages.
-#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct KeyframeStats {
     /// Points in the aggregated cloud.
     pub points: usize,
-    /// Points KNN could not label (dropped).
+    /// Static points KNN could not label.
     pub unlabelled: usize,
+    /// Of those, labelled by the `unlabelled` height rule (the others were dropped).
+    pub labelled_by_rule: usize,
     /// TSDF bricks allocated.
     pub tsdf_bricks: usize,
     /// Mesh quads.
@@ -115,6 +119,10 @@ pub fn generate_keyframe(
     let grid = config.grid.spec()?;
     let taxonomy = Flavour::Nuscenes.taxonomy();
     let seq = prep.seq;
+    let fallback = (
+        &config.unlabelled,
+        unlabelled::HeightClasses::of(&config.unlabelled, taxonomy)?,
+    );
     let (cloud, unlabelled) = timings.time("2 aggregate", || {
         aggregate::aggregate_keyframe(
             seq,
@@ -123,6 +131,7 @@ pub fn generate_keyframe(
             kf,
             &config.aggregation,
             &config.knn,
+            fallback,
         )
     })?;
     if cloud.is_empty() {
@@ -133,7 +142,8 @@ pub fn generate_keyframe(
     }
     let mut stats = KeyframeStats {
         points: cloud.len(),
-        unlabelled,
+        unlabelled: unlabelled.knn_missed,
+        labelled_by_rule: unlabelled.by_rule,
         ..KeyframeStats::default()
     };
     let (mut samples, mut sample_labels) = (Vec::new(), Vec::new());

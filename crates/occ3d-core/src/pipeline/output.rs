@@ -6,6 +6,7 @@
 use std::collections::BTreeMap;
 use std::path::{Component, Path, PathBuf};
 
+use super::KeyframeStats;
 use super::config::PipelineConfig;
 use crate::error::{Error, Result};
 use crate::geometry::Pose;
@@ -23,6 +24,10 @@ pub struct GenerationRecord {
     pub version: Option<String>,
     /// The configuration used.
     pub config: PipelineConfig,
+    /// What each stage did on each keyframe written, by sample token (among others, how many
+    /// static points had no labelled neighbour and were labelled by the `unlabelled` rule).
+    #[serde(default)]
+    pub keyframes: BTreeMap<String, KeyframeStats>,
 }
 
 impl GenerationRecord {

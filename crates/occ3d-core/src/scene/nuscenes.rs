@@ -103,8 +103,8 @@ impl NuScenes {
         }
         if lidarseg.is_empty() {
             warnings.push(format!(
-                "{}: no lidarseg labels; static points without a labelled neighbour are \
-                 dropped by the KNN stage (generate reports how many)",
+                "{}: no lidarseg labels; static points get their classes from the pipeline's \
+                 unlabelled-points rule (generate reports how many)",
                 dir.join("lidarseg.json").display()
             ));
         }
