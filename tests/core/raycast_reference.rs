@@ -181,3 +181,46 @@ fn occ3d_grid_long_rays() {
         }
     }
 }
+
+#[test]
+fn nearly_axis_aligned_segments_are_traversed_whole() {
+    // Direction components of 1e-12 to 1e-17 of the length (cos 90 deg is 6e-17 in f64): the
+    // segment crosses many voxels along its main axis and must not be dropped.
+    // Starts inside the grid, half of them on an inner voxel face across the main axis. The
+    // minor axes stay clear of faces: a ray drifting along a face by 1e-15 is on one side or
+    // the other by an ulp, which metric and voxel coordinates round differently.
+    let g = grid();
+    let mut r = Rng::new(15);
+    let tiny = [1e-12, 1e-13, 1e-15, 6.123e-17, 1e-17];
+    for n in 0..600 {
+        let main = r.below(3) as usize;
+        let a = DVec3::from_array(std::array::from_fn(|k| {
+            let cells = r.range(0.5, g.dims[k] as f64 - 0.5);
+            let cells = match (k == main, n % 2 == 0) {
+                (true, true) => cells.round(),
+                (false, _) => cells.floor() + r.range(0.01, 0.99),
+                _ => cells,
+            };
+            g.min[k] + cells * g.voxel_size[k]
+        }));
+        let len = r.range(-8.0, 8.0);
+        let mut d = DVec3::ZERO;
+        d[main] = len;
+        for k in (0..3).filter(|&k| k != main) {
+            if r.f64() < 0.7 {
+                let sign = if r.f64() < 0.5 { -1.0 } else { 1.0 };
+                d[k] = sign * tiny[r.below(tiny.len() as u64) as usize] * len.abs();
+            }
+        }
+        check(&g, a, a + d);
+    }
+    // A pole straight along +y from the origin of the Occ3D grid, as RayIoU casts at 90 deg.
+    let g = GridSpec::OCC3D_NUSCENES;
+    let theta = std::f64::consts::FRAC_PI_2;
+    let dir = DVec3::new(theta.cos(), theta.sin(), 0.0);
+    assert!(dir.x != 0.0 && dir.x.abs() < 1e-16);
+    let origin = DVec3::new(0.0, 0.0, 1.0);
+    let got: Vec<_> = VoxelRay::new(&g, origin, origin + dir * 100.0).collect();
+    assert_eq!(got.len(), 100, "from the centre to the +y face: 100 voxels");
+    assert!(got.iter().all(|v| v.ijk[0] == 100 && v.ijk[2] == 5));
+}

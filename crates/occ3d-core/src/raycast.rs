@@ -94,17 +94,25 @@ impl VoxelRay {
         let mut remaining = [0usize; 3];
         let mut t_max = [f64::INFINITY; 3];
         let mut t_delta = [f64::INFINITY; 3];
+        // The in-grid part is nudged inwards by EPS voxel lengths along the ray, at both ends.
+        // Nudging each axis by EPS instead would invert an axis that the ray crosses by less
+        // than 2 EPS (a direction component of 1e-12, or the 6e-17 of cos 90 deg) and lose a
+        // ray that crosses hundreds of voxels along another axis.
+        let (t_start, t_stop) = (t0, t1);
+        let length = d.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if length > 0.0 {
+            let nudge = EPS / length;
+            if t1 - t0 < 2.0 * nudge {
+                // Less than 2 EPS of the segment inside the grid: it only touches a face.
+                return empty;
+            }
+            t0 += nudge;
+            t1 -= nudge;
+        }
+        let ends: [(f64, f64); 3] = std::array::from_fn(|k| (s[k] + t0 * d[k], s[k] + t1 * d[k]));
         for k in 0..3 {
             let hi = dims[k] as f64 - 1.0;
-            let (mut a, mut b) = (s[k] + t0 * d[k], s[k] + t1 * d[k]);
-            if d[k] != 0.0 {
-                a += step[k] as f64 * EPS;
-                b -= step[k] as f64 * EPS;
-                // Less than 2 EPS of the segment inside the grid: it only touches a face.
-                if (b - a) * (step[k] as f64) < 0.0 {
-                    return empty;
-                }
-            }
+            let (a, b) = ends[k];
             let first = a.floor().clamp(0.0, hi);
             let last = b.floor().clamp(0.0, hi);
             cur[k] = first as usize;
@@ -125,8 +133,8 @@ impl VoxelRay {
             t_max,
             t_delta,
             remaining,
-            t: t0,
-            t_end: t1,
+            t: t_start,
+            t_end: t_stop,
             done: false,
         }
     }
