@@ -9,6 +9,7 @@ mod generate;
 mod info;
 mod quality_table;
 mod render;
+mod scene;
 mod synth;
 mod view;
 
@@ -35,6 +36,7 @@ enum Command {
     Ablate(ablate::AblateArgs),
     View(view::ViewArgs),
     ApplyEdits(apply_edits::ApplyEditsArgs),
+    Scene(scene::SceneArgs),
 }
 
 /// Parses the arguments and runs the subcommand.
@@ -53,6 +55,7 @@ pub fn run() -> ExitCode {
         Command::Ablate(a) => ablate::run(a),
         Command::View(a) => view::run(a),
         Command::ApplyEdits(a) => apply_edits::run(a),
+        Command::Scene(a) => scene::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

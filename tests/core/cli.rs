@@ -61,7 +61,19 @@ fn eval_prints_the_official_table_and_json() {
 
 #[test]
 fn every_subcommand_has_help() {
-    for sub in ["info", "eval", "synth", "render"] {
+    let every = [
+        "info",
+        "eval",
+        "synth",
+        "render",
+        "generate",
+        "check",
+        "ablate",
+        "view",
+        "apply-edits",
+        "scene",
+    ];
+    for sub in every {
         let out = studio(&[sub, "--help"]);
         assert!(out.status.success());
         let text = String::from_utf8(out.stdout).unwrap();

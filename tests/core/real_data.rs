@@ -178,3 +178,86 @@ fn generate_on_the_real_extract_keeps_the_static_world() {
         );
     }
 }
+
+/// The rows of table `name` of the folder `dir`.
+fn table(dir: &std::path::Path, name: &str) -> Vec<serde_json::Value> {
+    serde_json::from_str(&std::fs::read_to_string(dir.join(format!("{name}.json"))).unwrap())
+        .unwrap()
+}
+
+#[test]
+fn scene_describes_the_real_extract_as_its_tables_say() {
+    let Some(root) = real_extract() else { return };
+    let out = crate::common::studio_ok(&["scene", root.to_str().unwrap(), "--json"]);
+    let got: serde_json::Value = serde_json::from_str(&out).unwrap();
+    // Independent counts straight from the JSON tables.
+    let dir = root.join("v1.0-mini-extract");
+    let sensors = table(&dir, "sensor");
+    let channel_of_sensor = |token: &serde_json::Value| {
+        sensors.iter().find(|s| &s["token"] == token).unwrap()["channel"].clone()
+    };
+    let calibrated = table(&dir, "calibrated_sensor");
+    let channel = |sd: &serde_json::Value| {
+        let cs = calibrated
+            .iter()
+            .find(|c| c["token"] == sd["calibrated_sensor_token"])
+            .unwrap();
+        channel_of_sensor(&cs["sensor_token"])
+    };
+    let sample_data = table(&dir, "sample_data");
+    let lidar: Vec<&serde_json::Value> = sample_data
+        .iter()
+        .filter(|sd| channel(sd) == "LIDAR_TOP")
+        .collect();
+    let present = lidar
+        .iter()
+        .filter(|sd| root.join(sd["filename"].as_str().unwrap()).is_file())
+        .count();
+    let scene = &got["scenes"][0];
+    assert_eq!(scene["name"], "scene-0523");
+    assert_eq!(scene["keyframes"], table(&dir, "sample").len());
+    assert_eq!(scene["lidar_rows_listed"], lidar.len());
+    assert_eq!(scene["lidar_files_present"], present);
+    let boxes: u64 = scene["boxes"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|v| v.as_u64().unwrap())
+        .sum();
+    assert_eq!(boxes as usize, table(&dir, "sample_annotation").len());
+    assert_eq!(got["lidarseg"], false);
+    assert_eq!(got["missing_tables"].as_array().unwrap().len(), 4);
+    let cameras = scene["cameras"].as_array().unwrap();
+    assert_eq!(cameras.len(), 6);
+    for c in cameras {
+        assert_eq!(c["resolution"], serde_json::json!([1600, 900]));
+        assert_eq!(
+            (c["images_present"].as_u64(), c["masks"].as_u64()),
+            (Some(6), Some(0))
+        );
+    }
+    let plan = got["plan"].to_string();
+    assert!(
+        plan.contains("keyframe-only") && plan.contains("no lidarseg"),
+        "{plan}"
+    );
+}
+
+#[test]
+fn scene_on_the_bundled_synthetic_scene_finds_nothing_missing() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes/synth-0001");
+    let out = crate::common::studio_ok(&["scene", root.to_str().unwrap(), "--json"]);
+    let got: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(got["plan"], serde_json::json!([]), "{out}");
+    assert_eq!(got["lidarseg"], true);
+    let scene = &got["scenes"][0];
+    assert_eq!(scene["keyframes"], 4);
+    assert_eq!(scene["keyframes_with_lidarseg"], 4);
+    assert_eq!(scene["lidar_rows_listed"], scene["lidar_files_present"]);
+    for c in scene["cameras"].as_array().unwrap() {
+        assert_eq!(c["masks"], 4, "{c}");
+    }
+    // Text output too.
+    let text = crate::common::studio_ok(&["scene", root.to_str().unwrap()]);
+    assert!(text.contains("generate: nothing missing"), "{text}");
+}

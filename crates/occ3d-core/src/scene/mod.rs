@@ -2,6 +2,7 @@
 //! lidarseg labels, annotated boxes and the six cameras, as read from the nuScenes v1.0 layout.
 //! Point files load lazily.
 
+pub mod describe;
 pub mod nuscenes;
 pub mod points;
 pub mod tables;
@@ -146,6 +147,9 @@ pub struct Sequence {
     pub keyframes: Vec<Keyframe>,
     /// Every LiDAR sweep (keyframes' included) in time order.
     pub sweeps: Vec<Sweep>,
+    /// LIDAR_TOP sample_data rows of the scene, including those whose point files are absent
+    /// (and so not in `sweeps`).
+    pub sweeps_listed: usize,
     /// What the reader did about gaps in the data (one line each), for the user to see.
     pub notes: Vec<String>,
 }

@@ -39,6 +39,7 @@ pub struct NuScenes {
     instances: HashMap<String, InstanceRecord>,
     categories: HashMap<String, CategoryRecord>,
     lidarseg: HashMap<String, String>,
+    missing_tables: Vec<String>,
     warnings: Vec<String>,
 }
 
@@ -92,9 +93,11 @@ impl NuScenes {
         // Tables the devkit has but label generation does not use: real extracts often lack
         // them, so each missing one is a warning, not an error.
         let mut warnings = Vec::new();
+        let mut missing_tables = Vec::new();
         for t in OPTIONAL_TABLES {
             let p = dir.join(format!("{t}.json"));
             if !p.is_file() {
+                missing_tables.push(t.to_string());
                 warnings.push(format!(
                     "{}: missing; not needed to generate labels, ignored",
                     p.display()
@@ -125,6 +128,7 @@ impl NuScenes {
             lidarseg,
             root,
             table_dir,
+            missing_tables,
             warnings,
         })
     }
@@ -133,6 +137,21 @@ impl NuScenes {
     /// lidarseg labels.
     pub fn warnings(&self) -> &[String] {
         &self.warnings
+    }
+
+    /// The optional tables (log, attribute, visibility, map) the table folder lacks.
+    pub fn missing_tables(&self) -> &[String] {
+        &self.missing_tables
+    }
+
+    /// Whether any sample_data has lidarseg labels.
+    pub fn has_lidarseg(&self) -> bool {
+        !self.lidarseg.is_empty()
+    }
+
+    /// The table folder (`<root>/v1.0-*`).
+    pub fn table_dir(&self) -> &Path {
+        &self.table_dir
     }
 
     /// The dataset root.
@@ -322,6 +341,7 @@ impl NuScenes {
             token: scene.token.clone(),
             keyframes,
             sweeps,
+            sweeps_listed: listed,
             notes,
         })
     }
