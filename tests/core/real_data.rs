@@ -261,3 +261,104 @@ fn scene_on_the_bundled_synthetic_scene_finds_nothing_missing() {
     let text = crate::common::studio_ok(&["scene", root.to_str().unwrap()]);
     assert!(text.contains("generate: nothing missing"), "{text}");
 }
+
+/// One random corruption of a table row: delete it, or put null, a huge number, a string, an
+/// empty list, a dangling token or a non-JSON NaN into one of its fields.
+fn mutate(r: &mut occ3d_core::rng::Rng, rows: &mut Vec<serde_json::Value>) -> Option<String> {
+    use serde_json::{Value, json};
+    if rows.is_empty() {
+        return None;
+    }
+    let at = r.below(rows.len() as u64) as usize;
+    if r.below(6) == 0 {
+        rows.remove(at);
+        return None;
+    }
+    let row = rows[at].as_object_mut()?;
+    let keys: Vec<String> = row.keys().cloned().collect();
+    let key = &keys[r.below(keys.len() as u64) as usize];
+    let value = match r.below(7) {
+        0 => Value::Null,
+        1 => json!(1e308),
+        2 => json!("not a number"),
+        3 => json!([]),
+        4 => json!("ffffffffffffffffffffffffffffffff"),
+        5 => json!(-1),
+        _ => {
+            // NaN is not JSON: the file becomes unparsable text.
+            row.insert(key.clone(), json!("@NAN@"));
+            return Some("NaN".into());
+        }
+    };
+    row.insert(key.clone(), value);
+    None
+}
+
+#[test]
+fn mutated_tables_give_exit_code_2_with_one_line_or_success_never_a_panic() {
+    let dir = temp_dir("mutated-tables");
+    generate(&small_config(21), dir.path()).unwrap();
+    let tables = dir.path().join("v1.0-mini");
+    let pristine: Vec<(PathBuf, String)> = std::fs::read_dir(&tables)
+        .unwrap()
+        .map(|e| {
+            let p = e.unwrap().path();
+            let text = std::fs::read_to_string(&p).unwrap();
+            (p, text)
+        })
+        .collect();
+    let mut r = occ3d_core::rng::Rng::new(99);
+    let (mut failed, mut passed) = (0, 0);
+    for round in 0..120 {
+        for (p, text) in &pristine {
+            std::fs::write(p, text).unwrap();
+        }
+        // One to three corruptions, in random tables.
+        for _ in 0..1 + r.below(3) {
+            let (path, _) = &pristine[r.below(pristine.len() as u64) as usize];
+            let text = std::fs::read_to_string(path).unwrap();
+            // A table already made unparsable this round stays so.
+            let Ok(mut rows) = serde_json::from_str::<Vec<serde_json::Value>>(&text) else {
+                continue;
+            };
+            let nan = mutate(&mut r, &mut rows);
+            let mut text = serde_json::to_string(&rows).unwrap();
+            if nan.is_some() {
+                text = text.replace("\"@NAN@\"", "NaN");
+            }
+            std::fs::write(path, text).unwrap();
+        }
+        // Every fifth round generates (slower); the others read every sequence.
+        let args: Vec<&str> = if round % 5 == 0 {
+            vec!["generate", dir.path().to_str().unwrap(), "--out"]
+        } else {
+            vec!["scene", dir.path().to_str().unwrap()]
+        };
+        let out_dir = dir.path().join("out");
+        let mut args = args;
+        if round % 5 == 0 {
+            args.push(out_dir.to_str().unwrap());
+        }
+        let out = crate::common::studio(&args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            !stderr.contains("panicked"),
+            "round {round}: a panic: {stderr}"
+        );
+        match out.status.code() {
+            Some(0) => passed += 1,
+            Some(2) => {
+                failed += 1;
+                let errors: Vec<&str> =
+                    stderr.lines().filter(|l| l.starts_with("error:")).collect();
+                assert_eq!(errors.len(), 1, "round {round}: one error line: {stderr}");
+                // `generate` names each failed keyframe on its own line before the summary.
+                let named = errors[0].contains(".json") || stderr.contains("failed:");
+                assert!(named, "round {round}: the error names the file: {stderr}");
+            }
+            other => panic!("round {round}: exit {other:?}: {stderr}"),
+        }
+    }
+    eprintln!("{passed} mutated datasets read, {failed} refused with one line");
+    assert!(passed > 0 && failed > 0, "{passed} passed, {failed} failed");
+}
