@@ -104,6 +104,11 @@ pub fn append_journal<'a>(path: &Path, entries: impl IntoIterator<Item = &'a Ent
 /// dropped when `tolerate_torn_tail` (autosaves), an error otherwise.
 pub fn read_journal_lines(path: &Path, tolerate_torn_tail: bool) -> Result<Vec<Entry>> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    parse_journal(path, &text, tolerate_torn_tail)
+}
+
+/// Parses journal text (`path` names it in messages); see [`read_journal_lines`].
+pub fn parse_journal(path: &Path, text: &str, tolerate_torn_tail: bool) -> Result<Vec<Entry>> {
     let torn = !text.is_empty() && !text.ends_with('\n');
     let lines: Vec<&str> = text.lines().collect();
     let mut entries = Vec::with_capacity(lines.len());

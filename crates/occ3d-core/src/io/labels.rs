@@ -79,7 +79,12 @@ impl LabelFile {
                 "folder holds neither labels.npz nor semantics.npz, mask_lidar.npz and mask_camera.npz",
             ));
         }
-        let npz = NpzReader::open(path)?;
+        LabelFile::from_npz(path, NpzReader::open(path)?)
+    }
+
+    /// A label file over an opened archive (`path` names it in messages and locates the other
+    /// files of the three-file form).
+    pub fn from_npz(path: &Path, npz: NpzReader) -> Result<LabelFile> {
         let flavour = if npz.contains("semantics") {
             Flavour::Nuscenes
         } else if npz.contains("voxel_label") {

@@ -320,11 +320,17 @@ impl PipelineConfig {
     /// Reads a `.json` or `.toml` file; unknown keys and bad values name the file.
     pub fn load(path: &Path) -> Result<PipelineConfig> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        PipelineConfig::parse(path, &text)
+    }
+
+    /// Parses configuration text, TOML when `path` ends in `.toml`, JSON otherwise (`path`
+    /// names it in messages).
+    pub fn parse(path: &Path, text: &str) -> Result<PipelineConfig> {
         let is_toml = path.extension().is_some_and(|e| e == "toml");
         let config: PipelineConfig = if is_toml {
-            toml::from_str(&text).map_err(|e| Error::bad_file(path, e.to_string()))?
+            toml::from_str(text).map_err(|e| Error::bad_file(path, e.to_string()))?
         } else {
-            serde_json::from_str(&text).map_err(|e| Error::bad_file(path, e.to_string()))?
+            serde_json::from_str(text).map_err(|e| Error::bad_file(path, e.to_string()))?
         };
         config
             .validate()

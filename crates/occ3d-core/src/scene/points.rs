@@ -23,6 +23,11 @@ pub struct LidarPoint {
 /// Reads a `.pcd.bin`; fails on a size not divisible by 20 bytes or non-finite coordinates.
 pub fn read_points(path: &Path) -> Result<Vec<LidarPoint>> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    parse_points(path, &bytes)
+}
+
+/// Parses the bytes of a `.pcd.bin` (`path` names it in messages).
+pub fn parse_points(path: &Path, bytes: &[u8]) -> Result<Vec<LidarPoint>> {
     if !bytes.len().is_multiple_of(POINT_BYTES) {
         return Err(Error::bad_file(
             path,
