@@ -82,9 +82,7 @@ fn parse_pair<T: std::str::FromStr>(s: &str, sep: char, what: &str) -> Result<(T
 }
 
 fn load_rgba(path: &Path, w: u32, h: u32) -> Result<Vec<u8>> {
-    let img = image::open(path)
-        .map_err(|e| Error::bad_file(path, format!("cannot read the camera image: {e}")))?;
-    let img = img.to_rgba8();
+    let img = occ3d_core::io::image::decode_image(path, "camera image")?.to_rgba8();
     if img.dimensions() != (w, h) {
         return Err(Error::bad_file(
             path,

@@ -374,3 +374,37 @@ fn lying_and_bomb_archives_fail_fast_without_allocating_what_they_claim() {
         start.elapsed()
     );
 }
+
+#[test]
+fn images_whose_headers_claim_huge_sizes_fail_at_the_header() {
+    let dir = temp_dir("hostile-image");
+    // A real 16x16 JPEG whose frame header (SOF0) then claims 60000 x 60000 pixels.
+    let img = image::RgbImage::from_pixel(16, 16, image::Rgb([90, 120, 200]));
+    let mut jpeg = Vec::new();
+    img.write_to(
+        &mut std::io::Cursor::new(&mut jpeg),
+        image::ImageFormat::Jpeg,
+    )
+    .unwrap();
+    let sof = jpeg.windows(2).position(|w| w == [0xFF, 0xC0]).unwrap();
+    jpeg[sof + 5..sof + 7].copy_from_slice(&60000u16.to_be_bytes());
+    jpeg[sof + 7..sof + 9].copy_from_slice(&60000u16.to_be_bytes());
+    let path = dir.path().join("huge.jpg");
+    std::fs::write(&path, &jpeg).unwrap();
+    let start = std::time::Instant::now();
+    let e = occ3d_core::io::image::decode_image(&path, "camera image")
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(start.elapsed() < std::time::Duration::from_secs(1));
+    assert!(
+        e.contains("huge.jpg") && e.contains("camera image") && e.contains("limit"),
+        "{e}"
+    );
+    // The same file with its true size decodes.
+    jpeg[sof + 5..sof + 7].copy_from_slice(&16u16.to_be_bytes());
+    jpeg[sof + 7..sof + 9].copy_from_slice(&16u16.to_be_bytes());
+    std::fs::write(&path, &jpeg).unwrap();
+    let ok = occ3d_core::io::image::decode_image(&path, "camera image").unwrap();
+    assert_eq!((ok.width(), ok.height()), (16, 16));
+}

@@ -83,9 +83,7 @@ impl Rgba {
 
 /// Decodes an image file as RGBA.
 pub fn read_image(path: &Path) -> Result<Rgba> {
-    let img = image::open(path)
-        .map_err(|e| Error::bad_file(path, format!("not a readable image: {e}")))?
-        .to_rgba8();
+    let img = crate::io::image::decode_image(path, "image")?.to_rgba8();
     Ok(Rgba {
         width: img.width(),
         height: img.height(),

@@ -1,5 +1,7 @@
-//! File formats: `.npy` arrays, `.npz` archives and the Occ3D label files built on them.
+//! File formats: `.npy` arrays, `.npz` archives and the Occ3D label files built on them, and
+//! bounded decoding of camera images and masks.
 
+pub mod image;
 pub mod labels;
 pub mod npy;
 pub mod npz;

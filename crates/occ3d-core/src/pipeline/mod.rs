@@ -316,8 +316,7 @@ pub fn masked_cameras(
 
 /// Reads a 2D semantic mask PNG (8-bit grey, Occ3D ids, 255 = no label) of `camera`'s size.
 pub fn load_mask(path: &Path, camera: &PinholeCamera) -> Result<Vec<u8>> {
-    let img = image::open(path)
-        .map_err(|e| Error::bad_file(path, format!("not a readable 2D mask image: {e}")))?;
+    let img = crate::io::image::decode_image(path, "2D mask image")?;
     if (img.width(), img.height()) != (camera.width, camera.height) {
         return Err(Error::bad_file(
             path,
