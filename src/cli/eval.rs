@@ -33,7 +33,13 @@ pub struct EvalArgs {
     #[arg(long)]
     pub allow_missing: bool,
     /// Also compute RayIoU at 1, 2 and 4 m (SparseOcc's ray-based metric).
-    #[arg(long)]
+    ///
+    /// Rays (39 pitches x 360 azimuths) start from up to 8 keyframe LiDAR positions of the
+    /// frame's scene that lie within 39 m, taken from `annotations.json` in or above GT: each
+    /// keyframe's own calibrated LiDAR when the file records it (this project's releases do),
+    /// else the nuScenes LIDAR_TOP calibration (0.986, 0, 1.840) m in that keyframe's ego frame.
+    /// Without `annotations.json` every frame gets that one fixed origin in its own ego frame.
+    #[arg(long, verbatim_doc_comment)]
     pub rayiou: bool,
     /// Write the full-precision report (per-class IoU, confusion matrix) as JSON here.
     #[arg(long)]

@@ -57,6 +57,10 @@ pub struct FrameRecord {
     /// Cameras by sample-data token.
     #[serde(default)]
     pub camera_sensor: BTreeMap<String, CameraRecord>,
+    /// The keyframe's calibrated LIDAR_TOP -> ego, when the writer knew it (this project writes
+    /// it; the official release does not carry it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lidar_extrinsic: Option<PoseRecord>,
 }
 
 /// `annotations.json`.
@@ -89,9 +93,14 @@ impl Annotations {
             .map(|(s, _)| s.as_str())
     }
 
-    /// Positions of the scene's keyframe LiDARs in the ego frame of `token`, in time order; the
-    /// LiDAR sits at `lidar_in_ego` in every ego frame.
-    pub fn keyframe_lidar_origins(&self, token: &str, lidar_in_ego: DVec3) -> Option<Vec<DVec3>> {
+    /// Positions of the scene's keyframe LiDARs in the ego frame of `token`, in time order. Each
+    /// keyframe's LiDAR sits at its own `lidar_extrinsic` translation when recorded, else at
+    /// `default_lidar_in_ego`.
+    pub fn keyframe_lidar_origins(
+        &self,
+        token: &str,
+        default_lidar_in_ego: DVec3,
+    ) -> Option<Vec<DVec3>> {
         let scene = self.scene_infos.get(self.scene_of(token)?)?;
         let to_current = scene.get(token)?.ego_pose.pose().inverse();
         let mut frames: Vec<&FrameRecord> = scene.values().collect();
@@ -100,7 +109,10 @@ impl Annotations {
             frames
                 .iter()
                 .map(|f| {
-                    to_current.transform_point(f.ego_pose.pose().transform_point(lidar_in_ego))
+                    let lidar = f
+                        .lidar_extrinsic
+                        .map_or(default_lidar_in_ego, |e| DVec3::from(e.translation));
+                    to_current.transform_point(f.ego_pose.pose().transform_point(lidar))
                 })
                 .collect(),
         )
@@ -244,5 +256,22 @@ mod tests {
             o[1]
         );
         assert!(ann.keyframe_lidar_origins("zzz", lidar).is_none());
+    }
+
+    #[test]
+    fn each_keyframe_uses_its_own_calibrated_lidar() {
+        // Same ego pose twice; keyframe b records its LiDAR at (0.5, 0.2, 2.0).
+        let json = r#"{"scene_infos": {"s": {
+            "a": {"timestamp": 1, "ego_pose": {"translation": [0, 0, 0], "rotation": [1, 0, 0, 0]}, "gt_path": ""},
+            "b": {"timestamp": 2, "ego_pose": {"translation": [0, 0, 0], "rotation": [1, 0, 0, 0]}, "gt_path": "",
+                  "lidar_extrinsic": {"translation": [0.5, 0.2, 2.0], "rotation": [1, 0, 0, 0]}}
+        }}}"#;
+        let ann: Annotations = serde_json::from_str(json).unwrap();
+        let fallback = DVec3::new(1.0, 0.0, 1.8);
+        let o = ann.keyframe_lidar_origins("a", fallback).unwrap();
+        assert_eq!(o, vec![fallback, DVec3::new(0.5, 0.2, 2.0)]);
+        let round_trip: Annotations =
+            serde_json::from_str(&serde_json::to_string(&ann).unwrap()).unwrap();
+        assert_eq!(round_trip, ann);
     }
 }

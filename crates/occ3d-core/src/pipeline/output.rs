@@ -91,6 +91,7 @@ pub fn scene_infos(seq: &Sequence, out: &Path) -> BTreeMap<String, FrameRecord> 
                 prev: token(i.checked_sub(1)),
                 next: token((i + 1 < n).then_some(i + 1)),
                 camera_sensor,
+                lidar_extrinsic: Some(pose_record(&seq.sweeps[kf.lidar].sensor_to_ego)),
             },
         );
     }
