@@ -1,6 +1,10 @@
-//! Exact occupancy of a keyframe from the true geometry: every voxel is sampled at 4 x 4 x 4
+//! Exact occupancy of a keyframe from the true geometry: every voxel is sampled at 12 x 12 x 12
 //! points; a voxel is occupied when any sample lies inside a solid, and takes the Occ3D class
-//! held by most of its inside samples (ties: lowest id). The ego body is left out, as the release
+//! held by most of its inside samples (ties: lowest id). Only slivers thinner than half a sample
+//! spacing (1.7 cm on the 0.4 m grid, under the LiDAR's range noise) are missed, so a voxel the
+//! surface of a solid passes through is occupied, as a LiDAR return there makes it in the
+//! release. Every solid is convex, so a voxel whose 8 corners are inside is wholly inside and
+//! skips the sampling. The ego body is left out, as the release
 //! leaves the ego's own voxels free.
 
 use super::bvh::Part;
@@ -8,13 +12,16 @@ use crate::grid::{Dense3, GridSpec};
 use crate::taxonomy::{OCC3D_NUSCENES, lidarseg_index_to_occ3d};
 
 /// Samples per voxel edge.
-pub const SAMPLES: usize = 4;
+pub const SAMPLES: usize = 12;
+
+/// Samples per voxel.
+const VOXEL_SAMPLES: u16 = (SAMPLES * SAMPLES * SAMPLES) as u16;
 
 /// Occ3D semantics of `parts` (given in the grid's frame) on `grid`; parts of object
 /// `skip_object` (the ego) are ignored.
 pub fn voxelize(grid: &GridSpec, parts: &[Part], skip_object: u32) -> Dense3<u8> {
     let scored = OCC3D_NUSCENES.num_scored();
-    let mut counts = vec![0u8; grid.len() * scored];
+    let mut counts = vec![0u16; grid.len() * scored];
     for part in parts.iter().filter(|p| p.object != skip_object) {
         let id = lidarseg_index_to_occ3d(part.class).unwrap_or(0) as usize;
         let (lo, hi) = part.shape.aabb();
@@ -51,7 +58,7 @@ pub fn voxelize(grid: &GridSpec, parts: &[Part], skip_object: u32) -> Dense3<u8>
         .map(|c| {
             let (best, n) =
                 c.iter().enumerate().fold(
-                    (free as usize, 0u8),
+                    (free as usize, 0u16),
                     |b, (i, &n)| if n > b.1 { (i, n) } else { b },
                 );
             if n == 0 { free } else { best as u8 }
@@ -60,8 +67,15 @@ pub fn voxelize(grid: &GridSpec, parts: &[Part], skip_object: u32) -> Dense3<u8>
     Dense3::from_vec(grid.dims, data).expect("grid-sized")
 }
 
-fn inside_samples(grid: &GridSpec, ijk: [usize; 3], part: &Part) -> u8 {
-    let mut n = 0u8;
+fn inside_samples(grid: &GridSpec, ijk: [usize; 3], part: &Part) -> u16 {
+    let corner = |c: usize| {
+        let f = |k: usize| grid.min[k] + (ijk[k] + (c >> k & 1)) as f64 * grid.voxel_size[k];
+        glam::DVec3::new(f(0), f(1), f(2))
+    };
+    if (0..8).all(|c| part.shape.contains(corner(c))) {
+        return VOXEL_SAMPLES;
+    }
+    let mut n = 0u16;
     for a in 0..SAMPLES {
         for b in 0..SAMPLES {
             for c in 0..SAMPLES {
@@ -70,7 +84,7 @@ fn inside_samples(grid: &GridSpec, ijk: [usize; 3], part: &Part) -> u8 {
                         + (ijk[k] as f64 + (s as f64 + 0.5) / SAMPLES as f64) * grid.voxel_size[k]
                 };
                 let p = glam::DVec3::new(f(0, a), f(1, b), f(2, c));
-                n += part.shape.contains(p) as u8;
+                n += part.shape.contains(p) as u16;
             }
         }
     }
@@ -108,5 +122,81 @@ mod tests {
             .collect();
         assert_eq!(occupied, vec![[1, 1, 0], [2, 1, 0]]);
         assert_eq!(s.get([1, 1, 0]), 4, "vehicle.car is Occ3D car");
+    }
+
+    #[test]
+    fn a_sliver_two_centimetres_thick_occupies_its_voxel() {
+        let grid = GridSpec {
+            min: [0.0; 3],
+            voxel_size: [0.4; 3],
+            dims: [3, 3, 3],
+        };
+        // A wall whose face lies 2 cm inside voxel i = 1 (x from 0.78 to 0.82).
+        let wall = Part {
+            shape: Shape::Box {
+                center: DVec3::new(0.8, 0.6, 0.6),
+                half: DVec3::new(0.02, 0.6, 0.6),
+                rotation: DQuat::IDENTITY,
+            },
+            class: 24,
+            object: 0,
+        };
+        let s = voxelize(&grid, &[wall], 9);
+        let occupied_x: Vec<usize> = (0..3).filter(|&i| s.get([i, 1, 1]) != 17).collect();
+        assert_eq!(occupied_x, vec![1, 2]);
+    }
+
+    #[test]
+    fn the_corner_shortcut_counts_what_sampling_counts() {
+        let grid = GridSpec {
+            min: [-2.0; 3],
+            voxel_size: [0.4; 3],
+            dims: [10, 10, 10],
+        };
+        let shapes = [
+            Shape::Box {
+                center: DVec3::new(0.1, -0.2, 0.3),
+                half: DVec3::new(1.1, 0.7, 0.9),
+                rotation: DQuat::from_rotation_z(0.6) * DQuat::from_rotation_x(0.2),
+            },
+            Shape::Frustum {
+                base: DVec3::new(0.05, 0.1, -1.5),
+                r0: 1.2,
+                r1: 0.4,
+                height: 2.9,
+            },
+            Shape::Ellipsoid {
+                center: DVec3::new(0.2, 0.0, 0.1),
+                radii: DVec3::new(1.5, 1.0, 0.8),
+            },
+        ];
+        for shape in shapes {
+            let part = Part {
+                shape,
+                class: 24,
+                object: 0,
+            };
+            for f in 0..grid.len() {
+                let ijk = grid.unflat(f);
+                let mut brute = 0;
+                for a in 0..SAMPLES {
+                    for b in 0..SAMPLES {
+                        for c in 0..SAMPLES {
+                            let at = |k: usize, s: usize| {
+                                grid.min[k]
+                                    + (ijk[k] as f64 + (s as f64 + 0.5) / SAMPLES as f64) * 0.4
+                            };
+                            brute +=
+                                shape.contains(DVec3::new(at(0, a), at(1, b), at(2, c))) as u16;
+                        }
+                    }
+                }
+                assert_eq!(
+                    inside_samples(&grid, ijk, &part),
+                    brute,
+                    "{shape:?} at {ijk:?}"
+                );
+            }
+        }
     }
 }
