@@ -183,6 +183,7 @@ fn whole_window_snapshot() {
     let mut h = inspector(bundled_sample());
     wait_for(&mut h, "the first frame", loaded(0));
     wait_for(&mut h, "the camera strip", |s| s.cameras_ready());
+    wait_for(&mut h, "the consistency figures", |s| s.consistency_ready());
     h.run_steps(3);
     let timing = h.get_by_label_contains("loaded in").rect();
     h.mask(timing);

@@ -299,6 +299,16 @@ impl Inspector {
             && self.tiles.iter().all(|t| t.texture.is_some())
     }
 
+    /// Whether every camera with a 2D mask shows its consistency figure.
+    pub fn consistency_ready(&self) -> bool {
+        self.frame.as_ref().is_some_and(|f| {
+            f.cameras
+                .iter()
+                .zip(&self.tiles)
+                .all(|(c, t)| c.mask.is_none() || t.consistency_miou.is_some())
+        })
+    }
+
     /// The error shown, if any.
     pub fn error(&self) -> Option<&str> {
         self.error.as_deref()

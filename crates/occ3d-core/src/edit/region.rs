@@ -36,7 +36,7 @@ pub fn refine_region(
     }
     let tax = label.taxonomy();
     let mut refined = label.semantics.clone();
-    refine(&label.grid, tax, &mut refined, masked, config)?;
+    refine(&label.grid, tax, &mut refined, masked, config, None)?;
     let mut semantics = label.semantics.clone();
     let flats = region.flats(&label.grid);
     for &f in &flats {

@@ -20,8 +20,11 @@ use crate::scene::Sequence;
 /// Where a point of a keyframe cloud comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Source {
-    /// Static scene, measured in some sweep of the window.
+    /// Static scene, measured in another sweep of the window.
     Static,
+    /// Static scene, measured in the keyframe's own sweep: exact in the keyframe's frame,
+    /// whatever the error of the other sweeps' poses.
+    StaticCurrent,
     /// A dynamic instance, measured in the keyframe's own sweep: its ray is real.
     DynamicCurrent,
     /// A dynamic instance measured in another sweep and moved with its box: its ray is only
@@ -40,14 +43,24 @@ pub struct Cloud {
     pub labels: Vec<u8>,
     /// Where each point comes from.
     pub sources: Vec<Source>,
+    /// Sweep each point was measured in.
+    pub sweeps: Vec<u32>,
+}
+
+impl Source {
+    /// Measured in the keyframe's own sweep.
+    pub fn is_current(self) -> bool {
+        matches!(self, Source::StaticCurrent | Source::DynamicCurrent)
+    }
 }
 
 impl Cloud {
-    fn push(&mut self, p: Vec3, origin: Vec3, label: u8, source: Source) {
+    fn push(&mut self, p: Vec3, origin: Vec3, label: u8, (source, sweep): (Source, usize)) {
         self.points.push(p);
         self.origins.push(origin);
         self.labels.push(label);
         self.sources.push(source);
+        self.sweeps.push(sweep as u32);
     }
 
     /// Keeps the points `keep` says yes to.
@@ -57,6 +70,7 @@ impl Cloud {
         self.origins = idx.iter().map(|&i| self.origins[i]).collect();
         self.labels = idx.iter().map(|&i| self.labels[i]).collect();
         self.sources = idx.iter().map(|&i| self.sources[i]).collect();
+        self.sweeps = idx.iter().map(|&i| self.sweeps[i]).collect();
     }
 
     /// Number of points.
@@ -147,6 +161,11 @@ pub fn aggregate_keyframe(
     };
     let mut cloud = Cloud::default();
     for s in window {
+        let source = if s == own {
+            Source::StaticCurrent
+        } else {
+            Source::Static
+        };
         let sweep = scene.sweeps[s]
             .as_ref()
             .map_err(|e| Error::Invalid(e.clone()))?;
@@ -156,7 +175,7 @@ pub fn aggregate_keyframe(
                 to_ego.transform_point(p.as_dvec3()).as_vec3(),
                 origin,
                 l,
-                Source::Static,
+                (source, s),
             );
         }
     }
@@ -191,7 +210,7 @@ pub fn aggregate_keyframe(
                     .transform_point(inst.origins[j].as_dvec3())
                     .as_vec3(),
                 inst.labels[j],
-                source,
+                (source, inst.sweeps[j]),
             );
         }
     }

@@ -280,6 +280,14 @@ pub struct RefineConfig {
     /// A voxel is freed when at least this share of the rays reaching it pass through it to
     /// their label (0: any one ray frees it, the paper's rule).
     pub min_free_fraction: f64,
+    /// Never free a voxel holding a LiDAR return of the keyframe's own sweep.
+    pub keep_measured: bool,
+    /// Never free a voxel holding points of at least this many sweeps (0: off).
+    pub keep_min_sweeps: u32,
+    /// A ray votes to free a voxel only when it passes through the box of the voxel's points.
+    pub ray_must_meet_points: bool,
+    /// Metres by which each voxel's box of points is grown.
+    pub point_margin: f64,
 }
 
 impl Default for RefineConfig {
@@ -290,6 +298,10 @@ impl Default for RefineConfig {
             unmatched: UnmatchedRays::Keep,
             protect: Vec::new(),
             min_free_fraction: 0.5,
+            keep_measured: true,
+            keep_min_sweeps: 1,
+            ray_must_meet_points: true,
+            point_margin: 0.05,
         }
     }
 }

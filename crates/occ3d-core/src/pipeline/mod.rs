@@ -16,6 +16,7 @@
 
 pub mod aggregate;
 pub mod config;
+pub mod evidence;
 pub mod general_objects;
 pub mod ground;
 pub mod knn;
@@ -42,6 +43,7 @@ use crate::label::{Flavour, OccLabel};
 use crate::scene::Sequence;
 use crate::visibility::{CameraVisibilityOptions, camera_mask, camera_observed};
 use aggregate::{Cloud, InstanceClouds, Source};
+use evidence::{EvidencePoint, VoxelEvidence};
 use knn::LabelIndex;
 use refine::MaskedCamera;
 use split::{SplitScene, UNLABELLED};
@@ -172,8 +174,18 @@ pub fn generate_keyframe(
     if config.refine.enabled {
         let masked = timings.time("7 refine", || masked_cameras(seq, kf, &cameras))?;
         stats.masked_cameras = masked.len();
+        let evidence = timings.time("7 refine", || {
+            voxel_evidence(&grid, &cloud, &samples, config.refine.point_margin)
+        });
         stats.refined_voxels = timings.time("7 refine", || {
-            refine::refine(&grid, taxonomy, &mut semantics, &masked, &config.refine)
+            refine::refine(
+                &grid,
+                taxonomy,
+                &mut semantics,
+                &masked,
+                &config.refine,
+                Some(&evidence),
+            )
         })?;
     }
     let free = taxonomy.free_id();
@@ -220,6 +232,21 @@ pub fn generate_keyframe(
 }
 
 /// Stage 4 for the non-ground classes: TSDF, surface nets, samples labelled by KNN.
+/// The evidence of the cloud's points and the mesh and ground samples, voxel by voxel.
+fn voxel_evidence(grid: &GridSpec, cloud: &Cloud, samples: &[Vec3], margin: f64) -> VoxelEvidence {
+    let points = (0..cloud.len()).map(|i| EvidencePoint {
+        position: cloud.points[i],
+        sweep: Some(cloud.sweeps[i]),
+        current: cloud.sources[i].is_current(),
+    });
+    let samples = samples.iter().map(|&position| EvidencePoint {
+        position,
+        sweep: None,
+        current: false,
+    });
+    VoxelEvidence::new(grid, points.chain(samples), margin as f32)
+}
+
 fn mesh_samples(
     grid: &GridSpec,
     cloud: &Cloud,
@@ -249,7 +276,8 @@ fn mesh_samples(
         .map(|&i| TsdfRay {
             origin: cloud.origins[i],
             point: cloud.points[i],
-            carve: m.space_carving && cloud.sources[i] == Source::Static,
+            carve: m.space_carving
+                && matches!(cloud.sources[i], Source::Static | Source::StaticCurrent),
         })
         .collect();
     let tsdf = Tsdf::integrate(lattice, m.truncation, &rays);

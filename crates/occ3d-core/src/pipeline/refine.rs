@@ -9,10 +9,18 @@
 //! freed when its share of "pass" votes among the rays that reach it (passing, or stopping
 //! because it carries their label) is at least `refine.min_free_fraction`; 0 is the paper's rule.
 //!
+//! With the points' [`VoxelEvidence`] (the generation pipeline has it; the editor's region tool
+//! does not): voxels holding the keyframe's own LiDAR returns are never freed when
+//! `refine.keep_measured` is on (the sensor saw a surface there at the very time of the label,
+//! exact in the keyframe's frame whatever the error of the other sweeps' poses), and with
+//! `refine.ray_must_meet_points` a ray only votes to free a voxel when it passes through the box
+//! of that voxel's points, grown by `refine.point_margin`.
+//!
 //! Every ray reads the labels as they were before refinement and the voxels to free are the
 //! union over rays, so the result does not depend on ray order or thread count.
 
 use super::config::{RefineConfig, UnmatchedRays};
+use super::evidence::VoxelEvidence;
 use crate::error::{Error, Result};
 use crate::geometry::PinholeCamera;
 use crate::grid::{Dense3, GridSpec};
@@ -29,13 +37,15 @@ pub struct MaskedCamera {
     pub mask: Vec<u8>,
 }
 
-/// Frees misaligned voxels of `semantics` in place; returns how many were freed.
+/// Frees misaligned voxels of `semantics` in place, weighing the rays with `evidence` when given;
+/// returns how many were freed.
 pub fn refine(
     grid: &GridSpec,
     taxonomy: &Taxonomy,
     semantics: &mut Dense3<u8>,
     cameras: &[MaskedCamera],
     config: &RefineConfig,
+    evidence: Option<&VoxelEvidence>,
 ) -> Result<usize> {
     let mut protect = [false; 256];
     for name in &config.protect {
@@ -61,6 +71,13 @@ pub fn refine(
     let cams: Vec<PinholeCamera> = cameras.iter().map(|c| c.camera.clone()).collect();
     let sem = semantics.as_slice();
     let unmatched_frees = config.unmatched == UnmatchedRays::FreeTraversed;
+    let must_meet = config.ray_must_meet_points;
+    let kept = |f: usize| {
+        evidence.is_some_and(|e| {
+            (config.keep_measured && e.hit_by_keyframe(f))
+                || (config.keep_min_sweeps > 0 && e.sweeps(f) >= config.keep_min_sweeps)
+        })
+    };
     // Per voxel: rays that passed through it on the way to their label (high 32 bits, votes to
     // free) and rays that stopped at it because it has their label (low 32 bits, votes to keep).
     const FREE_VOTE: u64 = 1 << 32;
@@ -80,7 +97,10 @@ pub fn refine(
                     matched = Some(f);
                     return false;
                 }
-                if s != free && !protect[s as usize] {
+                if s != free
+                    && !protect[s as usize]
+                    && (!must_meet || evidence.is_none_or(|e| e.ray_meets(f, origin, dir)))
+                {
                     passed.push(f);
                 }
                 true
@@ -96,9 +116,12 @@ pub fn refine(
         },
     );
     let mut freed = 0;
-    for (s, v) in semantics.as_mut_slice().iter_mut().zip(votes) {
+    for (f, (s, v)) in semantics.as_mut_slice().iter_mut().zip(votes).enumerate() {
         let (to_free, to_keep) = ((v >> 32) as f64, (v & 0xffff_ffff) as f64);
-        if to_free > 0.0 && to_free >= config.min_free_fraction * (to_free + to_keep) && *s != free
+        if to_free > 0.0
+            && !kept(f)
+            && to_free >= config.min_free_fraction * (to_free + to_keep)
+            && *s != free
         {
             *s = free;
             freed += 1;
@@ -157,7 +180,7 @@ mod tests {
                 camera: cam.clone(),
                 mask: vec![mask],
             }];
-            let n = refine(&grid, &OCC3D_NUSCENES, &mut sem, &cams, &config).unwrap();
+            let n = refine(&grid, &OCC3D_NUSCENES, &mut sem, &cams, &config, None).unwrap();
             (n, sem.into_vec())
         };
         // Pixel says car: the wall in front of the first car goes; everything behind stays.
@@ -178,5 +201,60 @@ mod tests {
             run(255, UnmatchedRays::FreeTraversed, vec!["manmade".into()]),
             (2, vec![free, wall, free, wall, free, free])
         );
+    }
+
+    #[test]
+    fn measured_voxels_stay_and_rays_must_meet_the_points() {
+        use super::super::evidence::EvidencePoint;
+        use glam::Vec3;
+        let grid = GridSpec::from_range([0.0, 0.0, 0.0, 2.4, 0.4, 0.4], [0.4; 3]).unwrap();
+        let (car, wall, free) = (4u8, 15u8, 17u8);
+        let row = [free, wall, wall, wall, car, free];
+        // The pixel ray runs along y = z = 0.2. Voxel 1 holds a point of sweep 7, voxel 2 only a
+        // mesh sample on the ray, voxel 3 only a sample at the voxel's corner, off the ray.
+        let at = |x, y, z, sweep| EvidencePoint {
+            position: Vec3::new(x, y, z),
+            sweep,
+            current: false,
+        };
+        let evidence = VoxelEvidence::new(
+            &grid,
+            [
+                at(0.6, 0.2, 0.2, Some(7)),
+                at(1.0, 0.2, 0.2, None),
+                at(1.25, 0.02, 0.02, None),
+            ]
+            .into_iter(),
+            0.05,
+        );
+        let cams = [MaskedCamera {
+            camera: along_x(1),
+            mask: vec![car],
+        }];
+        let run = |config: &RefineConfig| {
+            let mut sem = Dense3::from_vec(grid.dims, row.to_vec()).unwrap();
+            refine(
+                &grid,
+                &OCC3D_NUSCENES,
+                &mut sem,
+                &cams,
+                config,
+                Some(&evidence),
+            )
+            .unwrap();
+            sem.into_vec()
+        };
+        let defaults = RefineConfig::default();
+        assert_eq!(run(&defaults), vec![free, wall, free, wall, car, free]);
+        let anywhere = RefineConfig {
+            ray_must_meet_points: false,
+            ..defaults.clone()
+        };
+        assert_eq!(run(&anywhere), vec![free, wall, free, free, car, free]);
+        let unprotected = RefineConfig {
+            keep_min_sweeps: 0,
+            ..anywhere
+        };
+        assert_eq!(run(&unprotected), vec![free, free, free, free, car, free]);
     }
 }

@@ -28,7 +28,7 @@ pub fn voxelize(
     let mut origins = Vec::with_capacity(cloud.len());
     for i in 0..cloud.len() {
         origins.push(match cloud.sources[i] {
-            Source::Static | Source::DynamicCurrent => cloud.origins[i],
+            Source::Static | Source::StaticCurrent | Source::DynamicCurrent => cloud.origins[i],
             Source::DynamicMoved => cloud.points[i],
         });
     }
