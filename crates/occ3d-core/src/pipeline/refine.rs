@@ -10,9 +10,11 @@
 //! because it carries their label) is at least `refine.min_free_fraction`; 0 is the paper's rule.
 //!
 //! With the points' [`VoxelEvidence`] (the generation pipeline has it; the editor's region tool
-//! does not): voxels holding the keyframe's own LiDAR returns are never freed when
-//! `refine.keep_measured` is on (the sensor saw a surface there at the very time of the label,
-//! exact in the keyframe's frame whatever the error of the other sweeps' poses), and with
+//! does not): voxels holding points of at least `refine.keep_min_sweeps` sweeps are never freed
+//! (default 1: a measured surface stays, and only what the mesh and ground stages invented can
+//! go), nor, with `refine.keep_measured`, voxels holding the keyframe's own LiDAR returns (the
+//! sensor saw a surface there at the very time of the label, exact in the keyframe's frame
+//! whatever the error of the other sweeps' poses); and with
 //! `refine.ray_must_meet_points` a ray only votes to free a voxel when it passes through the box
 //! of that voxel's points, grown by `refine.point_margin`.
 //!
