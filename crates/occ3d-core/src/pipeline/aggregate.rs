@@ -7,11 +7,12 @@
 //! falling back to the instance's category.
 
 use glam::Vec3;
+use rayon::prelude::*;
 
-use super::config::UnlabelledConfig;
-use super::config::{AggregationConfig, KnnConfig};
+use super::config::{KnnConfig, PipelineConfig, RegisterConfig};
 use super::knn::assign_labels;
-use super::split::{SplitScene, UNLABELLED};
+use super::register::{PlanarCorrection, RegistrationTarget};
+use super::split::{SplitScene, SplitSweep, UNLABELLED};
 use super::unlabelled::{HeightClasses, label_unlabelled};
 use crate::error::{Error, Result};
 use crate::geometry::Pose;
@@ -126,13 +127,44 @@ pub fn instance_clouds(scene: &SplitScene, knn: &KnnConfig) -> InstanceClouds {
     InstanceClouds { per_instance }
 }
 
-/// Points of an aggregated cloud that KNN could not label, and what stage 3b made of them.
+/// What aggregating one keyframe did besides the cloud: the static points KNN could not label
+/// and what stage 3b made of them, and the sweeps stage 2a registered.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Unlabelled {
     /// Static points with no labelled neighbour within `knn.max_distance`.
     pub knn_missed: usize,
     /// Of those, labelled by the `unlabelled` rule (the rest were dropped).
     pub by_rule: usize,
+    /// Sweeps of the window (the keyframe's own excluded) whose pose registration corrected.
+    pub registered_sweeps: usize,
+}
+
+/// Stage 2a for one window: the correction of every sweep (`None`: recorded pose kept, always
+/// for the keyframe's own sweep `own`).
+fn register_window(
+    sweeps: &[(usize, &SplitSweep)],
+    in_ego: &[(Vec3, Vec<Vec3>)],
+    own: usize,
+    config: &RegisterConfig,
+) -> Vec<Option<PlanarCorrection>> {
+    let own_points = sweeps.iter().position(|(s, _)| *s == own);
+    let target = match own_points {
+        Some(i) if config.enabled && sweeps.len() > 1 => {
+            RegistrationTarget::new(&in_ego[i].1, config)
+        }
+        _ => return vec![None; sweeps.len()],
+    };
+    sweeps
+        .par_iter()
+        .zip(in_ego)
+        .map(|((s, _), (_, points))| {
+            if *s == own {
+                None
+            } else {
+                target.align(points, config)
+            }
+        })
+        .collect()
 }
 
 /// The aggregated cloud of keyframe `kf` in its ego frame, every point labelled: static points
@@ -143,10 +175,10 @@ pub fn aggregate_keyframe(
     scene: &SplitScene,
     instances: &InstanceClouds,
     kf: usize,
-    config: &AggregationConfig,
-    knn: &KnnConfig,
-    fallback: (&UnlabelledConfig, HeightClasses),
+    pipeline: &PipelineConfig,
+    height_classes: HeightClasses,
 ) -> Result<(Cloud, Unlabelled)> {
+    let (config, knn) = (&pipeline.aggregation, &pipeline.knn);
     let keyframe = &seq.keyframes[kf];
     let own = keyframe.lidar;
     let to_ego = seq.sweeps[own]
@@ -159,28 +191,44 @@ pub fn aggregate_keyframe(
     } else {
         own..own + 1
     };
+    let sweeps: Vec<(usize, &SplitSweep)> = window
+        .map(|s| {
+            let sweep = scene.sweeps[s].as_ref();
+            sweep.map(|w| (s, w)).map_err(|e| Error::Invalid(e.clone()))
+        })
+        .collect::<Result<_>>()?;
+    let in_ego: Vec<(Vec3, Vec<Vec3>)> = sweeps
+        .par_iter()
+        .map(|(_, sweep)| {
+            let at = |p: Vec3| to_ego.transform_point(p.as_dvec3()).as_vec3();
+            (
+                at(sweep.origin),
+                sweep.static_points.iter().map(|&p| at(p)).collect(),
+            )
+        })
+        .collect();
+    let corrections = register_window(&sweeps, &in_ego, own, &pipeline.register);
     let mut cloud = Cloud::default();
-    for s in window {
-        let source = if s == own {
+    for (((s, sweep), (origin, points)), correction) in sweeps.iter().zip(&in_ego).zip(&corrections)
+    {
+        let source = if *s == own {
             Source::StaticCurrent
         } else {
             Source::Static
         };
-        let sweep = scene.sweeps[s]
-            .as_ref()
-            .map_err(|e| Error::Invalid(e.clone()))?;
-        let origin = to_ego.transform_point(sweep.origin.as_dvec3()).as_vec3();
-        for (p, &l) in sweep.static_points.iter().zip(&sweep.static_labels) {
-            cloud.push(
-                to_ego.transform_point(p.as_dvec3()).as_vec3(),
-                origin,
-                l,
-                (source, s),
-            );
+        let fix = |p: Vec3| correction.map_or(p, |c| c.apply(p));
+        for (&p, &l) in points.iter().zip(&sweep.static_labels) {
+            cloud.push(fix(p), fix(*origin), l, (source, *s));
         }
     }
+    let registered = corrections.iter().filter(|c| c.is_some()).count();
     let knn_missed = assign_labels(&cloud.points, &mut cloud.labels, knn.k, knn.max_distance);
-    let by_rule = label_unlabelled(&cloud.points, &mut cloud.labels, fallback.0, fallback.1);
+    let by_rule = label_unlabelled(
+        &cloud.points,
+        &mut cloud.labels,
+        &pipeline.unlabelled,
+        height_classes,
+    );
     let ego_inv = seq.sweeps[own].ego_to_global.inverse();
     for b in &keyframe.boxes {
         let Some(i) = scene
@@ -223,6 +271,7 @@ pub fn aggregate_keyframe(
         Unlabelled {
             knn_missed,
             by_rule,
+            registered_sweeps: registered,
         },
     ))
 }

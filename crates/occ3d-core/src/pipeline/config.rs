@@ -20,6 +20,8 @@ pub struct PipelineConfig {
     pub split: SplitConfig,
     /// Stage 2: multi-frame aggregation.
     pub aggregation: AggregationConfig,
+    /// Stage 2a: registration of each sweep to its keyframe before aggregation.
+    pub register: RegisterConfig,
     /// Stage 3: KNN label assignment (also labels the mesh samples of stage 4).
     pub knn: KnnConfig,
     /// Stage 3b: what becomes of static points KNN could not label.
@@ -108,6 +110,46 @@ impl Default for AggregationConfig {
         AggregationConfig {
             enabled: true,
             static_window_sweeps: 10,
+        }
+    }
+}
+
+/// Stage 2a parameters (see `pipeline/register.rs`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RegisterConfig {
+    /// Off: sweeps are aggregated with their recorded poses.
+    pub enabled: bool,
+    /// Metres: the neighbourhood that decides whether a keyframe point is on vertical structure.
+    pub neighbour_radius: f64,
+    /// Metres: the least z extent of that neighbourhood.
+    pub min_height_span: f64,
+    /// Metres: both clouds keep one point per cube of this size.
+    pub voxel_size: f64,
+    /// ICP iterations at most.
+    pub iterations: usize,
+    /// Metres: the first iteration's correspondence distance (the last uses a third of it).
+    pub max_correspondence: f64,
+    /// Fewer pairs than this: the sweep keeps its recorded pose.
+    pub min_pairs: usize,
+    /// Metres: a larger correction is rejected.
+    pub max_translation: f64,
+    /// Degrees: a larger yaw correction is rejected.
+    pub max_yaw_deg: f64,
+}
+
+impl Default for RegisterConfig {
+    fn default() -> Self {
+        RegisterConfig {
+            enabled: true,
+            neighbour_radius: 0.5,
+            min_height_span: 0.3,
+            voxel_size: 0.2,
+            iterations: 8,
+            max_correspondence: 0.6,
+            min_pairs: 200,
+            max_translation: 0.5,
+            max_yaw_deg: 1.5,
         }
     }
 }
@@ -361,6 +403,12 @@ impl PipelineConfig {
             ("ground.radius", self.ground.radius),
             ("knn.max_distance", self.knn.max_distance),
             ("unlabelled.cell_size", self.unlabelled.cell_size),
+            ("register.neighbour_radius", self.register.neighbour_radius),
+            (
+                "register.max_correspondence",
+                self.register.max_correspondence,
+            ),
+            ("register.voxel_size", self.register.voxel_size),
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {
@@ -391,6 +439,17 @@ impl PipelineConfig {
             return Err(Error::Invalid(
                 "split.box_margin and split.box_extrapolation_s must be >= 0".into(),
             ));
+        }
+        let non_negative = [
+            ("refine.point_margin", self.refine.point_margin),
+            ("register.min_height_span", self.register.min_height_span),
+            ("register.max_translation", self.register.max_translation),
+            ("register.max_yaw_deg", self.register.max_yaw_deg),
+        ];
+        for (name, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::Invalid(format!("{name} must be >= 0, got {v}")));
+            }
         }
         Ok(())
     }

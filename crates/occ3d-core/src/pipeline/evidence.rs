@@ -6,6 +6,7 @@
 //! pass when the ray meets the box.
 
 use glam::{DVec3, Vec3};
+use rayon::prelude::*;
 
 use crate::grid::GridSpec;
 
@@ -46,7 +47,7 @@ impl VoxelEvidence {
                 Some((grid.flat(ijk), p.sweep.unwrap_or(u32::MAX), p))
             })
             .collect();
-        hits.sort_by_key(|h| (h.0, h.1));
+        hits.par_sort_unstable_by_key(|h| (h.0, h.1));
         let mut voxels: Vec<Voxel> = Vec::new();
         let mut last_sweep = None;
         for (flat, sweep, p) in hits {

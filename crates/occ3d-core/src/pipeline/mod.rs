@@ -2,13 +2,15 @@
 //! stage, all configured by one [`PipelineConfig`]:
 //!
 //! 1. [`split`]: dynamic/static split by (interpolated, enlarged) boxes, ego points removed;
-//! 2. [`aggregate`]: multi-frame aggregation into one cloud per keyframe;
+//! 2. [`aggregate`]: multi-frame aggregation into one cloud per keyframe, each sweep first
+//!    aligned to the keyframe by [`register`] (ICP in the ground plane);
 //! 3. [`knn`]: KNN label assignment of unlabelled points, then [`unlabelled`]: a height rule
 //!    for the static points no labelled neighbour reaches (no lidarseg, far sweeps);
 //! 4. [`tsdf`] + [`surface`] (non-ground mesh) and [`ground`] (fitted ground), sampled densely
 //!    and labelled by KNN;
 //! 5. [`voxelize`]: onto the target grid, with the LiDAR visibility of stage 6;
-//! 7. [`refine`]: image-guided refinement with the 2D semantic masks, then camera visibility;
+//! 7. [`refine`]: image-guided refinement with the 2D semantic masks, weighed by the points'
+//!    [`evidence`], then camera visibility;
 //! 8. [`general_objects`]: connected components of `others`.
 //!
 //! Refinement runs before camera visibility so that `mask_camera` sees the refined geometry
@@ -22,6 +24,7 @@ pub mod ground;
 pub mod knn;
 pub mod output;
 pub mod refine;
+pub mod register;
 pub mod split;
 pub mod surface;
 pub mod timings;
@@ -78,6 +81,9 @@ pub struct KeyframeStats {
     pub unlabelled: usize,
     /// Of those, labelled by the `unlabelled` height rule (the others were dropped).
     pub labelled_by_rule: usize,
+    /// Sweeps whose pose stage 2a corrected.
+    #[serde(default)]
+    pub registered_sweeps: usize,
     /// TSDF bricks allocated.
     pub tsdf_bricks: usize,
     /// Mesh quads.
@@ -121,19 +127,15 @@ pub fn generate_keyframe(
     let grid = config.grid.spec()?;
     let taxonomy = Flavour::Nuscenes.taxonomy();
     let seq = prep.seq;
-    let fallback = (
-        &config.unlabelled,
-        unlabelled::HeightClasses::of(&config.unlabelled, taxonomy)?,
-    );
+    let height_classes = unlabelled::HeightClasses::of(&config.unlabelled, taxonomy)?;
     let (cloud, unlabelled) = timings.time("2 aggregate", || {
         aggregate::aggregate_keyframe(
             seq,
             &prep.split,
             &prep.instances,
             kf,
-            &config.aggregation,
-            &config.knn,
-            fallback,
+            config,
+            height_classes,
         )
     })?;
     if cloud.is_empty() {
@@ -146,6 +148,7 @@ pub fn generate_keyframe(
         points: cloud.len(),
         unlabelled: unlabelled.knn_missed,
         labelled_by_rule: unlabelled.by_rule,
+        registered_sweeps: unlabelled.registered_sweeps,
         ..KeyframeStats::default()
     };
     let (mut samples, mut sample_labels) = (Vec::new(), Vec::new());
@@ -174,9 +177,13 @@ pub fn generate_keyframe(
     if config.refine.enabled {
         let masked = timings.time("7 refine", || masked_cameras(seq, kf, &cameras))?;
         stats.masked_cameras = masked.len();
-        let evidence = timings.time("7 refine", || {
-            voxel_evidence(&grid, &cloud, &samples, config.refine.point_margin)
-        });
+        let r = &config.refine;
+        let evidence =
+            (r.keep_measured || r.keep_min_sweeps > 0 || r.ray_must_meet_points).then(|| {
+                timings.time("7 refine", || {
+                    voxel_evidence(&grid, &cloud, &samples, r.point_margin)
+                })
+            });
         stats.refined_voxels = timings.time("7 refine", || {
             refine::refine(
                 &grid,
@@ -184,7 +191,7 @@ pub fn generate_keyframe(
                 &mut semantics,
                 &masked,
                 &config.refine,
-                Some(&evidence),
+                evidence.as_ref(),
             )
         })?;
     }
