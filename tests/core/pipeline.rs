@@ -184,6 +184,21 @@ fn check_reports_consistency_per_camera_and_truth_quality() {
     let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
     assert_eq!(v["keyframes"], 4);
     assert_eq!(v["per_camera"].as_array().unwrap().len(), 6);
+    // Three consecutive pairs; the static world of a clean scene agrees from frame to frame.
+    let pairs = v["temporal"].as_array().unwrap();
+    assert_eq!(pairs.len(), 3);
+    for p in pairs {
+        let a = &p["agreement"];
+        let (both, either) = (
+            a["static_in_both"].as_u64().unwrap(),
+            a["static_in_either"].as_u64().unwrap(),
+        );
+        assert!(both <= either && both as f64 > 0.85 * either as f64, "{p}");
+    }
+    assert!(
+        text.contains("temporal consistency of the static world"),
+        "{text}"
+    );
 }
 
 #[test]

@@ -177,6 +177,15 @@ fn generate_on_the_real_extract_keeps_the_static_world() {
             kf.token
         );
     }
+    // The extract has no 2D masks: check says what it cannot compute instead of printing nan.
+    let check = crate::common::studio_ok(&["check", out.path().to_str().unwrap()]);
+    assert!(
+        check.contains(
+            "3D-2D consistency: not computed for the 6 keyframes: it needs 2D semantic masks"
+        ),
+        "{check}"
+    );
+    assert!(!check.contains("nan"), "{check}");
 }
 
 /// The rows of table `name` of the folder `dir`.

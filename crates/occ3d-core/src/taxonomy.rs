@@ -2,6 +2,21 @@
 //! (15 classes + free, free stored as 23 in the files) and the nuScenes-lidarseg 32 -> 16 mapping
 //! of the official devkit's `LidarsegClassMapper`.
 
+/// The classes of the static background of a driving scene (ground, buildings, vegetation) in
+/// both taxonomies; a taxonomy skips the names it does not have.
+pub const STATIC_CLASSES: [&str; 10] = [
+    "driveable_surface",
+    "other_flat",
+    "sidewalk",
+    "terrain",
+    "manmade",
+    "vegetation",
+    "road",
+    "building",
+    "walkable",
+    "tree_trunk",
+];
+
 /// One semantic class.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ClassInfo {

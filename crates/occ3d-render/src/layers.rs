@@ -5,6 +5,7 @@
 use occ3d_core::edit::diff::{VoxelChange, classify};
 use occ3d_core::grid::Dense3;
 use occ3d_core::label::OccLabel;
+use occ3d_core::taxonomy::STATIC_CLASSES;
 
 /// Which of the official panels to draw.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -134,26 +135,11 @@ pub fn palette(label: &OccLabel) -> [[u8; 4]; 256] {
     p
 }
 
-/// Classes that form the background of a driving scene (ground, buildings, vegetation) in both
-/// taxonomies.
-const BACKGROUND_CLASSES: [&str; 10] = [
-    "driveable_surface",
-    "other_flat",
-    "sidewalk",
-    "terrain",
-    "manmade",
-    "vegetation",
-    "road",
-    "building",
-    "walkable",
-    "tree_trunk",
-];
-
 /// [`palette`] with the background classes faded towards grey, so that objects stand out.
 pub fn muted_palette(label: &OccLabel) -> [[u8; 4]; 256] {
     let mut p = palette(label);
     for c in label.taxonomy().classes {
-        if BACKGROUND_CLASSES.contains(&c.name) {
+        if STATIC_CLASSES.contains(&c.name) {
             for code in [
                 c.id as usize + 1,
                 c.id as usize + 1 + code::HIGHLIGHT as usize,

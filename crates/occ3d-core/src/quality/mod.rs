@@ -1,8 +1,10 @@
 //! Quality checks of generated labels: 3D-2D consistency against the 2D semantic masks (paper
-//! Section 4.1), quality against exact truth, and the stage ablation of the paper's Table 2.
+//! Section 4.1), quality against exact truth, temporal consistency of the static world (no
+//! truth needed), and the stage ablation of the paper's Table 2.
 
 pub mod ablation;
 pub mod consistency;
+pub mod temporal;
 pub mod truth;
 
 use glam::{DVec3, Vec3};
