@@ -130,7 +130,7 @@ pub fn instance_clouds(scene: &SplitScene, knn: &KnnConfig) -> InstanceClouds {
 /// What aggregating one keyframe did besides the cloud: the static points KNN could not label
 /// and what stage 3b made of them, and the sweeps stage 2a registered.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Unlabelled {
+pub struct AggregationReport {
     /// Static points with no labelled neighbour within `knn.max_distance`.
     pub knn_missed: usize,
     /// Of those, labelled by the `unlabelled` rule (the rest were dropped).
@@ -177,7 +177,7 @@ pub fn aggregate_keyframe(
     kf: usize,
     pipeline: &PipelineConfig,
     height_classes: HeightClasses,
-) -> Result<(Cloud, Unlabelled)> {
+) -> Result<(Cloud, AggregationReport)> {
     let (config, knn) = (&pipeline.aggregation, &pipeline.knn);
     let keyframe = &seq.keyframes[kf];
     let own = keyframe.lidar;
@@ -216,9 +216,11 @@ pub fn aggregate_keyframe(
         } else {
             Source::Static
         };
-        let fix = |p: Vec3| correction.map_or(p, |c| c.apply(p));
+        let fix = correction.map(|c| c.transform());
+        let fix = |p: Vec3| fix.as_ref().map_or(p, |f| f(p));
+        let origin = fix(*origin);
         for (&p, &l) in points.iter().zip(&sweep.static_labels) {
-            cloud.push(fix(p), fix(*origin), l, (source, *s));
+            cloud.push(fix(p), origin, l, (source, *s));
         }
     }
     let registered = corrections.iter().filter(|c| c.is_some()).count();
@@ -268,7 +270,7 @@ pub fn aggregate_keyframe(
     }
     Ok((
         cloud,
-        Unlabelled {
+        AggregationReport {
             knn_missed,
             by_rule,
             registered_sweeps: registered,

@@ -128,7 +128,7 @@ pub fn generate_keyframe(
     let taxonomy = Flavour::Nuscenes.taxonomy();
     let seq = prep.seq;
     let height_classes = unlabelled::HeightClasses::of(&config.unlabelled, taxonomy)?;
-    let (cloud, unlabelled) = timings.time("2 aggregate", || {
+    let (cloud, report) = timings.time("2 aggregate", || {
         aggregate::aggregate_keyframe(
             seq,
             &prep.split,
@@ -146,9 +146,9 @@ pub fn generate_keyframe(
     }
     let mut stats = KeyframeStats {
         points: cloud.len(),
-        unlabelled: unlabelled.knn_missed,
-        labelled_by_rule: unlabelled.by_rule,
-        registered_sweeps: unlabelled.registered_sweeps,
+        unlabelled: report.knn_missed,
+        labelled_by_rule: report.by_rule,
+        registered_sweeps: report.registered_sweeps,
         ..KeyframeStats::default()
     };
     let (mut samples, mut sample_labels) = (Vec::new(), Vec::new());

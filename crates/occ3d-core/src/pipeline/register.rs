@@ -30,24 +30,20 @@ pub struct PlanarCorrection {
 }
 
 impl PlanarCorrection {
-    /// Applies the correction.
-    pub fn apply(&self, p: Vec3) -> Vec3 {
-        let (s, c) = self.yaw.sin_cos();
-        let (x, y) = (p.x as f64, p.y as f64);
-        Vec3::new(
-            (c * x - s * y + self.translation.x) as f32,
-            (s * x + c * y + self.translation.y) as f32,
-            p.z,
-        )
+    /// The correction as a function of points (the rotation computed once).
+    pub fn transform(&self) -> impl Fn(Vec3) -> Vec3 + use<> {
+        let (rotation, t) = (DVec2::from_angle(self.yaw), self.translation);
+        move |p| {
+            let q = rotation.rotate(DVec2::new(p.x as f64, p.y as f64)) + t;
+            Vec3::new(q.x as f32, q.y as f32, p.z)
+        }
     }
 
     /// `self` after `first`.
     fn after(&self, first: &PlanarCorrection) -> PlanarCorrection {
-        let (s, c) = self.yaw.sin_cos();
-        let t = first.translation;
         PlanarCorrection {
             yaw: self.yaw + first.yaw,
-            translation: DVec2::new(c * t.x - s * t.y, s * t.x + c * t.y) + self.translation,
+            translation: DVec2::from_angle(self.yaw).rotate(first.translation) + self.translation,
         }
     }
 }
@@ -68,6 +64,18 @@ impl Buckets {
             cell: radius,
             cells,
         }
+    }
+
+    /// The nearest of `points` (the ones bucketed) within `reach` of `q`, ties by index.
+    fn nearest(&self, points: &[Vec3], q: Vec3, reach: f32) -> Option<usize> {
+        let mut best: Option<(f32, u32)> = None;
+        self.around(q, |i| {
+            let d2 = points[i as usize].distance_squared(q);
+            if d2 <= reach * reach && best.is_none_or(|b| (d2, i) < b) {
+                best = Some((d2, i));
+            }
+        });
+        best.map(|(_, i)| i as usize)
     }
 
     /// Calls `visit` with every point index in the 27 cubes around `q`.
@@ -160,11 +168,6 @@ impl RegistrationTarget {
         }
     }
 
-    /// Number of target points.
-    pub fn len(&self) -> usize {
-        self.points.len()
-    }
-
     /// Whether no point qualified.
     pub fn is_empty(&self) -> bool {
         self.points.is_empty()
@@ -173,7 +176,7 @@ impl RegistrationTarget {
     /// The correction that aligns `source` to the target, or `None` when registration is not
     /// trustworthy (too few pairs, or a correction beyond the configured bounds).
     pub fn align(&self, source: &[Vec3], config: &RegisterConfig) -> Option<PlanarCorrection> {
-        if self.points.is_empty() {
+        if self.is_empty() {
             return None;
         }
         let sample = downsample(source, config.voxel_size as f32);
@@ -186,19 +189,12 @@ impl RegistrationTarget {
             let mut ata = [[0.0f64; 3]; 3];
             let mut atb = [0.0f64; 3];
             let mut pairs = 0usize;
+            let moved = total.transform();
             for &p0 in &sample {
-                let p = total.apply(p0);
-                let mut best = ((reach * reach) as f32, u32::MAX);
-                self.buckets.around(p, |i| {
-                    let d2 = self.points[i as usize].distance_squared(p);
-                    if (d2, i) < best {
-                        best = (d2, i);
-                    }
-                });
-                let j = best.1 as usize;
-                if j == u32::MAX as usize {
+                let p = moved(p0);
+                let Some(j) = self.buckets.nearest(&self.points, p, reach as f32) else {
                     continue;
-                }
+                };
                 let (q, n) = (self.points[j], self.normals[j]);
                 let d = DVec2::new((p.x - q.x) as f64, (p.y - q.y) as f64);
                 let r = n.dot(d);
@@ -238,10 +234,7 @@ fn downsample(points: &[Vec3], voxel: f32) -> Vec<Vec3> {
     points
         .iter()
         .copied()
-        .filter(|p| {
-            let c = (*p / voxel).floor();
-            seen.insert((c.x as i32, c.y as i32, c.z as i32))
-        })
+        .filter(|&p| seen.insert(cube(p, voxel)))
         .collect()
 }
 
@@ -286,7 +279,7 @@ mod tests {
                 pts.push(Vec3::new(a as f32 * 0.1 - 5.0, g as f32 * 0.4 - 4.0, 0.0));
             }
         }
-        pts.iter().map(|&p| shift.apply(p)).collect()
+        pts.into_iter().map(shift.transform()).collect()
     }
 
     #[test]

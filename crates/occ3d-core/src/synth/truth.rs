@@ -8,6 +8,7 @@
 //! leaves the ego's own voxels free.
 
 use super::bvh::Part;
+use super::solid::Shape;
 use crate::grid::{Dense3, GridSpec};
 use crate::taxonomy::{OCC3D_NUSCENES, lidarseg_index_to_occ3d};
 
@@ -75,6 +76,11 @@ fn inside_samples(grid: &GridSpec, ijk: [usize; 3], part: &Part) -> u16 {
     if (0..8).all(|c| part.shape.contains(corner(c))) {
         return VOXEL_SAMPLES;
     }
+    sampled_inside(grid, ijk, &part.shape)
+}
+
+/// How many of voxel `ijk`'s samples lie inside `shape`, every sample tested.
+fn sampled_inside(grid: &GridSpec, ijk: [usize; 3], shape: &Shape) -> u16 {
     let mut n = 0u16;
     for a in 0..SAMPLES {
         for b in 0..SAMPLES {
@@ -84,7 +90,7 @@ fn inside_samples(grid: &GridSpec, ijk: [usize; 3], part: &Part) -> u16 {
                         + (ijk[k] as f64 + (s as f64 + 0.5) / SAMPLES as f64) * grid.voxel_size[k]
                 };
                 let p = glam::DVec3::new(f(0, a), f(1, b), f(2, c));
-                n += part.shape.contains(p) as u16;
+                n += shape.contains(p) as u16;
             }
         }
     }
@@ -94,7 +100,7 @@ fn inside_samples(grid: &GridSpec, ijk: [usize; 3], part: &Part) -> u16 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::synth::solid::Shape;
+
     use glam::{DQuat, DVec3};
 
     #[test]
@@ -178,22 +184,9 @@ mod tests {
             };
             for f in 0..grid.len() {
                 let ijk = grid.unflat(f);
-                let mut brute = 0;
-                for a in 0..SAMPLES {
-                    for b in 0..SAMPLES {
-                        for c in 0..SAMPLES {
-                            let at = |k: usize, s: usize| {
-                                grid.min[k]
-                                    + (ijk[k] as f64 + (s as f64 + 0.5) / SAMPLES as f64) * 0.4
-                            };
-                            brute +=
-                                shape.contains(DVec3::new(at(0, a), at(1, b), at(2, c))) as u16;
-                        }
-                    }
-                }
                 assert_eq!(
                     inside_samples(&grid, ijk, &part),
-                    brute,
+                    sampled_inside(&grid, ijk, &shape),
                     "{shape:?} at {ijk:?}"
                 );
             }
