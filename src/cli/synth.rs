@@ -5,6 +5,7 @@ use std::time::Instant;
 
 use occ3d_core::error::{Error, Result};
 use occ3d_core::format::thousands;
+use occ3d_core::synth::realism::Realism;
 use occ3d_core::synth::{SynthConfig, generate};
 
 /// Generate a synthetic driving sequence with exact ground truth, in the nuScenes v1.0 layout.
@@ -12,7 +13,8 @@ use occ3d_core::synth::{SynthConfig, generate};
 /// A procedural street (road with lanes, raised sidewalks and curbs, terrain, a parking pad,
 /// buildings, walls, fences, trees, poles, signs, barriers, cones, parked and moving cars, a
 /// truck, a bus, a trailer, a construction vehicle whose arm sticks out of its box, walking
-/// pedestrians, cyclists, motorcycles and unlabelled general objects) is driven through by a car
+/// pedestrians, cyclists, motorcycles and unlabelled general objects; optionally dark or glassy
+/// surfaces, unannotated movers, a lagging camera and thin structures) is driven through by a car
 /// with a 32-beam spinning LiDAR and six cameras. Writes `v1.0-mini/*.json`, `samples/`,
 /// `sweeps/`, `lidarseg/`, `semantic2d/<camera>/<token>.png` (Occ3D ids, 255 = sky),
 /// `truth/<scene>/<token>/labels.npz` (exact occupancy and masks from true lines of sight) and
@@ -61,6 +63,23 @@ pub struct SynthArgs {
     /// Also write truth on a finer grid (`labels_fine.npz`) with this voxel size in metres.
     #[arg(long)]
     pub fine_truth_voxel: Option<f64>,
+    /// Dark or glassy surfaces (a third of the vehicles, a quarter of the manmade objects): the
+    /// probability that a LiDAR return on them is lost.
+    #[arg(long, default_value_t = 0.0)]
+    pub dark_dropout: f64,
+    /// Dark or glassy surfaces: extra LiDAR range noise on them, standard deviation in metres.
+    #[arg(long, default_value_t = 0.0)]
+    pub dark_range_noise: f64,
+    /// Moving objects nobody annotated (pedestrians, cars, cyclists in turn): aggregation smears
+    /// them into trails.
+    #[arg(long, default_value_t = 0)]
+    pub unboxed_movers: usize,
+    /// Each camera image is taken this many milliseconds after the timestamp it records.
+    #[arg(long, default_value_t = 0.0)]
+    pub camera_lag_ms: f64,
+    /// Add bollards, thin sign posts and railings along both sidewalks.
+    #[arg(long)]
+    pub thin_structures: bool,
 }
 
 fn parse_size(s: &str) -> Result<[u32; 2]> {
@@ -82,6 +101,13 @@ pub fn run(a: SynthArgs) -> Result<()> {
         calibration_error: [a.calibration_error_deg, a.calibration_error_m],
         arm_swing_deg: a.arm_swing,
         fine_truth_voxel: a.fine_truth_voxel,
+        realism: Realism {
+            dark_dropout: a.dark_dropout,
+            dark_range_noise: a.dark_range_noise,
+            unboxed_movers: a.unboxed_movers,
+            camera_lag_ms: a.camera_lag_ms,
+            thin_structures: a.thin_structures,
+        },
         ..SynthConfig::default()
     };
     let start = Instant::now();

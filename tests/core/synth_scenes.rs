@@ -265,3 +265,28 @@ fn bundled_sample_scene_regenerates_byte_identically() {
         );
     }
 }
+
+#[test]
+fn a_lagging_camera_changes_the_images_and_nothing_else() {
+    let (base, lagged) = (temp_dir("synth-base"), temp_dir("synth-lag"));
+    generate(&small_config(3), base.path()).unwrap();
+    let mut config = small_config(3);
+    config.realism.camera_lag_ms = 200.0;
+    generate(&config, lagged.path()).unwrap();
+    let (a, b) = (files(base.path()), files(lagged.path()));
+    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+    let is_camera = |k: &Path| k.to_string_lossy().contains("CAM_");
+    let (mut images, mut changed) = (0, 0);
+    for (k, v) in &a {
+        if is_camera(k) {
+            images += 1;
+            changed += usize::from(v != &b[k]);
+        } else if k != Path::new("synth-report.json") {
+            assert!(v == &b[k], "{} changed with the camera lag", k.display());
+        }
+    }
+    assert!(
+        changed * 10 >= images * 9,
+        "{changed} of {images} images changed"
+    );
+}

@@ -14,6 +14,8 @@ pub struct Part {
     pub class: u8,
     /// Index of the owning object.
     pub object: u32,
+    /// A dark or glassy surface (LiDAR-hostile).
+    pub dark: bool,
 }
 
 /// A ray hit with the part that was hit.
@@ -189,6 +191,7 @@ mod tests {
                 },
                 class: 28,
                 object: i,
+                dark: false,
             })
             .collect();
         let bvh = Bvh::new(parts.clone());

@@ -35,6 +35,17 @@ pub struct Noise {
     pub range_sigma: f64,
     /// Probability that a return is lost.
     pub dropout: f64,
+    /// The extra noise of dark or glassy surfaces, when the scene has them.
+    pub dark: Option<DarkNoise>,
+}
+
+/// What a dark or glassy surface adds to [`Noise`].
+#[derive(Clone, Copy, Debug)]
+pub struct DarkNoise {
+    /// Extra range standard deviation, m.
+    pub range_sigma: f64,
+    /// Probability that a return is lost (after the general dropout).
+    pub dropout: f64,
 }
 
 /// One return: the point in the sensor frame, its lidarseg class and the object it hit.
@@ -67,13 +78,19 @@ pub fn scan(
                 continue;
             };
             let mut range = h.hit.t;
+            let part = world.parts()[h.part];
             if let Some((n, rng)) = noise.as_mut() {
                 if rng.f64() < n.dropout {
                     continue;
                 }
                 range += rng.normal() * n.range_sigma;
+                if let Some(dark) = n.dark.filter(|_| part.dark) {
+                    if rng.f64() < dark.dropout {
+                        continue;
+                    }
+                    range += rng.normal() * dark.range_sigma;
+                }
             }
-            let part = world.parts()[h.part];
             let p = d_sensor * range;
             let incidence = h.hit.normal.dot(-d).clamp(0.0, 1.0);
             let intensity = (reflectivity(part.class) * (0.3 + 0.7 * incidence) * 255.0).round();

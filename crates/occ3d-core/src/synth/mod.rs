@@ -6,6 +6,7 @@
 pub mod bvh;
 pub mod camera;
 pub mod lidar;
+pub mod realism;
 pub mod rig;
 pub mod solid;
 mod tables_out;
@@ -29,6 +30,7 @@ use crate::visibility::{
     lidar_visibility,
 };
 use bvh::{Bvh, Part};
+use realism::Realism;
 use world::World;
 
 pub use writer::SynthReport;
@@ -60,6 +62,10 @@ pub struct SynthConfig {
     pub fine_truth_voxel: Option<f64>,
     /// Sweeps on either side of a keyframe whose ideal rays define the truth LiDAR mask.
     pub truth_window: usize,
+    /// Optional realism (dark surfaces, unboxed movers, camera lag, thin structures); left out
+    /// of the report when all off, so default scenes keep their bytes.
+    #[serde(skip_serializing_if = "Realism::is_off")]
+    pub realism: Realism,
 }
 
 impl Default for SynthConfig {
@@ -77,6 +83,7 @@ impl Default for SynthConfig {
             arm_swing_deg: 25.0,
             fine_truth_voxel: None,
             truth_window: 10,
+            realism: Realism::default(),
         }
     }
 }
@@ -102,8 +109,18 @@ impl SynthConfig {
             self.calibration_error[1],
             self.arm_swing_deg,
         ];
-        if knobs.iter().any(|v| !v.is_finite() || *v < 0.0) || self.dropout >= 1.0 {
+        let realism = self.realism.knobs();
+        if knobs
+            .iter()
+            .chain(&realism)
+            .any(|v| !v.is_finite() || *v < 0.0)
+            || self.dropout >= 1.0
+            || self.realism.dark_dropout > 1.0
+        {
             return bad("noise knobs must be finite and non-negative, dropout below 1");
+        }
+        if self.realism.camera_lag_ms > 1000.0 || self.realism.unboxed_movers > 1000 {
+            return bad("--camera-lag-ms must be at most 1000 and --unboxed-movers at most 1000");
         }
         if let Some(v) = self.fine_truth_voxel
             && GridSpec::from_range(GridSpec::OCC3D_NUSCENES.range(), [v; 3]).is_err()
@@ -167,12 +184,22 @@ pub fn generate(config: &SynthConfig, out: &Path) -> Result<SynthReport> {
 }
 
 fn simulate(config: &SynthConfig) -> Result<Simulation> {
-    let world = World::generate(config.seed, config.seconds, config.arm_swing_deg);
+    let mut world = World::generate(config.seed, config.seconds, config.arm_swing_deg);
+    config
+        .realism
+        .apply(&mut world, config.seed, config.seconds);
     let hz = config.lidar_hz as f64;
     let n_sweeps = (config.seconds * hz).round() as usize + 1;
     let noise = lidar::Noise {
         range_sigma: config.range_noise,
         dropout: config.dropout,
+        dark: config
+            .realism
+            .has_dark_surfaces()
+            .then_some(lidar::DarkNoise {
+                range_sigma: config.realism.dark_range_noise,
+                dropout: config.realism.dark_dropout,
+            }),
     };
     let lidar_ext = rig::lidar_to_ego();
     let sweeps: Vec<SimSweep> = (0..n_sweeps)
@@ -270,18 +297,20 @@ fn keyframe(
         .enumerate()
         .map(|(c, cam)| {
             let t = image_time(time, c);
+            // A lagging camera records `t` but sees the world as it is later.
+            let taken = t + config.realism.camera_lag_ms / 1000.0;
             // The cameras sit above the body and see nothing of the ego car.
             let ego_object = world.objects.len() as u32;
             let bvh = Bvh::new(
                 world
-                    .parts_at(t)
+                    .parts_at(taken)
                     .into_iter()
                     .filter(|p| p.object != ego_object)
                     .collect(),
             );
             SimImage {
                 time: t,
-                rendered: camera::render(&bvh, cam, &world.ego.pose(t)),
+                rendered: camera::render(&bvh, cam, &world.ego.pose(taken)),
             }
         })
         .collect();

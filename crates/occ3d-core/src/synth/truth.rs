@@ -119,6 +119,7 @@ mod tests {
             },
             class: 17,
             object: 0,
+            dark: false,
         };
         let ego = Part { object: 9, ..car };
         let s = voxelize(&grid, &[car, ego], 9);
@@ -146,6 +147,7 @@ mod tests {
             },
             class: 24,
             object: 0,
+            dark: false,
         };
         let s = voxelize(&grid, &[wall], 9);
         let occupied_x: Vec<usize> = (0..3).filter(|&i| s.get([i, 1, 1]) != 17).collect();
@@ -181,6 +183,7 @@ mod tests {
                 shape,
                 class: 24,
                 object: 0,
+                dark: false,
             };
             for f in 0..grid.len() {
                 let ijk = grid.unflat(f);

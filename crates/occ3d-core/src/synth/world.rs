@@ -67,6 +67,9 @@ pub struct Object {
     pub velocity: DVec3,
     /// Annotation box, `None` for stuff and general objects.
     pub annotation: Option<Annotation>,
+    /// A dark or glassy surface (see [`super::realism`]): LiDAR returns on it are noisier and
+    /// lost more often.
+    pub dark: bool,
 }
 
 impl Object {
@@ -116,9 +119,11 @@ pub struct World {
     pub ego_body: Vec<LocalPart>,
     /// Angular frequency of swinging limbs (rad/s) and their amplitude (rad); 0 = rigid.
     pub swing: (f64, f64),
+    /// The stretch of street laid out, street-frame x from and to.
+    pub x_range: (f64, f64),
 }
 
-fn bx(c: [f64; 3], size: [f64; 3], class: u8) -> LocalPart {
+pub(super) fn bx(c: [f64; 3], size: [f64; 3], class: u8) -> LocalPart {
     LocalPart {
         shape: Shape::Box {
             center: c.into(),
@@ -130,7 +135,7 @@ fn bx(c: [f64; 3], size: [f64; 3], class: u8) -> LocalPart {
     }
 }
 
-fn cyl(c: [f64; 2], z0: f64, r0: f64, r1: f64, h: f64, class: u8) -> LocalPart {
+pub(super) fn cyl(c: [f64; 2], z0: f64, r0: f64, r1: f64, h: f64, class: u8) -> LocalPart {
     LocalPart {
         shape: Shape::Frustum {
             base: DVec3::new(c[0], c[1], z0),
@@ -183,6 +188,7 @@ impl World {
                     shape: place(p, &pose, angle),
                     class: p.class,
                     object: i as u32,
+                    dark: o.dark,
                 });
             }
         }
@@ -192,6 +198,7 @@ impl World {
                 shape: place(p, &ego, 0.0),
                 class: p.class,
                 object: self.objects.len() as u32,
+                dark: false,
             });
         }
         out
@@ -222,6 +229,7 @@ impl World {
             ego,
             ego_body: ego_body(),
             swing: (std::f64::consts::TAU * 0.9, arm_swing_deg.to_radians()),
+            x_range: (x_min, x_max),
         }
     }
 }
@@ -236,9 +244,9 @@ fn ego_body() -> Vec<LocalPart> {
 
 /// Road and cross-section widths (street frame, y).
 /// Four 3.5 m traffic lanes (|y| < 7) and a 2 m parking strip on each side.
-const ROAD_HALF: f64 = 9.0;
-const SIDEWALK: f64 = 3.0;
-const STRIP: f64 = 2.5;
+pub(super) const ROAD_HALF: f64 = 9.0;
+pub(super) const SIDEWALK: f64 = 3.0;
+pub(super) const STRIP: f64 = 2.5;
 
 struct Builder {
     r: Rng,
@@ -264,6 +272,7 @@ impl Builder {
             },
             velocity,
             annotation,
+            dark: false,
         });
     }
 
@@ -633,7 +642,7 @@ fn ann(category: &'static str, attribute: &'static str, size: [f64; 3]) -> Annot
     }
 }
 
-fn car(l: f64, w: f64) -> Vec<LocalPart> {
+pub(super) fn car(l: f64, w: f64) -> Vec<LocalPart> {
     vec![
         bx([0.0, 0.0, 0.55], [l, w, 0.75], class::CAR),
         bx([-0.2, 0.0, 1.2], [l * 0.55, w * 0.9, 0.55], class::CAR),
@@ -678,7 +687,7 @@ fn motorcycle() -> Vec<LocalPart> {
 }
 
 /// Legs, torso, head and two arms that swing (non-rigid motion) about the shoulders.
-fn pedestrian() -> Vec<LocalPart> {
+pub(super) fn pedestrian() -> Vec<LocalPart> {
     let arm = |y: f64, phase: f64| LocalPart {
         shape: Shape::Box {
             center: DVec3::new(0.0, y, 1.15),
@@ -699,7 +708,7 @@ fn pedestrian() -> Vec<LocalPart> {
 }
 
 /// A bicycle and its rider; nuScenes boxes and labels the rider with the bicycle.
-fn cyclist() -> Vec<LocalPart> {
+pub(super) fn cyclist() -> Vec<LocalPart> {
     vec![
         bx([0.0, 0.0, 0.5], [1.7, 0.12, 0.6], class::BICYCLE),
         bx([-0.1, 0.0, 1.2], [0.35, 0.4, 0.7], class::BICYCLE),
