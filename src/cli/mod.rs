@@ -4,6 +4,7 @@
 mod ablate;
 mod apply_edits;
 mod check;
+mod check_report;
 mod eval;
 mod generate;
 mod info;

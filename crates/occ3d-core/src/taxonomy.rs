@@ -17,6 +17,16 @@ pub const STATIC_CLASSES: [&str; 10] = [
     "tree_trunk",
 ];
 
+/// The flat ground classes of both taxonomies (a subset of [`STATIC_CLASSES`]).
+pub const FLAT_CLASSES: [&str; 6] = [
+    "driveable_surface",
+    "other_flat",
+    "sidewalk",
+    "terrain",
+    "road",
+    "walkable",
+];
+
 /// One semantic class.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ClassInfo {

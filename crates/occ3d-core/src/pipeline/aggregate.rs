@@ -140,15 +140,15 @@ pub struct AggregationReport {
 }
 
 /// Stage 2a for one window: the correction of every sweep (`None`: recorded pose kept, always
-/// for the keyframe's own sweep `own`).
+/// for the sweep `anchor` the others are registered to).
 fn register_window(
     sweeps: &[(usize, &SplitSweep)],
     in_ego: &[(Vec3, Vec<Vec3>)],
-    own: usize,
+    anchor: usize,
     config: &RegisterConfig,
 ) -> Vec<Option<PlanarCorrection>> {
-    let own_points = sweeps.iter().position(|(s, _)| *s == own);
-    let target = match own_points {
+    let anchor_points = sweeps.iter().position(|(s, _)| *s == anchor);
+    let target = match anchor_points {
         Some(i) if config.enabled && sweeps.len() > 1 => {
             RegistrationTarget::new(&in_ego[i].1, config)
         }
@@ -158,7 +158,7 @@ fn register_window(
         .par_iter()
         .zip(in_ego)
         .map(|((s, _), (_, points))| {
-            if *s == own {
+            if *s == anchor {
                 None
             } else {
                 target.align(points, config)
@@ -207,10 +207,24 @@ pub fn aggregate_keyframe(
             )
         })
         .collect();
-    let corrections = register_window(&sweeps, &in_ego, own, &pipeline.register);
+    let hold_out = config.enabled && config.hold_out_keyframe;
+    // A held-out keyframe cannot anchor the registration: the nearest other sweep does.
+    let anchor = if hold_out {
+        (1..=config.static_window_sweeps)
+            .flat_map(|d| [own.checked_sub(d), Some(own + d)])
+            .flatten()
+            .find(|s| sweeps.iter().any(|(w, _)| w == s))
+            .unwrap_or(own)
+    } else {
+        own
+    };
+    let corrections = register_window(&sweeps, &in_ego, anchor, &pipeline.register);
     let mut cloud = Cloud::default();
     for (((s, sweep), (origin, points)), correction) in sweeps.iter().zip(&in_ego).zip(&corrections)
     {
+        if hold_out && *s == own {
+            continue;
+        }
         let source = if *s == own {
             Source::StaticCurrent
         } else {
@@ -244,7 +258,7 @@ pub fn aggregate_keyframe(
         let inst = &instances.per_instance[i];
         for j in 0..inst.points.len() {
             let current = inst.sweeps[j] == own;
-            if !config.enabled && !current {
+            if (!config.enabled && !current) || (hold_out && current) {
                 continue;
             }
             let source = if current {

@@ -103,6 +103,9 @@ pub struct AggregationConfig {
     pub enabled: bool,
     /// Static points come from this many sweeps before and after the keyframe's own.
     pub static_window_sweeps: usize,
+    /// Leave the keyframe's own sweep out of its label, so that `check` can cast it through the
+    /// label as held-out LiDAR returns (an evaluation setting: the default labels use it).
+    pub hold_out_keyframe: bool,
 }
 
 impl Default for AggregationConfig {
@@ -110,6 +113,7 @@ impl Default for AggregationConfig {
         AggregationConfig {
             enabled: true,
             static_window_sweeps: 10,
+            hold_out_keyframe: false,
         }
     }
 }
@@ -450,6 +454,14 @@ impl PipelineConfig {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(Error::Invalid(format!("{name} must be >= 0, got {v}")));
             }
+        }
+        let a = &self.aggregation;
+        if a.hold_out_keyframe && !(a.enabled && a.static_window_sweeps > 0) {
+            return Err(Error::Invalid(
+                "aggregation.hold_out_keyframe needs aggregation.enabled and \
+                 aggregation.static_window_sweeps >= 1 (the label would have no points)"
+                    .into(),
+            ));
         }
         Ok(())
     }

@@ -38,7 +38,8 @@ pub struct PlacedBox {
 }
 
 impl PlacedBox {
-    fn from_box(b: &Box3) -> PlacedBox {
+    /// The box of an annotation.
+    pub fn from_box(b: &Box3) -> PlacedBox {
         PlacedBox {
             pose: b.pose(),
             size: b.size,

@@ -4,7 +4,11 @@
 
 pub mod ablation;
 pub mod consistency;
+pub mod label_free;
+pub mod lidar_agreement;
+pub mod rank;
 pub mod temporal;
+pub mod trails;
 pub mod truth;
 
 use glam::{DVec3, Vec3};

@@ -59,6 +59,16 @@ impl TruthQuality {
         Ok(())
     }
 
+    /// Adds the counts of another comparison.
+    pub fn merge(&mut self, o: &TruthQuality) {
+        self.in_camera_mask.merge(&o.in_camera_mask);
+        self.overall.merge(&o.overall);
+        for k in 0..3 {
+            self.geometry[k] += o.geometry[k];
+            self.geometry_in_camera_mask[k] += o.geometry_in_camera_mask[k];
+        }
+    }
+
     /// Geometric IoU of occupied voxels over every voxel and inside the camera mask, in
     /// `[0, 1]`.
     pub fn geometric_iou(&self) -> (Option<f64>, Option<f64>) {
