@@ -43,7 +43,9 @@ use occ3d_core::taxonomy::OCC3D_NUSCENES;
 ///
 /// Where the scene has `truth/`: per-class IoU and mIoU against the truth inside its camera mask
 /// and overall, the geometric IoU, and for each measure its Spearman rank correlation with the
-/// keyframes' truth mIoU (1: it orders keyframes exactly as the truth does).
+/// keyframes' truth mIoU (1: it orders keyframes exactly as the truth does). When several roots
+/// label the same keyframes (one scene generated with different configurations), also how often
+/// each measure prefers the label with the higher truth mIoU.
 #[derive(clap::Args, Debug)]
 pub struct CheckArgs {
     /// Roots written by `generate` (each holding generation.json and gts/); the report, and its
@@ -71,6 +73,7 @@ pub fn run(args: CheckArgs) -> Result<()> {
             ));
         }
     }
+    report.finish();
     print_report(&report, &OCC3D_NUSCENES);
     if let Some(path) = &args.json {
         let json = serde_json::to_string_pretty(&report).expect("serialisable");
@@ -133,6 +136,7 @@ fn check_root(root: &Path, scene_root: Option<&Path>, report: &mut CheckReport) 
                 label_free_measures(taxonomy, &seq, &evidence, kf, &record.config, &label)?;
             report.add_row(KeyframeRow {
                 root: root.to_path_buf(),
+                source: std::fs::canonicalize(ds.root()).unwrap_or_else(|_| ds.root().into()),
                 scene: name.to_string(),
                 keyframe: keyframe.token.clone(),
                 consistency_miou: consistency.miou(),

@@ -27,6 +27,8 @@ pub struct TemporalPair {
 #[derive(serde::Serialize)]
 pub struct KeyframeRow {
     pub root: PathBuf,
+    /// The dataroot the label was generated from.
+    pub source: PathBuf,
     pub scene: String,
     pub keyframe: String,
     /// 3D-2D consistency mIoU over its cameras with masks.
@@ -48,6 +50,20 @@ pub struct RankCorrelation {
     pub rho: Option<f64>,
 }
 
+/// How often one measure picks the better of two labels of the same keyframe (two roots).
+#[derive(serde::Serialize)]
+pub struct PairedChoice {
+    pub measure: &'static str,
+    /// Pairs of labels of one keyframe whose truth mIoU differs by at least
+    /// [`PAIR_MIN_TRUTH_GAP`] and that both have the measure.
+    pub pairs: usize,
+    /// Of those, the pairs where the label the measure prefers has the higher truth mIoU.
+    pub picks_better: usize,
+}
+
+/// Truth mIoU points two labels of a keyframe must differ by for the pair to count.
+pub const PAIR_MIN_TRUTH_GAP: f64 = 0.5;
+
 /// The whole report.
 #[derive(serde::Serialize)]
 pub struct CheckReport {
@@ -57,6 +73,7 @@ pub struct CheckReport {
     pub truth: Option<TruthQuality>,
     pub rows: Vec<KeyframeRow>,
     pub rank_correlation: Vec<RankCorrelation>,
+    pub paired_choice: Vec<PairedChoice>,
 }
 
 /// A label-free measure of a row, oriented so that higher is better.
@@ -91,6 +108,7 @@ impl CheckReport {
             truth: None,
             rows: Vec::new(),
             rank_correlation: Vec::new(),
+            paired_choice: Vec::new(),
         }
     }
 
@@ -111,9 +129,17 @@ impl CheckReport {
         }
     }
 
-    /// Adds a keyframe and updates the rank correlations.
+    /// Adds a keyframe.
     pub fn add_row(&mut self, row: KeyframeRow) {
         self.rows.push(row);
+    }
+
+    /// Computes the rank correlations and paired choices of the rows.
+    pub fn finish(&mut self) {
+        self.paired_choice = MEASURES
+            .iter()
+            .map(|(measure, get)| paired_choice(measure, *get, &self.rows))
+            .collect();
         self.rank_correlation = MEASURES
             .iter()
             .map(|(measure, get)| {
@@ -130,6 +156,38 @@ impl CheckReport {
             })
             .collect();
     }
+}
+
+/// Over every two rows of the same keyframe (from different roots) whose truth differs enough:
+/// how often `get` prefers the one with the higher truth.
+fn paired_choice(
+    measure: &'static str,
+    get: fn(&KeyframeRow) -> Option<f64>,
+    rows: &[KeyframeRow],
+) -> PairedChoice {
+    let mut out = PairedChoice {
+        measure,
+        pairs: 0,
+        picks_better: 0,
+    };
+    for (i, a) in rows.iter().enumerate() {
+        for b in &rows[i + 1..] {
+            if (&a.source, &a.scene, &a.keyframe) != (&b.source, &b.scene, &b.keyframe) {
+                continue;
+            }
+            let (Some(ta), Some(tb), Some(ma), Some(mb)) =
+                (a.truth_miou, b.truth_miou, get(a), get(b))
+            else {
+                continue;
+            };
+            if (ta - tb).abs() < PAIR_MIN_TRUTH_GAP {
+                continue;
+            }
+            out.pairs += 1;
+            out.picks_better += usize::from((ma - mb) * (ta - tb) > 0.0);
+        }
+    }
+    out
 }
 
 /// Prints the whole report.
@@ -152,6 +210,7 @@ pub fn print_report(report: &CheckReport, taxonomy: &Taxonomy) {
     if let Some(t) = &report.truth {
         print_truth(t, taxonomy);
         print_rank_correlation(&report.rank_correlation);
+        print_paired_choice(&report.paired_choice);
     }
 }
 
@@ -195,13 +254,20 @@ fn print_label_free(rows: &[KeyframeRow]) {
 }
 
 fn label_free_line(h: &LidarAgreement, t: &TrailCounts) -> String {
+    let held_out = if h.rays == 0 {
+        "no held-out returns".to_string()
+    } else {
+        format!(
+            "{} rays: {}/{}/{}, in free {}",
+            h.rays,
+            percent(h.depth_agreement(0)),
+            percent(h.depth_agreement(1)),
+            percent(h.depth_agreement(2)),
+            percent(h.free_rate()),
+        )
+    };
     format!(
-        "{} rays: {}/{}/{}, in free {}; trail rate {} of {} swept voxels",
-        h.rays,
-        percent(h.depth_agreement(0)),
-        percent(h.depth_agreement(1)),
-        percent(h.depth_agreement(2)),
-        percent(h.free_rate()),
+        "{held_out}; trail rate {} of {} swept voxels",
         percent(t.rate()),
         t.swept
     )
@@ -247,6 +313,22 @@ fn print_rank_correlation(rows: &[RankCorrelation]) {
             r.measure,
             r.rho.map_or("n/a".to_string(), |v| format!("{v:.2}")),
             r.keyframes
+        );
+    }
+}
+
+fn print_paired_choice(rows: &[PairedChoice]) {
+    if rows.iter().all(|r| r.pairs == 0) {
+        return;
+    }
+    println!(
+        "which of two labels of the same keyframe (two roots) each measure prefers, over pairs \
+         whose truth mIoU differs by {PAIR_MIN_TRUTH_GAP} or more"
+    );
+    for r in rows {
+        println!(
+            "  {:<40} picks the better label in {} of {} pairs",
+            r.measure, r.picks_better, r.pairs
         );
     }
 }

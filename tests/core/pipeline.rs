@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use occ3d_core::io::load_label;
+use occ3d_core::io::{load_label, save_label};
 use occ3d_core::pipeline::{PipelineConfig, Timings, generate_keyframe, prepare};
 use occ3d_core::quality::truth::TruthQuality;
 use occ3d_core::scene::nuscenes::NuScenes;
@@ -182,7 +182,16 @@ fn check_reports_consistency_per_camera_and_truth_quality() {
         "{text}"
     );
     let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
-    assert_eq!(v["keyframes"], 4);
+    assert_eq!(v["rows"].as_array().unwrap().len(), 4);
+    // The first and last keyframes have sweeps beyond their aggregation window to cast.
+    let rays: Vec<u64> = v["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["label_free"]["held_out"]["rays"].as_u64().unwrap())
+        .collect();
+    assert!(rays[0] > 10_000 && rays[3] > 10_000, "{rays:?}");
+    assert_eq!(v["rank_correlation"].as_array().unwrap().len(), 6);
     assert_eq!(v["per_camera"].as_array().unwrap().len(), 6);
     // Three consecutive pairs; the static world of a clean scene agrees from frame to frame.
     let pairs = v["temporal"].as_array().unwrap();
@@ -198,6 +207,75 @@ fn check_reports_consistency_per_camera_and_truth_quality() {
     assert!(
         text.contains("temporal consistency of the static world"),
         "{text}"
+    );
+}
+
+#[test]
+fn held_out_returns_in_free_voxels_tell_eroded_labels_from_whole_ones() {
+    let dir = temp_dir("check-held-out");
+    let scene = root().join("synth-0001");
+    let config = dir.path().join("hold-out.toml");
+    std::fs::write(&config, "[aggregation]\nhold_out_keyframe = true\n").unwrap();
+    let (whole, eroded) = (dir.path().join("whole"), dir.path().join("eroded"));
+    let arg = |p: &Path| p.to_str().unwrap().to_string();
+    studio_ok(&[
+        "generate",
+        &arg(&scene),
+        "--out",
+        &arg(&whole),
+        "--config",
+        &arg(&config),
+    ]);
+    copy_dir(&whole, &eroded);
+    // Free every other occupied voxel.
+    for path in label_files(&eroded) {
+        let mut label = load_label(&path).unwrap();
+        let free = label.taxonomy().free_id();
+        let occupied = label
+            .semantics
+            .as_mut_slice()
+            .iter_mut()
+            .filter(|s| **s != free);
+        for s in occupied.step_by(2) {
+            *s = free;
+        }
+        save_label(&path, &label).unwrap();
+    }
+    let json = dir.path().join("check.json");
+    let text = studio_ok(&[
+        "check",
+        &arg(&whole),
+        &arg(&eroded),
+        "--scene-root",
+        &arg(&scene),
+        "--json",
+        &arg(&json),
+    ]);
+    assert!(text.contains("picks the better label"), "{text}");
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 8);
+    let free_rate = |r: &serde_json::Value| {
+        let h = &r["label_free"]["held_out"];
+        assert!(r["label_free"]["held_out_sweeps"].as_u64().unwrap() >= 1);
+        h["returns_in_free"].as_f64().unwrap() / h["rays"].as_f64().unwrap()
+    };
+    for (a, b) in rows[..4].iter().zip(&rows[4..]) {
+        assert_eq!(a["keyframe"], b["keyframe"]);
+        // Held out, the keyframe's own returns still land in occupied voxels of the whole
+        // labels; erosion frees about half of them.
+        assert!(free_rate(a) < 0.1, "{a}");
+        assert!(free_rate(b) > free_rate(a) + 0.2, "{a} {b}");
+    }
+    let choice = v["paired_choice"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["measure"] == "held-out returns not in free voxels")
+        .unwrap();
+    assert_eq!(
+        (&choice["pairs"], &choice["picks_better"]),
+        (&4.into(), &4.into())
     );
 }
 

@@ -186,6 +186,52 @@ fn generate_on_the_real_extract_keeps_the_static_world() {
         "{check}"
     );
     assert!(!check.contains("nan"), "{check}");
+    // The label-free measures it can compute: the trail rate of the annotated movers, and no
+    // held-out returns (every sweep of the extract went into every label).
+    assert!(
+        check.contains("scene-0523         no held-out returns; trail rate"),
+        "{check}"
+    );
+    assert!(
+        check.contains("generate with aggregation.hold_out_keyframe = true"),
+        "{check}"
+    );
+}
+
+#[test]
+fn check_casts_the_held_out_keyframe_sweeps_of_the_real_extract() {
+    let Some(root) = real_extract() else { return };
+    let dir = temp_dir("real-held-out");
+    let config = dir.path().join("hold-out.toml");
+    std::fs::write(&config, "[aggregation]\nhold_out_keyframe = true\n").unwrap();
+    let (out, json) = (dir.path().join("out"), dir.path().join("check.json"));
+    let arg = |p: &std::path::Path| p.to_str().unwrap().to_string();
+    crate::common::studio_ok(&[
+        "generate",
+        &arg(&root),
+        "--out",
+        &arg(&out),
+        "--config",
+        &arg(&config),
+    ]);
+    crate::common::studio_ok(&["check", &arg(&out), "--json", &arg(&json)]);
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let rows = v["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 6);
+    for r in rows {
+        let h = &r["label_free"]["held_out"];
+        let rays = h["rays"].as_f64().unwrap();
+        let share = |k: &str| h[k].as_f64().unwrap() / rays;
+        // The keyframe's own returns (about 34,000, 22,000-odd inside the grid): measured 3.6 to
+        // 7.5% in free voxels of the labels built without them, 84 to 90% within 2 m.
+        assert!(rays > 15_000.0, "{r}");
+        assert!(share("returns_in_free") < 0.12, "{r}");
+        assert!(h["within"][1].as_f64().unwrap() / rays > 0.75, "{r}");
+        assert!(
+            r["label_free"]["trails"]["swept"].as_u64().unwrap() > 1000,
+            "{r}"
+        );
+    }
 }
 
 /// The rows of table `name` of the folder `dir`.

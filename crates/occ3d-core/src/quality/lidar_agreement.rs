@@ -1,8 +1,10 @@
 //! Held-out LiDAR agreement, a quality measure that needs no truth: LiDAR returns that were not
 //! used to build a label are cast through it. Each ray runs from its sensor origin through its
 //! return to the grid's edge; the first occupied voxel it meets gives the label's depth, which is
-//! compared with the return's depth in the RayIoU style (the share of rays whose first occupied
-//! voxel lies within 1, 2 and 4 m of the return). The share of returns whose own voxel is free
+//! compared in the RayIoU style with the depth at which the ray enters the voxel holding the
+//! return (the share of rays within 1, 2 and 4 m). Measuring from that voxel's entry rather than
+//! from the return itself keeps a perfect label at 100%: a ray grazing the road enters the road
+//! voxel holding its return metres before the return. The share of returns whose own voxel is free
 //! counts what the label erased. Rays whose return lies outside the grid say nothing about it
 //! and are skipped.
 
@@ -74,14 +76,26 @@ pub fn lidar_agreement(label: &OccLabel, free: u8, rays: &[(Vec3, Vec3)]) -> Lid
         // Far enough to leave the grid from wherever the origin is.
         let reach = (o - lo).length() + (o - hi).length();
         let end = o + (p - o) / depth * reach;
-        let hit = VoxelRay::new(grid, o, end)
-            .find(|v| semantics[v.flat] != free)
-            .map(|v| v.t_enter * reach);
+        let own_flat = grid.flat(own);
+        // Where the ray enters the return's own voxel, and where it meets the first occupied one.
+        let (mut reference, mut hit) = (None, None);
+        for v in VoxelRay::new(grid, o, end) {
+            if v.flat == own_flat {
+                reference = Some(v.t_enter * reach);
+            }
+            if hit.is_none() && semantics[v.flat] != free {
+                hit = Some(v.t_enter * reach);
+            }
+            if reference.is_some() && hit.is_some() {
+                break;
+            }
+        }
+        let reference = reference.unwrap_or(depth);
         match hit {
             None => out.no_hit += 1,
             Some(hit_depth) => {
                 for (k, tol) in DEPTH_TOLERANCES_M.iter().enumerate() {
-                    out.within[k] += u64::from((hit_depth - depth).abs() <= *tol);
+                    out.within[k] += u64::from((hit_depth - reference).abs() <= *tol);
                 }
             }
         }
@@ -105,8 +119,8 @@ mod tests {
     const FREE: u8 = 17;
 
     fn row(semantics: Vec<u8>) -> OccLabel {
-        // Twenty 1 m voxels along x from 0 to 20 m.
-        let grid = GridSpec::from_range([0.0, 0.0, 0.0, 20.0, 1.0, 1.0], [1.0; 3]).unwrap();
+        // Twenty 0.75 m voxels along x from 0 to 15 m.
+        let grid = GridSpec::from_range([0.0, 0.0, 0.0, 15.0, 0.75, 0.75], [0.75; 3]).unwrap();
         let n = grid.len();
         OccLabel {
             grid,
@@ -123,14 +137,14 @@ mod tests {
     #[test]
     fn depth_is_where_the_ray_enters_the_first_occupied_voxel() {
         let mut s = vec![FREE; 20];
-        s[10] = 15; // a wall from x = 10 to 11
+        s[10] = 15; // a wall from x = 7.5 to 8.25
         let label = row(s);
-        let origin = Vec3::new(0.5, 0.5, 0.5);
-        let at = |x: f32| (origin, Vec3::new(x, 0.5, 0.5));
-        // Returns at 10.2 (in the wall), 11.9 (1.9 m past where the label says the wall starts:
-        // within 2 m, not 1 m), 15.6 (its voxel is free; the wall at 10 is 5.1 m off), and 30
-        // (outside the grid: skipped).
-        let a = lidar_agreement(&label, FREE, &[at(10.2), at(11.9), at(15.6), at(30.0)]);
+        let origin = Vec3::splat(0.375);
+        let at = |x: f32| (origin, Vec3::new(x, 0.375, 0.375));
+        // The ray enters the wall at 7.125 m. Returns at 7.8 (in the wall's voxel: 0 m off), 9.3
+        // (its voxel, free, is entered at 8.625 m: 1.5 m off, within 2 m, not 1 m), 12.2 (entered
+        // at 11.625 m: 4.5 m off), and 30 (outside the grid: skipped).
+        let a = lidar_agreement(&label, FREE, &[at(7.8), at(9.3), at(12.2), at(30.0)]);
         assert_eq!(a.rays, 3);
         assert_eq!(a.within, [1, 2, 2]);
         assert_eq!(a.no_hit, 0);
