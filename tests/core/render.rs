@@ -318,3 +318,61 @@ fn snapshot_of_a_bundled_camera_overlay() {
         ),
     );
 }
+
+#[test]
+fn a_frame_drawn_without_ids_reads_back_no_ids_even_after_one_with_ids() {
+    let label = load_label(real_sample()).unwrap();
+    let gpu = gpu();
+    let mut r = VoxelRenderer::new(&gpu);
+    let options = LayerOptions::default();
+    r.upload(
+        &gpu,
+        &label.grid,
+        &display_codes(&label, &options),
+        &palette(&label),
+    )
+    .unwrap();
+    let view = View::official_orbit();
+    let frame = |ids| Frame {
+        view: &view,
+        width: 160,
+        height: 100,
+        background: [255; 4],
+        ego: true,
+        overlay: None,
+        ids,
+    };
+    let with = r.render(&gpu, &frame(true)).unwrap();
+    assert!(with.ids.iter().filter(|&&i| i > 0).count() > 1000);
+    let without = r.render(&gpu, &frame(false)).unwrap();
+    assert_eq!(without.rgba, with.rgba, "the same colours either way");
+    assert!(
+        without.ids.iter().all(|&i| i == 0),
+        "stale ids were read back"
+    );
+    // Overlay frames of two sizes, then a plain one, from one renderer: each equals what a
+    // fresh renderer draws of it (the kept image texture and bind groups hold no stale state).
+    let fresh = |frame: &Frame<'_>| {
+        let mut r = VoxelRenderer::new(&gpu);
+        r.upload(
+            &gpu,
+            &label.grid,
+            &display_codes(&label, &options),
+            &palette(&label),
+        )
+        .unwrap();
+        r.render(&gpu, frame).unwrap().rgba
+    };
+    let grey = vec![128u8; 160 * 100 * 4];
+    let mut over = frame(false);
+    over.overlay = Some((&grey, 0.5));
+    assert_eq!(r.render(&gpu, &over).unwrap().rgba, fresh(&over));
+    let dark = vec![20u8; 80 * 50 * 4];
+    over.width = 80;
+    over.height = 50;
+    over.overlay = Some((&dark, 0.5));
+    let small = r.render(&gpu, &over).unwrap().rgba;
+    assert_eq!(small, fresh(&over));
+    assert_ne!(small.len(), with.rgba.len());
+    assert_eq!(r.render(&gpu, &frame(false)).unwrap().rgba, with.rgba);
+}
