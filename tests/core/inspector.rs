@@ -85,10 +85,17 @@ fn open_toggle_layers_step_and_pick_on_the_bundled_sample() {
     wait_for(&mut h, "frame 1 again", loaded(0));
 
     // Hover the middle of the viewport: the inspector names the voxel the renderer's ray finds.
+    let edit_heading = |h: &Harness<'_, Inspector>| h.get_by_label("Edit").rect();
+    let before = edit_heading(&h);
     let rect = h.state().viewport_rect().unwrap();
     let at = rect.center() + egui::vec2(-30.0, 40.0);
     h.hover_at(at);
     h.run_steps(2);
+    assert_eq!(
+        edit_heading(&h),
+        before,
+        "the Edit panel stays put when the hover text changes"
+    );
     let ppp = h.ctx.pixels_per_point();
     let size = [
         (rect.width() * ppp).round() as u32,
@@ -185,6 +192,26 @@ fn whole_window_snapshot() {
     wait_for(&mut h, "the camera strip", |s| s.cameras_ready());
     wait_for(&mut h, "the consistency figures", |s| s.consistency_ready());
     h.run_steps(3);
+    // All six cameras fit the default window, in the rig's two rows.
+    let caption = |name: &str| h.get_by_label_contains(&format!("{name} · ")).rect();
+    let window = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(1400.0, 900.0));
+    for name in [
+        "CAM_FRONT_LEFT",
+        "CAM_FRONT",
+        "CAM_FRONT_RIGHT",
+        "CAM_BACK_LEFT",
+        "CAM_BACK",
+        "CAM_BACK_RIGHT",
+    ] {
+        assert!(
+            window.contains_rect(caption(name)),
+            "{name} is off screen: {:?}",
+            caption(name)
+        );
+    }
+    assert!(caption("CAM_FRONT_LEFT").max.x < caption("CAM_FRONT").min.x);
+    assert!(caption("CAM_FRONT").max.x < caption("CAM_FRONT_RIGHT").min.x);
+    assert!(caption("CAM_FRONT").max.y < caption("CAM_BACK").min.y);
     let timing = h.get_by_label_contains("loaded in").rect();
     h.mask(timing);
     // Software rendering differs slightly between Mesa versions: allow small colour noise on a
@@ -193,6 +220,45 @@ fn whole_window_snapshot() {
         .threshold(2.0)
         .max_failed_pixels(6300);
     h.snapshot_options("inspector_bundled_sample", &options);
+}
+
+#[test]
+fn a_consistency_figure_that_fails_leaves_the_frame_shown() {
+    let dir = temp_dir("inspector-consistency");
+    let root = writable_sample(&dir);
+    // A copy of the scene whose first keyframe's LiDAR sweep (the consistency ROI) is corrupt;
+    // the frame itself (label, images, masks) does not need it.
+    let scene = dir.path().join("scene");
+    let src = bundled_sample()
+        .join("../synth-0001")
+        .canonicalize()
+        .unwrap();
+    for entry in walk(&src) {
+        let to = scene.join(entry.strip_prefix(&src).unwrap());
+        std::fs::create_dir_all(to.parent().unwrap()).unwrap();
+        std::fs::copy(&entry, &to).unwrap();
+    }
+    let gen_path = root.join("generation.json");
+    let mut record: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&gen_path).unwrap()).unwrap();
+    record["source"] = serde_json::Value::String(scene.display().to_string());
+    std::fs::write(&gen_path, serde_json::to_vec(&record).unwrap()).unwrap();
+    let ds = occ3d_core::scene::nuscenes::NuScenes::open(&scene, None).unwrap();
+    let seq = ds.sequence(ds.scene_names()[0]).unwrap();
+    std::fs::write(&seq.sweeps[seq.keyframes[0].lidar].points_path, b"1234567").unwrap();
+    let mut h = inspector(root);
+    wait_for(&mut h, "the first frame", loaded(0));
+    wait_for(&mut h, "the consistency figures", |s| s.consistency_ready());
+    h.run_steps(2);
+    assert!(h.state().frame().is_some_and(|f| f.index == 0));
+    assert_eq!(h.state().error(), None, "no frame load failed");
+    h.get_by_label("CAM_FRONT · consistency failed");
+    // The next frame loads and computes its figures as usual.
+    h.key_press(egui::Key::ArrowRight);
+    wait_for(&mut h, "frame 2", loaded(1));
+    wait_for(&mut h, "its consistency figures", |s| s.consistency_ready());
+    h.run_steps(2);
+    h.get_by_label_contains("CAM_FRONT · consistency mIoU");
 }
 
 /// A writable copy of the bundled generated root (its scene stays where it is).
@@ -248,6 +314,15 @@ fn relabel_a_general_object_undo_redo_save_and_reopen() {
         h.state().layers().unwrap().highlight.is_some(),
         "the instance is highlighted"
     );
+    // The cameras that see it are marked, as the library's projection says.
+    let frame = h.state().frame().unwrap();
+    let cameras: Vec<_> = frame.cameras.iter().map(|c| c.camera.clone()).collect();
+    let mask = h.state().layers().unwrap().highlight.clone().unwrap();
+    let want = occ3d_core::inspect::instances::cameras_seeing(&before.grid, &mask, &cameras);
+    assert!(want.iter().any(|s| *s), "some camera sees GO 1");
+    assert_eq!(h.state().cameras_seeing_highlight(), &want[..]);
+    let marked = h.query_all_by_label_contains("sees the object").count();
+    assert_eq!(marked, want.iter().filter(|s| **s).count());
     h.state_mut().editor_mut().relabel_class = 8;
     h.get_by_label("Relabel").click();
     h.run_steps(2);

@@ -7,7 +7,6 @@ use super::{Inspector, Orbit};
 use occ3d_core::edit::EditCommand;
 use occ3d_core::edit::command::split_by_box;
 use occ3d_core::edit::voxel_box::VoxelBox;
-use occ3d_core::inspect::instances::highlight_mask;
 use occ3d_core::pipeline::config::UnmatchedRays;
 
 fn class_picker(ui: &mut egui::Ui, id: &str, class: &mut u8, names: &[&'static str]) {
@@ -141,7 +140,7 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
                     ..app.orbit
                 };
             }
-            highlight(app, id);
+            app.highlight_instance(Some(id));
         }
         if let Some(id) = app.editor.go_selected {
             ui.horizontal(|ui| {
@@ -271,15 +270,6 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
     if let Some(m) = &app.editor.message {
         ui.label(m);
     }
-}
-
-/// Highlights instance `id` in the viewport.
-fn highlight(app: &mut Inspector, id: u16) {
-    let (Some(frame), Some(state)) = (&app.frame, &mut app.layers) else {
-        return;
-    };
-    state.highlight = highlight_mask(&frame.label, id);
-    app.scene_dirty = true;
 }
 
 /// The modal questions: unsaved edits before switching frame or quitting, and recovery of an

@@ -38,6 +38,7 @@ pub use settings::{Settings, Theme};
 use keys::Action;
 use loader::{Loader, Reply, Request};
 use occ3d_core::error::{Error, Result};
+use occ3d_core::inspect::instances::{cameras_seeing, highlight_mask};
 use occ3d_core::inspect::probe::VoxelFacts;
 use occ3d_core::inspect::{LoadedFrame, Source};
 use occ3d_render::display_codes;
@@ -106,7 +107,18 @@ pub fn run(path: PathBuf) -> Result<()> {
 /// The per-camera state of the strip.
 struct CameraTile {
     texture: Option<egui::TextureHandle>,
-    consistency_miou: Option<f64>,
+    consistency: Consistency,
+}
+
+/// A camera's 3D-2D consistency figure.
+#[derive(Clone, Debug, PartialEq)]
+enum Consistency {
+    /// Still being computed (or the camera has no 2D mask).
+    Waiting,
+    /// Computed (`None`: no class both in the mask and the label).
+    Miou(Option<f64>),
+    /// Could not be computed, and why.
+    Failed(String),
 }
 
 /// The whole application state.
@@ -148,6 +160,10 @@ pub struct Inspector {
     viewport_rect: Option<egui::Rect>,
     /// Editing state and tools.
     editor: Editor,
+    /// Per camera of the frame: whether it sees the highlighted general object.
+    go_cameras: Vec<bool>,
+    /// Scroll the camera strip to the first of them in the next pass.
+    go_cameras_scroll: bool,
 }
 
 impl Inspector {
@@ -194,6 +210,8 @@ impl Inspector {
             gpu_ready,
             viewport_rect: None,
             editor: Editor::default(),
+            go_cameras: Vec::new(),
+            go_cameras_scroll: false,
         };
         app.apply_theme(&cc.egui_ctx);
         if let Some(p) = path.or_else(|| app.settings.last_path.clone()) {
@@ -305,7 +323,7 @@ impl Inspector {
             f.cameras
                 .iter()
                 .zip(&self.tiles)
-                .all(|(c, t)| c.mask.is_none() || t.consistency_miou.is_some())
+                .all(|(c, t)| c.mask.is_none() || t.consistency != Consistency::Waiting)
         })
     }
 
@@ -353,10 +371,17 @@ impl Inspector {
                 Reply::Consistency(index, per_camera) => {
                     if let Some(frame) = self.frame.as_ref().filter(|f| f.index == index) {
                         for (tile, cam) in self.tiles.iter_mut().zip(&frame.cameras) {
-                            tile.consistency_miou = per_camera
-                                .iter()
-                                .find(|c| c.camera == cam.camera.name)
-                                .and_then(|c| c.hist.miou());
+                            if let Some(c) = per_camera.iter().find(|c| c.camera == cam.camera.name)
+                            {
+                                tile.consistency = Consistency::Miou(c.hist.miou());
+                            }
+                        }
+                    }
+                }
+                Reply::ConsistencyFailed(index, message) => {
+                    if self.frame.as_ref().is_some_and(|f| f.index == index) {
+                        for tile in &mut self.tiles {
+                            tile.consistency = Consistency::Failed(message.clone());
                         }
                     }
                 }
@@ -391,6 +416,7 @@ impl Inspector {
         if let Some(l) = &mut self.layers {
             l.highlight = None;
         }
+        self.go_cameras = vec![false; frame.cameras.len()];
         self.tiles = frame.cameras.iter().map(|_| CameraTile::empty()).collect();
         if let Some(source) = &self.source
             && frame.cameras.iter().any(|c| c.mask.is_some())
@@ -436,6 +462,27 @@ impl Inspector {
             palette: Arc::new(layers.palette(frame)),
         });
         self.tiles_dirty = true;
+    }
+
+    /// Highlights general object `id` (none for `None` or 0) in the viewport and marks the
+    /// cameras that see it.
+    fn highlight_instance(&mut self, id: Option<u16>) {
+        let (Some(frame), Some(state)) = (&self.frame, &mut self.layers) else {
+            return;
+        };
+        state.highlight = id.and_then(|id| highlight_mask(&frame.label, id));
+        let cameras: Vec<_> = frame.cameras.iter().map(|c| c.camera.clone()).collect();
+        self.go_cameras = match &state.highlight {
+            Some(mask) => cameras_seeing(&frame.label.grid, mask, &cameras),
+            None => vec![false; cameras.len()],
+        };
+        self.go_cameras_scroll = self.go_cameras.iter().any(|s| *s);
+        self.scene_dirty = true;
+    }
+
+    /// Which cameras see the highlighted general object.
+    pub fn cameras_seeing_highlight(&self) -> &[bool] {
+        &self.go_cameras
     }
 
     /// Marks the display as changed.
@@ -557,12 +604,13 @@ impl eframe::App for Inspector {
                     probe_panel::show(self, ui);
                     ui.separator();
                     edit_panel::show(self, ui);
+                    probe_panel::error(self, ui);
                 });
             });
         if self.frame.as_ref().is_some_and(|f| !f.cameras.is_empty()) {
             egui::Panel::bottom("cameras")
                 .resizable(true)
-                .default_size(230.0)
+                .default_size(370.0)
                 .show(ui, |ui| {
                     cameras::show(self, ui);
                 });

@@ -32,6 +32,8 @@ pub enum Reply {
     Frame(Box<LoadedFrame>),
     /// Per-camera consistency of frame `index`.
     Consistency(usize, Vec<CameraConsistency>),
+    /// The consistency of frame `index` could not be computed (the frame itself is fine).
+    ConsistencyFailed(usize, String),
     /// Something failed; the message names the file and the problem.
     Failed(String),
 }
@@ -227,7 +229,7 @@ fn handle(request: Request, cache: &mut Prefetch) -> Vec<Reply> {
         Request::Consistency(source, index, frame, label) => {
             match source.consistency(&frame, &label) {
                 Ok(c) => vec![Reply::Consistency(index, c)],
-                Err(e) => failed(e),
+                Err(e) => vec![Reply::ConsistencyFailed(index, e.to_string())],
             }
         }
     }

@@ -4,7 +4,6 @@
 
 use super::Inspector;
 use super::viewport_gpu::ViewportCallback;
-use occ3d_core::inspect::instances::highlight_mask;
 use occ3d_core::inspect::probe::VoxelFacts;
 use occ3d_render::pick;
 
@@ -88,7 +87,7 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
         match (app.editor.brush, flat) {
             (super::Brush::Off, _) => {
                 app.selected = hovered;
-                highlight_instance(app);
+                highlight_clicked_instance(app);
             }
             (_, Some(flat)) => {
                 if let Err(e) = app.paint_at(flat) {
@@ -172,15 +171,7 @@ fn region_drag(app: &mut Inspector, ui: &egui::Ui, response: &egui::Response, re
 }
 
 /// Highlights the general object of the clicked voxel, if it has one.
-fn highlight_instance(app: &mut Inspector) {
-    let (Some(frame), Some(state)) = (&app.frame, &mut app.layers) else {
-        return;
-    };
-    let id = app
-        .selected
-        .as_ref()
-        .and_then(|f| f.go_instance)
-        .filter(|&id| id != 0);
-    state.highlight = id.and_then(|id| highlight_mask(&frame.label, id));
-    app.scene_dirty = true;
+fn highlight_clicked_instance(app: &mut Inspector) {
+    let id = app.selected.as_ref().and_then(|f| f.go_instance);
+    app.highlight_instance(id);
 }

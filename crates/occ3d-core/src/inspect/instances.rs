@@ -1,10 +1,11 @@
 //! The general-object instances of a label as the GO list shows them (size, centroid and
-//! distance to the ego; [`super::stats::FrameStats`] keeps them up to date), and the viewport
-//! highlight of one.
+//! distance to the ego; [`super::stats::FrameStats`] keeps them up to date), the viewport
+//! highlight of one, and which cameras see it.
 
 use glam::DVec3;
 
-use crate::grid::Dense3;
+use crate::geometry::PinholeCamera;
+use crate::grid::{Dense3, GridSpec};
 use crate::label::OccLabel;
 
 /// One general-object instance.
@@ -25,6 +26,26 @@ pub struct InstanceInfo {
 pub fn highlight_mask(label: &OccLabel, id: u16) -> Option<Dense3<u8>> {
     let ids = label.go_instances.as_ref().filter(|_| id != 0)?;
     Some(ids.map(|v| u8::from(v == id)))
+}
+
+/// For each camera, whether it sees a voxel of `mask` (non-zero): the voxel's centre lies in
+/// front of it and projects inside its image. Occlusion is not considered: a camera that would
+/// see the object but for something in front still counts.
+pub fn cameras_seeing(grid: &GridSpec, mask: &Dense3<u8>, cameras: &[PinholeCamera]) -> Vec<bool> {
+    let mut out = vec![false; cameras.len()];
+    for (flat, _) in mask.as_slice().iter().enumerate().filter(|(_, m)| **m != 0) {
+        let centre = grid.voxel_center(grid.unflat(flat));
+        for (seen, cam) in out.iter_mut().zip(cameras).filter(|(s, _)| !**s) {
+            let p = cam.project(centre);
+            *seen = p.z > 0.0
+                && (0.0..cam.width as f64).contains(&p.x)
+                && (0.0..cam.height as f64).contains(&p.y);
+        }
+        if out.iter().all(|s| *s) {
+            break;
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -76,6 +97,30 @@ mod tests {
                 instance: 2,
                 voxels: want
             }
+        );
+    }
+
+    #[test]
+    fn the_front_camera_sees_an_object_ahead_and_the_back_one_does_not() {
+        let cameras = crate::synth::rig::cameras(160, 90);
+        let grid = GridSpec::OCC3D_NUSCENES;
+        let mut mask = Dense3::filled(grid.dims, 0u8);
+        // A voxel 10 m ahead of the ego at camera height.
+        mask.set(grid.voxel_of(DVec3::new(10.0, 0.0, 1.5)).unwrap(), 1);
+        let seen = cameras_seeing(&grid, &mask, &cameras);
+        for (cam, s) in cameras.iter().zip(&seen) {
+            match cam.name.as_str() {
+                "CAM_FRONT" => assert!(s, "straight ahead of CAM_FRONT"),
+                "CAM_BACK" | "CAM_BACK_LEFT" | "CAM_BACK_RIGHT" => {
+                    assert!(!s, "{} faces away", cam.name)
+                }
+                _ => {}
+            }
+        }
+        assert!(seen.iter().any(|s| *s));
+        assert_eq!(
+            cameras_seeing(&grid, &Dense3::filled(grid.dims, 0), &cameras),
+            vec![false; 6]
         );
     }
 }

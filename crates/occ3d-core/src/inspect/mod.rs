@@ -2,6 +2,7 @@
 //! holds ([`LoadedFrame`]), its statistics kept up to date through edits ([`stats::FrameStats`]),
 //! and voxel queries for the hover inspector.
 
+pub mod camera_layout;
 pub mod frame;
 pub mod instances;
 pub mod probe;

@@ -49,6 +49,9 @@ impl VoxelFacts {
         }
     }
 
+    /// The most lines [`VoxelFacts::lines`] gives, so that a panel can keep their room.
+    pub const MAX_LINES: usize = 7;
+
     /// Lines of text for the inspector panel.
     pub fn lines(&self) -> Vec<String> {
         let yes = |b: bool| if b { "observed" } else { "unobserved" };
@@ -75,5 +78,32 @@ impl VoxelFacts {
             out.push(format!("prediction {p}"));
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_voxel_with_every_fact_fills_the_room_kept_for_it() {
+        let facts = VoxelFacts {
+            ijk: [1, 2, 3],
+            center: DVec3::ZERO,
+            class: "car",
+            lidar: true,
+            camera: false,
+            go_instance: Some(2),
+            truth: Some("car"),
+            prediction: Some("truck"),
+        };
+        assert_eq!(facts.lines().len(), VoxelFacts::MAX_LINES);
+        let fewer = VoxelFacts {
+            go_instance: None,
+            truth: None,
+            prediction: None,
+            ..facts
+        };
+        assert_eq!(fewer.lines().len(), VoxelFacts::MAX_LINES - 3);
     }
 }
