@@ -329,6 +329,13 @@ fn relabel_a_general_object_undo_redo_save_and_reopen() {
     let label = &h.state().frame().unwrap().label;
     assert!(members.iter().all(|&f| label.semantics.as_slice()[f] == 8));
     assert!(h.state().is_dirty());
+    // The display codes followed the edit voxel by voxel: they equal a full recomputation.
+    let codes_match = |h: &Harness<'_, Inspector>| {
+        let frame = h.state().frame().unwrap();
+        let options = h.state().layers().unwrap().options(frame);
+        *h.state().scene_codes().unwrap() == occ3d_render::display_codes(&frame.label, &options)
+    };
+    assert!(codes_match(&h), "codes after the relabel");
     h.get_by_label_contains("go-relabel: relabel GO 1");
 
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
@@ -337,6 +344,7 @@ fn relabel_a_general_object_undo_redo_save_and_reopen() {
         h.state().frame().unwrap().label == before,
         "undo restores the label"
     );
+    assert!(codes_match(&h), "codes after the undo");
     h.key_press_modifiers(
         egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
         egui::Key::Z,

@@ -376,3 +376,71 @@ fn a_frame_drawn_without_ids_reads_back_no_ids_even_after_one_with_ids() {
     assert_ne!(small.len(), with.rgba.len());
     assert_eq!(r.render(&gpu, &frame(false)).unwrap().rgba, with.rgba);
 }
+
+#[test]
+fn updating_changed_voxels_in_place_draws_what_a_fresh_upload_draws() {
+    let label = load_label(real_sample()).unwrap();
+    let gpu = gpu();
+    let options = LayerOptions::default();
+    let before = display_codes(&label, &options);
+    let mut r = VoxelRenderer::new(&gpu);
+    r.upload(&gpu, &label.grid, &before, &palette(&label))
+        .unwrap();
+    // Change a block of existing voxels, clear a whole brick, and fill voxels in empty air
+    // (bricks that had no slot).
+    let mut after = before.clone();
+    let mut changed = Vec::new();
+    let grid = label.grid;
+    for i in 95..105 {
+        for j in 95..105 {
+            for k in 0..8 {
+                changed.push(grid.flat([i, j, k]) as u32);
+                after.set([i, j, k], 5);
+            }
+        }
+    }
+    for i in 40..44 {
+        for j in 40..44 {
+            for k in 0..4 {
+                changed.push(grid.flat([i, j, k]) as u32);
+                after.set([i, j, k], 0);
+            }
+        }
+    }
+    for i in 120..126 {
+        changed.push(grid.flat([i, 80, 14]) as u32);
+        after.set([i, 80, 14], 9);
+    }
+    assert!(r.update_voxels(&gpu, &after, &changed).unwrap());
+    let view = View::Orbit {
+        target: DVec3::ZERO,
+        yaw_deg: 200.0,
+        pitch_deg: 50.0,
+        distance: 60.0,
+        fov_y_deg: 60.0,
+    };
+    let frame = Frame {
+        view: &view,
+        width: 320,
+        height: 200,
+        background: [255; 4],
+        ego: false,
+        overlay: None,
+        ids: true,
+    };
+    let updated = r.render(&gpu, &frame).unwrap();
+    let mut fresh = VoxelRenderer::new(&gpu);
+    fresh.upload(&gpu, &grid, &after, &palette(&label)).unwrap();
+    let want = fresh.render(&gpu, &frame).unwrap();
+    assert_eq!(updated.ids, want.ids);
+    assert_eq!(updated.rgba, want.rgba);
+    let old = {
+        let mut r = VoxelRenderer::new(&gpu);
+        r.upload(&gpu, &grid, &before, &palette(&label)).unwrap();
+        r.render(&gpu, &frame).unwrap()
+    };
+    assert_ne!(old.ids, want.ids, "the change is visible from this view");
+    // Other dimensions: refused, to be uploaded instead.
+    let other = occ3d_core::grid::Dense3::filled([8, 8, 8], 1u8);
+    assert!(!r.update_voxels(&gpu, &other, &[0]).unwrap());
+}

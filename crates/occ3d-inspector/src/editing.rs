@@ -210,15 +210,20 @@ impl Inspector {
             Step::Forwards => doc.session.history().last(),
             Step::Backwards => doc.session.redoable().last(),
         };
+        let mut changed = None;
         if let (Some(a), Some(frame)) = (applied, &mut self.frame) {
             match step {
                 Step::Forwards => a.delta.redo(&mut frame.label),
                 Step::Backwards => a.delta.undo(&mut frame.label),
             }
             frame.stats.follow(&a.delta, step == Step::Forwards);
+            changed = Some(a.delta.changes.iter().map(|c| c.voxel).collect());
         }
-        self.editor.preview = None;
-        self.scene_dirty = true;
+        let had_preview = self.editor.preview.take().is_some();
+        match changed {
+            Some(voxels) if !had_preview => self.scene_follow_edit(voxels),
+            _ => self.scene_dirty = true,
+        }
     }
 
     /// Saves the shown frame's edits (Ctrl+S).

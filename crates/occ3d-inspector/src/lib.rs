@@ -41,9 +41,9 @@ use occ3d_core::error::{Error, Result};
 use occ3d_core::inspect::instances::{cameras_seeing, highlight_mask};
 use occ3d_core::inspect::probe::VoxelFacts;
 use occ3d_core::inspect::{LoadedFrame, Source};
-use occ3d_render::display_codes;
+use occ3d_render::{display_codes, update_display_codes};
 use offscreen::Offscreen;
-use viewport_gpu::{Scene, ViewportResources};
+use viewport_gpu::{Scene, SceneEdit, ViewportResources};
 
 /// Where the bundled sample (the bundled scene's generated labels) lies inside a checkout.
 pub const BUNDLED_SAMPLE: &str = "sample-scenes/synth-0001-occ3d";
@@ -460,7 +460,31 @@ impl Inspector {
             grid: frame.label.grid,
             codes: Arc::new(codes),
             palette: Arc::new(layers.palette(frame)),
+            edit: None,
         });
+        self.tiles_dirty = true;
+    }
+
+    /// After an edit changed `voxels` of the shown label: their display codes only are
+    /// recomputed, and the renderers rewrite only their bricks. A change of layers still
+    /// pending rebuilds the scene instead.
+    fn scene_follow_edit(&mut self, voxels: Vec<u32>) {
+        let (Some(frame), Some(layers), Some(scene)) = (&self.frame, &self.layers, &mut self.scene)
+        else {
+            self.scene_dirty = true;
+            return;
+        };
+        if self.scene_dirty {
+            return;
+        }
+        let codes = Arc::make_mut(&mut scene.codes);
+        update_display_codes(codes, &frame.label, &layers.options(frame), &voxels);
+        self.scene_version += 1;
+        scene.edit = Some(SceneEdit {
+            since: scene.version,
+            voxels: Arc::new(voxels),
+        });
+        scene.version = self.scene_version;
         self.tiles_dirty = true;
     }
 

@@ -1,7 +1,7 @@
 //! Offscreen renders on the window's device, through the same renderer as headless mode: the
 //! camera strip's reprojections and screenshot exports.
 
-use super::viewport_gpu::Scene;
+use super::viewport_gpu::{Scene, sync};
 use occ3d_core::error::Result;
 use occ3d_core::geometry::PinholeCamera;
 use occ3d_core::inspect::Rgba;
@@ -33,12 +33,7 @@ impl Offscreen {
     }
 
     fn upload(&mut self, scene: &Scene) -> Result<()> {
-        if self.uploaded != Some(scene.version) {
-            self.renderer
-                .upload(&self.gpu, &scene.grid, &scene.codes, &scene.palette)?;
-            self.uploaded = Some(scene.version);
-        }
-        Ok(())
+        sync(&mut self.renderer, &self.gpu, &mut self.uploaded, scene)
     }
 
     /// `scene` seen by `view` at `width` x `height`.

@@ -21,6 +21,41 @@ pub struct Scene {
     pub codes: Arc<Dense3<u8>>,
     /// Palette of the codes.
     pub palette: Arc<[[u8; 4]; 256]>,
+    /// Set when these codes differ from version `since` only at some voxels (an edit).
+    pub edit: Option<SceneEdit>,
+}
+
+/// The voxels whose codes changed since an earlier version of a scene.
+#[derive(Clone)]
+pub struct SceneEdit {
+    /// That version.
+    pub since: u64,
+    /// Flat indices.
+    pub voxels: Arc<Vec<u32>>,
+}
+
+/// Brings `renderer`, holding version `uploaded` of a scene, up to `scene`: in place when only
+/// an edit's voxels changed since, by a whole upload otherwise.
+pub fn sync(
+    renderer: &mut VoxelRenderer,
+    gpu: &Gpu,
+    uploaded: &mut Option<u64>,
+    scene: &Scene,
+) -> occ3d_core::error::Result<()> {
+    if *uploaded == Some(scene.version) {
+        return Ok(());
+    }
+    let in_place = match &scene.edit {
+        Some(e) if *uploaded == Some(e.since) => {
+            renderer.update_voxels(gpu, &scene.codes, &e.voxels)?
+        }
+        _ => false,
+    };
+    if !in_place {
+        renderer.upload(gpu, &scene.grid, &scene.codes, &scene.palette)?;
+    }
+    *uploaded = Some(scene.version);
+    Ok(())
 }
 
 /// GPU state kept by egui-wgpu between frames.
@@ -124,11 +159,7 @@ impl ViewportResources {
     }
 
     fn prepare(&mut self, scene: &Scene, frame: &Frame<'_>) -> occ3d_core::error::Result<()> {
-        if self.uploaded != Some(scene.version) {
-            self.renderer
-                .upload(&self.gpu, &scene.grid, &scene.codes, &scene.palette)?;
-            self.uploaded = Some(scene.version);
-        }
+        sync(&mut self.renderer, &self.gpu, &mut self.uploaded, scene)?;
         self.renderer.draw(&self.gpu, frame)?;
         let size = wgpu::Extent3d {
             width: frame.width,

@@ -25,48 +25,63 @@ pub struct Bricks {
     pub pool: Vec<u32>,
 }
 
+/// The words of brick `b` (C-order brick index) of `codes`; `None` when all its voxels are 0.
+pub fn brick_words(codes: &Dense3<u8>, b: usize) -> Option<[u32; WORDS_PER_BRICK]> {
+    let d = codes.dims();
+    let dims = d.map(|n| n.div_ceil(BRICK));
+    let (bx, by, bz) = (
+        b / (dims[1] * dims[2]),
+        (b / dims[2]) % dims[1],
+        b % dims[2],
+    );
+    let c = codes.as_slice();
+    let mut words = [0u32; WORDS_PER_BRICK];
+    let mut any = false;
+    for lx in 0..BRICK.min(d[0] - bx * BRICK) {
+        let x = bx * BRICK + lx;
+        for ly in 0..BRICK.min(d[1] - by * BRICK) {
+            let y = by * BRICK + ly;
+            for lz in 0..BRICK.min(d[2] - bz * BRICK) {
+                let v = c[(x * d[1] + y) * d[2] + bz * BRICK + lz];
+                if v != 0 {
+                    any = true;
+                    let l = (lx * BRICK + ly) * BRICK + lz;
+                    words[l / 4] |= (v as u32) << (8 * (l % 4));
+                }
+            }
+        }
+    }
+    any.then_some(words)
+}
+
+/// The bricks (C-order indices, sorted, each once) holding the voxels of `flat` indices into a
+/// grid of `dims`.
+pub fn bricks_of(dims: [usize; 3], flat: &[u32]) -> Vec<usize> {
+    let bdims = dims.map(|n| n.div_ceil(BRICK));
+    let mut out: Vec<usize> = flat
+        .iter()
+        .map(|&f| {
+            let f = f as usize;
+            let (i, j, k) = (
+                f / (dims[1] * dims[2]),
+                (f / dims[2]) % dims[1],
+                f % dims[2],
+            );
+            ((i / BRICK) * bdims[1] + j / BRICK) * bdims[2] + k / BRICK
+        })
+        .collect();
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
 impl Bricks {
     /// Splits `codes` into bricks (edge bricks are padded with empty voxels).
     pub fn build(codes: &Dense3<u8>) -> Bricks {
-        let d = codes.dims();
-        let dims = d.map(|n| n.div_ceil(BRICK));
-        let c = codes.as_slice();
-        let bricks: Vec<Option<Vec<u32>>> = (0..dims[0] * dims[1] * dims[2])
+        let dims = codes.dims().map(|n| n.div_ceil(BRICK));
+        let bricks: Vec<Option<[u32; WORDS_PER_BRICK]>> = (0..dims[0] * dims[1] * dims[2])
             .into_par_iter()
-            .map(|b| {
-                let (bx, by, bz) = (
-                    b / (dims[1] * dims[2]),
-                    (b / dims[2]) % dims[1],
-                    b % dims[2],
-                );
-                let mut words = vec![0u32; WORDS_PER_BRICK];
-                let mut any = false;
-                for lx in 0..BRICK {
-                    let x = bx * BRICK + lx;
-                    if x >= d[0] {
-                        break;
-                    }
-                    for ly in 0..BRICK {
-                        let y = by * BRICK + ly;
-                        if y >= d[1] {
-                            break;
-                        }
-                        for lz in 0..BRICK {
-                            let z = bz * BRICK + lz;
-                            if z >= d[2] {
-                                break;
-                            }
-                            let v = c[(x * d[1] + y) * d[2] + z];
-                            if v != 0 {
-                                any = true;
-                                let l = (lx * BRICK + ly) * BRICK + lz;
-                                words[l / 4] |= (v as u32) << (8 * (l % 4));
-                            }
-                        }
-                    }
-                }
-                any.then_some(words)
-            })
+            .map(|b| brick_words(codes, b))
             .collect();
         let mut table = Vec::with_capacity(bricks.len());
         let mut pool = Vec::new();

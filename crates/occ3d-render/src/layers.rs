@@ -2,6 +2,8 @@
 //! filter, z-slice, highlight set, diff between two grids) turn a label into one display code
 //! per voxel, and a palette gives each code its colour. Code 0 is empty (not drawn).
 
+use rayon::prelude::*;
+
 use occ3d_core::edit::diff::{VoxelChange, classify};
 use occ3d_core::grid::Dense3;
 use occ3d_core::label::OccLabel;
@@ -64,55 +66,102 @@ pub struct LayerOptions {
 /// Occ3D-nuScenes frames have their road in the bottom layer).
 pub const OFFICIAL_UNOBSERVED_FLOOR: usize = 1;
 
+/// The display code of one voxel of a label under some options.
+struct Coder<'a> {
+    options: &'a LayerOptions,
+    free: u8,
+    sem: &'a [u8],
+    lidar: &'a [u8],
+    camera: &'a [u8],
+    hidden: [bool; 256],
+    nz: usize,
+    free_grey_k: usize,
+    diff: Option<&'a [u8]>,
+    highlight: Option<&'a [u8]>,
+}
+
+impl<'a> Coder<'a> {
+    fn new(label: &'a OccLabel, options: &'a LayerOptions) -> Coder<'a> {
+        let mut hidden = [false; 256];
+        for &c in &options.hidden_classes {
+            hidden[c as usize] = true;
+        }
+        let nz = label.grid.dims[2];
+        Coder {
+            options,
+            free: label.taxonomy().free_id(),
+            sem: label.semantics.as_slice(),
+            lidar: label.mask_lidar.as_slice(),
+            camera: label.mask_camera.as_slice(),
+            hidden,
+            nz,
+            free_grey_k: options.unobserved_free_layers.unwrap_or(nz),
+            diff: options.diff_against.as_ref().map(|d| d.as_slice()),
+            highlight: options.highlight.as_ref().map(|h| h.as_slice()),
+        }
+    }
+
+    fn code(&self, i: usize) -> u8 {
+        let (free, k) = (self.free, i % self.nz);
+        if self
+            .options
+            .z_range
+            .is_some_and(|(lo, hi)| k < lo || k > hi)
+        {
+            return code::EMPTY;
+        }
+        let s = self.sem[i];
+        let c = if let Some(other) = self.diff {
+            match classify(s, other[i], free) {
+                Some(VoxelChange::Added) => code::ADDED,
+                Some(VoxelChange::Removed) => code::REMOVED,
+                Some(VoxelChange::Relabelled) => code::RELABELLED,
+                None => code::EMPTY,
+            }
+        } else if self.hidden[s as usize] {
+            code::EMPTY
+        } else {
+            match self.options.layer {
+                Layer::Semantics if s == free => code::EMPTY,
+                Layer::Semantics => s + 1,
+                _ if self.lidar[i] == 0 && (s != free || k < self.free_grey_k) => code::UNOBSERVED,
+                _ if self.lidar[i] == 0 => code::EMPTY,
+                _ if s == free => code::EMPTY,
+                Layer::CameraMask if self.camera[i] == 0 => code::LIDAR_ONLY,
+                _ => s + 1,
+            }
+        };
+        if c != code::EMPTY && self.highlight.is_some_and(|h| h[i] != 0) {
+            c + code::HIGHLIGHT
+        } else {
+            c
+        }
+    }
+}
+
 /// One display code per voxel for `label` under `options`.
 pub fn display_codes(label: &OccLabel, options: &LayerOptions) -> Dense3<u8> {
-    let free = label.taxonomy().free_id();
-    let sem = label.semantics.as_slice();
-    let lidar = label.mask_lidar.as_slice();
-    let camera = label.mask_camera.as_slice();
-    let mut hidden = [false; 256];
-    for &c in &options.hidden_classes {
-        hidden[c as usize] = true;
-    }
-    let nz = label.grid.dims[2];
-    let free_grey_k = options.unobserved_free_layers.unwrap_or(nz);
-    let diff = options.diff_against.as_ref().map(|d| d.as_slice());
-    let highlight = options.highlight.as_ref().map(|h| h.as_slice());
-    let data = (0..sem.len())
-        .map(|i| {
-            let k = i % nz;
-            if options.z_range.is_some_and(|(lo, hi)| k < lo || k > hi) {
-                return code::EMPTY;
-            }
-            let s = sem[i];
-            let c = if let Some(other) = diff {
-                match classify(s, other[i], free) {
-                    Some(VoxelChange::Added) => code::ADDED,
-                    Some(VoxelChange::Removed) => code::REMOVED,
-                    Some(VoxelChange::Relabelled) => code::RELABELLED,
-                    None => code::EMPTY,
-                }
-            } else if hidden[s as usize] {
-                code::EMPTY
-            } else {
-                match options.layer {
-                    Layer::Semantics if s == free => code::EMPTY,
-                    Layer::Semantics => s + 1,
-                    _ if lidar[i] == 0 && (s != free || k < free_grey_k) => code::UNOBSERVED,
-                    _ if lidar[i] == 0 => code::EMPTY,
-                    _ if s == free => code::EMPTY,
-                    Layer::CameraMask if camera[i] == 0 => code::LIDAR_ONLY,
-                    _ => s + 1,
-                }
-            };
-            if c != code::EMPTY && highlight.is_some_and(|h| h[i] != 0) {
-                c + code::HIGHLIGHT
-            } else {
-                c
-            }
-        })
+    let coder = Coder::new(label, options);
+    let data = (0..label.grid.len())
+        .into_par_iter()
+        .map(|i| coder.code(i))
         .collect();
     Dense3::from_vec(label.grid.dims, data).expect("grid-sized")
+}
+
+/// Brings `codes` (the display codes of `label` under `options` before some of its voxels
+/// changed) up to date at the flat indices `voxels`, the only ones that changed.
+pub fn update_display_codes(
+    codes: &mut Dense3<u8>,
+    label: &OccLabel,
+    options: &LayerOptions,
+    voxels: &[u32],
+) {
+    let coder = Coder::new(label, options);
+    let out = codes.as_mut_slice();
+    for &v in voxels {
+        out[v as usize] = coder.code(v as usize);
+    }
 }
 
 /// RGBA colour of every display code for a label's taxonomy.
@@ -207,6 +256,38 @@ mod tests {
             display_codes(&l, &floor).into_vec(),
             vec![5, 5, 0, 0, code::UNOBSERVED]
         );
+    }
+
+    #[test]
+    fn updating_the_changed_voxels_equals_recomputing_every_code() {
+        use occ3d_core::rng::Rng;
+        let mut r = Rng::new(3);
+        let grid = occ3d_core::grid::GridSpec::from_range([0.0, 0.0, 0.0, 8.0, 8.0, 4.0], [0.4; 3])
+            .unwrap();
+        let mut l = OccLabel::empty(grid, occ3d_core::label::Flavour::Nuscenes);
+        let random = |r: &mut Rng, l: &mut OccLabel| {
+            let f = r.below(grid.len() as u64) as usize;
+            l.semantics.as_mut_slice()[f] = r.below(18) as u8;
+            l.mask_lidar.as_mut_slice()[f] = r.below(2) as u8;
+            l.mask_camera.as_mut_slice()[f] = r.below(2) as u8;
+            f as u32
+        };
+        for _ in 0..2000 {
+            random(&mut r, &mut l);
+        }
+        for layer in [Layer::Semantics, Layer::LidarMask, Layer::CameraMask] {
+            let o = LayerOptions {
+                layer,
+                hidden_classes: vec![4],
+                unobserved_free_layers: Some(2),
+                ..Default::default()
+            };
+            let mut codes = display_codes(&l, &o);
+            let mut edited = l.clone();
+            let changed: Vec<u32> = (0..300).map(|_| random(&mut r, &mut edited)).collect();
+            update_display_codes(&mut codes, &edited, &o, &changed);
+            assert_eq!(codes, display_codes(&edited, &o), "{layer:?}");
+        }
     }
 
     #[test]

@@ -16,5 +16,7 @@ pub mod layers;
 pub mod view;
 
 pub use gpu::{Frame, Gpu, Image, VoxelRenderer};
-pub use layers::{Layer, LayerOptions, display_codes, muted_palette, palette};
+pub use layers::{
+    Layer, LayerOptions, display_codes, muted_palette, palette, update_display_codes,
+};
 pub use view::{RayBasis, View, pick};

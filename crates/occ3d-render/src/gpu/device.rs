@@ -70,11 +70,11 @@ impl Gpu {
     }
 
     /// Writes `bytes` (rows of `bytes_per_row`, `rows` rows per layer) into `size` of `texture`
-    /// from layer `z0` on.
+    /// from texel `[x, y, z]` on.
     pub(crate) fn write_texture(
         &self,
         texture: &wgpu::Texture,
-        z0: u32,
+        [x, y, z]: [u32; 3],
         bytes: &[u8],
         (bytes_per_row, rows): (u32, u32),
         size: wgpu::Extent3d,
@@ -83,7 +83,7 @@ impl Gpu {
             wgpu::TexelCopyTextureInfo {
                 texture,
                 mip_level: 0,
-                origin: wgpu::Origin3d { x: 0, y: 0, z: z0 },
+                origin: wgpu::Origin3d { x, y, z },
                 aspect: wgpu::TextureAspect::All,
             },
             bytes,

@@ -74,7 +74,7 @@ impl VoxelRenderer {
                     self.overlay = Some(self.overlay_for(gpu, size));
                 }
                 let texture = &self.overlay.as_ref().expect("just made").texture;
-                gpu.write_texture(texture, 0, rgba, (w * 4, h), size);
+                gpu.write_texture(texture, [0; 3], rgba, (w * 4, h), size);
                 alpha
             }
             None => 1.0,

@@ -8,6 +8,7 @@ mod draw;
 pub mod packing;
 mod pipelines;
 mod readback;
+mod update;
 
 pub use device::Gpu;
 
@@ -94,6 +95,8 @@ struct Scene {
     /// Width and height of the pool texture's layers (powers of two).
     pool_size: [u32; 2],
     bind: wgpu::BindGroup,
+    /// What [`VoxelRenderer::update_voxels`] needs to rewrite bricks in place.
+    bricks: update::Resident,
 }
 
 /// The camera-image texture of overlay frames and its bind group, kept while the size and the
@@ -170,10 +173,10 @@ impl VoxelRenderer {
                 grid.dims
             )));
         }
-        let packed = packing::pack(
-            Bricks::build(codes),
-            gpu.device.limits().max_texture_dimension_3d,
-        )?;
+        let bricks = Bricks::build(codes);
+        let table_c_order = bricks.table.clone();
+        let bricks_dims = bricks.dims;
+        let packed = packing::pack(bricks, gpu.device.limits().max_texture_dimension_3d)?;
         let usage = wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST;
         let extent = |[width, height, depth_or_array_layers]: [u32; 3]| wgpu::Extent3d {
             width,
@@ -187,7 +190,7 @@ impl VoxelRenderer {
         let table_bytes = bytemuck::cast_slice(&packed.table);
         gpu.write_texture(
             &table,
-            0,
+            [0; 3],
             table_bytes,
             (tx * 4, ty),
             extent(packed.table_size),
@@ -197,7 +200,13 @@ impl VoxelRenderer {
         // Layer by layer (slab uploads).
         for (z, slab) in packed.pool.chunks((pw * ph) as usize).enumerate() {
             let bytes = bytemuck::cast_slice(slab);
-            gpu.write_texture(&pool, z as u32, bytes, (pw * 4, ph), extent([pw, ph, 1]));
+            gpu.write_texture(
+                &pool,
+                [0, 0, z as u32],
+                bytes,
+                (pw * 4, ph),
+                extent([pw, ph, 1]),
+            );
         }
         let colours: Vec<f32> = palette
             .iter()
@@ -206,17 +215,25 @@ impl VoxelRenderer {
             .collect();
         gpu.queue
             .write_buffer(&self.palette, 0, bytemuck::cast_slice(&colours));
-        let (table, pool) = (
+        let (table_view, pool_view) = (
             table.create_view(&Default::default()),
             pool.create_view(&Default::default()),
         );
-        let bind = self.bind_group(gpu, &table, &pool, &self.no_image);
+        let bind = self.bind_group(gpu, &table_view, &pool_view, &self.no_image);
         self.scene = Some(Scene {
             grid: *grid,
-            table,
-            pool,
+            table: table_view,
+            pool: pool_view,
             pool_size: [pw, ph],
             bind,
+            bricks: update::Resident {
+                dims: bricks_dims,
+                table: table_c_order,
+                stored: packed.stored,
+                capacity: packed.pool.len() / crate::bricks::WORDS_PER_BRICK,
+                table_texture: table,
+                pool_texture: pool,
+            },
         });
         // Its bind group names the old scene's textures.
         self.overlay = None;
