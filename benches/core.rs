@@ -641,8 +641,8 @@ fn bench_scale() {
     use occ3d_core::edit::brush::BrushShape;
     use occ3d_core::inspect::stats::FrameStats;
     use occ3d_core::label::Flavour;
-    use occ3d_render::{Frame, Gpu, LayerOptions, View, VoxelRenderer, display_codes, palette};
     use occ3d_render::update_display_codes;
+    use occ3d_render::{Frame, Gpu, LayerOptions, View, VoxelRenderer, display_codes, palette};
     let grid = GridSpec::OCC3D_WAYMO_FINE;
     let street = street_codes(&grid);
     let mut label = OccLabel::empty(grid, Flavour::Waymo);
@@ -679,9 +679,7 @@ fn bench_scale() {
         frame = None;
         frame = Some(Source::open(&path).unwrap().load(0).unwrap());
     });
-    println!(
-        "scale: open + load (decode, statistics): median {load:.0} ms (min {min:.0}, 3 runs)"
-    );
+    println!("scale: open + load (decode, statistics): median {load:.0} ms (min {min:.0}, 3 runs)");
     let mut frame = frame.unwrap();
     let options = LayerOptions::default();
     let mut codes = None;
@@ -704,7 +702,8 @@ fn bench_scale() {
     }
     if let (Some(gpu), Some(r)) = (&gpu, &mut renderer) {
         let (upload, _) = median_ms(3, || {
-            r.upload(gpu, &grid, &codes, &palette(&frame.label)).unwrap();
+            r.upload(gpu, &grid, &codes, &palette(&frame.label))
+                .unwrap();
         });
         let mut yaw = 0.0;
         let (orbit, min) = median_ms(5, || {
@@ -770,7 +769,11 @@ fn bench_scale() {
     session_ms.sort_by(f64::total_cmp);
     screen_ms.sort_by(f64::total_cmp);
     draw_ms.sort_by(f64::total_cmp);
-    assert_eq!(frame.stats, FrameStats::of(&frame.label), "statistics followed the edits");
+    assert_eq!(
+        frame.stats,
+        FrameStats::of(&frame.label),
+        "statistics followed the edits"
+    );
     println!(
         "scale: brush of {voxels_painted} voxels: select + apply + delta + statistics median {:.1} ms; display codes + bricks on the GPU median {:.1} ms; then a frame of the official view {} ms (5 runs)",
         session_ms[2],
