@@ -578,7 +578,8 @@ fn bench_pipeline() {
 
 fn bench_edit(sample: &Path) {
     let label = load_label(sample).unwrap();
-    let mut session = EditSession::new(label.clone());
+    let mut edited = label.clone();
+    let mut session = EditSession::new();
     let n = label.grid.len() as u32;
     let voxels: Vec<u32> = (0..100_000u32).map(|i| (i * 6 + 1) % n).collect();
     let (mut apply, mut undo) = (Vec::new(), Vec::new());
@@ -588,10 +589,10 @@ fn bench_edit(sample: &Path) {
             class: (round % 16) as u8,
         };
         let t = Instant::now();
-        session.apply("bench", cmd).unwrap();
+        session.apply(&mut edited, "bench", cmd).unwrap();
         apply.push(t.elapsed().as_secs_f64() * 1e3);
         let t = Instant::now();
-        session.undo();
+        session.undo(&mut edited);
         undo.push(t.elapsed().as_secs_f64() * 1e3);
     }
     apply.sort_by(f64::total_cmp);
@@ -733,7 +734,7 @@ fn bench_scale() {
         ..BrushShape::default()
     };
     let centre = [800, 800, 2];
-    let mut session = EditSession::new(frame.label.clone());
+    let mut session = EditSession::new();
     let (mut session_ms, mut screen_ms, mut draw_ms) = (Vec::new(), Vec::new(), Vec::new());
     let mut voxels_painted = 0;
     for round in 0..5u8 {
@@ -744,9 +745,8 @@ fn bench_scale() {
             voxels,
             class: [1u8, 10][round as usize % 2],
         };
-        session.apply("bench", cmd).unwrap();
+        session.apply(&mut frame.label, "bench", cmd).unwrap();
         let a = session.history().last().unwrap().clone();
-        a.delta.redo(&mut frame.label);
         frame.stats.follow(&a.delta, true);
         session_ms.push(t.elapsed().as_secs_f64() * 1e3);
         let t = Instant::now();

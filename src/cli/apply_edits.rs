@@ -26,8 +26,9 @@ pub struct ApplyEditsArgs {
 
 pub fn run(args: ApplyEditsArgs) -> Result<()> {
     let entries = read_journal(&args.journal)?;
-    let session = EditSession::replay(load_label(&args.labels)?, &entries)?;
-    save_label(&args.out, session.label())?;
+    let mut label = load_label(&args.labels)?;
+    let session = EditSession::replay(&mut label, &entries)?;
+    save_label(&args.out, &label)?;
     let changed: usize = session.history().iter().map(|a| a.delta.voxels()).sum();
     println!(
         "replayed {} journal entries ({} commands in effect, {changed} voxel changes) -> {}",

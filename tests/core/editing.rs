@@ -110,49 +110,48 @@ fn random_edit_sequences_undo_redo_and_replay_exactly() {
     let original_bytes = npz_bytes(&original, &dir, "orig.npz");
     for seed in 0..6 {
         let mut r = Rng::new(seed);
-        let mut s = EditSession::new(original.clone());
+        let (mut s, mut label) = (EditSession::new(), original.clone());
         for _ in 0..25 {
             match (r.f64() * 10.0) as u32 {
                 0 => {
-                    s.undo();
+                    s.undo(&mut label);
                 }
                 1 => {
-                    s.redo();
+                    s.redo(&mut label);
                 }
                 _ => {
-                    let cmd = random_command(&mut r, s.label());
-                    s.apply("test", cmd).unwrap();
+                    let cmd = random_command(&mut r, &label);
+                    s.apply(&mut label, "test", cmd).unwrap();
                 }
             }
         }
-        let edited = s.label().clone();
+        let edited = label.clone();
         assert_eq!(s.is_dirty(), !s.history().is_empty());
         // Journal replay (through JSON) gives the edited state.
         let path = dir.path().join(format!("journal-{seed}.jsonl"));
         occ3d_core::edit::journal::write_journal(&path, s.journal()).unwrap();
-        let replayed =
-            EditSession::replay(original.clone(), &read_journal(&path).unwrap()).unwrap();
-        assert!(replayed.label() == &edited, "seed {seed}: replay differs");
+        let mut replayed = original.clone();
+        EditSession::replay(&mut replayed, &read_journal(&path).unwrap()).unwrap();
+        assert!(replayed == edited, "seed {seed}: replay differs");
         // Undo all: the original byte for byte; redo all: every command of both stacks in effect.
-        let mut ahead = s.clone();
-        while ahead.redo() {}
-        let all_applied = ahead.label().clone();
-        while s.undo() {}
+        let (mut ahead, mut all_applied) = (s.clone(), label.clone());
+        while ahead.redo(&mut all_applied) {}
+        while s.undo(&mut label) {}
         assert_eq!(
-            npz_bytes(s.label(), &dir, "undone.npz"),
+            npz_bytes(&label, &dir, "undone.npz"),
             original_bytes,
             "seed {seed}"
         );
         assert!(!s.is_dirty());
-        while s.redo() {}
-        assert!(s.label() == &all_applied, "seed {seed}: redo all differs");
+        while s.redo(&mut label) {}
+        assert!(label == all_applied, "seed {seed}: redo all differs");
     }
 }
 
 #[test]
 fn bad_commands_change_nothing() {
     let original = load_label(bundled_label()).unwrap();
-    let mut s = EditSession::new(original.clone());
+    let (mut s, mut label) = (EditSession::new(), original.clone());
     let bad = [
         EditCommand::SetClass {
             voxels: vec![640_000],
@@ -175,10 +174,10 @@ fn bad_commands_change_nothing() {
         },
     ];
     for cmd in bad {
-        let e = s.apply("test", cmd).unwrap_err().to_string();
+        let e = s.apply(&mut label, "test", cmd).unwrap_err().to_string();
         assert!(!e.is_empty());
     }
-    assert!(s.label() == &original && s.journal().is_empty() && !s.is_dirty());
+    assert!(label == original && s.journal().is_empty() && !s.is_dirty());
 }
 
 #[test]
@@ -187,10 +186,11 @@ fn save_keeps_the_original_writes_the_journal_and_recovers_an_autosave() {
     let path = dir.path().join("labels.npz");
     std::fs::copy(bundled_label(), &path).unwrap();
     let before = std::fs::read(&path).unwrap();
-    let mut doc = Document::open(&path).unwrap();
-    let id = instances(doc.session.label())[0];
+    let (mut doc, mut label) = Document::open(&path).unwrap();
+    let id = instances(&label)[0];
     doc.session
         .apply(
+            &mut label,
             "go-relabel",
             EditCommand::RelabelInstance {
                 instance: id,
@@ -201,7 +201,7 @@ fn save_keeps_the_original_writes_the_journal_and_recovers_an_autosave() {
     assert!(doc.session.is_dirty());
     doc.autosave().unwrap();
     assert!(Document::has_autosave(&path));
-    doc.save().unwrap();
+    doc.save(&label).unwrap();
     assert!(!doc.session.is_dirty() && !Document::has_autosave(&path));
     assert_eq!(
         std::fs::read(original_path(&path)).unwrap(),
@@ -209,11 +209,12 @@ fn save_keeps_the_original_writes_the_journal_and_recovers_an_autosave() {
         "the original is kept"
     );
     let saved = load_label(&path).unwrap();
-    assert!(&saved == doc.session.label());
+    assert!(saved == label);
     // A second session on the saved file, then a crash before saving: recover from the autosave.
-    let mut doc = Document::open(&path).unwrap();
+    let (mut doc, mut label) = Document::open(&path).unwrap();
     doc.session
         .apply(
+            &mut label,
             "paint",
             EditCommand::SetClass {
                 voxels: (0..500).collect(),
@@ -222,10 +223,10 @@ fn save_keeps_the_original_writes_the_journal_and_recovers_an_autosave() {
         )
         .unwrap();
     doc.autosave().unwrap();
-    let edited = doc.session.label().clone();
+    let edited = label.clone();
     drop(doc);
-    let recovered = Document::recover(&path).unwrap();
-    assert!(recovered.session.label() == &edited);
+    let (recovered, recovered_label) = Document::recover(&path).unwrap();
+    assert!(recovered_label == edited);
     assert!(recovered.session.is_dirty());
     // apply-edits replays the saved journal on the original to the saved file's arrays.
     let out = dir.path().join("replayed.npz");
@@ -253,11 +254,11 @@ fn save_keeps_the_original_writes_the_journal_and_recovers_an_autosave() {
 fn a_save_that_dies_midway_leaves_the_old_or_the_new_file() {
     let dir = temp_dir("edit-kill");
     let original = load_label(bundled_label()).unwrap();
-    let mut s = EditSession::new(original.clone());
+    let (mut s, mut label) = (EditSession::new(), original.clone());
     let mut r = Rng::new(11);
     for _ in 0..10 {
-        let cmd = random_command(&mut r, s.label());
-        s.apply("test", cmd).unwrap();
+        let cmd = random_command(&mut r, &label);
+        s.apply(&mut label, "test", cmd).unwrap();
     }
     let orig_path = dir.path().join("orig.npz");
     save_label(&orig_path, &original).unwrap();
@@ -265,7 +266,7 @@ fn a_save_that_dies_midway_leaves_the_old_or_the_new_file() {
     occ3d_core::edit::journal::write_journal(&journal, s.journal()).unwrap();
     let target = dir.path().join("labels.npz");
     let old = std::fs::read(&orig_path).unwrap();
-    let new = npz_bytes(s.label(), &dir, "new.npz");
+    let new = npz_bytes(&label, &dir, "new.npz");
     let replay = |crash_at: Option<&str>| {
         std::fs::write(&target, &old).unwrap();
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_occ3d-studio"));
@@ -361,24 +362,35 @@ fn reviewed_marks_are_journaled_undoable_and_persist() {
     let dir = temp_dir("edit-reviewed");
     let path = dir.path().join("labels.npz");
     std::fs::copy(bundled_label(), &path).unwrap();
-    let mut doc = Document::open(&path).unwrap();
+    let (mut doc, mut label) = Document::open(&path).unwrap();
     let mark = |instance, reviewed| EditCommand::MarkReviewed { instance, reviewed };
-    assert_eq!(doc.session.apply("go-review", mark(2, true)).unwrap(), 0);
-    doc.session.apply("go-review", mark(5, true)).unwrap();
-    doc.session.undo();
+    assert_eq!(
+        doc.session
+            .apply(&mut label, "go-review", mark(2, true))
+            .unwrap(),
+        0
+    );
+    doc.session
+        .apply(&mut label, "go-review", mark(5, true))
+        .unwrap();
+    doc.session.undo(&mut label);
     assert_eq!(doc.reviewed().iter().copied().collect::<Vec<_>>(), vec![2]);
     assert!(doc.session.is_dirty(), "a mark is an edit to save");
-    doc.save().unwrap();
-    let mut doc = Document::open(&path).unwrap();
+    doc.save(&label).unwrap();
+    let (mut doc, mut label) = Document::open(&path).unwrap();
     assert_eq!(
         doc.reviewed().iter().copied().collect::<Vec<_>>(),
         vec![2],
         "persisted"
     );
-    doc.session.apply("go-review", mark(2, false)).unwrap();
+    doc.session
+        .apply(&mut label, "go-review", mark(2, false))
+        .unwrap();
     assert!(doc.reviewed().is_empty());
     assert!(
-        doc.session.apply("go-review", mark(999, true)).is_err(),
+        doc.session
+            .apply(&mut label, "go-review", mark(999, true))
+            .is_err(),
         "no such instance"
     );
 }

@@ -29,7 +29,7 @@ fuzz_target!(|data: &[u8]| {
     let path = std::path::Path::new("fuzz.jsonl");
     for torn in [false, true] {
         if let Ok(entries) = parse_journal(path, text, torn) {
-            let _ = EditSession::replay(label(), &entries);
+            let _ = EditSession::replay(&mut label(), &entries);
         }
     }
 });

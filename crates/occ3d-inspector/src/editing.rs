@@ -10,6 +10,7 @@ use occ3d_core::edit::diff::DiffCounts;
 use occ3d_core::edit::region::refine_region;
 use occ3d_core::edit::{Document, EditCommand};
 use occ3d_core::error::{Error, Result};
+use occ3d_core::inspect::LoadedFrame;
 use occ3d_core::inspect::stats::FrameStats;
 use occ3d_core::label::OccLabel;
 use occ3d_core::pipeline::config::RefineConfig;
@@ -157,42 +158,47 @@ impl Inspector {
         &mut self.editor
     }
 
-    fn document(&mut self) -> Result<&mut Document> {
+    /// The shown frame and its document (opened on the first edit). The frame owns the one copy
+    /// of the label; the document's session edits it in place.
+    fn frame_and_document(&mut self) -> Result<(&mut LoadedFrame, &mut Document)> {
+        let frame = self
+            .frame
+            .as_mut()
+            .ok_or_else(|| Error::Invalid("no frame to edit".into()))?;
         if self.editor.doc.is_none() {
-            let frame = self
-                .frame
-                .as_ref()
-                .ok_or_else(|| Error::Invalid("no frame to edit".into()))?;
-            self.editor.doc = Some(Document::with_label(
-                &frame.frame.label,
-                frame.label.clone(),
-            )?);
+            self.editor.doc = Some(Document::for_file(&frame.frame.label)?);
         }
-        Ok(self.editor.doc.as_mut().expect("just made"))
+        Ok((frame, self.editor.doc.as_mut().expect("just made")))
     }
 
     /// Applies `command` from `tool`; returns the voxels changed.
     pub fn apply_edit(&mut self, tool: &str, command: EditCommand) -> Result<usize> {
-        let doc = self.document()?;
-        let n = doc.session.apply(tool, command)?;
+        let (frame, doc) = self.frame_and_document()?;
+        let n = doc.session.apply(&mut frame.label, tool, command)?;
         self.autosave_and_follow(Step::Forwards);
         Ok(n)
     }
 
     /// Undoes the last edit.
     pub fn undo(&mut self) -> bool {
-        let done = self.editor.doc.as_mut().is_some_and(|d| d.session.undo());
-        if done {
-            self.autosave_and_follow(Step::Backwards);
-        }
-        done
+        self.step_history(Step::Backwards)
     }
 
     /// Redoes the last undone edit.
     pub fn redo(&mut self) -> bool {
-        let done = self.editor.doc.as_mut().is_some_and(|d| d.session.redo());
+        self.step_history(Step::Forwards)
+    }
+
+    fn step_history(&mut self, step: Step) -> bool {
+        let (Some(frame), Some(doc)) = (self.frame.as_mut(), self.editor.doc.as_mut()) else {
+            return false;
+        };
+        let done = match step {
+            Step::Forwards => doc.session.redo(&mut frame.label),
+            Step::Backwards => doc.session.undo(&mut frame.label),
+        };
         if done {
-            self.autosave_and_follow(Step::Forwards);
+            self.autosave_and_follow(step);
         }
         done
     }
@@ -204,18 +210,14 @@ impl Inspector {
         if let Err(e) = doc.autosave() {
             self.error = Some(e.to_string());
         }
-        // The shown label and its statistics follow the edit's delta: the cost is the edit's,
-        // not the grid's.
+        // The statistics and the display follow the edit's delta: the cost is the edit's, not
+        // the grid's.
         let applied = match step {
             Step::Forwards => doc.session.history().last(),
             Step::Backwards => doc.session.redoable().last(),
         };
         let mut changed = None;
         if let (Some(a), Some(frame)) = (applied, &mut self.frame) {
-            match step {
-                Step::Forwards => a.delta.redo(&mut frame.label),
-                Step::Backwards => a.delta.undo(&mut frame.label),
-            }
             frame.stats.follow(&a.delta, step == Step::Forwards);
             changed = Some(a.delta.changes.iter().map(|c| c.voxel).collect());
         }
@@ -228,10 +230,10 @@ impl Inspector {
 
     /// Saves the shown frame's edits (Ctrl+S).
     pub fn save(&mut self) -> Result<()> {
-        let Some(doc) = &mut self.editor.doc else {
+        let (Some(doc), Some(frame)) = (&mut self.editor.doc, &self.frame) else {
             return Ok(());
         };
-        doc.save()?;
+        doc.save(&frame.label)?;
         self.editor.message = Some(format!("saved {}", doc.path.display()));
         Ok(())
     }
@@ -280,9 +282,9 @@ impl Inspector {
             .as_ref()
             .map(|f| f.frame.label.clone())
             .ok_or_else(|| Error::Invalid("no frame".into()))?;
-        let doc = Document::recover(&path)?;
+        let (doc, label) = Document::recover(&path)?;
         if let Some(frame) = &mut self.frame {
-            frame.label = doc.session.label().clone();
+            frame.label = label;
             frame.stats = FrameStats::of(&frame.label);
         }
         self.editor.doc = Some(doc);

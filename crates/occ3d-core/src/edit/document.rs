@@ -15,8 +15,11 @@ use super::session::EditSession;
 use crate::error::{Error, Result};
 use crate::io::npz::write_atomic;
 use crate::io::{load_label, save_label};
+use crate::label::OccLabel;
 
-/// An open, editable label file.
+/// An open, editable label file: its path, journal and edit history. The label itself belongs to
+/// whoever shows it (the inspector's frame, the caller of [`Document::open`]) and is lent to the
+/// session's calls and to [`Document::save`]: one copy, however large the grid.
 pub struct Document {
     /// The label file.
     pub path: PathBuf,
@@ -29,9 +32,9 @@ pub struct Document {
 }
 
 impl Document {
-    /// Opens `path` for editing.
-    pub fn open(path: &Path) -> Result<Document> {
-        Document::with_label(path, load_label(path)?)
+    /// Opens `path` for editing: the document and the label it edits.
+    pub fn open(path: &Path) -> Result<(Document, OccLabel)> {
+        Ok((Document::for_file(path)?, load_label(path)?))
     }
 
     /// The journal of earlier sessions saved beside `path` (empty when there is none).
@@ -50,13 +53,13 @@ impl Document {
         Ok(reviewed_in(&Document::earlier_journal(path)?))
     }
 
-    /// Starts editing `label`, already loaded from `path`.
-    pub fn with_label(path: &Path, label: crate::label::OccLabel) -> Result<Document> {
+    /// Starts editing the label file `path` (its label already loaded by the caller).
+    pub fn for_file(path: &Path) -> Result<Document> {
         let earlier = Document::earlier_journal(path)?;
         let reviewed = reviewed_in(&earlier);
         Ok(Document {
             path: path.to_path_buf(),
-            session: EditSession::with_reviewed(label, reviewed),
+            session: EditSession::with_reviewed(reviewed),
             earlier,
             autosaved: 0,
         })
@@ -79,9 +82,9 @@ impl Document {
     }
 
     /// Recovers the session autosaved beside `path`: its journal (everything since the
-    /// original) replayed on the original. The recovered session is unsaved and can be undone
-    /// back to the original.
-    pub fn recover(path: &Path) -> Result<Document> {
+    /// original) replayed on the original, returned with the label it gives. The recovered
+    /// session is unsaved and can be undone back to the original.
+    pub fn recover(path: &Path) -> Result<(Document, OccLabel)> {
         let entries = read_journal_lines(&autosave_path(path), true)?;
         let orig = original_path(path);
         let base = if orig.is_file() {
@@ -89,13 +92,15 @@ impl Document {
         } else {
             path.to_path_buf()
         };
-        let session = EditSession::replay(load_label(&base)?, &entries)?;
-        Ok(Document {
+        let mut label = load_label(&base)?;
+        let session = EditSession::replay(&mut label, &entries)?;
+        let doc = Document {
             path: path.to_path_buf(),
             session,
             earlier: Vec::new(),
             autosaved: 0,
-        })
+        };
+        Ok((doc, label))
     }
 
     /// Deletes the autosave (after a save, or when the user declines recovery).
@@ -122,15 +127,15 @@ impl Document {
         Ok(())
     }
 
-    /// Saves: keeps the original on the first save, writes the label atomically, then the
-    /// journal, then drops the autosave.
-    pub fn save(&mut self) -> Result<()> {
+    /// Saves `label` (the one this document's session edited): keeps the original on the first
+    /// save, writes the label atomically, then the journal, then drops the autosave.
+    pub fn save(&mut self, label: &OccLabel) -> Result<()> {
         let orig = original_path(&self.path);
         if !orig.is_file() {
             let bytes = std::fs::read(&self.path).map_err(|e| Error::io(&self.path, e))?;
             write_atomic(&orig, &bytes)?;
         }
-        save_label(&self.path, self.session.label())?;
+        save_label(&self.path, label)?;
         write_journal(&journal_path(&self.path), self.journal())?;
         self.session.mark_saved();
         self.autosaved = 0;

@@ -1,5 +1,7 @@
 //! An editing session on one label: apply, undo and redo with unbounded stacks of sparse
 //! deltas, a dirty flag, the journal of everything done, and replay of a journal into a session.
+//! The session holds the history, not the label: whoever shows the label owns it and lends it
+//! to each call, so that there is one copy however large the grid.
 
 use std::collections::BTreeSet;
 use std::sync::Arc;
@@ -10,10 +12,9 @@ use super::journal::{Applied, Entry, Op, apply_reviewed};
 use crate::error::{Error, Result};
 use crate::label::OccLabel;
 
-/// A label being edited.
+/// The history of a label being edited.
 #[derive(Clone, Debug)]
 pub struct EditSession {
-    label: OccLabel,
     undo: Vec<Arc<Applied>>,
     redo: Vec<Arc<Applied>>,
     journal: Vec<Entry>,
@@ -25,6 +26,12 @@ pub struct EditSession {
     reviewed: BTreeSet<u16>,
 }
 
+impl Default for EditSession {
+    fn default() -> Self {
+        EditSession::new()
+    }
+}
+
 fn now() -> f64 {
     SystemTime::now()
         .duration_since(UNIX_EPOCH)
@@ -32,16 +39,15 @@ fn now() -> f64 {
 }
 
 impl EditSession {
-    /// A session on `label` as loaded (clean).
-    pub fn new(label: OccLabel) -> EditSession {
-        EditSession::with_reviewed(label, BTreeSet::new())
+    /// A session on a label as loaded (clean).
+    pub fn new() -> EditSession {
+        EditSession::with_reviewed(BTreeSet::new())
     }
 
-    /// A session on `label` whose general objects in `reviewed` were marked reviewed by earlier
+    /// A session on a label whose general objects in `reviewed` were marked reviewed by earlier
     /// sessions.
-    pub fn with_reviewed(label: OccLabel, reviewed: BTreeSet<u16>) -> EditSession {
+    pub fn with_reviewed(reviewed: BTreeSet<u16>) -> EditSession {
         EditSession {
-            label,
             undo: Vec::new(),
             redo: Vec::new(),
             journal: Vec::new(),
@@ -51,15 +57,16 @@ impl EditSession {
         }
     }
 
-    /// Replays `entries` on `original`; fails when a command fails or changes a different number
-    /// of voxels than the journal recorded (the journal does not belong to this label).
-    pub fn replay(original: OccLabel, entries: &[Entry]) -> Result<EditSession> {
-        let mut session = EditSession::new(original);
+    /// Replays `entries` on `label` (the original, edited in place); fails when a command fails
+    /// or changes a different number of voxels than the journal recorded (the journal does not
+    /// belong to this label).
+    pub fn replay(label: &mut OccLabel, entries: &[Entry]) -> Result<EditSession> {
+        let mut session = EditSession::new();
         for (i, e) in entries.iter().enumerate() {
             match &e.op {
                 Op::Apply(a) => {
                     let got = session
-                        .apply(&a.tool, a.command.clone())
+                        .apply(label, &a.tool, a.command.clone())
                         .map_err(|err| Error::Invalid(format!("journal entry {}: {err}", i + 1)))?;
                     if got != a.affected {
                         return Err(Error::Invalid(format!(
@@ -72,25 +79,25 @@ impl EditSession {
                     }
                 }
                 Op::Undo => {
-                    session.undo();
+                    session.undo(label);
                 }
                 Op::Redo => {
-                    session.redo();
+                    session.redo(label);
                 }
             }
         }
         Ok(session)
     }
 
-    /// The label as edited.
-    pub fn label(&self) -> &OccLabel {
-        &self.label
-    }
-
-    /// Applies `command` from `tool`; returns the number of voxels it changed. A failing
-    /// command changes nothing and is not recorded.
-    pub fn apply(&mut self, tool: &str, command: EditCommand) -> Result<usize> {
-        let delta = command.apply(&mut self.label)?;
+    /// Applies `command` from `tool` to `label`; returns the number of voxels it changed. A
+    /// failing command changes nothing and is not recorded.
+    pub fn apply(
+        &mut self,
+        label: &mut OccLabel,
+        tool: &str,
+        command: EditCommand,
+    ) -> Result<usize> {
+        let delta = command.apply(label)?;
         let affected = delta.voxels();
         let applied = Arc::new(Applied {
             tool: tool.to_string(),
@@ -108,24 +115,24 @@ impl EditSession {
         Ok(affected)
     }
 
-    /// Undoes the last command; `false` when there is none.
-    pub fn undo(&mut self) -> bool {
+    /// Undoes the last command on `label`; `false` when there is none.
+    pub fn undo(&mut self, label: &mut OccLabel) -> bool {
         let Some(a) = self.undo.pop() else {
             return false;
         };
-        a.delta.undo(&mut self.label);
+        a.delta.undo(label);
         self.redo.push(a);
         self.record(Op::Undo);
         self.refresh_reviewed();
         true
     }
 
-    /// Redoes the last undone command; `false` when there is none.
-    pub fn redo(&mut self) -> bool {
+    /// Redoes the last undone command on `label`; `false` when there is none.
+    pub fn redo(&mut self, label: &mut OccLabel) -> bool {
         let Some(a) = self.redo.pop() else {
             return false;
         };
-        a.delta.redo(&mut self.label);
+        a.delta.redo(label);
         self.undo.push(a);
         self.record(Op::Redo);
         self.refresh_reviewed();

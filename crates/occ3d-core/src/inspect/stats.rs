@@ -162,7 +162,7 @@ mod tests {
         }
         label.go_instances = Some(Dense3::from_vec(label.grid.dims, ids).unwrap());
         let mut stats = FrameStats::of(&label);
-        let mut session = EditSession::new(label);
+        let mut session = EditSession::new();
         for step in 0..40 {
             let voxels: Vec<u32> = (0..200).map(|_| r.below(n as u64) as u32).collect();
             let command = match step % 4 {
@@ -184,21 +184,17 @@ mod tests {
                     class: r.below(17) as u8,
                 },
             };
-            if session.apply("test", command).is_ok() {
+            if session.apply(&mut label, "test", command).is_ok() {
                 stats.follow(&session.history().last().unwrap().delta, true);
             }
-            if step % 3 == 2 && session.undo() {
+            if step % 3 == 2 && session.undo(&mut label) {
                 stats.follow(&session.redoable().last().unwrap().delta, false);
             }
-            assert_eq!(
-                stats.classes,
-                FrameStats::of(session.label()).classes,
-                "step {step}"
-            );
-            assert_eq!(stats, FrameStats::of(session.label()), "step {step}");
+            assert_eq!(stats.classes, FrameStats::of(&label).classes, "step {step}");
+            assert_eq!(stats, FrameStats::of(&label), "step {step}");
         }
         // The instances against sums of voxel centres taken straight from the final label.
-        let label = session.label();
+        let label = &label;
         let mut want: BTreeMap<u16, (usize, DVec3)> = BTreeMap::new();
         let ids = label.go_instances.as_ref().unwrap();
         for (f, &id) in ids
