@@ -675,6 +675,15 @@ fn bench_scale() {
         "scale: 1600x1600x64 label, {arrays_mb:.0} MB of arrays decoded, saved in {save:.0} ms ({:.0} MB file)",
         std::fs::metadata(&path).unwrap().len() as f64 / 1e6
     );
+    let (decode, _) = median_ms(3, || {
+        occ3d_core::io::load_label(&path).unwrap();
+    });
+    let l = occ3d_core::io::load_label(&path).unwrap();
+    let (stats_ms, _) = median_ms(3, || {
+        FrameStats::of(&l);
+    });
+    drop(l);
+    println!("scale: of which decode {decode:.0} ms, statistics {stats_ms:.0} ms (3 runs each)");
     let mut frame = None;
     let (load, min) = median_ms(3, || {
         frame = None;

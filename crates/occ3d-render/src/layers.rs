@@ -101,8 +101,9 @@ impl<'a> Coder<'a> {
         }
     }
 
-    fn code(&self, i: usize) -> u8 {
-        let (free, k) = (self.free, i % self.nz);
+    /// The code of voxel `i`, at height `k` (`i % nz`, which callers know without a division).
+    fn code(&self, i: usize, k: usize) -> u8 {
+        let free = self.free;
         if self
             .options
             .z_range
@@ -142,10 +143,20 @@ impl<'a> Coder<'a> {
 /// One display code per voxel for `label` under `options`.
 pub fn display_codes(label: &OccLabel, options: &LayerOptions) -> Dense3<u8> {
     let coder = Coder::new(label, options);
-    let data = (0..label.grid.len())
-        .into_par_iter()
-        .map(|i| coder.code(i))
-        .collect();
+    let nz = coder.nz;
+    let mut data = vec![code::EMPTY; label.grid.len()];
+    // 256 columns at a time; within a column the height is the position.
+    let per_chunk = nz.max(1) * 256;
+    data.par_chunks_mut(per_chunk)
+        .enumerate()
+        .for_each(|(c, chunk)| {
+            for (col, column) in chunk.chunks_mut(nz.max(1)).enumerate() {
+                let first = c * per_chunk + col * nz;
+                for (k, out) in column.iter_mut().enumerate() {
+                    *out = coder.code(first + k, k);
+                }
+            }
+        });
     Dense3::from_vec(label.grid.dims, data).expect("grid-sized")
 }
 
@@ -160,7 +171,8 @@ pub fn update_display_codes(
     let coder = Coder::new(label, options);
     let out = codes.as_mut_slice();
     for &v in voxels {
-        out[v as usize] = coder.code(v as usize);
+        let i = v as usize;
+        out[i] = coder.code(i, i % coder.nz);
     }
 }
 

@@ -5,6 +5,7 @@
 use std::collections::BTreeMap;
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::instances::InstanceInfo;
 use crate::edit::delta::{Delta, Field};
@@ -31,18 +32,42 @@ pub struct FrameStats {
 }
 
 impl FrameStats {
-    /// The statistics of `label`, in one pass over its arrays.
+    /// The statistics of `label`: the class histogram and mask counts in parallel (integer
+    /// sums, the same whatever the thread count), the instances' sums in voxel order.
     pub fn of(label: &OccLabel) -> FrameStats {
-        let mut classes = vec![0u64; 256];
-        for &s in label.semantics.as_slice() {
-            classes[s as usize] += 1;
-        }
+        let histogram = |chunk: &[u8]| {
+            let mut h = vec![0u64; 256];
+            for &s in chunk {
+                h[s as usize] += 1;
+            }
+            h
+        };
+        let add = |mut a: Vec<u64>, b: Vec<u64>| {
+            a.iter_mut().zip(&b).for_each(|(x, y)| *x += y);
+            a
+        };
+        let (classes, (lidar_observed, camera_observed)) = rayon::join(
+            || {
+                label
+                    .semantics
+                    .as_slice()
+                    .par_chunks(1 << 20)
+                    .map(histogram)
+                    .reduce(|| vec![0u64; 256], add)
+            },
+            || {
+                rayon::join(
+                    || label.mask_lidar.count_nonzero() as u64,
+                    || label.mask_camera.count_nonzero() as u64,
+                )
+            },
+        );
         let mut stats = FrameStats {
             grid: label.grid,
             free: label.taxonomy().free_id(),
             classes,
-            lidar_observed: label.mask_lidar.count_nonzero() as u64,
-            camera_observed: label.mask_camera.count_nonzero() as u64,
+            lidar_observed,
+            camera_observed,
             instances: BTreeMap::new(),
         };
         if let Some(ids) = &label.go_instances {

@@ -48,6 +48,7 @@ const VOXEL_SIZE_KEY: &str = "voxel_size";
 const GO_KEY: &str = "go_instances";
 const SPLIT_FILES: [&str; 3] = ["semantics.npz", "mask_lidar.npz", "mask_camera.npz"];
 
+#[derive(Clone)]
 enum Source {
     Npz(NpzReader),
     /// The older release: one npz per array, each under `arr_0`.
@@ -55,6 +56,7 @@ enum Source {
 }
 
 /// An opened label file whose arrays are read on demand.
+#[derive(Clone)]
 pub struct LabelFile {
     path: PathBuf,
     flavour: Flavour,
@@ -178,19 +180,7 @@ impl LabelFile {
                 ),
             )
         })?;
-        if let Some(expected) = self.dims
-            && expected != dims
-        {
-            return Err(Error::bad_file(
-                &file,
-                format!(
-                    "'{key}' has shape {}, other arrays of this label have {}",
-                    shape_str(&dims),
-                    shape_str(&expected)
-                ),
-            ));
-        }
-        self.dims = Some(dims);
+        self.same_shape(&file, key, dims)?;
         let bad = |m: String| Error::bad_file(&file, m);
         match layer {
             Layer::Semantics => {
@@ -221,6 +211,39 @@ impl LabelFile {
                 Ok(array)
             }
             _ => mask_from(array, self.flavour, key).map_err(bad),
+        }
+    }
+
+    /// Records `dims` as the arrays' shape, failing when an earlier array had another.
+    fn same_shape(&mut self, file: &Path, key: &str, dims: [usize; 3]) -> Result<()> {
+        if let Some(expected) = self.dims
+            && expected != dims
+        {
+            return Err(Error::bad_file(
+                file,
+                format!(
+                    "'{key}' has shape {}, other arrays of this label have {}",
+                    shape_str(&dims),
+                    shape_str(&expected)
+                ),
+            ));
+        }
+        self.dims = Some(dims);
+        Ok(())
+    }
+
+    /// A layer read on another reader, checked against the shape of those read here.
+    fn matching(&mut self, layer: Layer, read: Result<Dense3<u8>>) -> Result<Dense3<u8>> {
+        let array = read?;
+        self.same_shape(&self.file_of(layer), layer.key(self.flavour), array.dims())?;
+        Ok(array)
+    }
+
+    /// The file a layer is read from (messages).
+    fn file_of(&self, layer: Layer) -> PathBuf {
+        match &self.source {
+            Source::Npz(npz) => npz.path().to_path_buf(),
+            Source::Split(dir) => dir.join(format!("{}.npz", layer.key(Flavour::Nuscenes))),
         }
     }
 
@@ -274,10 +297,23 @@ impl LabelFile {
     }
 
     /// Reads every array into an [`OccLabel`].
+    /// The three arrays inflate side by side, each through its own clone of the reader (they
+    /// share the file's bytes); their results are then taken in file order, so that the first
+    /// error reported is the first array's.
     pub fn load(mut self) -> Result<OccLabel> {
-        let semantics = self.read(Layer::Semantics)?;
-        let mask_lidar = self.read(Layer::MaskLidar)?;
-        let mask_camera = self.read(Layer::MaskCamera)?;
+        let (mut lidar_file, mut camera_file) = (self.clone(), self.clone());
+        let (semantics, (mask_lidar, mask_camera)) = rayon::join(
+            || self.read(Layer::Semantics),
+            || {
+                rayon::join(
+                    || lidar_file.read(Layer::MaskLidar),
+                    || camera_file.read(Layer::MaskCamera),
+                )
+            },
+        );
+        let semantics = semantics?;
+        let mask_lidar = self.matching(Layer::MaskLidar, mask_lidar)?;
+        let mask_camera = self.matching(Layer::MaskCamera, mask_camera)?;
         let infov = if self.has(Layer::Infov) {
             Some(self.read(Layer::Infov)?)
         } else {

@@ -14,12 +14,24 @@ const MAX_DEFLATE_RATIO: u64 = 1032;
 const MAX_NPY_HEADER: usize = 64 * 1024;
 use crate::error::{Error, Result};
 
-/// An opened `.npz` archive. The file is read into memory once; entries inflate on demand.
+/// An opened `.npz` archive. The file is read into memory once; entries inflate on demand. A
+/// clone shares the bytes, so that clones inflate different entries on different threads.
+#[derive(Clone)]
 pub struct NpzReader {
     path: PathBuf,
     /// Length of the file, the bound of every size its entries claim.
     len: u64,
-    archive: zip::ZipArchive<Cursor<Vec<u8>>>,
+    archive: zip::ZipArchive<Cursor<SharedBytes>>,
+}
+
+/// File bytes shared between clones of a reader.
+#[derive(Clone)]
+struct SharedBytes(std::sync::Arc<Vec<u8>>);
+
+impl AsRef<[u8]> for SharedBytes {
+    fn as_ref(&self) -> &[u8] {
+        &self.0
+    }
 }
 
 impl NpzReader {
@@ -37,6 +49,7 @@ impl NpzReader {
             return Err(Error::bad_file(&path, "file is empty, not an npz archive"));
         }
         let len = bytes.len() as u64;
+        let bytes = SharedBytes(std::sync::Arc::new(bytes));
         let archive = zip::ZipArchive::new(Cursor::new(bytes)).map_err(|e| {
             Error::bad_file(
                 &path,
