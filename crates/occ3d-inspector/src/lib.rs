@@ -153,6 +153,8 @@ pub struct Inspector {
     drawn: Option<(usize, Instant)>,
     /// When the process started the inspector (for the start-up timing).
     started: Instant,
+    /// Milliseconds from the last frame request to its data arriving (the timing log's split).
+    arrived_ms: Option<f64>,
     /// `OCC3D_STUDIO_TIMINGS` is set: print start-up and frame-switch times to stderr.
     log_timings: bool,
     gpu_ready: bool,
@@ -206,6 +208,7 @@ impl Inspector {
             last_switch_ms: None,
             drawn: None,
             started: Instant::now(),
+            arrived_ms: None,
             log_timings: std::env::var_os("OCC3D_STUDIO_TIMINGS").is_some(),
             gpu_ready,
             viewport_rect: None,
@@ -345,8 +348,11 @@ impl Inspector {
         let ms = started.elapsed().as_secs_f64() * 1e3;
         if self.log_timings {
             let since_start = self.started.elapsed().as_secs_f64() * 1e3;
+            let arrived = self.arrived_ms.map_or(String::new(), |a| {
+                format!(", its data arrived after {a:.0} ms")
+            });
             eprintln!(
-                "frame {} shown {ms:.0} ms after its request ({since_start:.0} ms after start)",
+                "frame {} shown {ms:.0} ms after its request{arrived} ({since_start:.0} ms after start)",
                 index + 1
             );
         }
@@ -361,7 +367,26 @@ impl Inspector {
     }
 
     fn receive(&mut self) {
-        for reply in self.loader.poll() {
+        let replies = self.loader.poll();
+        self.handle(replies);
+    }
+
+    /// A frame asked for in this pass (a click in a side panel) and already prefetched arrives
+    /// within a few milliseconds: waiting that long here lets the viewport draw it in this very
+    /// pass instead of the next, which on a software rasteriser saves a whole window repaint.
+    fn receive_requested_frame(&mut self) {
+        if self.wanted.is_some() && self.frame.as_ref().map(|f| f.index) != self.wanted.map(|w| w.0)
+        {
+            let replies = self
+                .loader
+                .poll_within(std::time::Duration::from_millis(15));
+            self.handle(replies);
+            self.refresh_scene();
+        }
+    }
+
+    fn handle(&mut self, replies: Vec<Reply>) {
+        for reply in replies {
             match reply {
                 Reply::Opened(source) => {
                     self.source = Some(source);
@@ -397,6 +422,7 @@ impl Inspector {
         if self.wanted.is_some_and(|(i, _)| i != frame.index) {
             return;
         }
+        self.arrived_ms = self.wanted.map(|(_, t)| t.elapsed().as_secs_f64() * 1e3);
         let nz = frame.label.grid.dims[2];
         let keep = self.layers.as_ref().is_some_and(|l| {
             l.z_range.1 < nz
@@ -639,6 +665,7 @@ impl eframe::App for Inspector {
                     cameras::show(self, ui);
                 });
         }
+        self.receive_requested_frame();
         egui::CentralPanel::default().show(ui, |ui| viewport::show(self, ui));
         self.refresh_scene();
         cameras::refresh_tiles(self, &ctx);

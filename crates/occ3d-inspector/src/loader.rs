@@ -91,7 +91,16 @@ impl Loader {
 
     /// The replies that arrived.
     pub fn poll(&mut self) -> Vec<Reply> {
-        let replies: Vec<Reply> = self.replies.try_iter().collect();
+        self.poll_within(std::time::Duration::ZERO)
+    }
+
+    /// The replies that arrived, waiting up to `wait` for the first when none has.
+    pub fn poll_within(&mut self, wait: std::time::Duration) -> Vec<Reply> {
+        let first = match wait.is_zero() {
+            true => None,
+            false => self.replies.recv_timeout(wait).ok(),
+        };
+        let replies: Vec<Reply> = first.into_iter().chain(self.replies.try_iter()).collect();
         let finished = replies
             .iter()
             .filter(|r| matches!(r, Reply::Frame(_) | Reply::Failed(_)))
@@ -221,10 +230,16 @@ fn handle(request: Request, cache: &mut Prefetch) -> Vec<Reply> {
         }
         Request::Frame(source, index) => {
             cache.source(&source);
-            match cache.take(&source, index) {
-                Some(frame) => vec![Reply::Frame(Box::new(frame))],
-                None => load(&source, index),
+            let started = std::time::Instant::now();
+            let (replies, how) = match cache.take(&source, index) {
+                Some(frame) => (vec![Reply::Frame(Box::new(frame))], "prefetched"),
+                None => (load(&source, index), "loaded"),
+            };
+            if std::env::var_os("OCC3D_STUDIO_TIMINGS").is_some() {
+                let ms = started.elapsed().as_secs_f64() * 1e3;
+                eprintln!("loader: frame {} {how} in {ms:.0} ms", index + 1);
             }
+            replies
         }
         Request::Consistency(source, index, frame, label) => {
             match source.consistency(&frame, &label) {
