@@ -104,23 +104,6 @@ pub fn run(path: PathBuf) -> Result<()> {
     .map_err(|e| Error::Invalid(format!("could not open the inspector window: {e}")))
 }
 
-/// The per-camera state of the strip.
-struct CameraTile {
-    texture: Option<egui::TextureHandle>,
-    consistency: Consistency,
-}
-
-/// A camera's 3D-2D consistency figure.
-#[derive(Clone, Debug, PartialEq)]
-enum Consistency {
-    /// Still being computed (or the camera has no 2D mask).
-    Waiting,
-    /// Computed (`None`: no class both in the mask and the label).
-    Miou(Option<f64>),
-    /// Could not be computed, and why.
-    Failed(String),
-}
-
 /// The whole application state.
 pub struct Inspector {
     settings: Settings,
@@ -136,11 +119,8 @@ pub struct Inspector {
     scene_version: u64,
     scene_dirty: bool,
     offscreen: Option<Offscreen>,
-    tiles: Vec<CameraTile>,
-    tiles_dirty: bool,
-    /// Tiles still to re-render, in order.
-    tiles_stale: std::collections::VecDeque<usize>,
-    enlarged: Option<(usize, Option<egui::TextureHandle>)>,
+    /// The camera strip and its state.
+    cameras: cameras::CameraStrip,
     hover: Option<VoxelFacts>,
     selected: Option<VoxelFacts>,
     error: Option<String>,
@@ -162,10 +142,6 @@ pub struct Inspector {
     viewport_rect: Option<egui::Rect>,
     /// Editing state and tools.
     editor: Editor,
-    /// Per camera of the frame: whether it sees the highlighted general object.
-    go_cameras: Vec<bool>,
-    /// Scroll the camera strip to the first of them in the next pass.
-    go_cameras_scroll: bool,
 }
 
 impl Inspector {
@@ -196,10 +172,7 @@ impl Inspector {
             scene_version: 0,
             scene_dirty: false,
             offscreen,
-            tiles: Vec::new(),
-            tiles_dirty: false,
-            tiles_stale: Default::default(),
-            enlarged: None,
+            cameras: Default::default(),
             hover: None,
             selected: None,
             error: None,
@@ -213,8 +186,6 @@ impl Inspector {
             gpu_ready,
             viewport_rect: None,
             editor: Editor::default(),
-            go_cameras: Vec::new(),
-            go_cameras_scroll: false,
         };
         app.apply_theme(&cc.egui_ctx);
         if let Some(p) = path.or_else(|| app.settings.last_path.clone()) {
@@ -315,19 +286,14 @@ impl Inspector {
 
     /// Whether the camera strip has rendered every camera of the frame.
     pub fn cameras_ready(&self) -> bool {
-        !self.tiles_dirty
-            && self.tiles_stale.is_empty()
-            && self.tiles.iter().all(|t| t.texture.is_some())
+        self.cameras.ready()
     }
 
     /// Whether every camera with a 2D mask shows its consistency figure.
     pub fn consistency_ready(&self) -> bool {
-        self.frame.as_ref().is_some_and(|f| {
-            f.cameras
-                .iter()
-                .zip(&self.tiles)
-                .all(|(c, t)| c.mask.is_none() || t.consistency != Consistency::Waiting)
-        })
+        self.frame
+            .as_ref()
+            .is_some_and(|f| self.cameras.consistency_ready(f))
     }
 
     /// The error shown, if any.
@@ -395,19 +361,12 @@ impl Inspector {
                 Reply::Frame(frame) => self.show_frame(*frame),
                 Reply::Consistency(index, per_camera) => {
                     if let Some(frame) = self.frame.as_ref().filter(|f| f.index == index) {
-                        for (tile, cam) in self.tiles.iter_mut().zip(&frame.cameras) {
-                            if let Some(c) = per_camera.iter().find(|c| c.camera == cam.camera.name)
-                            {
-                                tile.consistency = Consistency::Miou(c.hist.miou());
-                            }
-                        }
+                        self.cameras.set_consistency(frame, &per_camera);
                     }
                 }
                 Reply::ConsistencyFailed(index, message) => {
                     if self.frame.as_ref().is_some_and(|f| f.index == index) {
-                        for tile in &mut self.tiles {
-                            tile.consistency = Consistency::Failed(message.clone());
-                        }
+                        self.cameras.consistency_failed(&message);
                     }
                 }
                 Reply::Failed(message) => {
@@ -442,8 +401,7 @@ impl Inspector {
         if let Some(l) = &mut self.layers {
             l.highlight = None;
         }
-        self.go_cameras = vec![false; frame.cameras.len()];
-        self.tiles = frame.cameras.iter().map(|_| CameraTile::empty()).collect();
+        self.cameras.reset(frame.cameras.len());
         if let Some(source) = &self.source
             && frame.cameras.iter().any(|c| c.mask.is_some())
         {
@@ -456,7 +414,6 @@ impl Inspector {
         }
         self.selected = None;
         self.hover = None;
-        self.enlarged = None;
         self.frame = Some(frame);
         self.scene_dirty = true;
         self.editor_frame_changed();
@@ -488,7 +445,7 @@ impl Inspector {
             palette: Arc::new(layers.palette(frame)),
             edit: None,
         });
-        self.tiles_dirty = true;
+        self.cameras.mark_dirty();
     }
 
     /// After an edit changed `voxels` of the shown label: their display codes only are
@@ -511,7 +468,7 @@ impl Inspector {
             voxels: Arc::new(voxels),
         });
         scene.version = self.scene_version;
-        self.tiles_dirty = true;
+        self.cameras.mark_dirty();
     }
 
     /// Highlights general object `id` (none for `None` or 0) in the viewport and marks the
@@ -522,17 +479,35 @@ impl Inspector {
         };
         state.highlight = id.and_then(|id| highlight_mask(&frame.label, id));
         let cameras: Vec<_> = frame.cameras.iter().map(|c| c.camera.clone()).collect();
-        self.go_cameras = match &state.highlight {
+        self.cameras.set_highlight(match &state.highlight {
             Some(mask) => cameras_seeing(&frame.label.grid, mask, &cameras),
             None => vec![false; cameras.len()],
-        };
-        self.go_cameras_scroll = self.go_cameras.iter().any(|s| *s);
+        });
         self.scene_dirty = true;
+    }
+
+    /// The camera strip's renders of this pass (a tile, the enlarged camera).
+    fn camera_renders(&mut self, ctx: &egui::Context) {
+        let (Some(frame), Some(scene), Some(off)) = (&self.frame, &self.scene, &mut self.offscreen)
+        else {
+            return;
+        };
+        let opacity = self.settings.overlay_opacity;
+        let first_draw_pending = self.drawn.is_some();
+        let tile = self
+            .cameras
+            .refresh(ctx, (frame, scene, off), opacity, first_draw_pending);
+        let enlarged = self
+            .cameras
+            .enlarged_window(ctx, (frame, scene, off), opacity);
+        if let Err(e) = tile.and(enlarged) {
+            self.error = Some(e.to_string());
+        }
     }
 
     /// Which cameras see the highlighted general object.
     pub fn cameras_seeing_highlight(&self) -> &[bool] {
-        &self.go_cameras
+        self.cameras.sees_highlight()
     }
 
     /// Marks the display as changed.
@@ -657,19 +632,19 @@ impl eframe::App for Inspector {
                     probe_panel::error(self, ui);
                 });
             });
-        if self.frame.as_ref().is_some_and(|f| !f.cameras.is_empty()) {
+        if let Some(frame) = self.frame.as_ref().filter(|f| !f.cameras.is_empty()) {
             egui::Panel::bottom("cameras")
                 .resizable(true)
                 .default_size(370.0)
                 .show(ui, |ui| {
-                    cameras::show(self, ui);
+                    let opacity = &mut self.settings.overlay_opacity;
+                    self.cameras.show(ui, frame, opacity);
                 });
         }
         self.receive_requested_frame();
         egui::CentralPanel::default().show(ui, |ui| viewport::show(self, ui));
         self.refresh_scene();
-        cameras::refresh_tiles(self, &ctx);
-        cameras::enlarged_window(self, &ctx);
+        self.camera_renders(&ctx);
         export::window(self, &ctx);
         help::window(self, &ctx);
         edit_panel::dialogs(self, &ctx);
