@@ -143,8 +143,8 @@ pub fn run(a: RenderArgs) -> Result<()> {
     if let Some(z) = &a.z_range {
         options.z_range = Some(parse_pair::<usize>(z, ':', "--z-range")?);
     }
-    if let Some(d) = &a.diff {
-        let other = load_label(d)?;
+    let other = a.diff.as_ref().map(load_label).transpose()?;
+    if let (Some(d), Some(other)) = (&a.diff, &other) {
         if other.grid.dims != label.grid.dims {
             return Err(Error::bad_file(
                 d,
@@ -154,7 +154,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
                 ),
             ));
         }
-        options.diff_against = Some(other.semantics);
+        options.diff_against = Some(&other.semantics);
     }
     let gpu = Gpu::headless()?;
     let mut renderer = VoxelRenderer::new(&gpu);

@@ -63,18 +63,18 @@ impl LayerState {
     }
 
     /// The renderer options for `frame` (a diff whose data is missing draws the layer).
-    pub fn options(&self, frame: &LoadedFrame) -> LayerOptions {
+    pub fn options<'a>(&'a self, frame: &'a LoadedFrame) -> LayerOptions<'a> {
         let n = frame.label.taxonomy().num_classes() as u8;
         let diff_against = match self.diff {
             DiffMode::Off => None,
-            DiffMode::TruthVsLabels => frame.truth.as_ref().map(|t| t.semantics.clone()),
-            DiffMode::PredictionVsGt => frame.prediction.clone(),
+            DiffMode::TruthVsLabels => frame.truth.as_ref().map(|t| &t.semantics),
+            DiffMode::PredictionVsGt => frame.prediction.as_ref(),
         };
         LayerOptions {
             layer: self.layer,
             hidden_classes: (0..n).filter(|&c| !self.visible(c)).collect(),
             z_range: Some(self.z_range),
-            highlight: self.highlight.clone(),
+            highlight: self.highlight.as_ref(),
             diff_against,
             unobserved_free_layers: self.floor_only.then_some(OFFICIAL_UNOBSERVED_FLOOR),
         }

@@ -433,7 +433,7 @@ impl Inspector {
             // A region preview: the refined label's difference to the current one.
             Some(p) => {
                 let mut options = layers.options(frame);
-                options.diff_against = Some(frame.label.semantics.clone());
+                options.diff_against = Some(&frame.label.semantics);
                 display_codes(&p.label, &options)
             }
             None => display_codes(&frame.label, &layers.options(frame)),

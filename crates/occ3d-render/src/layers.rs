@@ -42,9 +42,10 @@ pub mod code {
     pub const HIGHLIGHT: u8 = 128;
 }
 
-/// Everything that decides which voxels are drawn and how.
+/// Everything that decides which voxels are drawn and how. The grids it refers to (a
+/// highlight, the semantics of a diff) are borrowed, never copied.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct LayerOptions {
+pub struct LayerOptions<'a> {
     /// The panel.
     pub layer: Layer,
     /// Classes not drawn (by id).
@@ -52,10 +53,10 @@ pub struct LayerOptions {
     /// Only z indices in this inclusive range are drawn.
     pub z_range: Option<(usize, usize)>,
     /// Voxels drawn highlighted (1 = highlighted), e.g. a selection or a GO instance.
-    pub highlight: Option<Dense3<u8>>,
+    pub highlight: Option<&'a Dense3<u8>>,
     /// Draw the difference against these semantics instead of the layer: added, removed and
     /// relabelled voxels in three colours, unchanged voxels hidden.
-    pub diff_against: Option<Dense3<u8>>,
+    pub diff_against: Option<&'a Dense3<u8>>,
     /// Mask panels: free unobserved voxels are drawn grey only in this many bottom layers of the
     /// grid, so that the unobserved air does not cover the scene; occupied unobserved voxels are
     /// always grey. `None` draws every unobserved voxel.
@@ -68,7 +69,7 @@ pub const OFFICIAL_UNOBSERVED_FLOOR: usize = 1;
 
 /// The display code of one voxel of a label under some options.
 struct Coder<'a> {
-    options: &'a LayerOptions,
+    options: &'a LayerOptions<'a>,
     free: u8,
     sem: &'a [u8],
     lidar: &'a [u8],
@@ -81,7 +82,7 @@ struct Coder<'a> {
 }
 
 impl<'a> Coder<'a> {
-    fn new(label: &'a OccLabel, options: &'a LayerOptions) -> Coder<'a> {
+    fn new(label: &'a OccLabel, options: &'a LayerOptions<'a>) -> Coder<'a> {
         let mut hidden = [false; 256];
         for &c in &options.hidden_classes {
             hidden[c as usize] = true;
@@ -305,10 +306,11 @@ mod tests {
     #[test]
     fn filters_slices_highlights_and_diffs() {
         let l = label();
+        let highlight = Dense3::from_vec([1, 1, 5], vec![0, 1, 0, 0, 0]).unwrap();
         let o = LayerOptions {
             hidden_classes: vec![11],
             z_range: Some((1, 4)),
-            highlight: Some(Dense3::from_vec([1, 1, 5], vec![0, 1, 0, 0, 0]).unwrap()),
+            highlight: Some(&highlight),
             ..Default::default()
         };
         assert_eq!(
@@ -317,7 +319,7 @@ mod tests {
         );
         let other = Dense3::from_vec([1, 1, 5], vec![4, 7, 11, 17, 17]).unwrap();
         let d = LayerOptions {
-            diff_against: Some(other),
+            diff_against: Some(&other),
             ..Default::default()
         };
         assert_eq!(
