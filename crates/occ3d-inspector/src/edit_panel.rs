@@ -242,8 +242,8 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
         }
     });
     if let Some(flat) = app
-        .selected
-        .as_ref()
+        .probe
+        .selected()
         .map(|s| app.frame.as_ref().map(|f| f.label.grid.flat(s.ijk)))
     {
         ui.horizontal(|ui| {

@@ -1,30 +1,47 @@
-//! The help overlay: every shortcut (from the key table of `keys`) and pointer gesture.
+//! The help overlay: every shortcut (from the key table of `keys`) and pointer gesture. It owns
+//! whether it is open ([`Help`]).
 
-use super::Inspector;
 use super::keys::{GESTURES, SHORTCUTS};
 
-pub fn window(app: &mut Inspector, ctx: &egui::Context) {
-    if ctx.input(|i| i.key_pressed(egui::Key::Escape)) {
-        app.show_help = false;
+/// The help overlay.
+#[derive(Default)]
+pub struct Help {
+    open: bool,
+}
+
+impl Help {
+    /// Opens it, or closes it when open (F1).
+    pub fn toggle(&mut self) {
+        self.open = !self.open;
     }
-    let mut open = app.show_help;
-    egui::Window::new("Shortcuts")
-        .open(&mut open)
-        .collapsible(false)
-        .resizable(false)
-        .show(ctx, |ui| {
-            egui::Grid::new("shortcuts").striped(true).show(ui, |ui| {
-                for s in SHORTCUTS {
-                    ui.label(egui::RichText::new(s.keys_text()).monospace());
-                    ui.label(s.help);
-                    ui.end_row();
-                }
-                for (keys, action) in GESTURES {
-                    ui.label(egui::RichText::new(*keys).monospace());
-                    ui.label(*action);
-                    ui.end_row();
-                }
+
+    /// Opens it (the Help menu).
+    pub fn show(&mut self) {
+        self.open = true;
+    }
+
+    /// The window, when open; Escape closes it.
+    pub fn window(&mut self, ctx: &egui::Context) {
+        if ctx.input(|i| i.key_pressed(egui::Key::Escape)) {
+            self.open = false;
+        }
+        egui::Window::new("Shortcuts")
+            .open(&mut self.open)
+            .collapsible(false)
+            .resizable(false)
+            .show(ctx, |ui| {
+                egui::Grid::new("shortcuts").striped(true).show(ui, |ui| {
+                    for s in SHORTCUTS {
+                        ui.label(egui::RichText::new(s.keys_text()).monospace());
+                        ui.label(s.help);
+                        ui.end_row();
+                    }
+                    for (keys, action) in GESTURES {
+                        ui.label(egui::RichText::new(*keys).monospace());
+                        ui.label(*action);
+                        ui.end_row();
+                    }
+                });
             });
-        });
-    app.show_help = open;
+    }
 }

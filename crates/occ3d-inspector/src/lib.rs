@@ -121,10 +121,10 @@ pub struct Inspector {
     offscreen: Option<Offscreen>,
     /// The camera strip and its state.
     cameras: cameras::CameraStrip,
-    hover: Option<VoxelFacts>,
-    selected: Option<VoxelFacts>,
+    /// The hover/click inspector and its state.
+    probe: probe_panel::Probe,
     error: Option<String>,
-    show_help: bool,
+    help: help::Help,
     export: export::ExportDialog,
     /// Time from a frame request to its first rendered frame, for the status bar.
     last_switch_ms: Option<f64>,
@@ -173,10 +173,9 @@ impl Inspector {
             scene_dirty: false,
             offscreen,
             cameras: Default::default(),
-            hover: None,
-            selected: None,
+            probe: Default::default(),
             error: None,
-            show_help: false,
+            help: Default::default(),
             export: export::ExportDialog::default(),
             last_switch_ms: None,
             drawn: None,
@@ -303,7 +302,7 @@ impl Inspector {
 
     /// The voxel under the pointer and the clicked one.
     pub fn probes(&self) -> (Option<&VoxelFacts>, Option<&VoxelFacts>) {
-        (self.hover.as_ref(), self.selected.as_ref())
+        (self.probe.hover(), self.probe.selected())
     }
 
     /// Records how long the last frame switch took, from request to presented frame.
@@ -412,8 +411,7 @@ impl Inspector {
                 Arc::new(frame.label.clone()),
             ));
         }
-        self.selected = None;
-        self.hover = None;
+        self.probe.clear();
         self.frame = Some(frame);
         self.scene_dirty = true;
         self.editor_frame_changed();
@@ -527,7 +525,7 @@ impl Inspector {
                     ..Orbit::default()
                 }
             }
-            Action::Help => self.show_help = !self.show_help,
+            Action::Help => self.help.toggle(),
             Action::Layer(l) => {
                 if let Some(state) = &mut self.layers {
                     state.layer = l;
@@ -626,7 +624,7 @@ impl eframe::App for Inspector {
             .default_size(260.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
-                    probe_panel::show(self, ui);
+                    self.probe.show(ui);
                     ui.separator();
                     edit_panel::show(self, ui);
                     probe_panel::error(self, ui);
@@ -646,7 +644,7 @@ impl eframe::App for Inspector {
         self.refresh_scene();
         self.camera_renders(&ctx);
         export::window(self, &ctx);
-        help::window(self, &ctx);
+        self.help.window(&ctx);
         edit_panel::dialogs(self, &ctx);
     }
 

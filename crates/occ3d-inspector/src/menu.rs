@@ -76,7 +76,7 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
             ui.menu_button("Help", |ui| {
                 if ui.button("Shortcuts  F1").clicked() {
                     ui.close();
-                    app.show_help = true;
+                    app.help.show();
                 }
             });
         });

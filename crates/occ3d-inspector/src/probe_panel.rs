@@ -1,9 +1,52 @@
 //! The hover/click inspector: the voxel under the pointer and the clicked voxel (index, metric
 //! centre, class, mask states, GO instance, truth and prediction classes). Each block keeps room
 //! for the most lines it can have, so that the panels below it stay put while the pointer moves.
+//! The panel owns what it shows ([`Probe`]); the viewport tells it what is under the pointer.
 
 use super::Inspector;
 use occ3d_core::inspect::probe::VoxelFacts;
+
+/// The voxel under the pointer and the clicked one.
+#[derive(Default)]
+pub struct Probe {
+    hover: Option<VoxelFacts>,
+    selected: Option<VoxelFacts>,
+}
+
+impl Probe {
+    /// What the pointer is over now.
+    pub fn hovered(&mut self, facts: Option<VoxelFacts>) {
+        self.hover = facts;
+    }
+
+    /// A click: the voxel under the pointer becomes the clicked one.
+    pub fn click(&mut self) {
+        self.selected = self.hover.clone();
+    }
+
+    /// A new frame: nothing is under the pointer or clicked.
+    pub fn clear(&mut self) {
+        *self = Probe::default();
+    }
+
+    /// The voxel under the pointer.
+    pub fn hover(&self) -> Option<&VoxelFacts> {
+        self.hover.as_ref()
+    }
+
+    /// The clicked voxel.
+    pub fn selected(&self) -> Option<&VoxelFacts> {
+        self.selected.as_ref()
+    }
+
+    /// The panel.
+    pub fn show(&self, ui: &mut egui::Ui) {
+        ui.heading("Voxel");
+        facts(ui, "under the pointer", self.hover(), "—");
+        ui.separator();
+        facts(ui, "clicked", self.selected(), "click a voxel");
+    }
+}
 
 fn facts(ui: &mut egui::Ui, title: &str, facts: Option<&VoxelFacts>, none: &str) {
     ui.label(egui::RichText::new(title).strong());
@@ -11,14 +54,6 @@ fn facts(ui: &mut egui::Ui, title: &str, facts: Option<&VoxelFacts>, none: &str)
     for k in 0..VoxelFacts::MAX_LINES {
         ui.label(lines.get(k).map_or(" ", String::as_str));
     }
-}
-
-pub fn show(app: &Inspector, ui: &mut egui::Ui) {
-    ui.heading("Voxel");
-    let (hover, selected) = app.probes();
-    facts(ui, "under the pointer", hover, "—");
-    ui.separator();
-    facts(ui, "clicked", selected, "click a voxel");
 }
 
 /// The last error, at the foot of the panel (where its coming and going moves nothing).

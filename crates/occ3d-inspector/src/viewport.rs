@@ -78,7 +78,7 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
         )?;
         Some(VoxelFacts::of(frame, frame.label.grid.flat(ijk)))
     });
-    app.hover = hovered.clone();
+    app.probe.hovered(hovered.clone());
     if response.clicked() {
         let flat = hovered
             .as_ref()
@@ -86,7 +86,7 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
             .map(|(h, f)| f.label.grid.flat(h.ijk));
         match (app.editor.brush, flat) {
             (super::Brush::Off, _) => {
-                app.selected = hovered;
+                app.probe.click();
                 highlight_clicked_instance(app);
             }
             (_, Some(flat)) => {
@@ -172,6 +172,6 @@ fn region_drag(app: &mut Inspector, ui: &egui::Ui, response: &egui::Response, re
 
 /// Highlights the general object of the clicked voxel, if it has one.
 fn highlight_clicked_instance(app: &mut Inspector) {
-    let id = app.selected.as_ref().and_then(|f| f.go_instance);
+    let id = app.probe.selected().and_then(|f| f.go_instance);
     app.highlight_instance(id);
 }
