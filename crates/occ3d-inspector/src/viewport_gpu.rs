@@ -58,11 +58,24 @@ pub fn sync(
     Ok(())
 }
 
+/// What one viewport draw depended on.
+#[derive(Clone, Debug, PartialEq)]
+struct DrawnFrame {
+    version: u64,
+    view: View,
+    size: [u32; 2],
+    background: [u8; 4],
+    ego: bool,
+}
+
 /// GPU state kept by egui-wgpu between frames.
 pub struct ViewportResources {
     gpu: Gpu,
     renderer: VoxelRenderer,
     uploaded: Option<u64>,
+    /// What the colour target holds: a repaint that would draw the same (hover, a spinner
+    /// elsewhere) only blits it.
+    drawn: Option<DrawnFrame>,
     blit: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
     params: wgpu::Buffer,
@@ -149,6 +162,7 @@ impl ViewportResources {
             gpu,
             renderer,
             uploaded: None,
+            drawn: None,
             blit,
             layout,
             params,
@@ -160,7 +174,18 @@ impl ViewportResources {
 
     fn prepare(&mut self, scene: &Scene, frame: &Frame<'_>) -> occ3d_core::error::Result<()> {
         sync(&mut self.renderer, &self.gpu, &mut self.uploaded, scene)?;
-        self.renderer.draw(&self.gpu, frame)?;
+        let this = DrawnFrame {
+            version: scene.version,
+            view: frame.view.clone(),
+            size: [frame.width, frame.height],
+            background: frame.background,
+            ego: frame.ego,
+        };
+        if self.drawn.as_ref() != Some(&this) {
+            self.drawn = None;
+            self.renderer.draw(&self.gpu, frame)?;
+            self.drawn = Some(this);
+        }
         let size = wgpu::Extent3d {
             width: frame.width,
             height: frame.height,
