@@ -340,8 +340,12 @@ impl Inspector {
     /// within a few milliseconds: waiting that long here lets the viewport draw it in this very
     /// pass instead of the next, which on a software rasteriser saves a whole window repaint.
     fn receive_requested_frame(&mut self) {
-        if self.wanted.is_some() && self.frame.as_ref().map(|f| f.index) != self.wanted.map(|w| w.0)
-        {
+        // Only right after the request: a frame that is really loading is not waited for.
+        let just_asked = self.wanted.is_some_and(|(i, at)| {
+            at.elapsed() < std::time::Duration::from_millis(50)
+                && self.frame.as_ref().is_none_or(|f| f.index != i)
+        });
+        if just_asked {
             let replies = self
                 .loader
                 .poll_within(std::time::Duration::from_millis(15));
