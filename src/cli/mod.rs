@@ -13,6 +13,7 @@ mod render;
 mod scene;
 mod synth;
 mod view;
+mod visibility;
 
 use std::process::ExitCode;
 
@@ -38,6 +39,7 @@ enum Command {
     View(view::ViewArgs),
     ApplyEdits(apply_edits::ApplyEditsArgs),
     Scene(scene::SceneArgs),
+    Visibility(visibility::VisibilityArgs),
 }
 
 /// Parses the arguments and runs the subcommand.
@@ -57,6 +59,7 @@ pub fn run() -> ExitCode {
         Command::View(a) => view::run(a),
         Command::ApplyEdits(a) => apply_edits::run(a),
         Command::Scene(a) => scene::run(a),
+        Command::Visibility(a) => visibility::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

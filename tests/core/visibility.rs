@@ -300,3 +300,119 @@ fn bit_identical_for_1_and_n_threads() {
     let one = cam(1);
     assert_eq!(cam(4), one);
 }
+
+/// `visibility` on a bundled generated label: the keyframe's own sweep and the same rays given
+/// as .npy files give the same masks; the LiDAR mask of one sweep lies inside the generated one
+/// (built from that sweep and its neighbours); with the keyframe's cameras the camera mask is
+/// the generated camera observation within the new LiDAR mask.
+#[test]
+fn the_visibility_subcommand_reproduces_masks_from_the_keyframe_sweep() {
+    use occ3d_core::io::load_label;
+    use occ3d_core::io::npy::{DType, NpyArray};
+    use occ3d_core::pipeline::config::SplitConfig;
+    use occ3d_core::quality::single_frame_points;
+    use occ3d_core::scene::nuscenes::NuScenes;
+    let sample = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes");
+    let scene = sample.join("synth-0001");
+    let ds = NuScenes::open(&scene, None).unwrap();
+    let seq = ds.sequence("synth-0001").unwrap();
+    let kf = 1;
+    let token = seq.keyframes[kf].token.clone();
+    let label_path = sample.join(format!(
+        "synth-0001-occ3d/gts/synth-0001/{token}/labels.npz"
+    ));
+    let generated = load_label(&label_path).unwrap();
+    let dir = crate::common::temp_dir("visibility-cli");
+    let arg = |p: &std::path::Path| p.to_str().unwrap().to_string();
+    let from_sweep = dir.path().join("from-sweep.npz");
+    let text = crate::common::studio_ok(&[
+        "visibility",
+        &arg(&label_path),
+        "--scene-root",
+        &arg(&scene),
+        "--token",
+        &token,
+        "--out",
+        &arg(&from_sweep),
+        "--timings",
+    ]);
+    assert!(
+        text.contains("camera mask from 6 cameras") && text.contains("ray casting"),
+        "{text}"
+    );
+    let swept = load_label(&from_sweep).unwrap();
+    assert_eq!(swept.semantics, generated.semantics, "semantics untouched");
+    let (new, old) = (swept.mask_lidar.as_slice(), generated.mask_lidar.as_slice());
+    let observed = new.iter().filter(|&&m| m != 0).count();
+    let outside = new
+        .iter()
+        .zip(old)
+        .filter(|(n, o)| **n != 0 && **o == 0)
+        .count();
+    assert!(
+        observed > 10_000 && outside * 1000 <= observed,
+        "{outside} of {observed}"
+    );
+    let want_camera: Vec<u8> = generated
+        .mask_camera
+        .as_slice()
+        .iter()
+        .zip(new)
+        .map(|(c, l)| c & l)
+        .collect();
+    assert_eq!(swept.mask_camera.as_slice(), &want_camera[..]);
+    // The same rays as .npy files, without cameras: the same LiDAR mask, and the file's camera
+    // mask cut to it.
+    let points = single_frame_points(&seq, kf, &SplitConfig::default()).unwrap();
+    let origin = seq.sweeps[seq.keyframes[kf].lidar]
+        .sensor_to_ego
+        .translation
+        .as_vec3();
+    let npy = |name: &str, rows: &[Vec3]| {
+        let bytes = rows
+            .iter()
+            .flat_map(|p| p.to_array())
+            .flat_map(f32::to_le_bytes)
+            .collect();
+        let path = dir.path().join(name);
+        let array = NpyArray::new(DType::F32, vec![rows.len(), 3], bytes).unwrap();
+        std::fs::write(&path, array.to_npy_bytes()).unwrap();
+        path
+    };
+    let (p, o) = (
+        npy("points.npy", &points),
+        npy("origins.npy", &vec![origin; points.len()]),
+    );
+    let from_npy = dir.path().join("from-npy.npz");
+    crate::common::studio_ok(&[
+        "visibility",
+        &arg(&label_path),
+        "--points",
+        &arg(&p),
+        "--origins",
+        &arg(&o),
+        "--out",
+        &arg(&from_npy),
+    ]);
+    let given = load_label(&from_npy).unwrap();
+    assert_eq!(given.mask_lidar, swept.mask_lidar);
+    assert_eq!(given.mask_camera.as_slice(), &want_camera[..]);
+    // Mismatched rays: exit code 2 and one line naming the problem.
+    let short = npy("short.npy", &points[..10]);
+    let out = crate::common::studio(&[
+        "visibility",
+        &arg(&label_path),
+        "--points",
+        &arg(&p),
+        "--origins",
+        &arg(&short),
+        "--out",
+        &arg(&dir.path().join("bad.npz")),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.contains("but 10 origins") && err.trim().lines().count() == 1,
+        "{err}"
+    );
+}

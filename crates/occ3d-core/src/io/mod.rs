@@ -6,5 +6,6 @@ pub mod labels;
 pub mod npy;
 pub mod npz;
 pub mod png;
+pub mod point_array;
 
 pub use labels::{load_label, load_prediction, save_label};

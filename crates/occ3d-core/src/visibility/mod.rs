@@ -6,6 +6,7 @@
 
 mod camera;
 mod lidar;
+pub mod recompute;
 
 pub use camera::{
     CameraVisibilityOptions, DEPTH_MAX, camera_mask, camera_observed, for_each_pixel_ray,

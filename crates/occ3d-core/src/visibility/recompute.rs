@@ -1,0 +1,84 @@
+//! Recomputing the masks of an existing label, as users ask to reproduce the masks of their own
+//! labels: the LiDAR mask from a point set with per-point sensor origins (Algorithm 2), and the
+//! camera mask from cameras (Algorithm 3) over the label's own occupancy. Without cameras the
+//! camera mask keeps the file's camera observation, limited to what the new LiDAR mask observes
+//! (the camera mask is a subset of the LiDAR mask by definition).
+
+use glam::Vec3;
+
+use super::{
+    CameraVisibilityOptions, LidarRays, LidarVisibilityOptions, camera_mask, camera_observed,
+    lidar_visibility,
+};
+use crate::error::{Error, Result};
+use crate::geometry::PinholeCamera;
+use crate::label::OccLabel;
+
+/// Replaces `label`'s `mask_lidar` by the voxels the rays `origins[i] -> points[i]` observe and,
+/// with `cameras`, its `mask_camera` by what they see of its occupancy.
+pub fn recompute_masks(
+    label: &mut OccLabel,
+    points: &[Vec3],
+    origins: &[Vec3],
+    cameras: Option<(&[PinholeCamera], CameraVisibilityOptions)>,
+) -> Result<()> {
+    if points.len() != origins.len() {
+        return Err(Error::Invalid(format!(
+            "{} points but {} origins: each point needs the position of the sensor that measured it",
+            points.len(),
+            origins.len()
+        )));
+    }
+    // The masks do not depend on the points' classes: any object class will do.
+    let classes = vec![0u8; points.len()];
+    let rays = LidarRays {
+        points,
+        origins,
+        labels: &classes,
+    };
+    let taxonomy = label.taxonomy();
+    let lidar = lidar_visibility(
+        &label.grid,
+        taxonomy,
+        rays,
+        LidarVisibilityOptions::default(),
+    )?;
+    let mask_lidar = lidar.mask();
+    let observed = match cameras {
+        Some((cameras, options)) => {
+            let free = taxonomy.free_id();
+            let occupied = label.semantics.map(|s| u8::from(s != free));
+            camera_observed(&label.grid, &occupied, cameras, options)?
+        }
+        None => label.mask_camera.clone(),
+    };
+    label.mask_camera = camera_mask(&observed, &mask_lidar)?;
+    label.mask_lidar = mask_lidar;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::GridSpec;
+    use crate::label::Flavour;
+
+    #[test]
+    fn one_ray_observes_its_path_and_the_camera_mask_stays_inside_it() {
+        // A row of ten 1 m voxels; a wall at x = 6..7.
+        let grid = GridSpec::from_range([0.0, 0.0, 0.0, 10.0, 1.0, 1.0], [1.0; 3]).unwrap();
+        let mut label = OccLabel::empty(grid, Flavour::Nuscenes);
+        label.semantics.set([6, 0, 0], 15);
+        label.mask_camera = crate::grid::Dense3::filled(grid.dims, 1);
+        let (o, p) = (Vec3::new(0.5, 0.5, 0.5), Vec3::new(6.5, 0.5, 0.5));
+        recompute_masks(&mut label, &[p], &[o], None).unwrap();
+        let lidar: Vec<u8> = (0..10).map(|i| label.mask_lidar.get([i, 0, 0])).collect();
+        assert_eq!(lidar, vec![1, 1, 1, 1, 1, 1, 1, 0, 0, 0]);
+        assert_eq!(
+            label.mask_camera, label.mask_lidar,
+            "the old all-ones camera mask, cut"
+        );
+        let e = recompute_masks(&mut label, &[p], &[], None).unwrap_err();
+        assert!(e.to_string().contains("1 points but 0 origins"), "{e}");
+    }
+}
