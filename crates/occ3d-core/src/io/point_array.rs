@@ -11,6 +11,11 @@ use crate::error::{Error, Result};
 /// Reads an N x 3 float array of finite coordinates.
 pub fn read_point_array(path: &Path) -> Result<Vec<Vec3>> {
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    parse_point_array(path, bytes)
+}
+
+/// [`read_point_array`] of bytes already read (`path` names them in messages).
+pub fn parse_point_array(path: &Path, bytes: Vec<u8>) -> Result<Vec<Vec3>> {
     let array = NpyArray::parse(bytes).map_err(|m| Error::bad_file(path, m))?;
     if !matches!(array.dtype, DType::F32 | DType::F64)
         || array.shape.len() != 2
@@ -25,16 +30,20 @@ pub fn read_point_array(path: &Path) -> Result<Vec<Vec3>> {
             ),
         ));
     }
-    let values = array.to_f64_vec();
+    // As f32, the type the ray casting uses: a float64 beyond its range is as unusable as NaN.
+    let values: Vec<f32> = array.to_f64_vec().iter().map(|&v| v as f32).collect();
     if let Some(i) = values.iter().position(|v| !v.is_finite()) {
         return Err(Error::bad_file(
             path,
-            format!("row {} holds a non-finite coordinate", i / 3),
+            format!(
+                "row {} holds a non-finite coordinate (or one beyond float32)",
+                i / 3
+            ),
         ));
     }
     Ok(values
         .chunks_exact(3)
-        .map(|c| Vec3::new(c[0] as f32, c[1] as f32, c[2] as f32))
+        .map(|c| Vec3::new(c[0], c[1], c[2]))
         .collect())
 }
 
