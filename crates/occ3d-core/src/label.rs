@@ -45,6 +45,19 @@ pub struct OccLabel {
 }
 
 impl OccLabel {
+    /// A nuScenes label of `semantics` on `grid`, every voxel observed by LiDAR and cameras
+    /// (hand-made cases in tests).
+    #[cfg(test)]
+    pub(crate) fn observed(grid: GridSpec, semantics: Vec<u8>) -> OccLabel {
+        let n = grid.len();
+        OccLabel {
+            semantics: Dense3::from_vec(grid.dims, semantics).expect("grid-sized"),
+            mask_lidar: Dense3::from_vec(grid.dims, vec![1; n]).expect("grid-sized"),
+            mask_camera: Dense3::from_vec(grid.dims, vec![1; n]).expect("grid-sized"),
+            ..OccLabel::empty(grid, Flavour::Nuscenes)
+        }
+    }
+
     /// An all-free, all-unobserved label on `grid`.
     pub fn empty(grid: GridSpec, flavour: Flavour) -> OccLabel {
         let free = flavour.taxonomy().free_id();

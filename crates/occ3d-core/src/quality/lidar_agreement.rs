@@ -113,25 +113,14 @@ pub fn rays_from(origin: DVec3, points: &[Vec3]) -> Vec<(Vec3, Vec3)> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::grid::{Dense3, GridSpec};
-    use crate::label::Flavour;
+    use crate::grid::GridSpec;
 
     const FREE: u8 = 17;
 
     fn row(semantics: Vec<u8>) -> OccLabel {
         // Twenty 0.75 m voxels along x from 0 to 15 m.
         let grid = GridSpec::from_range([0.0, 0.0, 0.0, 15.0, 0.75, 0.75], [0.75; 3]).unwrap();
-        let n = grid.len();
-        OccLabel {
-            grid,
-            flavour: Flavour::Nuscenes,
-            semantics: Dense3::from_vec(grid.dims, semantics).unwrap(),
-            mask_lidar: Dense3::from_vec(grid.dims, vec![1; n]).unwrap(),
-            mask_camera: Dense3::from_vec(grid.dims, vec![1; n]).unwrap(),
-            infov: None,
-            ego2global: None,
-            go_instances: None,
-        }
+        OccLabel::observed(grid, semantics)
     }
 
     #[test]

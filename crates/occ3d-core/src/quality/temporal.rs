@@ -89,24 +89,9 @@ pub fn temporal_agreement(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::grid::{Dense3, GridSpec};
-    use crate::label::Flavour;
+    use crate::grid::GridSpec;
     use crate::taxonomy::OCC3D_NUSCENES;
     use glam::DQuat;
-
-    fn label(grid: GridSpec, semantics: Vec<u8>) -> OccLabel {
-        let n = grid.len();
-        OccLabel {
-            grid,
-            flavour: Flavour::Nuscenes,
-            semantics: Dense3::from_vec(grid.dims, semantics).unwrap(),
-            mask_lidar: Dense3::from_vec(grid.dims, vec![1; n]).unwrap(),
-            mask_camera: Dense3::from_vec(grid.dims, vec![1; n]).unwrap(),
-            infov: None,
-            ego2global: None,
-            go_instances: None,
-        }
-    }
 
     #[test]
     fn a_wall_seen_from_two_poses_agrees_and_a_moved_voxel_does_not() {
@@ -126,7 +111,12 @@ mod tests {
             rotation: DQuat::IDENTITY,
             translation: DVec3::new(-0.8, 0.0, 0.0),
         };
-        let t = temporal_agreement(&OCC3D_NUSCENES, &label(grid, a), &label(grid, b), &moved);
+        let t = temporal_agreement(
+            &OCC3D_NUSCENES,
+            &OccLabel::observed(grid, a),
+            &OccLabel::observed(grid, b),
+            &moved,
+        );
         // Voxels 0 and 1 of the earlier label fall outside the later grid.
         assert_eq!(t.observed_in_both, 8);
         // Static in either: wall (both), road/sidewalk (both), the extra manmade voxel.

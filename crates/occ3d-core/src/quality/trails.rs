@@ -154,8 +154,6 @@ fn voxels_near(grid: &GridSpec, b: &PlacedBox) -> impl Iterator<Item = usize> + 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::grid::Dense3;
-    use crate::label::Flavour;
     use crate::scene::Box3;
     use crate::taxonomy::OCC3D_NUSCENES;
     use glam::DQuat;
@@ -176,24 +174,14 @@ mod tests {
         let grid = GridSpec::from_range([0.0, 0.0, 0.0, 20.0, 2.0, 2.0], [1.0; 3]).unwrap();
         let tax = &OCC3D_NUSCENES;
         let (free, car, manmade) = (tax.free_id(), 4u8, 15u8);
-        let mut semantics = Dense3::filled(grid.dims, free);
+        let mut label = OccLabel::observed(grid, vec![free; grid.len()]);
         // A trail: the voxels of x = 5..6 hold car points left behind, and one manmade voxel.
         for j in 0..2 {
             for k in 0..2 {
-                semantics.set([5, j, k], car);
+                label.semantics.set([5, j, k], car);
             }
         }
-        semantics.set([8, 0, 0], manmade);
-        let label = OccLabel {
-            grid,
-            flavour: Flavour::Nuscenes,
-            semantics,
-            mask_lidar: Dense3::filled(grid.dims, 1),
-            mask_camera: Dense3::filled(grid.dims, 1),
-            infov: None,
-            ego2global: None,
-            go_instances: None,
-        };
+        label.semantics.set([8, 0, 0], manmade);
         let moving = Instance {
             token: "car".into(),
             class: car,
