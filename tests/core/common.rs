@@ -122,3 +122,17 @@ pub fn u8_npz(key: &str, shape: Vec<usize>, data: Vec<u8>) -> Vec<u8> {
     let a = NpyArray::new(DType::U8, shape, data).unwrap();
     occ3d_core::io::npz::npz_bytes(&[(key, &a)]).unwrap()
 }
+
+/// Copies the folder `from` to `to`, recursively.
+pub fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let path = entry.unwrap().path();
+        let target = to.join(path.file_name().unwrap());
+        if path.is_dir() {
+            copy_dir(&path, &target);
+        } else {
+            std::fs::copy(&path, &target).unwrap();
+        }
+    }
+}

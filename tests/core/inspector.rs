@@ -9,9 +9,9 @@ use egui_kittest::kittest::Queryable;
 use egui_kittest::{Harness, SnapshotOptions};
 use occ3d_core::io::load_label;
 use occ3d_inspector::{BUNDLED_SAMPLE, ExportTarget, Inspector};
-use occ3d_render::{Frame, Gpu, Layer, View, VoxelRenderer, display_codes, palette, pick};
+use occ3d_render::{Frame, Gpu, Layer, View, display_codes, pick};
 
-use crate::common::temp_dir;
+use crate::common::{copy_dir, temp_dir};
 
 /// The bundled sample of this checkout.
 fn bundled_sample() -> PathBuf {
@@ -134,14 +134,7 @@ fn export_matches_the_headless_renderer() {
     let label = load_label(&frame.frame.label).unwrap();
     let options = state.layers().unwrap().options(frame);
     let gpu = Gpu::headless().unwrap();
-    let mut r = VoxelRenderer::new(&gpu);
-    r.upload(
-        &gpu,
-        &label.grid,
-        &display_codes(&label, &options),
-        &palette(&label),
-    )
-    .unwrap();
+    let mut r = crate::render::uploaded(&gpu, &label, &display_codes(&label, &options));
     let view: View = state.orbit().view();
     let want = r
         .render(
@@ -229,20 +222,8 @@ fn a_consistency_figure_that_fails_leaves_the_frame_shown() {
     // A copy of the scene whose first keyframe's LiDAR sweep (the consistency ROI) is corrupt;
     // the frame itself (label, images, masks) does not need it.
     let scene = dir.path().join("scene");
-    let src = bundled_sample()
-        .join("../synth-0001")
-        .canonicalize()
-        .unwrap();
-    for entry in walk(&src) {
-        let to = scene.join(entry.strip_prefix(&src).unwrap());
-        std::fs::create_dir_all(to.parent().unwrap()).unwrap();
-        std::fs::copy(&entry, &to).unwrap();
-    }
-    let gen_path = root.join("generation.json");
-    let mut record: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(&gen_path).unwrap()).unwrap();
-    record["source"] = serde_json::Value::String(scene.display().to_string());
-    std::fs::write(&gen_path, serde_json::to_vec(&record).unwrap()).unwrap();
+    copy_dir(&bundled_sample().join("../synth-0001"), &scene);
+    set_source(&root, &scene);
     let ds = occ3d_core::scene::nuscenes::NuScenes::open(&scene, None).unwrap();
     let seq = ds.sequence(ds.scene_names()[0]).unwrap();
     std::fs::write(&seq.sweeps[seq.keyframes[0].lidar].points_path, b"1234567").unwrap();
@@ -265,32 +246,18 @@ fn a_consistency_figure_that_fails_leaves_the_frame_shown() {
 fn writable_sample(dir: &tempfile::TempDir) -> PathBuf {
     let root = dir.path().join("occ3d");
     let src = bundled_sample();
-    let scene = src.join("../synth-0001").canonicalize().unwrap();
-    for entry in walk(&src) {
-        let rel = entry.strip_prefix(&src).unwrap();
-        let to = root.join(rel);
-        std::fs::create_dir_all(to.parent().unwrap()).unwrap();
-        std::fs::copy(&entry, &to).unwrap();
-    }
+    copy_dir(&src, &root);
+    set_source(&root, &src.join("../synth-0001").canonicalize().unwrap());
+    root
+}
+
+/// Points the generated root `root` at the scene `scene` (its generation.json's source).
+fn set_source(root: &std::path::Path, scene: &std::path::Path) {
     let gen_path = root.join("generation.json");
     let mut record: serde_json::Value =
         serde_json::from_slice(&std::fs::read(&gen_path).unwrap()).unwrap();
     record["source"] = serde_json::Value::String(scene.display().to_string());
     std::fs::write(&gen_path, serde_json::to_vec(&record).unwrap()).unwrap();
-    root
-}
-
-fn walk(dir: &std::path::Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    for e in std::fs::read_dir(dir).unwrap() {
-        let p = e.unwrap().path();
-        if p.is_dir() {
-            out.extend(walk(&p));
-        } else {
-            out.push(p);
-        }
-    }
-    out
 }
 
 #[test]

@@ -9,7 +9,7 @@ use occ3d_core::pipeline::{PipelineConfig, Timings, generate_keyframe, prepare};
 use occ3d_core::quality::truth::TruthQuality;
 use occ3d_core::scene::nuscenes::NuScenes;
 
-use crate::common::{run_python, studio, studio_ok, temp_dir};
+use crate::common::{copy_dir, run_python, studio, studio_ok, temp_dir};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes")
@@ -324,17 +324,4 @@ fn a_broken_sweep_fails_only_the_keyframes_that_need_it() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("narrow.toml") && err.contains("kay"), "{err}");
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for entry in std::fs::read_dir(from).unwrap() {
-        let path = entry.unwrap().path();
-        let target = to.join(path.file_name().unwrap());
-        if path.is_dir() {
-            copy_dir(&path, &target);
-        } else {
-            std::fs::copy(&path, &target).unwrap();
-        }
-    }
 }

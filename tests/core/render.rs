@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
 
 use glam::DVec3;
+use occ3d_core::grid::Dense3;
 use occ3d_core::io::load_label;
 use occ3d_core::label::OccLabel;
 use occ3d_core::scene::nuscenes::NuScenes;
@@ -34,6 +35,13 @@ fn gpu() -> std::sync::MutexGuard<'static, Gpu> {
     .unwrap_or_else(|e| e.into_inner())
 }
 
+/// A renderer holding `codes` of `label`'s grid with its palette.
+pub fn uploaded(gpu: &Gpu, label: &OccLabel, codes: &Dense3<u8>) -> VoxelRenderer {
+    let mut r = VoxelRenderer::new(gpu);
+    r.upload(gpu, &label.grid, codes, &palette(label)).unwrap();
+    r
+}
+
 fn render(
     label: &OccLabel,
     options: &LayerOptions,
@@ -43,14 +51,7 @@ fn render(
     ego: bool,
 ) -> occ3d_render::Image {
     let gpu = gpu();
-    let mut r = VoxelRenderer::new(&gpu);
-    r.upload(
-        &gpu,
-        &label.grid,
-        &display_codes(label, options),
-        &palette(label),
-    )
-    .unwrap();
+    let mut r = uploaded(&gpu, label, &display_codes(label, options));
     let background = if options.layer == Layer::Semantics {
         [255; 4]
     } else {
@@ -323,15 +324,8 @@ fn snapshot_of_a_bundled_camera_overlay() {
 fn a_frame_drawn_without_ids_reads_back_no_ids_even_after_one_with_ids() {
     let label = load_label(real_sample()).unwrap();
     let gpu = gpu();
-    let mut r = VoxelRenderer::new(&gpu);
     let options = LayerOptions::default();
-    r.upload(
-        &gpu,
-        &label.grid,
-        &display_codes(&label, &options),
-        &palette(&label),
-    )
-    .unwrap();
+    let mut r = uploaded(&gpu, &label, &display_codes(&label, &options));
     let view = View::official_orbit();
     let frame = |ids| Frame {
         view: &view,
@@ -353,14 +347,7 @@ fn a_frame_drawn_without_ids_reads_back_no_ids_even_after_one_with_ids() {
     // Overlay frames of two sizes, then a plain one, from one renderer: each equals what a
     // fresh renderer draws of it (the kept image texture and bind groups hold no stale state).
     let fresh = |frame: &Frame<'_>| {
-        let mut r = VoxelRenderer::new(&gpu);
-        r.upload(
-            &gpu,
-            &label.grid,
-            &display_codes(&label, &options),
-            &palette(&label),
-        )
-        .unwrap();
+        let mut r = uploaded(&gpu, &label, &display_codes(&label, &options));
         r.render(&gpu, frame).unwrap().rgba
     };
     let grey = vec![128u8; 160 * 100 * 4];
@@ -383,9 +370,7 @@ fn updating_changed_voxels_in_place_draws_what_a_fresh_upload_draws() {
     let gpu = gpu();
     let options = LayerOptions::default();
     let before = display_codes(&label, &options);
-    let mut r = VoxelRenderer::new(&gpu);
-    r.upload(&gpu, &label.grid, &before, &palette(&label))
-        .unwrap();
+    let mut r = uploaded(&gpu, &label, &before);
     // Change a block of existing voxels, clear a whole brick, and fill voxels in empty air
     // (bricks that had no slot).
     let mut after = before.clone();
@@ -429,16 +414,12 @@ fn updating_changed_voxels_in_place_draws_what_a_fresh_upload_draws() {
         ids: true,
     };
     let updated = r.render(&gpu, &frame).unwrap();
-    let mut fresh = VoxelRenderer::new(&gpu);
-    fresh.upload(&gpu, &grid, &after, &palette(&label)).unwrap();
-    let want = fresh.render(&gpu, &frame).unwrap();
+    let want = uploaded(&gpu, &label, &after).render(&gpu, &frame).unwrap();
     assert_eq!(updated.ids, want.ids);
     assert_eq!(updated.rgba, want.rgba);
-    let old = {
-        let mut r = VoxelRenderer::new(&gpu);
-        r.upload(&gpu, &grid, &before, &palette(&label)).unwrap();
-        r.render(&gpu, &frame).unwrap()
-    };
+    let old = uploaded(&gpu, &label, &before)
+        .render(&gpu, &frame)
+        .unwrap();
     assert_ne!(old.ids, want.ids, "the change is visible from this view");
     // Other dimensions: refused, to be uploaded instead.
     let other = occ3d_core::grid::Dense3::filled([8, 8, 8], 1u8);
