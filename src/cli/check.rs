@@ -132,8 +132,13 @@ fn check_root(root: &Path, scene_root: Option<&Path>, report: &mut CheckReport) 
             } else {
                 None
             };
-            let label_free =
-                label_free_measures(taxonomy, &seq, &evidence, kf, &record.config, &label)?;
+            let label_free = label_free_measures(
+                taxonomy,
+                (&seq, &evidence),
+                kf,
+                &record.config,
+                (&label, &single),
+            )?;
             report.add_row(KeyframeRow {
                 root: root.to_path_buf(),
                 source: std::fs::canonicalize(ds.root()).unwrap_or_else(|_| ds.root().into()),

@@ -10,7 +10,6 @@
 use glam::Vec3;
 
 use super::lidar_agreement::{LidarAgreement, lidar_agreement, rays_from};
-use super::single_frame_points;
 use super::trails::{TrailCounts, swept_boxes, trail_counts};
 use crate::error::{Error, Result};
 use crate::label::OccLabel;
@@ -55,16 +54,16 @@ pub struct LabelFree {
     pub trails: TrailCounts,
 }
 
-/// The measures of keyframe `kf`'s `label`, generated with `config`.
+/// The measures of keyframe `kf`'s `label`, generated with `config`; `single_frame` is the
+/// keyframe's own sweep ([`super::single_frame_points`], which the caller has read already).
 pub fn label_free_measures(
     taxonomy: &Taxonomy,
-    seq: &Sequence,
-    evidence: &SceneEvidence,
+    (seq, evidence): (&Sequence, &SceneEvidence),
     kf: usize,
     config: &PipelineConfig,
-    label: &OccLabel,
+    (label, single_frame): (&OccLabel, &[Vec3]),
 ) -> Result<LabelFree> {
-    let rays = held_out_rays(seq, &evidence.split, kf, config)?;
+    let rays = held_out_rays(seq, &evidence.split, kf, config, single_frame)?;
     let keyframe = &seq.keyframes[kf];
     let ego = seq.sweeps[keyframe.lidar].ego_to_global;
     let now: Vec<PlacedBox> = keyframe.boxes.iter().map(PlacedBox::from_box).collect();
@@ -84,16 +83,14 @@ fn held_out_rays(
     split: &SplitScene,
     kf: usize,
     config: &PipelineConfig,
+    single_frame: &[Vec3],
 ) -> Result<Vec<Vec<(Vec3, Vec3)>>> {
     let own = seq.keyframes[kf].lidar;
     let aggregation = &config.aggregation;
     let mut out = Vec::new();
     if aggregation.enabled && aggregation.hold_out_keyframe {
         let origin = seq.sweeps[own].sensor_to_ego.translation;
-        out.push(rays_from(
-            origin,
-            &single_frame_points(seq, kf, &config.split)?,
-        ));
+        out.push(rays_from(origin, single_frame));
     }
     let w = if aggregation.enabled {
         aggregation.static_window_sweeps
