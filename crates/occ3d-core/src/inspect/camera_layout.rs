@@ -47,14 +47,7 @@ mod tests {
     #[test]
     fn nuscenes_cameras_sit_as_on_the_car() {
         // The order nuScenes lists its sensors in.
-        let names = [
-            "CAM_FRONT",
-            "CAM_FRONT_RIGHT",
-            "CAM_BACK_RIGHT",
-            "CAM_BACK",
-            "CAM_BACK_LEFT",
-            "CAM_FRONT_LEFT",
-        ];
+        let names = crate::scene::nuscenes::CAMERA_CHANNELS;
         assert_eq!(strip_rows(&names), vec![vec![5, 0, 1], vec![4, 3, 2]]);
     }
 
