@@ -6,7 +6,7 @@ use std::time::Instant;
 use occ3d_core::error::{Error, Result};
 use occ3d_core::format::thousands;
 use occ3d_core::synth::realism::Realism;
-use occ3d_core::synth::{SynthConfig, generate};
+use occ3d_core::synth::{SynthConfig, generate_scenes};
 
 /// Generate a synthetic driving sequence with exact ground truth, in the nuScenes v1.0 layout.
 ///
@@ -27,6 +27,10 @@ pub struct SynthArgs {
     /// Seed of the street layout, traffic and noise.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Scenes to write into the one dataroot, with seeds SEED, SEED+1, ... (a multi-scene root,
+    /// as a nuScenes download is).
+    #[arg(long, default_value_t = 1)]
+    pub scenes: u64,
     /// Length of the drive in seconds (keyframes every 0.5 s).
     #[arg(long, default_value_t = 4.0)]
     pub seconds: f64,
@@ -111,18 +115,19 @@ pub fn run(a: SynthArgs) -> Result<()> {
         ..SynthConfig::default()
     };
     let start = Instant::now();
-    let report = generate(&config, &a.out)?;
-    let points: usize = report.keyframes.iter().map(|k| k.lidar_points).sum();
-    println!(
-        "wrote scene {} to {}: {} sweeps, {} keyframes ({} keyframe points, {} boxes), {:.1} MB in {:.1} s",
-        report.scene,
-        a.out.display(),
-        report.sweeps,
-        report.keyframes.len(),
-        thousands(points as u64),
-        report.keyframes.iter().map(|k| k.boxes).sum::<usize>(),
-        report.bytes as f64 / 1e6,
-        start.elapsed().as_secs_f64()
-    );
+    for report in generate_scenes(&config, a.scenes, &a.out)? {
+        let points: usize = report.keyframes.iter().map(|k| k.lidar_points).sum();
+        println!(
+            "wrote scene {} to {}: {} sweeps, {} keyframes ({} keyframe points, {} boxes), {:.1} MB",
+            report.scene,
+            a.out.display(),
+            report.sweeps,
+            report.keyframes.len(),
+            thousands(points as u64),
+            report.keyframes.iter().map(|k| k.boxes).sum::<usize>(),
+            report.bytes as f64 / 1e6,
+        );
+    }
+    println!("done in {:.1} s", start.elapsed().as_secs_f64());
     Ok(())
 }

@@ -178,9 +178,36 @@ struct Simulation {
 
 /// Generates the scene of `config` under `out` (created if needed) and reports what it wrote.
 pub fn generate(config: &SynthConfig, out: &Path) -> Result<SynthReport> {
+    Ok(generate_scenes(config, 1, out)?.remove(0))
+}
+
+/// Generates `count` scenes into one dataset root under `out`: scene `k` is the scene of
+/// `config` with seed `config.seed + k`, and all share one set of tables, as the scenes of a
+/// nuScenes download do. `synth-report.json` holds the config and one report per scene (for
+/// one scene, its report alone, as it always did).
+pub fn generate_scenes(config: &SynthConfig, count: u64, out: &Path) -> Result<Vec<SynthReport>> {
     config.validate()?;
-    let sim = simulate(config)?;
-    writer::write(config, &sim, out)
+    if !(1..=100).contains(&count) {
+        return Err(Error::Invalid("synth: --scenes must be 1..100".into()));
+    }
+    let mut tables = tables_out::Tables::default();
+    let mut reports = Vec::new();
+    for k in 0..count {
+        let scene = SynthConfig {
+            seed: config.seed + k,
+            ..config.clone()
+        };
+        let sim = simulate(&scene)?;
+        reports.push(writer::write(&scene, &sim, out, &mut tables)?);
+    }
+    tables.write(&out.join("v1.0-mini"))?;
+    let json = match reports.as_slice() {
+        [report] => serde_json::json!({ "config": config, "report": report }),
+        _ => serde_json::json!({ "config": config, "reports": reports }),
+    };
+    let text = serde_json::to_string_pretty(&json).expect("json");
+    crate::io::npz::write_atomic(&out.join("synth-report.json"), text.as_bytes())?;
+    Ok(reports)
 }
 
 fn simulate(config: &SynthConfig) -> Result<Simulation> {

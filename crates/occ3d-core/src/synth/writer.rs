@@ -83,6 +83,13 @@ mod kind {
     pub const NOISE: u64 = 23;
 }
 
+const VISIBILITY_LEVELS: [(&str, &str); 4] = [
+    ("v0-40", "visibility of whole object is between 0 and 40%"),
+    ("v40-60", "between 40 and 60%"),
+    ("v60-80", "between 60 and 80%"),
+    ("v80-100", "between 80 and 100%"),
+];
+
 const ATTRIBUTES: [&str; 6] = [
     "vehicle.moving",
     "vehicle.parked",
@@ -122,13 +129,18 @@ fn recorded_camera(config: &SynthConfig, cam: &PinholeCamera, c: usize) -> Pose 
     }
 }
 
-pub(super) fn write(config: &SynthConfig, sim: &Simulation, out: &Path) -> Result<SynthReport> {
+/// Writes the scene's files under `out` and appends its records to `t` (several scenes may
+/// share one set of tables; the caller writes them).
+pub(super) fn write(
+    config: &SynthConfig,
+    sim: &Simulation,
+    out: &Path,
+    t: &mut Tables,
+) -> Result<SynthReport> {
     let tok = Tokens(config.seed);
     let scene_name = format!("synth-{:04}", config.seed);
     let log_name = format!("synth-seed{}", config.seed);
-    let mut t = Tables::default();
     let mkdir = |p: &Path| std::fs::create_dir_all(p).map_err(|e| Error::io(p, e));
-    let version = out.join("v1.0-mini");
     for d in [
         "v1.0-mini",
         "samples/LIDAR_TOP",
@@ -174,15 +186,13 @@ pub(super) fn write(config: &SynthConfig, sim: &Simulation, out: &Path) -> Resul
             description: a.to_string(),
         });
     }
-    for (i, (level, d)) in [
-        ("v0-40", "visibility of whole object is between 0 and 40%"),
-        ("v40-60", "between 40 and 60%"),
-        ("v60-80", "between 60 and 80%"),
-        ("v80-100", "between 80 and 100%"),
-    ]
-    .iter()
-    .enumerate()
-    {
+    // The visibility levels have fixed tokens: scenes sharing the tables share them.
+    let levels = if t.visibility.is_empty() {
+        VISIBILITY_LEVELS.as_slice()
+    } else {
+        &[]
+    };
+    for (i, (level, d)) in levels.iter().enumerate() {
         t.visibility.push(VisibilityRecord {
             token: (i + 1).to_string(),
             level: level.to_string(),
@@ -252,7 +262,7 @@ pub(super) fn write(config: &SynthConfig, sim: &Simulation, out: &Path) -> Resul
         );
         let points: Vec<_> = sweep.returns.iter().map(|r| r.point).collect();
         put(&filename, &points_bytes(&points))?;
-        let ego_pose_token = ego_record(&mut t, sweep.time);
+        let ego_pose_token = ego_record(t, sweep.time);
         t.sample_data.push(SampleDataRecord {
             token: sweep_token(s),
             sample_token: sample_token(owner(s)),
@@ -322,7 +332,7 @@ pub(super) fn write(config: &SynthConfig, sim: &Simulation, out: &Path) -> Resul
                     &img.rendered.semantic,
                 )?,
             )?;
-            let ego_pose_token = ego_record(&mut t, img.time);
+            let ego_pose_token = ego_record(t, img.time);
             t.sample_data.push(SampleDataRecord {
                 token: token.clone(),
                 sample_token: sample_token(k),
@@ -414,18 +424,12 @@ pub(super) fn write(config: &SynthConfig, sim: &Simulation, out: &Path) -> Resul
             config.seed, config.seconds
         ),
     });
-    t.write(&version)?;
-    let report = SynthReport {
+    Ok(SynthReport {
         scene: scene_name,
         sweeps: n_sweeps,
         keyframes: reports,
         bytes,
-    };
-    let json =
-        serde_json::to_string_pretty(&serde_json::json!({ "config": config, "report": report }))
-            .expect("json");
-    write_atomic(&out.join("synth-report.json"), json.as_bytes())?;
-    Ok(report)
+    })
 }
 
 fn jpeg(w: u32, h: u32, rgb: &[u8]) -> Result<Vec<u8>> {
