@@ -4,28 +4,33 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use indicatif::{MultiProgress, ProgressBar, ProgressStyle};
-use rayon::prelude::*;
-
+use occ3d_core::batch::merge::merge;
+use occ3d_core::batch::run::{RunSettings, run_scene};
+use occ3d_core::batch::shard::Shard;
 use occ3d_core::error::{Error, Result};
 use occ3d_core::format::thousands;
-use occ3d_core::io::save_label;
 use occ3d_core::pipeline::config::UnlabelledRule;
-use occ3d_core::pipeline::output::{
-    GenerationRecord, label_path, relative, scene_infos, write_index,
-};
-use occ3d_core::pipeline::{KeyframeStats, PipelineConfig, Timings, generate_keyframe, prepare};
-use occ3d_core::release::Annotations;
+use occ3d_core::pipeline::output::{GenerationRecord, relative};
+use occ3d_core::pipeline::{KeyframeStats, PipelineConfig, Timings};
 use occ3d_core::scene::nuscenes::NuScenes;
+
+use super::generate_progress::{Reporter, Totals};
+use super::merge::report_failures;
 
 /// Generate Occ3D labels from a nuScenes-layout dataset (paper Section 3.3).
 ///
 /// Per scene: dynamic/static split by the annotated boxes, multi-frame aggregation, KNN labels
 /// for unlabelled sweeps, TSDF mesh and ground fitting, voxelisation, LiDAR and camera
 /// visibility, image-guided refinement with the 2D masks (when the scene has them) and
-/// general-object instances. Writes `gts/<scene>/<token>/labels.npz`, `annotations.json` and
-/// `generation.json` under `--out`. Keyframes run in parallel; the output does not depend on the
-/// thread count. A keyframe that fails is reported with its token and the others still complete.
+/// general-object instances. Writes `gts/<scene>/<token>/labels.npz`, a record per scene under
+/// `scenes/`, and `annotations.json` and `generation.json` under `--out`. Keyframes run in
+/// parallel; the output does not depend on the thread count. A keyframe that fails is reported
+/// with its token and the others still complete.
+///
+/// For a cluster, run one task per shard (`--shard I/N`, or a Slurm array / Kubernetes Indexed
+/// Job, read from the environment) into the same `--out`, then `occ3d-studio merge OUT`. A scene
+/// whose inputs and configuration are unchanged since its record was written is kept, so a
+/// killed task is simply run again.
 #[derive(clap::Args, Debug)]
 pub struct GenerateArgs {
     /// The nuScenes dataroot (holding v1.0-*/, samples/, sweeps/, lidarseg/).
@@ -46,6 +51,16 @@ pub struct GenerateArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// This task's share, I/N (0-based): scenes I, I+N, I+2N, ... of the run. Without it,
+    /// SLURM_ARRAY_TASK_ID/COUNT or JOB_COMPLETION_INDEX with OCC3D_SHARD_COUNT; else all.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Regenerate scenes even when their record says the labels are current.
+    #[arg(long)]
+    pub force: bool,
+    /// Progress as JSON lines on stdout instead of progress bars.
+    #[arg(long)]
+    pub json: bool,
     /// Print per-stage timings.
     #[arg(long)]
     pub timings: bool,
@@ -77,115 +92,109 @@ pub fn run(args: GenerateArgs) -> Result<()> {
     pool.install(|| generate(&args, root, out, &config))
 }
 
+/// The shard of `--shard`, else the scheduler's, else the whole run; with where it came from.
+fn this_shard(flag: Option<&str>) -> Result<(Shard, &'static str)> {
+    if let Some(text) = flag {
+        return Ok((Shard::parse(text)?, "--shard"));
+    }
+    Ok(Shard::from_env(|k| std::env::var(k).ok())?.unwrap_or((Shard::WHOLE, "no shard given")))
+}
+
 fn generate(args: &GenerateArgs, root: &Path, out: &Path, config: &PipelineConfig) -> Result<()> {
     let start = Instant::now();
+    let (shard, shard_source) = this_shard(args.shard.as_deref())?;
     let ds = NuScenes::open(root, args.version.as_deref())?;
     for w in ds.warnings() {
         eprintln!("warning: {w}");
     }
-    let names: Vec<String> = if args.scenes.is_empty() {
-        ds.scene_names().into_iter().map(String::from).collect()
+    let known = ds.scene_names();
+    let plan: Vec<String> = if args.scenes.is_empty() {
+        known.iter().map(|s| s.to_string()).collect()
     } else {
         args.scenes.clone()
     };
-    let multi = MultiProgress::new();
-    let style = ProgressStyle::with_template("{prefix:>12} {bar:30} {pos}/{len} keyframes {msg}")
-        .expect("template");
-    let timings = Timings::default();
-    let mut annotations = Annotations::default();
-    let mut failures: Vec<String> = Vec::new();
-    let mut written = 0usize;
-    let mut totals = KeyframeStats::default();
-    let mut per_keyframe = std::collections::BTreeMap::new();
-    for name in &names {
-        let seq = ds.sequence(name)?;
-        for note in &seq.notes {
-            eprintln!("warning: {note}");
-        }
-        let bar = multi.add(ProgressBar::new(seq.keyframes.len() as u64));
-        bar.set_style(style.clone());
-        bar.set_prefix(name.clone());
-        bar.set_message("loading sweeps");
-        let prep = prepare(&seq, config, &timings)?;
-        bar.set_message("");
-        let results: Vec<Result<(String, KeyframeStats)>> = (0..seq.keyframes.len())
-            .into_par_iter()
-            .map(|kf| {
-                let token = &seq.keyframes[kf].token;
-                let result = generate_keyframe(&prep, kf, config, &timings).and_then(|r| {
-                    let path = label_path(out, name, token);
-                    let dir = path.parent().expect("gts/<scene>/<token>");
-                    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-                    timings.time("9 write", || save_label(&path, &r.label))?;
-                    Ok((token.clone(), r.stats))
-                });
-                bar.inc(1);
-                result.map_err(|e| Error::Invalid(format!("scene {name} keyframe {token}: {e}")))
-            })
-            .collect();
-        bar.finish();
-        for r in results {
-            match r {
-                Ok((token, s)) => {
-                    written += 1;
-                    add_stats(&mut totals, &s);
-                    per_keyframe.insert(token, s);
-                }
-                Err(e) => failures.push(e.to_string()),
-            }
-        }
-        annotations.val_split.push(name.clone());
-        annotations
-            .scene_infos
-            .insert(name.clone(), scene_infos(&seq, out));
+    if let Some(unknown) = plan.iter().find(|s| !known.contains(&s.as_str())) {
+        return Err(Error::Invalid(format!(
+            "--scene {unknown}: no such scene in {} (it has {})",
+            root.display(),
+            known.join(", ")
+        )));
     }
-    let record = GenerationRecord {
+    let mine = shard.take(&plan);
+    let reporter = Reporter::new(args.json);
+    if !shard.is_whole() {
+        reporter.shard(&shard.to_string(), shard_source, &mine, plan.len());
+    }
+    let timings = Timings::default();
+    let settings = RunSettings {
+        dataset: &ds,
+        out,
+        config,
+        plan: &plan,
         source: relative(root, out),
         version: args.version.clone(),
-        config: config.clone(),
-        keyframes: per_keyframe,
+        force: args.force,
+        timings: &timings,
     };
-    write_index(out, &annotations, &record)?;
-    println!(
-        "wrote {written} keyframes of {} scenes to {} in {:.2} s ({} points aggregated, {} mesh and {} ground samples, {} voxels refined, {} general objects)",
-        names.len(),
-        out.display(),
-        start.elapsed().as_secs_f64(),
-        thousands(totals.points as u64),
-        thousands(totals.mesh_samples as u64),
-        thousands(totals.ground_samples as u64),
-        thousands(totals.refined_voxels as u64),
-        totals.general_objects,
-    );
-    if totals.unlabelled > 0 {
-        let fate = match config.unlabelled.rule {
-            UnlabelledRule::HeightSplit => format!(
-                "labelled {} / {} by height above the local ground (unlabelled.rule; per \
-                 keyframe in generation.json)",
-                config.unlabelled.ground_class, config.unlabelled.other_class
-            ),
-            UnlabelledRule::Drop => "dropped (unlabelled.rule = \"drop\")".to_string(),
-        };
+    let mut totals = Totals::default();
+    let mut stats = KeyframeStats::default();
+    let mut failures = Vec::new();
+    for name in mine {
+        let progress = reporter.scene(name);
+        let outcome = run_scene(&settings, name, &|p| progress.on(p))?;
+        progress.finish(&outcome);
+        totals.add(&outcome);
+        outcome
+            .record
+            .keyframes
+            .values()
+            .for_each(|s| add_stats(&mut stats, s));
+        failures.extend(outcome.record.failures);
+    }
+    let merged = if shard.is_whole() {
+        let m = merge(out)?;
+        Some(format!(
+            "wrote {} keyframes of {} scenes to {} ({} points aggregated, {} mesh and {} ground samples, {} voxels refined, {} general objects)",
+            m.keyframes,
+            m.scenes,
+            out.display(),
+            thousands(stats.points as u64),
+            thousands(stats.mesh_samples as u64),
+            thousands(stats.ground_samples as u64),
+            thousands(stats.refined_voxels as u64),
+            stats.general_objects,
+        ))
+    } else {
         eprintln!(
-            "warning: {} static points had no labelled neighbour within knn.max_distance (no \
-             lidarseg labels, or sweeps far from the labelled keyframes): {fate}",
-            thousands(totals.unlabelled as u64)
+            "shard {shard} done; once every shard has finished, run: occ3d-studio merge {}",
+            out.display()
         );
+        None
+    };
+    reporter.summary(&totals, start.elapsed().as_secs_f64(), merged.as_deref());
+    if stats.unlabelled > 0 {
+        warn_unlabelled(&stats, config);
     }
     if args.timings {
-        print_timings(&timings, written.max(1));
+        print_timings(&timings, totals.keyframes_written.max(1));
     }
-    if failures.is_empty() {
-        return Ok(());
-    }
-    for f in &failures {
-        eprintln!("failed: {f}");
-    }
-    Err(Error::Invalid(format!(
-        "{} of {} keyframes failed (see above); the others were written",
-        failures.len(),
-        failures.len() + written
-    )))
+    report_failures(&failures, totals.keyframes_written + totals.keyframes_kept)
+}
+
+fn warn_unlabelled(totals: &KeyframeStats, config: &PipelineConfig) {
+    let fate = match config.unlabelled.rule {
+        UnlabelledRule::HeightSplit => format!(
+            "labelled {} / {} by height above the local ground (unlabelled.rule; per \
+             keyframe in generation.json)",
+            config.unlabelled.ground_class, config.unlabelled.other_class
+        ),
+        UnlabelledRule::Drop => "dropped (unlabelled.rule = \"drop\")".to_string(),
+    };
+    eprintln!(
+        "warning: {} static points had no labelled neighbour within knn.max_distance (no \
+         lidarseg labels, or sweeps far from the labelled keyframes): {fate}",
+        thousands(totals.unlabelled as u64)
+    );
 }
 
 fn add_stats(total: &mut KeyframeStats, s: &KeyframeStats) {

@@ -7,7 +7,9 @@ mod check;
 mod check_report;
 mod eval;
 mod generate;
+mod generate_progress;
 mod info;
+mod merge;
 mod quality_table;
 mod render;
 mod scene;
@@ -34,6 +36,7 @@ enum Command {
     Synth(synth::SynthArgs),
     Render(render::RenderArgs),
     Generate(generate::GenerateArgs),
+    Merge(merge::MergeArgs),
     Check(check::CheckArgs),
     Ablate(ablate::AblateArgs),
     View(view::ViewArgs),
@@ -54,6 +57,7 @@ pub fn run() -> ExitCode {
         Command::Synth(a) => synth::run(a),
         Command::Render(a) => render::run(a),
         Command::Generate(a) => generate::run(a),
+        Command::Merge(a) => merge::run(a),
         Command::Check(a) => check::run(a),
         Command::Ablate(a) => ablate::run(a),
         Command::View(a) => view::run(a),

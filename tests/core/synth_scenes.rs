@@ -9,7 +9,7 @@ use occ3d_core::io::load_label;
 use occ3d_core::scene::nuscenes::{CAMERA_CHANNELS, NuScenes};
 use occ3d_core::synth::{SynthConfig, SynthReport, generate};
 
-use crate::common::temp_dir;
+use crate::common::{files_under, temp_dir};
 
 /// A small scene: 1 s at 10 Hz (3 keyframes, 11 sweeps), small images.
 pub fn small_config(seed: u64) -> SynthConfig {
@@ -23,25 +23,6 @@ pub fn small_config(seed: u64) -> SynthConfig {
     }
 }
 
-fn files(root: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
-    let mut out = BTreeMap::new();
-    let mut stack = vec![root.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                out.insert(
-                    p.strip_prefix(root).unwrap().to_path_buf(),
-                    std::fs::read(&p).unwrap(),
-                );
-            }
-        }
-    }
-    out
-}
-
 #[test]
 fn same_seed_same_bytes_other_seed_other_street() {
     let a = temp_dir("synth-a");
@@ -50,7 +31,11 @@ fn same_seed_same_bytes_other_seed_other_street() {
     generate(&small_config(3), a.path()).unwrap();
     generate(&small_config(3), b.path()).unwrap();
     generate(&small_config(4), c.path()).unwrap();
-    let (fa, fb, fc) = (files(a.path()), files(b.path()), files(c.path()));
+    let (fa, fb, fc) = (
+        files_under(a.path()),
+        files_under(b.path()),
+        files_under(c.path()),
+    );
     assert_eq!(fa.keys().collect::<Vec<_>>(), fb.keys().collect::<Vec<_>>());
     for (k, v) in &fa {
         assert!(v == &fb[k], "{} differs between two runs", k.display());
@@ -250,7 +235,7 @@ fn bundled_sample_scene_regenerates_byte_identically() {
     let bundled = Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes/synth-0001");
     let dir = temp_dir("synth-bundled");
     generate(&bundled_config(), dir.path()).unwrap();
-    let (want, got) = (files(&bundled), files(dir.path()));
+    let (want, got) = (files_under(&bundled), files_under(dir.path()));
     let generated: Vec<&PathBuf> = got.keys().collect();
     assert_eq!(
         want.keys().filter(|k| got.contains_key(*k)).count(),
@@ -273,7 +258,7 @@ fn a_lagging_camera_changes_the_images_and_nothing_else() {
     let mut config = small_config(3);
     config.realism.camera_lag_ms = 200.0;
     generate(&config, lagged.path()).unwrap();
-    let (a, b) = (files(base.path()), files(lagged.path()));
+    let (a, b) = (files_under(base.path()), files_under(lagged.path()));
     assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
     let is_camera = |k: &Path| k.to_string_lossy().contains("CAM_");
     let (mut images, mut changed) = (0, 0);

@@ -1,0 +1,54 @@
+//! `occ3d-studio merge`: write a release root's index from the scene records its shards left.
+
+use std::path::PathBuf;
+
+use occ3d_core::batch::merge::merge;
+use occ3d_core::batch::scene_record::Failure;
+use occ3d_core::error::{Error, Result};
+
+/// Merge the shards of a generation run: write `annotations.json` and `generation.json` of the
+/// release root from the scene records under `scenes/` that every `generate --shard` task wrote.
+/// Refuses records made by another run (configuration, scene list, dataroot) and a run with
+/// scenes not yet generated, naming them.
+#[derive(clap::Args, Debug)]
+pub struct MergeArgs {
+    /// The release root every shard wrote into (`generate --out`).
+    pub out: PathBuf,
+}
+
+pub fn run(args: MergeArgs) -> Result<()> {
+    let m = merge(&args.out)?;
+    println!(
+        "merged {} scenes, {} keyframes into {}",
+        m.scenes,
+        m.keyframes,
+        args.out.join("annotations.json").display()
+    );
+    report_failures(&m.failures, m.keyframes)
+}
+
+/// Prints each failure and fails when there are any; `written` keyframes did not fail.
+pub fn report_failures(failures: &[Failure], written: usize) -> Result<()> {
+    if failures.is_empty() {
+        return Ok(());
+    }
+    for f in failures {
+        eprintln!("failed: {f}");
+    }
+    let keyframes = failures.iter().filter(|f| f.keyframe.is_some()).count();
+    let scenes = failures.len() - keyframes;
+    let mut parts = Vec::new();
+    if keyframes > 0 {
+        parts.push(format!(
+            "{keyframes} of {} keyframes failed",
+            keyframes + written
+        ));
+    }
+    if scenes > 0 {
+        parts.push(format!("{scenes} scenes could not be read or prepared"));
+    }
+    Err(Error::Invalid(format!(
+        "{} (see above); the others were written",
+        parts.join(", ")
+    )))
+}
