@@ -1,6 +1,7 @@
 //! Integration tests of the core library and CLI, in one binary so that it links once.
 
 mod architecture;
+mod batch;
 mod cli;
 mod common;
 mod editing;
@@ -12,5 +13,6 @@ mod pipeline;
 mod raycast_reference;
 mod real_data;
 mod render;
+mod slurm;
 mod synth_scenes;
 mod visibility;

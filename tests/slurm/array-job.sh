@@ -1,0 +1,99 @@
+#!/usr/bin/env bash
+# Runs sharded generation on a real Slurm: starts a single-node Slurm (Debian's slurm-wlm and
+# munge) on this machine with all its state in a temporary folder, writes a three-scene
+# synthetic root, submits `generate` as an array job of 3 tasks (each task reads its shard
+# from SLURM_ARRAY_TASK_ID / SLURM_ARRAY_TASK_COUNT), waits, merges, and compares every file
+# with a single run. Stops its daemons on exit. Needs root (slurmd runs jobs as root here).
+#
+# usage: tests/slurm/array-job.sh [OCC3D_STUDIO_BINARY]     (default target/release/occ3d-studio)
+# Exit 0: identical; 1: different or Slurm failed; 3: Slurm or munge not installed.
+set -euo pipefail
+studio=$(realpath "${1:-target/release/occ3d-studio}")
+for tool in slurmctld slurmd sbatch munged; do
+    command -v "$tool" >/dev/null || { echo "skip: $tool not installed (apt-get install slurm-wlm munge)"; exit 3; }
+done
+work=$(mktemp -d /tmp/occ3d-slurm.XXXXXX)
+pids=()
+stop() {
+    for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+    for f in "$work"/slurm/*.pid; do [ -f "$f" ] && kill "$(cat "$f")" 2>/dev/null || true; done
+    wait 2>/dev/null || true
+}
+trap stop EXIT
+
+[ "$(id -u)" = 0 ] || { echo "skip: needs root (slurmd runs the jobs as root here)"; exit 3; }
+
+# munge: one key for the node; started here unless one already runs.
+mkdir -p /run/munge /etc/munge "$work/slurm"/{state,spool,log}
+chown munge:munge /run/munge 2>/dev/null || true
+[ -s /etc/munge/munge.key ] || { dd if=/dev/urandom of=/etc/munge/munge.key bs=1024 count=1 status=none; chown munge:munge /etc/munge/munge.key 2>/dev/null || true; chmod 400 /etc/munge/munge.key; }
+if ! pgrep -x munged >/dev/null; then
+    munged --force
+    pids+=("$(pgrep -x munged | head -n 1)")
+fi
+
+# Slurm: the node is this host (Slurm insists on the hostname); no cgroups in a container, so
+# Linux process tracking and no task plugin; ports of its own so a system Slurm is not touched.
+host=$(hostname)
+conf="$work/slurm/slurm.conf"
+cat > "$conf" <<CONF
+ClusterName=occ3d-test
+SlurmctldHost=$host
+SlurmctldPort=16817
+SlurmdPort=16818
+SlurmUser=root
+SlurmdUser=root
+AuthType=auth/munge
+StateSaveLocation=$work/slurm/state
+SlurmdSpoolDir=$work/slurm/spool
+SlurmctldPidFile=$work/slurm/slurmctld.pid
+SlurmdPidFile=$work/slurm/slurmd.pid
+SlurmctldLogFile=$work/slurm/log/slurmctld.log
+SlurmdLogFile=$work/slurm/log/slurmd.log
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+SchedulerType=sched/builtin
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core
+ReturnToService=2
+MpiDefault=none
+NodeName=$host CPUs=$(nproc) RealMemory=$(( $(awk '/MemTotal/{print int($2/1024)}' /proc/meminfo) / 2 )) State=UNKNOWN
+PartitionName=occ3d Nodes=$host Default=YES MaxTime=INFINITE State=UP
+CONF
+export SLURM_CONF=$conf
+slurmctld -f "$conf"
+slurmd -f "$conf"
+for _ in $(seq 60); do sinfo -h -o %T 2>/dev/null | grep -qx idle && break; sleep 1; done
+sinfo -h -o %T | grep -qx idle || { echo "slurm did not come up:"; tail -n 20 "$work"/slurm/log/*.log; exit 1; }
+echo "slurm up: $(sinfo -h -o '%P %N %c CPUs %T')"
+
+# The data: three small synthetic scenes in one dataroot, and a single run to compare with.
+"$studio" synth --out "$work/root" --seed 5 --scenes 3 --seconds 0.5 --lidar-hz 4 --size 160x90 >/dev/null
+"$studio" generate "$work/root" --out "$work/single" >/dev/null 2>&1
+
+# The array job: one task per shard, one CPU each, logs per task.
+cat > "$work/generate.sbatch" <<JOB
+#!/usr/bin/env bash
+#SBATCH --job-name=occ3d-generate
+#SBATCH --array=0-2
+#SBATCH --cpus-per-task=1
+#SBATCH --output=$work/task-%a.log
+exec "$studio" generate "$work/root" --out "$work/sharded" --threads 1 --json
+JOB
+start=$(date +%s)
+sbatch --wait --parsable "$work/generate.sbatch" >"$work/job-id" || { echo "array job failed:"; tail -n 5 "$work"/task-*.log; exit 1; }
+echo "array job $(cat "$work/job-id") finished in $(( $(date +%s) - start )) s"
+for t in 0 1 2; do
+    echo "task $t: $(grep '"event":"shard"' "$work/task-$t.log")"
+done
+"$studio" merge "$work/sharded"
+if diff -r "$work/single" "$work/sharded"; then
+    echo "identical: 3 Slurm array tasks + merge == a single run ($(find "$work/single" -type f | wc -l) files)"
+    stop
+    rm -rf "$work"
+else
+    echo "the sharded run differs from the single run (kept in $work)"
+    exit 1
+fi
