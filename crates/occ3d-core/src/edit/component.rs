@@ -2,7 +2,8 @@
 //! seed's class (the "relabel the clicked component" tool), touching only that component.
 
 use crate::grid::Dense3;
-use crate::grid::flood::{Visited, flood_fill_26};
+use crate::grid::bits::VoxelBits;
+use crate::grid::flood::flood_fill_26;
 
 /// Flat indices, ascending, of the 26-connected voxels of `semantics` that share the class of
 /// voxel `seed` and are connected to it.
@@ -10,7 +11,7 @@ pub fn connected_component(semantics: &Dense3<u8>, seed: usize) -> Vec<u32> {
     let sem = semantics.as_slice();
     let class = sem[seed];
     let mut out = Vec::new();
-    let mut visited = Visited::new(sem.len());
+    let mut visited = VoxelBits::new(sem.len());
     let inside = |g: usize| sem[g] == class;
     flood_fill_26(semantics.dims(), seed, inside, &mut visited, &mut out);
     out.sort_unstable();

@@ -2,31 +2,7 @@
 //! connected), with one bit per voxel to mark what was reached: the general-object stage labels
 //! every component with it, the editor's component tool one.
 
-/// Voxels reached so far, one bit each (20 MB on the 164M-voxel Waymo fine grid).
-pub struct Visited {
-    bits: Vec<u64>,
-}
-
-impl Visited {
-    /// None of `len` voxels visited.
-    pub fn new(len: usize) -> Visited {
-        Visited {
-            bits: vec![0; len.div_ceil(64)],
-        }
-    }
-
-    /// Whether voxel `flat` was visited.
-    pub fn contains(&self, flat: usize) -> bool {
-        self.bits[flat / 64] & (1 << (flat % 64)) != 0
-    }
-
-    /// Marks `flat`; `true` when it was not marked before.
-    pub fn insert(&mut self, flat: usize) -> bool {
-        let fresh = !self.contains(flat);
-        self.bits[flat / 64] |= 1 << (flat % 64);
-        fresh
-    }
-}
+use super::bits::VoxelBits;
 
 /// Appends to `out` the voxels of a grid of `dims` (C order) that are 26-connected to `seed`
 /// through voxels where `inside` holds, `seed` included, and marks them in `visited`. `seed`
@@ -35,7 +11,7 @@ pub fn flood_fill_26(
     dims: [usize; 3],
     seed: usize,
     inside: impl Fn(usize) -> bool,
-    visited: &mut Visited,
+    visited: &mut VoxelBits,
     out: &mut Vec<usize>,
 ) {
     let [nx, ny, nz] = dims;

@@ -1,5 +1,6 @@
 //! Voxel grid model: the metric grid description, dense per-voxel arrays and connectivity.
 
+pub mod bits;
 mod dense;
 pub mod flood;
 mod spec;

@@ -6,7 +6,8 @@
 
 use crate::error::{Error, Result};
 use crate::grid::Dense3;
-use crate::grid::flood::{Visited, flood_fill_26};
+use crate::grid::bits::VoxelBits;
+use crate::grid::flood::flood_fill_26;
 
 /// Instance ids of the connected components of voxels equal to `class`.
 pub fn general_objects(
@@ -16,7 +17,7 @@ pub fn general_objects(
 ) -> Result<Dense3<u16>> {
     let sem = semantics.as_slice();
     let mut ids = vec![0u16; sem.len()];
-    let mut visited = Visited::new(sem.len());
+    let mut visited = VoxelBits::new(sem.len());
     let mut next: u32 = 1;
     let mut members = Vec::new();
     for start in 0..sem.len() {

@@ -83,12 +83,11 @@ pub fn refine(
     // Per voxel: rays that passed through it on the way to their label (high 32 bits, votes to
     // free) and rays that stopped at it because it has their label (low 32 bits, votes to keep).
     const FREE_VOTE: u64 = 1 << 32;
-    let votes = for_each_pixel_ray(
+    let votes: Vec<u64> = for_each_pixel_ray(
         grid.len(),
         &cams,
         config.pixel_stride,
-        |a: &mut u64, b| *a += b,
-        |c, u, v, origin, dir, votes| {
+        |c, u, v, origin, dir, votes: &mut Vec<u64>| {
             let cam = &cameras[c];
             let want = cam.mask[v as usize * cam.camera.width as usize + u as usize];
             let mut passed: Vec<usize> = Vec::new();

@@ -10,7 +10,7 @@
 
 use glam::DVec3;
 
-use super::blocks_with_map;
+use super::{MarksPass, RayMarks, VoxelMarks, blocks_with_marks, with_voxel_marks};
 use crate::error::{Error, Result};
 use crate::geometry::PinholeCamera;
 use crate::grid::{Dense3, GridSpec};
@@ -56,29 +56,51 @@ pub fn camera_observed(
     for cam in cameras {
         cam.validate().map_err(Error::Invalid)?;
     }
-    let occ = occupied.as_slice();
-    let observed = for_each_pixel_ray(
-        grid.len(),
+    let pass = CameraPass {
+        grid,
+        occ: occupied.as_slice(),
         cameras,
-        options.pixel_stride,
-        |a: &mut u8, b| *a |= b,
-        |_, _, _, origin, dir, seen| {
-            trace_until_occupied(grid, occ, origin, origin + dir * DEPTH_MAX, seen)
-        },
-    );
+        stride: options.pixel_stride,
+    };
+    let observed = with_voxel_marks(grid.len(), pass);
     Ok(Dense3::from_vec(grid.dims, observed).expect("grid-sized map"))
+}
+
+/// The pixel rays of [`camera_observed`], on whichever mark map fits.
+struct CameraPass<'a> {
+    grid: &'a GridSpec,
+    occ: &'a [u8],
+    cameras: &'a [PinholeCamera],
+    stride: u32,
+}
+
+impl MarksPass<Vec<u8>> for CameraPass<'_> {
+    fn run<M: VoxelMarks>(self) -> Vec<u8> {
+        let (grid, occ) = (self.grid, self.occ);
+        let seen: M = for_each_pixel_ray(
+            grid.len(),
+            self.cameras,
+            self.stride,
+            |_, _, _, origin, dir, seen: &mut M| {
+                VoxelRay::new(grid, origin, origin + dir * DEPTH_MAX).for_each_flat(|f| {
+                    seen.mark(f);
+                    occ[f] == 0
+                });
+            },
+        );
+        seen.into_bytes(1)
+    }
 }
 
 /// Calls `ray(camera, u, v, origin, direction, marks)` for every `stride`-th pixel centre of
 /// every camera (rows split across threads, each with its own zeroed map of `n_voxels`) and
-/// returns the maps combined by `combine`. `direction` has unit depth along the optical axis.
-pub fn for_each_pixel_ray<T: Copy + Default + Send + Sync>(
+/// returns the merged maps. `direction` has unit depth along the optical axis.
+pub fn for_each_pixel_ray<M: RayMarks>(
     n_voxels: usize,
     cameras: &[PinholeCamera],
     stride: u32,
-    combine: impl Fn(&mut T, T) + Sync,
-    ray: impl Fn(usize, u32, u32, DVec3, DVec3, &mut [T]) + Sync,
-) -> Vec<T> {
+    ray: impl Fn(usize, u32, u32, DVec3, DVec3, &mut M) + Sync,
+) -> M {
     let stride = stride.max(1) as usize;
     // Work items are image rows: (camera, sampled row).
     let rows: Vec<(usize, u32)> = cameras
@@ -86,7 +108,7 @@ pub fn for_each_pixel_ray<T: Copy + Default + Send + Sync>(
         .enumerate()
         .flat_map(|(c, cam)| (0..cam.height).step_by(stride).map(move |v| (c, v)))
         .collect();
-    let (marks, _) = blocks_with_map(rows.len(), n_voxels, combine, |range, marks| {
+    let (marks, _) = blocks_with_marks(rows.len(), n_voxels, |range, marks: &mut M| {
         for &(c, v) in &rows[range] {
             let cam = &cameras[c];
             let origin = cam.center();
@@ -98,13 +120,6 @@ pub fn for_each_pixel_ray<T: Copy + Default + Send + Sync>(
         }
     });
     marks
-}
-
-fn trace_until_occupied(grid: &GridSpec, occ: &[u8], from: DVec3, to: DVec3, seen: &mut [u8]) {
-    VoxelRay::new(grid, from, to).for_each_flat(|f| {
-        seen[f] = 1;
-        occ[f] == 0
-    });
 }
 
 /// `mask_camera` = observed AND `mask_lidar`.
@@ -123,4 +138,46 @@ pub fn camera_mask(observed: &Dense3<u8>, mask_lidar: &Dense3<u8>) -> Result<Den
         .map(|(&o, &l)| u8::from(o != 0 && l != 0))
         .collect();
     Ok(Dense3::from_vec(observed.dims(), data).expect("same dims"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Pose;
+    use crate::grid::bits::VoxelBits;
+    use glam::{DMat3, DQuat};
+
+    #[test]
+    fn bit_and_byte_mark_maps_give_the_same_voxels() {
+        let grid = GridSpec::OCC3D_NUSCENES;
+        let mut occ = vec![0u8; grid.len()];
+        for (f, o) in occ.iter_mut().enumerate() {
+            *o = u8::from(f % 16 < 3 || f % 977 == 0);
+        }
+        let looking_forward = DMat3::from_cols(
+            DVec3::new(0.0, -1.0, 0.0),
+            DVec3::new(0.0, 0.0, -1.0),
+            DVec3::new(1.0, 0.0, 0.0),
+        );
+        let camera = PinholeCamera {
+            name: "CAM_FRONT".into(),
+            width: 160,
+            height: 90,
+            intrinsics: [[120.0, 0.0, 80.0], [0.0, 120.0, 45.0], [0.0, 0.0, 1.0]],
+            cam_to_ego: Pose {
+                rotation: DQuat::from_mat3(&looking_forward),
+                translation: DVec3::new(1.5, 0.1, 1.6),
+            },
+        };
+        let pass = || CameraPass {
+            grid: &grid,
+            occ: &occ,
+            cameras: std::slice::from_ref(&camera),
+            stride: 1,
+        };
+        let bytes = pass().run::<Vec<u8>>();
+        let bits = pass().run::<VoxelBits>();
+        assert!(bytes == bits, "observed voxels differ");
+        assert!(bytes.iter().filter(|&&b| b == 1).count() > 1_000);
+    }
 }

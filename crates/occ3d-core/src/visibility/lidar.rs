@@ -5,7 +5,7 @@
 
 use glam::Vec3;
 
-use super::blocks_with_or_map;
+use super::{MarksPass, VoxelMarks, blocks_with_marks, with_voxel_marks};
 use crate::error::{Error, Result};
 use crate::grid::{Dense3, GridSpec};
 use crate::raycast::VoxelRay;
@@ -69,28 +69,18 @@ pub fn lidar_visibility(
     options: LidarVisibilityOptions,
 ) -> Result<LidarVisibility> {
     validate(taxonomy, &rays)?;
-    let n = rays.points.len();
-    let (free, hit_blocks) = blocks_with_or_map(n, grid.len(), |range, free| {
-        let mut hits: Vec<u64> = Vec::with_capacity(range.len());
-        for i in range {
-            let p = rays.points[i].as_dvec3();
-            let hit = grid.voxel_of(p);
-            if let Some(ijk) = hit {
-                hits.push(((grid.flat(ijk) as u64) << 8) | rays.labels[i] as u64);
-            } else if !options.rays_of_points_outside_grid {
-                continue;
-            }
-            VoxelRay::new(grid, p, rays.origins[i].as_dvec3()).for_each_flat(|f| {
-                free[f] = 1;
-                true
-            });
-        }
-        hits
-    });
+    let (traversed, hit_blocks) = with_voxel_marks(
+        grid.len(),
+        LidarPass {
+            grid,
+            rays,
+            options,
+        },
+    );
     let mut hits: Vec<u64> = hit_blocks.into_iter().flatten().collect();
     sort_keys(&mut hits);
     let free_id = taxonomy.free_id();
-    let mut state = Dense3::from_vec(grid.dims, free).expect("grid-sized map");
+    let mut state = Dense3::from_vec(grid.dims, traversed).expect("grid-sized map");
     let mut label = Dense3::filled(grid.dims, free_id);
     let (st, lb) = (state.as_mut_slice(), label.as_mut_slice());
     for run in hits.chunk_by(|a, b| a >> 8 == b >> 8) {
@@ -99,6 +89,39 @@ pub fn lidar_visibility(
         lb[flat] = majority(run);
     }
     Ok(LidarVisibility { state, label })
+}
+
+/// The rays of [`lidar_visibility`], on whichever mark map fits: the traversed voxels
+/// ([`VoxelState::Free`] bytes) and each block's `(flat << 8 | label)` hit keys.
+struct LidarPass<'a> {
+    grid: &'a GridSpec,
+    rays: LidarRays<'a>,
+    options: LidarVisibilityOptions,
+}
+
+impl MarksPass<(Vec<u8>, Vec<Vec<u64>>)> for LidarPass<'_> {
+    fn run<M: VoxelMarks>(self) -> (Vec<u8>, Vec<Vec<u64>>) {
+        let (grid, rays) = (self.grid, self.rays);
+        let (free, hits) =
+            blocks_with_marks(rays.points.len(), grid.len(), |range, free: &mut M| {
+                let mut hits: Vec<u64> = Vec::with_capacity(range.len());
+                for i in range {
+                    let p = rays.points[i].as_dvec3();
+                    let hit = grid.voxel_of(p);
+                    if let Some(ijk) = hit {
+                        hits.push(((grid.flat(ijk) as u64) << 8) | rays.labels[i] as u64);
+                    } else if !self.options.rays_of_points_outside_grid {
+                        continue;
+                    }
+                    VoxelRay::new(grid, p, rays.origins[i].as_dvec3()).for_each_flat(|f| {
+                        free.mark(f);
+                        true
+                    });
+                }
+                hits
+            });
+        (free.into_bytes(VoxelState::Free as u8), hits)
+    }
 }
 
 /// The most frequent label of one voxel's sorted `(flat << 8 | label)` keys; ties go to the lowest
@@ -150,4 +173,55 @@ fn validate(taxonomy: &Taxonomy, rays: &LidarRays<'_>) -> Result<()> {
         )));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::bits::VoxelBits;
+    use crate::rng::Rng;
+
+    #[test]
+    fn bit_and_byte_mark_maps_give_the_same_voxels() {
+        let grid = GridSpec::OCC3D_NUSCENES;
+        let mut r = Rng::new(3);
+        let n = 20_000;
+        let point = |r: &mut Rng| {
+            Vec3::new(
+                r.range(-45.0, 45.0) as f32,
+                r.range(-45.0, 45.0) as f32,
+                r.range(-1.5, 6.0) as f32,
+            )
+        };
+        let points: Vec<Vec3> = (0..n).map(|_| point(&mut r)).collect();
+        let origins: Vec<Vec3> = (0..n)
+            .map(|i| Vec3::new((i % 7) as f32, 0.0, 1.8))
+            .collect();
+        let labels: Vec<u8> = (0..n).map(|i| (i % 17) as u8).collect();
+        let rays = LidarRays {
+            points: &points,
+            origins: &origins,
+            labels: &labels,
+        };
+        for outside in [false, true] {
+            let pass = || LidarPass {
+                grid: &grid,
+                rays,
+                options: LidarVisibilityOptions {
+                    rays_of_points_outside_grid: outside,
+                },
+            };
+            let (bytes, hits_a) = pass().run::<Vec<u8>>();
+            let (bits, hits_b) = pass().run::<VoxelBits>();
+            assert_eq!(hits_a, hits_b);
+            assert!(bytes == bits, "traversed voxels differ");
+            assert!(
+                bytes
+                    .iter()
+                    .filter(|&&b| b == VoxelState::Free as u8)
+                    .count()
+                    > 10_000
+            );
+        }
+    }
 }

@@ -2,7 +2,8 @@
 //! aggregated LiDAR and the current cameras observe.
 //!
 //! Both passes split their rays into one contiguous block per thread, mark voxels in a per-thread
-//! byte map and OR the maps together, so the result does not depend on the thread count.
+//! bit map (20 MB per thread on the 164M-voxel fine grid) and OR the maps together, so the result
+//! does not depend on the thread count.
 
 mod camera;
 mod lidar;
@@ -16,54 +17,146 @@ pub use lidar::{LidarRays, LidarVisibility, LidarVisibilityOptions, VoxelState, 
 use rayon::prelude::*;
 use std::ops::Range;
 
-/// Runs `work` over `n_items` split into one contiguous block per rayon thread, each with its
-/// own zeroed byte map of `n_voxels`; returns the OR of the maps and the per-block results in
-/// block order.
-pub(crate) fn blocks_with_or_map<R: Send>(
-    n_items: usize,
-    n_voxels: usize,
-    work: impl Fn(Range<usize>, &mut [u8]) -> R + Sync,
-) -> (Vec<u8>, Vec<R>) {
-    blocks_with_map(n_items, n_voxels, |a: &mut u8, b| *a |= b, work)
+use crate::grid::bits::VoxelBits;
+
+/// A per-thread map of what rays did to each voxel, merged across threads by an operation that
+/// is associative and commutative (OR of bits, sums of counts), so that the result does not
+/// depend on the thread count.
+pub trait RayMarks: Send + Sync + Sized {
+    /// The map of `n_voxels` before any ray.
+    fn zeroed(n_voxels: usize) -> Self;
+    /// Merges `others` into `self`.
+    fn merge(&mut self, others: &[Self]);
 }
 
-/// [`blocks_with_or_map`] for any map element, combined by `combine` (which must be associative
-/// and commutative, like OR or integer addition, for the result not to depend on the thread
-/// count).
-pub(crate) fn blocks_with_map<T: Copy + Default + Send + Sync, R: Send>(
+/// A per-thread map of which voxels rays marked.
+pub trait VoxelMarks: RayMarks {
+    /// Marks `flat`.
+    fn mark(&mut self, flat: usize);
+    /// `value` where marked, 0 elsewhere, one byte per voxel.
+    fn into_bytes(self, value: u8) -> Vec<u8>;
+}
+
+/// Per-thread mark maps above this many bytes in all are bit maps (an eighth of the memory, a
+/// little slower to mark); below it, byte maps.
+const BYTE_MARKS_BUDGET: usize = 256 << 20;
+
+/// Runs `pass` with byte maps when one per thread for `n_voxels` fits [`BYTE_MARKS_BUDGET`],
+/// else with bit maps; the marks come back as bytes either way.
+pub(crate) fn with_voxel_marks<R>(n_voxels: usize, pass: impl MarksPass<R>) -> R {
+    if n_voxels.saturating_mul(rayon::current_num_threads()) <= BYTE_MARKS_BUDGET {
+        pass.run::<Vec<u8>>()
+    } else {
+        pass.run::<VoxelBits>()
+    }
+}
+
+/// A ray pass generic over its mark map (see [`with_voxel_marks`]).
+pub(crate) trait MarksPass<R> {
+    fn run<M: VoxelMarks>(self) -> R;
+}
+
+/// Marked or not: one byte per voxel, ORed.
+impl RayMarks for Vec<u8> {
+    fn zeroed(n_voxels: usize) -> Self {
+        vec![0; n_voxels]
+    }
+
+    fn merge(&mut self, others: &[Self]) {
+        const CHUNK: usize = 1 << 16;
+        self.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
+            for m in others {
+                for (o, v) in out.iter_mut().zip(&m[c * CHUNK..]) {
+                    *o |= v;
+                }
+            }
+        });
+    }
+}
+
+impl VoxelMarks for Vec<u8> {
+    #[inline]
+    fn mark(&mut self, flat: usize) {
+        self[flat] = 1;
+    }
+
+    fn into_bytes(mut self, value: u8) -> Vec<u8> {
+        if value != 1 {
+            self.par_iter_mut().for_each(|b| *b *= value);
+        }
+        self
+    }
+}
+
+impl VoxelMarks for VoxelBits {
+    #[inline]
+    fn mark(&mut self, flat: usize) {
+        self.set(flat);
+    }
+
+    fn into_bytes(self, value: u8) -> Vec<u8> {
+        self.to_bytes(value)
+    }
+}
+
+/// Marked or not: one bit per voxel.
+impl RayMarks for VoxelBits {
+    fn zeroed(n_voxels: usize) -> Self {
+        VoxelBits::new(n_voxels)
+    }
+
+    fn merge(&mut self, others: &[Self]) {
+        self.union_with(others);
+    }
+}
+
+/// Counts per voxel, summed.
+impl RayMarks for Vec<u64> {
+    fn zeroed(n_voxels: usize) -> Self {
+        vec![0; n_voxels]
+    }
+
+    fn merge(&mut self, others: &[Self]) {
+        const CHUNK: usize = 1 << 16;
+        self.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
+            for m in others {
+                for (o, v) in out.iter_mut().zip(&m[c * CHUNK..]) {
+                    *o += v;
+                }
+            }
+        });
+    }
+}
+
+/// Runs `work` over `n_items` split into one contiguous block per rayon thread, each with its
+/// own zeroed map of `n_voxels`; returns the merged map and the per-block results in block
+/// order.
+pub(crate) fn blocks_with_marks<M: RayMarks, R: Send>(
     n_items: usize,
     n_voxels: usize,
-    combine: impl Fn(&mut T, T) + Sync,
-    work: impl Fn(Range<usize>, &mut [T]) -> R + Sync,
-) -> (Vec<T>, Vec<R>) {
+    work: impl Fn(Range<usize>, &mut M) -> R + Sync,
+) -> (M, Vec<R>) {
     let threads = rayon::current_num_threads().max(1);
     let per = n_items.div_ceil(threads).max(1);
     let ranges: Vec<Range<usize>> = (0..threads)
         .map(|t| (t * per).min(n_items)..((t + 1) * per).min(n_items))
         .filter(|r| !r.is_empty())
         .collect();
-    let (maps, results): (Vec<Vec<T>>, Vec<R>) = ranges
+    let (maps, results): (Vec<M>, Vec<R>) = ranges
         .into_par_iter()
         .map(|r| {
-            let mut map = vec![T::default(); n_voxels];
+            let mut map = M::zeroed(n_voxels);
             let out = work(r, &mut map);
             (map, out)
         })
         .unzip();
     let mut maps = maps.into_iter();
     let Some(mut map) = maps.next() else {
-        return (vec![T::default(); n_voxels], results);
+        return (M::zeroed(n_voxels), results);
     };
-    let others: Vec<Vec<T>> = maps.collect();
+    let others: Vec<M> = maps.collect();
     if !others.is_empty() {
-        const CHUNK: usize = 1 << 16;
-        map.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
-            for m in &others {
-                for (o, v) in out.iter_mut().zip(&m[c * CHUNK..]) {
-                    combine(o, *v);
-                }
-            }
-        });
+        map.merge(&others);
     }
     (map, results)
 }
