@@ -28,6 +28,8 @@
 //! `cargo bench --bench core [-- lidar|camera|eval|scene|render|pipeline|edit|inspector|scale]`. Medians of repeated runs are
 //! printed.
 
+mod reference_visibility;
+
 use std::path::Path;
 use std::time::Instant;
 
@@ -145,6 +147,26 @@ fn aggregated_cloud(n: usize) -> (Vec<Vec3>, Vec<Vec3>, Vec<u8>) {
     (points, origins, labels)
 }
 
+/// Runs `f` in a pool of `threads` threads.
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("thread pool")
+        .install(f)
+}
+
+/// Prints one variant's medians against the reference run in the same invocation.
+fn report_variants(what: &str, runs: usize, variants: &[(&str, (f64, f64))]) {
+    let reference = variants[0].1.0;
+    for (name, (med, min)) in variants {
+        println!(
+            "{what} {name}: median {med:.1} ms (min {min:.1}, {runs} runs), {:.2}x the reference",
+            reference / med
+        );
+    }
+}
+
 fn bench_lidar() {
     let (points, origins, labels) = aggregated_cloud(2_000_000);
     let rays = LidarRays {
@@ -152,18 +174,47 @@ fn bench_lidar() {
         origins: &origins,
         labels: &labels,
     };
+    let cores = rayon::current_num_threads();
     for (name, grid, runs) in [
         ("200x200x16 @ 0.4 m", GridSpec::OCC3D_NUSCENES, 7),
         ("1600x1600x64 @ 0.1/0.2 m", GridSpec::OCC3D_WAYMO_FINE, 3),
     ] {
-        let mut occupied = 0;
-        let (med, min) = median_ms(runs, || {
-            let v = lidar_visibility(&grid, &OCC3D_NUSCENES, rays, Default::default()).unwrap();
-            occupied = v.state.as_slice().iter().filter(|&&s| s == 2).count();
+        let free = OCC3D_NUSCENES.free_id();
+        let current =
+            || lidar_visibility(&grid, &OCC3D_NUSCENES, rays, Default::default()).unwrap();
+        let got = current();
+        let want = reference_visibility::lidar(&grid, free, &points, &origins, &labels);
+        assert!(
+            got.state.as_slice() == want.0 && got.label.as_slice() == want.1,
+            "lidar_visibility differs from the reference on {name}"
+        );
+        let occupied = got.state.as_slice().iter().filter(|&&s| s == 2).count();
+        drop((got, want));
+        let now = median_ms(runs, || {
+            current();
         });
-        println!(
-            "lidar_visibility {name}: {} points, median {med:.1} ms (min {min:.1}, {runs} runs), {occupied} occupied voxels",
+        let sequential = median_ms(runs, || {
+            in_pool(1, current);
+        });
+        // Before the reference runs: its per-thread byte maps would set the peak.
+        if let Some(mb) = peak_rss_mb() {
+            println!("lidar_visibility {name}: peak RSS of the process so far {mb:.0} MB");
+        }
+        let reference = median_ms(runs, || {
+            reference_visibility::lidar(&grid, free, &points, &origins, &labels);
+        });
+        let what = format!(
+            "lidar_visibility {name}, {} points, {occupied} occupied voxels, identical to the reference:",
             points.len()
+        );
+        report_variants(
+            &what,
+            runs,
+            &[
+                ("reference (before the speed-ups)", reference),
+                (&format!("current, {cores} threads"), now),
+                ("current, 1 thread", sequential),
+            ],
         );
     }
 }
@@ -208,14 +259,49 @@ fn bench_camera(sample: &Path) {
     let label = load_label(sample).unwrap();
     let occ = label.occupancy();
     let cams = nuscenes_cameras();
+    let runs = 5;
+    let options = CameraVisibilityOptions::default();
+    let current = || camera_observed(&label.grid, &occ, &cams, options).unwrap();
+    let got = current();
+    let want = reference_visibility::camera(&label.grid, occ.as_slice(), &cams);
+    assert!(
+        got.as_slice() == want,
+        "camera_observed differs from the reference"
+    );
+    let observed = got.count_nonzero();
+    let reference = median_ms(runs, || {
+        reference_visibility::camera(&label.grid, occ.as_slice(), &cams);
+    });
+    let now = median_ms(runs, || {
+        current();
+    });
+    let sequential = median_ms(runs, || {
+        in_pool(1, current);
+    });
+    let cores = rayon::current_num_threads();
+    report_variants(
+        &format!(
+            "camera_visibility 6 x 1600x900 rays, real frame 200x200x16, {observed} observed voxels, identical to the reference:"
+        ),
+        runs,
+        &[
+            ("reference (before the speed-ups)", reference),
+            (&format!("current, {cores} threads"), now),
+            ("current, 1 thread", sequential),
+        ],
+    );
+    // The Occ3D-Waymo fine grid: a street of blocks on 164 M voxels, bit maps per thread.
+    let fine = GridSpec::OCC3D_WAYMO_FINE;
+    let occupied = street_codes(&fine).map(|c| u8::from(c != 0));
     let mut observed = 0;
-    let (med, min) = median_ms(5, || {
-        let o =
-            camera_observed(&label.grid, &occ, &cams, CameraVisibilityOptions::default()).unwrap();
-        observed = o.count_nonzero();
+    let (med, min) = median_ms(3, || {
+        observed = camera_observed(&fine, &occupied, &cams, options)
+            .unwrap()
+            .count_nonzero();
     });
     println!(
-        "camera_visibility 6 x 1600x900 rays, real frame 200x200x16: median {med:.1} ms (min {min:.1}, 5 runs), {observed} observed voxels"
+        "camera_visibility 6 x 1600x900 rays, street on 1600x1600x64: median {med:.1} ms (min {min:.1}, 3 runs), {observed} observed voxels, peak RSS of the process so far {:.0} MB",
+        peak_rss_mb().unwrap_or(f64::NAN)
     );
 }
 
