@@ -63,6 +63,26 @@ fn median_ms(runs: usize, mut f: impl FnMut()) -> (f64, f64) {
     (t[t.len() / 2], t[0])
 }
 
+/// Medians and minima of `variants`, run in turn round after round so that the machine's drift
+/// falls on all of them alike.
+fn interleaved_ms(runs: usize, variants: &mut [&mut dyn FnMut()]) -> Vec<(f64, f64)> {
+    let mut times = vec![Vec::with_capacity(runs); variants.len()];
+    for _ in 0..runs {
+        for (v, f) in variants.iter_mut().enumerate() {
+            let s = Instant::now();
+            f();
+            times[v].push(s.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    times
+        .into_iter()
+        .map(|mut t| {
+            t.sort_by(f64::total_cmp);
+            (t[t.len() / 2], t[0])
+        })
+        .collect()
+}
+
 /// Axis-aligned boxes of a simple street: buildings on both sides, parked cars, a ground plane.
 struct Street {
     boxes: Vec<(DVec3, DVec3, u8)>,
@@ -190,19 +210,25 @@ fn bench_lidar() {
         );
         let occupied = got.state.as_slice().iter().filter(|&&s| s == 2).count();
         drop((got, want));
-        let now = median_ms(runs, || {
-            current();
-        });
-        let sequential = median_ms(runs, || {
-            in_pool(1, current);
-        });
-        // Before the reference runs: its per-thread byte maps would set the peak.
+        // Before the reference has run: its per-thread byte maps would set the peak.
         if let Some(mb) = peak_rss_mb() {
             println!("lidar_visibility {name}: peak RSS of the process so far {mb:.0} MB");
         }
-        let reference = median_ms(runs, || {
-            reference_visibility::lidar(&grid, free, &points, &origins, &labels);
-        });
+        let times = interleaved_ms(
+            runs,
+            &mut [
+                &mut || {
+                    reference_visibility::lidar(&grid, free, &points, &origins, &labels);
+                },
+                &mut || {
+                    current();
+                },
+                &mut || {
+                    in_pool(1, current);
+                },
+            ],
+        );
+        let (reference, now, sequential) = (times[0], times[1], times[2]);
         let what = format!(
             "lidar_visibility {name}, {} points, {occupied} occupied voxels, identical to the reference:",
             points.len()
@@ -269,15 +295,21 @@ fn bench_camera(sample: &Path) {
         "camera_observed differs from the reference"
     );
     let observed = got.count_nonzero();
-    let reference = median_ms(runs, || {
-        reference_visibility::camera(&label.grid, occ.as_slice(), &cams);
-    });
-    let now = median_ms(runs, || {
-        current();
-    });
-    let sequential = median_ms(runs, || {
-        in_pool(1, current);
-    });
+    let times = interleaved_ms(
+        runs,
+        &mut [
+            &mut || {
+                reference_visibility::camera(&label.grid, occ.as_slice(), &cams);
+            },
+            &mut || {
+                current();
+            },
+            &mut || {
+                in_pool(1, current);
+            },
+        ],
+    );
+    let (reference, now, sequential) = (times[0], times[1], times[2]);
     let cores = rayon::current_num_threads();
     report_variants(
         &format!(
@@ -292,7 +324,17 @@ fn bench_camera(sample: &Path) {
     );
     // The Occ3D-Waymo fine grid: a street of blocks on 164 M voxels, bit maps per thread.
     let fine = GridSpec::OCC3D_WAYMO_FINE;
-    let occupied = street_codes(&fine).map(|c| u8::from(c != 0));
+    let mut occupied = street_codes(&fine).map(|c| u8::from(c != 0));
+    // The ego stands on a clear road: nothing but the ground within 10 m.
+    let [_, ny, nz] = fine.dims;
+    for (col, column) in occupied.as_mut_slice().chunks_mut(nz).enumerate() {
+        let (i, j) = (col / ny, col % ny);
+        let x = fine.min[0] + (i as f64 + 0.5) * fine.voxel_size[0];
+        let y = fine.min[1] + (j as f64 + 0.5) * fine.voxel_size[1];
+        if x.hypot(y) < 10.0 {
+            column[4..].fill(0);
+        }
+    }
     let mut observed = 0;
     let (med, min) = median_ms(3, || {
         observed = camera_observed(&fine, &occupied, &cams, options)
