@@ -113,8 +113,8 @@ impl VoxelRay {
         for k in 0..3 {
             let hi = dims[k] as f64 - 1.0;
             let (a, b) = ends[k];
-            let first = floor_clamped(a, hi);
-            let last = floor_clamped(b, hi);
+            let first = a.floor().clamp(0.0, hi);
+            let last = b.floor().clamp(0.0, hi);
             cur[k] = first as usize;
             let span = (last - first) * step[k] as f64;
             remaining[k] = if span > 0.0 { span as usize } else { 0 };
@@ -177,19 +177,6 @@ impl VoxelRay {
                 return;
             }
         }
-    }
-}
-
-/// `a.floor().clamp(0.0, hi)` for finite `a` and integral `hi >= 0`, without the libm call that
-/// `floor` compiles to on baseline x86-64 (six of them per ray made up a tenth of ray set-up).
-#[inline]
-fn floor_clamped(a: f64, hi: f64) -> f64 {
-    if a < 1.0 {
-        // floor keeps the sign of -0.0, and so does clamp.
-        if a == 0.0 { a } else { 0.0 }
-    } else {
-        // Truncation is the floor of a positive number; `as` saturates beyond u64.
-        (a as u64 as f64).min(hi)
     }
 }
 
@@ -297,34 +284,6 @@ mod tests {
         assert_eq!(c.first(), Some(&[0, 0, 0]));
         assert_eq!(c.last(), Some(&[3, 3, 3]));
         assert_eq!(c.len(), 10);
-    }
-
-    #[test]
-    fn floor_clamped_is_floor_then_clamp() {
-        for a in [
-            -1e300,
-            -3.5,
-            -1.0,
-            -0.5,
-            -0.0,
-            0.0,
-            0.3,
-            0.999_999_999,
-            1.0,
-            1.5,
-            15.0,
-            15.999,
-            16.0,
-            17.2,
-            1e19,
-            1e300,
-        ] {
-            assert_eq!(
-                floor_clamped(a, 15.0).to_bits(),
-                a.floor().clamp(0.0, 15.0).to_bits(),
-                "{a}"
-            );
-        }
     }
 
     #[test]
