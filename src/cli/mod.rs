@@ -12,6 +12,7 @@ mod info;
 mod merge;
 mod quality_table;
 mod render;
+mod review;
 mod scene;
 mod synth;
 mod view;
@@ -43,6 +44,7 @@ enum Command {
     ApplyEdits(apply_edits::ApplyEditsArgs),
     Scene(scene::SceneArgs),
     Visibility(visibility::VisibilityArgs),
+    Review(review::ReviewArgs),
 }
 
 /// Parses the arguments and runs the subcommand.
@@ -64,6 +66,7 @@ pub fn run() -> ExitCode {
         Command::ApplyEdits(a) => apply_edits::run(a),
         Command::Scene(a) => scene::run(a),
         Command::Visibility(a) => visibility::run(a),
+        Command::Review(a) => review::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

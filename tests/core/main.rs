@@ -13,6 +13,7 @@ mod pipeline;
 mod raycast_reference;
 mod real_data;
 mod render;
+mod review;
 mod slurm;
 mod synth_scenes;
 mod visibility;

@@ -21,6 +21,7 @@ pub mod pipeline;
 pub mod quality;
 pub mod raycast;
 pub mod release;
+pub mod review;
 pub mod rng;
 pub mod scene;
 pub mod synth;

@@ -1,0 +1,197 @@
+//! The review queue: every keyframe of a root with its review and the measures of its label —
+//! occupied and camera-observed voxels, general objects, edits in effect in its journal. The
+//! measures are cached in `<root>/review-cache.json`, keyed by a BLAKE3 hash of the label file
+//! and its journal, so a changed or edited label is measured again and the others are not.
+//! Sortable by any column.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use rayon::prelude::*;
+
+use super::state::{Review, ReviewFile};
+use crate::edit::journal::{in_effect, journal_path, read_journal};
+use crate::error::{Error, Result};
+use crate::io::load_label;
+use crate::io::npz::write_atomic;
+use crate::release::{GtFrame, find_gt_frames};
+
+/// The cache's file name at a root.
+pub const CACHE_FILE: &str = "review-cache.json";
+
+/// What a keyframe's label holds, for the queue.
+#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct LabelMeasures {
+    /// Voxels of a class other than free.
+    pub occupied: usize,
+    /// Voxels of `mask_camera`.
+    pub camera_observed: usize,
+    /// Distinct general-object instances.
+    pub general_objects: usize,
+    /// Commands in effect in the label's journal.
+    pub edits: usize,
+}
+
+/// One row of the queue.
+#[derive(Clone, Debug, PartialEq)]
+pub struct QueueRow {
+    pub scene: String,
+    pub token: String,
+    /// The label file or folder.
+    pub path: PathBuf,
+    pub review: Review,
+    pub measures: LabelMeasures,
+}
+
+/// A column to sort by.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+pub enum Column {
+    /// Scene, then token.
+    Keyframe,
+    Status,
+    Occupied,
+    CameraObserved,
+    GeneralObjects,
+    Edits,
+}
+
+/// Every keyframe of `root` with its review (from `reviews`) and measures, in keyframe order;
+/// the measure cache is read and brought up to date.
+pub fn build_queue(root: &Path, reviews: &ReviewFile) -> Result<Vec<QueueRow>> {
+    let frames = find_gt_frames(root)?;
+    let measures = measure_all(root, &frames)?;
+    Ok(frames
+        .into_iter()
+        .zip(measures)
+        .map(|(f, measures)| QueueRow {
+            review: reviews.get(&f.scene, &f.token),
+            scene: f.scene,
+            token: f.token,
+            path: f.path,
+            measures,
+        })
+        .collect())
+}
+
+/// Sorts `rows` by `column`, ties by keyframe; `descending` reverses the column's order only.
+pub fn sort_queue(rows: &mut [QueueRow], column: Column, descending: bool) {
+    let key = |r: &QueueRow| -> u64 {
+        let m = &r.measures;
+        match column {
+            Column::Keyframe => 0,
+            Column::Status => r.review.status as u64,
+            Column::Occupied => m.occupied as u64,
+            Column::CameraObserved => m.camera_observed as u64,
+            Column::GeneralObjects => m.general_objects as u64,
+            Column::Edits => m.edits as u64,
+        }
+    };
+    rows.sort_by(|a, b| {
+        let by_column = key(a).cmp(&key(b));
+        let by_column = if descending {
+            by_column.reverse()
+        } else {
+            by_column
+        };
+        by_column.then_with(|| (&a.scene, &a.token).cmp(&(&b.scene, &b.token)))
+    });
+}
+
+/// The label file of a frame found on disk.
+fn label_file(frame: &GtFrame) -> PathBuf {
+    if frame.path.is_dir() {
+        frame.path.join("labels.npz")
+    } else {
+        frame.path.clone()
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+struct CachedMeasures {
+    /// BLAKE3 of the label file, then of its journal ("" when none).
+    key: String,
+    measures: LabelMeasures,
+}
+
+/// The measures of every frame, from the cache where its key still matches.
+fn measure_all(root: &Path, frames: &[GtFrame]) -> Result<Vec<LabelMeasures>> {
+    let cache_path = root.join(CACHE_FILE);
+    // A cache that does not read is rebuilt: it holds nothing that cannot be recomputed.
+    let cache: BTreeMap<String, CachedMeasures> = std::fs::read_to_string(&cache_path)
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or_default();
+    let rel = |f: &GtFrame| {
+        f.path
+            .strip_prefix(root)
+            .unwrap_or(&f.path)
+            .to_string_lossy()
+            .into_owned()
+    };
+    let fresh: Vec<Result<CachedMeasures>> = frames
+        .par_iter()
+        .map(|f| {
+            let key = label_key(f)?;
+            match cache.get(&rel(f)) {
+                Some(c) if c.key == key => Ok(c.clone()),
+                _ => Ok(CachedMeasures {
+                    measures: measure(f)?,
+                    key,
+                }),
+            }
+        })
+        .collect();
+    let mut updated = BTreeMap::new();
+    let mut out = Vec::with_capacity(frames.len());
+    for (f, m) in frames.iter().zip(fresh) {
+        let m = m?;
+        out.push(m.measures.clone());
+        updated.insert(rel(f), m);
+    }
+    if updated != cache {
+        let json = serde_json::to_string_pretty(&updated).expect("serialisable cache");
+        write_atomic(&cache_path, json.as_bytes())?;
+    }
+    Ok(out)
+}
+
+fn label_key(frame: &GtFrame) -> Result<String> {
+    let label = label_file(frame);
+    let hash = |p: &Path| -> Result<String> {
+        match std::fs::read(p) {
+            Ok(bytes) => Ok(blake3::hash(&bytes).to_hex().to_string()),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound && p != label => Ok(String::new()),
+            Err(e) => Err(Error::io(p, e)),
+        }
+    };
+    Ok(format!("{}{}", hash(&label)?, hash(&journal_path(&label))?))
+}
+
+fn measure(frame: &GtFrame) -> Result<LabelMeasures> {
+    let label = load_label(&frame.path)?;
+    let free = label.taxonomy().free_id();
+    let journal = journal_path(&label_file(frame));
+    let edits = if journal.is_file() {
+        in_effect(&read_journal(&journal)?).len()
+    } else {
+        0
+    };
+    let general_objects = label.go_instances.as_ref().map_or(0, |g| {
+        let mut ids: Vec<u16> = g.as_slice().iter().copied().filter(|&i| i != 0).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        ids.len()
+    });
+    Ok(LabelMeasures {
+        occupied: label
+            .semantics
+            .as_slice()
+            .iter()
+            .filter(|&&s| s != free)
+            .count(),
+        camera_observed: label.mask_camera.count_nonzero(),
+        general_objects,
+        edits,
+    })
+}

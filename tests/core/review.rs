@@ -1,0 +1,153 @@
+//! `occ3d-studio review` on a copy of the bundled generated root: statuses and notes persisted in
+//! `review.json`, the queue filtered, sorted and exported (the CSV read back by Python's csv
+//! module), measures recomputed when a label's journal changes, and review files of other roots
+//! refused.
+
+use std::path::Path;
+
+use crate::common::{copy_dir, run_python, studio, studio_ok, temp_dir};
+
+fn root_copy(dir: &Path) -> std::path::PathBuf {
+    let root = dir.join("root");
+    copy_dir(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes/synth-0001-occ3d"),
+        &root,
+    );
+    root
+}
+
+fn tokens(root: &Path) -> Vec<String> {
+    let mut t: Vec<String> = std::fs::read_dir(root.join("gts/synth-0001"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    t.sort();
+    t
+}
+
+#[test]
+fn statuses_and_notes_persist_and_the_queue_exports_and_remeasures() {
+    let dir = temp_dir("review");
+    let root = root_copy(dir.path());
+    let r = root.to_str().unwrap();
+    let t = tokens(&root);
+    let note = "wall, \"left\" side";
+    studio_ok(&[
+        "review",
+        r,
+        "--set",
+        &format!("{}=needs_fix", t[1]),
+        "--set",
+        &format!("{}=ok", t[2]),
+        "--note",
+        &format!("{}={note}", t[1]),
+    ]);
+    let file: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("review.json")).unwrap()).unwrap();
+    assert_eq!(file["scenes"]["synth-0001"][&t[1]]["status"], "needs_fix");
+    assert_eq!(file["scenes"]["synth-0001"][&t[1]]["note"], note);
+    assert_eq!(file["scenes"]["synth-0001"][&t[2]]["status"], "ok");
+
+    // Reopened: the filter finds the keyframe that needs a fix; the JSON holds the progress.
+    let json = dir.path().join("queue.json");
+    let out = studio_ok(&[
+        "review",
+        r,
+        "--status",
+        "needs_fix",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(out.contains("reviewed 2 of 4 keyframes"), "{out}");
+    let queue: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(queue["keyframes"].as_array().unwrap().len(), 1);
+    assert_eq!(queue["keyframes"][0]["token"], t[1].as_str());
+    assert_eq!(queue["progress"]["reviewed"], 2);
+
+    // Sorted by general objects, most first, exported as CSV: Python's csv reads it back.
+    let csv = dir.path().join("queue.csv");
+    studio_ok(&[
+        "review",
+        r,
+        "--sort",
+        "general-objects",
+        "--desc",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    let read = run_python([
+        "-c",
+        "import csv,json,sys; print(json.dumps(list(csv.DictReader(open(sys.argv[1], newline='')))))",
+        csv.to_str().unwrap(),
+    ]);
+    let rows: Vec<serde_json::Map<String, serde_json::Value>> =
+        serde_json::from_str(&read).unwrap();
+    assert_eq!(rows.len(), 4);
+    let gos: Vec<u64> = rows
+        .iter()
+        .map(|r| r["general_objects"].as_str().unwrap().parse().unwrap())
+        .collect();
+    assert!(gos.windows(2).all(|w| w[0] >= w[1]), "{gos:?}");
+    let noted = rows.iter().find(|r| r["token"] == t[1].as_str()).unwrap();
+    assert_eq!(noted["note"], note);
+    assert_eq!(noted["status"], "needs_fix");
+    assert!(rows.iter().all(|r| r["edits"] == "0"));
+
+    // A journal appears beside one label: that row is measured again, the others come from the
+    // cache.
+    let cache_of = || -> serde_json::Map<String, serde_json::Value> {
+        serde_json::from_str(&std::fs::read_to_string(root.join("review-cache.json")).unwrap())
+            .unwrap()
+    };
+    let before = cache_of();
+    let journal = root
+        .join("gts/synth-0001")
+        .join(&t[0])
+        .join("labels.journal.jsonl");
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes/example-edits.jsonl"),
+        &journal,
+    )
+    .unwrap();
+    studio_ok(&["review", r, "--json", json.to_str().unwrap()]);
+    let queue: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let edits: Vec<u64> = queue["keyframes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|k| k["edits"].as_u64().unwrap())
+        .collect();
+    // Three applies and one undo: two commands in effect.
+    assert_eq!(edits, [2, 0, 0, 0]);
+    let after = cache_of();
+    assert_eq!(after.len(), 4);
+    let changed: Vec<&String> = after.keys().filter(|k| after[*k] != before[*k]).collect();
+    assert_eq!(changed.len(), 1, "{changed:?}");
+    assert!(changed[0].contains(&t[0]));
+}
+
+#[test]
+fn review_files_of_other_roots_and_unknown_keyframes_are_refused() {
+    let dir = temp_dir("review-refusals");
+    let root = root_copy(dir.path());
+    let r = root.to_str().unwrap();
+    let unknown = studio(&["review", r, "--set", "0123=ok"]);
+    assert_eq!(unknown.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&unknown.stderr).contains("no keyframe 0123"));
+    let bad_status = studio(&["review", r, "--set", &format!("{}=done", tokens(&root)[0])]);
+    assert_eq!(bad_status.status.code(), Some(2));
+    std::fs::write(
+        root.join("review.json"),
+        r#"{"version": 1, "scenes": {"scene-0061": {"ca9a282c9e77460f8360f564131a8af5": {"status": "ok"}}}}"#,
+    )
+    .unwrap();
+    let foreign = studio(&["review", r]);
+    assert_eq!(foreign.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&foreign.stderr);
+    assert!(
+        err.lines().count() == 1 && err.contains("review.json") && err.contains("another root"),
+        "{err}"
+    );
+}
