@@ -6,16 +6,13 @@
 use std::path::{Path, PathBuf};
 
 use super::check_report::{CheckReport, KeyframeRow, TemporalPair, print_report};
-use super::generate::open_source;
 use occ3d_core::error::{Error, Result};
 use occ3d_core::io::load_label;
-use occ3d_core::metrics::ConfusionMatrix;
-use occ3d_core::pipeline::output::label_path;
-use occ3d_core::quality::consistency::Labels3d;
-use occ3d_core::quality::label_free::{SceneEvidence, label_free_measures};
+use occ3d_core::pipeline::output::{label_path, open_source};
+use occ3d_core::quality::keyframe::KeyframeMeasures;
+use occ3d_core::quality::label_free::SceneEvidence;
 use occ3d_core::quality::temporal::temporal_agreement;
 use occ3d_core::quality::truth::TruthQuality;
-use occ3d_core::quality::{keyframe_consistency, single_frame_points};
 use occ3d_core::taxonomy::OCC3D_NUSCENES;
 
 /// Check generated labels: 3D-2D consistency (paper Section 4.1), label-free measures and truth
@@ -110,14 +107,9 @@ fn check_root(root: &Path, scene_root: Option<&Path>, report: &mut CheckReport) 
                 });
                 agreement
             });
-            let single = single_frame_points(&seq, kf, &record.config.split)?;
-            let labels = Labels3d::Voxels {
-                grid: &label.grid,
-                semantics: &label.semantics,
-            };
-            let mut consistency = ConfusionMatrix::new(n);
-            for cam in keyframe_consistency(&seq, kf, taxonomy, labels, &single)? {
-                consistency.merge(&cam.hist);
+            let measures =
+                KeyframeMeasures::of(taxonomy, (&seq, &evidence), kf, &record.config, &label)?;
+            for cam in &measures.cameras {
                 report.add_camera(&cam.camera, &cam.hist);
             }
             let truth_path = truth_root
@@ -132,20 +124,13 @@ fn check_root(root: &Path, scene_root: Option<&Path>, report: &mut CheckReport) 
             } else {
                 None
             };
-            let label_free = label_free_measures(
-                taxonomy,
-                (&seq, &evidence),
-                kf,
-                &record.config,
-                (&label, &single),
-            )?;
             report.add_row(KeyframeRow {
                 root: root.to_path_buf(),
                 source: std::fs::canonicalize(ds.root()).unwrap_or_else(|_| ds.root().into()),
                 scene: name.to_string(),
                 keyframe: keyframe.token.clone(),
-                consistency_miou: consistency.miou(),
-                label_free,
+                consistency_miou: measures.consistency(n).miou(),
+                label_free: measures.label_free,
                 temporal_with_previous: temporal,
                 truth_miou,
             });

@@ -10,7 +10,7 @@ use occ3d_core::batch::shard::Shard;
 use occ3d_core::error::{Error, Result};
 use occ3d_core::format::thousands;
 use occ3d_core::pipeline::config::UnlabelledRule;
-use occ3d_core::pipeline::output::{GenerationRecord, relative};
+use occ3d_core::pipeline::output::relative;
 use occ3d_core::pipeline::{KeyframeStats, PipelineConfig, Timings};
 use occ3d_core::scene::nuscenes::NuScenes;
 
@@ -222,11 +222,4 @@ fn print_timings(timings: &Timings, keyframes: usize) {
         "all stages",
         sum * 1e3 / keyframes as f64
     );
-}
-
-/// The generated root's source scene and its dataset, for `check` and the inspector.
-pub fn open_source(root: &Path, scene_root: Option<&Path>) -> Result<(NuScenes, GenerationRecord)> {
-    let record = GenerationRecord::load(root)?;
-    let source = scene_root.map_or_else(|| record.source_root(root), Path::to_path_buf);
-    Ok((NuScenes::open(&source, record.version.as_deref())?, record))
 }

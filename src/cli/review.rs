@@ -41,6 +41,11 @@ pub struct ReviewArgs {
     /// Largest first.
     #[arg(long)]
     pub desc: bool,
+    /// Also the quality measures of a root written by `generate`, from its source scene: 3D-2D
+    /// consistency mIoU, held-out returns in free voxels, dynamic trail rate (cached like the
+    /// others). Worst first: --quality --sort returns-in-free --desc.
+    #[arg(long)]
+    pub quality: bool,
     /// Write the (filtered, sorted) queue as CSV.
     #[arg(long)]
     pub csv: Option<PathBuf>,
@@ -93,7 +98,7 @@ pub fn run(args: ReviewArgs) -> Result<()> {
         .iter()
         .map(|s| Status::parse(s))
         .collect::<Result<_>>()?;
-    let mut rows: Vec<QueueRow> = build_queue(&args.root, &reviews)?
+    let mut rows: Vec<QueueRow> = build_queue(&args.root, &reviews, args.quality)?
         .into_iter()
         .filter(|r| args.scenes.is_empty() || args.scenes.contains(&r.scene))
         .filter(|r| wanted.is_empty() || wanted.contains(&r.review.status))
@@ -129,7 +134,7 @@ fn split_pair<'a>(item: &'a str, flag: &str, form: &str) -> Result<(&'a str, &'a
         .ok_or_else(|| Error::Invalid(format!("{flag} {item}: expected {form}")))
 }
 
-const HEADER: [&str; 8] = [
+const HEADER: [&str; 11] = [
     "scene",
     "token",
     "status",
@@ -137,11 +142,19 @@ const HEADER: [&str; 8] = [
     "camera_observed",
     "general_objects",
     "edits",
+    "consistency_miou",
+    "returns_in_free",
+    "trail_rate",
     "note",
 ];
 
-fn fields(r: &QueueRow) -> [String; 8] {
-    let m = &r.measures;
+/// A percentage with two decimals, or empty when there is none.
+fn percent(v: Option<f64>) -> String {
+    v.map_or_else(String::new, |v| format!("{v:.2}"))
+}
+
+fn fields(r: &QueueRow) -> [String; 11] {
+    let (m, q) = (&r.measures, r.quality.unwrap_or_default());
     [
         r.scene.clone(),
         r.token.clone(),
@@ -150,19 +163,43 @@ fn fields(r: &QueueRow) -> [String; 8] {
         m.camera_observed.to_string(),
         m.general_objects.to_string(),
         m.edits.to_string(),
+        percent(q.consistency_miou),
+        percent(q.returns_in_free),
+        percent(q.trail_rate),
         r.review.note.clone(),
     ]
 }
 
 fn print_queue(rows: &[QueueRow]) {
     println!(
-        "{:<14} {:<32} {:<10} {:>9} {:>9} {:>4} {:>5}  note",
-        "scene", "token", "status", "occupied", "camera", "GOs", "edits"
+        "{:<14} {:<32} {:<10} {:>9} {:>9} {:>4} {:>5} {:>7} {:>7} {:>7}  note",
+        "scene",
+        "token",
+        "status",
+        "occupied",
+        "camera",
+        "GOs",
+        "edits",
+        "consist",
+        "free%",
+        "trail%"
     );
     for r in rows {
-        let [scene, token, status, occupied, camera, go, edits, note] = fields(r);
+        let [
+            scene,
+            token,
+            status,
+            occupied,
+            camera,
+            go,
+            edits,
+            c,
+            f,
+            t,
+            note,
+        ] = fields(r);
         println!(
-            "{scene:<14} {token:<32} {status:<10} {occupied:>9} {camera:>9} {go:>4} {edits:>5}  {note}"
+            "{scene:<14} {token:<32} {status:<10} {occupied:>9} {camera:>9} {go:>4} {edits:>5} {c:>7} {f:>7} {t:>7}  {note}"
         );
     }
 }
@@ -194,5 +231,6 @@ fn row_json(r: &QueueRow) -> serde_json::Value {
         "camera_observed": r.measures.camera_observed,
         "general_objects": r.measures.general_objects,
         "edits": r.measures.edits,
+        "quality": r.quality,
     })
 }

@@ -156,3 +156,12 @@ pub fn files_under(root: &Path) -> std::collections::BTreeMap<PathBuf, Vec<u8>> 
     }
     out
 }
+
+/// Points the `generation.json` of a copied generated root at its source `scene`.
+pub fn set_source(root: &Path, scene: &Path) {
+    let gen_path = root.join("generation.json");
+    let mut record: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&gen_path).unwrap()).unwrap();
+    record["source"] = serde_json::Value::String(scene.display().to_string());
+    std::fs::write(&gen_path, serde_json::to_vec(&record).unwrap()).unwrap();
+}

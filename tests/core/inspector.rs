@@ -11,7 +11,7 @@ use occ3d_core::io::load_label;
 use occ3d_inspector::{BUNDLED_SAMPLE, ExportTarget, Inspector};
 use occ3d_render::{Frame, Gpu, Layer, View, display_codes, pick};
 
-use crate::common::{copy_dir, temp_dir};
+use crate::common::{copy_dir, set_source, temp_dir};
 
 /// The bundled sample of this checkout.
 fn bundled_sample() -> PathBuf {
@@ -252,13 +252,6 @@ fn writable_sample(dir: &tempfile::TempDir) -> PathBuf {
 }
 
 /// Points the generated root `root` at the scene `scene` (its generation.json's source).
-fn set_source(root: &std::path::Path, scene: &std::path::Path) {
-    let gen_path = root.join("generation.json");
-    let mut record: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(&gen_path).unwrap()).unwrap();
-    record["source"] = serde_json::Value::String(scene.display().to_string());
-    std::fs::write(&gen_path, serde_json::to_vec(&record).unwrap()).unwrap();
-}
 
 #[test]
 fn relabel_a_general_object_undo_redo_save_and_reopen() {

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use crate::common::{copy_dir, run_python, studio, studio_ok, temp_dir};
+use crate::common::{copy_dir, run_python, set_source, studio, studio_ok, temp_dir};
 
 fn root_copy(dir: &Path) -> std::path::PathBuf {
     let root = dir.join("root");
@@ -150,4 +150,57 @@ fn review_files_of_other_roots_and_unknown_keyframes_are_refused() {
         err.lines().count() == 1 && err.contains("review.json") && err.contains("another root"),
         "{err}"
     );
+}
+
+#[test]
+fn the_quality_columns_are_checks_measures_and_sort_worst_first() {
+    let dir = temp_dir("review-quality");
+    let root = root_copy(dir.path());
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes/synth-0001");
+    set_source(&root, &scene);
+    let r = root.to_str().unwrap();
+    let (queue, check) = (dir.path().join("queue.json"), dir.path().join("check.json"));
+    studio_ok(&[
+        "review",
+        r,
+        "--quality",
+        "--sort",
+        "returns-in-free",
+        "--desc",
+        "--json",
+        queue.to_str().unwrap(),
+    ]);
+    studio_ok(&["check", r, "--json", check.to_str().unwrap()]);
+    let read = |p: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+    };
+    let (queue, check) = (read(&queue), read(&check));
+    let rows = queue["keyframes"].as_array().unwrap();
+    assert_eq!(rows.len(), 4);
+    let free: Vec<Option<f64>> = rows
+        .iter()
+        .map(|k| k["quality"]["returns_in_free"].as_f64())
+        .collect();
+    // Worst (most returns in free voxels) first; keyframes without held-out returns last.
+    let measured: Vec<f64> = free.iter().map_while(|f| *f).collect();
+    assert!(!measured.is_empty() && free[measured.len()..].iter().all(Option::is_none));
+    assert!(measured.windows(2).all(|w| w[0] >= w[1]), "{free:?}");
+    assert_eq!(check["rows"].as_array().unwrap().len(), 4);
+    for row in check["rows"].as_array().unwrap() {
+        let k = rows.iter().find(|k| k["token"] == row["keyframe"]).unwrap();
+        let q = &k["quality"];
+        let close = |a: &serde_json::Value, b: Option<f64>| match (a.as_f64(), b) {
+            (Some(a), Some(b)) => (a - b).abs() < 1e-9,
+            (None, None) => true,
+            _ => false,
+        };
+        assert!(
+            close(&q["consistency_miou"], row["consistency_miou"].as_f64()),
+            "{q} {row}"
+        );
+        let held = &row["label_free"]["held_out"];
+        let rays = held["rays"].as_f64().unwrap();
+        let rate = (rays > 0.0).then(|| 100.0 * held["returns_in_free"].as_f64().unwrap() / rays);
+        assert!(close(&q["returns_in_free"], rate), "{q} {row}");
+    }
 }

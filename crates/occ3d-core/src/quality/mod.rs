@@ -4,6 +4,7 @@
 
 pub mod ablation;
 pub mod consistency;
+pub mod keyframe;
 pub mod label_free;
 pub mod lidar_agreement;
 pub mod rank;

@@ -1,14 +1,16 @@
 //! The review queue: every keyframe of a root with its review and the measures of its label —
-//! occupied and camera-observed voxels, general objects, edits in effect in its journal. The
-//! measures are cached in `<root>/review-cache.json`, keyed by a BLAKE3 hash of the label file
-//! and its journal, so a changed or edited label is measured again and the others are not.
-//! Sortable by any column.
+//! occupied and camera-observed voxels, general objects, edits in effect in its journal, and on
+//! request, for generated roots, the quality measures of its source scene. The measures are
+//! cached in `<root>/review-cache.json`, keyed by a BLAKE3 hash of the label file and its
+//! journal, so a changed or edited label is measured again and the others are not. Sortable by
+//! any column; keyframes without the sorted measure come last.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
+use super::quality::{QualityMeasures, measure_quality};
 use super::state::{Review, ReviewFile};
 use crate::edit::journal::{in_effect, journal_path, read_journal};
 use crate::error::{Error, Result};
@@ -41,6 +43,8 @@ pub struct QueueRow {
     pub path: PathBuf,
     pub review: Review,
     pub measures: LabelMeasures,
+    /// When asked for and the root is a generated one.
+    pub quality: Option<QualityMeasures>,
 }
 
 /// A column to sort by.
@@ -54,45 +58,57 @@ pub enum Column {
     CameraObserved,
     GeneralObjects,
     Edits,
+    /// 3D-2D consistency mIoU (lowest first is worst first).
+    Consistency,
+    /// Held-out returns in free voxels (highest first is worst first).
+    ReturnsInFree,
+    /// Dynamic trail rate (highest first is worst first).
+    TrailRate,
 }
 
-/// Every keyframe of `root` with its review (from `reviews`) and measures, in keyframe order;
-/// the measure cache is read and brought up to date.
-pub fn build_queue(root: &Path, reviews: &ReviewFile) -> Result<Vec<QueueRow>> {
+/// Every keyframe of `root` with its review (from `reviews`) and measures, in keyframe order,
+/// with the quality measures when `with_quality`; the measure cache is read and brought up to
+/// date.
+pub fn build_queue(root: &Path, reviews: &ReviewFile, with_quality: bool) -> Result<Vec<QueueRow>> {
     let frames = find_gt_frames(root)?;
-    let measures = measure_all(root, &frames)?;
+    let cached = measure_all(root, &frames, with_quality)?;
     Ok(frames
         .into_iter()
-        .zip(measures)
-        .map(|(f, measures)| QueueRow {
+        .zip(cached)
+        .map(|(f, c)| QueueRow {
             review: reviews.get(&f.scene, &f.token),
             scene: f.scene,
             token: f.token,
             path: f.path,
-            measures,
+            measures: c.measures,
+            quality: if with_quality { c.quality } else { None },
         })
         .collect())
 }
 
-/// Sorts `rows` by `column`, ties by keyframe; `descending` reverses the column's order only.
+/// Sorts `rows` by `column`, ties by keyframe; `descending` reverses the column's order only,
+/// and rows without the measure come last either way.
 pub fn sort_queue(rows: &mut [QueueRow], column: Column, descending: bool) {
-    let key = |r: &QueueRow| -> u64 {
-        let m = &r.measures;
+    let key = |r: &QueueRow| -> Option<f64> {
+        let (m, q) = (&r.measures, r.quality.unwrap_or_default());
         match column {
-            Column::Keyframe => 0,
-            Column::Status => r.review.status as u64,
-            Column::Occupied => m.occupied as u64,
-            Column::CameraObserved => m.camera_observed as u64,
-            Column::GeneralObjects => m.general_objects as u64,
-            Column::Edits => m.edits as u64,
+            Column::Keyframe => Some(0.0),
+            Column::Status => Some(r.review.status as u8 as f64),
+            Column::Occupied => Some(m.occupied as f64),
+            Column::CameraObserved => Some(m.camera_observed as f64),
+            Column::GeneralObjects => Some(m.general_objects as f64),
+            Column::Edits => Some(m.edits as f64),
+            Column::Consistency => q.consistency_miou,
+            Column::ReturnsInFree => q.returns_in_free,
+            Column::TrailRate => q.trail_rate,
         }
     };
     rows.sort_by(|a, b| {
-        let by_column = key(a).cmp(&key(b));
-        let by_column = if descending {
-            by_column.reverse()
-        } else {
-            by_column
+        let by_column = match (key(a), key(b)) {
+            (Some(x), Some(y)) if descending => y.total_cmp(&x),
+            (Some(x), Some(y)) => x.total_cmp(&y),
+            // The row with the measure first.
+            (x, y) => y.is_some().cmp(&x.is_some()),
         };
         by_column.then_with(|| (&a.scene, &a.token).cmp(&(&b.scene, &b.token)))
     });
@@ -112,10 +128,13 @@ struct CachedMeasures {
     /// BLAKE3 of the label file, then of its journal ("" when none).
     key: String,
     measures: LabelMeasures,
+    /// Once measured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    quality: Option<QualityMeasures>,
 }
 
 /// The measures of every frame, from the cache where its key still matches.
-fn measure_all(root: &Path, frames: &[GtFrame]) -> Result<Vec<LabelMeasures>> {
+fn measure_all(root: &Path, frames: &[GtFrame], with_quality: bool) -> Result<Vec<CachedMeasures>> {
     let cache_path = root.join(CACHE_FILE);
     // A cache that does not read is rebuilt: it holds nothing that cannot be recomputed.
     let cache: BTreeMap<String, CachedMeasures> = std::fs::read_to_string(&cache_path)
@@ -138,17 +157,24 @@ fn measure_all(root: &Path, frames: &[GtFrame]) -> Result<Vec<LabelMeasures>> {
                 _ => Ok(CachedMeasures {
                     measures: measure(f)?,
                     key,
+                    quality: None,
                 }),
             }
         })
         .collect();
-    let mut updated = BTreeMap::new();
-    let mut out = Vec::with_capacity(frames.len());
-    for (f, m) in frames.iter().zip(fresh) {
-        let m = m?;
-        out.push(m.measures.clone());
-        updated.insert(rel(f), m);
+    let mut out: Vec<CachedMeasures> = fresh.into_iter().collect::<Result<_>>()?;
+    if with_quality {
+        let missing: Vec<usize> = (0..out.len())
+            .filter(|&i| out[i].quality.is_none())
+            .collect();
+        if !missing.is_empty() {
+            for (i, q) in measure_quality(root, frames, &missing)? {
+                out[i].quality = Some(q);
+            }
+        }
     }
+    let updated: BTreeMap<String, CachedMeasures> =
+        frames.iter().map(rel).zip(out.iter().cloned()).collect();
     if updated != cache {
         let json = serde_json::to_string_pretty(&updated).expect("serialisable cache");
         write_atomic(&cache_path, json.as_bytes())?;
