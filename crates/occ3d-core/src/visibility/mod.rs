@@ -63,14 +63,7 @@ impl RayMarks for Vec<u8> {
     }
 
     fn merge(&mut self, others: &[Self]) {
-        const CHUNK: usize = 1 << 16;
-        self.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
-            for m in others {
-                for (o, v) in out.iter_mut().zip(&m[c * CHUNK..]) {
-                    *o |= v;
-                }
-            }
-        });
+        merge_elementwise(self, others, |o, v| *o |= v);
     }
 }
 
@@ -117,15 +110,24 @@ impl RayMarks for Vec<u64> {
     }
 
     fn merge(&mut self, others: &[Self]) {
-        const CHUNK: usize = 1 << 16;
-        self.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
-            for m in others {
-                for (o, v) in out.iter_mut().zip(&m[c * CHUNK..]) {
-                    *o += v;
-                }
-            }
-        });
+        merge_elementwise(self, others, |o, v| *o += v);
     }
+}
+
+/// Folds every map of `others` into `map` element by element with `op`, in parallel chunks.
+fn merge_elementwise<T: Copy + Send + Sync>(
+    map: &mut [T],
+    others: &[Vec<T>],
+    op: impl Fn(&mut T, T) + Sync,
+) {
+    const CHUNK: usize = 1 << 16;
+    map.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
+        for m in others {
+            for (o, v) in out.iter_mut().zip(&m[c * CHUNK..]) {
+                op(o, *v);
+            }
+        }
+    });
 }
 
 /// Runs `work` over `n_items` split into one contiguous block per rayon thread, each with its
