@@ -17,3 +17,4 @@ mod review;
 mod slurm;
 mod synth_scenes;
 mod visibility;
+mod waymo;

@@ -27,6 +27,7 @@ pub mod scene;
 pub mod synth;
 pub mod taxonomy;
 pub mod visibility;
+pub mod waymo;
 
 pub use error::{Error, Result};
 pub use grid::{Dense3, GridSpec};

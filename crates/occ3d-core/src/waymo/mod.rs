@@ -1,0 +1,11 @@
+//! Waymo Open Dataset v1 segments: `.tfrecord` files of `Frame` protocol buffers. [`tfrecord`]
+//! reads the record framing and its masked CRC32C checks, [`proto`] declares the part of the
+//! `Frame` schema the project reads (from the published field numbers), and [`segment`] indexes a
+//! segment's records and decodes a frame at a time, on request; [`describe`] summarises a
+//! segment for the `scene` subcommand; [`range_image`] turns range images into points.
+
+pub mod describe;
+pub mod proto;
+pub mod range_image;
+pub mod segment;
+pub mod tfrecord;

@@ -1,0 +1,311 @@
+//! The Waymo Open Dataset reader on the real frame of `../shared/reference/waymo-real/` (five
+//! camera JPEGs, calibrations, pose, 75 laser labels), checked field by field against a decoder
+//! of the protocol buffer wire format written separately in Python (`tests/python/
+//! waymo_frame.py`); the segment description; and damaged records named by file and record.
+
+use std::path::Path;
+
+use serde_json::{Value, json};
+
+use occ3d_core::waymo::proto::{Frame, Transform};
+use occ3d_core::waymo::segment::WaymoSegment;
+use occ3d_core::waymo::tfrecord::{encode_records, index_records, read_record};
+
+use crate::common::{run_python, shared, studio, temp_dir};
+
+const FRAME: &str = "reference/waymo-real/pvps_data_one_frame.tfrecord";
+
+fn transform(t: &Option<Transform>) -> Value {
+    t.as_ref().map_or(Value::Null, |t| json!(t.transform))
+}
+
+/// The fields the Python decoder prints, from our reader.
+fn as_json(frame: &Frame) -> Value {
+    let context = frame.context.as_ref().expect("a context");
+    json!({
+        "context": context.name,
+        "timestamp_micros": frame.timestamp_micros,
+        "pose": transform(&frame.pose),
+        "cameras": context.camera_calibrations.iter().map(|c| json!({
+            "name": c.name,
+            "intrinsic": c.intrinsic,
+            "extrinsic": transform(&c.extrinsic),
+            "width": c.width,
+            "height": c.height,
+            "rolling_shutter_direction": c.rolling_shutter_direction,
+        })).collect::<Vec<_>>(),
+        "lasers": context.laser_calibrations.iter().map(|c| json!({
+            "name": c.name,
+            "beam_inclinations": c.beam_inclinations.len(),
+            "beam_inclination_min": c.beam_inclination_min,
+            "beam_inclination_max": c.beam_inclination_max,
+            "extrinsic": transform(&c.extrinsic),
+        })).collect::<Vec<_>>(),
+        "images": frame.images.iter().map(|im| {
+            let jpeg = im.image.clone().unwrap_or_default();
+            json!({
+                "name": im.name,
+                "jpeg_bytes": jpeg.len(),
+                "jpeg_sum": jpeg.iter().map(|&b| b as u64).sum::<u64>() % (1 << 32),
+                "jpeg_ends": format!("{}{}", hex(&jpeg[..8]), hex(&jpeg[jpeg.len() - 8..])),
+                "pose": transform(&im.pose),
+                "pose_timestamp": im.pose_timestamp,
+                "shutter": im.shutter,
+                "camera_trigger_time": im.camera_trigger_time,
+                "camera_readout_done_time": im.camera_readout_done_time,
+            })
+        }).collect::<Vec<_>>(),
+        "laser_labels": frame.laser_labels.iter().map(|l| {
+            let b = l.r#box.clone().unwrap_or_default();
+            json!({
+                "id": l.id,
+                "type": l.r#type,
+                "box": [b.center_x, b.center_y, b.center_z, b.width, b.length, b.height, b.heading],
+                "speed_x": l.metadata.as_ref().and_then(|m| m.speed_x),
+                "num_lidar_points_in_box": l.num_lidar_points_in_box,
+            })
+        }).collect::<Vec<_>>(),
+        "lasers_with_returns": frame.lasers.iter().filter(|l| l.ri_return1.is_some()).count(),
+    })
+}
+
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+#[test]
+fn the_real_frame_reads_as_the_independent_wire_decoder_reads_it() {
+    let Some(path) = shared(FRAME) else { return };
+    let segment = WaymoSegment::open(&path).unwrap();
+    assert_eq!(segment.len(), 1);
+    let frame = segment.frame(0).unwrap();
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/waymo_frame.py");
+    let theirs: Value =
+        serde_json::from_str(&run_python([script.as_os_str(), path.as_os_str()])).unwrap();
+    let ours = as_json(&frame);
+    for key in theirs.as_object().unwrap().keys() {
+        assert_eq!(ours[key], theirs[key], "{key} differs");
+    }
+    assert_eq!(ours, theirs);
+    // What the README of the file promises, and JPEGs of the calibrated sizes.
+    let context = frame.context.as_ref().unwrap();
+    assert_eq!(
+        context.name.as_deref(),
+        Some("1024360143612057520_3580_000_3600_000")
+    );
+    assert_eq!(frame.timestamp_micros, Some(1553735853462203));
+    assert_eq!((frame.images.len(), frame.laser_labels.len()), (5, 75));
+    assert_eq!(
+        (
+            context.camera_calibrations.len(),
+            context.laser_calibrations.len()
+        ),
+        (5, 5)
+    );
+    for image in &frame.images {
+        let cal = context
+            .camera_calibrations
+            .iter()
+            .find(|c| c.name == image.name)
+            .unwrap();
+        let jpeg = image::load_from_memory(image.image.as_ref().unwrap()).unwrap();
+        assert_eq!(
+            [jpeg.width() as i32, jpeg.height() as i32],
+            [cal.width.unwrap(), cal.height.unwrap()]
+        );
+    }
+}
+
+#[test]
+fn the_segment_description_counts_cameras_lidars_and_boxes() {
+    let Some(path) = shared(FRAME) else { return };
+    let out = studio(&["scene", path.to_str().unwrap(), "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let s: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(s["frames"], 1);
+    let cams: Vec<(String, Value)> = s["cameras"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            (
+                c["name"].as_str().unwrap().to_string(),
+                c["resolution"].clone(),
+            )
+        })
+        .collect();
+    assert_eq!(cams.len(), 5);
+    for (name, res) in &cams {
+        let want = if name.starts_with("SIDE") {
+            json!([1920, 886])
+        } else {
+            json!([1920, 1280])
+        };
+        assert_eq!(res, &want, "{name}");
+    }
+    assert_eq!(
+        s["boxes"],
+        json!({"CYCLIST": 1, "PEDESTRIAN": 12, "SIGN": 25, "VEHICLE": 37})
+    );
+    let top = s["lidars"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|l| l["name"] == "TOP")
+        .unwrap();
+    assert_eq!(top["beam_inclinations"], 64);
+    assert_eq!(
+        top["frames_with_return1"], 0,
+        "the test frame's range images are stripped"
+    );
+}
+
+#[test]
+fn damaged_records_are_named_and_the_other_frames_still_read() {
+    let Some(path) = shared(FRAME) else { return };
+    let bytes = std::fs::read(&path).unwrap();
+    let mut file = std::io::Cursor::new(&bytes);
+    let spans = index_records(&path, &mut file).unwrap();
+    let record = read_record(&path, &mut file, 0, spans[0]).unwrap();
+    let dir = temp_dir("waymo-damage");
+    // Three frames: the real one, one with a flipped byte, one that is no Frame at all.
+    let mut three = encode_records([record.as_slice(), record.as_slice(), &[0xff; 64][..]]);
+    let second = 12 + record.len() + 4 + 12 + 1000;
+    three[second] ^= 0x55;
+    let damaged = dir.path().join("damaged.tfrecord");
+    std::fs::write(&damaged, &three).unwrap();
+    let out = studio(&["scene", damaged.to_str().unwrap(), "--json"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("damaged.tfrecord") && err.contains("record 1") && err.contains("data CRC"),
+        "{err}"
+    );
+    assert!(
+        err.contains("record 2") && err.contains("not a Frame"),
+        "{err}"
+    );
+    let s: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(s["frames"], 1, "the intact frame is still described");
+    // A truncated segment fails at open, naming the record.
+    let cut = dir.path().join("cut.tfrecord");
+    std::fs::write(&cut, &bytes[..bytes.len() - 100]).unwrap();
+    let out = studio(&["scene", cut.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.lines().count() == 1
+            && err.contains("cut.tfrecord")
+            && err.contains("record 0")
+            && err.contains("truncated"),
+        "{err}"
+    );
+}
+
+#[test]
+fn range_image_points_match_an_independent_numpy_reconstruction() {
+    use glam::{DMat4, DQuat, DVec3};
+    use occ3d_core::rng::Rng;
+    use occ3d_core::waymo::proto::{LaserCalibration, RangeImage};
+    use occ3d_core::waymo::range_image::{decode_matrix, encode_matrix, range_image_returns};
+    let (h, w) = (8usize, 24usize);
+    let mut r = Rng::new(11);
+    let mut image = vec![0f32; h * w * 4];
+    for px in image.chunks_mut(4) {
+        px[0] = if r.f64() < 0.2 {
+            -1.0
+        } else {
+            r.range(2.0, 70.0) as f32
+        };
+        px[1] = r.f64() as f32;
+        px[3] = f32::from(r.f64() < 0.1);
+    }
+    let mut poses = vec![0f32; h * w * 6];
+    for (i, p) in poses.chunks_mut(6).enumerate() {
+        let t = i as f64 / (h * w) as f64;
+        p.copy_from_slice(
+            &[
+                0.01 * t,
+                -0.02 * t,
+                0.3 + 0.05 * t,
+                100.0 + 2.0 * t,
+                -50.0 + t,
+                3.0,
+            ]
+            .map(|v| v as f32),
+        );
+    }
+    let extrinsic =
+        DMat4::from_rotation_translation(DQuat::from_rotation_z(0.7), DVec3::new(1.4, -0.1, 2.1));
+    let frame_pose = DMat4::from_rotation_translation(
+        DQuat::from_rotation_z(0.31),
+        DVec3::new(100.5, -49.7, 3.0),
+    );
+    let row_major = |m: DMat4| m.transpose().to_cols_array().to_vec();
+    let inclinations: Vec<f64> = (0..h).map(|k| -0.3 + 0.05 * k as f64).collect();
+    let calibration = LaserCalibration {
+        name: Some(1),
+        beam_inclinations: inclinations.clone(),
+        beam_inclination_min: None,
+        beam_inclination_max: None,
+        extrinsic: Some(occ3d_core::waymo::proto::Transform {
+            transform: row_major(extrinsic),
+        }),
+    };
+    let (ri_bytes, pose_bytes) = (
+        encode_matrix([h, w, 4], &image),
+        encode_matrix([h, w, 6], &poses),
+    );
+    let ri = RangeImage {
+        range_image_compressed: Some(ri_bytes.clone().into()),
+        ..RangeImage::default()
+    };
+    let pose_matrix = decode_matrix(&pose_bytes, 6, "poses").unwrap();
+    let ours = range_image_returns(&calibration, &ri, Some((&pose_matrix, frame_pose))).unwrap();
+    let dir = temp_dir("waymo-range-image");
+    let spec = dir.path().join("spec.json");
+    std::fs::write(
+        &spec,
+        json!({
+            "range_image": hex(&ri_bytes),
+            "pixel_pose": hex(&pose_bytes),
+            "extrinsic": row_major(extrinsic),
+            "frame_pose": row_major(frame_pose),
+            "beam_inclinations": inclinations,
+        })
+        .to_string(),
+    )
+    .unwrap();
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/waymo_range_image.py");
+    let theirs: Value =
+        serde_json::from_str(&run_python([script.as_os_str(), spec.as_os_str()])).unwrap();
+    let pixels: Vec<(u32, u32)> = theirs["pixels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| (p[0].as_u64().unwrap() as u32, p[1].as_u64().unwrap() as u32))
+        .collect();
+    assert_eq!(ours.pixels, pixels);
+    assert!(ours.points.len() > 100);
+    for (i, p) in ours.points.iter().enumerate() {
+        let q = &theirs["points"][i];
+        let q = DVec3::new(
+            q[0].as_f64().unwrap(),
+            q[1].as_f64().unwrap(),
+            q[2].as_f64().unwrap(),
+        );
+        assert!(
+            (*p - q).length() < 1e-6,
+            "pixel {:?}: {p} vs {q}",
+            ours.pixels[i]
+        );
+        assert_eq!(
+            ours.in_no_label_zone[i],
+            theirs["nlz"][i].as_bool().unwrap()
+        );
+    }
+}
