@@ -6,18 +6,19 @@ use occ3d_core::error::{Error, Result};
 use occ3d_core::format::thousands;
 use occ3d_core::scene::describe::describe;
 use occ3d_core::scene::nuscenes::NuScenes;
-use occ3d_core::waymo::describe::describe_segment;
+use occ3d_core::waymo::describe::{SegmentSummary, describe_segment};
 use occ3d_core::waymo::segment::WaymoSegment;
 
-/// Describe a nuScenes-layout dataset root, or a Waymo Open Dataset `.tfrecord` segment, before
-/// generating from it.
+/// Describe a nuScenes-layout dataset root, or Waymo Open Dataset segments (a `.tfrecord` file
+/// or a folder of them), before generating from it.
 ///
 /// Prints the table folder; each scene's keyframes, LIDAR_TOP rows listed and files present,
 /// lidarseg labels, cameras with resolutions, images and 2D masks, and boxes by category; the
 /// tables the root lacks; and what `generate` will do about each gap.
 #[derive(clap::Args, Debug)]
 pub struct SceneArgs {
-    /// Dataset root (holding v1.0-*/ and samples/), or a Waymo segment `.tfrecord`.
+    /// Dataset root (holding v1.0-*/ and samples/), a Waymo segment `.tfrecord`, or a folder of
+    /// segments.
     pub root: PathBuf,
     /// Table folder under the root, when there are several v1.0-* folders.
     #[arg(long)]
@@ -28,8 +29,8 @@ pub struct SceneArgs {
 }
 
 pub fn run(args: SceneArgs) -> Result<()> {
-    if args.root.extension().is_some_and(|e| e == "tfrecord") {
-        return describe_waymo(&args);
+    if let Some(segments) = waymo_segments(&args.root)? {
+        return describe_waymo(&segments, args.json);
     }
     let ds = NuScenes::open(&args.root, args.version.as_deref())?;
     let summary = describe(&ds)?;
@@ -84,55 +85,96 @@ pub fn run(args: SceneArgs) -> Result<()> {
     Ok(())
 }
 
-/// A Waymo Open Dataset segment file.
-fn describe_waymo(args: &SceneArgs) -> Result<()> {
-    let segment = WaymoSegment::open(&args.root)?;
-    let s = describe_segment(&segment);
-    if args.json {
-        let text = serde_json::to_string_pretty(&s)
+/// The Waymo segments `root` names: itself when it is a `.tfrecord` file, the `.tfrecord` files
+/// in it (sorted) when it is a folder of them; `None` otherwise.
+fn waymo_segments(root: &std::path::Path) -> Result<Option<Vec<PathBuf>>> {
+    let is_segment = |p: &std::path::Path| p.extension().is_some_and(|e| e == "tfrecord");
+    if is_segment(root) {
+        return Ok(Some(vec![root.to_path_buf()]));
+    }
+    if !root.is_dir() {
+        return Ok(None);
+    }
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir(root).map_err(|e| Error::io(root, e))? {
+        let path = entry.map_err(|e| Error::io(root, e))?.path();
+        if path.is_file() && is_segment(&path) {
+            found.push(path);
+        }
+    }
+    found.sort();
+    Ok((!found.is_empty()).then_some(found))
+}
+
+/// Waymo Open Dataset segment files, each described in turn; a segment that cannot be opened
+/// or has frames that fail is reported and the others still described.
+fn describe_waymo(segments: &[PathBuf], json: bool) -> Result<()> {
+    let mut summaries = Vec::new();
+    let mut failures = Vec::new();
+    for path in segments {
+        match WaymoSegment::open(path) {
+            Ok(segment) => summaries.push(describe_segment(&segment)),
+            // One segment that does not open: its one-line error is the whole answer.
+            Err(e) if segments.len() == 1 => return Err(e),
+            Err(e) => failures.push(e.to_string()),
+        }
+    }
+    if json {
+        let value = if segments.len() == 1 && summaries.len() == 1 {
+            serde_json::to_value(&summaries[0])
+        } else {
+            serde_json::to_value(&summaries)
+        };
+        let text = value
+            .and_then(|v| serde_json::to_string_pretty(&v))
             .map_err(|e| Error::Invalid(format!("JSON output: {e}")))?;
         println!("{text}");
     } else {
-        println!("segment     {}", s.path.display());
-        println!("context     {}", s.context);
-        let span = s.time_span_us.map_or(0.0, |[a, b]| (b - a) as f64 / 1e6);
-        println!("frames      {} over {span:.1} s", s.frames);
-        for l in &s.lidars {
-            println!(
-                "  LiDAR {:<11} {} frames with a first return, {} with a second, {} with 3D segmentation; beam inclinations {}",
-                l.name,
-                l.frames_with_return1,
-                l.frames_with_return2,
-                l.frames_with_segmentation,
-                if l.beam_inclinations == 0 {
-                    "uniform".to_string()
-                } else {
-                    format!("{} explicit", l.beam_inclinations)
-                }
-            );
-        }
-        for c in &s.cameras {
-            println!(
-                "  camera {:<11} {}x{}  {} images",
-                c.name, c.resolution[0], c.resolution[1], c.images
-            );
-        }
-        let total: usize = s.boxes.values().sum();
-        println!("  {} laser boxes:", thousands(total as u64));
-        for (kind, n) in &s.boxes {
-            println!("    {kind:<12} {n}");
+        for s in &summaries {
+            print_segment(s);
         }
     }
-    for f in &s.failures {
+    let frames: usize = summaries.iter().map(|s| s.frames).sum();
+    failures.extend(summaries.iter().flat_map(|s| s.failures.iter().cloned()));
+    for f in &failures {
         eprintln!("failed: {f}");
     }
-    if s.failures.is_empty() {
+    if failures.is_empty() {
         Ok(())
     } else {
         Err(Error::Invalid(format!(
-            "{} of {} frames could not be read (see above)",
-            s.failures.len(),
-            s.failures.len() + s.frames
+            "{} failures beside {frames} frames described (see above)",
+            failures.len()
         )))
     }
+}
+
+fn print_segment(s: &SegmentSummary) {
+    println!("segment     {}", s.path.display());
+    println!("context     {}", s.context);
+    let span = s.time_span_us.map_or(0.0, |[a, b]| (b - a) as f64 / 1e6);
+    println!("frames      {} over {span:.1} s", s.frames);
+    for l in &s.lidars {
+        let beams = if l.beam_inclinations == 0 {
+            "uniform".to_string()
+        } else {
+            format!("{} explicit", l.beam_inclinations)
+        };
+        println!(
+            "  LiDAR {:<11} {} frames with a first return, {} with a second, {} with 3D segmentation; beam inclinations {beams}",
+            l.name, l.frames_with_return1, l.frames_with_return2, l.frames_with_segmentation,
+        );
+    }
+    for c in &s.cameras {
+        println!(
+            "  camera {:<11} {}x{}  {} images",
+            c.name, c.resolution[0], c.resolution[1], c.images
+        );
+    }
+    let total: usize = s.boxes.values().sum();
+    println!("  {} laser boxes:", thousands(total as u64));
+    for (kind, n) in &s.boxes {
+        println!("    {kind:<12} {n}");
+    }
+    println!();
 }

@@ -191,6 +191,18 @@ fn damaged_records_are_named_and_the_other_frames_still_read() {
     );
     let s: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(s["frames"], 1, "the intact frame is still described");
+    // A folder of segments: each described, the damaged one's failures reported.
+    std::fs::write(dir.path().join("intact.tfrecord"), &bytes).unwrap();
+    let out = studio(&["scene", dir.path().to_str().unwrap(), "--json"]);
+    assert_eq!(out.status.code(), Some(2));
+    let all: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let frames: Vec<u64> = all
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|s| s["frames"].as_u64().unwrap())
+        .collect();
+    assert_eq!(frames, [1, 1], "damaged.tfrecord then intact.tfrecord");
     // A truncated segment fails at open, naming the record.
     let cut = dir.path().join("cut.tfrecord");
     std::fs::write(&cut, &bytes[..bytes.len() - 100]).unwrap();
