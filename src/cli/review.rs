@@ -98,7 +98,7 @@ pub fn run(args: ReviewArgs) -> Result<()> {
         .iter()
         .map(|s| Status::parse(s))
         .collect::<Result<_>>()?;
-    let mut rows: Vec<QueueRow> = build_queue(&args.root, &reviews, args.quality)?
+    let mut rows: Vec<QueueRow> = build_queue(&args.root, &frames, &reviews, args.quality)?
         .into_iter()
         .filter(|r| args.scenes.is_empty() || args.scenes.contains(&r.scene))
         .filter(|r| wanted.is_empty() || wanted.contains(&r.review.status))

@@ -16,7 +16,7 @@ use crate::edit::journal::{in_effect, journal_path, read_journal};
 use crate::error::{Error, Result};
 use crate::io::load_label;
 use crate::io::npz::write_atomic;
-use crate::release::{GtFrame, find_gt_frames};
+use crate::release::GtFrame;
 
 /// The cache's file name at a root.
 pub const CACHE_FILE: &str = "review-cache.json";
@@ -66,14 +66,19 @@ pub enum Column {
     TrailRate,
 }
 
-/// Every keyframe of `root` with its review (from `reviews`) and measures, in keyframe order,
-/// with the quality measures when `with_quality`; the measure cache is read and brought up to
-/// date.
-pub fn build_queue(root: &Path, reviews: &ReviewFile, with_quality: bool) -> Result<Vec<QueueRow>> {
-    let frames = find_gt_frames(root)?;
-    let cached = measure_all(root, &frames, with_quality)?;
+/// Every keyframe of `root` (its `frames`, as [`find_gt_frames`](crate::release::find_gt_frames)
+/// lists them) with its review (from `reviews`) and measures, in keyframe order, with the
+/// quality measures when `with_quality`; the measure cache is read and brought up to date.
+pub fn build_queue(
+    root: &Path,
+    frames: &[GtFrame],
+    reviews: &ReviewFile,
+    with_quality: bool,
+) -> Result<Vec<QueueRow>> {
+    let cached = measure_all(root, frames, with_quality)?;
     Ok(frames
-        .into_iter()
+        .iter()
+        .cloned()
         .zip(cached)
         .map(|(f, c)| QueueRow {
             review: reviews.get(&f.scene, &f.token),
