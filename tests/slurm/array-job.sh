@@ -13,24 +13,34 @@ for tool in slurmctld slurmd sbatch munged; do
     command -v "$tool" >/dev/null || { echo "skip: $tool not installed (apt-get install slurm-wlm munge)"; exit 3; }
 done
 work=$(mktemp -d /tmp/occ3d-slurm.XXXXXX)
-pids=()
 stop() {
-    for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-    for f in "$work"/slurm/*.pid; do [ -f "$f" ] && kill "$(cat "$f")" 2>/dev/null || true; done
-    wait 2>/dev/null || true
+    local daemons=()
+    for f in "$work"/slurm/*.pid "$work"/munge/munged.pid; do [ -f "$f" ] && daemons+=("$(cat "$f")"); done
+    for p in "${daemons[@]}"; do kill "$p" 2>/dev/null || true; done
+    # The daemons are not children of this shell: poll until they have exited, so that none
+    # still writes its state while the folder is removed.
+    for _ in $(seq 50); do
+        local alive=0
+        for p in "${daemons[@]}"; do kill -0 "$p" 2>/dev/null && alive=1; done
+        [ "$alive" = 0 ] && break
+        sleep 0.2
+    done
 }
 trap stop EXIT
 
 [ "$(id -u)" = 0 ] || { echo "skip: needs root (slurmd runs the jobs as root here)"; exit 3; }
 
-# munge: one key for the node; started here unless one already runs.
-mkdir -p /run/munge /etc/munge "$work/slurm"/{state,spool,log}
-chown munge:munge /run/munge 2>/dev/null || true
-[ -s /etc/munge/munge.key ] || { dd if=/dev/urandom of=/etc/munge/munge.key bs=1024 count=1 status=none; chown munge:munge /etc/munge/munge.key 2>/dev/null || true; chmod 400 /etc/munge/munge.key; }
-if ! pgrep -x munged >/dev/null; then
-    munged --force
-    pids+=("$(pgrep -x munged | head -n 1)")
-fi
+# munge of our own: its key, socket, pid and logs under $work, so that it neither needs nor
+# disturbs a munged of the system, and stopping it stops exactly this one.
+mkdir -p "$work/slurm"/{state,spool,log} "$work/munge"
+chmod 700 "$work/munge"
+dd if=/dev/urandom of="$work/munge/munge.key" bs=1024 count=1 status=none
+chmod 400 "$work/munge/munge.key"
+munged --force --key-file="$work/munge/munge.key" --socket="$work/munge/socket" \
+    --pid-file="$work/munge/munged.pid" --seed-file="$work/munge/seed" \
+    --log-file="$work/munge/munged.log"
+for _ in $(seq 50); do [ -S "$work/munge/socket" ] && break; sleep 0.1; done
+[ -S "$work/munge/socket" ] || { echo "munged did not start:"; cat "$work/munge/munged.log"; exit 1; }
 
 # Slurm: the node is this host (Slurm insists on the hostname); no cgroups in a container, so
 # Linux process tracking and no task plugin; ports of its own so a system Slurm is not touched.
@@ -44,6 +54,7 @@ SlurmdPort=16818
 SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
+AuthInfo=socket=$work/munge/socket
 StateSaveLocation=$work/slurm/state
 SlurmdSpoolDir=$work/slurm/spool
 SlurmctldPidFile=$work/slurm/slurmctld.pid
@@ -92,7 +103,7 @@ done
 if diff -r "$work/single" "$work/sharded"; then
     echo "identical: 3 Slurm array tasks + merge == a single run ($(find "$work/single" -type f | wc -l) files)"
     stop
-    rm -rf "$work"
+    rm -rf "$work" 2>/dev/null || echo "note: could not remove $work"
 else
     echo "the sharded run differs from the single run (kept in $work)"
     exit 1
