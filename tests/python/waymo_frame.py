@@ -5,16 +5,7 @@ import json
 import struct
 import sys
 
-
-def varint(b, i):
-    shift = value = 0
-    while True:
-        byte = b[i]
-        i += 1
-        value |= (byte & 0x7F) << shift
-        if byte < 0x80:
-            return value, i
-        shift += 7
+from wire import varint
 
 
 def fields(b):

@@ -128,32 +128,51 @@ fn add_frame(s: &mut SegmentSummary, frame: &Frame) {
     }
 }
 
-fn lidar(s: &mut SegmentSummary, id: Option<i32>) -> &mut LidarSummary {
-    let name = name_of(&LASER_NAMES, id);
-    let at = match s.lidars.iter().position(|l| l.name == name) {
+/// A sensor's entry of a summary, found by its name or added.
+trait Named: Default {
+    fn name(&self) -> &str;
+    fn named(name: String) -> Self;
+}
+
+impl Named for LidarSummary {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn named(name: String) -> Self {
+        LidarSummary {
+            name,
+            ..LidarSummary::default()
+        }
+    }
+}
+
+impl Named for CameraSummary {
+    fn name(&self) -> &str {
+        &self.name
+    }
+    fn named(name: String) -> Self {
+        CameraSummary {
+            name,
+            ..CameraSummary::default()
+        }
+    }
+}
+
+fn entry<T: Named>(items: &mut Vec<T>, name: String) -> &mut T {
+    let at = match items.iter().position(|i| i.name() == name) {
         Some(at) => at,
         None => {
-            s.lidars.push(LidarSummary {
-                name,
-                ..LidarSummary::default()
-            });
-            s.lidars.len() - 1
+            items.push(T::named(name));
+            items.len() - 1
         }
     };
-    &mut s.lidars[at]
+    &mut items[at]
+}
+
+fn lidar(s: &mut SegmentSummary, id: Option<i32>) -> &mut LidarSummary {
+    entry(&mut s.lidars, name_of(&LASER_NAMES, id))
 }
 
 fn camera(s: &mut SegmentSummary, id: Option<i32>) -> &mut CameraSummary {
-    let name = name_of(&CAMERA_NAMES, id);
-    let at = match s.cameras.iter().position(|c| c.name == name) {
-        Some(at) => at,
-        None => {
-            s.cameras.push(CameraSummary {
-                name,
-                ..CameraSummary::default()
-            });
-            s.cameras.len() - 1
-        }
-    };
-    &mut s.cameras[at]
+    entry(&mut s.cameras, name_of(&CAMERA_NAMES, id))
 }
