@@ -160,6 +160,10 @@ fn three_shards_and_a_merge_write_the_bytes_of_a_single_run_and_a_killed_task_is
     );
     assert!(!crash.status.success());
     assert!(!killed.join("scenes").exists() || files_under(&killed.join("scenes")).is_empty());
+    // A thread that was writing another label when the process died leaves its temporary file.
+    let stale = killed.join("gts").join(&scenes[0]).join("left-by-the-kill");
+    std::fs::create_dir_all(&stale).unwrap();
+    std::fs::write(stale.join(".labels.npz.tmp-99999"), b"partial").unwrap();
     let rerun = generate(&root, &killed, &["--json"], &[]);
     let statuses = scene_statuses(&json_lines(&rerun));
     assert!(

@@ -105,10 +105,34 @@ pub fn run_scene(
         return Ok(outcome(record, true, start));
     }
     SceneRecord::invalidate(s.out, name)?;
+    remove_stale_temporaries(s.out, name)?;
     record.frames = scene_infos(&seq, s.out);
     generate_scene(s, &seq, &mut record, progress);
     record.save(s.out)?;
     Ok(outcome(record, false, start))
+}
+
+/// Removes what atomic writes of a killed earlier run left in the scene's label folders: files
+/// named `.<file>.tmp-<pid>` (see `io::npz::write_atomic`). Nothing else is touched.
+fn remove_stale_temporaries(out: &Path, scene: &str) -> Result<()> {
+    let dir = out.join("gts").join(scene);
+    let Ok(keyframes) = std::fs::read_dir(&dir) else {
+        return Ok(());
+    };
+    for keyframe in keyframes.flatten() {
+        let Ok(files) = std::fs::read_dir(keyframe.path()) else {
+            continue;
+        };
+        for file in files.flatten() {
+            let name = file.file_name();
+            let name = name.to_string_lossy();
+            if name.starts_with('.') && name.contains(".tmp-") {
+                let path = file.path();
+                std::fs::remove_file(&path).map_err(|e| Error::io(&path, e))?;
+            }
+        }
+    }
+    Ok(())
 }
 
 fn scene_failure(scene: &str, e: &Error) -> Failure {
