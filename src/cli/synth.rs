@@ -1,4 +1,5 @@
-//! `occ3d-studio synth`: generate a synthetic driving scene in the nuScenes layout.
+//! `occ3d-studio synth`: generate a synthetic driving scene in the nuScenes layout or as a Waymo
+//! Open Dataset segment.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -6,6 +7,7 @@ use std::time::Instant;
 use occ3d_core::error::{Error, Result};
 use occ3d_core::format::thousands;
 use occ3d_core::synth::realism::Realism;
+use occ3d_core::synth::waymo::generate_waymo;
 use occ3d_core::synth::{SynthConfig, generate_scenes};
 
 /// Generate a synthetic driving sequence with exact ground truth, in the nuScenes v1.0 layout.
@@ -19,6 +21,13 @@ use occ3d_core::synth::{SynthConfig, generate_scenes};
 /// `sweeps/`, `lidarseg/`, `semantic2d/<camera>/<token>.png` (Occ3D ids, 255 = sky),
 /// `truth/<scene>/<token>/labels.npz` (exact occupancy and masks from true lines of sight) and
 /// `synth-report.json`. The same options always give byte-identical files.
+///
+/// With `--format waymo` the car carries the Waymo rig (a 64-beam TOP LiDAR, five cameras) and
+/// the drive is written as a Waymo Open Dataset v1 segment,
+/// `segment-synth-<seed>_with_camera_labels.tfrecord` (range images with per-pixel poses, camera
+/// JPEGs, laser boxes, 3D segmentation labels at 2 Hz), with Occ3D-Waymo truth per frame in
+/// `truth/<segment>/<frame>/` (`labels.npz` on the 0.4 m grid, `labels_fine.npz` on the 0.1 m
+/// grid with `--fine-truth`, and the simulated points as `points.npy`).
 #[derive(clap::Args, Debug)]
 pub struct SynthArgs {
     /// Output folder (the nuScenes dataroot).
@@ -34,10 +43,20 @@ pub struct SynthArgs {
     /// Length of the drive in seconds (keyframes every 0.5 s).
     #[arg(long, default_value_t = 4.0)]
     pub seconds: f64,
-    /// LiDAR rate in Hz; even (keyframes are at 2 Hz). nuScenes: 20.
-    #[arg(long, default_value_t = 20)]
-    pub lidar_hz: u32,
-    /// Camera image size, WIDTHxHEIGHT.
+    /// Layout of the output: a nuScenes v1.0 dataroot or a Waymo Open Dataset segment.
+    #[arg(long, value_enum, default_value_t = Format::Nuscenes)]
+    pub format: Format,
+    /// LiDAR rate in Hz; even (keyframes are at 2 Hz). Default: nuScenes' 20, Waymo's 10.
+    #[arg(long)]
+    pub lidar_hz: Option<u32>,
+    /// Sweeps on either side of a keyframe whose ideal rays define the truth LiDAR mask.
+    #[arg(long, default_value_t = 10)]
+    pub truth_window: usize,
+    /// Waymo: also write the truth on the 0.1 m Occ3D-Waymo grid (1600x1600x64; slow, large).
+    #[arg(long)]
+    pub fine_truth: bool,
+    /// Camera image size, WIDTHxHEIGHT (Waymo: the width of the front images; the heights follow
+    /// the dataset's aspect ratios).
     #[arg(long, default_value = "800x450")]
     pub size: String,
     /// Move the sensor during each LiDAR sweep (motion distortion).
@@ -86,6 +105,15 @@ pub struct SynthArgs {
     pub thin_structures: bool,
 }
 
+/// Output layouts of `synth`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// nuScenes v1.0 tables, sweeps and samples.
+    Nuscenes,
+    /// A Waymo Open Dataset v1 `.tfrecord` segment.
+    Waymo,
+}
+
 fn parse_size(s: &str) -> Result<[u32; 2]> {
     let bad = || Error::Invalid(format!("--size {s}: expected WIDTHxHEIGHT, e.g. 800x450"));
     let (w, h) = s.split_once('x').ok_or_else(bad)?;
@@ -96,7 +124,11 @@ pub fn run(a: SynthArgs) -> Result<()> {
     let config = SynthConfig {
         seed: a.seed,
         seconds: a.seconds,
-        lidar_hz: a.lidar_hz,
+        lidar_hz: a.lidar_hz.unwrap_or(match a.format {
+            Format::Nuscenes => 20,
+            Format::Waymo => 10,
+        }),
+        truth_window: a.truth_window,
         image_size: parse_size(&a.size)?,
         lidar_motion: a.lidar_motion,
         range_noise: a.range_noise,
@@ -112,9 +144,16 @@ pub fn run(a: SynthArgs) -> Result<()> {
             camera_lag_ms: a.camera_lag_ms,
             thin_structures: a.thin_structures,
         },
-        ..SynthConfig::default()
     };
     let start = Instant::now();
+    if a.format == Format::Waymo {
+        return synth_waymo(&a, &config, start);
+    }
+    if a.fine_truth {
+        return Err(Error::Invalid(
+            "--fine-truth is for --format waymo; nuScenes scenes take --fine-truth-voxel".into(),
+        ));
+    }
     for report in generate_scenes(&config, a.scenes, &a.out)? {
         let points: usize = report.keyframes.iter().map(|k| k.lidar_points).sum();
         println!(
@@ -128,6 +167,29 @@ pub fn run(a: SynthArgs) -> Result<()> {
             report.bytes as f64 / 1e6,
         );
     }
+    println!("done in {:.1} s", start.elapsed().as_secs_f64());
+    Ok(())
+}
+
+fn synth_waymo(a: &SynthArgs, config: &SynthConfig, start: Instant) -> Result<()> {
+    if a.scenes != 1 || a.fine_truth_voxel.is_some() {
+        return Err(Error::Invalid(
+            "--format waymo writes one segment on the Occ3D-Waymo grids: no --scenes or \
+             --fine-truth-voxel"
+                .into(),
+        ));
+    }
+    let report = generate_waymo(config, a.fine_truth, &a.out)?;
+    println!(
+        "wrote segment {} to {}: {} frames ({} points, {} boxes, {} with 3D segmentation), {:.1} MB",
+        report.segment,
+        a.out.join(&report.file).display(),
+        report.frames.len(),
+        thousands(report.frames.iter().map(|f| f.points as u64).sum()),
+        report.frames.iter().map(|f| f.boxes).sum::<usize>(),
+        report.frames.iter().filter(|f| f.segmentation).count(),
+        report.bytes as f64 / 1e6,
+    );
     println!("done in {:.1} s", start.elapsed().as_secs_f64());
     Ok(())
 }

@@ -321,3 +321,175 @@ fn range_image_points_match_an_independent_numpy_reconstruction() {
         );
     }
 }
+
+/// A short synthetic segment with the sensor moving during each sweep, so that the per-pixel
+/// poses matter.
+fn synthetic_segment(tag: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = temp_dir(tag);
+    let out = studio(&[
+        "synth",
+        "--format",
+        "waymo",
+        "--seconds",
+        "0.5",
+        "--size",
+        "240x160",
+        "--truth-window",
+        "1",
+        "--lidar-motion",
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let segment = dir
+        .path()
+        .join("segment-synth-0000_with_camera_labels.tfrecord");
+    (dir, segment)
+}
+
+fn simulated_points(truth: &Path, frame: usize) -> Vec<[f32; 3]> {
+    let npy = occ3d_core::io::npy::NpyArray::parse(
+        std::fs::read(truth.join(format!("{frame:03}/points.npy"))).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(npy.shape[1], 3);
+    npy.data()
+        .chunks_exact(12)
+        .map(|c| {
+            std::array::from_fn(|k| f32::from_le_bytes(c[k * 4..k * 4 + 4].try_into().unwrap()))
+        })
+        .collect()
+}
+
+#[test]
+fn a_synthetic_segment_reads_back_in_python_as_the_simulated_points() {
+    use occ3d_core::waymo::range_image::{decode_int_matrix, decode_matrix, range_image_returns};
+    let (dir, path) = synthetic_segment("waymo-synth");
+    let truth = dir.path().join("truth/synth-0000");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/waymo_segment_points.py");
+    let theirs: Vec<Value> = run_python([script.as_os_str(), path.as_os_str(), truth.as_os_str()])
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let segment = WaymoSegment::open(&path).unwrap();
+    assert_eq!((segment.len(), theirs.len()), (6, 6));
+    for (i, t) in theirs.iter().enumerate() {
+        // Python: the range image's returns, reconstructed with the pixel poses, are the
+        // simulated points to f32 precision of ranges and global poses.
+        let simulated = simulated_points(&truth, i);
+        assert!(
+            simulated.len() > 100_000,
+            "frame {i}: {} points",
+            simulated.len()
+        );
+        assert_eq!(
+            t["points"].as_u64(),
+            Some(simulated.len() as u64),
+            "frame {i}"
+        );
+        let err = t["max_error"].as_f64().unwrap();
+        assert!(err < 1e-3, "frame {i}: Python points off by {err} m");
+        // Our reader: the same points.
+        let frame = segment.frame(i).unwrap();
+        let context = frame.context.as_ref().unwrap();
+        let laser = &frame.lasers[0];
+        let ri = laser.ri_return1.as_ref().unwrap();
+        let poses =
+            decode_matrix(ri.range_image_pose_compressed.as_ref().unwrap(), 6, "pose").unwrap();
+        let frame_pose =
+            occ3d_core::waymo::range_image::transform_matrix(frame.pose.as_ref().unwrap(), "pose")
+                .unwrap();
+        let ours = range_image_returns(
+            &context.laser_calibrations[0],
+            ri,
+            Some((&poses, frame_pose)),
+        )
+        .unwrap();
+        assert_eq!(ours.points.len(), simulated.len());
+        let worst = ours
+            .points
+            .iter()
+            .zip(&simulated)
+            .map(|(a, b)| (*a - glam::Vec3::from(*b).as_dvec3()).abs().max_element())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-3, "frame {i}: our points off by {worst} m");
+        // 3D segmentation on the 2 Hz frames (0 and 5), the same histogram both ways.
+        let labelled = ri.segmentation_label_compressed.as_ref();
+        assert_eq!(labelled.is_some(), i % 5 == 0, "frame {i}");
+        assert_eq!(t["segmentation"].is_null(), labelled.is_none());
+        if let Some(bytes) = labelled {
+            let seg = decode_int_matrix(bytes, 2, "segmentation").unwrap();
+            let mut hist = vec![0u64; 23];
+            for (r, c) in &ours.pixels {
+                let px = (*r as usize * seg.dims[1] + *c as usize) * 2;
+                hist[seg.data[px + 1] as usize] += 1;
+            }
+            assert_eq!(json!(hist), t["segmentation"]);
+            // Road, buildings, cars and pedestrians are all there.
+            for kind in [18, 14, 1, 7] {
+                assert!(hist[kind] > 0, "no returns of type {kind}");
+            }
+        }
+    }
+    // The whole first frame decodes in Python as our reader decodes it: context, calibrations,
+    // pose, five JPEGs, boxes.
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/waymo_frame.py");
+    let theirs: Value =
+        serde_json::from_str(&run_python([script.as_os_str(), path.as_os_str()])).unwrap();
+    let frame = segment.frame(0).unwrap();
+    assert_eq!(as_json(&frame), theirs);
+    assert_eq!(frame.images.len(), 5);
+    assert!(frame.laser_labels.len() > 10);
+}
+
+#[test]
+fn the_synthetic_truth_is_an_occ3d_waymo_label_posed_as_its_frame() {
+    let (dir, path) = synthetic_segment("waymo-truth");
+    let segment = WaymoSegment::open(&path).unwrap();
+    let frame = segment.frame(3).unwrap();
+    let label =
+        occ3d_core::io::load_label(dir.path().join("truth/synth-0000/003/labels.npz")).unwrap();
+    assert_eq!(label.flavour, occ3d_core::label::Flavour::Waymo);
+    assert_eq!(label.grid, occ3d_core::grid::GridSpec::OCC3D_WAYMO_COARSE);
+    let pose = frame.pose.unwrap().transform;
+    let stored: Vec<f64> = label
+        .ego2global
+        .unwrap()
+        .iter()
+        .flatten()
+        .copied()
+        .collect();
+    assert!(pose.iter().zip(&stored).all(|(a, b)| (a - b).abs() < 1e-9));
+    let infov = label.infov.as_ref().unwrap();
+    // The five cameras look forward and sideways: ahead of the car is in view, behind is not.
+    let grid = label.grid;
+    let at = |x: f64, y: f64| infov.get(grid.voxel_of(glam::DVec3::new(x, y, 1.0)).unwrap());
+    assert_eq!((at(30.0, 0.0), at(0.5, 30.0), at(-30.0, 0.0)), (1, 1, 0));
+    // Camera-observed voxels are LiDAR-observed, and but for the voxels a pixel ray clips at
+    // the edge of an image, in view.
+    let (mut observed, mut outside) = (0, 0);
+    for ((&c, &l), &v) in label
+        .mask_camera
+        .as_slice()
+        .iter()
+        .zip(label.mask_lidar.as_slice())
+        .zip(infov.as_slice())
+    {
+        assert!(c <= l);
+        observed += c as usize;
+        outside += usize::from(c > v);
+    }
+    assert!(
+        outside * 50 < observed,
+        "{outside} of {observed} camera-observed voxels out of view"
+    );
+    let hist = label.class_histogram();
+    for class in ["vehicle", "building", "road", "walkable", "pedestrian"] {
+        let id = label.taxonomy().id_of(class).unwrap();
+        assert!(hist[id as usize] > 0, "no {class} voxels");
+    }
+}

@@ -1,6 +1,7 @@
-//! A spinning 32-beam LiDAR modelled on the nuScenes HDL-32E: beams from +10.67 to -30.67 degrees
-//! (1.33 degree spacing), 1084 columns per turn, returns up to 100 m with range noise and
-//! dropout; the sensor pose may move during the sweep.
+//! Spinning LiDARs scanning the synthetic world: a firing pattern ([`ScanPattern`]; the nuScenes
+//! HDL-32E, [`Hdl32`]: beams from +10.67 to -30.67 degrees at 1.33 degree spacing, 1084 columns
+//! per turn, returns up to 100 m) scanned with range noise and dropout from a sensor pose that
+//! may move during the sweep.
 
 use glam::DVec3;
 
@@ -28,6 +29,43 @@ pub fn direction(b: usize, c: usize) -> DVec3 {
     DVec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin())
 }
 
+/// Where a spinning LiDAR fires: `columns` firings per turn of `beams` rays each.
+pub trait ScanPattern: Sync {
+    /// Firings per revolution.
+    fn columns(&self) -> usize;
+    /// Rays per firing.
+    fn beams(&self) -> usize;
+    /// Sensor-frame unit direction of beam `b` at column `c`.
+    fn direction(&self, b: usize, c: usize) -> DVec3;
+    /// Maximum range, m.
+    fn max_range(&self) -> f64;
+
+    /// Every direction of one turn, column by column.
+    fn directions(&self) -> Vec<DVec3> {
+        (0..self.columns())
+            .flat_map(|c| (0..self.beams()).map(move |b| self.direction(b, c)))
+            .collect()
+    }
+}
+
+/// The nuScenes LIDAR_TOP, an HDL-32E.
+pub struct Hdl32;
+
+impl ScanPattern for Hdl32 {
+    fn columns(&self) -> usize {
+        COLUMNS
+    }
+    fn beams(&self) -> usize {
+        BEAMS
+    }
+    fn direction(&self, b: usize, c: usize) -> DVec3 {
+        direction(b, c)
+    }
+    fn max_range(&self) -> f64 {
+        MAX_RANGE
+    }
+}
+
 /// Noise model of a scan.
 #[derive(Clone, Copy, Debug)]
 pub struct Noise {
@@ -51,30 +89,34 @@ pub struct DarkNoise {
 /// One return: the point in the sensor frame, its lidarseg class and the object it hit.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Return {
-    /// The point (sensor frame), intensity and ring.
+    /// The point (sensor frame), intensity and ring (the beam).
     pub point: LidarPoint,
+    /// The column it was fired at.
+    pub column: u32,
     /// Lidarseg class of the surface hit.
     pub class: u8,
     /// Index of the object hit.
     pub object: u32,
 }
 
-/// Scans `world` (posed for this sweep) from `sensor_at(fraction)`, the sensor -> street pose
-/// at each fraction `[0, 1)` of the revolution; with `noise` None the scan is ideal (no noise,
-/// no dropout). Rays that hit nothing give no return.
+/// Scans `world` (posed for this sweep) with `pattern` from `sensor_at(fraction)`, the sensor ->
+/// street pose at each fraction `[0, 1)` of the revolution; with `noise` None the scan is ideal
+/// (no noise, no dropout). Rays that hit nothing give no return.
 pub fn scan(
     world: &Bvh,
+    pattern: &dyn ScanPattern,
     sensor_at: &dyn Fn(f64) -> Pose,
     noise: Option<(Noise, &mut Rng)>,
 ) -> Vec<Return> {
     let mut noise = noise;
-    let mut out = Vec::with_capacity(BEAMS * COLUMNS);
-    for c in 0..COLUMNS {
-        let pose = sensor_at(c as f64 / COLUMNS as f64);
-        for b in 0..BEAMS {
-            let d_sensor = direction(b, c);
+    let (columns, beams) = (pattern.columns(), pattern.beams());
+    let mut out = Vec::with_capacity(beams * columns);
+    for c in 0..columns {
+        let pose = sensor_at(c as f64 / columns as f64);
+        for b in 0..beams {
+            let d_sensor = pattern.direction(b, c);
             let d = pose.transform_vector(d_sensor);
-            let Some(h) = world.cast(pose.translation, d, MAX_RANGE) else {
+            let Some(h) = world.cast(pose.translation, d, pattern.max_range()) else {
                 continue;
             };
             let mut range = h.hit.t;
@@ -100,6 +142,7 @@ pub fn scan(
                     intensity: intensity as f32,
                     ring: b as f32,
                 },
+                column: c as u32,
                 class: part.class,
                 object: part.object,
             });

@@ -5,12 +5,15 @@
 
 pub mod bvh;
 pub mod camera;
+mod exact_label;
 pub mod lidar;
 pub mod realism;
 pub mod rig;
 pub mod solid;
 mod tables_out;
 pub mod truth;
+pub mod waymo;
+pub mod waymo_rig;
 pub mod world;
 mod writer;
 
@@ -24,12 +27,8 @@ use crate::geometry::{PinholeCamera, Pose};
 use crate::grid::GridSpec;
 use crate::label::{Flavour, OccLabel};
 use crate::rng::Rng;
-use crate::taxonomy::{OCC3D_NUSCENES, lidarseg_index_to_occ3d};
-use crate::visibility::{
-    CameraVisibilityOptions, LidarRays, LidarVisibilityOptions, camera_mask, camera_observed,
-    lidar_visibility,
-};
-use bvh::{Bvh, Part};
+use bvh::Bvh;
+use exact_label::{TruthRig, exact_label};
 use realism::Realism;
 use world::World;
 
@@ -210,14 +209,18 @@ pub fn generate_scenes(config: &SynthConfig, count: u64, out: &Path) -> Result<V
     Ok(reports)
 }
 
-fn simulate(config: &SynthConfig) -> Result<Simulation> {
+/// The street of `config`, with its realism applied.
+fn world_of(config: &SynthConfig) -> World {
     let mut world = World::generate(config.seed, config.seconds, config.arm_swing_deg);
     config
         .realism
         .apply(&mut world, config.seed, config.seconds);
-    let hz = config.lidar_hz as f64;
-    let n_sweeps = (config.seconds * hz).round() as usize + 1;
-    let noise = lidar::Noise {
+    world
+}
+
+/// The LiDAR noise of `config`.
+fn noise_of(config: &SynthConfig) -> lidar::Noise {
+    lidar::Noise {
         range_sigma: config.range_noise,
         dropout: config.dropout,
         dark: config
@@ -227,9 +230,21 @@ fn simulate(config: &SynthConfig) -> Result<Simulation> {
                 range_sigma: config.realism.dark_range_noise,
                 dropout: config.realism.dark_dropout,
             }),
-    };
-    let lidar_ext = rig::lidar_to_ego();
-    let sweeps: Vec<SimSweep> = (0..n_sweeps)
+    }
+}
+
+/// Every sweep of the drive (`config.lidar_hz` of them a second, from time 0), scanned with
+/// `pattern` from a LiDAR mounted at `sensor_to_ego`.
+fn sweeps_of(
+    config: &SynthConfig,
+    world: &World,
+    pattern: &dyn lidar::ScanPattern,
+    sensor_to_ego: Pose,
+) -> Vec<SimSweep> {
+    let hz = config.lidar_hz as f64;
+    let n_sweeps = (config.seconds * hz).round() as usize + 1;
+    let noise = noise_of(config);
+    (0..n_sweeps)
         .into_par_iter()
         .map(|i| {
             let time = i as f64 / hz;
@@ -240,15 +255,21 @@ fn simulate(config: &SynthConfig) -> Result<Simulation> {
                 } else {
                     time
                 };
-                world.ego.pose(t).compose(&lidar_ext)
+                world.ego.pose(t).compose(&sensor_to_ego)
             };
             let mut rng = Rng::new(mix(config.seed, 1, i as u64));
             SimSweep {
                 time,
-                returns: lidar::scan(&bvh, &sensor_at, Some((noise, &mut rng))),
+                returns: lidar::scan(&bvh, pattern, &sensor_at, Some((noise, &mut rng))),
             }
         })
-        .collect();
+        .collect()
+}
+
+fn simulate(config: &SynthConfig) -> Result<Simulation> {
+    let world = world_of(config);
+    let sweeps = sweeps_of(config, &world, &lidar::Hdl32, rig::lidar_to_ego());
+    let n_sweeps = sweeps.len();
     let cameras = rig::cameras(config.image_size[0], config.image_size[1]);
     let per_key = (config.lidar_hz / 2) as usize;
     let keyframes = (0..n_sweeps)
@@ -363,9 +384,8 @@ fn keyframe(
     })
 }
 
-/// Exact semantics, and masks from the true lines of sight: the ideal (noise-free) rays of the
-/// sweeps within `truth_window` of the keyframe, cast from their sensor origins into the
-/// keyframe's geometry, and the cameras' pixel rays.
+/// The exact label of keyframe `i` (sweep index) on `grid`, from the ideal rays of the sweeps
+/// within `truth_window` of it.
 fn truth_label(
     config: &SynthConfig,
     world: &World,
@@ -374,68 +394,21 @@ fn truth_label(
     i: usize,
     grid: GridSpec,
 ) -> Result<OccLabel> {
-    let time = sweeps[i].time;
-    let street_to_ego = world.ego.pose(time).inverse();
-    let parts = world.parts_at(time);
-    let ego_object = world.objects.len() as u32;
-    let in_ego: Vec<Part> = parts
-        .iter()
-        .map(|p| Part {
-            shape: p.shape.transformed(&street_to_ego),
-            ..*p
-        })
-        .collect();
-    let semantics = truth::voxelize(&grid, &in_ego, ego_object);
-    let bvh = Bvh::new(parts);
-    let (mut points, mut origins, mut labels) = (Vec::new(), Vec::new(), Vec::new());
     let lo = i.saturating_sub(config.truth_window);
     let hi = (i + config.truth_window).min(sweeps.len() - 1);
-    for s in &sweeps[lo..=hi] {
-        let sensor = world.ego.pose(s.time).compose(&rig::lidar_to_ego());
-        let origin = street_to_ego.transform_point(sensor.translation).as_vec3();
-        for c in 0..lidar::COLUMNS {
-            for b in 0..lidar::BEAMS {
-                let d = sensor.transform_vector(lidar::direction(b, c));
-                let (end, label) = match bvh.cast(sensor.translation, d, lidar::MAX_RANGE) {
-                    Some(h) if bvh.parts()[h.part].object == ego_object => continue,
-                    Some(h) => (
-                        sensor.translation + d * h.hit.t,
-                        lidarseg_index_to_occ3d(bvh.parts()[h.part].class).unwrap_or(0),
-                    ),
-                    None => (sensor.translation + d * lidar::MAX_RANGE, 0),
-                };
-                // Nudge hits just inside the surface so they fall in the voxel of the solid.
-                let end = street_to_ego.transform_point(end + d * 1e-4);
-                points.push(end.as_vec3());
-                origins.push(origin);
-                labels.push(label);
-            }
-        }
-    }
-    let rays = LidarRays {
-        points: &points,
-        origins: &origins,
-        labels: &labels,
-    };
-    let options = LidarVisibilityOptions {
-        rays_of_points_outside_grid: true,
-    };
-    let mask_lidar = lidar_visibility(&grid, &OCC3D_NUSCENES, rays, options)?.mask();
-    let free = OCC3D_NUSCENES.free_id();
-    let occupancy = semantics.map(|s| u8::from(s != free));
-    let observed = camera_observed(
-        &grid,
-        &occupancy,
+    let directions = lidar::ScanPattern::directions(&lidar::Hdl32);
+    let rig = TruthRig {
+        flavour: Flavour::Nuscenes,
+        class_of: &truth::nuscenes_class,
         cameras,
-        CameraVisibilityOptions::default(),
-    )?;
-    let mask_camera = camera_mask(&observed, &mask_lidar)?;
-    Ok(OccLabel {
-        mask_lidar,
-        mask_camera,
-        semantics,
-        ..OccLabel::empty(grid, Flavour::Nuscenes)
-    })
+        sensors: sweeps[lo..=hi]
+            .iter()
+            .map(|s| world.ego.pose(s.time).compose(&rig::lidar_to_ego()))
+            .collect(),
+        directions: &directions,
+        max_range: lidar::MAX_RANGE,
+    };
+    exact_label(world, sweeps[i].time, grid, &rig)
 }
 
 /// A seed for stream `kind`, item `i` of the scene seeded `seed`.

@@ -167,7 +167,7 @@ fn unboxed_movers(world: &mut World, r: &mut Rng, n: usize, seconds: f64) {
 mod tests {
     use super::*;
     use crate::synth::bvh::{Bvh, Part};
-    use crate::synth::lidar::{DarkNoise, Noise, scan};
+    use crate::synth::lidar::{DarkNoise, Hdl32, Noise, scan};
     use crate::synth::solid::Shape;
 
     fn street() -> World {
@@ -244,10 +244,20 @@ mod tests {
                 dropout,
             }),
         };
-        let lost = scan(&world, &at, Some((noise(1.0, 0.0), &mut Rng::new(1))));
+        let lost = scan(
+            &world,
+            &Hdl32,
+            &at,
+            Some((noise(1.0, 0.0), &mut Rng::new(1))),
+        );
         assert!(!lost.is_empty() && lost.iter().all(|r| r.object == 1));
-        let noisy = scan(&world, &at, Some((noise(0.0, 0.5), &mut Rng::new(1))));
-        let ideal = scan(&world, &at, None);
+        let noisy = scan(
+            &world,
+            &Hdl32,
+            &at,
+            Some((noise(0.0, 0.5), &mut Rng::new(1))),
+        );
+        let ideal = scan(&world, &Hdl32, &at, None);
         assert_eq!(noisy.len(), ideal.len());
         let moved = |object: u32| {
             noisy

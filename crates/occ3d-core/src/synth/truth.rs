@@ -10,7 +10,7 @@
 use super::bvh::Part;
 use super::solid::Shape;
 use crate::grid::{Dense3, GridSpec};
-use crate::taxonomy::{OCC3D_NUSCENES, lidarseg_index_to_occ3d};
+use crate::taxonomy::{OCC3D_NUSCENES, Taxonomy, lidarseg_index_to_occ3d};
 
 /// Samples per voxel edge.
 pub const SAMPLES: usize = 12;
@@ -18,13 +18,29 @@ pub const SAMPLES: usize = 12;
 /// Samples per voxel.
 const VOXEL_SAMPLES: u16 = (SAMPLES * SAMPLES * SAMPLES) as u16;
 
-/// Occ3D semantics of `parts` (given in the grid's frame) on `grid`; parts of object
-/// `skip_object` (the ego) are ignored.
-pub fn voxelize(grid: &GridSpec, parts: &[Part], skip_object: u32) -> Dense3<u8> {
-    let scored = OCC3D_NUSCENES.num_scored();
+/// The Occ3D-nuScenes class of a part (its lidarseg class mapped as the devkit maps it).
+pub fn nuscenes_class(part: &Part) -> u8 {
+    lidarseg_index_to_occ3d(part.class).unwrap_or(0)
+}
+
+/// Occ3D-nuScenes semantics of `parts` on `grid` (see [`voxelize`]).
+pub fn voxelize_nuscenes(grid: &GridSpec, parts: &[Part], skip_object: u32) -> Dense3<u8> {
+    voxelize(grid, parts, skip_object, &OCC3D_NUSCENES, &nuscenes_class)
+}
+
+/// Semantics of `taxonomy` for `parts` (given in the grid's frame) on `grid`, each part of the
+/// class `class_of` gives it; parts of object `skip_object` (the ego) are ignored.
+pub fn voxelize(
+    grid: &GridSpec,
+    parts: &[Part],
+    skip_object: u32,
+    taxonomy: &Taxonomy,
+    class_of: &dyn Fn(&Part) -> u8,
+) -> Dense3<u8> {
+    let scored = taxonomy.num_scored();
     let mut counts = vec![0u16; grid.len() * scored];
     for part in parts.iter().filter(|p| p.object != skip_object) {
-        let id = lidarseg_index_to_occ3d(part.class).unwrap_or(0) as usize;
+        let id = class_of(part) as usize;
         let (lo, hi) = part.shape.aabb();
         let range: Option<[(usize, usize); 3]> = (0..3)
             .map(|k| {
@@ -53,7 +69,7 @@ pub fn voxelize(grid: &GridSpec, parts: &[Part], skip_object: u32) -> Dense3<u8>
             }
         }
     }
-    let free = OCC3D_NUSCENES.free_id();
+    let free = taxonomy.free_id();
     let data = counts
         .chunks_exact(scored)
         .map(|c| {
@@ -122,7 +138,7 @@ mod tests {
             dark: false,
         };
         let ego = Part { object: 9, ..car };
-        let s = voxelize(&grid, &[car, ego], 9);
+        let s = voxelize_nuscenes(&grid, &[car, ego], 9);
         let occupied: Vec<[usize; 3]> = (0..grid.len())
             .filter(|&f| s.as_slice()[f] != 17)
             .map(|f| grid.unflat(f))
@@ -149,7 +165,7 @@ mod tests {
             object: 0,
             dark: false,
         };
-        let s = voxelize(&grid, &[wall], 9);
+        let s = voxelize_nuscenes(&grid, &[wall], 9);
         let occupied_x: Vec<usize> = (0..3).filter(|&i| s.get([i, 1, 1]) != 17).collect();
         assert_eq!(occupied_x, vec![1, 2]);
     }

@@ -432,7 +432,8 @@ pub(super) fn write(
     })
 }
 
-fn jpeg(w: u32, h: u32, rgb: &[u8]) -> Result<Vec<u8>> {
+/// `rgb` as a quality-85 JPEG.
+pub(super) fn jpeg(w: u32, h: u32, rgb: &[u8]) -> Result<Vec<u8>> {
     let mut out = Vec::new();
     image::codecs::jpeg::JpegEncoder::new_with_quality(&mut out, 85)
         .encode(rgb, w, h, image::ExtendedColorType::Rgb8)

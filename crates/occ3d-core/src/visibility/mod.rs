@@ -6,12 +6,14 @@
 //! does not depend on the thread count.
 
 mod camera;
+mod field_of_view;
 mod lidar;
 pub mod recompute;
 
 pub use camera::{
     CameraVisibilityOptions, DEPTH_MAX, camera_mask, camera_observed, for_each_pixel_ray,
 };
+pub use field_of_view::field_of_view;
 pub use lidar::{LidarRays, LidarVisibility, LidarVisibilityOptions, VoxelState, lidar_visibility};
 
 use rayon::prelude::*;

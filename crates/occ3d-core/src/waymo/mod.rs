@@ -2,8 +2,11 @@
 //! reads the record framing and its masked CRC32C checks, [`proto`] declares the part of the
 //! `Frame` schema the project reads (from the published field numbers), and [`segment`] indexes a
 //! segment's records and decodes a frame at a time, on request; [`describe`] summarises a
-//! segment for the `scene` subcommand; [`range_image`] turns range images into points.
+//! segment for the `scene` subcommand; [`range_image`] turns range images into points; [`camera`]
+//! converts camera calibrations and [`classes`] maps Waymo's class sets onto Occ3D-Waymo.
 
+pub mod camera;
+pub mod classes;
 pub mod describe;
 pub mod proto;
 pub mod range_image;

@@ -36,41 +36,76 @@ pub struct MatrixFloat {
     pub shape: Option<MatrixShape>,
 }
 
-/// A decoded `[H, W, C]` float matrix.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Matrix {
-    pub dims: [usize; 3],
-    pub data: Vec<f32>,
+/// `MatrixInt32`.
+#[derive(Clone, PartialEq, prost::Message)]
+pub struct MatrixInt32 {
+    #[prost(int32, repeated, packed = "true", tag = "1")]
+    pub data: Vec<i32>,
+    #[prost(message, optional, tag = "2")]
+    pub shape: Option<MatrixShape>,
 }
 
-/// Inflates and parses a compressed `MatrixFloat` of `channels` channels; `what` names the field
-/// in errors.
-pub fn decode_matrix(compressed: &[u8], channels: usize, what: &str) -> Result<Matrix> {
-    let bad = |m: String| Error::Invalid(format!("{what}: {m}"));
+/// A decoded `[H, W, C]` matrix.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Matrix<T = f32> {
+    pub dims: [usize; 3],
+    pub data: Vec<T>,
+}
+
+/// Inflates `compressed` with the size cap; `what` names the field in errors.
+fn inflate(compressed: &[u8], what: &str) -> Result<Vec<u8>> {
     let mut raw = Vec::new();
     flate2::read::ZlibDecoder::new(compressed)
         .take(MAX_PAYLOAD + 1)
         .read_to_end(&mut raw)
-        .map_err(|e| bad(format!("not zlib data ({e})")))?;
+        .map_err(|e| Error::Invalid(format!("{what}: not zlib data ({e})")))?;
     if raw.len() as u64 > MAX_PAYLOAD {
-        return Err(bad(format!("inflates beyond {MAX_PAYLOAD} bytes")));
+        return Err(Error::Invalid(format!(
+            "{what}: inflates beyond {MAX_PAYLOAD} bytes"
+        )));
     }
-    let m =
-        MatrixFloat::decode(raw.as_slice()).map_err(|e| bad(format!("not a MatrixFloat ({e})")))?;
-    let dims = m.shape.map(|s| s.dims).unwrap_or_default();
+    Ok(raw)
+}
+
+/// `data` shaped by `shape`, which must be `[H, W, channels]` and hold exactly its values.
+fn shaped<T>(
+    shape: Option<MatrixShape>,
+    data: Vec<T>,
+    channels: usize,
+    what: &str,
+) -> Result<Matrix<T>> {
+    let bad = |m: String| Error::Invalid(format!("{what}: {m}"));
+    let dims = shape.map(|s| s.dims).unwrap_or_default();
     let [h, w, c] = match dims.as_slice() {
         &[h, w, c] if h >= 0 && w >= 0 && c as usize == channels => {
             [h as usize, w as usize, channels]
         }
         _ => return Err(bad(format!("shape {dims:?}, expected [H, W, {channels}]"))),
     };
-    if h.checked_mul(w).and_then(|n| n.checked_mul(c)) != Some(m.data.len()) {
-        return Err(bad(format!("shape {dims:?} but {} values", m.data.len())));
+    if h.checked_mul(w).and_then(|n| n.checked_mul(c)) != Some(data.len()) {
+        return Err(bad(format!("shape {dims:?} but {} values", data.len())));
     }
     Ok(Matrix {
         dims: [h, w, c],
-        data: m.data,
+        data,
     })
+}
+
+/// Inflates and parses a compressed `MatrixFloat` of `channels` channels; `what` names the field
+/// in errors.
+pub fn decode_matrix(compressed: &[u8], channels: usize, what: &str) -> Result<Matrix> {
+    let raw = inflate(compressed, what)?;
+    let m = MatrixFloat::decode(raw.as_slice())
+        .map_err(|e| Error::Invalid(format!("{what}: not a MatrixFloat ({e})")))?;
+    shaped(m.shape, m.data, channels, what)
+}
+
+/// Inflates and parses a compressed `MatrixInt32` of `channels` channels.
+pub fn decode_int_matrix(compressed: &[u8], channels: usize, what: &str) -> Result<Matrix<i32>> {
+    let raw = inflate(compressed, what)?;
+    let m = MatrixInt32::decode(raw.as_slice())
+        .map_err(|e| Error::Invalid(format!("{what}: not a MatrixInt32 ({e})")))?;
+    shaped(m.shape, m.data, channels, what)
 }
 
 /// A 4x4 row-major `Transform` as a matrix.
@@ -108,6 +143,24 @@ pub fn row_inclinations(calibration: &LaserCalibration, height: usize) -> Result
     };
     rows.reverse();
     Ok(rows)
+}
+
+/// The LiDAR-frame azimuth of column `c` of a `width`-column range image from a LiDAR whose
+/// extrinsic has yaw `yaw`: column 0 looks backwards, columns turn clockwise.
+pub fn column_azimuth(c: usize, width: usize, yaw: f64) -> f64 {
+    ((width - c) as f64 - 0.5) / width as f64 * 2.0 * std::f64::consts::PI
+        - std::f64::consts::PI
+        - yaw
+}
+
+/// The unit direction, in the LiDAR frame, of a ray at azimuth `az` and inclination `inc`.
+pub fn ray_direction(az: f64, inc: f64) -> DVec3 {
+    DVec3::new(az.cos() * inc.cos(), az.sin() * inc.cos(), inc.sin())
+}
+
+/// The yaw of a LiDAR extrinsic (`atan2(m[1][0], m[0][0])` of the row-major matrix).
+pub fn extrinsic_yaw(extrinsic: &DMat4) -> f64 {
+    extrinsic.x_axis.y.atan2(extrinsic.x_axis.x)
 }
 
 /// The returns of one range image.
@@ -162,8 +215,7 @@ pub fn range_image_returns(
         )));
     }
     let inclinations = row_inclinations(calibration, h)?;
-    // atan2(m[1][0], m[0][0]) of the row-major matrix; glam stores columns.
-    let yaw = extrinsic.x_axis.y.atan2(extrinsic.x_axis.x);
+    let yaw = extrinsic_yaw(&extrinsic);
     let mut out = Returns::default();
     for (r, inc) in inclinations.iter().enumerate() {
         for c in 0..w {
@@ -173,10 +225,7 @@ pub fn range_image_returns(
             if range.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
                 continue;
             }
-            let az = ((w - c) as f64 - 0.5) / w as f64 * 2.0 * std::f64::consts::PI
-                - std::f64::consts::PI
-                - yaw;
-            let sensor = DVec3::new(az.cos() * inc.cos(), az.sin() * inc.cos(), inc.sin()) * range;
+            let sensor = ray_direction(column_azimuth(c, w, yaw), *inc) * range;
             let mut p = extrinsic.transform_point3(sensor);
             if let Some((poses, frame_pose)) = motion {
                 let pose = pixel_pose(&poses.data[(r * w + c) * 6..(r * w + c) * 6 + 6]);
@@ -192,18 +241,33 @@ pub fn range_image_returns(
     Ok(out)
 }
 
+fn shape_of(dims: [usize; 3]) -> Option<MatrixShape> {
+    Some(MatrixShape {
+        dims: dims.iter().map(|&d| d as i32).collect(),
+    })
+}
+
+fn deflate(message: &impl Message) -> Vec<u8> {
+    use std::io::Write;
+    let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
+    z.write_all(&message.encode_to_vec()).expect("in memory");
+    z.finish().expect("in memory")
+}
+
 /// A compressed `MatrixFloat` of `dims` (the inverse of [`decode_matrix`]), for writers and tests.
 pub fn encode_matrix(dims: [usize; 3], data: &[f32]) -> Vec<u8> {
-    use std::io::Write;
-    let m = MatrixFloat {
+    deflate(&MatrixFloat {
         data: data.to_vec(),
-        shape: Some(MatrixShape {
-            dims: dims.iter().map(|&d| d as i32).collect(),
-        }),
-    };
-    let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
-    z.write_all(&m.encode_to_vec()).expect("in memory");
-    z.finish().expect("in memory")
+        shape: shape_of(dims),
+    })
+}
+
+/// A compressed `MatrixInt32` of `dims` (the inverse of [`decode_int_matrix`]).
+pub fn encode_int_matrix(dims: [usize; 3], data: &[i32]) -> Vec<u8> {
+    deflate(&MatrixInt32 {
+        data: data.to_vec(),
+        shape: shape_of(dims),
+    })
 }
 
 #[cfg(test)]

@@ -1,0 +1,73 @@
+//! Occ3D-Waymo's `infov` mask: a voxel is in the field of view when its centre lies in front of
+//! some camera and projects inside that camera's image, occlusion aside (that is the camera
+//! mask's job).
+
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::geometry::PinholeCamera;
+use crate::grid::{Dense3, GridSpec};
+
+/// 1 for each voxel of `grid` whose centre some camera of `cameras` (ego frame) sees.
+pub fn field_of_view(grid: &GridSpec, cameras: &[PinholeCamera]) -> Result<Dense3<u8>> {
+    for cam in cameras {
+        cam.validate().map_err(Error::Invalid)?;
+    }
+    let [nx, ny, nz] = grid.dims;
+    let mut data = vec![0u8; grid.len()];
+    data.par_chunks_mut(ny * nz)
+        .enumerate()
+        .for_each(|(i, slab)| {
+            for j in 0..ny {
+                for k in 0..nz {
+                    let c = grid.voxel_center([i, j, k]);
+                    let seen = cameras.iter().any(|cam| {
+                        let p = cam.project(c);
+                        p.z > 0.0
+                            && (0.0..cam.width as f64).contains(&p.x)
+                            && (0.0..cam.height as f64).contains(&p.y)
+                    });
+                    slab[j * nz + k] = u8::from(seen);
+                }
+            }
+        });
+    debug_assert_eq!(data.len(), nx * ny * nz);
+    Ok(Dense3::from_vec(grid.dims, data).expect("grid-sized"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::Pose;
+    use glam::{DMat3, DQuat, DVec3};
+
+    #[test]
+    fn a_forward_camera_sees_the_wedge_ahead_and_nothing_behind() {
+        let grid = GridSpec {
+            min: [-10.0, -10.0, -1.0],
+            voxel_size: [1.0; 3],
+            dims: [20, 20, 2],
+        };
+        // Looking along +x from the origin, 90 degree horizontal field of view.
+        let rot = DMat3::from_cols(DVec3::NEG_Y, DVec3::NEG_Z, DVec3::X);
+        let cam = PinholeCamera {
+            name: "FRONT".into(),
+            width: 200,
+            height: 200,
+            intrinsics: [[100.0, 0.0, 100.0], [0.0, 100.0, 100.0], [0.0, 0.0, 1.0]],
+            cam_to_ego: Pose {
+                rotation: DQuat::from_mat3(&rot),
+                translation: DVec3::ZERO,
+            },
+        };
+        let fov = field_of_view(&grid, &[cam]).unwrap();
+        for f in 0..grid.len() {
+            let c = grid.voxel_center(grid.unflat(f));
+            // In view: ahead, with -y / x and -z / x in [-1, 1) (the image edges at 45 degrees;
+            // the left and top edges are inside the image, the right and bottom ones outside).
+            let inside = |t: f64| (-1.0..1.0).contains(&(-t / c.x));
+            let want = c.x > 0.0 && inside(c.y) && inside(c.z);
+            assert_eq!(fov.as_slice()[f] == 1, want, "{c:?}");
+        }
+    }
+}
