@@ -8,11 +8,12 @@ use std::path::{Path, PathBuf};
 use super::check_report::{CheckReport, KeyframeRow, TemporalPair, print_report};
 use occ3d_core::error::{Error, Result};
 use occ3d_core::io::load_label;
-use occ3d_core::pipeline::output::{label_path, open_source};
+use occ3d_core::pipeline::output::{GenerationRecord, label_path, open_source};
 use occ3d_core::quality::keyframe::KeyframeMeasures;
 use occ3d_core::quality::label_free::SceneEvidence;
 use occ3d_core::quality::temporal::temporal_agreement;
 use occ3d_core::quality::truth::TruthQuality;
+use occ3d_core::scene::source::SceneSource;
 use occ3d_core::taxonomy::OCC3D_NUSCENES;
 
 /// Check generated labels: 3D-2D consistency (paper Section 4.1), label-free measures and truth
@@ -59,10 +60,29 @@ pub struct CheckArgs {
 }
 
 pub fn run(args: CheckArgs) -> Result<()> {
-    let mut report = CheckReport::new(OCC3D_NUSCENES.num_classes());
+    let mut sources = Vec::new();
     for root in &args.roots {
+        sources.push(open_source(root, args.scene_root.as_deref())?);
+    }
+    let taxonomy = sources
+        .first()
+        .map_or(&OCC3D_NUSCENES, |(ds, _)| ds.flavour().taxonomy());
+    if let Some((i, _)) = sources
+        .iter()
+        .enumerate()
+        .find(|(_, (ds, _))| ds.flavour().taxonomy() != taxonomy)
+    {
+        return Err(Error::Invalid(format!(
+            "{}: its labels are not {} labels as those of {} are; check them apart",
+            args.roots[i].display(),
+            taxonomy.name,
+            args.roots[0].display()
+        )));
+    }
+    let mut report = CheckReport::new(taxonomy.num_classes());
+    for (root, (ds, record)) in args.roots.iter().zip(&sources) {
         let before = report.rows.len();
-        check_root(root, args.scene_root.as_deref(), &mut report)?;
+        check_root(root, ds.as_ref(), record, &mut report)?;
         if report.rows.len() == before {
             return Err(Error::bad_file(
                 root,
@@ -71,7 +91,7 @@ pub fn run(args: CheckArgs) -> Result<()> {
         }
     }
     report.finish();
-    print_report(&report, &OCC3D_NUSCENES);
+    print_report(&report, taxonomy);
     if let Some(path) = &args.json {
         let json = serde_json::to_string_pretty(&report).expect("serialisable");
         occ3d_core::io::npz::write_atomic(path, json.as_bytes())?;
@@ -79,12 +99,17 @@ pub fn run(args: CheckArgs) -> Result<()> {
     Ok(())
 }
 
-fn check_root(root: &Path, scene_root: Option<&Path>, report: &mut CheckReport) -> Result<()> {
-    let (ds, record) = open_source(root, scene_root)?;
-    let taxonomy = &OCC3D_NUSCENES;
+fn check_root(
+    root: &Path,
+    ds: &dyn SceneSource,
+    record: &GenerationRecord,
+    report: &mut CheckReport,
+) -> Result<()> {
+    let taxonomy = ds.flavour().taxonomy();
     let n = taxonomy.num_classes();
     let truth_root = ds.root().join("truth");
     for name in ds.scene_names() {
+        let name = name.as_str();
         let seq = ds.sequence(name)?;
         let evidence = SceneEvidence::new(&seq, &record.config)?;
         let mut previous = None;

@@ -1,5 +1,5 @@
-//! `occ3d-studio generate`: run the label generation pipeline over nuScenes-layout scenes and
-//! write an Occ3D release tree.
+//! `occ3d-studio generate`: run the label generation pipeline over the scenes of a nuScenes
+//! dataroot or of Waymo segments and write an Occ3D release tree.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -12,12 +12,13 @@ use occ3d_core::format::thousands;
 use occ3d_core::pipeline::config::UnlabelledRule;
 use occ3d_core::pipeline::output::relative;
 use occ3d_core::pipeline::{KeyframeStats, PipelineConfig, Timings};
-use occ3d_core::scene::nuscenes::NuScenes;
+use occ3d_core::scene::source::open_scenes;
 
 use super::generate_progress::{Reporter, Totals};
 use super::merge::report_failures;
 
-/// Generate Occ3D labels from a nuScenes-layout dataset (paper Section 3.3).
+/// Generate Occ3D labels from a nuScenes-layout dataset or Waymo Open Dataset segments (paper
+/// Section 3.3).
 ///
 /// Per scene: dynamic/static split by the annotated boxes, multi-frame aggregation, KNN labels
 /// for unlabelled sweeps, TSDF mesh and ground fitting, voxelisation, LiDAR and camera
@@ -27,13 +28,20 @@ use super::merge::report_failures;
 /// parallel; the output does not depend on the thread count. A keyframe that fails is reported
 /// with its token and the others still complete.
 ///
+/// Given a `.tfrecord` segment or a folder of them, each segment is a scene and every frame a
+/// keyframe (token: its timestamp), labelled in Occ3D-Waymo classes with the `infov` mask and
+/// the frame's pose, from the TOP LiDAR's first returns, the laser boxes and the 3D segmentation
+/// labels where a frame has them (KNN for the rest). Without `--config` the defaults use the
+/// Occ3D-Waymo class names; the 0.4 m grid is the default, the 0.1 m grid a `grid` setting.
+///
 /// For a cluster, run one task per shard (`--shard I/N`, or a Slurm array / Kubernetes Indexed
 /// Job, read from the environment) into the same `--out`, then `occ3d-studio merge OUT`. A scene
 /// whose inputs and configuration are unchanged since its record was written is kept, so a
 /// killed task is simply run again.
 #[derive(clap::Args, Debug)]
 pub struct GenerateArgs {
-    /// The nuScenes dataroot (holding v1.0-*/, samples/, sweeps/, lidarseg/).
+    /// The nuScenes dataroot (holding v1.0-*/, samples/, sweeps/, lidarseg/), or a Waymo
+    /// segment (`.tfrecord`) or folder of segments.
     #[arg(required_unless_present = "print_config")]
     pub root: Option<PathBuf>,
     /// Scenes to generate (repeatable); all scenes when left out.
@@ -75,11 +83,6 @@ pub fn run(args: GenerateArgs) -> Result<()> {
         println!("{json}");
         return Ok(());
     }
-    let config = match &args.config {
-        Some(p) => PipelineConfig::load(p)?,
-        None => PipelineConfig::default(),
-    };
-    config.validate()?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
         .build()
@@ -89,7 +92,7 @@ pub fn run(args: GenerateArgs) -> Result<()> {
             "generate needs a dataset root and --out".into(),
         ));
     };
-    pool.install(|| generate(&args, root, out, &config))
+    pool.install(|| generate(&args, root, out))
 }
 
 /// The shard of `--shard`, else the scheduler's, else the whole run; with where it came from.
@@ -100,20 +103,26 @@ fn this_shard(flag: Option<&str>) -> Result<(Shard, &'static str)> {
     Ok(Shard::from_env(|k| std::env::var(k).ok())?.unwrap_or((Shard::WHOLE, "no shard given")))
 }
 
-fn generate(args: &GenerateArgs, root: &Path, out: &Path, config: &PipelineConfig) -> Result<()> {
+fn generate(args: &GenerateArgs, root: &Path, out: &Path) -> Result<()> {
     let start = Instant::now();
     let (shard, shard_source) = this_shard(args.shard.as_deref())?;
-    let ds = NuScenes::open(root, args.version.as_deref())?;
+    let ds = open_scenes(root, args.version.as_deref())?;
     for w in ds.warnings() {
         eprintln!("warning: {w}");
     }
+    let config = match &args.config {
+        Some(p) => PipelineConfig::load(p)?,
+        None => PipelineConfig::for_flavour(ds.flavour()),
+    };
+    config.validate()?;
+    let config = &config;
     let known = ds.scene_names();
     let plan: Vec<String> = if args.scenes.is_empty() {
-        known.iter().map(|s| s.to_string()).collect()
+        known.clone()
     } else {
         args.scenes.clone()
     };
-    if let Some(unknown) = plan.iter().find(|s| !known.contains(&s.as_str())) {
+    if let Some(unknown) = plan.iter().find(|s| !known.contains(s)) {
         return Err(Error::Invalid(format!(
             "--scene {unknown}: no such scene in {} (it has {})",
             root.display(),
@@ -127,7 +136,7 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path, config: &PipelineConfi
     }
     let timings = Timings::default();
     let settings = RunSettings {
-        dataset: &ds,
+        dataset: ds.as_ref(),
         out,
         config,
         plan: &plan,

@@ -8,6 +8,7 @@ use occ3d_core::scene::describe::describe;
 use occ3d_core::scene::nuscenes::NuScenes;
 use occ3d_core::waymo::describe::{SegmentSummary, describe_segment};
 use occ3d_core::waymo::segment::WaymoSegment;
+use occ3d_core::waymo::sequence::segment_files;
 
 /// Describe a nuScenes-layout dataset root, or Waymo Open Dataset segments (a `.tfrecord` file
 /// or a folder of them), before generating from it.
@@ -29,7 +30,7 @@ pub struct SceneArgs {
 }
 
 pub fn run(args: SceneArgs) -> Result<()> {
-    if let Some(segments) = waymo_segments(&args.root)? {
+    if let Some(segments) = segment_files(&args.root)? {
         return describe_waymo(&segments, args.json);
     }
     let ds = NuScenes::open(&args.root, args.version.as_deref())?;
@@ -87,25 +88,6 @@ pub fn run(args: SceneArgs) -> Result<()> {
 
 /// The Waymo segments `root` names: itself when it is a `.tfrecord` file, the `.tfrecord` files
 /// in it (sorted) when it is a folder of them; `None` otherwise.
-fn waymo_segments(root: &std::path::Path) -> Result<Option<Vec<PathBuf>>> {
-    let is_segment = |p: &std::path::Path| p.extension().is_some_and(|e| e == "tfrecord");
-    if is_segment(root) {
-        return Ok(Some(vec![root.to_path_buf()]));
-    }
-    if !root.is_dir() {
-        return Ok(None);
-    }
-    let mut found = Vec::new();
-    for entry in std::fs::read_dir(root).map_err(|e| Error::io(root, e))? {
-        let path = entry.map_err(|e| Error::io(root, e))?.path();
-        if path.is_file() && is_segment(&path) {
-            found.push(path);
-        }
-    }
-    found.sort();
-    Ok((!found.is_empty()).then_some(found))
-}
-
 /// Waymo Open Dataset segment files, each described in turn; a segment that cannot be opened
 /// or has frames that fail is reported and the others still described.
 fn describe_waymo(segments: &[PathBuf], json: bool) -> Result<()> {

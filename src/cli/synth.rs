@@ -26,7 +26,7 @@ use occ3d_core::synth::{SynthConfig, generate_scenes};
 /// the drive is written as a Waymo Open Dataset v1 segment,
 /// `segment-synth-<seed>_with_camera_labels.tfrecord` (range images with per-pixel poses, camera
 /// JPEGs, laser boxes, 3D segmentation labels at 2 Hz), with Occ3D-Waymo truth per frame in
-/// `truth/<segment>/<frame>/` (`labels.npz` on the 0.4 m grid, `labels_fine.npz` on the 0.1 m
+/// `truth/<segment>/<timestamp>/` (`labels.npz` on the 0.4 m grid, `labels_fine.npz` on the 0.1 m
 /// grid with `--fine-truth`, and the simulated points as `points.npy`).
 #[derive(clap::Args, Debug)]
 pub struct SynthArgs {

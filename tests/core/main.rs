@@ -18,3 +18,4 @@ mod slurm;
 mod synth_scenes;
 mod visibility;
 mod waymo;
+mod waymo_generate;

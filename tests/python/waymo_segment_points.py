@@ -1,7 +1,7 @@
 """Reads every frame of a Waymo v1 segment from the TFRecord framing and the protocol buffer wire
 format by hand, reconstructs the TOP LiDAR's first-return points with the dataset's published
 range image definitions (waymo_range_image.py), and compares them with the simulated points the
-synthetic writer left in <truth>/<frame>/points.npy. Prints one JSON object per frame: point
+synthetic writer left in <truth>/<timestamp>/points.npy. Prints one JSON object per frame: point
 count, largest distance to the simulated point, and the histogram of 3D segmentation types over
 the returns (null without labels)."""
 import json
@@ -43,7 +43,8 @@ for index, frame in enumerate(records(segment)):
     pose_bytes = one(ri1, 4, "bytes")
     pixel_pose = matrix(pose_bytes) if pose_bytes else None
     pts, pixels, _ = points(ri, extrinsic, inclinations, pixel_pose, frame_pose)
-    simulated = np.load(f"{truth}/{index:03d}/points.npy").astype(np.float64)
+    timestamp = one(frame, 2, "int")
+    simulated = np.load(f"{truth}/{timestamp}/points.npy").astype(np.float64)
     error = float(np.abs(pts - simulated).max()) if len(pts) == len(simulated) else None
     seg_bytes = one(ri1, 6, "bytes")
     histogram = None

@@ -55,6 +55,9 @@ pub fn scene_fingerprint(seq: &Sequence, root: &Path, config: &PipelineConfig) -
             files.extend(c.semantic_path.as_deref());
         }
     }
+    // A Waymo segment holds every sweep of its scene: hash each file once, in first-use order.
+    let mut seen = std::collections::HashSet::new();
+    files.retain(|f| seen.insert(*f));
     let digests: Vec<Result<[u8; 32]>> = files.par_iter().map(|p| file_digest(p)).collect();
     for (path, d) in files.iter().zip(digests) {
         h.path(path, root);
@@ -63,9 +66,12 @@ pub fn scene_fingerprint(seq: &Sequence, root: &Path, config: &PipelineConfig) -
     Ok(h.0.finalize().to_hex().to_string())
 }
 
+/// The BLAKE3 of a file, streamed (a Waymo segment is about 1 GB).
 fn file_digest(path: &Path) -> Result<[u8; 32]> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    Ok(*blake3::hash(&bytes).as_bytes())
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let mut h = blake3::Hasher::new();
+    h.update_reader(file).map_err(|e| Error::io(path, e))?;
+    Ok(*h.finalize().as_bytes())
 }
 
 /// Length-prefixed fields into the hasher, so that no two field sequences feed the same bytes.

@@ -16,12 +16,12 @@ use crate::io::save_label;
 use crate::pipeline::output::{label_path, scene_infos};
 use crate::pipeline::{PipelineConfig, Timings, generate_keyframe, prepare};
 use crate::scene::Sequence;
-use crate::scene::nuscenes::NuScenes;
+use crate::scene::source::SceneSource;
 
 /// What every scene of a run shares.
 pub struct RunSettings<'a> {
     /// The dataset.
-    pub dataset: &'a NuScenes,
+    pub dataset: &'a dyn SceneSource,
     /// The release root written to.
     pub out: &'a Path,
     /// The pipeline configuration.

@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::grid::GridSpec;
+use crate::label::Flavour;
 
 /// The whole pipeline's configuration. Each stage has an `enabled` switch for ablation.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -375,6 +376,20 @@ impl Default for GeneralObjectsConfig {
 }
 
 impl PipelineConfig {
+    /// The defaults for labels of `flavour`: the same parameters, with the class names of its
+    /// taxonomy (Occ3D-Waymo: unlabelled points become `road` or `building`, general objects are
+    /// `general_object`). The grid is the 0.4 m grid of both; Occ3D-Waymo's 0.1 m grid is
+    /// `grid.voxel_size = [0.1, 0.1, 0.2]` over `[-80, -80, -5, 80, 80, 7.8]`.
+    pub fn for_flavour(flavour: Flavour) -> PipelineConfig {
+        let mut config = PipelineConfig::default();
+        if flavour == Flavour::Waymo {
+            config.unlabelled.ground_class = "road".into();
+            config.unlabelled.other_class = "building".into();
+            config.general_objects.class = "general_object".into();
+        }
+        config
+    }
+
     /// Reads a `.json` or `.toml` file; unknown keys and bad values name the file.
     pub fn load(path: &Path) -> Result<PipelineConfig> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;

@@ -9,13 +9,27 @@ use rayon::prelude::*;
 
 use super::config::GroundConfig;
 use super::knn::LabelIndex;
+use crate::taxonomy::{FLAT_CLASSES, Taxonomy};
 
-/// Occ3D-nuScenes ground classes: driveable surface, other flat, sidewalk, terrain.
-pub const GROUND_CLASSES: [u8; 4] = [11, 12, 13, 14];
+/// Which class ids of a taxonomy are ground (its [`FLAT_CLASSES`]: driveable surface, other
+/// flat, sidewalk and terrain in Occ3D-nuScenes; road and walkable in Occ3D-Waymo).
+#[derive(Clone, Copy, Debug)]
+pub struct GroundClasses([bool; 256]);
 
-/// Whether `class` is a ground class.
-pub fn is_ground(class: u8) -> bool {
-    GROUND_CLASSES.contains(&class)
+impl GroundClasses {
+    /// The ground classes of `taxonomy`.
+    pub fn of(taxonomy: &Taxonomy) -> GroundClasses {
+        let mut set = [false; 256];
+        for id in FLAT_CLASSES.iter().filter_map(|n| taxonomy.id_of(n)) {
+            set[id as usize] = true;
+        }
+        GroundClasses(set)
+    }
+
+    /// Whether `class` is a ground class.
+    pub fn contains(&self, class: u8) -> bool {
+        self.0[class as usize]
+    }
 }
 
 /// A least-squares plane `z = a + b (x - cx) + c (y - cy)` through `points` around `(cx, cy)`,

@@ -44,7 +44,7 @@ use crate::geometry::PinholeCamera;
 use crate::grid::GridSpec;
 use crate::label::{Flavour, OccLabel};
 use crate::scene::Sequence;
-use crate::visibility::{CameraVisibilityOptions, camera_mask, camera_observed};
+use crate::visibility::{CameraVisibilityOptions, camera_mask, camera_observed, field_of_view};
 use aggregate::{Cloud, InstanceClouds, Source};
 use evidence::{EvidencePoint, VoxelEvidence};
 use knn::LabelIndex;
@@ -125,8 +125,9 @@ pub fn generate_keyframe(
     timings: &Timings,
 ) -> Result<KeyframeResult> {
     let grid = config.grid.spec()?;
-    let taxonomy = Flavour::Nuscenes.taxonomy();
     let seq = prep.seq;
+    let taxonomy = seq.flavour.taxonomy();
+    let ground = ground::GroundClasses::of(taxonomy);
     let height_classes = unlabelled::HeightClasses::of(&config.unlabelled, taxonomy)?;
     let (cloud, report) = timings.time("2 aggregate", || {
         aggregate::aggregate_keyframe(
@@ -153,13 +154,15 @@ pub fn generate_keyframe(
     };
     let (mut samples, mut sample_labels) = (Vec::new(), Vec::new());
     if config.mesh.enabled {
-        let (s, l) = timings.time("4 mesh", || mesh_samples(&grid, &cloud, config, &mut stats));
+        let (s, l) = timings.time("4 mesh", || {
+            mesh_samples(&grid, &cloud, config, ground, &mut stats)
+        });
         stats.mesh_samples = s.len();
         samples.extend(s);
         sample_labels.extend(l);
     }
     if config.ground.enabled {
-        let (s, l) = timings.time("4 ground", || ground_samples(&grid, &cloud, config));
+        let (s, l) = timings.time("4 ground", || ground_samples(&grid, &cloud, config, ground));
         stats.ground_samples = s.len();
         samples.extend(s);
         sample_labels.extend(l);
@@ -221,14 +224,23 @@ pub fn generate_keyframe(
     } else {
         None
     };
+    let waymo = seq.flavour == Flavour::Waymo;
+    let infov = match waymo {
+        true => Some(timings.time("6 camera visibility", || field_of_view(&grid, &cameras))?),
+        false => None,
+    };
     let label = OccLabel {
         grid,
-        flavour: Flavour::Nuscenes,
+        flavour: seq.flavour,
         semantics,
         mask_lidar,
         mask_camera,
-        infov: None,
-        ego2global: None,
+        infov,
+        ego2global: waymo.then(|| {
+            seq.sweeps[seq.keyframes[kf].lidar]
+                .ego_to_global
+                .to_matrix()
+        }),
         go_instances,
     };
     Ok(KeyframeResult {
@@ -258,6 +270,7 @@ fn mesh_samples(
     grid: &GridSpec,
     cloud: &Cloud,
     config: &PipelineConfig,
+    ground: ground::GroundClasses,
     stats: &mut KeyframeStats,
 ) -> (Vec<Vec3>, Vec<u8>) {
     let m = &config.mesh;
@@ -276,7 +289,7 @@ fn mesh_samples(
     )
     .expect("validated sizes");
     let non_ground: Vec<usize> = (0..cloud.len())
-        .filter(|&i| !ground::is_ground(cloud.labels[i]))
+        .filter(|&i| !ground.contains(cloud.labels[i]))
         .collect();
     let rays: Vec<TsdfRay> = non_ground
         .iter()
@@ -299,10 +312,15 @@ fn mesh_samples(
 }
 
 /// Stage 4 for the ground classes: fitted planes, samples labelled by KNN.
-fn ground_samples(grid: &GridSpec, cloud: &Cloud, config: &PipelineConfig) -> (Vec<Vec3>, Vec<u8>) {
+fn ground_samples(
+    grid: &GridSpec,
+    cloud: &Cloud,
+    config: &PipelineConfig,
+    ground: ground::GroundClasses,
+) -> (Vec<Vec3>, Vec<u8>) {
     let g = &config.ground;
     let idx: Vec<usize> = (0..cloud.len())
-        .filter(|&i| ground::is_ground(cloud.labels[i]))
+        .filter(|&i| ground.contains(cloud.labels[i]))
         .collect();
     let points: Vec<Vec3> = idx.iter().map(|&i| cloud.points[i]).collect();
     let labels: Vec<u8> = idx.iter().map(|&i| cloud.labels[i]).collect();

@@ -13,7 +13,7 @@ use crate::geometry::Pose;
 use crate::io::npz::write_atomic;
 use crate::release::{Annotations, CameraRecord, FrameRecord, PoseRecord};
 use crate::scene::Sequence;
-use crate::scene::nuscenes::NuScenes;
+use crate::scene::source::{SceneSource, open_scenes};
 
 /// `generation.json`.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -51,10 +51,13 @@ impl GenerationRecord {
 
 /// The source dataset of the generated `root` (at `scene_root` when given, else where its
 /// `generation.json` says), with that record.
-pub fn open_source(root: &Path, scene_root: Option<&Path>) -> Result<(NuScenes, GenerationRecord)> {
+pub fn open_source(
+    root: &Path,
+    scene_root: Option<&Path>,
+) -> Result<(Box<dyn SceneSource>, GenerationRecord)> {
     let record = GenerationRecord::load(root)?;
     let source = scene_root.map_or_else(|| record.source_root(root), Path::to_path_buf);
-    Ok((NuScenes::open(&source, record.version.as_deref())?, record))
+    Ok((open_scenes(&source, record.version.as_deref())?, record))
 }
 
 /// `labels.npz` path of a keyframe under `out`.

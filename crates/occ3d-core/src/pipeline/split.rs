@@ -12,7 +12,6 @@ use super::config::SplitConfig;
 use crate::error::{Error, Result};
 use crate::geometry::Pose;
 use crate::scene::{Box3, Sequence};
-use crate::taxonomy::{lidarseg_index_to_occ3d, lidarseg_name_to_occ3d};
 
 /// Label of a point nobody annotated (non-keyframe sweeps).
 pub const UNLABELLED: u8 = 255;
@@ -89,7 +88,7 @@ pub fn instances(seq: &Sequence) -> Vec<Instance> {
                 .entry(b.instance_token.as_str())
                 .or_insert_with(|| Instance {
                     token: b.instance_token.clone(),
-                    class: lidarseg_name_to_occ3d(&b.category).unwrap_or(0),
+                    class: seq.box_class(&b.category).unwrap_or(0),
                     track: Vec::new(),
                 });
             entry.track.push((kf.timestamp, b.clone()));
@@ -186,10 +185,10 @@ fn split_sweep(
         Some(raw) => raw
             .iter()
             .map(|&l| {
-                lidarseg_index_to_occ3d(l).ok_or_else(|| {
+                seq.point_class(l).ok_or_else(|| {
                     Error::bad_file(
                         sweep.lidarseg_path.as_deref().unwrap_or(&sweep.points_path),
-                        format!("lidarseg class index {l} is not one of the 32 classes"),
+                        format!("point label {l} is outside the dataset's label set"),
                     )
                 })
             })

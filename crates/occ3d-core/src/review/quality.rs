@@ -38,7 +38,7 @@ pub fn measure_quality(
             "quality measures need a root written by generate, with its source scene: {e}"
         ))
     })?;
-    let taxonomy = crate::Flavour::Nuscenes.taxonomy();
+    let taxonomy = ds.flavour().taxonomy();
     let mut by_scene: BTreeMap<&str, Vec<usize>> = BTreeMap::new();
     for &i in which {
         by_scene

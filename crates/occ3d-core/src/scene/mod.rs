@@ -1,19 +1,47 @@
-//! Driving sequences: keyframes (2 Hz) and LiDAR sweeps (20 Hz) with poses, calibrations,
-//! lidarseg labels, annotated boxes and the six cameras, as read from the nuScenes v1.0 layout.
-//! Point files load lazily.
+//! Driving sequences: keyframes and LiDAR sweeps with poses, calibrations, point labels,
+//! annotated boxes and cameras, as read from the nuScenes v1.0 layout ([`nuscenes`]: 2 Hz
+//! keyframes, 20 Hz sweeps, six cameras) or from Waymo Open Dataset segments
+//! ([`crate::waymo::sequence`]: every 10 Hz frame a keyframe, five cameras). Points load lazily.
+//! [`source`] opens either kind of root as a set of named scenes.
 
 pub mod describe;
 pub mod nuscenes;
 pub mod points;
+pub mod source;
 pub mod tables;
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use glam::{DQuat, DVec3};
 
 use crate::error::Result;
 use crate::geometry::{PinholeCamera, Pose};
+use crate::label::Flavour;
+use crate::taxonomy::{lidarseg_index_to_occ3d, lidarseg_name_to_occ3d};
+use crate::waymo::segment::WaymoSegment;
 use points::LidarPoint;
+
+/// Where a Waymo sweep's points are: a frame of a segment file.
+#[derive(Clone)]
+pub struct WaymoRecord {
+    /// The open segment (its file is the sweep's `points_path`).
+    pub segment: Arc<WaymoSegment>,
+    /// The frame index.
+    pub frame: usize,
+}
+
+impl PartialEq for WaymoRecord {
+    fn eq(&self, other: &Self) -> bool {
+        self.segment.path() == other.segment.path() && self.frame == other.frame
+    }
+}
+
+impl std::fmt::Debug for WaymoRecord {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} frame {}", self.segment.path().display(), self.frame)
+    }
+}
 
 /// One LiDAR sweep: where its points are and how to place them.
 #[derive(Clone, Debug, PartialEq)]
@@ -24,10 +52,13 @@ pub struct Sweep {
     pub timestamp: u64,
     /// Whether this sweep is a keyframe's (and so has lidarseg labels).
     pub is_key_frame: bool,
-    /// The `.pcd.bin` file.
+    /// The file holding the points (a `.pcd.bin`, or a Waymo segment).
     pub points_path: PathBuf,
-    /// The lidarseg `.bin` file of a keyframe, when present.
+    /// The file holding the point labels, when the sweep has them (a lidarseg `.bin` of a
+    /// keyframe, or the Waymo segment of a frame with 3D segmentation).
     pub lidarseg_path: Option<PathBuf>,
+    /// Waymo: which frame of `points_path` holds the sweep.
+    pub record: Option<WaymoRecord>,
     /// Sensor -> ego.
     pub sensor_to_ego: Pose,
     /// Ego -> global at the sweep timestamp.
@@ -37,15 +68,22 @@ pub struct Sweep {
 impl Sweep {
     /// Reads the points (sensor frame).
     pub fn load_points(&self) -> Result<Vec<LidarPoint>> {
-        points::read_points(&self.points_path)
+        match &self.record {
+            Some(r) => crate::waymo::sequence::sweep_points(r, &self.sensor_to_ego),
+            None => points::read_points(&self.points_path),
+        }
     }
 
-    /// Reads the lidarseg class index (0..31) of each point, for a cloud of `n_points`.
+    /// Reads the raw label of each point (a lidarseg class index 0..31, or a Waymo segmentation
+    /// type 0..22), for a cloud of `n_points`.
     pub fn load_lidarseg(&self, n_points: usize) -> Result<Option<Vec<u8>>> {
-        self.lidarseg_path
-            .as_ref()
-            .map(|p| points::read_lidarseg(p, n_points))
-            .transpose()
+        let Some(path) = &self.lidarseg_path else {
+            return Ok(None);
+        };
+        match &self.record {
+            Some(r) => crate::waymo::sequence::sweep_labels(r, n_points).map(Some),
+            None => points::read_lidarseg(path, n_points).map(Some),
+        }
     }
 
     /// Sensor -> global.
@@ -121,6 +159,23 @@ pub struct Keyframe {
 }
 
 impl Sequence {
+    /// The class id (of the flavour's taxonomy) of a raw point label of this sequence's sweeps;
+    /// `None` for a value outside the dataset's label set.
+    pub fn point_class(&self, raw: u8) -> Option<u8> {
+        match self.flavour {
+            Flavour::Nuscenes => lidarseg_index_to_occ3d(raw),
+            Flavour::Waymo => crate::waymo::classes::segmentation_to_occ3d(raw as i32),
+        }
+    }
+
+    /// The class id of a box category; `None` for a category the dataset does not have.
+    pub fn box_class(&self, category: &str) -> Option<u8> {
+        match self.flavour {
+            Flavour::Nuscenes => lidarseg_name_to_occ3d(category),
+            Flavour::Waymo => crate::waymo::classes::box_category_to_occ3d(category),
+        }
+    }
+
     /// Camera `cam` of keyframe `kf` expressed in the keyframe's ego frame (the frame its labels
     /// live in): the image was taken at its own ego pose, a few milliseconds off the LiDAR's.
     pub fn camera_in_keyframe(&self, kf: &Keyframe, cam: &CameraFrame) -> PinholeCamera {
@@ -136,9 +191,11 @@ impl Sequence {
     }
 }
 
-/// A driving sequence (one nuScenes scene).
+/// A driving sequence (one nuScenes scene or Waymo segment).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sequence {
+    /// The dataset it comes from, and so the label set its labels are made in.
+    pub flavour: Flavour,
     /// Scene name (`scene-0061`).
     pub name: String,
     /// `scene` token.

@@ -205,6 +205,7 @@ impl NuScenes {
             is_key_frame: sd.is_key_frame,
             points_path: self.root.join(&sd.filename),
             lidarseg_path: self.lidarseg.get(&sd.token).map(|f| self.root.join(f)),
+            record: None,
             sensor_to_ego: Pose::from_nuscenes(cs.translation, cs.rotation),
             ego_to_global: self.ego_pose(sd)?,
         })
@@ -337,6 +338,7 @@ impl NuScenes {
             ));
         }
         Ok(Sequence {
+            flavour: crate::label::Flavour::Nuscenes,
             name: scene.name.clone(),
             token: scene.token.clone(),
             keyframes,

@@ -4,9 +4,10 @@
 //! calibrations, the vehicle pose, five camera JPEGs, the TOP LiDAR's first-return range image
 //! with per-pixel vehicle poses, laser boxes with ids, types and speeds, and 3D segmentation
 //! labels on every frame of a 2 Hz subset), with exact truth per frame on the Occ3D-Waymo grids:
-//! `truth/<name>/<frame>/labels.npz` (0.4 m), `labels_fine.npz` (0.1 m, on request) and
+//! `truth/<name>/<timestamp>/labels.npz` (0.4 m), `labels_fine.npz` (0.1 m, on request) and
 //! `points.npy` (the simulated points in the frame's vehicle frame, float32 Nx3, range-image
-//! order) that a reader must reconstruct.
+//! order) that a reader must reconstruct. Frames are named by their timestamp in microseconds,
+//! as `generate` names the keyframes of a segment.
 
 use std::path::{Path, PathBuf};
 
@@ -46,8 +47,9 @@ const ANNOTATION_RANGE: f64 = 75.0;
 /// What one frame holds.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct WaymoFrameReport {
-    /// Frame index in the segment (the truth folder's name, 3 digits).
+    /// Frame index in the segment.
     pub index: usize,
+    /// Microseconds; the truth folder's name.
     pub timestamp_micros: i64,
     /// Returns in the TOP LiDAR's first-return range image.
     pub points: usize,
@@ -438,7 +440,10 @@ pub fn generate_waymo(
     let bytes = encode_records(frames.iter().map(|f| f.record.as_slice()));
     write_atomic(&out.join(&file), &bytes)?;
     for f in &frames {
-        let dir = out.join(format!("truth/{}/{:03}", segment.name, f.report.index));
+        let dir = out.join(format!(
+            "truth/{}/{}",
+            segment.name, f.report.timestamp_micros
+        ));
         mkdir(&dir)?;
         save_label(dir.join("labels.npz"), &f.truth)?;
         if let Some(fine) = &f.fine_truth {

@@ -3,7 +3,8 @@
 //! `Frame` schema the project reads (from the published field numbers), and [`segment`] indexes a
 //! segment's records and decodes a frame at a time, on request; [`describe`] summarises a
 //! segment for the `scene` subcommand; [`range_image`] turns range images into points; [`camera`]
-//! converts camera calibrations and [`classes`] maps Waymo's class sets onto Occ3D-Waymo.
+//! converts camera calibrations and [`classes`] maps Waymo's class sets onto Occ3D-Waymo;
+//! [`sequence`] reads a segment as a [`crate::scene::Sequence`] for the pipeline.
 
 pub mod camera;
 pub mod classes;
@@ -11,4 +12,5 @@ pub mod describe;
 pub mod proto;
 pub mod range_image;
 pub mod segment;
+pub mod sequence;
 pub mod tfrecord;

@@ -1,0 +1,368 @@
+//! A Waymo segment as a [`Sequence`]: every frame is a keyframe (Occ3D-Waymo labels all of
+//! them) and a sweep of the TOP LiDAR's first return, posed by the frame's vehicle pose with the
+//! LiDAR's extrinsic; its laser boxes are placed in the global frame, its cameras converted to
+//! the project's pinhole convention, and frames with 3D segmentation labels carry point labels.
+//! The short-range LiDARs and second returns are not used (a note says so when a segment has
+//! them). A frame that cannot be read, lacks its pose or timestamp is skipped with a note naming
+//! the file, record and field, and the other frames are still used; so is a camera image without
+//! a calibration. Points are decoded when a stage asks for them.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use glam::{DQuat, DVec3};
+
+use super::camera::{camera_from_calibration, pose_of};
+use super::classes::box_category;
+use super::describe::{CAMERA_NAMES, LASER_NAMES};
+use super::proto::{Frame, Label, LaserCalibration};
+use super::range_image::{
+    Returns, decode_int_matrix, decode_matrix, range_image_returns, transform_matrix,
+};
+use super::segment::WaymoSegment;
+use crate::error::{Error, Result};
+use crate::geometry::Pose;
+use crate::label::Flavour;
+use crate::scene::points::LidarPoint;
+use crate::scene::{Box3, CameraFrame, Keyframe, Sequence, Sweep, WaymoRecord};
+
+/// `LaserName.TOP`.
+const TOP: i32 = 1;
+
+/// The segment files of `root`: the file itself when it is a `.tfrecord`, the `.tfrecord` files
+/// of a folder (sorted), or `None` when there are none.
+pub fn segment_files(root: &Path) -> Result<Option<Vec<PathBuf>>> {
+    let is_segment = |p: &Path| p.extension().is_some_and(|e| e == "tfrecord");
+    if is_segment(root) {
+        return Ok(Some(vec![root.to_path_buf()]));
+    }
+    if !root.is_dir() {
+        return Ok(None);
+    }
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir(root).map_err(|e| Error::io(root, e))? {
+        let path = entry.map_err(|e| Error::io(root, e))?.path();
+        if path.is_file() && is_segment(&path) {
+            found.push(path);
+        }
+    }
+    found.sort();
+    Ok((!found.is_empty()).then_some(found))
+}
+
+/// The scene name of a segment file: its name without `segment-`, `_with_camera_labels` and
+/// the extension.
+pub fn scene_name(path: &Path) -> String {
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let stem = stem.strip_prefix("segment-").unwrap_or(&stem);
+    stem.strip_suffix("_with_camera_labels")
+        .unwrap_or(stem)
+        .to_string()
+}
+
+/// Reads the segment at `path`.
+pub fn read_segment(path: &Path) -> Result<Sequence> {
+    let segment = Arc::new(WaymoSegment::open(path)?);
+    let mut seq = Sequence {
+        flavour: Flavour::Waymo,
+        name: scene_name(path),
+        token: String::new(),
+        keyframes: Vec::new(),
+        sweeps: Vec::new(),
+        sweeps_listed: segment.len(),
+        notes: Vec::new(),
+    };
+    let mut unused_lidars = std::collections::BTreeSet::new();
+    let mut second_returns = 0;
+    for i in 0..segment.len() {
+        let frame = match segment.frame(i) {
+            Ok(f) => f,
+            Err(e) => {
+                seq.notes.push(format!("skipped: {e}"));
+                continue;
+            }
+        };
+        for laser in &frame.lasers {
+            let has = |ri: &Option<super::proto::RangeImage>| {
+                ri.as_ref()
+                    .and_then(|r| r.range_image_compressed.as_ref())
+                    .is_some_and(|b| !b.is_empty())
+            };
+            if laser.name != Some(TOP) && has(&laser.ri_return1) {
+                unused_lidars.insert(name_of(&LASER_NAMES, laser.name));
+            }
+            second_returns += usize::from(has(&laser.ri_return2));
+        }
+        match add_frame(&mut seq, &segment, i, &frame) {
+            Ok(()) => {}
+            Err(e) => seq.notes.push(format!("skipped: {e}")),
+        }
+    }
+    if !unused_lidars.is_empty() {
+        let names: Vec<_> = unused_lidars.into_iter().collect();
+        seq.notes.push(format!(
+            "{}: the {} LiDARs' returns are not used (the TOP LiDAR's are)",
+            path.display(),
+            names.join(", ")
+        ));
+    }
+    if second_returns > 0 {
+        seq.notes.push(format!(
+            "{}: second returns of {second_returns} range images are not used",
+            path.display()
+        ));
+    }
+    if seq.sweeps.is_empty() {
+        return Err(Error::bad_file(
+            path,
+            "no frame of the segment could be used",
+        ));
+    }
+    Ok(seq)
+}
+
+fn name_of(names: &[&str], id: Option<i32>) -> String {
+    id.and_then(|i| names.get(usize::try_from(i).ok()?))
+        .map_or_else(|| format!("{id:?}"), |n| n.to_string())
+}
+
+fn top_calibration<'a>(
+    frame: &'a Frame,
+    at: &dyn Fn(&str) -> String,
+) -> Result<&'a LaserCalibration> {
+    frame
+        .context
+        .as_ref()
+        .and_then(|c| c.laser_calibrations.iter().find(|l| l.name == Some(TOP)))
+        .ok_or_else(|| Error::Invalid(at("context.laser_calibrations: no TOP LiDAR")))
+}
+
+/// Adds frame `i` as a sweep and a keyframe.
+fn add_frame(
+    seq: &mut Sequence,
+    segment: &Arc<WaymoSegment>,
+    i: usize,
+    frame: &Frame,
+) -> Result<()> {
+    let path = segment.path();
+    let here = format!("{}: record {i}", path.display());
+    let at = |field: &str| format!("{here}: {field}");
+    let timestamp = frame
+        .timestamp_micros
+        .and_then(|t| u64::try_from(t).ok())
+        .ok_or_else(|| Error::Invalid(at("timestamp_micros: missing or negative")))?;
+    let pose = frame
+        .pose
+        .as_ref()
+        .ok_or_else(|| Error::Invalid(at("pose: missing")))?;
+    let ego_to_global = pose_of(&transform_matrix(pose, &at("pose"))?);
+    let top = top_calibration(frame, &at)?;
+    let extrinsic = top
+        .extrinsic
+        .as_ref()
+        .ok_or_else(|| Error::Invalid(at("TOP laser calibration: no extrinsic")))?;
+    let sensor_to_ego = pose_of(&transform_matrix(extrinsic, &at("TOP extrinsic"))?);
+    if seq.token.is_empty() {
+        seq.token = frame
+            .context
+            .as_ref()
+            .and_then(|c| c.name.clone())
+            .unwrap_or_default();
+    }
+    let labelled = frame
+        .lasers
+        .iter()
+        .find(|l| l.name == Some(TOP))
+        .and_then(|l| l.ri_return1.as_ref())
+        .and_then(|r| r.segmentation_label_compressed.as_ref())
+        .is_some_and(|b| !b.is_empty());
+    let token = timestamp.to_string();
+    let mut boxes = Vec::new();
+    for (k, label) in frame.laser_labels.iter().enumerate() {
+        match global_box(label, &ego_to_global) {
+            Some(b) => boxes.push(b),
+            None => seq.notes.push(format!(
+                "{here}: laser_labels[{k}]: incomplete or of an unknown type, left out"
+            )),
+        }
+    }
+    let mut cameras = Vec::new();
+    for image in &frame.images {
+        let name = name_of(&CAMERA_NAMES, image.name);
+        let calibration = frame
+            .context
+            .as_ref()
+            .and_then(|c| c.camera_calibrations.iter().find(|c| c.name == image.name));
+        let Some(calibration) = calibration else {
+            seq.notes.push(format!(
+                "{here}: image {name} left out: no calibration for it in \
+                 context.camera_calibrations"
+            ));
+            continue;
+        };
+        let camera = match camera_from_calibration(calibration, &name) {
+            Ok(c) => c,
+            Err(e) => {
+                seq.notes
+                    .push(format!("{here}: image {name} left out: {e}"));
+                continue;
+            }
+        };
+        let image_pose = match &image.pose {
+            Some(p) => pose_of(&transform_matrix(p, &at("image pose"))?),
+            None => ego_to_global,
+        };
+        cameras.push(CameraFrame {
+            token: format!("{token}-{name}"),
+            timestamp: image
+                .pose_timestamp
+                .map_or(timestamp, |t| (t * 1e6).round() as u64),
+            camera: camera.pinhole,
+            ego_to_global: image_pose,
+            image_path: path.to_path_buf(),
+            semantic_path: None,
+        });
+    }
+    seq.sweeps.push(Sweep {
+        token: token.clone(),
+        timestamp,
+        is_key_frame: labelled,
+        points_path: path.to_path_buf(),
+        lidarseg_path: labelled.then(|| path.to_path_buf()),
+        record: Some(WaymoRecord {
+            segment: segment.clone(),
+            frame: i,
+        }),
+        sensor_to_ego,
+        ego_to_global,
+    });
+    seq.keyframes.push(Keyframe {
+        token,
+        timestamp,
+        lidar: seq.sweeps.len() - 1,
+        boxes,
+        cameras,
+    });
+    Ok(())
+}
+
+/// A laser box (vehicle frame) in the global frame; `None` when a field is missing.
+fn global_box(label: &Label, ego_to_global: &Pose) -> Option<Box3> {
+    let b = label.r#box.as_ref()?;
+    let centre = DVec3::new(b.center_x?, b.center_y?, b.center_z?);
+    let local = Pose {
+        rotation: DQuat::from_rotation_z(b.heading?),
+        translation: centre,
+    };
+    let global = ego_to_global.compose(&local);
+    let size = [b.width?, b.length?, b.height?];
+    if !(size.iter().all(|s| s.is_finite() && *s >= 0.0) && global.translation.is_finite()) {
+        return None;
+    }
+    Some(Box3 {
+        instance_token: label.id.clone()?,
+        category: box_category(label.r#type?)?.to_string(),
+        center: global.translation,
+        size,
+        rotation: global.rotation,
+    })
+}
+
+/// The TOP LiDAR's first-return points of `record`, ego-motion compensated into the frame's
+/// vehicle frame by the per-pixel poses, in the sensor frame `sensor_to_ego`.
+fn top_returns(record: &WaymoRecord) -> Result<(Frame, Returns)> {
+    let path = record.segment.path();
+    let i = record.frame;
+    let frame = record.segment.frame(i)?;
+    let at = |field: &str| format!("{}: record {i}: {field}", path.display());
+    let calibration = top_calibration(&frame, &at)?;
+    let Some(ri) = frame
+        .lasers
+        .iter()
+        .find(|l| l.name == Some(TOP))
+        .and_then(|l| l.ri_return1.clone())
+    else {
+        return Ok((frame, Returns::default()));
+    };
+    let frame_pose = transform_matrix(
+        frame
+            .pose
+            .as_ref()
+            .ok_or_else(|| Error::Invalid(at("pose: missing")))?,
+        &at("pose"),
+    )?;
+    let poses = ri
+        .range_image_pose_compressed
+        .as_ref()
+        .filter(|b| !b.is_empty())
+        .map(|b| decode_matrix(b, 6, &at("TOP range_image_pose_compressed")))
+        .transpose()?;
+    let returns = range_image_returns(calibration, &ri, poses.as_ref().map(|p| (p, frame_pose)))
+        .map_err(|e| Error::Invalid(at(&format!("TOP ri_return1: {e}"))))?;
+    Ok((frame, returns))
+}
+
+/// The points of a Waymo sweep in its sensor frame.
+pub fn sweep_points(record: &WaymoRecord, sensor_to_ego: &Pose) -> Result<Vec<LidarPoint>> {
+    let (_, returns) = top_returns(record)?;
+    let to_sensor = sensor_to_ego.inverse();
+    Ok(returns
+        .points
+        .iter()
+        .zip(&returns.pixels)
+        .map(|(p, (row, _))| {
+            let s = to_sensor.transform_point(*p);
+            LidarPoint {
+                xyz: [s.x as f32, s.y as f32, s.z as f32],
+                intensity: 0.0,
+                ring: *row as f32,
+            }
+        })
+        .collect())
+}
+
+/// The segmentation type of each point of a Waymo sweep of `n_points` points.
+pub fn sweep_labels(record: &WaymoRecord, n_points: usize) -> Result<Vec<u8>> {
+    let (frame, returns) = top_returns(record)?;
+    let path = record.segment.path();
+    let at = |field: &str| format!("{}: record {}: {field}", path.display(), record.frame);
+    let bytes = frame
+        .lasers
+        .iter()
+        .find(|l| l.name == Some(TOP))
+        .and_then(|l| l.ri_return1.as_ref())
+        .and_then(|r| r.segmentation_label_compressed.clone())
+        .ok_or_else(|| Error::Invalid(at("TOP segmentation_label_compressed: missing")))?;
+    let seg = decode_int_matrix(&bytes, 2, &at("TOP segmentation_label_compressed"))?;
+    if returns.points.len() != n_points {
+        return Err(Error::Invalid(at(&format!(
+            "{} returns for {n_points} points",
+            returns.points.len()
+        ))));
+    }
+    returns
+        .pixels
+        .iter()
+        .map(|&(r, c)| {
+            let (r, c) = (r as usize, c as usize);
+            if r >= seg.dims[0] || c >= seg.dims[1] {
+                return Err(Error::Invalid(at(&format!(
+                    "segmentation labels are {:?}, smaller than the range image",
+                    seg.dims
+                ))));
+            }
+            let value = seg.data[(r * seg.dims[1] + c) * 2 + 1];
+            u8::try_from(value)
+                .ok()
+                .filter(|&v| (v as usize) < super::classes::SEGMENTATION_TYPES.len())
+                .ok_or_else(|| {
+                    Error::Invalid(at(&format!(
+                        "segmentation type {value} at pixel ({r}, {c}) is not one of the 23"
+                    )))
+                })
+        })
+        .collect()
+}

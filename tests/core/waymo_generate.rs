@@ -1,0 +1,148 @@
+//! `generate` on Waymo segments: a synthetic segment (seed 3, which no default was tuned on)
+//! gives Occ3D-Waymo labels close to its exact truth, posed as their frames and with the field
+//! of view; `check`, `eval` and `render` take the output; a damaged record is named and the other
+//! frames still labelled; the real frame, whose range images are empty, fails in one line.
+
+use std::path::Path;
+
+use occ3d_core::grid::GridSpec;
+use occ3d_core::io::load_label;
+use occ3d_core::label::Flavour;
+use occ3d_core::waymo::segment::WaymoSegment;
+use occ3d_core::waymo::tfrecord::index_records;
+
+use crate::common::{shared, studio, studio_ok, temp_dir};
+use crate::waymo::synthetic_segment;
+
+fn miou_of(eval_output: &str) -> f64 {
+    let line = eval_output
+        .lines()
+        .find(|l| l.contains("mIoU of"))
+        .expect("an mIoU line");
+    line.rsplit(' ').next().unwrap().parse().unwrap()
+}
+
+#[test]
+fn generated_waymo_labels_come_close_to_the_exact_truth() {
+    let (dir, segment) = synthetic_segment();
+    let out = temp_dir("waymo-generate");
+    let out = out.path();
+    studio_ok(&[
+        "generate",
+        segment.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let frames = WaymoSegment::open(segment).unwrap();
+    for i in 0..frames.len() {
+        let frame = frames.frame(i).unwrap();
+        let token = frame.timestamp_micros.unwrap().to_string();
+        let label = load_label(out.join("gts/synth-0003").join(&token).join("labels.npz")).unwrap();
+        assert_eq!(label.flavour, Flavour::Waymo);
+        assert_eq!(label.grid, GridSpec::OCC3D_WAYMO_COARSE);
+        let pose = frame.pose.unwrap().transform;
+        let stored: Vec<f64> = label
+            .ego2global
+            .unwrap()
+            .iter()
+            .flatten()
+            .copied()
+            .collect();
+        assert!(pose.iter().zip(&stored).all(|(a, b)| (a - b).abs() < 1e-9));
+        // The same field of view as the truth's: both project voxel centres into the cameras.
+        let truth =
+            load_label(dir.join("truth/synth-0003").join(&token).join("labels.npz")).unwrap();
+        assert_eq!(label.infov, truth.infov, "frame {i}");
+    }
+    // The official Waymo metric (infov AND camera mask) against the exact truth.
+    let truth = dir.join("truth");
+    let gts = out.join("gts");
+    let text = studio_ok(&[
+        "eval",
+        "--gt",
+        truth.to_str().unwrap(),
+        "--pred",
+        gts.to_str().unwrap(),
+    ]);
+    let miou = miou_of(&text);
+    assert!(text.contains("of 6 samples"), "{text}");
+    assert!(miou >= 70.0, "mIoU {miou} against the exact truth:\n{text}");
+    // check finds the source segment from generation.json and scores against the truth.
+    let report = studio_ok(&["check", out.to_str().unwrap()]);
+    assert!(
+        report.contains("against truth") && report.contains("road"),
+        "{report}"
+    );
+    let png = out.join("frame.png");
+    let first = out
+        .join("gts/synth-0003")
+        .join(
+            frames
+                .frame(0)
+                .unwrap()
+                .timestamp_micros
+                .unwrap()
+                .to_string(),
+        )
+        .join("labels.npz");
+    studio_ok(&[
+        "render",
+        first.to_str().unwrap(),
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(image::open(&png).unwrap().width() > 100);
+}
+
+#[test]
+fn a_damaged_record_is_named_and_the_other_frames_are_generated() {
+    let (_, segment) = synthetic_segment();
+    let dir = temp_dir("waymo-damaged");
+    let mut bytes = std::fs::read(segment).unwrap();
+    let spans = index_records(segment, &mut std::io::Cursor::new(&bytes)).unwrap();
+    // Flip a byte inside record 2's payload: its CRC no longer matches.
+    let middle = (spans[2].offset + spans[2].len / 2) as usize;
+    bytes[middle] ^= 0x5a;
+    let damaged = dir
+        .path()
+        .join("segment-damaged_with_camera_labels.tfrecord");
+    std::fs::write(&damaged, &bytes).unwrap();
+    let out = dir.path().join("out");
+    let run = studio(&[
+        "generate",
+        damaged.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{err}");
+    let note = err
+        .lines()
+        .find(|l| l.contains("record 2"))
+        .unwrap_or_else(|| panic!("no line names record 2:\n{err}"));
+    assert!(note.contains("damaged") && note.contains("CRC"), "{note}");
+    let written = std::fs::read_dir(out.join("gts/damaged")).unwrap().count();
+    assert_eq!(written, 5);
+}
+
+#[test]
+fn the_real_frame_without_returns_fails_in_one_line_naming_it() {
+    let Some(path) = shared("reference/waymo-real/pvps_data_one_frame.tfrecord") else {
+        return;
+    };
+    let dir = temp_dir("waymo-real-generate");
+    let run = studio(&[
+        "generate",
+        path.to_str().unwrap(),
+        "--out",
+        dir.path().to_str().unwrap(),
+    ]);
+    assert_eq!(run.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&run.stderr);
+    let line = err
+        .lines()
+        .find(|l| l.contains("1553735853462203"))
+        .unwrap_or_else(|| panic!("the frame is not named:\n{err}"));
+    assert!(line.contains("empty frame"), "{line}");
+    assert!(!Path::new(&dir.path().join("gts/pvps_data_one_frame/1553735853462203")).exists());
+}
