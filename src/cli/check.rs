@@ -13,6 +13,7 @@ use occ3d_core::quality::keyframe::KeyframeMeasures;
 use occ3d_core::quality::label_free::SceneEvidence;
 use occ3d_core::quality::temporal::temporal_agreement;
 use occ3d_core::quality::truth::TruthQuality;
+use occ3d_core::release::truth_label_path;
 use occ3d_core::scene::source::SceneSource;
 use occ3d_core::taxonomy::OCC3D_NUSCENES;
 
@@ -107,7 +108,6 @@ fn check_root(
 ) -> Result<()> {
     let taxonomy = ds.flavour().taxonomy();
     let n = taxonomy.num_classes();
-    let truth_root = ds.root().join("truth");
     for name in ds.scene_names() {
         let name = name.as_str();
         let seq = ds.sequence(name)?;
@@ -137,11 +137,8 @@ fn check_root(
             for cam in &measures.cameras {
                 report.add_camera(&cam.camera, &cam.hist);
             }
-            let truth_path = truth_root
-                .join(name)
-                .join(&keyframe.token)
-                .join("labels.npz");
-            let truth_miou = if truth_path.is_file() {
+            let truth_path = truth_label_path(ds.root(), name, &keyframe.token, label.grid.dims)?;
+            let truth_miou = if let Some(truth_path) = truth_path {
                 let mut one = TruthQuality::new(n);
                 one.add(&label, &load_label(&truth_path)?)?;
                 report.add_truth(&one);

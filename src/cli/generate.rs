@@ -31,8 +31,8 @@ use super::merge::report_failures;
 /// Given a `.tfrecord` segment or a folder of them, each segment is a scene and every frame a
 /// keyframe (token: its timestamp), labelled in Occ3D-Waymo classes with the `infov` mask and
 /// the frame's pose, from the TOP LiDAR's first returns, the laser boxes and the 3D segmentation
-/// labels where a frame has them (KNN for the rest). Without `--config` the defaults use the
-/// Occ3D-Waymo class names; the 0.4 m grid is the default, the 0.1 m grid a `grid` setting.
+/// labels where a frame has them (KNN for the rest). Keys a `--config` leaves out (all of them
+/// without one) take the defaults with the Occ3D-Waymo class names; the 0.4 m grid is the default, the 0.1 m grid a `grid` setting.
 ///
 /// For a cluster, run one task per shard (`--shard I/N`, or a Slurm array / Kubernetes Indexed
 /// Job, read from the environment) into the same `--out`, then `occ3d-studio merge OUT`. A scene
@@ -111,7 +111,7 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path) -> Result<()> {
         eprintln!("warning: {w}");
     }
     let config = match &args.config {
-        Some(p) => PipelineConfig::load(p)?,
+        Some(p) => PipelineConfig::load_for(p, ds.flavour())?,
         None => PipelineConfig::for_flavour(ds.flavour()),
     };
     config.validate()?;

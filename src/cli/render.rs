@@ -1,14 +1,15 @@
 //! `occ3d-studio render`: headless renders of labels (perspective, bird's-eye, dataset camera
 //! views, the three official panels) to PNG.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use glam::DVec3;
 
 use occ3d_core::error::{Error, Result};
 use occ3d_core::io::load_label;
 use occ3d_core::label::OccLabel;
-use occ3d_core::scene::nuscenes::NuScenes;
+use occ3d_core::scene::CameraFrame;
+use occ3d_core::scene::source::open_scenes;
 use occ3d_render::layers::OFFICIAL_UNOBSERVED_FLOOR;
 use occ3d_render::{Frame, Gpu, Layer, LayerOptions, View, VoxelRenderer, display_codes, palette};
 
@@ -81,11 +82,11 @@ fn parse_pair<T: std::str::FromStr>(s: &str, sep: char, what: &str) -> Result<(T
     ))
 }
 
-fn load_rgba(path: &Path, w: u32, h: u32) -> Result<Vec<u8>> {
-    let img = occ3d_core::io::image::decode_image(path, "camera image")?.to_rgba8();
+fn load_rgba(frame: &CameraFrame, w: u32, h: u32) -> Result<Vec<u8>> {
+    let img = frame.decode_image()?.to_rgba8();
     if img.dimensions() != (w, h) {
         return Err(Error::bad_file(
-            path,
+            &frame.image_path,
             format!(
                 "image is {:?}, the calibration says {w}x{h}",
                 img.dimensions()
@@ -159,7 +160,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
     let gpu = Gpu::headless()?;
     let mut renderer = VoxelRenderer::new(&gpu);
     let overlay = match (&camera, &view) {
-        (Some((cam, path)), View::Camera(_)) => Some(load_rgba(path, cam.width, cam.height)?),
+        (Some((cam, frame)), View::Camera(_)) => Some(load_rgba(frame, cam.width, cam.height)?),
         _ => None,
     };
     let layers = if a.panels {
@@ -209,16 +210,16 @@ pub fn run(a: RenderArgs) -> Result<()> {
     Ok(())
 }
 
-type CameraChoice = Option<(occ3d_core::geometry::PinholeCamera, PathBuf)>;
+type CameraChoice = Option<(occ3d_core::geometry::PinholeCamera, CameraFrame)>;
 
 fn inputs(a: &RenderArgs) -> Result<(OccLabel, CameraChoice)> {
     if a.input.is_file() || a.token.is_none() {
         return Ok((load_label(&a.input)?, None));
     }
     let token = a.token.as_deref().expect("checked");
-    let ds = NuScenes::open(&a.input, None)?;
+    let ds = open_scenes(&a.input, None)?;
     for name in ds.scene_names() {
-        let seq = ds.sequence(name)?;
+        let seq = ds.sequence(&name)?;
         let Some(kf) = seq.keyframes.iter().find(|k| k.token == token) else {
             continue;
         };
@@ -246,7 +247,7 @@ fn inputs(a: &RenderArgs) -> Result<(OccLabel, CameraChoice)> {
                                 .join(", ")
                         ))
                     })?;
-                Some((seq.camera_in_keyframe(kf, cam), cam.image_path.clone()))
+                Some((seq.camera_in_keyframe(kf, cam), cam.clone()))
             }
             None => None,
         };

@@ -119,6 +119,25 @@ impl Annotations {
     }
 }
 
+/// The exact truth that `synth` wrote beside a scene root for keyframe `token` of `scene`, on the
+/// grid of `dims`: `truth/<scene>/<token>/labels.npz`, or `labels_fine.npz` (the finer grid);
+/// `None` when neither is on that grid.
+pub fn truth_label_path(
+    scene_root: &Path,
+    scene: &str,
+    token: &str,
+    dims: [usize; 3],
+) -> Result<Option<PathBuf>> {
+    let dir = scene_root.join("truth").join(scene).join(token);
+    for name in ["labels.npz", "labels_fine.npz"] {
+        let path = dir.join(name);
+        if path.is_file() && crate::io::labels::LabelFile::open(&path)?.peek_dims()? == dims {
+            return Ok(Some(path));
+        }
+    }
+    Ok(None)
+}
+
 /// One ground-truth frame found on disk.
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub struct GtFrame {
@@ -233,6 +252,28 @@ fn file_name(p: &Path) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_truth_on_the_labels_grid_is_found_by_its_header() {
+        use crate::grid::GridSpec;
+        use crate::label::{Flavour, OccLabel};
+        let dir = tempfile::tempdir().unwrap();
+        let frame = dir.path().join("truth/scene-1/tok");
+        std::fs::create_dir_all(&frame).unwrap();
+        let coarse = OccLabel::empty(GridSpec::OCC3D_NUSCENES, Flavour::Nuscenes);
+        let fine_grid = GridSpec::from_range(GridSpec::OCC3D_NUSCENES.range(), [0.8; 3]).unwrap();
+        let fine = OccLabel::empty(fine_grid, Flavour::Nuscenes);
+        crate::io::save_label(frame.join("labels.npz"), &coarse).unwrap();
+        crate::io::save_label(frame.join("labels_fine.npz"), &fine).unwrap();
+        let find = |dims| truth_label_path(dir.path(), "scene-1", "tok", dims).unwrap();
+        assert_eq!(find(coarse.grid.dims), Some(frame.join("labels.npz")));
+        assert_eq!(find(fine_grid.dims), Some(frame.join("labels_fine.npz")));
+        assert_eq!(find([7, 7, 7]), None);
+        assert_eq!(
+            truth_label_path(dir.path(), "scene-1", "other", [7, 7, 7]).unwrap(),
+            None
+        );
+    }
 
     #[test]
     fn keyframe_origins_in_the_current_ego_frame() {

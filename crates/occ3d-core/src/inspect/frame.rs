@@ -83,12 +83,16 @@ impl Rgba {
 
 /// Decodes an image file as RGBA.
 pub fn read_image(path: &Path) -> Result<Rgba> {
-    let img = crate::io::image::decode_image(path, "image")?.to_rgba8();
-    Ok(Rgba {
+    Ok(rgba_of(crate::io::image::decode_image(path, "image")?))
+}
+
+fn rgba_of(image: image::DynamicImage) -> Rgba {
+    let img = image.to_rgba8();
+    Rgba {
         width: img.width(),
         height: img.height(),
         pixels: img.into_raw(),
-    })
+    }
 }
 
 impl Source {
@@ -100,7 +104,10 @@ impl Source {
             .ok_or_else(|| Error::Invalid(format!("no frame {index}")))?
             .clone();
         let label = load_label(&frame.label)?;
-        let truth = self.truth_path(&frame).map(load_label).transpose()?;
+        let truth = self
+            .truth_path(&frame, label.grid.dims)?
+            .map(load_label)
+            .transpose()?;
         let prediction = self
             .predictions
             .get(&frame.token)
@@ -131,7 +138,7 @@ impl Source {
                         .as_deref()
                         .map(|p| load_mask(p, &camera))
                         .transpose()?;
-                    let image = read_image(&c.image_path)?;
+                    let image = rgba_of(c.decode_image()?);
                     Ok(CameraImage {
                         thumbnail: image.scaled(THUMBNAIL_WIDTH),
                         image,

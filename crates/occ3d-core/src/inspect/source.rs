@@ -8,9 +8,9 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 use crate::pipeline::output::GenerationRecord;
-use crate::release::{Annotations, find_gt_frames, index_predictions};
+use crate::release::{Annotations, find_gt_frames, index_predictions, truth_label_path};
 use crate::scene::Sequence;
-use crate::scene::nuscenes::NuScenes;
+use crate::scene::source::open_scenes;
 
 /// The share of a keyframe's points labelled by the unlabelled-points rule from which the
 /// inspector says that its static labels come from the rule (a few far sweep points do not).
@@ -100,7 +100,7 @@ impl Source {
         if path.join("generation.json").is_file() {
             let record = GenerationRecord::load(path)?;
             let scene_root = record.source_root(path);
-            let ds = NuScenes::open(&scene_root, record.version.as_deref())?;
+            let ds = open_scenes(&scene_root, record.version.as_deref())?;
             let scenes: Vec<String> = source.frames.iter().map(|f| f.scene.clone()).collect();
             for name in scenes {
                 if !source.sequences.contains_key(&name) {
@@ -184,14 +184,10 @@ impl Source {
     }
 
     /// The truth label of a generated root's frame, when the scene has one.
-    pub fn truth_path(&self, frame: &FrameRef) -> Option<PathBuf> {
-        let path = self
-            .scene_root
-            .as_ref()?
-            .join("truth")
-            .join(&frame.scene)
-            .join(&frame.token)
-            .join("labels.npz");
-        path.is_file().then_some(path)
+    pub fn truth_path(&self, frame: &FrameRef, dims: [usize; 3]) -> Result<Option<PathBuf>> {
+        match &self.scene_root {
+            Some(root) => truth_label_path(root, &frame.scene, &frame.token, dims),
+            None => Ok(None),
+        }
     }
 }

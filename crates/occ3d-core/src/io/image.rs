@@ -15,12 +15,18 @@ pub const MAX_DECODE_BYTES: u64 = 96 * 1024 * 1024;
 
 /// Decodes the image at `path` (format from its contents); `what` names it in errors.
 pub fn decode_image(path: &Path, what: &str) -> Result<image::DynamicImage> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    decode_image_bytes(&bytes, &path.display().to_string(), what)
+}
+
+/// Decodes an image held in memory; `origin` (a file, or a record of one) and `what` name it in
+/// errors.
+pub fn decode_image_bytes(bytes: &[u8], origin: &str, what: &str) -> Result<image::DynamicImage> {
     let bad =
-        |e: &dyn std::fmt::Display| Error::bad_file(path, format!("not a readable {what}: {e}"));
-    let mut reader = image::ImageReader::open(path)
-        .map_err(|e| Error::io(path, e))?
+        |e: &dyn std::fmt::Display| Error::Invalid(format!("{origin}: not a readable {what}: {e}"));
+    let mut reader = image::ImageReader::new(std::io::Cursor::new(bytes))
         .with_guessed_format()
-        .map_err(|e| Error::io(path, e))?;
+        .map_err(|e| bad(&e))?;
     let mut limits = image::Limits::default();
     limits.max_image_width = Some(MAX_SIDE);
     limits.max_image_height = Some(MAX_SIDE);

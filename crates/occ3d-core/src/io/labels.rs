@@ -127,6 +127,21 @@ impl LabelFile {
         self.dims
     }
 
+    /// The grid shape of the semantics, from the array's header alone where the file is one
+    /// archive (the three-file form reads the semantics).
+    pub fn peek_dims(&mut self) -> Result<[usize; 3]> {
+        let shape = match &mut self.source {
+            Source::Npz(npz) => npz.shape(Layer::Semantics.key(self.flavour))?,
+            Source::Split(_) => return Ok(self.read(Layer::Semantics)?.dims()),
+        };
+        shape.as_slice().try_into().map_err(|_| {
+            Error::bad_file(
+                &self.path,
+                format!("semantics have shape {shape:?}, expected 3 dimensions"),
+            )
+        })
+    }
+
     /// The release flavour detected from the keys.
     pub fn flavour(&self) -> Flavour {
         self.flavour

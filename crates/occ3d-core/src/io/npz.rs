@@ -176,9 +176,21 @@ impl NpzReader {
         Ok(data)
     }
 
-    /// The length entry `name` must have, from its `.npy` header: the entry is inflated by
-    /// streaming only until the header is complete (at most [`MAX_NPY_HEADER`] bytes).
+    /// The length entry `name` must have, from its `.npy` header.
     fn npy_len(&mut self, name: &str) -> Result<usize, String> {
+        Ok(self.npy_header(name)?.file_len())
+    }
+
+    /// The shape of array `key`, from its header alone.
+    pub fn shape(&mut self, key: &str) -> Result<Vec<usize>> {
+        self.npy_header(&format!("{key}.npy"))
+            .map(|h| h.shape)
+            .map_err(|e| Error::bad_file(&self.path, format!("array '{key}': {e}")))
+    }
+
+    /// The `.npy` header of entry `name`: the entry is inflated by streaming only until the
+    /// header is complete (at most [`MAX_NPY_HEADER`] bytes).
+    fn npy_header(&mut self, name: &str) -> Result<Header, String> {
         let entry = self.archive.by_name(name).map_err(|e| e.to_string())?;
         let mut prefix = Vec::with_capacity(256);
         let mut reader = entry.take(MAX_NPY_HEADER as u64);
@@ -187,7 +199,7 @@ impl NpzReader {
             let n = reader.read(&mut chunk).map_err(|e| e.to_string())?;
             prefix.extend_from_slice(&chunk[..n]);
             if let Some(h) = Header::parse(&prefix)? {
-                return Ok(h.file_len());
+                return Ok(h);
             }
             if n == 0 {
                 return Err(if prefix.len() >= MAX_NPY_HEADER {

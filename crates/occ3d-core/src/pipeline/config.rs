@@ -390,24 +390,51 @@ impl PipelineConfig {
         config
     }
 
-    /// Reads a `.json` or `.toml` file; unknown keys and bad values name the file.
+    /// Reads a `.json` or `.toml` file; unknown keys and bad values name the file. Keys the file
+    /// leaves out take the Occ3D-nuScenes defaults.
     pub fn load(path: &Path) -> Result<PipelineConfig> {
+        PipelineConfig::load_for(path, Flavour::Nuscenes)
+    }
+
+    /// As [`PipelineConfig::load`], with the defaults of labels of `flavour` for the keys the
+    /// file leaves out (see [`PipelineConfig::for_flavour`]).
+    pub fn load_for(path: &Path, flavour: Flavour) -> Result<PipelineConfig> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        PipelineConfig::parse(path, &text)
+        PipelineConfig::parse_for(path, &text, flavour)
     }
 
     /// Parses configuration text, TOML when `path` ends in `.toml`, JSON otherwise (`path`
     /// names it in messages).
     pub fn parse(path: &Path, text: &str) -> Result<PipelineConfig> {
+        PipelineConfig::parse_for(path, text, Flavour::Nuscenes)
+    }
+
+    /// As [`PipelineConfig::parse`], with the defaults of `flavour`. The text is first read onto
+    /// the common defaults (so that errors point into it), then its keys are laid over the
+    /// flavour's defaults.
+    pub fn parse_for(path: &Path, text: &str, flavour: Flavour) -> Result<PipelineConfig> {
         let is_toml = path.extension().is_some_and(|e| e == "toml");
-        let config: PipelineConfig = if is_toml {
-            toml::from_str(text).map_err(|e| Error::bad_file(path, e.to_string()))?
+        let bad = |e: String| Error::bad_file(path, e);
+        let (config, given): (PipelineConfig, serde_json::Value) = if is_toml {
+            let c = toml::from_str(text).map_err(|e| bad(e.to_string()))?;
+            let v: toml::Value = toml::from_str(text).map_err(|e| bad(e.to_string()))?;
+            (c, serde_json::to_value(v).map_err(|e| bad(e.to_string()))?)
         } else {
-            serde_json::from_str(text).map_err(|e| Error::bad_file(path, e.to_string()))?
+            let c = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
+            (
+                c,
+                serde_json::from_str(text).map_err(|e| bad(e.to_string()))?,
+            )
         };
-        config
-            .validate()
-            .map_err(|e| Error::bad_file(path, e.to_string()))?;
+        let config = if flavour == Flavour::Nuscenes {
+            config
+        } else {
+            let mut merged =
+                serde_json::to_value(PipelineConfig::for_flavour(flavour)).expect("serialisable");
+            overlay(&mut merged, given);
+            serde_json::from_value(merged).map_err(|e| bad(e.to_string()))?
+        };
+        config.validate().map_err(|e| bad(e.to_string()))?;
         Ok(config)
     }
 
@@ -479,5 +506,47 @@ impl PipelineConfig {
             ));
         }
         Ok(())
+    }
+}
+
+/// Lays the keys of `top` over `base`, object by object; other values replace.
+fn overlay(base: &mut serde_json::Value, top: serde_json::Value) {
+    match (base, top) {
+        (serde_json::Value::Object(b), serde_json::Value::Object(t)) => {
+            for (k, v) in t {
+                match b.get_mut(&k) {
+                    Some(slot) => overlay(slot, v),
+                    None => {
+                        b.insert(k, v);
+                    }
+                }
+            }
+        }
+        (slot, v) => *slot = v,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_a_file_leaves_out_take_the_defaults_of_the_labels_flavour() {
+        let text = "[grid]\nvoxel_size = [0.1, 0.1, 0.2]\nrange = [-80.0, -80.0, -5.0, 80.0, 80.0, 7.8]\n\n[unlabelled]\nother_class = \"vegetation\"\n";
+        let path = Path::new("fine.toml");
+        let waymo = PipelineConfig::parse_for(path, text, Flavour::Waymo).unwrap();
+        assert_eq!(waymo.grid.spec().unwrap(), GridSpec::OCC3D_WAYMO_FINE);
+        assert_eq!(waymo.unlabelled.ground_class, "road");
+        assert_eq!(waymo.unlabelled.other_class, "vegetation");
+        assert_eq!(waymo.general_objects.class, "general_object");
+        assert_eq!(waymo.knn, KnnConfig::default());
+        let nuscenes = PipelineConfig::parse(path, text).unwrap();
+        assert_eq!(nuscenes.unlabelled.ground_class, "driveable_surface");
+        assert_eq!(nuscenes.general_objects.class, "others");
+        // Errors still point into the file.
+        let e = PipelineConfig::parse_for(path, "[knn]\nk = \"many\"\n", Flavour::Waymo)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("fine.toml") && e.contains("line 2"), "{e}");
     }
 }

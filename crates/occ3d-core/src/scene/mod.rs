@@ -137,10 +137,35 @@ pub struct CameraFrame {
     pub camera: PinholeCamera,
     /// Ego -> global at the image timestamp.
     pub ego_to_global: Pose,
-    /// The image file.
+    /// The image file (for Waymo, the segment holding it).
     pub image_path: PathBuf,
+    /// Waymo: the frame holding the JPEG, and the camera's `CameraName` value.
+    pub embedded_in: Option<(WaymoRecord, i32)>,
     /// The 2D semantic mask (Occ3D ids, 255 = no label), when present.
     pub semantic_path: Option<PathBuf>,
+}
+
+impl CameraFrame {
+    /// Decodes the image, from its file or from the Waymo frame holding it.
+    pub fn decode_image(&self) -> Result<image::DynamicImage> {
+        let Some((record, camera)) = &self.embedded_in else {
+            return crate::io::image::decode_image(&self.image_path, "camera image");
+        };
+        let origin = format!("{}: record {}", self.image_path.display(), record.frame);
+        let frame = record.segment.frame(record.frame)?;
+        let jpeg = frame
+            .images
+            .iter()
+            .find(|im| im.name == Some(*camera))
+            .and_then(|im| im.image.clone())
+            .ok_or_else(|| {
+                crate::error::Error::Invalid(format!(
+                    "{origin}: no image of camera {}",
+                    self.camera.name
+                ))
+            })?;
+        crate::io::image::decode_image_bytes(&jpeg, &origin, "camera image")
+    }
 }
 
 /// A keyframe: the annotated sample.

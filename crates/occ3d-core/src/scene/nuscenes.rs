@@ -409,6 +409,7 @@ impl NuScenes {
                 },
                 ego_to_global: self.ego_pose(sd)?,
                 image_path: self.root.join(&sd.filename),
+                embedded_in: None,
                 semantic_path: semantic.is_file().then_some(semantic),
             });
         }

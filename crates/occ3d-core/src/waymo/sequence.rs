@@ -223,6 +223,15 @@ fn add_frame(
             camera: camera.pinhole,
             ego_to_global: image_pose,
             image_path: path.to_path_buf(),
+            embedded_in: image.name.map(|n| {
+                (
+                    WaymoRecord {
+                        segment: segment.clone(),
+                        frame: i,
+                    },
+                    n,
+                )
+            }),
             semantic_path: None,
         });
     }
