@@ -394,3 +394,41 @@ fn refine_region_previews_the_library_result_and_applies_it() {
     assert!(h.state().frame().unwrap().label == want);
     assert!(h.state().is_dirty());
 }
+
+#[test]
+fn a_generated_waymo_root_opens_with_its_five_cameras_in_one_row() {
+    let root = crate::waymo_generate::generated_root().clone();
+    let mut h = inspector(root);
+    wait_for(&mut h, "the first frame", loaded(0));
+    wait_for(&mut h, "the camera strip", |s| s.cameras_ready());
+    h.run_steps(3);
+    let frame = h.state().frame().unwrap();
+    assert_eq!(frame.label.flavour, occ3d_core::label::Flavour::Waymo);
+    assert_eq!(frame.cameras.len(), 5);
+    assert!(
+        frame.truth.is_some(),
+        "the synthetic segment's truth is found"
+    );
+    // The Occ3D-Waymo legend.
+    for class in ["general_object", "vehicle", "walkable"] {
+        h.get_by_label(class);
+    }
+    // The cameras left to right as they look, in one row.
+    let rects: Vec<egui::Rect> = [
+        "SIDE_LEFT",
+        "FRONT_LEFT",
+        "FRONT",
+        "FRONT_RIGHT",
+        "SIDE_RIGHT",
+    ]
+    .iter()
+    .map(|name| h.get_by_label(name).rect())
+    .collect();
+    for pair in rects.windows(2) {
+        assert!(pair[0].max.x < pair[1].min.x, "{pair:?}");
+        assert!(
+            (pair[0].center().y - pair[1].center().y).abs() < 1.0,
+            "{pair:?}"
+        );
+    }
+}

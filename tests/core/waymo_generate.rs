@@ -22,17 +22,27 @@ fn miou_of(eval_output: &str) -> f64 {
     line.rsplit(' ').next().unwrap().parse().unwrap()
 }
 
+/// The labels `generate` writes for [`synthetic_segment`], once per test run.
+pub(crate) fn generated_root() -> &'static std::path::PathBuf {
+    static ROOT: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
+    ROOT.get_or_init(|| {
+        let (_, segment) = synthetic_segment();
+        let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("waymo-generated-seed3");
+        let _ = std::fs::remove_dir_all(&out);
+        studio_ok(&[
+            "generate",
+            segment.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        out
+    })
+}
+
 #[test]
 fn generated_waymo_labels_come_close_to_the_exact_truth() {
     let (dir, segment) = synthetic_segment();
-    let out = temp_dir("waymo-generate");
-    let out = out.path();
-    studio_ok(&[
-        "generate",
-        segment.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let out = generated_root();
     let frames = WaymoSegment::open(segment).unwrap();
     for i in 0..frames.len() {
         let frame = frames.frame(i).unwrap();
@@ -73,7 +83,8 @@ fn generated_waymo_labels_come_close_to_the_exact_truth() {
         report.contains("against truth") && report.contains("road"),
         "{report}"
     );
-    let png = out.join("frame.png");
+    let render_dir = temp_dir("waymo-render");
+    let png = render_dir.path().join("frame.png");
     let first = out
         .join("gts/synth-0003")
         .join(
@@ -145,4 +156,68 @@ fn the_real_frame_without_returns_fails_in_one_line_naming_it() {
         .unwrap_or_else(|| panic!("the frame is not named:\n{err}"));
     assert!(line.contains("empty frame"), "{line}");
     assert!(!Path::new(&dir.path().join("gts/pvps_data_one_frame/1553735853462203")).exists());
+}
+
+#[test]
+fn a_missing_camera_calibration_and_a_corrupt_range_image_are_named_by_record_and_field() {
+    use occ3d_core::waymo::proto::Frame;
+    use occ3d_core::waymo::tfrecord::{encode_records, read_record};
+    use prost::Message;
+    let (_, segment) = synthetic_segment();
+    let file = WaymoSegment::open(segment).unwrap();
+    let mut records: Vec<Vec<u8>> = Vec::new();
+    let mut raw = std::fs::File::open(segment).unwrap();
+    let spans = index_records(segment, &mut raw).unwrap();
+    for (i, span) in spans.iter().enumerate() {
+        let mut frame =
+            Frame::decode(read_record(segment, &mut raw, i, *span).unwrap().as_slice()).unwrap();
+        match i {
+            // Frame 1 loses the FRONT camera's calibration (name 1).
+            1 => frame
+                .context
+                .as_mut()
+                .unwrap()
+                .camera_calibrations
+                .retain(|c| c.name != Some(1)),
+            // Frame 3's range image is not zlib data.
+            3 => {
+                frame.lasers[0]
+                    .ri_return1
+                    .as_mut()
+                    .unwrap()
+                    .range_image_compressed = Some(vec![7u8; 64].into())
+            }
+            _ => {}
+        }
+        records.push(frame.encode_to_vec());
+    }
+    assert_eq!(records.len(), file.len());
+    let dir = temp_dir("waymo-bad-fields");
+    let bad = dir.path().join("segment-bad_with_camera_labels.tfrecord");
+    std::fs::write(&bad, encode_records(records.iter().map(Vec::as_slice))).unwrap();
+    let out = dir.path().join("out");
+    let run = studio(&[
+        "generate",
+        bad.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(2), "{err}");
+    let line = |needle: &str| {
+        err.lines()
+            .find(|l| l.contains(needle))
+            .unwrap_or_else(|| panic!("no line with {needle:?}:\n{err}"))
+            .to_string()
+    };
+    let calibration = line("image FRONT left out");
+    assert!(calibration.contains("record 1") && calibration.contains("camera_calibrations"));
+    let corrupt = line("record 3");
+    assert!(
+        corrupt.contains("range_image_compressed") && corrupt.contains("not zlib"),
+        "{corrupt}"
+    );
+    // Every other frame is labelled; frame 1 with its four other cameras.
+    let written = std::fs::read_dir(out.join("gts/bad")).unwrap().count();
+    assert_eq!(written, 5);
 }

@@ -166,6 +166,15 @@ fn generate_scene(
             return;
         }
     };
+    for (sweep, e) in seq.sweeps.iter().zip(&prep.split.sweeps) {
+        if let Err(e) = e {
+            let note = format!(
+                "sweep {}: {e}; left out of every aggregation window",
+                sweep.token
+            );
+            progress(Progress::Note(&note));
+        }
+    }
     progress(Progress::Started {
         keyframes: seq.keyframes.len(),
     });

@@ -51,7 +51,8 @@ pub struct Source {
     pub annotations: Option<Annotations>,
     /// The scene sequences of a generated root, by scene name.
     pub sequences: BTreeMap<String, Sequence>,
-    /// The nuScenes-layout root of a generated root.
+    /// The dataset root of a generated root (a nuScenes dataroot, or the folder of its Waymo
+    /// segments).
     pub scene_root: Option<PathBuf>,
     /// A generated root's `generation.json`: the configuration (which `check` uses too) and what
     /// each keyframe's stages did.
@@ -108,7 +109,7 @@ impl Source {
                 }
             }
             source.kind = SourceKind::Generated;
-            source.scene_root = Some(scene_root);
+            source.scene_root = Some(ds.root().to_path_buf());
             source.generation = Some(record);
         }
         source.sort_by_time();

@@ -137,6 +137,9 @@ pub struct AggregationReport {
     pub by_rule: usize,
     /// Sweeps of the window (the keyframe's own excluded) whose pose registration corrected.
     pub registered_sweeps: usize,
+    /// Sweeps of the window left out because they could not be read (each fails its own
+    /// keyframe, which names the file and the problem).
+    pub skipped_sweeps: usize,
 }
 
 /// Stage 2a for one window: the correction of every sweep (`None`: recorded pose kept, always
@@ -191,12 +194,14 @@ pub fn aggregate_keyframe(
     } else {
         own..own + 1
     };
+    if let Err(e) = &scene.sweeps[own] {
+        return Err(Error::Invalid(e.clone()));
+    }
+    let window_len = window.len();
     let sweeps: Vec<(usize, &SplitSweep)> = window
-        .map(|s| {
-            let sweep = scene.sweeps[s].as_ref();
-            sweep.map(|w| (s, w)).map_err(|e| Error::Invalid(e.clone()))
-        })
-        .collect::<Result<_>>()?;
+        .filter_map(|s| scene.sweeps[s].as_ref().ok().map(|w| (s, w)))
+        .collect();
+    let skipped_sweeps = window_len - sweeps.len();
     let in_ego: Vec<(Vec3, Vec<Vec3>)> = sweeps
         .par_iter()
         .map(|(_, sweep)| {
@@ -288,6 +293,7 @@ pub fn aggregate_keyframe(
             knn_missed,
             by_rule,
             registered_sweeps: registered,
+            skipped_sweeps,
         },
     ))
 }

@@ -84,6 +84,9 @@ pub struct KeyframeStats {
     /// Sweeps whose pose stage 2a corrected.
     #[serde(default)]
     pub registered_sweeps: usize,
+    /// Sweeps of the aggregation window left out because they could not be read.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub skipped_sweeps: usize,
     /// TSDF bricks allocated.
     pub tsdf_bricks: usize,
     /// Mesh quads.
@@ -98,6 +101,10 @@ pub struct KeyframeStats {
     pub masked_cameras: usize,
     /// General-object instances.
     pub general_objects: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// Runs the per-sequence stages.
@@ -150,6 +157,7 @@ pub fn generate_keyframe(
         unlabelled: report.knn_missed,
         labelled_by_rule: report.by_rule,
         registered_sweeps: report.registered_sweeps,
+        skipped_sweeps: report.skipped_sweeps,
         ..KeyframeStats::default()
     };
     let (mut samples, mut sample_labels) = (Vec::new(), Vec::new());
