@@ -115,6 +115,35 @@ fn open_toggle_layers_step_and_pick_on_the_bundled_sample() {
     h.get_by_label(&text);
     let class = label.taxonomy().name(label.semantics.get(want));
     h.get_by_label(&format!("class {class}"));
+
+    // Click it: each camera's line says why it sees the voxel or not, as the library's camera
+    // visibility rays say, and a camera the mask says sees it is among those that do.
+    for pressed in [true, false] {
+        h.event(egui::Event::PointerButton {
+            pos: at,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        });
+        h.run_steps(1);
+    }
+    h.run_steps(1);
+    let frame = h.state().frame().unwrap();
+    let flat = frame.label.grid.flat(want);
+    let lines = occ3d_core::inspect::probe::camera_lines(frame, flat, 1);
+    assert_eq!(lines.len(), 6);
+    for line in &lines {
+        h.get_by_label(line);
+    }
+    // The camera mask is "some camera sees it" within the LiDAR mask, over this occupancy.
+    let seen = lines.iter().any(|l| l.contains("seen by"));
+    if frame.label.mask_lidar.as_slice()[flat] == 1 {
+        assert_eq!(
+            seen,
+            frame.label.mask_camera.as_slice()[flat] == 1,
+            "{lines:?}"
+        );
+    }
 }
 
 #[test]

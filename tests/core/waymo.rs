@@ -357,6 +357,21 @@ pub(crate) fn synthetic_segment() -> &'static (std::path::PathBuf, std::path::Pa
     })
 }
 
+/// `label` is an Occ3D-Waymo label on the 0.4 m grid whose `ego2global` is `frame`'s pose.
+pub(crate) fn assert_posed_coarse_waymo_label(label: &occ3d_core::label::OccLabel, frame: &Frame) {
+    assert_eq!(label.flavour, occ3d_core::label::Flavour::Waymo);
+    assert_eq!(label.grid, occ3d_core::grid::GridSpec::OCC3D_WAYMO_COARSE);
+    let pose = &frame.pose.as_ref().unwrap().transform;
+    let stored: Vec<f64> = label
+        .ego2global
+        .unwrap()
+        .iter()
+        .flatten()
+        .copied()
+        .collect();
+    assert!(pose.iter().zip(&stored).all(|(a, b)| (a - b).abs() < 1e-9));
+}
+
 fn simulated_points(truth: &Path, frame: &Frame) -> Vec<[f32; 3]> {
     let timestamp = frame.timestamp_micros.unwrap();
     let npy = occ3d_core::io::npy::NpyArray::parse(
@@ -462,17 +477,7 @@ fn the_synthetic_truth_is_an_occ3d_waymo_label_posed_as_its_frame() {
     let label =
         occ3d_core::io::load_label(dir.join(format!("truth/synth-0003/{timestamp}/labels.npz")))
             .unwrap();
-    assert_eq!(label.flavour, occ3d_core::label::Flavour::Waymo);
-    assert_eq!(label.grid, occ3d_core::grid::GridSpec::OCC3D_WAYMO_COARSE);
-    let pose = frame.pose.unwrap().transform;
-    let stored: Vec<f64> = label
-        .ego2global
-        .unwrap()
-        .iter()
-        .flatten()
-        .copied()
-        .collect();
-    assert!(pose.iter().zip(&stored).all(|(a, b)| (a - b).abs() < 1e-9));
+    assert_posed_coarse_waymo_label(&label, &frame);
     let infov = label.infov.as_ref().unwrap();
     // The five cameras look forward and sideways: ahead of the car is in view, behind is not.
     let grid = label.grid;

@@ -5,14 +5,12 @@
 
 use std::path::Path;
 
-use occ3d_core::grid::GridSpec;
 use occ3d_core::io::load_label;
-use occ3d_core::label::Flavour;
 use occ3d_core::waymo::segment::WaymoSegment;
 use occ3d_core::waymo::tfrecord::index_records;
 
 use crate::common::{shared, studio, studio_ok, temp_dir};
-use crate::waymo::synthetic_segment;
+use crate::waymo::{assert_posed_coarse_waymo_label, synthetic_segment};
 
 fn miou_of(eval_output: &str) -> f64 {
     let line = eval_output
@@ -48,17 +46,7 @@ fn generated_waymo_labels_come_close_to_the_exact_truth() {
         let frame = frames.frame(i).unwrap();
         let token = frame.timestamp_micros.unwrap().to_string();
         let label = load_label(out.join("gts/synth-0003").join(&token).join("labels.npz")).unwrap();
-        assert_eq!(label.flavour, Flavour::Waymo);
-        assert_eq!(label.grid, GridSpec::OCC3D_WAYMO_COARSE);
-        let pose = frame.pose.unwrap().transform;
-        let stored: Vec<f64> = label
-            .ego2global
-            .unwrap()
-            .iter()
-            .flatten()
-            .copied()
-            .collect();
-        assert!(pose.iter().zip(&stored).all(|(a, b)| (a - b).abs() < 1e-9));
+        assert_posed_coarse_waymo_label(&label, &frame);
         // The same field of view as the truth's: both project voxel centres into the cameras.
         let truth =
             load_label(dir.join("truth/synth-0003").join(&token).join("labels.npz")).unwrap();

@@ -1,12 +1,14 @@
 //! Any bytes as a Waymo `.tfrecord` segment: opening, reading every frame, turning its range
-//! images into points and describing the segment fail with errors or succeed, never panic, and
-//! allocate nothing a record or a compressed payload only claims.
+//! images into points, describing the segment, reading it as a sequence (calibrations, boxes,
+//! cameras) and loading each sweep's points, labels and camera images fail with errors or
+//! succeed, never panic, and allocate nothing a record or a compressed payload only claims.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 use occ3d_core::waymo::describe::describe_segment;
 use occ3d_core::waymo::range_image::range_image_returns;
 use occ3d_core::waymo::segment::WaymoSegment;
+use occ3d_core::waymo::sequence::read_segment;
 
 fuzz_target!(|data: &[u8]| {
     let path = std::env::temp_dir().join(format!("occ3d-fuzz-waymo-{}.tfrecord", std::process::id()));
@@ -26,5 +28,16 @@ fuzz_target!(|data: &[u8]| {
         }
         let summary = describe_segment(&segment);
         assert_eq!(summary.frames + summary.failures.len(), segment.len());
+    }
+    if let Ok(seq) = read_segment(&path) {
+        assert_eq!(seq.sweeps.len(), seq.keyframes.len());
+        for sweep in &seq.sweeps {
+            if let Ok(points) = sweep.load_points() {
+                let _ = sweep.load_lidarseg(points.len());
+            }
+        }
+        for camera in seq.keyframes.iter().flat_map(|k| &k.cameras) {
+            let _ = camera.decode_image();
+        }
     }
 });

@@ -1,16 +1,19 @@
 //! The hover/click inspector: the voxel under the pointer and the clicked voxel (index, metric
-//! centre, class, mask states, GO instance, truth and prediction classes). Each block keeps room
-//! for the most lines it can have, so that the panels below it stay put while the pointer moves.
+//! centre, class, mask states, GO instance, truth and prediction classes), and for the clicked
+//! voxel why each camera observes it or not. Each block keeps room for the most lines it can
+//! have, so that the panels below it stay put while the pointer moves.
 //! The panel owns what it shows ([`Probe`]); the viewport tells it what is under the pointer.
 
 use super::Inspector;
-use occ3d_core::inspect::probe::VoxelFacts;
+use occ3d_core::inspect::probe::{MAX_CAMERA_LINES, VoxelFacts};
 
 /// The voxel under the pointer and the clicked one.
 #[derive(Default)]
 pub struct Probe {
     hover: Option<VoxelFacts>,
     selected: Option<VoxelFacts>,
+    /// Why each camera observes the clicked voxel or not.
+    cameras: Vec<String>,
 }
 
 impl Probe {
@@ -19,9 +22,11 @@ impl Probe {
         self.hover = facts;
     }
 
-    /// A click: the voxel under the pointer becomes the clicked one.
-    pub fn click(&mut self) {
+    /// A click: the voxel under the pointer becomes the clicked one, with what each camera
+    /// makes of it.
+    pub fn click(&mut self, cameras: Vec<String>) {
         self.selected = self.hover.clone();
+        self.cameras = cameras;
     }
 
     /// A new frame: nothing is under the pointer or clicked.
@@ -45,6 +50,9 @@ impl Probe {
         facts(ui, "under the pointer", self.hover(), "—");
         ui.separator();
         facts(ui, "clicked", self.selected(), "click a voxel");
+        for k in 0..MAX_CAMERA_LINES {
+            ui.label(self.cameras.get(k).map_or(" ", String::as_str));
+        }
     }
 }
 

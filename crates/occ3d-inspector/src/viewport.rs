@@ -4,7 +4,7 @@
 
 use super::Inspector;
 use super::viewport_gpu::ViewportCallback;
-use occ3d_core::inspect::probe::VoxelFacts;
+use occ3d_core::inspect::probe::{VoxelFacts, camera_lines};
 use occ3d_render::pick;
 
 /// Viewport background.
@@ -86,7 +86,12 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
             .map(|(h, f)| f.label.grid.flat(h.ijk));
         match (app.editor.brush, flat) {
             (super::Brush::Off, _) => {
-                app.probe.click();
+                let stride = app.source().map_or(1, |s| s.camera_pixel_stride());
+                let cameras = flat
+                    .zip(app.frame.as_ref())
+                    .map(|(flat, frame)| camera_lines(frame, flat, stride))
+                    .unwrap_or_default();
+                app.probe.click(cameras);
                 highlight_clicked_instance(app);
             }
             (_, Some(flat)) => {

@@ -1,8 +1,45 @@
-//! What the hover/click inspector says about one voxel.
+//! What the hover/click inspector says about one voxel, and for the clicked one, why each
+//! camera observes it or not (the library's camera visibility rays, [`explain_cameras`]).
 
 use glam::DVec3;
 
 use super::frame::LoadedFrame;
+use crate::visibility::explain::{CameraVerdict, explain_cameras};
+
+/// Lines of [`camera_lines`] kept at most (nuScenes has six cameras).
+pub const MAX_CAMERA_LINES: usize = 6;
+
+/// One line per camera of `frame` saying why voxel `flat` is observed by it or not, with pixel
+/// rays sampled every `stride` pixels (as the label's camera mask was made).
+pub fn camera_lines(frame: &LoadedFrame, flat: usize, stride: u32) -> Vec<String> {
+    let label = &frame.label;
+    let tax = label.taxonomy();
+    let cameras: Vec<_> = frame.cameras.iter().map(|c| c.camera.clone()).collect();
+    let explained = explain_cameras(
+        &label.grid,
+        &label.semantics,
+        tax.free_id(),
+        &cameras,
+        stride,
+        flat,
+    );
+    explained
+        .iter()
+        .take(MAX_CAMERA_LINES)
+        .map(|e| match e.verdict {
+            CameraVerdict::Seen { rays, .. } => format!("{}: seen by {rays} pixel rays", e.camera),
+            CameraVerdict::OutOfView => format!("{}: out of view", e.camera),
+            CameraVerdict::Occluded { by } => {
+                let [i, j, k] = label.grid.unflat(by);
+                let class = tax.name(label.semantics.as_slice()[by]);
+                format!("{}: occluded first by [{i}, {j}, {k}] ({class})", e.camera)
+            }
+            CameraVerdict::Missed => {
+                format!("{}: in view, between sampled rays", e.camera)
+            }
+        })
+        .collect()
+}
 
 /// The facts of one voxel.
 #[derive(Clone, Debug, PartialEq)]

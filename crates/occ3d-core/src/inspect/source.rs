@@ -185,6 +185,13 @@ impl Source {
     }
 
     /// The truth label of a generated root's frame, when the scene has one.
+    /// The pixel stride the camera masks of a generated root were cast with (1 otherwise).
+    pub fn camera_pixel_stride(&self) -> u32 {
+        self.generation
+            .as_ref()
+            .map_or(1, |g| g.config.visibility.camera_pixel_stride)
+    }
+
     pub fn truth_path(&self, frame: &FrameRef, dims: [usize; 3]) -> Result<Option<PathBuf>> {
         match &self.scene_root {
             Some(root) => truth_label_path(root, &frame.scene, &frame.token, dims),

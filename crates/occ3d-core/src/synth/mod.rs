@@ -314,24 +314,14 @@ fn keyframe(
         .iter()
         .enumerate()
         .filter_map(|(o, obj)| {
-            let a = obj.annotation?;
-            let base = obj.pose(time);
-            if (base.translation - ego.translation).length() > ANNOTATION_RANGE {
+            let (a, pose) = obj.box_at(time)?;
+            if (obj.pose(time).translation - ego.translation).length() > ANNOTATION_RANGE {
                 return None;
             }
-            let pose = base.compose(&Pose {
-                rotation: DQuat::IDENTITY,
-                translation: DVec3::new(0.0, 0.0, a.size[2] / 2.0),
-            });
             let inv = pose.inverse();
             let num = points_street
                 .iter()
-                .filter(|p| {
-                    let l = inv.transform_point(**p);
-                    l.x.abs() <= a.size[1] / 2.0
-                        && l.y.abs() <= a.size[0] / 2.0
-                        && l.z.abs() <= a.size[2] / 2.0
-                })
+                .filter(|p| a.contains_local(inv.transform_point(**p)))
                 .count() as u32;
             Some(SimBox {
                 object: o,

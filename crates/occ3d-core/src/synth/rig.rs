@@ -27,27 +27,37 @@ const CAMERAS: [(&str, [f64; 3], f64, f64); 6] = [
 
 /// The six cameras at `width` x `height`.
 pub fn cameras(width: u32, height: u32) -> Vec<PinholeCamera> {
-    // Camera axes in the ego frame for yaw 0: x right (-y), y down (-z), z forward (+x).
-    let base = DMat3::from_cols(DVec3::NEG_Y, DVec3::NEG_Z, DVec3::X);
     CAMERAS
         .iter()
-        .map(|&(name, t, yaw, f)| {
-            let rot = DMat3::from_rotation_z(yaw.to_radians()) * base;
-            let fx = f * width as f64;
-            PinholeCamera {
-                name: name.to_string(),
-                width,
-                height,
-                intrinsics: [
-                    [fx, 0.0, width as f64 / 2.0],
-                    [0.0, fx, height as f64 / 2.0],
-                    [0.0, 0.0, 1.0],
-                ],
-                cam_to_ego: Pose {
-                    rotation: DQuat::from_mat3(&rot),
-                    translation: t.into(),
-                },
-            }
-        })
+        .map(|&(name, t, yaw, f)| mounted_camera(name, [width, height], t, yaw, f))
         .collect()
+}
+
+/// A level camera at `position` in the ego frame, turned `yaw_deg` from the ego's x axis, with
+/// square pixels, a focal length of `focal` image widths and the principal point at the centre.
+pub fn mounted_camera(
+    name: &str,
+    [width, height]: [u32; 2],
+    position: [f64; 3],
+    yaw_deg: f64,
+    focal: f64,
+) -> PinholeCamera {
+    // Camera axes in the ego frame for yaw 0: x right (-y), y down (-z), z forward (+x).
+    let base = DMat3::from_cols(DVec3::NEG_Y, DVec3::NEG_Z, DVec3::X);
+    let rot = DMat3::from_rotation_z(yaw_deg.to_radians()) * base;
+    let f = focal * width as f64;
+    PinholeCamera {
+        name: name.to_string(),
+        width,
+        height,
+        intrinsics: [
+            [f, 0.0, width as f64 / 2.0],
+            [0.0, f, height as f64 / 2.0],
+            [0.0, 0.0, 1.0],
+        ],
+        cam_to_ego: Pose {
+            rotation: DQuat::from_mat3(&rot),
+            translation: position.into(),
+        },
+    }
 }

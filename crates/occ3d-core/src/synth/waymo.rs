@@ -11,7 +11,7 @@
 
 use std::path::{Path, PathBuf};
 
-use glam::{DQuat, DVec3, EulerRot, Vec3};
+use glam::{EulerRot, Vec3};
 use prost::Message;
 use rayon::prelude::*;
 
@@ -201,27 +201,17 @@ fn laser_labels(world: &World, sweep: &SimSweep, points: &[Vec3]) -> Vec<Label> 
         .iter()
         .enumerate()
         .filter_map(|(o, obj)| {
-            let a = obj.annotation?;
+            let (a, centre) = obj.box_at(t)?;
             let kind = box_type_of(a.category, a.attribute)?;
-            let base = obj.pose(t);
-            if (base.translation - ego.translation).length() > ANNOTATION_RANGE {
+            if (obj.pose(t).translation - ego.translation).length() > ANNOTATION_RANGE {
                 return None;
             }
-            let centre = base.compose(&Pose {
-                rotation: DQuat::IDENTITY,
-                translation: DVec3::new(0.0, 0.0, a.size[2] / 2.0),
-            });
             let local = ego_inv.compose(&centre);
             let heading = local.rotation.to_euler(EulerRot::ZYX).0;
             let inv = local.inverse();
             let inside = points
                 .iter()
-                .filter(|p| {
-                    let l = inv.transform_point(p.as_dvec3());
-                    l.x.abs() <= a.size[1] / 2.0
-                        && l.y.abs() <= a.size[0] / 2.0
-                        && l.z.abs() <= a.size[2] / 2.0
-                })
+                .filter(|p| a.contains_local(inv.transform_point(p.as_dvec3())))
                 .count();
             let speed = ego_inv.transform_vector(obj.velocity);
             Some(Label {

@@ -5,10 +5,11 @@
 //! horizontal field of view). Rays are fired exactly where the dataset's range image convention
 //! puts each pixel, so a reader reconstructs the simulated points.
 
-use glam::{DMat3, DMat4, DQuat, DVec3};
+use glam::{DMat4, DQuat, DVec3};
 
 use super::lidar::ScanPattern;
-use crate::geometry::{PinholeCamera, Pose};
+use super::rig::mounted_camera;
+use crate::geometry::Pose;
 use crate::waymo::camera::{WaymoCamera, calibration_of, transform_of};
 use crate::waymo::proto::{CameraCalibration, LaserCalibration};
 use crate::waymo::range_image::{column_azimuth, ray_direction, row_inclinations};
@@ -93,7 +94,6 @@ const CAMERAS: [(i32, &str, [f64; 3], f64, bool); 5] = [
 
 /// The five cameras with front images `width` pixels wide, and their `CameraName` values.
 pub fn cameras(width: u32) -> Vec<(i32, WaymoCamera)> {
-    let base = DMat3::from_cols(DVec3::NEG_Y, DVec3::NEG_Z, DVec3::X);
     CAMERAS
         .iter()
         .map(|&(id, name, t, yaw, side)| {
@@ -103,22 +103,7 @@ pub fn cameras(width: u32) -> Vec<(i32, WaymoCamera)> {
                 width * 2 / 3
             };
             // About 2060 px of focal length at 1920 px, as the dataset's cameras.
-            let f = 1.073 * width as f64;
-            let rot = DMat3::from_rotation_z(yaw.to_radians()) * base;
-            let pinhole = PinholeCamera {
-                name: name.to_string(),
-                width,
-                height,
-                intrinsics: [
-                    [f, 0.0, width as f64 / 2.0],
-                    [0.0, f, height as f64 / 2.0],
-                    [0.0, 0.0, 1.0],
-                ],
-                cam_to_ego: Pose {
-                    rotation: DQuat::from_mat3(&rot),
-                    translation: t.into(),
-                },
-            };
+            let pinhole = mounted_camera(name, [width, height], t, yaw, 1.073);
             (
                 id,
                 WaymoCamera {

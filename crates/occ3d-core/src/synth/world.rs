@@ -72,7 +72,27 @@ pub struct Object {
     pub dark: bool,
 }
 
+impl Annotation {
+    /// Whether `local`, in the frame of the box's centre (x along the length), lies inside it.
+    pub fn contains_local(&self, local: DVec3) -> bool {
+        local.x.abs() <= self.size[1] / 2.0
+            && local.y.abs() <= self.size[0] / 2.0
+            && local.z.abs() <= self.size[2] / 2.0
+    }
+}
+
 impl Object {
+    /// The annotation and the street pose of its box's centre at `t` (the box stands on the
+    /// object's origin), for an annotated object.
+    pub fn box_at(&self, t: f64) -> Option<(Annotation, Pose)> {
+        let a = self.annotation?;
+        let centre = self.pose(t).compose(&Pose {
+            rotation: DQuat::IDENTITY,
+            translation: DVec3::new(0.0, 0.0, a.size[2] / 2.0),
+        });
+        Some((a, centre))
+    }
+
     /// Object -> street pose at time `t` seconds.
     pub fn pose(&self, t: f64) -> Pose {
         Pose {

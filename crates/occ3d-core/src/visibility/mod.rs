@@ -6,6 +6,7 @@
 //! does not depend on the thread count.
 
 mod camera;
+pub mod explain;
 mod field_of_view;
 mod lidar;
 pub mod recompute;
