@@ -461,3 +461,33 @@ fn a_generated_waymo_root_opens_with_its_five_cameras_in_one_row() {
         );
     }
 }
+
+#[test]
+fn review_keys_set_a_status_jump_to_the_next_unreviewed_and_persist() {
+    use occ3d_core::review::state::Status;
+    let dir = temp_dir("inspector-review");
+    let root = writable_sample(&dir);
+    let mut h = inspector(root.clone());
+    wait_for(&mut h, "the first frame", loaded(0));
+    h.key_press(egui::Key::F);
+    h.run_steps(2);
+    h.get_by_label("needs fix · reviewed 1/4 · all 1/4");
+    // J skips to the next unreviewed frame; O marks it ok; J then skips the two reviewed ones.
+    h.key_press(egui::Key::J);
+    wait_for(&mut h, "frame 2", loaded(1));
+    h.key_press(egui::Key::O);
+    h.run_steps(2);
+    h.key_press(egui::Key::J);
+    wait_for(&mut h, "frame 3", loaded(2));
+    // Saved at once: a second window on the root reads the statuses back.
+    let mut again = inspector(root.clone());
+    wait_for(&mut again, "the first frame", loaded(0));
+    again.get_by_label("needs fix · reviewed 2/4 · all 2/4");
+    let review = again.state().review().unwrap();
+    assert_eq!(review.review(1).status, Status::Ok);
+    // And the CLI lists the frame that needs a fix.
+    let token = &again.state().source().unwrap().frames[0].token;
+    let listed =
+        crate::common::studio_ok(&["review", root.to_str().unwrap(), "--status", "needs_fix"]);
+    assert!(listed.contains(token.as_str()), "{listed}");
+}

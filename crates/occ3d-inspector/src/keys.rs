@@ -2,6 +2,7 @@
 //! so the overlay cannot list a key that does nothing or miss one that does something.
 
 use egui::Key;
+use occ3d_core::review::state::Status;
 use occ3d_render::Layer;
 
 /// What a shortcut does.
@@ -31,6 +32,10 @@ pub enum Action {
     OpenFolder,
     /// Show or hide the shortcut overlay.
     Help,
+    /// Set the shown frame's review status (saved at once to the root's `review.json`).
+    Review(Status),
+    /// Show the next unreviewed frame.
+    NextUnreviewed,
 }
 
 /// A key with the modifiers it needs. Without Ctrl the chord matches only while no Ctrl (or
@@ -146,6 +151,31 @@ pub const SHORTCUTS: &[Shortcut] = &[
         chords: &[ctrl(Key::O)],
         action: Action::OpenFile,
         help: "open a file",
+    },
+    Shortcut {
+        chords: &[plain(Key::O)],
+        action: Action::Review(Status::Ok),
+        help: "review: this frame is ok",
+    },
+    Shortcut {
+        chords: &[plain(Key::F)],
+        action: Action::Review(Status::NeedsFix),
+        help: "review: this frame needs a fix",
+    },
+    Shortcut {
+        chords: &[plain(Key::X)],
+        action: Action::Review(Status::Fixed),
+        help: "review: this frame was fixed",
+    },
+    Shortcut {
+        chords: &[plain(Key::U)],
+        action: Action::Review(Status::Unreviewed),
+        help: "review: back to unreviewed",
+    },
+    Shortcut {
+        chords: &[plain(Key::J)],
+        action: Action::NextUnreviewed,
+        help: "jump to the next unreviewed frame",
     },
     Shortcut {
         chords: &[plain(Key::F1), plain(Key::Questionmark)],

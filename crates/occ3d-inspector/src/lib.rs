@@ -20,6 +20,7 @@ mod navigator;
 mod offscreen;
 mod orbit;
 mod probe_panel;
+mod reviewing;
 mod settings;
 mod status_bar;
 mod viewport;
@@ -40,6 +41,7 @@ use loader::{Loader, Reply, Request};
 use occ3d_core::error::{Error, Result};
 use occ3d_core::inspect::instances::{cameras_seeing, highlight_mask};
 use occ3d_core::inspect::probe::VoxelFacts;
+use occ3d_core::inspect::review::ReviewSession;
 use occ3d_core::inspect::{LoadedFrame, Source};
 use occ3d_render::{display_codes, update_display_codes};
 use offscreen::Offscreen;
@@ -142,6 +144,8 @@ pub struct Inspector {
     viewport_rect: Option<egui::Rect>,
     /// Editing state and tools.
     editor: Editor,
+    /// The review statuses of the open root's frames.
+    review: Option<ReviewSession>,
 }
 
 impl Inspector {
@@ -185,6 +189,7 @@ impl Inspector {
             gpu_ready,
             viewport_rect: None,
             editor: Editor::default(),
+            review: None,
         };
         app.apply_theme(&cc.egui_ctx);
         if let Some(p) = path.or_else(|| app.settings.last_path.clone()) {
@@ -358,8 +363,12 @@ impl Inspector {
         for reply in replies {
             match reply {
                 Reply::Opened(source) => {
-                    self.source = Some(source);
                     self.error = None;
+                    self.review = ReviewSession::open(&source).unwrap_or_else(|e| {
+                        self.error = Some(e.to_string());
+                        None
+                    });
+                    self.source = Some(source);
                 }
                 Reply::Frame(frame) => self.show_frame(*frame),
                 Reply::Consistency(index, per_camera) => {
@@ -537,6 +546,8 @@ impl Inspector {
                 }
             }
             Action::Screenshot => self.export.open = true,
+            Action::Review(status) => self.set_review_status(status),
+            Action::NextUnreviewed => self.next_unreviewed(),
             Action::Undo => {
                 self.undo();
             }

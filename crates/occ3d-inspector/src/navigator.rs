@@ -1,4 +1,6 @@
-//! The frame navigator: scene list, previous/next, a frame slider, and the frame's token.
+//! The frame navigator: scene list, previous/next, a frame slider, the frame's token, and its
+//! review status with the progress of its scene and root (keys O / F / X / U set it, J jumps to
+//! the next unreviewed frame).
 
 use super::Inspector;
 
@@ -56,5 +58,8 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
     }
     if let Some(f) = source.frames.get(current) {
         ui.label(egui::RichText::new(&f.token).monospace().small());
+    }
+    if let (Some(review), Some(f)) = (app.review(), &app.frame) {
+        ui.label(super::reviewing::status_text(review, f.index));
     }
 }

@@ -42,7 +42,7 @@ pub enum Status {
 }
 
 impl Status {
-    /// Every status, in the order the UI cycles through them.
+    /// Every status, in the order they are listed.
     pub const ALL: [Status; 4] = [
         Status::Unreviewed,
         Status::Ok,
