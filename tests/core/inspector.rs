@@ -491,3 +491,73 @@ fn review_keys_set_a_status_jump_to_the_next_unreviewed_and_persist() {
         crate::common::studio_ok(&["review", root.to_str().unwrap(), "--status", "needs_fix"]);
     assert!(listed.contains(token.as_str()), "{listed}");
 }
+
+#[test]
+fn the_review_queue_fills_in_the_background_sorts_worst_first_and_shows_a_frame() {
+    use occ3d_core::review::state::Status;
+    let dir = temp_dir("inspector-queue");
+    let root = writable_sample(&dir);
+    let mut h = inspector(root.clone());
+    wait_for(&mut h, "the first frame", loaded(0));
+    h.get_by_label("queue").click();
+    wait_for(&mut h, "the queue", |s| {
+        s.queue_rows().is_some() && !s.queue_filling()
+    });
+    h.get_by_label("Worst first").click();
+    h.run_steps(2);
+    let rows = h.state().queue_rows().unwrap().to_vec();
+    assert_eq!(rows.len(), 4);
+    // Highest share of held-out returns in free voxels first; keyframes without it last.
+    let free: Vec<Option<f64>> = rows
+        .iter()
+        .map(|r| r.quality.unwrap().returns_in_free)
+        .collect();
+    let measured = free.iter().take_while(|f| f.is_some()).count();
+    assert!(
+        measured >= 1 && free[measured..].iter().all(Option::is_none),
+        "{free:?}"
+    );
+    assert!(
+        free[..measured].windows(2).all(|w| w[0] >= w[1]),
+        "{free:?}"
+    );
+    // A click on the worst row shows it; F marks it, and the queue shows the live status.
+    let worst = &rows[0];
+    let link = format!("{} / {}", worst.scene, &worst.token[..12]);
+    h.get_by_label(&link).click();
+    let index = h
+        .state()
+        .source()
+        .unwrap()
+        .frames
+        .iter()
+        .position(|f| f.token == worst.token)
+        .unwrap();
+    wait_for(&mut h, "the worst frame", loaded(index));
+    h.key_press(egui::Key::F);
+    h.run_steps(2);
+    h.get_by_label("needs_fix");
+    // Reopened, the root keeps the status, and the cached measures come back the same.
+    let mut again = inspector(root);
+    wait_for(&mut again, "the first frame", loaded(0));
+    again.get_by_label("queue").click();
+    wait_for(&mut again, "the queue", |s| {
+        s.queue_rows().is_some() && !s.queue_filling()
+    });
+    let review = again.state().review().unwrap();
+    assert_eq!(review.review(index).status, Status::NeedsFix);
+    let mut before: Vec<_> = rows
+        .iter()
+        .map(|r| (r.token.clone(), r.measures.clone()))
+        .collect();
+    let mut after: Vec<_> = again
+        .state()
+        .queue_rows()
+        .unwrap()
+        .iter()
+        .map(|r| (r.token.clone(), r.measures.clone()))
+        .collect();
+    before.sort_by(|a, b| a.0.cmp(&b.0));
+    after.sort_by(|a, b| a.0.cmp(&b.0));
+    assert_eq!(before, after);
+}

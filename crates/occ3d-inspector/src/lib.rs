@@ -20,6 +20,7 @@ mod navigator;
 mod offscreen;
 mod orbit;
 mod probe_panel;
+mod queue_panel;
 mod reviewing;
 mod settings;
 mod status_bar;
@@ -146,6 +147,8 @@ pub struct Inspector {
     editor: Editor,
     /// The review statuses of the open root's frames.
     review: Option<ReviewSession>,
+    /// The review queue window and its state.
+    queue: queue_panel::QueuePanel,
 }
 
 impl Inspector {
@@ -190,6 +193,7 @@ impl Inspector {
             viewport_rect: None,
             editor: Editor::default(),
             review: None,
+            queue: Default::default(),
         };
         app.apply_theme(&cc.egui_ctx);
         if let Some(p) = path.or_else(|| app.settings.last_path.clone()) {
@@ -369,6 +373,7 @@ impl Inspector {
                         None
                     });
                     self.source = Some(source);
+                    self.queue.clear();
                 }
                 Reply::Frame(frame) => self.show_frame(*frame),
                 Reply::Consistency(index, per_camera) => {
@@ -659,6 +664,7 @@ impl eframe::App for Inspector {
         self.refresh_scene();
         self.camera_renders(&ctx);
         export::window(self, &ctx);
+        queue_panel::window(self, &ctx);
         self.help.window(&ctx);
         edit_panel::dialogs(self, &ctx);
     }

@@ -60,6 +60,12 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
         ui.label(egui::RichText::new(&f.token).monospace().small());
     }
     if let (Some(review), Some(f)) = (app.review(), &app.frame) {
-        ui.label(super::reviewing::status_text(review, f.index));
+        let text = super::reviewing::status_text(review, f.index);
+        ui.horizontal(|ui| {
+            ui.label(text);
+            if ui.small_button("queue").clicked() {
+                app.open_queue();
+            }
+        });
     }
 }

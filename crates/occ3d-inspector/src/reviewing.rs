@@ -1,15 +1,32 @@
 //! Reviewing frame by frame: the status keys set the shown frame's review status (saved at
 //! once by the model, `occ3d_core::inspect::review`), a key jumps to the next unreviewed frame,
-//! and the navigator shows the frame's status and the progress of its scene and root.
+//! and the navigator shows the frame's status and the progress of its scene and root, with a
+//! button that opens the review queue (`queue_panel.rs`).
 
 use super::Inspector;
 use occ3d_core::inspect::review::ReviewSession;
+use occ3d_core::review::queue::QueueRow;
 use occ3d_core::review::state::Status;
 
 impl Inspector {
     /// The open root's review statuses (`None` for a lone label file).
     pub fn review(&self) -> Option<&ReviewSession> {
         self.review.as_ref()
+    }
+
+    /// Opens the review queue window.
+    pub fn open_queue(&mut self) {
+        self.queue.open = true;
+    }
+
+    /// The review queue's rows once measured, in the order shown.
+    pub fn queue_rows(&self) -> Option<&[QueueRow]> {
+        self.queue.rows()
+    }
+
+    /// Whether the review queue is being measured.
+    pub fn queue_filling(&self) -> bool {
+        self.queue.is_filling()
     }
 
     /// Sets the shown frame's status.

@@ -49,6 +49,11 @@ impl ReviewSession {
             .unwrap_or_default()
     }
 
+    /// The review of the frame `token` of `scene`.
+    pub fn review_of(&self, scene: &str, token: &str) -> Review {
+        self.file.get(scene, token)
+    }
+
     /// Sets frame `index`'s status (its note kept) and saves `review.json`.
     pub fn set_status(&mut self, index: usize, status: Status) -> Result<()> {
         let Some(f) = self.frames.get(index) else {

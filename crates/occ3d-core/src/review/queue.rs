@@ -7,6 +7,7 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
@@ -75,7 +76,19 @@ pub fn build_queue(
     reviews: &ReviewFile,
     with_quality: bool,
 ) -> Result<Vec<QueueRow>> {
-    let cached = measure_all(root, frames, with_quality)?;
+    build_queue_counting(root, frames, reviews, with_quality, &AtomicUsize::new(0))
+}
+
+/// [`build_queue`], adding one to `measured` as each keyframe's label measures are ready (for a
+/// progress figure while it runs on another thread).
+pub fn build_queue_counting(
+    root: &Path,
+    frames: &[GtFrame],
+    reviews: &ReviewFile,
+    with_quality: bool,
+    measured: &AtomicUsize,
+) -> Result<Vec<QueueRow>> {
+    let cached = measure_all(root, frames, with_quality, measured)?;
     Ok(frames
         .iter()
         .cloned()
@@ -139,7 +152,12 @@ struct CachedMeasures {
 }
 
 /// The measures of every frame, from the cache where its key still matches.
-fn measure_all(root: &Path, frames: &[GtFrame], with_quality: bool) -> Result<Vec<CachedMeasures>> {
+fn measure_all(
+    root: &Path,
+    frames: &[GtFrame],
+    with_quality: bool,
+    measured: &AtomicUsize,
+) -> Result<Vec<CachedMeasures>> {
     let cache_path = root.join(CACHE_FILE);
     // A cache that does not read is rebuilt: it holds nothing that cannot be recomputed.
     let cache: BTreeMap<String, CachedMeasures> = std::fs::read_to_string(&cache_path)
@@ -157,14 +175,16 @@ fn measure_all(root: &Path, frames: &[GtFrame], with_quality: bool) -> Result<Ve
         .par_iter()
         .map(|f| {
             let key = label_key(f)?;
-            match cache.get(&rel(f)) {
-                Some(c) if c.key == key => Ok(c.clone()),
-                _ => Ok(CachedMeasures {
+            let row = match cache.get(&rel(f)) {
+                Some(c) if c.key == key => c.clone(),
+                _ => CachedMeasures {
                     measures: measure(f)?,
                     key,
                     quality: None,
-                }),
-            }
+                },
+            };
+            measured.fetch_add(1, Ordering::Relaxed);
+            Ok(row)
         })
         .collect();
     let mut out: Vec<CachedMeasures> = fresh.into_iter().collect::<Result<_>>()?;

@@ -1,0 +1,284 @@
+//! The review queue window: every keyframe of the open root with its review status and the
+//! measures of its label (and, for generated roots, its quality measures), filled on a thread
+//! of its own with a progress figure while the inspector stays usable, cached on disk by the
+//! model (`occ3d_core::review::queue`). Columns sort on a click, "Worst first" sorts by the
+//! share of held-out returns in free voxels (the label-free measure closest to the truth), the
+//! scene and status filters narrow it, and a click on a row shows that keyframe. The window
+//! owns its state; the statuses shown are the live ones of the review session.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::thread::JoinHandle;
+use std::time::Instant;
+
+use super::Inspector;
+use occ3d_core::error::Result;
+use occ3d_core::inspect::review::ReviewSession;
+use occ3d_core::inspect::{Source, SourceKind};
+use occ3d_core::release::GtFrame;
+use occ3d_core::review::queue::{Column, QueueRow, build_queue_counting, sort_queue};
+use occ3d_core::review::state::{ReviewFile, Status};
+
+/// A fill running on its own thread.
+struct Filling {
+    thread: JoinHandle<Result<Vec<QueueRow>>>,
+    measured: Arc<AtomicUsize>,
+    total: usize,
+    started: Instant,
+}
+
+/// The queue window's state.
+#[derive(Default)]
+pub struct QueuePanel {
+    /// Whether the window is shown.
+    pub open: bool,
+    rows: Option<Vec<QueueRow>>,
+    filling: Option<Filling>,
+    /// Seconds the last fill took.
+    filled_in: Option<f64>,
+    sort: Option<(Column, bool)>,
+    scene: Option<String>,
+    status: Option<Status>,
+}
+
+/// The columns, their headers and whether descending is worst first.
+const COLUMNS: [(Column, &str, bool); 9] = [
+    (Column::Keyframe, "keyframe", false),
+    (Column::Status, "status", false),
+    (Column::Occupied, "occupied", false),
+    (Column::CameraObserved, "camera", false),
+    (Column::GeneralObjects, "GOs", true),
+    (Column::Edits, "edits", true),
+    (Column::Consistency, "consist.", false),
+    (Column::ReturnsInFree, "free %", true),
+    (Column::TrailRate, "trail %", true),
+];
+
+impl QueuePanel {
+    /// The rows once filled, in the order shown (filters aside).
+    pub fn rows(&self) -> Option<&[QueueRow]> {
+        self.rows.as_deref()
+    }
+
+    /// Whether a fill is running.
+    pub fn is_filling(&self) -> bool {
+        self.filling.is_some()
+    }
+
+    /// Starts filling the queue of `source` (nothing for a lone label file).
+    fn fill(&mut self, source: &Source) {
+        if source.kind == SourceKind::LabelFile || self.filling.is_some() {
+            return;
+        }
+        let frames: Vec<GtFrame> = source
+            .frames
+            .iter()
+            .map(|f| GtFrame {
+                scene: f.scene.clone(),
+                token: f.token.clone(),
+                path: f.label.clone(),
+            })
+            .collect();
+        let root = source.root.clone();
+        let with_quality = source.kind == SourceKind::Generated;
+        let measured = Arc::new(AtomicUsize::new(0));
+        let counter = measured.clone();
+        let total = frames.len();
+        let thread = std::thread::spawn(move || {
+            let reviews = ReviewFile::new();
+            build_queue_counting(&root, &frames, &reviews, with_quality, &counter)
+        });
+        self.filling = Some(Filling {
+            thread,
+            measured,
+            total,
+            started: Instant::now(),
+        });
+    }
+
+    /// Takes a finished fill's rows (or its error).
+    fn collect(&mut self) -> Option<String> {
+        if !self.filling.as_ref()?.thread.is_finished() {
+            return None;
+        }
+        let filling = self.filling.take()?;
+        self.filled_in = Some(filling.started.elapsed().as_secs_f64());
+        match filling.thread.join() {
+            Ok(Ok(rows)) => {
+                self.rows = Some(rows);
+                None
+            }
+            // No rows: the window says so instead of measuring again each frame.
+            Ok(Err(e)) => {
+                self.rows = Some(Vec::new());
+                Some(e.to_string())
+            }
+            Err(_) => {
+                self.rows = Some(Vec::new());
+                Some("the review queue's measuring thread failed".into())
+            }
+        }
+    }
+
+    /// Forgets the rows (a new source).
+    pub fn clear(&mut self) {
+        *self = QueuePanel {
+            open: self.open,
+            ..QueuePanel::default()
+        };
+    }
+
+    /// Sorts by the chosen column, with the statuses of `review` (the live ones).
+    fn apply_sort(&mut self, review: Option<&ReviewSession>) {
+        let (Some(rows), Some((column, descending))) = (&mut self.rows, self.sort) else {
+            return;
+        };
+        if let Some(review) = review {
+            for row in rows.iter_mut() {
+                row.review = review.review_of(&row.scene, &row.token);
+            }
+        }
+        sort_queue(rows, column, descending);
+    }
+
+    fn sort_by(&mut self, column: Column, descending: bool, review: Option<&ReviewSession>) {
+        self.sort = Some((column, descending));
+        self.apply_sort(review);
+    }
+}
+
+fn measure(v: Option<f64>) -> String {
+    v.map_or_else(|| "—".into(), |x| format!("{x:.1}"))
+}
+
+/// The window.
+pub fn window(app: &mut Inspector, ctx: &egui::Context) {
+    if !app.queue.open {
+        return;
+    }
+    if let Some(e) = app.queue.collect() {
+        app.error = Some(e);
+    }
+    if app.queue.rows.is_none()
+        && let Some(source) = app.source.clone()
+    {
+        app.queue.fill(&source);
+    }
+    let mut open = app.queue.open;
+    let mut go_to = None;
+    egui::Window::new("Review queue")
+        .open(&mut open)
+        .default_size([760.0, 420.0])
+        .show(ctx, |ui| {
+            if let Some(f) = &app.queue.filling {
+                ui.horizontal(|ui| {
+                    ui.spinner();
+                    ui.label(format!(
+                        "measuring {} of {} keyframes…",
+                        f.measured.load(Ordering::Relaxed),
+                        f.total
+                    ));
+                });
+                ui.ctx().request_repaint();
+                return;
+            }
+            go_to = table(app, ui);
+        });
+    app.queue.open = open;
+    if let Some(i) = go_to {
+        app.go_to(i);
+    }
+}
+
+/// The filters, the worst-first button and the table; the frame index of a clicked row.
+fn table(app: &mut Inspector, ui: &mut egui::Ui) -> Option<usize> {
+    let source = app.source.clone()?;
+    let q = &mut app.queue;
+    ui.horizontal(|ui| {
+        if ui
+            .button("Worst first")
+            .on_hover_text("by the share of held-out returns in free voxels, highest first")
+            .clicked()
+        {
+            q.sort_by(Column::ReturnsInFree, true, app.review.as_ref());
+        }
+        let scenes = source.scenes();
+        egui::ComboBox::from_label("scene")
+            .selected_text(q.scene.clone().unwrap_or_else(|| "all".into()))
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut q.scene, None, "all");
+                for s in scenes {
+                    ui.selectable_value(&mut q.scene, Some(s.clone()), s);
+                }
+            });
+        egui::ComboBox::from_label("status")
+            .selected_text(q.status.map_or("all", Status::name))
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut q.status, None, "all");
+                for s in Status::ALL {
+                    ui.selectable_value(&mut q.status, Some(s), s.name());
+                }
+            });
+        if let Some(s) = q.filled_in {
+            ui.label(format!("measured in {s:.1} s"));
+        }
+    });
+    let index_of = |r: &QueueRow| {
+        source
+            .frames
+            .iter()
+            .position(|f| f.scene == r.scene && f.token == r.token)
+    };
+    let mut clicked = None;
+    let mut sort = None;
+    egui::ScrollArea::vertical().show(ui, |ui| {
+        egui::Grid::new("queue").striped(true).show(ui, |ui| {
+            for (column, header, worst_descending) in COLUMNS {
+                if ui.button(header).clicked() {
+                    let descending = match q.sort {
+                        Some((c, d)) if c == column => !d,
+                        _ => worst_descending,
+                    };
+                    sort = Some((column, descending));
+                }
+            }
+            ui.end_row();
+            for row in q.rows.iter().flatten() {
+                let Some(index) = index_of(row) else { continue };
+                let status = app
+                    .review
+                    .as_ref()
+                    .map_or(row.review.status, |r| r.review(index).status);
+                if q.scene.as_ref().is_some_and(|s| *s != row.scene)
+                    || q.status.is_some_and(|s| s != status)
+                {
+                    continue;
+                }
+                let name = format!("{} / {}", row.scene, short(&row.token));
+                if ui.link(name).clicked() {
+                    clicked = Some(index);
+                }
+                let m = &row.measures;
+                let quality = row.quality.unwrap_or_default();
+                ui.label(status.name());
+                ui.label(m.occupied.to_string());
+                ui.label(m.camera_observed.to_string());
+                ui.label(m.general_objects.to_string());
+                ui.label(m.edits.to_string());
+                ui.label(measure(quality.consistency_miou));
+                ui.label(measure(quality.returns_in_free));
+                ui.label(measure(quality.trail_rate));
+                ui.end_row();
+            }
+        });
+    });
+    if let Some((column, descending)) = sort {
+        q.sort_by(column, descending, app.review.as_ref());
+    }
+    clicked
+}
+
+/// The first 12 characters of a token (nuScenes tokens are 32).
+fn short(token: &str) -> &str {
+    token.get(..12).unwrap_or(token)
+}
