@@ -41,6 +41,9 @@ pub struct QueuePanel {
     status: Option<Status>,
 }
 
+/// The width of each column, points.
+const WIDTHS: [f32; 9] = [170.0, 80.0, 64.0, 64.0, 40.0, 40.0, 56.0, 56.0, 56.0];
+
 /// The columns, their headers and whether descending is worst first.
 const COLUMNS: [(Column, &str, bool); 9] = [
     (Column::Keyframe, "keyframe", false),
@@ -171,13 +174,17 @@ pub fn window(app: &mut Inspector, ctx: &egui::Context) {
         .default_size([760.0, 420.0])
         .show(ctx, |ui| {
             if let Some(f) = &app.queue.filling {
+                let measured = f.measured.load(Ordering::Relaxed);
                 ui.horizontal(|ui| {
                     ui.spinner();
-                    ui.label(format!(
-                        "measuring {} of {} keyframes…",
-                        f.measured.load(Ordering::Relaxed),
-                        f.total
-                    ));
+                    ui.label(if measured < f.total {
+                        format!("measuring labels: {measured} of {} keyframes…", f.total)
+                    } else {
+                        format!(
+                            "measuring quality from the source scene, {} keyframes…",
+                            f.total
+                        )
+                    });
                 });
                 ui.ctx().request_repaint();
                 return;
@@ -229,48 +236,76 @@ fn table(app: &mut Inspector, ui: &mut egui::Ui) -> Option<usize> {
             .iter()
             .position(|f| f.scene == r.scene && f.token == r.token)
     };
+    let statuses: Vec<(usize, Status)> = q
+        .rows
+        .iter()
+        .flatten()
+        .map(|row| {
+            let index = index_of(row).unwrap_or(usize::MAX);
+            let status = app
+                .review
+                .as_ref()
+                .map_or(row.review.status, |r| r.review(index).status);
+            (index, status)
+        })
+        .collect();
+    let shown: Vec<usize> = q
+        .rows
+        .iter()
+        .flatten()
+        .enumerate()
+        .filter(|(i, row)| {
+            statuses[*i].0 != usize::MAX
+                && q.scene.as_ref().is_none_or(|s| *s == row.scene)
+                && q.status.is_none_or(|s| s == statuses[*i].1)
+        })
+        .map(|(i, _)| i)
+        .collect();
     let mut clicked = None;
     let mut sort = None;
-    egui::ScrollArea::vertical().show(ui, |ui| {
-        egui::Grid::new("queue").striped(true).show(ui, |ui| {
-            for (column, header, worst_descending) in COLUMNS {
-                if ui.button(header).clicked() {
-                    let descending = match q.sort {
-                        Some((c, d)) if c == column => !d,
-                        _ => worst_descending,
-                    };
-                    sort = Some((column, descending));
-                }
+    ui.horizontal(|ui| {
+        for ((column, header, worst_descending), width) in COLUMNS.into_iter().zip(WIDTHS) {
+            if ui
+                .add_sized([width, 18.0], egui::Button::new(header))
+                .clicked()
+            {
+                let descending = match q.sort {
+                    Some((c, d)) if c == column => !d,
+                    _ => worst_descending,
+                };
+                sort = Some((column, descending));
             }
-            ui.end_row();
-            for row in q.rows.iter().flatten() {
-                let Some(index) = index_of(row) else { continue };
-                let status = app
-                    .review
-                    .as_ref()
-                    .map_or(row.review.status, |r| r.review(index).status);
-                if q.scene.as_ref().is_some_and(|s| *s != row.scene)
-                    || q.status.is_some_and(|s| s != status)
-                {
-                    continue;
-                }
+        }
+    });
+    let rows = q.rows.as_deref().unwrap_or_default();
+    let height = ui.text_style_height(&egui::TextStyle::Body);
+    // Only the rows in sight are laid out, so a dataset's tens of thousands cost nothing.
+    egui::ScrollArea::vertical().show_rows(ui, height, shown.len(), |ui, range| {
+        for &i in &shown[range] {
+            let (row, (index, status)) = (&rows[i], statuses[i]);
+            let m = &row.measures;
+            let quality = row.quality.unwrap_or_default();
+            ui.horizontal(|ui| {
                 let name = format!("{} / {}", row.scene, short(&row.token));
-                if ui.link(name).clicked() {
+                let cell = |ui: &mut egui::Ui, k: usize, text: String| {
+                    ui.add_sized([WIDTHS[k], height], egui::Label::new(text));
+                };
+                if ui
+                    .add_sized([WIDTHS[0], height], egui::Link::new(name))
+                    .clicked()
+                {
                     clicked = Some(index);
                 }
-                let m = &row.measures;
-                let quality = row.quality.unwrap_or_default();
-                ui.label(status.name());
-                ui.label(m.occupied.to_string());
-                ui.label(m.camera_observed.to_string());
-                ui.label(m.general_objects.to_string());
-                ui.label(m.edits.to_string());
-                ui.label(measure(quality.consistency_miou));
-                ui.label(measure(quality.returns_in_free));
-                ui.label(measure(quality.trail_rate));
-                ui.end_row();
-            }
-        });
+                cell(ui, 1, status.name().to_string());
+                cell(ui, 2, m.occupied.to_string());
+                cell(ui, 3, m.camera_observed.to_string());
+                cell(ui, 4, m.general_objects.to_string());
+                cell(ui, 5, m.edits.to_string());
+                cell(ui, 6, measure(quality.consistency_miou));
+                cell(ui, 7, measure(quality.returns_in_free));
+                cell(ui, 8, measure(quality.trail_rate));
+            });
+        }
     });
     if let Some((column, descending)) = sort {
         q.sort_by(column, descending, app.review.as_ref());
