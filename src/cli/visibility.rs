@@ -1,5 +1,5 @@
 //! `occ3d-studio visibility`: recompute the LiDAR and camera masks of a label file from a point
-//! set with sensor origins and, optionally, the cameras of a nuScenes keyframe.
+//! set with sensor origins and, optionally, the cameras of a nuScenes keyframe or Waymo frame.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -11,7 +11,7 @@ use occ3d_core::io::{load_label, save_label};
 use occ3d_core::pipeline::config::SplitConfig;
 use occ3d_core::quality::single_frame_points;
 use occ3d_core::scene::Sequence;
-use occ3d_core::scene::nuscenes::NuScenes;
+use occ3d_core::scene::source::{SceneSource, open_scenes};
 use occ3d_core::visibility::CameraVisibilityOptions;
 use occ3d_core::visibility::recompute::recompute_masks;
 
@@ -21,7 +21,8 @@ use occ3d_core::visibility::recompute::recompute_masks;
 /// the point: `--points P.npy --origins O.npy` (N x 3 float32 or float64, in the label's ego
 /// frame, one origin per point), or, with `--scene-root` and `--token`, the keyframe's own
 /// LIDAR_TOP sweep (the sensor's position as every ray's origin, the ego vehicle's own returns
-/// left out). A ray whose origin equals its point marks only that voxel.
+/// left out; for a Waymo segment, the frame's TOP LiDAR first returns). A ray whose origin
+/// equals its point marks only that voxel.
 ///
 /// The camera mask (Algorithm 3) comes from the keyframe's cameras over the label's occupancy
 /// when `--scene-root` and `--token` are given. Without them the file's camera observation is
@@ -39,11 +40,11 @@ pub struct VisibilityArgs {
     /// The sensor origin of each point, an N x 3 .npy array.
     #[arg(long, requires = "points")]
     pub origins: Option<PathBuf>,
-    /// A nuScenes-layout dataroot holding the keyframe (for its cameras, and its own sweep when
-    /// no points are given).
+    /// A nuScenes-layout dataroot, or a Waymo segment or folder of them, holding the keyframe
+    /// (for its cameras, and its own sweep when no points are given).
     #[arg(long, requires = "token")]
     pub scene_root: Option<PathBuf>,
-    /// The keyframe's `sample` token.
+    /// The keyframe's `sample` token (Waymo: the frame's timestamp in microseconds).
     #[arg(long, requires = "scene_root")]
     pub token: Option<String>,
     /// Cast one camera ray every this many pixels in each direction (1: every pixel).
@@ -64,7 +65,7 @@ pub fn run(a: VisibilityArgs) -> Result<()> {
     let io_start = Instant::now();
     let mut label = load_label(&a.label)?;
     let keyframe = match (&a.scene_root, &a.token) {
-        (Some(root), Some(token)) => Some(find_keyframe(&NuScenes::open(root, None)?, token)?),
+        (Some(root), Some(token)) => Some(find_keyframe(open_scenes(root, None)?.as_ref(), token)?),
         _ => None,
     };
     let (points, origins) = match (&a.points, &a.origins, &keyframe) {
@@ -131,9 +132,9 @@ pub fn run(a: VisibilityArgs) -> Result<()> {
 }
 
 /// The sequence and index of the keyframe whose `sample` token is `token`.
-fn find_keyframe(ds: &NuScenes, token: &str) -> Result<(Sequence, usize)> {
+fn find_keyframe(ds: &dyn SceneSource, token: &str) -> Result<(Sequence, usize)> {
     for name in ds.scene_names() {
-        let seq = ds.sequence(name)?;
+        let seq = ds.sequence(&name)?;
         if let Some(kf) = seq.keyframes.iter().position(|k| k.token == token) {
             return Ok((seq, kf));
         }

@@ -209,3 +209,42 @@ fn a_missing_camera_calibration_and_a_corrupt_range_image_are_named_by_record_an
     let written = std::fs::read_dir(out.join("gts/bad")).unwrap().count();
     assert_eq!(written, 5);
 }
+
+#[test]
+fn visibility_recomputes_a_waymo_frames_masks_from_its_segment() {
+    let (_, segment) = synthetic_segment();
+    let root = generated_root();
+    let frame = WaymoSegment::open(segment).unwrap().frame(2).unwrap();
+    let token = frame.timestamp_micros.unwrap().to_string();
+    let label = root.join("gts/synth-0003").join(&token).join("labels.npz");
+    let dir = temp_dir("waymo-visibility");
+    let out = dir.path().join("again.npz");
+    studio_ok(&[
+        "visibility",
+        label.to_str().unwrap(),
+        "--scene-root",
+        segment.to_str().unwrap(),
+        "--token",
+        &token,
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let (before, after) = (load_label(&label).unwrap(), load_label(&out).unwrap());
+    assert_posed_coarse_waymo_label(&after, &frame);
+    assert_eq!(after.semantics, before.semantics);
+    assert_eq!(after.infov, before.infov);
+    // One sweep observes less than the aggregated window did, and nothing it does not cover.
+    let (one, all) = (
+        after.mask_lidar.count_nonzero(),
+        before.mask_lidar.count_nonzero(),
+    );
+    assert!(one > 0 && one < all, "{one} vs {all}");
+    let camera = after.mask_camera.as_slice();
+    assert!(
+        camera
+            .iter()
+            .zip(after.mask_lidar.as_slice())
+            .all(|(c, l)| c <= l)
+    );
+    assert!(after.mask_camera.count_nonzero() > 0);
+}
