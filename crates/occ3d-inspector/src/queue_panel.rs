@@ -15,7 +15,6 @@ use super::Inspector;
 use occ3d_core::error::Result;
 use occ3d_core::inspect::review::ReviewSession;
 use occ3d_core::inspect::{Source, SourceKind};
-use occ3d_core::release::GtFrame;
 use occ3d_core::review::queue::{Column, QueueRow, build_queue_counting, sort_queue};
 use occ3d_core::review::state::{ReviewFile, Status};
 
@@ -73,15 +72,7 @@ impl QueuePanel {
         if source.kind == SourceKind::LabelFile || self.filling.is_some() {
             return;
         }
-        let frames: Vec<GtFrame> = source
-            .frames
-            .iter()
-            .map(|f| GtFrame {
-                scene: f.scene.clone(),
-                token: f.token.clone(),
-                path: f.label.clone(),
-            })
-            .collect();
+        let frames = source.gt_frames();
         let root = source.root.clone();
         let with_quality = source.kind == SourceKind::Generated;
         let measured = Arc::new(AtomicUsize::new(0));

@@ -24,15 +24,7 @@ impl ReviewSession {
         if source.kind == SourceKind::LabelFile {
             return Ok(None);
         }
-        let frames: Vec<GtFrame> = source
-            .frames
-            .iter()
-            .map(|f| GtFrame {
-                scene: f.scene.clone(),
-                token: f.token.clone(),
-                path: f.label.clone(),
-            })
-            .collect();
+        let frames = source.gt_frames();
         let file = ReviewFile::open(&source.root, &frames)?;
         Ok(Some(ReviewSession {
             root: source.root.clone(),

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 use crate::pipeline::output::GenerationRecord;
-use crate::release::{Annotations, find_gt_frames, index_predictions, truth_label_path};
+use crate::release::{Annotations, GtFrame, find_gt_frames, index_predictions, truth_label_path};
 use crate::scene::Sequence;
 use crate::scene::source::open_scenes;
 
@@ -185,6 +185,18 @@ impl Source {
     }
 
     /// The truth label of a generated root's frame, when the scene has one.
+    /// The frames as the review model lists a root's keyframes.
+    pub fn gt_frames(&self) -> Vec<GtFrame> {
+        self.frames
+            .iter()
+            .map(|f| GtFrame {
+                scene: f.scene.clone(),
+                token: f.token.clone(),
+                path: f.label.clone(),
+            })
+            .collect()
+    }
+
     /// The pixel stride the camera masks of a generated root were cast with (1 otherwise).
     pub fn camera_pixel_stride(&self) -> u32 {
         self.generation
