@@ -189,12 +189,13 @@ pub fn generate_keyframe(
         let masked = timings.time("7 refine", || masked_cameras(seq, kf, &cameras))?;
         stats.masked_cameras = masked.len();
         let r = &config.refine;
-        let evidence =
-            (r.keep_measured || r.keep_min_sweeps > 0 || r.ray_must_meet_points).then(|| {
-                timings.time("7 refine", || {
-                    voxel_evidence(&grid, &cloud, &samples, r.point_margin)
-                })
-            });
+        // Without a 2D mask nothing is freed, so the points' evidence is not needed.
+        let wants_evidence = r.keep_measured || r.keep_min_sweeps > 0 || r.ray_must_meet_points;
+        let evidence = (wants_evidence && !masked.is_empty()).then(|| {
+            timings.time("7 refine", || {
+                voxel_evidence(&grid, &cloud, &samples, r.point_margin)
+            })
+        });
         stats.refined_voxels = timings.time("7 refine", || {
             refine::refine(
                 &grid,
