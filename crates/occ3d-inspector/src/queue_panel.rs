@@ -6,6 +6,7 @@
 //! scene and status filters narrow it, and a click on a row shows that keyframe. The window
 //! owns its state; the statuses shown are the live ones of the review session.
 
+use std::collections::HashMap;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::thread::JoinHandle;
@@ -38,6 +39,8 @@ pub struct QueuePanel {
     sort: Option<(Column, bool)>,
     scene: Option<String>,
     status: Option<Status>,
+    /// The source's frame index of each token, by scene, made when the fill starts.
+    frame_of: HashMap<String, HashMap<String, usize>>,
 }
 
 /// The width of each column, points.
@@ -73,6 +76,13 @@ impl QueuePanel {
             return;
         }
         let frames = source.gt_frames();
+        self.frame_of.clear();
+        for (i, f) in frames.iter().enumerate() {
+            self.frame_of
+                .entry(f.scene.clone())
+                .or_default()
+                .insert(f.token.clone(), i);
+        }
         let root = source.root.clone();
         let with_quality = source.kind == SourceKind::Generated;
         let measured = Arc::new(AtomicUsize::new(0));
@@ -221,11 +231,12 @@ fn table(app: &mut Inspector, ui: &mut egui::Ui) -> Option<usize> {
             ui.label(format!("measured in {s:.1} s"));
         }
     });
+    let frame_of = &q.frame_of;
     let index_of = |r: &QueueRow| {
-        source
-            .frames
-            .iter()
-            .position(|f| f.scene == r.scene && f.token == r.token)
+        frame_of
+            .get(r.scene.as_str())?
+            .get(r.token.as_str())
+            .copied()
     };
     let statuses: Vec<(usize, Status)> = q
         .rows
