@@ -180,8 +180,8 @@ fn split_sweep(
     config: &SplitConfig,
 ) -> Result<SplitSweep> {
     let sweep = &seq.sweeps[index];
-    let points = sweep.load_points()?;
-    let labels = match sweep.load_lidarseg(points.len())? {
+    let (points, labels) = sweep.load_labelled_points()?;
+    let labels = match labels {
         Some(raw) => raw
             .iter()
             .map(|&l| {

@@ -86,6 +86,18 @@ impl Sweep {
         }
     }
 
+    /// Reads the points and, when the sweep has them, their raw labels (see
+    /// [`Sweep::load_lidarseg`]); a Waymo frame is read and decoded once for both.
+    pub fn load_labelled_points(&self) -> Result<(Vec<LidarPoint>, Option<Vec<u8>>)> {
+        if let Some(r) = &self.record {
+            let labelled = self.lidarseg_path.is_some();
+            return crate::waymo::sequence::sweep_labelled_points(r, &self.sensor_to_ego, labelled);
+        }
+        let points = self.load_points()?;
+        let labels = self.load_lidarseg(points.len())?;
+        Ok((points, labels))
+    }
+
     /// Sensor -> global.
     pub fn sensor_to_global(&self) -> Pose {
         self.ego_to_global.compose(&self.sensor_to_ego)

@@ -317,8 +317,41 @@ fn top_returns(record: &WaymoRecord) -> Result<(Frame, Returns)> {
 /// The points of a Waymo sweep in its sensor frame.
 pub fn sweep_points(record: &WaymoRecord, sensor_to_ego: &Pose) -> Result<Vec<LidarPoint>> {
     let (_, returns) = top_returns(record)?;
+    Ok(points_of(&returns, sensor_to_ego))
+}
+
+/// The points of a Waymo sweep and, when `labelled`, their segmentation types, from one read
+/// and decode of its frame.
+pub fn sweep_labelled_points(
+    record: &WaymoRecord,
+    sensor_to_ego: &Pose,
+    labelled: bool,
+) -> Result<(Vec<LidarPoint>, Option<Vec<u8>>)> {
+    let (frame, returns) = top_returns(record)?;
+    let labels = labelled
+        .then(|| labels_of(record, &frame, &returns))
+        .transpose()?;
+    Ok((points_of(&returns, sensor_to_ego), labels))
+}
+
+/// The segmentation type of each point of a Waymo sweep of `n_points` points.
+pub fn sweep_labels(record: &WaymoRecord, n_points: usize) -> Result<Vec<u8>> {
+    let (frame, returns) = top_returns(record)?;
+    if returns.points.len() != n_points {
+        return Err(Error::Invalid(format!(
+            "{}: record {}: {} returns for {n_points} points",
+            record.segment.path().display(),
+            record.frame,
+            returns.points.len()
+        )));
+    }
+    labels_of(record, &frame, &returns)
+}
+
+/// `returns` in the sensor frame `sensor_to_ego`, each with its range image row as its ring.
+fn points_of(returns: &Returns, sensor_to_ego: &Pose) -> Vec<LidarPoint> {
     let to_sensor = sensor_to_ego.inverse();
-    Ok(returns
+    returns
         .points
         .iter()
         .zip(&returns.pixels)
@@ -330,12 +363,11 @@ pub fn sweep_points(record: &WaymoRecord, sensor_to_ego: &Pose) -> Result<Vec<Li
                 ring: *row as f32,
             }
         })
-        .collect())
+        .collect()
 }
 
-/// The segmentation type of each point of a Waymo sweep of `n_points` points.
-pub fn sweep_labels(record: &WaymoRecord, n_points: usize) -> Result<Vec<u8>> {
-    let (frame, returns) = top_returns(record)?;
+/// The segmentation type of each of `returns`, from `frame`'s TOP labels.
+fn labels_of(record: &WaymoRecord, frame: &Frame, returns: &Returns) -> Result<Vec<u8>> {
     let path = record.segment.path();
     let at = |field: &str| format!("{}: record {}: {field}", path.display(), record.frame);
     let bytes = frame
@@ -346,12 +378,6 @@ pub fn sweep_labels(record: &WaymoRecord, n_points: usize) -> Result<Vec<u8>> {
         .and_then(|r| r.segmentation_label_compressed.clone())
         .ok_or_else(|| Error::Invalid(at("TOP segmentation_label_compressed: missing")))?;
     let seg = decode_int_matrix(&bytes, 2, &at("TOP segmentation_label_compressed"))?;
-    if returns.points.len() != n_points {
-        return Err(Error::Invalid(at(&format!(
-            "{} returns for {n_points} points",
-            returns.points.len()
-        ))));
-    }
     returns
         .pixels
         .iter()
