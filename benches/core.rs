@@ -278,6 +278,7 @@ fn nuscenes_cameras() -> Vec<PinholeCamera> {
                     rotation: DQuat::from_mat3(&rot),
                     translation: DVec3::new(1.0, 0.0, 1.6) + at * 0.5,
                 },
+                lens: None,
             }
         })
         .collect()

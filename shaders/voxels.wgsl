@@ -1,4 +1,5 @@
-// Voxel ray marching: each pixel's ray (an affine function of the pixel, see render/view.rs) is
+// Voxel ray marching: each pixel's ray (an affine function of the pixel, see render/view.rs, or
+// bent by a dataset camera's lens distortion) is
 // traversed Amanatides-Woo style through a 4^3 brick table, skipping empty bricks, then voxel by
 // voxel inside occupied ones; the first non-empty display code is shaded per face with thin dark
 // edges. A second target receives 1 + the flat index of the voxel hit (0 for none).
@@ -25,6 +26,14 @@ struct Params {
     to_clip: mat4x4<f32>,
     box_min: vec4<f32>,
     box_max: vec4<f32>,
+    // A distorted lens (lens_x.z = 1): k1, k2, p1, p2; fx, fy, cx, cy; k3, skew; and the
+    // camera -> ego rotation's columns. The direction is then R (undistort(K^-1 pixel), 1).
+    lens_k: vec4<f32>,
+    lens_f: vec4<f32>,
+    lens_x: vec4<f32>,
+    lens_r0: vec4<f32>,
+    lens_r1: vec4<f32>,
+    lens_r2: vec4<f32>,
 };
 
 @group(0) @binding(0) var<uniform> P: Params;
@@ -62,6 +71,16 @@ const BOX: array<u32, 36> = array<u32, 36>(
 
 @vertex
 fn vs_box(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
+    if P.lens_x.z > 0.5 {
+        // Bent rays have no projection: one screen-covering triangle, wound to survive the
+        // front-face culling, and the other vertices degenerate.
+        if i >= 3u {
+            return vec4<f32>(0.0, 0.0, 0.0, 1.0);
+        }
+        let x = select(-1.0, 3.0, i == 2u);
+        let y = select(-1.0, 3.0, i == 1u);
+        return vec4<f32>(x, y, 0.0, 1.0);
+    }
     let c = BOX[i];
     let bits = vec3<f32>(f32(c & 1u), f32((c >> 1u) & 1u), f32((c >> 2u) & 1u));
     let p = mix(P.box_min.xyz, P.box_max.xyz, bits);
@@ -201,11 +220,39 @@ fn face_shade(axis: u32) -> f32 {
     return 0.66;
 }
 
+// The direction through pixel (px, py) of a distorted lens: Newton's method, as
+// Distortion::invert, with a fixed number of rounds.
+fn lens_direction(px: f32, py: f32) -> vec3<f32> {
+    let yn = (py - P.lens_f.w) / P.lens_f.y;
+    let xn = (px - P.lens_f.z - P.lens_x.y * yn) / P.lens_f.x;
+    let k = P.lens_k;
+    let k3 = P.lens_x.x;
+    var x = xn;
+    var y = yn;
+    for (var i = 0; i < 6; i = i + 1) {
+        let r2 = x * x + y * y;
+        let radial = 1.0 + r2 * (k.x + r2 * (k.y + r2 * k3));
+        let slope = k.x + r2 * (2.0 * k.y + r2 * 3.0 * k3);
+        let ex = xn - (x * radial + 2.0 * k.z * x * y + k.w * (r2 + 2.0 * x * x));
+        let ey = yn - (y * radial + k.z * (r2 + 2.0 * y * y) + 2.0 * k.w * x * y);
+        let a = radial + 2.0 * x * x * slope + 2.0 * k.z * y + 6.0 * k.w * x;
+        let b = 2.0 * x * y * slope + 2.0 * k.z * x + 2.0 * k.w * y;
+        let d = radial + 2.0 * y * y * slope + 6.0 * k.z * y + 2.0 * k.w * x;
+        let det = a * d - b * b;
+        x = x + (d * ex - b * ey) / det;
+        y = y + (a * ey - b * ex) / det;
+    }
+    return P.lens_r0.xyz * x + P.lens_r1.xyz * y + P.lens_r2.xyz;
+}
+
 fn shade_pixel(pos: vec4<f32>) -> FragOut {
     let px = pos.x;
     let py = pos.y;
     let origin = P.origin.xyz + P.ox.xyz * px + P.oy.xyz * py;
-    let dir = P.dir0.xyz + P.dx.xyz * px + P.dy.xyz * py;
+    var dir = P.dir0.xyz + P.dx.xyz * px + P.dy.xyz * py;
+    if P.lens_x.z > 0.5 {
+        dir = lens_direction(px, py);
+    }
     let o = (origin - P.grid_min.xyz) * P.inv_voxel.xyz;
     let d = normalize(dir * P.inv_voxel.xyz);
     var background = P.background;

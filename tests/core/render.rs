@@ -201,6 +201,41 @@ fn camera_view_ids_equal_the_cpu_ray_cast() {
     assert_eq!(far, 0);
 }
 
+#[test]
+fn a_distorted_camera_bends_the_gpu_rays_as_the_cpu_picks_them() {
+    let (label, camera, _) = bundled_camera();
+    // About the lens of the Waymo cameras: some 20 pixels at the corners of a 1600 px image.
+    let lens = occ3d_core::geometry::Lens::new(occ3d_core::geometry::Distortion {
+        k1: 0.04,
+        k2: -0.33,
+        p1: 0.001,
+        p2: -0.0015,
+        k3: 0.0,
+    });
+    let bent = occ3d_core::geometry::PinholeCamera {
+        lens,
+        ..camera.clone()
+    };
+    let size = (camera.width, camera.height);
+    let options = LayerOptions::default();
+    let (n, differ, far) = compare_ids(&label, &options, &View::Camera(bent.clone()), size, 5);
+    assert!(n > 10_000);
+    assert!(differ * 200 <= n, "{differ} of {n} pixels differ");
+    assert_eq!(far, 0);
+    // The lens moves the picture: near the corners the two cameras see other voxels, at the
+    // centre the same.
+    let straight = render(&label, &options, &View::Camera(camera), size, None, false);
+    let curved = render(&label, &options, &View::Camera(bent), size, None, false);
+    let id = |img: &occ3d_render::Image, x: u32, y: u32| img.ids[(y * size.0 + x) as usize];
+    let (cx, cy) = (size.0 / 2, size.1 / 2);
+    assert_eq!(id(&straight, cx, cy), id(&curved, cx, cy));
+    let corners = (0..40)
+        .flat_map(|d| [(d, size.1 - 1 - d), (size.0 - 1 - d, size.1 - 1 - d)])
+        .filter(|&(x, y)| id(&straight, x, y) != id(&curved, x, y))
+        .count();
+    assert!(corners > 40, "only {corners} of 80 corner pixels changed");
+}
+
 fn snapshot(name: &str, img: &occ3d_render::Image) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/snapshots/{name}.png"));
     let got = image::RgbaImage::from_raw(img.width, img.height, img.rgba.clone()).unwrap();

@@ -196,6 +196,7 @@ fn front_camera(width: u32, height: u32) -> PinholeCamera {
             rotation: rot,
             translation: DVec3::new(1.5, 0.0, 1.6),
         },
+        lens: None,
     }
 }
 
@@ -230,33 +231,56 @@ fn camera_observed_voxels_are_never_behind_an_occupied_one() {
     for v in occ.as_mut_slice().iter_mut() {
         *v = (r.f64() < 0.01) as u8;
     }
-    let cam = front_camera(160, 90);
-    let observed = camera_observed(
-        &g,
-        &occ,
-        std::slice::from_ref(&cam),
-        CameraVisibilityOptions::default(),
-    )
-    .unwrap();
-    // Reference: walk every pixel ray and collect the voxels before and at the first hit.
-    let mut expected = vec![0u8; g.len()];
-    for v in 0..cam.height {
-        for u in 0..cam.width {
-            let dir = cam.pixel_ray(u as f64 + 0.5, v as f64 + 0.5);
-            for vox in VoxelRay::new(&g, cam.center(), cam.center() + dir * DEPTH_MAX) {
-                expected[vox.flat] = 1;
-                if occ.as_slice()[vox.flat] == 1 {
-                    break;
+    // A pinhole camera and the same with a Waymo-like lens.
+    let lens = occ3d_core::geometry::Lens::new(occ3d_core::geometry::Distortion {
+        k1: 0.04,
+        k2: -0.33,
+        p1: 0.001,
+        p2: -0.0015,
+        k3: 0.0,
+    });
+    let mut observed_by = Vec::new();
+    for lens in [None, lens] {
+        let cam = PinholeCamera {
+            lens,
+            ..front_camera(160, 90)
+        };
+        let observed = camera_observed(
+            &g,
+            &occ,
+            std::slice::from_ref(&cam),
+            CameraVisibilityOptions::default(),
+        )
+        .unwrap();
+        // Reference: walk every pixel ray and collect the voxels before and at the first hit.
+        let mut expected = vec![0u8; g.len()];
+        for v in 0..cam.height {
+            for u in 0..cam.width {
+                let (pu, pv) = (u as f64 + 0.5, v as f64 + 0.5);
+                let dir = cam.pixel_ray(pu, pv);
+                // The ray is the pixel's: the forward model projects it back onto the pixel.
+                let back = cam.project(cam.center() + dir * 7.0);
+                assert!((back.x - pu).abs() < 1e-6 && (back.y - pv).abs() < 1e-6);
+                for vox in VoxelRay::new(&g, cam.center(), cam.center() + dir * DEPTH_MAX) {
+                    expected[vox.flat] = 1;
+                    if occ.as_slice()[vox.flat] == 1 {
+                        break;
+                    }
                 }
             }
         }
+        assert_eq!(observed.as_slice(), &expected[..]);
+        // Nothing behind the camera is observed.
+        let behind = (0..g.len())
+            .filter(|&f| observed.as_slice()[f] == 1 && g.voxel_center(g.unflat(f)).x < 0.0)
+            .count();
+        assert_eq!(behind, 0);
+        observed_by.push(observed);
     }
-    assert_eq!(observed.as_slice(), &expected[..]);
-    // Nothing behind the camera is observed.
-    let behind = (0..g.len())
-        .filter(|&f| observed.as_slice()[f] == 1 && g.voxel_center(g.unflat(f)).x < 0.0)
-        .count();
-    assert_eq!(behind, 0);
+    assert_ne!(
+        observed_by[0], observed_by[1],
+        "the lens changes the observed set"
+    );
 }
 
 fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {

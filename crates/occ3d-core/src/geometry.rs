@@ -1,7 +1,12 @@
-//! Rigid poses and pinhole cameras: the sensor geometry shared by visibility, the pipeline and
-//! the renderer. Rotations follow nuScenes (quaternion `[w, x, y, z]`, sensor -> parent frame).
+//! Rigid poses and pinhole cameras with optional lens distortion: the sensor geometry shared by
+//! visibility, the pipeline and the renderer. Rotations follow nuScenes (quaternion
+//! `[w, x, y, z]`, sensor -> parent frame).
+
+pub mod lens;
 
 use glam::{DMat3, DQuat, DVec3};
+
+pub use lens::{Distortion, Lens};
 
 /// A rigid transform `child -> parent`: `p_parent = rotation * p_child + translation`.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -90,6 +95,10 @@ pub struct PinholeCamera {
     pub intrinsics: [[f64; 3]; 3],
     /// Camera -> ego.
     pub cam_to_ego: Pose,
+    /// Lens distortion between the pinhole projection and the pixels (`None`: none, as
+    /// nuScenes' rectified images).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lens: Option<Lens>,
 }
 
 impl PinholeCamera {
@@ -105,21 +114,74 @@ impl PinholeCamera {
     /// Ego-frame direction of the ray through image point `(u, v)` (pixel units, `(0.5, 0.5)` is
     /// the centre of the top-left pixel), scaled so that its depth along the optical axis is 1.
     pub fn pixel_ray(&self, u: f64, v: f64) -> DVec3 {
-        self.pixel_to_ray_matrix() * DVec3::new(u, v, 1.0)
+        self.pixel_ray_with(&self.pixel_to_ray_matrix(), u, v)
+    }
+
+    /// [`PinholeCamera::pixel_ray`] with `m` = [`PinholeCamera::pixel_to_ray_matrix`] hoisted by
+    /// the caller.
+    pub fn pixel_ray_with(&self, m: &DMat3, u: f64, v: f64) -> DVec3 {
+        match &self.lens {
+            None => *m * DVec3::new(u, v, 1.0),
+            Some(lens) => {
+                let n = self.k().inverse() * DVec3::new(u, v, 1.0);
+                let (x, y) = lens.undistort(n.x, n.y);
+                self.cam_to_ego.rotation * DVec3::new(x, y, 1.0)
+            }
+        }
     }
 
     /// The matrix `R * K^-1` that maps a homogeneous pixel `(u, v, 1)` to its ego-frame ray
-    /// direction (see [`PinholeCamera::pixel_ray`]); hoist it out of per-pixel loops.
+    /// direction when the camera has no lens distortion (see [`PinholeCamera::pixel_ray`]);
+    /// hoist it out of per-pixel loops.
     pub fn pixel_to_ray_matrix(&self) -> DMat3 {
         DMat3::from_quat(self.cam_to_ego.rotation) * self.k().inverse()
     }
 
+    /// Calls `ray(u, direction)` for every `stride`-th pixel centre of image row `v`, directions
+    /// as [`PinholeCamera::pixel_ray`] gives them; `m` is [`PinholeCamera::pixel_to_ray_matrix`],
+    /// hoisted by the caller. Without a lens each direction is one multiply-add from the row's.
+    pub fn for_each_row_ray(
+        &self,
+        m: &DMat3,
+        v: u32,
+        (start, end, stride): (u32, u32, u32),
+        mut ray: impl FnMut(u32, DVec3),
+    ) {
+        let vc = v as f64 + 0.5;
+        let row = m.y_axis * vc + m.z_axis;
+        for u in (start..end).step_by(stride.max(1) as usize) {
+            let uc = u as f64 + 0.5;
+            match self.lens {
+                None => ray(u, row + m.x_axis * uc),
+                Some(_) => ray(u, self.pixel_ray(uc, vc)),
+            }
+        }
+    }
+
     /// Projects an ego-frame point: `(u, v, depth)`, depth along the optical axis (may be <= 0
-    /// for points behind the camera).
+    /// for points behind the camera). With a lens, a point ahead beyond the lens's fold radius
+    /// (far outside the image) projects a million focal lengths out, so it falls outside.
     pub fn project(&self, p_ego: DVec3) -> DVec3 {
         let pc = self.cam_to_ego.inverse().transform_point(p_ego);
-        let uvw = self.k() * pc;
-        DVec3::new(uvw.x / uvw.z, uvw.y / uvw.z, pc.z)
+        match &self.lens {
+            Some(lens) if pc.z > 0.0 => {
+                let (x, y) = (pc.x / pc.z, pc.y / pc.z);
+                let (xd, yd) = lens.distort(x, y).unwrap_or_else(|| {
+                    let s = 1e6 / (x * x + y * y).sqrt();
+                    (x * s, y * s)
+                });
+                let k = &self.intrinsics;
+                DVec3::new(
+                    k[0][0] * xd + k[0][1] * yd + k[0][2],
+                    k[1][1] * yd + k[1][2],
+                    pc.z,
+                )
+            }
+            _ => {
+                let uvw = self.k() * pc;
+                DVec3::new(uvw.x / uvw.z, uvw.y / uvw.z, pc.z)
+            }
+        }
     }
 
     /// The same camera for an image scaled to `width` x `height` pixels.
@@ -155,6 +217,10 @@ impl PinholeCamera {
         }
         if self.width == 0 || self.height == 0 {
             return Err(format!("camera {}: empty image size", self.name));
+        }
+        if let Some(lens) = &self.lens {
+            lens.validate()
+                .map_err(|e| format!("camera {}: {e}", self.name))?;
         }
         Ok(())
     }
@@ -192,6 +258,7 @@ mod tests {
                 rotation: rot,
                 translation: DVec3::new(1.7, 0.0, 1.5),
             },
+            lens: None,
         };
         let uvd = cam.project(DVec3::new(11.7, 0.0, 1.5));
         assert!((uvd.x - 816.0).abs() < 1e-9 && (uvd.y - 491.0).abs() < 1e-9);

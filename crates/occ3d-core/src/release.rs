@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use glam::DVec3;
 
 use crate::error::{Error, Result};
-use crate::geometry::Pose;
+use crate::geometry::{Distortion, Pose};
 
 /// A translation + `[w, x, y, z]` rotation as the release writes it.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -33,6 +33,9 @@ pub struct CameraRecord {
     pub img_path: String,
     /// 3x3 intrinsics.
     pub intrinsic: [[f64; 3]; 3],
+    /// Lens distortion (OpenCV k1, k2, p1, p2, k3), for cameras that have one (Waymo's).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub distortion: Option<Distortion>,
     /// Camera -> ego.
     pub extrinsic: PoseRecord,
     /// Ego -> global at the image timestamp.

@@ -19,4 +19,4 @@ pub use gpu::{Frame, Gpu, Image, VoxelRenderer};
 pub use layers::{
     Layer, LayerOptions, display_codes, muted_palette, palette, update_display_codes,
 };
-pub use view::{RayBasis, View, pick};
+pub use view::{LensRays, RayBasis, View, pick};

@@ -1,14 +1,15 @@
 //! Views: an orbit (perspective) camera, a bird's-eye orthographic view, and a dataset camera.
 //! Each becomes a [`RayBasis`]: the ray through pixel `(px, py)` (continuous pixel coordinates,
 //! `(0.5, 0.5)` the centre of the top-left pixel) is `origin + px * ox + py * oy` along
-//! `dir0 + px * dx + py * dy`. The GPU shader and CPU picking use the same basis, so both cast
-//! the same ray for a pixel.
+//! `dir0 + px * dx + py * dy`; a dataset camera with lens distortion bends that direction
+//! through its [`LensRays`] instead. The GPU shader and CPU picking use the same basis, so both
+//! cast the same ray for a pixel.
 
 use std::f64::consts::FRAC_PI_2;
 
 use glam::{DMat3, DMat4, DQuat, DVec3, DVec4};
 
-use occ3d_core::geometry::{PinholeCamera, Pose};
+use occ3d_core::geometry::{Lens, PinholeCamera, Pose};
 use occ3d_core::grid::{Dense3, GridSpec};
 use occ3d_core::raycast::VoxelRay;
 
@@ -93,6 +94,7 @@ impl View {
                         rotation: DQuat::from_mat3(&DMat3::from_cols(right, down, forward)),
                         translation: eye,
                     },
+                    lens: None,
                 };
                 RayBasis::pinhole(&cam)
             }
@@ -107,6 +109,7 @@ impl View {
                     dir0: DVec3::NEG_Z,
                     dx: DVec3::ZERO,
                     dy: DVec3::ZERO,
+                    lens: None,
                 }
             }
             View::Camera(cam) => RayBasis::pinhole(cam),
@@ -129,12 +132,40 @@ pub struct RayBasis {
     pub dx: DVec3,
     /// Direction change per pixel in y.
     pub dy: DVec3,
+    /// The lens of a distorted dataset camera, which replaces the affine direction.
+    pub lens: Option<LensRays>,
+}
+
+/// Pixel rays through a distorted lens: `R (undistort((px - cx - s y) / fx, (py - cy) / fy), 1)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LensRays {
+    /// The distortion.
+    pub lens: Lens,
+    /// `fx, fy, cx, cy` of the intrinsics.
+    pub focal_centre: [f64; 4],
+    /// The intrinsics' skew.
+    pub skew: f64,
+    /// Camera -> ego rotation.
+    pub rotation: DMat3,
+}
+
+impl LensRays {
+    /// The direction through `(px, py)`, unit depth along the optical axis.
+    pub fn direction(&self, px: f64, py: f64) -> DVec3 {
+        let [fx, fy, cx, cy] = self.focal_centre;
+        let yn = (py - cy) / fy;
+        let xn = (px - cx - self.skew * yn) / fx;
+        let (x, y) = self.lens.undistort(xn, yn);
+        self.rotation * DVec3::new(x, y, 1.0)
+    }
 }
 
 impl RayBasis {
-    /// The rays of a pinhole camera: one origin, `R K^-1 (px, py, 1)` directions.
+    /// The rays of a pinhole camera: one origin, `R K^-1 (px, py, 1)` directions, bent by its
+    /// lens when it has one.
     pub fn pinhole(cam: &PinholeCamera) -> RayBasis {
         let m = cam.pixel_to_ray_matrix();
+        let k = &cam.intrinsics;
         RayBasis {
             origin: cam.center(),
             ox: DVec3::ZERO,
@@ -142,14 +173,23 @@ impl RayBasis {
             dir0: m.z_axis,
             dx: m.x_axis,
             dy: m.y_axis,
+            lens: cam.lens.map(|lens| LensRays {
+                lens,
+                focal_centre: [k[0][0], k[1][1], k[0][2], k[1][2]],
+                skew: k[0][1],
+                rotation: DMat3::from_quat(cam.cam_to_ego.rotation),
+            }),
         }
     }
 
     /// The matrix taking a world point to clip space for an image of `width` x `height`, so
     /// that rasterising geometry covers exactly the pixels whose rays reach it: for a pinhole
     /// basis (one origin) the projection, for an orthographic one (one direction) the affine map.
-    /// `None` for other bases.
+    /// `None` for other bases, a distorted lens's included.
     pub fn world_to_clip(&self, width: u32, height: u32) -> Option<DMat4> {
+        if self.lens.is_some() {
+            return None;
+        }
         let (w, h) = (width as f64, height as f64);
         // Maps (px, py, s) to clip space for either form below.
         let screen = DMat4::from_cols(
@@ -181,10 +221,11 @@ impl RayBasis {
 
     /// Origin and (unnormalised) direction of the ray through `(px, py)`.
     pub fn ray(&self, px: f64, py: f64) -> (DVec3, DVec3) {
-        (
-            self.origin + self.ox * px + self.oy * py,
-            self.dir0 + self.dx * px + self.dy * py,
-        )
+        let direction = match &self.lens {
+            Some(lens) => lens.direction(px, py),
+            None => self.dir0 + self.dx * px + self.dy * py,
+        };
+        (self.origin + self.ox * px + self.oy * py, direction)
     }
 }
 

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use super::source::{FrameRef, Source};
 use crate::error::{Error, Result};
-use crate::geometry::PinholeCamera;
+use crate::geometry::{Lens, PinholeCamera};
 use crate::grid::Dense3;
 use crate::io::{load_label, load_prediction};
 use crate::label::OccLabel;
@@ -128,17 +128,19 @@ impl Source {
     fn cameras(&self, frame: &FrameRef) -> Result<Vec<CameraImage>> {
         if let Some((seq, kf)) = self.keyframe(frame) {
             let keyframe = &seq.keyframes[kf];
+            let images = crate::scene::decode_images(&keyframe.cameras)?;
             return keyframe
                 .cameras
                 .iter()
-                .map(|c| {
+                .zip(images)
+                .map(|(c, image)| {
                     let camera = seq.camera_in_keyframe(keyframe, c);
                     let mask = c
                         .semantic_path
                         .as_deref()
                         .map(|p| load_mask(p, &camera))
                         .transpose()?;
-                    let image = rgba_of(c.decode_image()?);
+                    let image = rgba_of(image);
                     Ok(CameraImage {
                         thumbnail: image.scaled(THUMBNAIL_WIDTH),
                         image,
@@ -181,6 +183,7 @@ impl Source {
                 cam_to_ego: to_label
                     .compose(&cam.ego_pose.pose())
                     .compose(&cam.extrinsic.pose()),
+                lens: cam.distortion.and_then(Lens::new),
             };
             camera
                 .validate()

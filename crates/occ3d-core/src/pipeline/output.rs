@@ -88,6 +88,7 @@ pub fn scene_infos(seq: &Sequence, out: &Path) -> BTreeMap<String, FrameRecord> 
                     CameraRecord {
                         img_path: relative(&c.image_path, out).to_string_lossy().into_owned(),
                         intrinsic: *k,
+                        distortion: c.camera.lens.map(|l| l.distortion()),
                         extrinsic: pose_record(&c.camera.cam_to_ego),
                         ego_pose: pose_record(&c.ego_to_global),
                     },

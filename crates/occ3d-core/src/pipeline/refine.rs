@@ -160,6 +160,7 @@ mod tests {
                 rotation: rot,
                 translation: DVec3::new(0.2, 0.2, 0.2),
             },
+            lens: None,
         }
     }
 

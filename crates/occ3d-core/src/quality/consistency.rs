@@ -90,7 +90,7 @@ pub fn image_consistency(
                     let got = match (&splat, labels) {
                         (Some(s), _) => s[v * w + u],
                         (None, Labels3d::Voxels { grid, semantics }) => {
-                            let dir = m * DVec3::new(u as f64 + 0.5, v as f64 + 0.5, 1.0);
+                            let dir = camera.pixel_ray_with(&m, u as f64 + 0.5, v as f64 + 0.5);
                             first_occupied(grid, semantics.as_slice(), origin, dir, free)
                         }
                         (None, Labels3d::Points { .. }) => unreachable!("points are splatted"),
@@ -160,6 +160,7 @@ mod tests {
                 rotation: rot,
                 translation: DVec3::ZERO,
             },
+            lens: None,
         }
     }
 

@@ -160,11 +160,22 @@ pub struct CameraFrame {
 impl CameraFrame {
     /// Decodes the image, from its file or from the Waymo frame holding it.
     pub fn decode_image(&self) -> Result<image::DynamicImage> {
-        let Some((record, camera)) = &self.embedded_in else {
+        let frame = match &self.embedded_in {
+            Some((record, _)) => Some(record.segment.frame(record.frame)?),
+            None => None,
+        };
+        self.decode_image_in(frame.as_ref())
+    }
+
+    /// Decodes the image; `frame` is the decoded Waymo frame holding it, when it is embedded.
+    fn decode_image_in(
+        &self,
+        frame: Option<&crate::waymo::proto::Frame>,
+    ) -> Result<image::DynamicImage> {
+        let (Some((record, camera)), Some(frame)) = (&self.embedded_in, frame) else {
             return crate::io::image::decode_image(&self.image_path, "camera image");
         };
         let origin = format!("{}: record {}", self.image_path.display(), record.frame);
-        let frame = record.segment.frame(record.frame)?;
         let jpeg = frame
             .images
             .iter()
@@ -178,6 +189,25 @@ impl CameraFrame {
             })?;
         crate::io::image::decode_image_bytes(&jpeg, &origin, "camera image")
     }
+}
+
+/// Decodes the images of `cameras` (one keyframe's), reading and decoding a Waymo frame that
+/// holds several of them only once.
+pub fn decode_images(cameras: &[CameraFrame]) -> Result<Vec<image::DynamicImage>> {
+    let mut held: Option<((usize, usize), crate::waymo::proto::Frame)> = None;
+    cameras
+        .iter()
+        .map(|c| {
+            let Some((record, _)) = &c.embedded_in else {
+                return c.decode_image_in(None);
+            };
+            let key = (Arc::as_ptr(&record.segment) as usize, record.frame);
+            if held.as_ref().is_none_or(|(k, _)| *k != key) {
+                held = Some((key, record.segment.frame(record.frame)?));
+            }
+            c.decode_image_in(held.as_ref().map(|(_, f)| f))
+        })
+        .collect()
 }
 
 /// A keyframe: the annotated sample.

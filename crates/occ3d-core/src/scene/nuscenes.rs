@@ -406,6 +406,7 @@ impl NuScenes {
                     height: sd.height,
                     intrinsics: std::array::from_fn(|r| std::array::from_fn(|c| k[r][c])),
                     cam_to_ego: Pose::from_nuscenes(cs.translation, cs.rotation),
+                    lens: None,
                 },
                 ego_to_global: self.ego_pose(sd)?,
                 image_path: self.root.join(&sd.filename),

@@ -37,7 +37,7 @@ pub fn render(world: &Bvh, camera: &PinholeCamera, ego_to_street: &Pose) -> Rend
             let mut rgb = Vec::with_capacity(w * 3);
             let mut sem = Vec::with_capacity(w);
             for u in 0..w {
-                let d_ego = m * DVec3::new(u as f64 + 0.5, v as f64 + 0.5, 1.0);
+                let d_ego = camera.pixel_ray_with(&m, u as f64 + 0.5, v as f64 + 0.5);
                 let d = ego_to_street.transform_vector(d_ego).normalize();
                 let (color, label) = shade(world, origin, d);
                 rgb.extend_from_slice(&color);

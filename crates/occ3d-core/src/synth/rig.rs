@@ -59,5 +59,6 @@ pub fn mounted_camera(
             rotation: DQuat::from_mat3(&rot),
             translation: position.into(),
         },
+        lens: None,
     }
 }

@@ -23,14 +23,14 @@ use super::world::{World, class};
 use super::writer::jpeg;
 use super::{SimSweep, SynthConfig, camera, street_to_global, sweeps_of, world_of};
 use crate::error::{Error, Result};
-use crate::geometry::Pose;
+use crate::geometry::{PinholeCamera, Pose};
 use crate::grid::GridSpec;
 use crate::io::npy::{DType, NpyArray};
 use crate::io::npz::write_atomic;
 use crate::io::save_label;
 use crate::label::{Flavour, OccLabel};
 use crate::visibility::field_of_view;
-use crate::waymo::camera::{WaymoCamera, transform_of};
+use crate::waymo::camera::transform_of;
 use crate::waymo::classes::{box_type, seg, segmentation_to_occ3d};
 use crate::waymo::proto::{
     CameraImage, Context, Frame, Label, LabelBox, LabelMetadata, Laser, RangeImage,
@@ -241,7 +241,7 @@ fn laser_labels(world: &World, sweep: &SimSweep, points: &[Vec3]) -> Vec<Label> 
 }
 
 /// The five camera images of the frame at `time`.
-fn images(world: &World, cameras: &[(i32, WaymoCamera)], time: f64) -> Result<Vec<CameraImage>> {
+fn images(world: &World, cameras: &[(i32, PinholeCamera)], time: f64) -> Result<Vec<CameraImage>> {
     let ego_object = world.objects.len() as u32;
     let bvh = Bvh::new(
         world
@@ -254,7 +254,7 @@ fn images(world: &World, cameras: &[(i32, WaymoCamera)], time: f64) -> Result<Ve
     cameras
         .iter()
         .map(|(id, cam)| {
-            let r = camera::render(&bvh, &cam.pinhole, &world.ego.pose(time));
+            let r = camera::render(&bvh, cam, &world.ego.pose(time));
             Ok(CameraImage {
                 name: Some(*id),
                 image: Some(jpeg(r.width, r.height, &r.rgb)?.into()),
@@ -281,7 +281,7 @@ struct Segment<'a> {
     config: &'a SynthConfig,
     world: World,
     sweeps: Vec<SimSweep>,
-    cameras: Vec<(i32, WaymoCamera)>,
+    cameras: Vec<(i32, PinholeCamera)>,
     name: String,
     fine_truth: bool,
 }
@@ -350,11 +350,7 @@ impl Segment<'_> {
     fn truth(&self, i: usize, grid: GridSpec) -> Result<OccLabel> {
         let w = self.config.truth_window;
         let (lo, hi) = (i.saturating_sub(w), (i + w).min(self.sweeps.len() - 1));
-        let pinholes: Vec<_> = self
-            .cameras
-            .iter()
-            .map(|(_, c)| c.pinhole.clone())
-            .collect();
+        let pinholes: Vec<_> = self.cameras.iter().map(|(_, c)| c.clone()).collect();
         let class_of = |p: &Part| {
             segmentation_to_occ3d(segmentation_type(&self.world, p.class, p.object) as i32)
                 .expect("a segmentation type")

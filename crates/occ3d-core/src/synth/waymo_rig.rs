@@ -9,8 +9,8 @@ use glam::{DMat4, DQuat, DVec3};
 
 use super::lidar::ScanPattern;
 use super::rig::mounted_camera;
-use crate::geometry::Pose;
-use crate::waymo::camera::{WaymoCamera, calibration_of, transform_of};
+use crate::geometry::{Distortion, Lens, PinholeCamera, Pose};
+use crate::waymo::camera::{calibration_of, transform_of};
 use crate::waymo::proto::{CameraCalibration, LaserCalibration};
 use crate::waymo::range_image::{column_azimuth, ray_direction, row_inclinations};
 
@@ -92,8 +92,19 @@ const CAMERAS: [(i32, &str, [f64; 3], f64, bool); 5] = [
     (5, "SIDE_RIGHT", [1.27, -0.11, 2.10], -90.0, true),
 ];
 
+/// The lens of the rig's cameras: about the distortion of the dataset's (k1 = 0.04, k2 = -0.33
+/// and a small tangential part in the real frame of `../shared`), about 24 pixels at the
+/// corners of a 1920 px image, so that readers must apply it.
+const LENS: Distortion = Distortion {
+    k1: 0.04,
+    k2: -0.33,
+    p1: 0.001,
+    p2: -0.0015,
+    k3: 0.0,
+};
+
 /// The five cameras with front images `width` pixels wide, and their `CameraName` values.
-pub fn cameras(width: u32) -> Vec<(i32, WaymoCamera)> {
+pub fn cameras(width: u32) -> Vec<(i32, PinholeCamera)> {
     CAMERAS
         .iter()
         .map(|&(id, name, t, yaw, side)| {
@@ -103,20 +114,17 @@ pub fn cameras(width: u32) -> Vec<(i32, WaymoCamera)> {
                 width * 2 / 3
             };
             // About 2060 px of focal length at 1920 px, as the dataset's cameras.
-            let pinhole = mounted_camera(name, [width, height], t, yaw, 1.073);
-            (
-                id,
-                WaymoCamera {
-                    pinhole,
-                    distortion: Default::default(),
-                },
-            )
+            let camera = PinholeCamera {
+                lens: Lens::new(LENS),
+                ..mounted_camera(name, [width, height], t, yaw, 1.073)
+            };
+            (id, camera)
         })
         .collect()
 }
 
 /// The calibrations of [`cameras`].
-pub fn camera_calibrations(cameras: &[(i32, WaymoCamera)]) -> Vec<CameraCalibration> {
+pub fn camera_calibrations(cameras: &[(i32, PinholeCamera)]) -> Vec<CameraCalibration> {
     cameras
         .iter()
         .map(|(id, cam)| calibration_of(cam, *id))

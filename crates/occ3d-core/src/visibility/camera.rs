@@ -113,10 +113,9 @@ pub fn for_each_pixel_ray<M: RayMarks>(
             let cam = &cameras[c];
             let origin = cam.center();
             let m = cam.pixel_to_ray_matrix();
-            let row = m.y_axis * (v as f64 + 0.5) + m.z_axis;
-            for u in (0..cam.width).step_by(stride) {
-                ray(c, u, v, origin, row + m.x_axis * (u as f64 + 0.5), marks);
-            }
+            cam.for_each_row_ray(&m, v, (0, cam.width, stride as u32), |u, dir| {
+                ray(c, u, v, origin, dir, marks)
+            });
         }
     });
     marks
@@ -168,6 +167,7 @@ mod tests {
                 rotation: DQuat::from_mat3(&looking_forward),
                 translation: DVec3::new(1.5, 0.1, 1.6),
             },
+            lens: None,
         };
         let pass = || CameraPass {
             grid: &grid,

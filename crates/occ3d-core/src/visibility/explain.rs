@@ -122,13 +122,12 @@ fn explain_camera(
     let (mut rays, mut first) = (0, None);
     let first_sampled = |x: u32| x.div_ceil(stride) * stride;
     for v in (first_sampled(v0)..v1).step_by(stride as usize) {
-        let row = m.y_axis * (v as f64 + 0.5) + m.z_axis;
-        for u in (first_sampled(u0)..u1).step_by(stride as usize) {
-            if cast(row + m.x_axis * (u as f64 + 0.5)).0 {
+        cam.for_each_row_ray(&m, v, (first_sampled(u0), u1, stride), |u, dir| {
+            if cast(dir).0 {
                 rays += 1;
                 first.get_or_insert((v, u));
             }
-        }
+        });
     }
     if let Some(pixel) = first {
         return CameraVerdict::Seen { rays, pixel };
@@ -225,6 +224,7 @@ mod tests {
                 rotation: DQuat::from_mat3(&rot),
                 translation: DVec3::new(0.3, 0.1, 0.7),
             },
+            lens: None,
         }
     }
 

@@ -80,6 +80,7 @@ mod tests {
                 rotation: DQuat::from_mat3(&rot),
                 translation: DVec3::ZERO,
             },
+            lens: None,
         };
         let fov = field_of_view(&grid, std::slice::from_ref(&cam)).unwrap();
         for f in 0..grid.len() {

@@ -1,15 +1,15 @@
 //! Waymo cameras as the project's [`PinholeCamera`]s and back. A Waymo camera frame has x forward,
 //! y left, z up, and projects `(-y / x, -z / x)` through the distortion of
 //! `[f_u, f_v, c_u, c_v, k1, k2, p1, p2, k3]` (radial k1, k2, k3 and tangential p1, p2, the
-//! OpenCV model); the project's camera frame has x right, y down, z forward. [`Distortion`]
-//! applies and inverts the lens model; the pinhole part is what visibility ray casting uses.
+//! OpenCV model); the project's camera frame has x right, y down, z forward. The distortion
+//! becomes the camera's [`crate::geometry::Lens`], which projection and pixel rays apply.
 
 use glam::{DMat3, DMat4, DQuat, DVec3};
 
 use super::proto::{CameraCalibration, Transform};
 use super::range_image::transform_matrix;
 use crate::error::{Error, Result};
-use crate::geometry::{PinholeCamera, Pose};
+use crate::geometry::{Distortion, Lens, PinholeCamera, Pose};
 
 /// The project's camera axes (x right, y down, z forward) in Waymo's camera frame.
 fn project_axes_in_waymo() -> DMat3 {
@@ -33,55 +33,11 @@ pub fn transform_of(pose: &Pose) -> Transform {
     }
 }
 
-/// The lens distortion of a Waymo camera on normalised image coordinates.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Distortion {
-    pub k1: f64,
-    pub k2: f64,
-    pub p1: f64,
-    pub p2: f64,
-    pub k3: f64,
-}
-
-impl Distortion {
-    /// Distorts normalised coordinates `(x, y)`.
-    pub fn apply(&self, x: f64, y: f64) -> (f64, f64) {
-        let r2 = x * x + y * y;
-        let radial = 1.0 + r2 * (self.k1 + r2 * (self.k2 + r2 * self.k3));
-        (
-            x * radial + 2.0 * self.p1 * x * y + self.p2 * (r2 + 2.0 * x * x),
-            y * radial + self.p1 * (r2 + 2.0 * y * y) + 2.0 * self.p2 * x * y,
-        )
-    }
-
-    /// Undistorts by fixed-point iteration (the lenses are mild; 20 rounds reach 1e-12).
-    pub fn invert(&self, xd: f64, yd: f64) -> (f64, f64) {
-        let (mut x, mut y) = (xd, yd);
-        for _ in 0..20 {
-            let (dx, dy) = self.apply(x, y);
-            x += xd - dx;
-            y += yd - dy;
-        }
-        (x, y)
-    }
-
-    /// Whether it is the identity.
-    pub fn is_zero(&self) -> bool {
-        *self == Distortion::default()
-    }
-}
-
-/// A camera of a Waymo context.
-#[derive(Clone, Debug, PartialEq)]
-pub struct WaymoCamera {
-    /// The pinhole part, in the project's convention.
-    pub pinhole: PinholeCamera,
-    /// The lens distortion.
-    pub distortion: Distortion,
-}
-
 /// Reads `calibration`, named `name`.
-pub fn camera_from_calibration(calibration: &CameraCalibration, name: &str) -> Result<WaymoCamera> {
+pub fn camera_from_calibration(
+    calibration: &CameraCalibration,
+    name: &str,
+) -> Result<PinholeCamera> {
     let bad = |m: String| Error::Invalid(format!("camera calibration {name}: {m}"));
     let k: [f64; 9] = calibration.intrinsic.as_slice().try_into().map_err(|_| {
         bad(format!(
@@ -100,7 +56,7 @@ pub fn camera_from_calibration(calibration: &CameraCalibration, name: &str) -> R
         &format!("camera calibration {name} extrinsic"),
     )?;
     let waymo_to_vehicle = pose_of(&extrinsic);
-    let pinhole = PinholeCamera {
+    let camera = PinholeCamera {
         name: name.to_string(),
         width: u32::try_from(width).map_err(|_| bad(format!("width {width}")))?,
         height: u32::try_from(height).map_err(|_| bad(format!("height {height}")))?,
@@ -109,24 +65,22 @@ pub fn camera_from_calibration(calibration: &CameraCalibration, name: &str) -> R
             rotation: DQuat::from_mat3(&project_axes_in_waymo()),
             translation: DVec3::ZERO,
         }),
-    };
-    pinhole.validate().map_err(bad)?;
-    Ok(WaymoCamera {
-        pinhole,
-        distortion: Distortion {
+        lens: Lens::new(Distortion {
             k1: k[4],
             k2: k[5],
             p1: k[6],
             p2: k[7],
             k3: k[8],
-        },
-    })
+        }),
+    };
+    camera.validate().map_err(bad)?;
+    Ok(camera)
 }
 
 /// The calibration of `camera` as Waymo writes it, for `CameraName` value `name`.
-pub fn calibration_of(camera: &WaymoCamera, name: i32) -> CameraCalibration {
-    let p = &camera.pinhole;
-    let d = camera.distortion;
+pub fn calibration_of(camera: &PinholeCamera, name: i32) -> CameraCalibration {
+    let p = camera;
+    let d = camera.lens.map(|l| l.distortion()).unwrap_or_default();
     let waymo_to_vehicle = p.cam_to_ego.compose(&Pose {
         rotation: DQuat::from_mat3(&project_axes_in_waymo()).inverse(),
         translation: DVec3::ZERO,
@@ -150,19 +104,6 @@ pub fn calibration_of(camera: &WaymoCamera, name: i32) -> CameraCalibration {
         // GLOBAL_SHUTTER.
         rolling_shutter_direction: Some(5),
     }
-}
-
-/// Projects a vehicle-frame point as Waymo's camera model does: `(u, v, depth)`, depth along
-/// the optical axis.
-pub fn project(camera: &WaymoCamera, p_vehicle: DVec3) -> DVec3 {
-    let pc = camera
-        .pinhole
-        .cam_to_ego
-        .inverse()
-        .transform_point(p_vehicle);
-    let (xd, yd) = camera.distortion.apply(pc.x / pc.z, pc.y / pc.z);
-    let k = &camera.pinhole.intrinsics;
-    DVec3::new(k[0][0] * xd + k[0][2], k[1][1] * yd + k[1][2], pc.z)
 }
 
 #[cfg(test)]
@@ -191,20 +132,35 @@ mod tests {
 
     #[test]
     fn a_point_projects_as_waymos_formula_says() {
-        let cam = camera_from_calibration(&calibration([0.0; 5]), "SIDE_LEFT").unwrap();
+        let (k1, k2, p1, p2, k3) = (0.04, -0.33, 0.001, -0.0016, 0.002);
+        let cam = camera_from_calibration(&calibration([k1, k2, p1, p2, k3]), "SIDE_LEFT").unwrap();
         // 10 m to the vehicle's left of the camera, 1 m further forward and 0.5 m lower: in the
-        // camera frame x = 10, y = -1 (to the camera's right), z = -0.5.
+        // Waymo camera frame x = 10, y = 1, z = -0.5, so the normalised point is
+        // (-y / x, -z / x) = (-0.1, 0.05).
         let p = DVec3::new(2.0, 10.5, 1.0);
-        let uvd = cam.pinhole.project(p);
-        let want = [2000.0 * (1.0 / 10.0) + 960.0, 2010.0 * (0.5 / 10.0) + 640.0];
+        let (x, y) = (-0.1, 0.05);
+        let r2: f64 = x * x + y * y;
+        let radial = 1.0 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
+        let xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);
+        let yd = y * radial + p1 * (r2 + 2.0 * y * y) + 2.0 * p2 * x * y;
+        let want = [2000.0 * xd + 960.0, 2010.0 * yd + 640.0];
+        let uvd = cam.project(p);
         assert!((uvd.x - want[0]).abs() < 1e-9 && (uvd.y - want[1]).abs() < 1e-9);
         assert!((uvd.z - 10.0).abs() < 1e-12);
-        let same = project(&cam, p);
-        assert!((same - uvd).length() < 1e-9);
+        // The ray through that pixel goes back through the point.
+        let ray = cam.pixel_ray(uvd.x, uvd.y);
+        let back = cam.center() + ray * uvd.z;
+        assert!((back - p).length() < 1e-9, "{back:?}");
+        // Without distortion it is the pinhole projection.
+        let pinhole = camera_from_calibration(&calibration([0.0; 5]), "SIDE_LEFT").unwrap();
+        assert!(pinhole.lens.is_none());
+        let uvd = pinhole.project(p);
+        assert!((uvd.x - (2000.0 * x + 960.0)).abs() < 1e-9);
+        assert!((uvd.y - (2010.0 * y + 640.0)).abs() < 1e-9);
     }
 
     #[test]
-    fn calibrations_round_trip_and_distortion_inverts() {
+    fn calibrations_round_trip() {
         let cal = calibration([-0.3, 0.1, 0.001, -0.0005, -0.01]);
         let cam = camera_from_calibration(&cal, "SIDE_LEFT").unwrap();
         let back = calibration_of(&cam, 4);
@@ -216,9 +172,6 @@ mod tests {
             cal.extrinsic.unwrap().transform,
         );
         assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-12));
-        let (x, y) = cam.distortion.invert(0.31, -0.22);
-        let (xd, yd) = cam.distortion.apply(x, y);
-        assert!((xd - 0.31).abs() < 1e-12 && (yd + 0.22).abs() < 1e-12);
     }
 
     #[test]

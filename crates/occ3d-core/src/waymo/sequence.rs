@@ -220,7 +220,7 @@ fn add_frame(
             timestamp: image
                 .pose_timestamp
                 .map_or(timestamp, |t| (t * 1e6).round() as u64),
-            camera: camera.pinhole,
+            camera,
             ego_to_global: image_pose,
             image_path: path.to_path_buf(),
             embedded_in: image.name.map(|n| {

@@ -7,6 +7,7 @@ use glam::DVec3;
 
 use super::pipelines::COLOR;
 use super::{Frame, Gpu, Overlay, Scene, Targets, VoxelRenderer};
+use crate::view::LensRays;
 use occ3d_core::error::{Error, Result};
 
 /// The uniform block of `shaders/voxels.wgsl`.
@@ -29,6 +30,12 @@ pub(super) struct Params {
     to_clip: [[f32; 4]; 4],
     box_min: [f32; 4],
     box_max: [f32; 4],
+    lens_k: [f32; 4],
+    lens_f: [f32; 4],
+    lens_x: [f32; 4],
+    lens_r0: [f32; 4],
+    lens_r1: [f32; 4],
+    lens_r2: [f32; 4],
 }
 
 /// Ego body in the ego frame (rear axle at the origin), metres.
@@ -142,7 +149,8 @@ impl VoxelRenderer {
 fn params(scene: &Scene, frame: &Frame<'_>, opacity: f32) -> Params {
     let g = &scene.grid;
     let rays = frame.view.rays(frame.width, frame.height);
-    // Every view is a pinhole or an orthographic basis, so the projection exists.
+    // Every view without a lens is a pinhole or an orthographic basis, so the projection
+    // exists; with one the box pass covers the screen instead.
     let to_clip = rays
         .world_to_clip(frame.width, frame.height)
         .map_or([[0.0; 4]; 4], |m| m.as_mat4().to_cols_array_2d());
@@ -176,5 +184,25 @@ fn params(scene: &Scene, frame: &Frame<'_>, opacity: f32) -> Params {
         to_clip,
         box_min: v4(min, 0.0),
         box_max: v4(DVec3::from(g.max()), 0.0),
+        ..lens_params(rays.lens.as_ref())
+    }
+}
+
+/// The lens fields of [`Params`] (all zero, flag off, without a lens).
+fn lens_params(lens: Option<&LensRays>) -> Params {
+    let zero = Params::zeroed();
+    let Some(l) = lens else {
+        return zero;
+    };
+    let d = l.lens.distortion();
+    let f = |v: [f64; 4]| v.map(|x| x as f32);
+    Params {
+        lens_k: f([d.k1, d.k2, d.p1, d.p2]),
+        lens_f: f(l.focal_centre),
+        lens_x: f([d.k3, l.skew, 1.0, 0.0]),
+        lens_r0: v4(l.rotation.x_axis, 0.0),
+        lens_r1: v4(l.rotation.y_axis, 0.0),
+        lens_r2: v4(l.rotation.z_axis, 0.0),
+        ..zero
     }
 }
