@@ -9,7 +9,7 @@ use occ3d_core::geometry::PinholeCamera;
 use occ3d_core::io::point_array::read_point_array;
 use occ3d_core::io::{load_label, save_label};
 use occ3d_core::pipeline::config::SplitConfig;
-use occ3d_core::quality::single_frame_points;
+use occ3d_core::quality::single_frame_rays;
 use occ3d_core::scene::Sequence;
 use occ3d_core::scene::source::{SceneSource, open_scenes};
 use occ3d_core::visibility::CameraVisibilityOptions;
@@ -70,14 +70,7 @@ pub fn run(a: VisibilityArgs) -> Result<()> {
     };
     let (points, origins) = match (&a.points, &a.origins, &keyframe) {
         (Some(p), Some(o), _) => (read_point_array(p)?, read_point_array(o)?),
-        (None, None, Some((seq, kf))) => {
-            let points = single_frame_points(seq, *kf, &SplitConfig::default())?;
-            let sensor = seq.sweeps[seq.keyframes[*kf].lidar]
-                .sensor_to_ego
-                .translation;
-            let origins = vec![sensor.as_vec3(); points.len()];
-            (points, origins)
-        }
+        (None, None, Some((seq, kf))) => single_frame_rays(seq, *kf, &SplitConfig::default())?,
         _ => {
             return Err(Error::Invalid(
                 "give the rays: --points and --origins, or --scene-root and --token for the \

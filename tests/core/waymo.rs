@@ -397,7 +397,8 @@ fn a_synthetic_segment_reads_back_in_python_as_the_simulated_points() {
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
-    let segment = WaymoSegment::open(path).unwrap();
+    let segment = WaymoSegment::open(&path).unwrap();
+    let seq = occ3d_core::waymo::sequence::read_segment(&path).unwrap();
     assert_eq!((segment.len(), theirs.len()), (6, 6));
     for (i, t) in theirs.iter().enumerate() {
         // Python: the range image's returns, reconstructed with the pixel poses, are the
@@ -416,6 +417,44 @@ fn a_synthetic_segment_reads_back_in_python_as_the_simulated_points() {
         );
         let err = t["max_error"].as_f64().unwrap();
         assert!(err < 1e-3, "frame {i}: Python points off by {err} m");
+        // The sequence reader: every LiDAR's points, each with its LiDAR's origin.
+        let sweep = &seq.sweeps[i];
+        let loaded = sweep.load_sweep_points().unwrap();
+        assert_eq!(loaded.points.len(), simulated.len(), "frame {i}");
+        let worst = loaded
+            .points
+            .iter()
+            .zip(&simulated)
+            .map(|(p, s)| {
+                let ego = sweep
+                    .sensor_to_ego
+                    .transform_point(glam::Vec3::from(p.xyz).as_dvec3());
+                (ego - glam::Vec3::from(*s).as_dvec3()).abs().max_element()
+            })
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-3, "frame {i}: sequence points off by {worst} m");
+        let top = t["top_points"].as_u64().unwrap() as usize;
+        let short_range = simulated.len() - top;
+        assert!(
+            short_range > 10_000,
+            "frame {i}: {short_range} short-range points"
+        );
+        assert_eq!(loaded.sensors.len(), simulated.len());
+        assert!(loaded.sensors[..top].iter().all(|&s| s == 0));
+        let calibrations = &frame.context.as_ref().unwrap().laser_calibrations;
+        for (k, name) in [(1, 2), (2, 3), (3, 4), (4, 5)] {
+            assert!(
+                loaded.sensors[top..].contains(&k),
+                "frame {i}: no points of LiDAR {name}"
+            );
+            let mount = calibrations.iter().find(|c| c.name == Some(name)).unwrap();
+            let t = &mount.extrinsic.as_ref().unwrap().transform;
+            let want = glam::DVec3::new(t[3], t[7], t[11]);
+            let got = sweep
+                .sensor_to_ego
+                .transform_point(loaded.origins[k as usize]);
+            assert!((got - want).length() < 1e-9, "LiDAR {name} at {got:?}");
+        }
         // Our reader: the same points.
         let context = frame.context.as_ref().unwrap();
         let laser = &frame.lasers[0];
@@ -431,11 +470,11 @@ fn a_synthetic_segment_reads_back_in_python_as_the_simulated_points() {
             Some((&poses, frame_pose)),
         )
         .unwrap();
-        assert_eq!(ours.points.len(), simulated.len());
+        assert_eq!(ours.points.len(), top);
         let worst = ours
             .points
             .iter()
-            .zip(&simulated)
+            .zip(&simulated[..top])
             .map(|(a, b)| (*a - glam::Vec3::from(*b).as_dvec3()).abs().max_element())
             .fold(0.0, f64::max);
         assert!(worst < 1e-3, "frame {i}: our points off by {worst} m");
@@ -506,4 +545,49 @@ fn the_synthetic_truth_is_an_occ3d_waymo_label_posed_as_its_frame() {
         let id = label.taxonomy().id_of(class).unwrap();
         assert!(hist[id as usize] > 0, "no {class} voxels");
     }
+}
+
+#[test]
+fn second_returns_are_read_with_the_top_lidars_labels_and_the_others_unlabelled() {
+    use occ3d_core::scene::NO_POINT_LABEL;
+    use prost::Message;
+    let (_, path) = synthetic_segment();
+    let seq = occ3d_core::waymo::sequence::read_segment(path).unwrap();
+    let before = seq.sweeps[0].load_sweep_points().unwrap();
+    // Frame 0 (labelled) gets second returns: the TOP LiDAR's and the FRONT one's, copies of
+    // their first returns, as a range image of second returns is laid out.
+    let mut raw = std::fs::File::open(path).unwrap();
+    let spans = index_records(path, &mut raw).unwrap();
+    let mut frame =
+        Frame::decode(read_record(path, &mut raw, 0, spans[0]).unwrap().as_slice()).unwrap();
+    for laser in &mut frame.lasers {
+        if matches!(laser.name, Some(1) | Some(2)) {
+            laser.ri_return2 = laser.ri_return1.clone();
+        }
+    }
+    let dir = temp_dir("waymo-second-returns");
+    let file = dir
+        .path()
+        .join("segment-second_with_camera_labels.tfrecord");
+    let record = frame.encode_to_vec();
+    std::fs::write(&file, encode_records([record.as_slice()])).unwrap();
+    let seq = occ3d_core::waymo::sequence::read_segment(&file).unwrap();
+    assert!(seq.notes.is_empty(), "{:?}", seq.notes);
+    let after = seq.sweeps[0].load_sweep_points().unwrap();
+    let count = |sensor: u8| before.sensors.iter().filter(|&&s| s == sensor).count();
+    let (top, front) = (count(0), count(1));
+    assert_eq!(after.points.len(), before.points.len() + top + front);
+    // Order: TOP first and second returns, then each short-range LiDAR's.
+    assert_eq!(after.points[..top], before.points[..top]);
+    assert_eq!(after.points[top..2 * top], before.points[..top]);
+    let (labels_before, labels_after) = (before.labels.unwrap(), after.labels.unwrap());
+    assert_eq!(labels_after[top..2 * top], labels_before[..top]);
+    assert!(labels_before[..top].iter().all(|&l| l != NO_POINT_LABEL));
+    assert!(labels_after[2 * top..].iter().all(|&l| l == NO_POINT_LABEL));
+    assert!(after.sensors[..2 * top].iter().all(|&s| s == 0));
+    assert!(
+        after.sensors[2 * top..2 * top + 2 * front]
+            .iter()
+            .all(|&s| s == 1)
+    );
 }

@@ -146,7 +146,7 @@ pub struct AggregationReport {
 /// for the sweep `anchor` the others are registered to).
 fn register_window(
     sweeps: &[(usize, &SplitSweep)],
-    in_ego: &[(Vec3, Vec<Vec3>)],
+    in_ego: &[(Vec<Vec3>, Vec<Vec3>)],
     anchor: usize,
     config: &RegisterConfig,
 ) -> Vec<Option<PlanarCorrection>> {
@@ -202,12 +202,12 @@ pub fn aggregate_keyframe(
         .filter_map(|s| scene.sweeps[s].as_ref().ok().map(|w| (s, w)))
         .collect();
     let skipped_sweeps = window_len - sweeps.len();
-    let in_ego: Vec<(Vec3, Vec<Vec3>)> = sweeps
+    let in_ego: Vec<(Vec<Vec3>, Vec<Vec3>)> = sweeps
         .par_iter()
         .map(|(_, sweep)| {
             let at = |p: Vec3| to_ego.transform_point(p.as_dvec3()).as_vec3();
             (
-                at(sweep.origin),
+                sweep.origins.iter().map(|&o| at(o)).collect(),
                 sweep.static_points.iter().map(|&p| at(p)).collect(),
             )
         })
@@ -225,7 +225,8 @@ pub fn aggregate_keyframe(
     };
     let corrections = register_window(&sweeps, &in_ego, anchor, &pipeline.register);
     let mut cloud = Cloud::default();
-    for (((s, sweep), (origin, points)), correction) in sweeps.iter().zip(&in_ego).zip(&corrections)
+    for (((s, sweep), (origins, points)), correction) in
+        sweeps.iter().zip(&in_ego).zip(&corrections)
     {
         if hold_out && *s == own {
             continue;
@@ -237,9 +238,10 @@ pub fn aggregate_keyframe(
         };
         let fix = correction.map(|c| c.transform());
         let fix = |p: Vec3| fix.as_ref().map_or(p, |f| f(p));
-        let origin = fix(*origin);
-        for (&p, &l) in points.iter().zip(&sweep.static_labels) {
-            cloud.push(fix(p), origin, l, (source, *s));
+        let origins: Vec<Vec3> = origins.iter().map(|&o| fix(o)).collect();
+        for (i, (&p, &l)) in points.iter().zip(&sweep.static_labels).enumerate() {
+            let sensor = sweep.static_sensors.get(i).map_or(0, |&k| k as usize);
+            cloud.push(fix(p), origins[sensor], l, (source, *s));
         }
     }
     let registered = corrections.iter().filter(|c| c.is_some()).count();

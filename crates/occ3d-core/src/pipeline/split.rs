@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use super::config::SplitConfig;
 use crate::error::{Error, Result};
 use crate::geometry::Pose;
-use crate::scene::{Box3, Sequence};
+use crate::scene::{Box3, NO_POINT_LABEL, Sequence};
 
 /// Label of a point nobody annotated (non-keyframe sweeps).
 pub const UNLABELLED: u8 = 255;
@@ -119,12 +119,15 @@ pub struct DynamicPoint {
 /// One sweep after the split.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SplitSweep {
-    /// Sensor origin, scene frame (global minus [`SplitScene::origin`]).
-    pub origin: Vec3,
+    /// Sensor origins, scene frame (global minus [`SplitScene::origin`]): `[0]` the sweep's own
+    /// sensor, then any other LiDAR whose points the sweep holds (a Waymo frame's).
+    pub origins: Vec<Vec3>,
     /// Static points, scene frame.
     pub static_points: Vec<Vec3>,
     /// Their Occ3D classes, or [`UNLABELLED`].
     pub static_labels: Vec<u8>,
+    /// Which of `origins` measured each static point; empty when all come from `origins[0]`.
+    pub static_sensors: Vec<u8>,
     /// Points inside boxes.
     pub dynamic: Vec<DynamicPoint>,
 }
@@ -140,6 +143,13 @@ pub struct SplitScene {
     /// Every sweep, in sequence order; a sweep whose files could not be read holds the error
     /// (only the keyframes whose window needs it fail).
     pub sweeps: Vec<std::result::Result<SplitSweep, String>>,
+}
+
+impl SplitSweep {
+    /// The origin of the sensor that measured static point `i`.
+    pub fn static_origin(&self, i: usize) -> Vec3 {
+        self.origins[self.static_sensors.get(i).map_or(0, |&s| s as usize)]
+    }
 }
 
 impl SplitScene {
@@ -180,11 +190,15 @@ fn split_sweep(
     config: &SplitConfig,
 ) -> Result<SplitSweep> {
     let sweep = &seq.sweeps[index];
-    let (points, labels) = sweep.load_labelled_points()?;
-    let labels = match labels {
+    let loaded = sweep.load_sweep_points()?;
+    let points = &loaded.points;
+    let labels = match &loaded.labels {
         Some(raw) => raw
             .iter()
             .map(|&l| {
+                if l == NO_POINT_LABEL {
+                    return Ok(UNLABELLED);
+                }
                 seq.point_class(l).ok_or_else(|| {
                     Error::bad_file(
                         sweep.lidarseg_path.as_deref().unwrap_or(&sweep.points_path),
@@ -206,22 +220,32 @@ fn split_sweep(
         .collect();
     let sensor_to_ego = sweep.sensor_to_ego;
     let ego_to_global = sweep.ego_to_global;
-    let sensor_global = ego_to_global.transform_point(sensor_to_ego.translation);
+    let sensors_global: Vec<DVec3> = loaded
+        .origins
+        .iter()
+        .map(|&o| ego_to_global.transform_point(sensor_to_ego.transform_point(o)))
+        .collect();
     let (ego_min, ego_max) = (
         DVec3::from(config.ego_box_min),
         DVec3::from(config.ego_box_max),
     );
+    let several = !loaded.sensors.is_empty();
     let mut out = SplitSweep {
-        origin: (sensor_global - origin).as_vec3(),
+        origins: sensors_global
+            .iter()
+            .map(|&o| (o - origin).as_vec3())
+            .collect(),
         static_points: Vec::with_capacity(points.len()),
         static_labels: Vec::with_capacity(points.len()),
+        static_sensors: Vec::new(),
         dynamic: Vec::new(),
     };
-    for (p, &label) in points.iter().zip(&labels) {
+    for (i, (p, &label)) in points.iter().zip(&labels).enumerate() {
         let ego = sensor_to_ego.transform_point(DVec3::from(p.xyz.map(f64::from)));
         if ego.cmpge(ego_min).all() && ego.cmple(ego_max).all() {
             continue;
         }
+        let sensor = loaded.sensors.get(i).copied().unwrap_or(0);
         let global = ego_to_global.transform_point(ego);
         let inside = boxes.iter().find_map(|(i, b, inv)| {
             let local = inv.transform_point(global);
@@ -232,12 +256,17 @@ fn split_sweep(
             Some((instance, local, inv)) => out.dynamic.push(DynamicPoint {
                 instance,
                 local: local.as_vec3(),
-                origin_local: inv.transform_point(sensor_global).as_vec3(),
+                origin_local: inv
+                    .transform_point(sensors_global[sensor as usize])
+                    .as_vec3(),
                 label,
             }),
             None => {
                 out.static_points.push((global - origin).as_vec3());
                 out.static_labels.push(label);
+                if several {
+                    out.static_sensors.push(sensor);
+                }
             }
         }
     }

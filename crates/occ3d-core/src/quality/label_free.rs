@@ -110,12 +110,12 @@ fn held_out_rays(
         let sweep = split.sweeps[s]
             .as_ref()
             .map_err(|e| Error::Invalid(e.clone()))?;
-        let origin = at(sweep.origin);
         out.push(
             sweep
                 .static_points
                 .iter()
-                .map(|&p| (origin, at(p)))
+                .enumerate()
+                .map(|(i, &p)| (at(sweep.static_origin(i)), at(p)))
                 .collect(),
         );
     }

@@ -33,22 +33,35 @@ pub struct CameraConsistency {
 
 /// The keyframe's own sweep in its ego frame, ego-vehicle points removed (the ROI source).
 pub fn single_frame_points(seq: &Sequence, kf: usize, split: &SplitConfig) -> Result<Vec<Vec3>> {
+    Ok(single_frame_rays(seq, kf, split)?.0)
+}
+
+/// [`single_frame_points`] with the ego-frame origin of the LiDAR that measured each.
+pub fn single_frame_rays(
+    seq: &Sequence,
+    kf: usize,
+    split: &SplitConfig,
+) -> Result<(Vec<Vec3>, Vec<Vec3>)> {
     let sweep = &seq.sweeps[seq.keyframes[kf].lidar];
     let (lo, hi) = (
         DVec3::from(split.ego_box_min),
         DVec3::from(split.ego_box_max),
     );
-    Ok(sweep
-        .load_points()?
+    let loaded = sweep.load_sweep_points()?;
+    let to_ego = |p: DVec3| sweep.sensor_to_ego.transform_point(p).as_vec3();
+    Ok(loaded
+        .points
         .iter()
-        .map(|p| {
-            sweep
+        .enumerate()
+        .map(|(i, p)| {
+            let ego = sweep
                 .sensor_to_ego
-                .transform_point(DVec3::from(p.xyz.map(f64::from)))
+                .transform_point(DVec3::from(p.xyz.map(f64::from)));
+            (ego, i)
         })
-        .filter(|p| !(p.cmpge(lo).all() && p.cmple(hi).all()))
-        .map(|p| p.as_vec3())
-        .collect())
+        .filter(|(p, _)| !(p.cmpge(lo).all() && p.cmple(hi).all()))
+        .map(|(p, i)| (p.as_vec3(), to_ego(loaded.origin_of(i))))
+        .unzip())
 }
 
 /// 3D-2D consistency of keyframe `kf` for every camera with a 2D mask.

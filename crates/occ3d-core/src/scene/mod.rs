@@ -65,37 +65,75 @@ pub struct Sweep {
     pub ego_to_global: Pose,
 }
 
+/// A raw point label meaning "this point has none" (a Waymo short-range LiDAR's point in a frame
+/// whose TOP returns are labelled); outside both datasets' label sets.
+pub const NO_POINT_LABEL: u8 = u8::MAX;
+
+/// The points of a sweep with their labels and the sensors that measured them.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SweepPoints {
+    /// Points in the sweep's sensor frame.
+    pub points: Vec<LidarPoint>,
+    /// The raw label of each point (see [`Sweep::load_lidarseg`]), when the sweep has labels.
+    pub labels: Option<Vec<u8>>,
+    /// The sensors' origins in the sweep's sensor frame: `[0]` is the sweep's own sensor (the
+    /// zero vector); a Waymo frame adds its short-range LiDARs.
+    pub origins: Vec<DVec3>,
+    /// Which of `origins` measured each point; empty when all come from `origins[0]`.
+    pub sensors: Vec<u8>,
+}
+
+impl SweepPoints {
+    /// Points all measured by the sweep's own sensor.
+    pub fn single_sensor(points: Vec<LidarPoint>, labels: Option<Vec<u8>>) -> SweepPoints {
+        SweepPoints {
+            points,
+            labels,
+            origins: vec![DVec3::ZERO],
+            sensors: Vec::new(),
+        }
+    }
+
+    /// The sensor-frame origin of the sensor that measured point `i`.
+    pub fn origin_of(&self, i: usize) -> DVec3 {
+        self.origins[self.sensors.get(i).map_or(0, |&s| s as usize)]
+    }
+}
+
 impl Sweep {
-    /// Reads the points (sensor frame).
+    /// Reads the points (sensor frame): every LiDAR and return of a Waymo frame.
     pub fn load_points(&self) -> Result<Vec<LidarPoint>> {
         match &self.record {
-            Some(r) => crate::waymo::sequence::sweep_points(r, &self.sensor_to_ego),
+            Some(_) => Ok(self.load_sweep_points()?.points),
             None => points::read_points(&self.points_path),
         }
     }
 
     /// Reads the raw label of each point (a lidarseg class index 0..31, or a Waymo segmentation
-    /// type 0..22), for a cloud of `n_points`.
+    /// type 0..22; [`NO_POINT_LABEL`] for a point without one), for a cloud of `n_points`.
     pub fn load_lidarseg(&self, n_points: usize) -> Result<Option<Vec<u8>>> {
         let Some(path) = &self.lidarseg_path else {
             return Ok(None);
         };
         match &self.record {
-            Some(r) => crate::waymo::sequence::sweep_labels(r, n_points).map(Some),
+            Some(r) => {
+                crate::waymo::sequence::sweep_labels(r, &self.sensor_to_ego, n_points).map(Some)
+            }
             None => points::read_lidarseg(path, n_points).map(Some),
         }
     }
 
-    /// Reads the points and, when the sweep has them, their raw labels (see
-    /// [`Sweep::load_lidarseg`]); a Waymo frame is read and decoded once for both.
-    pub fn load_labelled_points(&self) -> Result<(Vec<LidarPoint>, Option<Vec<u8>>)> {
+    /// Reads the points, their raw labels when the sweep has them (see
+    /// [`Sweep::load_lidarseg`]) and the sensor of each; a Waymo frame is read and decoded once
+    /// for all.
+    pub fn load_sweep_points(&self) -> Result<SweepPoints> {
         if let Some(r) = &self.record {
             let labelled = self.lidarseg_path.is_some();
-            return crate::waymo::sequence::sweep_labelled_points(r, &self.sensor_to_ego, labelled);
+            return crate::waymo::sequence::sweep_points(r, &self.sensor_to_ego, labelled);
         }
         let points = self.load_points()?;
         let labels = self.load_lidarseg(points.len())?;
-        Ok((points, labels))
+        Ok(SweepPoints::single_sensor(points, labels))
     }
 
     /// Sensor -> global.

@@ -2,11 +2,13 @@
 //! ([`super::waymo_rig`]) at `lidar_hz` frames a second, written as a real v1 segment
 //! (`segment-<name>_with_camera_labels.tfrecord`: one `Frame` per record with the context's
 //! calibrations, the vehicle pose, five camera JPEGs, the TOP LiDAR's first-return range image
-//! with per-pixel vehicle poses, laser boxes with ids, types and speeds, and 3D segmentation
-//! labels on every frame of a 2 Hz subset), with exact truth per frame on the Occ3D-Waymo grids:
-//! `truth/<name>/<timestamp>/labels.npz` (0.4 m), `labels_fine.npz` (0.1 m, on request) and
-//! `points.npy` (the simulated points in the frame's vehicle frame, float32 Nx3, range-image
-//! order) that a reader must reconstruct. Frames are named by their timestamp in microseconds,
+//! with per-pixel vehicle poses, the four short-range LiDARs' first-return range images (scanned
+//! at the frame's instant: the dataset gives them no pixel poses), laser boxes with ids, types and
+//! speeds, and 3D segmentation labels of the TOP LiDAR on every frame of a 2 Hz subset), with
+//! exact truth per frame on the Occ3D-Waymo grids: `truth/<name>/<timestamp>/labels.npz` (0.4 m),
+//! `labels_fine.npz` (0.1 m, on request) and `points.npy` (the simulated points in the frame's
+//! vehicle frame, float32 Nx3: the TOP LiDAR's, then the short-range ones' by `LaserName`, each
+//! in range-image order) that a reader must reconstruct. Second returns are not simulated. Frames are named by their timestamp in microseconds,
 //! as `generate` names the keyframes of a segment.
 
 use std::path::{Path, PathBuf};
@@ -18,10 +20,12 @@ use rayon::prelude::*;
 use super::bvh::{Bvh, Part};
 use super::exact_label::{TruthRig, exact_label};
 use super::lidar::{Return, ScanPattern};
-use super::waymo_rig::{self, COLUMNS, ROWS, TopLidar};
+use super::waymo_rig::{self, COLUMNS, ROWS, RigLidar};
 use super::world::{World, class};
 use super::writer::jpeg;
-use super::{SimSweep, SynthConfig, camera, street_to_global, sweeps_of, world_of};
+use super::{
+    SimSweep, SynthConfig, camera, lidar, mix, noise_of, street_to_global, sweeps_of, world_of,
+};
 use crate::error::{Error, Result};
 use crate::geometry::{PinholeCamera, Pose};
 use crate::grid::GridSpec;
@@ -53,6 +57,9 @@ pub struct WaymoFrameReport {
     pub timestamp_micros: i64,
     /// Returns in the TOP LiDAR's first-return range image.
     pub points: usize,
+    /// Returns of the four short-range LiDARs.
+    #[serde(default)]
+    pub short_range_points: usize,
     /// Laser boxes.
     pub boxes: usize,
     /// Whether the frame carries 3D segmentation labels.
@@ -149,18 +156,15 @@ struct Scan {
 fn scan_payload(config: &SynthConfig, world: &World, sweep: &SimSweep) -> Scan {
     let ext = waymo_rig::lidar_to_vehicle();
     let frame_inv = world.ego.pose(sweep.time).inverse();
-    let mut range_image = [-1f32, 0.0, 0.0, -1.0].repeat(ROWS * COLUMNS);
+    let mut range_image = empty_range_image(ROWS * COLUMNS);
     let mut segmentation = vec![0i32; ROWS * COLUMNS * 2];
     let mut points = Vec::with_capacity(sweep.returns.len());
     let poses: Vec<Pose> = (0..COLUMNS)
         .map(|c| world.ego.pose(column_time(config, sweep.time, c)))
         .collect();
-    let mut ordered: Vec<&Return> = sweep.returns.iter().collect();
-    ordered.sort_by_key(|r| (r.point.ring as usize, r.column));
-    for r in ordered {
-        let (row, col) = (r.point.ring as usize, r.column as usize);
+    for (px, r) in range_image_order(&sweep.returns, COLUMNS) {
+        let col = r.column as usize;
         let p = Vec3::from(r.point.xyz).as_dvec3();
-        let px = row * COLUMNS + col;
         range_image[px * 4] = p.length() as f32;
         range_image[px * 4 + 1] = r.point.intensity / 255.0;
         let in_vehicle =
@@ -189,6 +193,47 @@ fn scan_payload(config: &SynthConfig, world: &World, sweep: &SimSweep) -> Scan {
         segmentation,
         points,
     }
+}
+
+/// A range image of `pixels` pixels without returns.
+fn empty_range_image(pixels: usize) -> Vec<f32> {
+    [-1f32, 0.0, 0.0, -1.0].repeat(pixels)
+}
+
+/// `returns` in range image order (row by row), each with its pixel index in an image of
+/// `columns` columns.
+fn range_image_order(returns: &[Return], columns: usize) -> Vec<(usize, &Return)> {
+    let mut ordered: Vec<(usize, &Return)> = returns
+        .iter()
+        .map(|r| (r.point.ring as usize * columns + r.column as usize, r))
+        .collect();
+    ordered.sort_by_key(|(px, _)| *px);
+    ordered
+}
+
+/// A short-range LiDAR's scan of frame `i` at its instant: the range image and the returns in
+/// the frame's vehicle frame.
+fn short_range_scan(
+    config: &SynthConfig,
+    world: &World,
+    lidar: &RigLidar,
+    (i, time): (usize, f64),
+) -> (Vec<f32>, Vec<Vec3>) {
+    let bvh = Bvh::new(world.parts_at(time));
+    let sensor = world.ego.pose(time).compose(&lidar.mount);
+    let mut rng = crate::rng::Rng::new(mix(config.seed, 9, i as u64 * 8 + lidar.name() as u64));
+    let mut returns = lidar::scan(&bvh, lidar, &|_| sensor, Some((noise_of(config), &mut rng)));
+    returns.retain(|r| lidar.sees(r.point.xyz));
+    let (rows, columns) = lidar.size();
+    let mut range_image = empty_range_image(rows * columns);
+    let mut points = Vec::with_capacity(returns.len());
+    for (px, r) in range_image_order(&returns, columns) {
+        let p = Vec3::from(r.point.xyz).as_dvec3();
+        range_image[px * 4] = p.length() as f32;
+        range_image[px * 4 + 1] = r.point.intensity / 255.0;
+        points.push(lidar.mount.transform_point(p).as_vec3());
+    }
+    (range_image, points)
 }
 
 /// The laser boxes of frame `sweep`, in its vehicle frame.
@@ -282,6 +327,7 @@ struct Segment<'a> {
     world: World,
     sweeps: Vec<SimSweep>,
     cameras: Vec<(i32, PinholeCamera)>,
+    short_range: Vec<RigLidar>,
     name: String,
     fine_truth: bool,
 }
@@ -292,30 +338,53 @@ impl Segment<'_> {
         let scan = scan_payload(self.config, &self.world, sweep);
         let segmented = i.is_multiple_of((self.config.lidar_hz / 2) as usize);
         let laser_labels = laser_labels(&self.world, sweep, &scan.points);
+        let mut lasers = vec![Laser {
+            name: Some(waymo_rig::TOP),
+            ri_return1: Some(RangeImage {
+                range_image_compressed: Some(
+                    encode_matrix([ROWS, COLUMNS, 4], &scan.range_image).into(),
+                ),
+                camera_projection_compressed: None,
+                range_image_pose_compressed: Some(
+                    encode_matrix([ROWS, COLUMNS, 6], &scan.pixel_poses).into(),
+                ),
+                segmentation_label_compressed: segmented
+                    .then(|| encode_int_matrix([ROWS, COLUMNS, 2], &scan.segmentation).into()),
+            }),
+            ri_return2: None,
+        }];
+        let mut points = scan.points;
+        let top_points = points.len();
+        for lidar in &self.short_range {
+            let (range_image, lidar_points) =
+                short_range_scan(self.config, &self.world, lidar, (i, sweep.time));
+            let (rows, columns) = lidar.size();
+            lasers.push(Laser {
+                name: Some(lidar.name()),
+                ri_return1: Some(RangeImage {
+                    range_image_compressed: Some(
+                        encode_matrix([rows, columns, 4], &range_image).into(),
+                    ),
+                    camera_projection_compressed: None,
+                    range_image_pose_compressed: None,
+                    segmentation_label_compressed: None,
+                }),
+                ri_return2: None,
+            });
+            points.extend(lidar_points);
+        }
+        let mut laser_calibrations = vec![waymo_rig::laser_calibration()];
+        laser_calibrations.extend(self.short_range.iter().map(|l| l.calibration.clone()));
         let frame = Frame {
             context: Some(Context {
                 name: Some(self.name.clone()),
                 camera_calibrations: waymo_rig::camera_calibrations(&self.cameras),
-                laser_calibrations: vec![waymo_rig::laser_calibration()],
+                laser_calibrations,
             }),
             timestamp_micros: Some(T0 + (sweep.time * 1e6).round() as i64),
             pose: Some(transform_of(&vehicle_to_global(&self.world, sweep.time))),
             images: images(&self.world, &self.cameras, sweep.time)?,
-            lasers: vec![Laser {
-                name: Some(waymo_rig::TOP),
-                ri_return1: Some(RangeImage {
-                    range_image_compressed: Some(
-                        encode_matrix([ROWS, COLUMNS, 4], &scan.range_image).into(),
-                    ),
-                    camera_projection_compressed: None,
-                    range_image_pose_compressed: Some(
-                        encode_matrix([ROWS, COLUMNS, 6], &scan.pixel_poses).into(),
-                    ),
-                    segmentation_label_compressed: segmented
-                        .then(|| encode_int_matrix([ROWS, COLUMNS, 2], &scan.segmentation).into()),
-                }),
-                ri_return2: None,
-            }],
+            lasers,
             laser_labels,
         };
         let truth = self.truth(i, GridSpec::OCC3D_WAYMO_COARSE)?;
@@ -327,7 +396,8 @@ impl Segment<'_> {
         let report = WaymoFrameReport {
             index: i,
             timestamp_micros: frame.timestamp_micros.unwrap_or_default(),
-            points: scan.points.len(),
+            points: top_points,
+            short_range_points: points.len() - top_points,
             boxes: frame.laser_labels.len(),
             segmentation: segmented,
             truth_occupied: truth
@@ -339,7 +409,7 @@ impl Segment<'_> {
         };
         Ok(SimFrame {
             record: frame.encode_to_vec(),
-            points: scan.points,
+            points,
             truth,
             fine_truth,
             report,
@@ -355,7 +425,7 @@ impl Segment<'_> {
             segmentation_to_occ3d(segmentation_type(&self.world, p.class, p.object) as i32)
                 .expect("a segmentation type")
         };
-        let directions = TopLidar::new().directions();
+        let directions = RigLidar::top().directions();
         let rig = TruthRig {
             flavour: Flavour::Waymo,
             class_of: &class_of,
@@ -402,7 +472,7 @@ pub fn generate_waymo(
     let sweeps = sweeps_of(
         config,
         &world,
-        &TopLidar::new(),
+        &RigLidar::top(),
         waymo_rig::lidar_to_vehicle(),
     );
     let segment = Segment {
@@ -410,6 +480,7 @@ pub fn generate_waymo(
         world,
         sweeps,
         cameras: waymo_rig::cameras(config.image_size[0]),
+        short_range: RigLidar::short_range(),
         name: format!("synth-{:04}", config.seed),
         fine_truth,
     };

@@ -1,6 +1,8 @@
 //! The sensor rig of the synthetic car laid out like the Waymo Open Dataset's: the TOP LiDAR (64
 //! beams at uniform inclinations from -17.6 to +2.4 degrees, 2650 columns per turn, 75 m, yawed
-//! on its mount) and five cameras (FRONT, FRONT_LEFT and FRONT_RIGHT at +-45 degrees with 3:2
+//! on its mount), four short-range LiDARs on the bumpers and sides (200 beams at explicit,
+//! non-uniform inclinations from -90 to +30 degrees, 600 columns, 20 m, each looking outward over
+//! the half turn in front of it), and five cameras (FRONT, FRONT_LEFT and FRONT_RIGHT at +-45 degrees with 3:2
 //! images, SIDE_LEFT and SIDE_RIGHT at +-90 degrees with 1920:886 images, about 50 degrees of
 //! horizontal field of view). Rays are fired exactly where the dataset's range image convention
 //! puts each pixel, so a reader reconstructs the simulated points.
@@ -42,43 +44,122 @@ pub fn laser_calibration() -> LaserCalibration {
     }
 }
 
-/// The TOP LiDAR's firing pattern: beam `b` is range image row `b`, column `c` its column.
-pub struct TopLidar {
+/// Range image rows and columns of a short-range LiDAR, and its range (m).
+pub const SHORT_RANGE_SIZE: (usize, usize) = (200, 600);
+const SHORT_RANGE_MAX: f64 = 20.0;
+/// The short-range LiDARs' minimum range, m.
+const SHORT_RANGE_MIN: f32 = 0.2;
+
+/// The short-range LiDARs: `LaserName` value, position in the vehicle frame, yaw (degrees).
+const SHORT_RANGE: [(i32, [f64; 3], f64); 4] = [
+    (2, [4.07, 0.0, 0.69], 0.0),
+    (3, [3.25, 1.02, 0.97], 90.0),
+    (4, [3.25, -1.02, 0.97], -90.0),
+    (5, [-1.16, 0.0, 0.84], 180.0),
+];
+
+/// A LiDAR of the rig and its firing pattern: beam `b` is range image row `b`, column `c` its
+/// column.
+pub struct RigLidar {
+    /// Its calibration, as the segment records it.
+    pub calibration: LaserCalibration,
+    /// LiDAR -> vehicle.
+    pub mount: Pose,
+    rows: usize,
+    columns: usize,
     inclinations: Vec<f64>,
     yaw: f64,
+    max_range: f64,
 }
 
-impl TopLidar {
-    /// The pattern of [`laser_calibration`].
-    pub fn new() -> TopLidar {
-        let calibration = laser_calibration();
-        let extrinsic = lidar_to_vehicle();
-        let m = DMat4::from_rotation_translation(extrinsic.rotation, extrinsic.translation);
-        TopLidar {
-            inclinations: row_inclinations(&calibration, ROWS).expect("uniform inclinations"),
+impl RigLidar {
+    fn new(calibration: LaserCalibration, mount: Pose, (rows, columns): (usize, usize)) -> Self {
+        let m = DMat4::from_rotation_translation(mount.rotation, mount.translation);
+        let short = calibration.name != Some(TOP);
+        RigLidar {
+            inclinations: row_inclinations(&calibration, rows).expect("valid inclinations"),
+            calibration,
+            mount,
+            rows,
+            columns,
             yaw: crate::waymo::range_image::extrinsic_yaw(&m),
+            max_range: if short { SHORT_RANGE_MAX } else { MAX_RANGE },
         }
     }
-}
 
-impl Default for TopLidar {
-    fn default() -> Self {
-        TopLidar::new()
+    /// The TOP LiDAR.
+    pub fn top() -> RigLidar {
+        RigLidar::new(laser_calibration(), lidar_to_vehicle(), (ROWS, COLUMNS))
+    }
+
+    /// The four short-range LiDARs.
+    pub fn short_range() -> Vec<RigLidar> {
+        let (rows, columns) = SHORT_RANGE_SIZE;
+        // Bottom first, as calibrations list them: denser towards the horizon.
+        let inclinations: Vec<f64> = (0..rows)
+            .map(|i| {
+                let f = i as f64 / (rows - 1) as f64;
+                (-90.0 + 120.0 * f.powf(0.7)).to_radians()
+            })
+            .collect();
+        SHORT_RANGE
+            .iter()
+            .map(|&(name, t, yaw)| {
+                let mount = Pose {
+                    rotation: DQuat::from_rotation_z(yaw.to_radians()),
+                    translation: DVec3::from(t),
+                };
+                let calibration = LaserCalibration {
+                    name: Some(name),
+                    beam_inclinations: inclinations.clone(),
+                    beam_inclination_min: Some(inclinations[0]),
+                    beam_inclination_max: Some(inclinations[rows - 1]),
+                    extrinsic: Some(transform_of(&mount)),
+                };
+                RigLidar::new(calibration, mount, (rows, columns))
+            })
+            .collect()
+    }
+
+    /// `LaserName` value.
+    pub fn name(&self) -> i32 {
+        self.calibration.name.unwrap_or_default()
+    }
+
+    /// Range image `[rows, columns]`.
+    pub fn size(&self) -> (usize, usize) {
+        (self.rows, self.columns)
+    }
+
+    /// Whether the TOP LiDAR (whose range image carries per-pixel poses and labels).
+    pub fn is_top(&self) -> bool {
+        self.name() == TOP
+    }
+
+    /// Whether a sensor-frame return is one the LiDAR can see: the TOP LiDAR sees all round, a
+    /// short-range one the half turn in front of it (the car's body hides the rest) from
+    /// [`SHORT_RANGE_MIN`] on (which also drops returns whose range noise crossed zero).
+    pub fn sees(&self, sensor_point: [f32; 3]) -> bool {
+        let [x, y, z] = sensor_point;
+        self.is_top() || (x > 0.0 && x * x + y * y + z * z > SHORT_RANGE_MIN * SHORT_RANGE_MIN)
     }
 }
 
-impl ScanPattern for TopLidar {
+impl ScanPattern for RigLidar {
     fn columns(&self) -> usize {
-        COLUMNS
+        self.columns
     }
     fn beams(&self) -> usize {
-        ROWS
+        self.rows
     }
     fn direction(&self, b: usize, c: usize) -> DVec3 {
-        ray_direction(column_azimuth(c, COLUMNS, self.yaw), self.inclinations[b])
+        ray_direction(
+            column_azimuth(c, self.columns, self.yaw),
+            self.inclinations[b],
+        )
     }
     fn max_range(&self) -> f64 {
-        MAX_RANGE
+        self.max_range
     }
 }
 

@@ -1,11 +1,14 @@
 //! A Waymo segment as a [`Sequence`]: every frame is a keyframe (Occ3D-Waymo labels all of
-//! them) and a sweep of the TOP LiDAR's first return, posed by the frame's vehicle pose with the
-//! LiDAR's extrinsic; its laser boxes are placed in the global frame, its cameras converted to
-//! the project's pinhole convention, and frames with 3D segmentation labels carry point labels.
-//! The short-range LiDARs and second returns are not used (a note says so when a segment has
-//! them). A frame that cannot be read, lacks its pose or timestamp is skipped with a note naming
-//! the file, record and field, and the other frames are still used; so is a camera image without
-//! a calibration. Points are decoded when a stage asks for them.
+//! them) and a sweep in the TOP LiDAR's frame, posed by the frame's vehicle pose with that
+//! LiDAR's extrinsic. A sweep holds both returns of all five LiDARs, each point with the origin
+//! of the LiDAR that measured it (the TOP LiDAR's ego-motion compensated by its pixel poses, as
+//! the dataset defines); its laser boxes are placed in the global frame, its cameras converted to
+//! the project's camera convention with their lens distortion, and frames with 3D segmentation
+//! labels carry point labels (the TOP LiDAR's, both returns; the short-range LiDARs' points have
+//! none and get theirs from their neighbours). A frame that cannot be read, lacks its pose or
+//! timestamp is skipped with a note naming the file, record and field, and the other frames are
+//! still used; so is a camera image without a calibration. Points are decoded when a stage asks
+//! for them.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -24,7 +27,9 @@ use crate::error::{Error, Result};
 use crate::geometry::Pose;
 use crate::label::Flavour;
 use crate::scene::points::LidarPoint;
-use crate::scene::{Box3, CameraFrame, Keyframe, Sequence, Sweep, WaymoRecord};
+use crate::scene::{
+    Box3, CameraFrame, Keyframe, NO_POINT_LABEL, Sequence, Sweep, SweepPoints, WaymoRecord,
+};
 
 /// `LaserName.TOP`.
 const TOP: i32 = 1;
@@ -75,8 +80,6 @@ pub fn read_segment(path: &Path) -> Result<Sequence> {
         sweeps_listed: segment.len(),
         notes: Vec::new(),
     };
-    let mut unused_lidars = std::collections::BTreeSet::new();
-    let mut second_returns = 0;
     for i in 0..segment.len() {
         let frame = match segment.frame(i) {
             Ok(f) => f,
@@ -85,35 +88,10 @@ pub fn read_segment(path: &Path) -> Result<Sequence> {
                 continue;
             }
         };
-        for laser in &frame.lasers {
-            let has = |ri: &Option<super::proto::RangeImage>| {
-                ri.as_ref()
-                    .and_then(|r| r.range_image_compressed.as_ref())
-                    .is_some_and(|b| !b.is_empty())
-            };
-            if laser.name != Some(TOP) && has(&laser.ri_return1) {
-                unused_lidars.insert(name_of(&LASER_NAMES, laser.name));
-            }
-            second_returns += usize::from(has(&laser.ri_return2));
-        }
         match add_frame(&mut seq, &segment, i, &frame) {
             Ok(()) => {}
             Err(e) => seq.notes.push(format!("skipped: {e}")),
         }
-    }
-    if !unused_lidars.is_empty() {
-        let names: Vec<_> = unused_lidars.into_iter().collect();
-        seq.notes.push(format!(
-            "{}: the {} LiDARs' returns are not used (the TOP LiDAR's are)",
-            path.display(),
-            names.join(", ")
-        ));
-    }
-    if second_returns > 0 {
-        seq.notes.push(format!(
-            "{}: second returns of {second_returns} range images are not used",
-            path.display()
-        ));
     }
     if seq.sweeps.is_empty() {
         return Err(Error::bad_file(
@@ -280,22 +258,24 @@ fn global_box(label: &Label, ego_to_global: &Pose) -> Option<Box3> {
     })
 }
 
-/// The TOP LiDAR's first-return points of `record`, ego-motion compensated into the frame's
-/// vehicle frame by the per-pixel poses, in the sensor frame `sensor_to_ego`.
-fn top_returns(record: &WaymoRecord) -> Result<(Frame, Returns)> {
+/// The returns of one LiDAR's first or second return image, in the frame's vehicle frame.
+struct LaserReturns {
+    /// `LaserName`.
+    laser: i32,
+    /// The `RangeImage` they come from.
+    image: super::proto::RangeImage,
+    returns: Returns,
+    /// The LiDAR's position in the vehicle frame.
+    origin: DVec3,
+}
+
+/// Every return of every LiDAR of `record`, the TOP LiDAR's first (its pixel poses compensate the
+/// ego motion of both its returns; the short-range LiDARs have none).
+fn frame_returns(record: &WaymoRecord) -> Result<(Frame, Vec<LaserReturns>)> {
     let path = record.segment.path();
     let i = record.frame;
     let frame = record.segment.frame(i)?;
     let at = |field: &str| format!("{}: record {i}: {field}", path.display());
-    let calibration = top_calibration(&frame, &at)?;
-    let Some(ri) = frame
-        .lasers
-        .iter()
-        .find(|l| l.name == Some(TOP))
-        .and_then(|l| l.ri_return1.clone())
-    else {
-        return Ok((frame, Returns::default()));
-    };
     let frame_pose = transform_matrix(
         frame
             .pose
@@ -303,49 +283,124 @@ fn top_returns(record: &WaymoRecord) -> Result<(Frame, Returns)> {
             .ok_or_else(|| Error::Invalid(at("pose: missing")))?,
         &at("pose"),
     )?;
-    let poses = ri
-        .range_image_pose_compressed
-        .as_ref()
-        .filter(|b| !b.is_empty())
-        .map(|b| decode_matrix(b, 6, &at("TOP range_image_pose_compressed")))
-        .transpose()?;
-    let returns = range_image_returns(calibration, &ri, poses.as_ref().map(|p| (p, frame_pose)))
-        .map_err(|e| Error::Invalid(at(&format!("TOP ri_return1: {e}"))))?;
-    Ok((frame, returns))
+    let mut lasers: Vec<_> = frame.lasers.iter().collect();
+    lasers.sort_by_key(|l| (l.name != Some(TOP), l.name));
+    let mut out = Vec::new();
+    for laser in lasers {
+        let name = name_of(&LASER_NAMES, laser.name);
+        let images = [(1, &laser.ri_return1), (2, &laser.ri_return2)];
+        let has_returns = images.iter().any(|(_, ri)| {
+            ri.as_ref()
+                .and_then(|r| r.range_image_compressed.as_ref())
+                .is_some_and(|b| !b.is_empty())
+        });
+        if !has_returns {
+            continue;
+        }
+        let calibration = frame
+            .context
+            .as_ref()
+            .and_then(|c| c.laser_calibrations.iter().find(|l| l.name == laser.name))
+            .ok_or_else(|| {
+                Error::Invalid(at(&format!(
+                    "context.laser_calibrations: no calibration of the {name} LiDAR"
+                )))
+            })?;
+        let extrinsic = calibration.extrinsic.as_ref().ok_or_else(|| {
+            Error::Invalid(at(&format!("{name} laser calibration: no extrinsic")))
+        })?;
+        let origin = transform_matrix(extrinsic, &at(&format!("{name} extrinsic")))?
+            .transform_point3(DVec3::ZERO);
+        let poses = match (laser.name == Some(TOP), &laser.ri_return1) {
+            (true, Some(ri)) => ri
+                .range_image_pose_compressed
+                .as_ref()
+                .filter(|b| !b.is_empty())
+                .map(|b| decode_matrix(b, 6, &at("TOP range_image_pose_compressed")))
+                .transpose()?,
+            _ => None,
+        };
+        for (k, ri) in images {
+            let Some(image) = ri else { continue };
+            let motion = poses.as_ref().map(|p| (p, frame_pose));
+            let returns = range_image_returns(calibration, image, motion)
+                .map_err(|e| Error::Invalid(at(&format!("{name} ri_return{k}: {e}"))))?;
+            out.push(LaserReturns {
+                laser: laser.name.unwrap_or_default(),
+                image: image.clone(),
+                returns,
+                origin,
+            });
+        }
+    }
+    Ok((frame, out))
 }
 
-/// The points of a Waymo sweep in its sensor frame.
-pub fn sweep_points(record: &WaymoRecord, sensor_to_ego: &Pose) -> Result<Vec<LidarPoint>> {
-    let (_, returns) = top_returns(record)?;
-    Ok(points_of(&returns, sensor_to_ego))
-}
-
-/// The points of a Waymo sweep and, when `labelled`, their segmentation types, from one read
-/// and decode of its frame.
-pub fn sweep_labelled_points(
+/// The points of a Waymo sweep in its sensor frame `sensor_to_ego`, every LiDAR's and return's,
+/// with their sensors and, when `labelled`, their segmentation types ([`NO_POINT_LABEL`] for the
+/// short-range LiDARs'), from one read and decode of its frame.
+pub fn sweep_points(
     record: &WaymoRecord,
     sensor_to_ego: &Pose,
     labelled: bool,
-) -> Result<(Vec<LidarPoint>, Option<Vec<u8>>)> {
-    let (frame, returns) = top_returns(record)?;
-    let labels = labelled
-        .then(|| labels_of(record, &frame, &returns))
-        .transpose()?;
-    Ok((points_of(&returns, sensor_to_ego), labels))
+) -> Result<SweepPoints> {
+    let (_, lasers) = frame_returns(record)?;
+    let to_sensor = sensor_to_ego.inverse();
+    let mut out = SweepPoints {
+        labels: labelled.then(Vec::new),
+        origins: vec![DVec3::ZERO],
+        ..SweepPoints::default()
+    };
+    let mut sensor_of: Vec<i32> = vec![TOP];
+    for laser in &lasers {
+        let sensor = match sensor_of.iter().position(|&l| l == laser.laser) {
+            Some(s) => s,
+            None => {
+                sensor_of.push(laser.laser);
+                out.origins.push(to_sensor.transform_point(laser.origin));
+                sensor_of.len() - 1
+            }
+        };
+        out.points.extend(points_of(&laser.returns, sensor_to_ego));
+        out.sensors.extend(std::iter::repeat_n(
+            sensor as u8,
+            laser.returns.points.len(),
+        ));
+        if let Some(labels) = &mut out.labels {
+            if laser.laser == TOP {
+                labels.extend(labels_of(record, laser)?);
+            } else {
+                labels.extend(std::iter::repeat_n(
+                    NO_POINT_LABEL,
+                    laser.returns.points.len(),
+                ));
+            }
+        }
+    }
+    if out.sensors.iter().all(|&s| s == 0) {
+        out.sensors.clear();
+    }
+    Ok(out)
 }
 
 /// The segmentation type of each point of a Waymo sweep of `n_points` points.
-pub fn sweep_labels(record: &WaymoRecord, n_points: usize) -> Result<Vec<u8>> {
-    let (frame, returns) = top_returns(record)?;
-    if returns.points.len() != n_points {
+pub fn sweep_labels(
+    record: &WaymoRecord,
+    sensor_to_ego: &Pose,
+    n_points: usize,
+) -> Result<Vec<u8>> {
+    let labels = sweep_points(record, sensor_to_ego, true)?
+        .labels
+        .expect("asked for");
+    if labels.len() != n_points {
         return Err(Error::Invalid(format!(
             "{}: record {}: {} returns for {n_points} points",
             record.segment.path().display(),
             record.frame,
-            returns.points.len()
+            labels.len()
         )));
     }
-    labels_of(record, &frame, &returns)
+    Ok(labels)
 }
 
 /// `returns` in the sensor frame `sensor_to_ego`, each with its range image row as its ring.
@@ -366,19 +421,23 @@ fn points_of(returns: &Returns, sensor_to_ego: &Pose) -> Vec<LidarPoint> {
         .collect()
 }
 
-/// The segmentation type of each of `returns`, from `frame`'s TOP labels.
-fn labels_of(record: &WaymoRecord, frame: &Frame, returns: &Returns) -> Result<Vec<u8>> {
+/// The segmentation type of each of the TOP LiDAR's `laser` returns, from the labels of its
+/// range image; [`NO_POINT_LABEL`] for all when that image has none (a second return of a frame
+/// whose first is labelled).
+fn labels_of(record: &WaymoRecord, laser: &LaserReturns) -> Result<Vec<u8>> {
     let path = record.segment.path();
     let at = |field: &str| format!("{}: record {}: {field}", path.display(), record.frame);
-    let bytes = frame
-        .lasers
-        .iter()
-        .find(|l| l.name == Some(TOP))
-        .and_then(|l| l.ri_return1.as_ref())
-        .and_then(|r| r.segmentation_label_compressed.clone())
-        .ok_or_else(|| Error::Invalid(at("TOP segmentation_label_compressed: missing")))?;
-    let seg = decode_int_matrix(&bytes, 2, &at("TOP segmentation_label_compressed"))?;
-    returns
+    let Some(bytes) = laser
+        .image
+        .segmentation_label_compressed
+        .as_ref()
+        .filter(|b| !b.is_empty())
+    else {
+        return Ok(vec![NO_POINT_LABEL; laser.returns.points.len()]);
+    };
+    let seg = decode_int_matrix(bytes, 2, &at("TOP segmentation_label_compressed"))?;
+    laser
+        .returns
         .pixels
         .iter()
         .map(|&(r, c)| {
