@@ -397,8 +397,8 @@ fn a_synthetic_segment_reads_back_in_python_as_the_simulated_points() {
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
-    let segment = WaymoSegment::open(&path).unwrap();
-    let seq = occ3d_core::waymo::sequence::read_segment(&path).unwrap();
+    let segment = WaymoSegment::open(path).unwrap();
+    let seq = occ3d_core::waymo::sequence::read_segment(path).unwrap();
     assert_eq!((segment.len(), theirs.len()), (6, 6));
     for (i, t) in theirs.iter().enumerate() {
         // Python: the range image's returns, reconstructed with the pixel poses, are the

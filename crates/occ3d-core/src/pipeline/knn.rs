@@ -2,12 +2,14 @@
 //! nearest labelled points within `knn.max_distance` (ties go to the lowest class id). The search
 //! is exact: labelled points are bucketed in a hash grid of cells a quarter of the cap wide, and
 //! shells of cells around the query are visited outwards until the `k`-th neighbour found is
-//! nearer than any unvisited cell can be, or the cap is reached. Equal distances are ordered by
-//! point index, which makes the answer independent of the thread count.
+//! nearer than any unvisited cell can be, or the cap is reached. A query whose 27 surrounding
+//! cells of the cap's width hold no labelled point has none within the cap and is answered
+//! without visiting the fine cells (the common case far from labelled sweeps). Equal distances
+//! are ordered by point index, which makes the answer independent of the thread count.
 
 use glam::Vec3;
 use rayon::prelude::*;
-use rustc_hash::FxHashMap;
+use rustc_hash::{FxHashMap, FxHashSet};
 
 use super::split::UNLABELLED;
 
@@ -26,6 +28,11 @@ pub struct LabelIndex<'a> {
     order: Vec<u32>,
     /// Cell key -> range in `order`.
     cells: FxHashMap<u64, (u32, u32)>,
+    /// Width of the coarse cells: a little over the cap, so that rounding in the cell
+    /// arithmetic cannot put a point within the cap two coarse cells away.
+    coarse_cell: f32,
+    /// Keys of the non-empty coarse cells.
+    coarse: FxHashSet<u64>,
 }
 
 fn cell_of(p: Vec3, cell: f32) -> [i32; 3] {
@@ -50,6 +57,11 @@ impl<'a> LabelIndex<'a> {
             .map(|(i, p)| (key(cell_of(*p, cell)), i as u32))
             .collect();
         keyed.par_sort_unstable();
+        let coarse_cell = cap * 1.01;
+        let coarse = points
+            .iter()
+            .map(|p| key(cell_of(*p, coarse_cell)))
+            .collect();
         let mut cells = FxHashMap::default();
         cells.reserve(keyed.len() / 4);
         let mut start = 0;
@@ -65,7 +77,23 @@ impl<'a> LabelIndex<'a> {
             shells: CELLS_PER_CAP as i32,
             order: keyed.into_iter().map(|(_, i)| i).collect(),
             cells,
+            coarse_cell,
+            coarse,
         }
+    }
+
+    /// Whether an indexed point may lie within the cap of `q`: one of the 27 coarse cells
+    /// around `q`'s holds a point.
+    fn any_near(&self, q: Vec3) -> bool {
+        let c = cell_of(q, self.coarse_cell);
+        (-1..=1).any(|dx| {
+            (-1..=1).any(|dy| {
+                (-1..=1).any(|dz| {
+                    self.coarse
+                        .contains(&key([c[0] + dx, c[1] + dy, c[2] + dz]))
+                })
+            })
+        })
     }
 
     /// Visits the points of the cells at Chebyshev distance `r` from cell `c`.
@@ -90,6 +118,9 @@ impl<'a> LabelIndex<'a> {
     /// Every indexed point within the cap of `q`, in index order.
     pub fn within(&self, q: Vec3, out: &mut Vec<u32>) {
         out.clear();
+        if !self.any_near(q) {
+            return;
+        }
         let c = cell_of(q, self.cell);
         for r in 0..=self.shells {
             self.shell(c, r, |i, p| {
@@ -105,6 +136,9 @@ impl<'a> LabelIndex<'a> {
     /// first (ties by index).
     pub fn nearest(&self, q: Vec3, k: usize, out: &mut Vec<(f32, u32)>) {
         out.clear();
+        if !self.any_near(q) {
+            return;
+        }
         let c = cell_of(q, self.cell);
         for r in 0..=self.shells {
             self.shell(c, r, |i, p| {
@@ -209,30 +243,42 @@ mod tests {
 
     #[test]
     fn votes_match_brute_force() {
-        let mut r = Rng::new(7);
-        let points: Vec<Vec3> = (0..3000)
-            .map(|_| {
-                Vec3::new(
-                    r.f64() as f32 * 20.0 - 10.0,
-                    r.f64() as f32 * 20.0 - 10.0,
-                    r.f64() as f32 * 3.0,
-                )
-            })
-            .collect();
-        let labels: Vec<u8> = (0..3000).map(|_| (r.f64() * 4.0) as u8).collect();
-        let index = LabelIndex::new(&points, &labels, 0.8);
-        let mut scratch = Vec::new();
-        for _ in 0..2000 {
-            let q = Vec3::new(
-                r.f64() as f32 * 22.0 - 11.0,
-                r.f64() as f32 * 22.0 - 11.0,
-                r.f64() as f32 * 3.0,
-            );
-            for k in [1, 3, 5] {
-                assert_eq!(
-                    index.vote(q, k, &mut scratch),
-                    brute(&points, &labels, q, k, 0.8)
-                );
+        // Dense, and sparse enough that most queries have no labelled point within the cap.
+        for n in [3000, 150] {
+            let mut r = Rng::new(7);
+            let mut points: Vec<Vec3> = (0..n)
+                .map(|_| {
+                    Vec3::new(
+                        r.f64() as f32 * 20.0 - 10.0,
+                        r.f64() as f32 * 20.0 - 10.0,
+                        r.f64() as f32 * 3.0,
+                    )
+                })
+                .collect();
+            // And points right at the cap from a query on the coarse cells' edges.
+            points.extend([Vec3::new(0.8, 0.0, 0.5), Vec3::new(-0.808, 4.04, 0.5)]);
+            let labels: Vec<u8> = (0..points.len()).map(|_| (r.f64() * 4.0) as u8).collect();
+            let index = LabelIndex::new(&points, &labels, 0.8);
+            let mut scratch = Vec::new();
+            let mut none = 0;
+            let queries = (0..2000)
+                .map(|_| {
+                    Vec3::new(
+                        r.f64() as f32 * 22.0 - 11.0,
+                        r.f64() as f32 * 22.0 - 11.0,
+                        r.f64() as f32 * 3.0,
+                    )
+                })
+                .chain([Vec3::new(0.0, 0.0, 0.5), Vec3::new(0.0, 4.04, 0.5)]);
+            for q in queries {
+                for k in [1, 3, 5] {
+                    let want = brute(&points, &labels, q, k, 0.8);
+                    none += usize::from(want == UNLABELLED);
+                    assert_eq!(index.vote(q, k, &mut scratch), want, "{q:?}");
+                }
+            }
+            if n == 150 {
+                assert!(none > 3000, "only {none} queries without neighbours");
             }
         }
     }
