@@ -216,6 +216,7 @@ pub fn range_image_returns(
     }
     let inclinations = row_inclinations(calibration, h)?;
     let yaw = extrinsic_yaw(&extrinsic);
+    let to_frame = motion.map(|(_, frame_pose)| frame_pose.inverse());
     let mut out = Returns::default();
     for (r, inc) in inclinations.iter().enumerate() {
         for c in 0..w {
@@ -227,11 +228,9 @@ pub fn range_image_returns(
             }
             let sensor = ray_direction(column_azimuth(c, w, yaw), *inc) * range;
             let mut p = extrinsic.transform_point3(sensor);
-            if let Some((poses, frame_pose)) = motion {
+            if let (Some((poses, _)), Some(to_frame)) = (motion, &to_frame) {
                 let pose = pixel_pose(&poses.data[(r * w + c) * 6..(r * w + c) * 6 + 6]);
-                p = frame_pose
-                    .inverse()
-                    .transform_point3(pose.transform_point3(p));
+                p = to_frame.transform_point3(pose.transform_point3(p));
             }
             out.points.push(p);
             out.in_no_label_zone.push(px[3] > 0.0);
