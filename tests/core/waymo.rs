@@ -591,3 +591,50 @@ fn second_returns_are_read_with_the_top_lidars_labels_and_the_others_unlabelled(
             .all(|&s| s == 1)
     );
 }
+
+#[test]
+fn split_other_lidars_off_keeps_the_top_lidars_points_only() {
+    use occ3d_core::pipeline::config::SplitConfig;
+    use occ3d_core::pipeline::split::split_sequence;
+    let (_, path) = synthetic_segment();
+    let mut seq = occ3d_core::waymo::sequence::read_segment(path).unwrap();
+    seq.sweeps.truncate(1);
+    seq.keyframes.truncate(1);
+    let count = |config: &SplitConfig| {
+        let split = split_sequence(&seq, config).unwrap();
+        let sweep = split.sweeps[0].as_ref().unwrap();
+        (
+            sweep.static_points.len() + sweep.dynamic.len(),
+            sweep.static_sensors.clone(),
+        )
+    };
+    let all = SplitConfig::default();
+    let top_only = SplitConfig {
+        other_lidars: false,
+        ..all
+    };
+    let (n_all, sensors_all) = count(&all);
+    let (n_top, sensors_top) = count(&top_only);
+    assert!(sensors_top.is_empty(), "every point is the TOP LiDAR's");
+    assert!(sensors_all.iter().any(|&s| s != 0));
+    // The difference is the short-range points outside the ego box.
+    let sweep = &seq.sweeps[0];
+    let loaded = sweep.load_sweep_points().unwrap();
+    let (lo, hi) = (
+        glam::DVec3::from(all.ego_box_min),
+        glam::DVec3::from(all.ego_box_max),
+    );
+    let short_outside = loaded
+        .points
+        .iter()
+        .zip(&loaded.sensors)
+        .filter(|(p, s)| {
+            let e = sweep
+                .sensor_to_ego
+                .transform_point(glam::Vec3::from(p.xyz).as_dvec3());
+            **s != 0 && !(e.cmpge(lo).all() && e.cmple(hi).all())
+        })
+        .count();
+    assert!(short_outside > 10_000);
+    assert_eq!(n_all, n_top + short_outside);
+}

@@ -83,6 +83,9 @@ pub struct SplitConfig {
     pub ego_box_min: [f64; 3],
     /// Upper corner of the ego box.
     pub ego_box_max: [f64; 3],
+    /// Use the points of a sweep's other LiDARs too (a Waymo frame's four short-range ones);
+    /// off keeps the sweep's own LiDAR's returns, both of them, only.
+    pub other_lidars: bool,
 }
 
 impl Default for SplitConfig {
@@ -92,6 +95,7 @@ impl Default for SplitConfig {
             box_extrapolation_s: 0.25,
             ego_box_min: [-1.1, -1.05, -0.5],
             ego_box_max: [3.9, 1.05, 2.0],
+            other_lidars: true,
         }
     }
 }

@@ -229,7 +229,7 @@ fn split_sweep(
         DVec3::from(config.ego_box_min),
         DVec3::from(config.ego_box_max),
     );
-    let several = !loaded.sensors.is_empty();
+    let several = config.other_lidars && !loaded.sensors.is_empty();
     let mut out = SplitSweep {
         origins: sensors_global
             .iter()
@@ -246,6 +246,9 @@ fn split_sweep(
             continue;
         }
         let sensor = loaded.sensors.get(i).copied().unwrap_or(0);
+        if sensor != 0 && !config.other_lidars {
+            continue;
+        }
         let global = ego_to_global.transform_point(ego);
         let inside = boxes.iter().find_map(|(i, b, inv)| {
             let local = inv.transform_point(global);
