@@ -32,12 +32,16 @@ fuzz_target!(|data: &[u8]| {
     if let Ok(seq) = read_segment(&path) {
         assert_eq!(seq.sweeps.len(), seq.keyframes.len());
         for sweep in &seq.sweeps {
-            if let Ok(points) = sweep.load_points() {
-                let _ = sweep.load_lidarseg(points.len());
+            if let Ok(loaded) = sweep.load_sweep_points() {
+                let n = loaded.points.len();
+                assert!(loaded.labels.as_ref().is_none_or(|l| l.len() == n));
+                assert!(loaded.sensors.is_empty() || loaded.sensors.len() == n);
+                assert!(loaded.sensors.iter().all(|&s| (s as usize) < loaded.origins.len()));
+                let _ = sweep.load_lidarseg(n);
             }
         }
-        for camera in seq.keyframes.iter().flat_map(|k| &k.cameras) {
-            let _ = camera.decode_image();
+        for keyframe in &seq.keyframes {
+            let _ = occ3d_core::scene::decode_images(&keyframe.cameras);
         }
     }
 });

@@ -72,7 +72,9 @@ impl FrameStats {
         };
         if let Some(ids) = &label.go_instances {
             for (f, &id) in ids.as_slice().iter().enumerate() {
-                stats.move_instance_voxel(f, 0, id);
+                if id != 0 {
+                    stats.move_instance_voxel(f, 0, id);
+                }
             }
         }
         stats

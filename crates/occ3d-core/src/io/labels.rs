@@ -5,6 +5,8 @@
 
 use std::path::{Path, PathBuf};
 
+use rayon::prelude::*;
+
 use super::npy::{DType, NpyArray, element_i64, shape_str};
 use super::npz::{NpzReader, write_npz};
 use crate::error::{Error, Result};
@@ -312,31 +314,43 @@ impl LabelFile {
     }
 
     /// Reads every array into an [`OccLabel`].
-    /// The three arrays inflate side by side, each through its own clone of the reader (they
-    /// share the file's bytes); their results are then taken in file order, so that the first
-    /// error reported is the first array's.
+    /// The arrays (semantics, both masks, and Waymo's `infov` and the general-object ids where
+    /// present) inflate side by side, each through its own clone of the reader (they share the
+    /// file's bytes); their results are then taken in file order, so that the first error
+    /// reported is the first array's.
     pub fn load(mut self) -> Result<OccLabel> {
         let (mut lidar_file, mut camera_file) = (self.clone(), self.clone());
-        let (semantics, (mask_lidar, mask_camera)) = rayon::join(
-            || self.read(Layer::Semantics),
+        let (mut infov_file, mut go_file) = (self.clone(), self.clone());
+        let has_infov = self.has(Layer::Infov);
+        let ((semantics, mask_lidar), (mask_camera, (infov, go))) = rayon::join(
             || {
                 rayon::join(
+                    || self.read(Layer::Semantics),
                     || lidar_file.read(Layer::MaskLidar),
+                )
+            },
+            || {
+                rayon::join(
                     || camera_file.read(Layer::MaskCamera),
+                    || {
+                        rayon::join(
+                            || has_infov.then(|| infov_file.read(Layer::Infov)),
+                            || match &mut go_file.source {
+                                Source::Npz(npz) => npz.read_optional(GO_KEY),
+                                Source::Split(_) => Ok(None),
+                            },
+                        )
+                    },
                 )
             },
         );
         let semantics = semantics?;
         let mask_lidar = self.matching(Layer::MaskLidar, mask_lidar)?;
         let mask_camera = self.matching(Layer::MaskCamera, mask_camera)?;
-        let infov = if self.has(Layer::Infov) {
-            Some(self.read(Layer::Infov)?)
-        } else {
-            None
-        };
+        let infov = infov.transpose()?;
         let grid = self.grid(semantics.dims())?;
         let (ego2global, go_instances) = match &mut self.source {
-            Source::Npz(npz) => (read_pose(npz)?, read_go(npz, semantics.dims())?),
+            Source::Npz(npz) => (read_pose(npz)?, go_ids(npz, go?, semantics.dims())?),
             Source::Split(_) => (None, None),
         };
         Ok(OccLabel {
@@ -400,8 +414,13 @@ fn read_pose(npz: &mut NpzReader) -> Result<Option<[[f64; 4]; 4]>> {
     })))
 }
 
-fn read_go(npz: &mut NpzReader, dims: [usize; 3]) -> Result<Option<Dense3<u16>>> {
-    let Some(a) = npz.read_optional(GO_KEY)? else {
+/// The general-object ids of `npz` as read (`GO_KEY`, when present), checked against `dims`.
+fn go_ids(
+    npz: &NpzReader,
+    read: Option<NpyArray>,
+    dims: [usize; 3],
+) -> Result<Option<Dense3<u16>>> {
+    let Some(a) = read else {
         return Ok(None);
     };
     if a.dtype != DType::U16 || shape3(&a.shape) != Some(dims) {
@@ -414,7 +433,7 @@ fn read_go(npz: &mut NpzReader, dims: [usize; 3]) -> Result<Option<Dense3<u16>>>
     }
     let data = a
         .data()
-        .chunks_exact(2)
+        .par_chunks_exact(2)
         .map(|c| u16::from_le_bytes([c[0], c[1]]))
         .collect();
     Ok(Some(

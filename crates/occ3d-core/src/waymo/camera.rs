@@ -135,10 +135,10 @@ mod tests {
         let (k1, k2, p1, p2, k3) = (0.04, -0.33, 0.001, -0.0016, 0.002);
         let cam = camera_from_calibration(&calibration([k1, k2, p1, p2, k3]), "SIDE_LEFT").unwrap();
         // 10 m to the vehicle's left of the camera, 1 m further forward and 0.5 m lower: in the
-        // Waymo camera frame x = 10, y = 1, z = -0.5, so the normalised point is
-        // (-y / x, -z / x) = (-0.1, 0.05).
+        // Waymo camera frame x = 10, y = -1 (the camera's right), z = -0.5, so the normalised
+        // point is (-y / x, -z / x) = (0.1, 0.05).
         let p = DVec3::new(2.0, 10.5, 1.0);
-        let (x, y) = (-0.1, 0.05);
+        let (x, y) = (0.1, 0.05);
         let r2: f64 = x * x + y * y;
         let radial = 1.0 + k1 * r2 + k2 * r2 * r2 + k3 * r2 * r2 * r2;
         let xd = x * radial + 2.0 * p1 * x * y + p2 * (r2 + 2.0 * x * x);

@@ -355,10 +355,18 @@ pub fn sweep_points(
     for laser in &lasers {
         let sensor = match sensor_of.iter().position(|&l| l == laser.laser) {
             Some(s) => s,
-            None => {
+            None if sensor_of.len() <= u8::MAX as usize => {
                 sensor_of.push(laser.laser);
                 out.origins.push(to_sensor.transform_point(laser.origin));
                 sensor_of.len() - 1
+            }
+            None => {
+                return Err(Error::Invalid(format!(
+                    "{}: record {}: more than {} LiDARs",
+                    record.segment.path().display(),
+                    record.frame,
+                    u8::MAX as usize + 1
+                )));
             }
         };
         out.points.extend(points_of(&laser.returns, sensor_to_ego));
