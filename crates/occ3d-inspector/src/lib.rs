@@ -314,11 +314,15 @@ impl Inspector {
         (self.probe.hover(), self.probe.selected())
     }
 
-    /// Records how long the last frame switch took, from request to presented frame.
-    fn finish_switch_timing(&mut self) {
+    /// Records how long the last frame switch took, from request to presented frame, and asks
+    /// the loader to prefetch the presented frame's neighbours now that the switch is done.
+    fn finish_switch(&mut self) {
         let Some((index, started)) = self.drawn.take() else {
             return;
         };
+        if let Some(source) = &self.source {
+            self.loader.send(Request::Prefetch(source.clone(), index));
+        }
         let ms = started.elapsed().as_secs_f64() * 1e3;
         if self.log_timings {
             let since_start = self.started.elapsed().as_secs_f64() * 1e3;
@@ -617,7 +621,7 @@ impl Inspector {
 impl eframe::App for Inspector {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
-        self.finish_switch_timing();
+        self.finish_switch();
         if ctx.input(|i| i.viewport().close_requested()) && self.is_dirty() {
             ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
             self.editor.pending = Some(Pending::Quit);

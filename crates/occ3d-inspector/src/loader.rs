@@ -1,7 +1,9 @@
 //! Loading off the UI thread: one worker opens sources and loads frames, another computes
 //! their consistency figures, and both post the results back; the UI polls them every frame, so it stays
-//! responsive while a frame loads. After answering a frame request the worker prefetches the
-//! frames before and after it, so that stepping through a scene does not wait for the disk.
+//! responsive while a frame loads. Once the UI has put a frame on screen it asks the worker to
+//! prefetch the frames before and after it, so that stepping through a scene does not wait for
+//! the disk, and the prefetch never competes with the UI for the cores while the frame switch
+//! itself builds and uploads the display (on 2 cores that doubled a 0.1 m Waymo frame switch).
 
 use std::collections::VecDeque;
 use std::path::PathBuf;
@@ -20,6 +22,9 @@ pub enum Request {
     Predictions(Arc<Source>, PathBuf, usize),
     /// Load frame `index` of `source`.
     Frame(Arc<Source>, usize),
+    /// Frame `index` of `source` is on screen: load its neighbours ahead while nothing else
+    /// waits (no reply).
+    Prefetch(Arc<Source>, usize),
     /// Compute the per-camera consistency of this label of frame `index`.
     Consistency(Arc<Source>, usize, FrameRef, Arc<OccLabel>),
 }
@@ -81,6 +86,9 @@ impl Loader {
             Request::Consistency(..) => {
                 let _ = self.figures.send(request);
             }
+            Request::Prefetch(..) => {
+                let _ = self.frames.send(request);
+            }
             _ => {
                 if self.frames.send(request).is_ok() {
                     self.pending += 1;
@@ -117,8 +125,8 @@ fn spawn(name: &str, f: impl FnOnce() + Send + 'static) {
         .expect("spawn a loader thread");
 }
 
-/// Answers requests in order; after each frame, prefetches its neighbours while no request
-/// waits.
+/// Answers requests in order; on a prefetch request, loads the frame's neighbours while no
+/// other request waits.
 fn frame_worker(
     inbox: Receiver<Request>,
     outbox: Sender<Reply>,
@@ -134,12 +142,16 @@ fn frame_worker(
                 Err(_) => return,
             },
         };
-        let replies = handle(request, &mut cache);
-        let mut shown = None;
-        for reply in replies {
-            if let Reply::Frame(f) = &reply {
-                shown = Some(f.index);
+        if let Request::Prefetch(source, index) = request {
+            for i in [index + 1, index.wrapping_sub(1)] {
+                queue.extend(inbox.try_iter());
+                if queue.is_empty() && i < source.frames.len() {
+                    cache.fill(&source, i);
+                }
             }
+            continue;
+        }
+        for reply in handle(request, &mut cache) {
             if let Reply::Opened(s) = &reply {
                 cache.source(s);
             }
@@ -147,15 +159,6 @@ fn frame_worker(
                 return;
             }
             wake();
-        }
-        let (Some(index), Some(source)) = (shown, cache.current.clone()) else {
-            continue;
-        };
-        for i in [index + 1, index.wrapping_sub(1)] {
-            queue.extend(inbox.try_iter());
-            if queue.is_empty() && i < source.frames.len() {
-                cache.fill(&source, i);
-            }
         }
     }
 }
@@ -207,6 +210,7 @@ impl Prefetch {
 fn handle(request: Request, cache: &mut Prefetch) -> Vec<Reply> {
     let failed = |e: occ3d_core::error::Error| vec![Reply::Failed(e.to_string())];
     match request {
+        Request::Prefetch(..) => Vec::new(),
         Request::Open(path, index) => match Source::open(&path) {
             Ok(source) => {
                 let source = Arc::new(source);
