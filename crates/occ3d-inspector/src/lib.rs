@@ -134,6 +134,9 @@ pub struct Inspector {
     /// A frame whose first draw was submitted in the previous UI pass, with its request time:
     /// the next pass starts once that draw was presented.
     drawn: Option<(usize, Instant)>,
+    /// The consistency figures of the frame being switched to, asked for once it is presented
+    /// (so that they do not take the cores from the switch).
+    consistency_due: Option<Request>,
     /// When the process started the inspector (for the start-up timing).
     started: Instant,
     /// Milliseconds from the last frame request to its data arriving (the timing log's split).
@@ -186,6 +189,7 @@ impl Inspector {
             export: export::ExportDialog::default(),
             last_switch_ms: None,
             drawn: None,
+            consistency_due: None,
             started: Instant::now(),
             arrived_ms: None,
             log_timings: std::env::var_os("OCC3D_STUDIO_TIMINGS").is_some(),
@@ -315,11 +319,15 @@ impl Inspector {
     }
 
     /// Records how long the last frame switch took, from request to presented frame, and asks
-    /// the loader to prefetch the presented frame's neighbours now that the switch is done.
+    /// the loader for the presented frame's consistency figures and to prefetch its neighbours,
+    /// now that the switch is done.
     fn finish_switch(&mut self) {
         let Some((index, started)) = self.drawn.take() else {
             return;
         };
+        if let Some(request) = self.consistency_due.take() {
+            self.loader.send(request);
+        }
         if let Some(source) = &self.source {
             self.loader.send(Request::Prefetch(source.clone(), index));
         }
@@ -423,15 +431,21 @@ impl Inspector {
             l.highlight = None;
         }
         self.cameras.reset(frame.cameras.len());
+        self.consistency_due = None;
         if let Some(source) = &self.source
             && frame.cameras.iter().any(|c| c.mask.is_some())
         {
-            self.loader.send(Request::Consistency(
+            let request = Request::Consistency(
                 source.clone(),
                 frame.index,
                 frame.frame.clone(),
                 Arc::new(frame.label.clone()),
-            ));
+            );
+            // Without a GPU no draw presents the frame: ask at once.
+            match self.gpu_ready {
+                true => self.consistency_due = Some(request),
+                false => self.loader.send(request),
+            }
         }
         self.probe.clear();
         self.frame = Some(frame);
@@ -627,6 +641,12 @@ impl eframe::App for Inspector {
             self.editor.pending = Some(Pending::Quit);
         }
         self.receive();
+        if self.wanted.is_none() && self.drawn.is_none() {
+            // A frame that arrived with no switch waiting on its first draw.
+            if let Some(request) = self.consistency_due.take() {
+                self.loader.send(request);
+            }
+        }
         self.handle_keys(&ctx);
         self.refresh_scene();
         menu::show(self, ui);
