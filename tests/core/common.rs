@@ -165,3 +165,15 @@ pub fn set_source(root: &Path, scene: &Path) {
     record["source"] = serde_json::Value::String(scene.display().to_string());
     std::fs::write(&gen_path, serde_json::to_vec(&record).unwrap()).unwrap();
 }
+
+/// A lens like the Waymo cameras' (the real frame's FRONT camera, rounded): some 20 pixels at
+/// the corners of a 1600 px image.
+pub fn waymo_like_lens() -> Option<occ3d_core::geometry::Lens> {
+    occ3d_core::geometry::Lens::new(occ3d_core::geometry::Distortion {
+        k1: 0.04,
+        k2: -0.33,
+        p1: 0.001,
+        p2: -0.0015,
+        k3: 0.0,
+    })
+}

@@ -204,14 +204,7 @@ fn camera_view_ids_equal_the_cpu_ray_cast() {
 #[test]
 fn a_distorted_camera_bends_the_gpu_rays_as_the_cpu_picks_them() {
     let (label, camera, _) = bundled_camera();
-    // About the lens of the Waymo cameras: some 20 pixels at the corners of a 1600 px image.
-    let lens = occ3d_core::geometry::Lens::new(occ3d_core::geometry::Distortion {
-        k1: 0.04,
-        k2: -0.33,
-        p1: 0.001,
-        p2: -0.0015,
-        k3: 0.0,
-    });
+    let lens = crate::common::waymo_like_lens();
     let bent = occ3d_core::geometry::PinholeCamera {
         lens,
         ..camera.clone()

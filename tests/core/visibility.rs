@@ -232,13 +232,7 @@ fn camera_observed_voxels_are_never_behind_an_occupied_one() {
         *v = (r.f64() < 0.01) as u8;
     }
     // A pinhole camera and the same with a Waymo-like lens.
-    let lens = occ3d_core::geometry::Lens::new(occ3d_core::geometry::Distortion {
-        k1: 0.04,
-        k2: -0.33,
-        p1: 0.001,
-        p2: -0.0015,
-        k3: 0.0,
-    });
+    let lens = crate::common::waymo_like_lens();
     let mut observed_by = Vec::new();
     for lens in [None, lens] {
         let cam = PinholeCamera {
