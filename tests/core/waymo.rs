@@ -419,7 +419,7 @@ fn a_synthetic_segment_reads_back_in_python_as_the_simulated_points() {
         assert!(err < 1e-3, "frame {i}: Python points off by {err} m");
         // The sequence reader: every LiDAR's points, each with its LiDAR's origin.
         let sweep = &seq.sweeps[i];
-        let loaded = sweep.load_sweep_points().unwrap();
+        let loaded = sweep.load_sweep_points(true).unwrap();
         assert_eq!(loaded.points.len(), simulated.len(), "frame {i}");
         let worst = loaded
             .points
@@ -553,7 +553,7 @@ fn second_returns_are_read_with_the_top_lidars_labels_and_the_others_unlabelled(
     use prost::Message;
     let (_, path) = synthetic_segment();
     let seq = occ3d_core::waymo::sequence::read_segment(path).unwrap();
-    let before = seq.sweeps[0].load_sweep_points().unwrap();
+    let before = seq.sweeps[0].load_sweep_points(true).unwrap();
     // Frame 0 (labelled) gets second returns: the TOP LiDAR's and the FRONT one's, copies of
     // their first returns, as a range image of second returns is laid out.
     let mut raw = std::fs::File::open(path).unwrap();
@@ -573,7 +573,7 @@ fn second_returns_are_read_with_the_top_lidars_labels_and_the_others_unlabelled(
     std::fs::write(&file, encode_records([record.as_slice()])).unwrap();
     let seq = occ3d_core::waymo::sequence::read_segment(&file).unwrap();
     assert!(seq.notes.is_empty(), "{:?}", seq.notes);
-    let after = seq.sweeps[0].load_sweep_points().unwrap();
+    let after = seq.sweeps[0].load_sweep_points(true).unwrap();
     let count = |sensor: u8| before.sensors.iter().filter(|&&s| s == sensor).count();
     let (top, front) = (count(0), count(1));
     assert_eq!(after.points.len(), before.points.len() + top + front);
@@ -619,7 +619,7 @@ fn split_other_lidars_off_keeps_the_top_lidars_points_only() {
     assert!(sensors_all.iter().any(|&s| s != 0));
     // The difference is the short-range points outside the ego box.
     let sweep = &seq.sweeps[0];
-    let loaded = sweep.load_sweep_points().unwrap();
+    let loaded = sweep.load_sweep_points(true).unwrap();
     let (lo, hi) = (
         glam::DVec3::from(all.ego_box_min),
         glam::DVec3::from(all.ego_box_max),

@@ -32,7 +32,7 @@ fuzz_target!(|data: &[u8]| {
     if let Ok(seq) = read_segment(&path) {
         assert_eq!(seq.sweeps.len(), seq.keyframes.len());
         for sweep in &seq.sweeps {
-            if let Ok(loaded) = sweep.load_sweep_points() {
+            if let Ok(loaded) = sweep.load_sweep_points(true) {
                 let n = loaded.points.len();
                 assert!(loaded.labels.as_ref().is_none_or(|l| l.len() == n));
                 assert!(loaded.sensors.is_empty() || loaded.sensors.len() == n);

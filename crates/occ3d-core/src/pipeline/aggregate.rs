@@ -240,8 +240,7 @@ pub fn aggregate_keyframe(
         let fix = |p: Vec3| fix.as_ref().map_or(p, |f| f(p));
         let origins: Vec<Vec3> = origins.iter().map(|&o| fix(o)).collect();
         for (i, (&p, &l)) in points.iter().zip(&sweep.static_labels).enumerate() {
-            let sensor = sweep.static_sensors.get(i).map_or(0, |&k| k as usize);
-            cloud.push(fix(p), origins[sensor], l, (source, *s));
+            cloud.push(fix(p), origins[sweep.static_sensor(i)], l, (source, *s));
         }
     }
     let registered = corrections.iter().filter(|c| c.is_some()).count();

@@ -146,9 +146,14 @@ pub struct SplitScene {
 }
 
 impl SplitSweep {
+    /// Which of `origins` measured static point `i`.
+    pub fn static_sensor(&self, i: usize) -> usize {
+        self.static_sensors.get(i).map_or(0, |&s| s as usize)
+    }
+
     /// The origin of the sensor that measured static point `i`.
     pub fn static_origin(&self, i: usize) -> Vec3 {
-        self.origins[self.static_sensors.get(i).map_or(0, |&s| s as usize)]
+        self.origins[self.static_sensor(i)]
     }
 }
 
@@ -190,7 +195,7 @@ fn split_sweep(
     config: &SplitConfig,
 ) -> Result<SplitSweep> {
     let sweep = &seq.sweeps[index];
-    let loaded = sweep.load_sweep_points()?;
+    let loaded = sweep.load_sweep_points(true)?;
     let points = &loaded.points;
     let labels = match &loaded.labels {
         Some(raw) => raw
@@ -245,7 +250,7 @@ fn split_sweep(
         if ego.cmpge(ego_min).all() && ego.cmple(ego_max).all() {
             continue;
         }
-        let sensor = loaded.sensors.get(i).copied().unwrap_or(0);
+        let sensor = loaded.sensor_of(i);
         if sensor != 0 && !config.other_lidars {
             continue;
         }
@@ -259,16 +264,14 @@ fn split_sweep(
             Some((instance, local, inv)) => out.dynamic.push(DynamicPoint {
                 instance,
                 local: local.as_vec3(),
-                origin_local: inv
-                    .transform_point(sensors_global[sensor as usize])
-                    .as_vec3(),
+                origin_local: inv.transform_point(sensors_global[sensor]).as_vec3(),
                 label,
             }),
             None => {
                 out.static_points.push((global - origin).as_vec3());
                 out.static_labels.push(label);
                 if several {
-                    out.static_sensors.push(sensor);
+                    out.static_sensors.push(sensor as u8);
                 }
             }
         }

@@ -47,7 +47,7 @@ pub fn single_frame_rays(
         DVec3::from(split.ego_box_min),
         DVec3::from(split.ego_box_max),
     );
-    let loaded = sweep.load_sweep_points()?;
+    let loaded = sweep.load_sweep_points(false)?;
     let to_ego = |p: DVec3| sweep.sensor_to_ego.transform_point(p).as_vec3();
     Ok(loaded
         .points

@@ -94,9 +94,14 @@ impl SweepPoints {
         }
     }
 
+    /// Which of [`SweepPoints::origins`] measured point `i`.
+    pub fn sensor_of(&self, i: usize) -> usize {
+        self.sensors.get(i).map_or(0, |&s| s as usize)
+    }
+
     /// The sensor-frame origin of the sensor that measured point `i`.
     pub fn origin_of(&self, i: usize) -> DVec3 {
-        self.origins[self.sensors.get(i).map_or(0, |&s| s as usize)]
+        self.origins[self.sensor_of(i)]
     }
 }
 
@@ -104,7 +109,9 @@ impl Sweep {
     /// Reads the points (sensor frame): every LiDAR and return of a Waymo frame.
     pub fn load_points(&self) -> Result<Vec<LidarPoint>> {
         match &self.record {
-            Some(_) => Ok(self.load_sweep_points()?.points),
+            Some(r) => {
+                Ok(crate::waymo::sequence::sweep_points(r, &self.sensor_to_ego, false)?.points)
+            }
             None => points::read_points(&self.points_path),
         }
     }
@@ -123,16 +130,19 @@ impl Sweep {
         }
     }
 
-    /// Reads the points, their raw labels when the sweep has them (see
-    /// [`Sweep::load_lidarseg`]) and the sensor of each; a Waymo frame is read and decoded once
+    /// Reads the points, the sensor of each and, when `with_labels` and the sweep has them,
+    /// their raw labels (see [`Sweep::load_lidarseg`]); a Waymo frame is read and decoded once
     /// for all.
-    pub fn load_sweep_points(&self) -> Result<SweepPoints> {
+    pub fn load_sweep_points(&self, with_labels: bool) -> Result<SweepPoints> {
+        let with_labels = with_labels && self.lidarseg_path.is_some();
         if let Some(r) = &self.record {
-            let labelled = self.lidarseg_path.is_some();
-            return crate::waymo::sequence::sweep_points(r, &self.sensor_to_ego, labelled);
+            return crate::waymo::sequence::sweep_points(r, &self.sensor_to_ego, with_labels);
         }
         let points = self.load_points()?;
-        let labels = self.load_lidarseg(points.len())?;
+        let labels = match with_labels {
+            true => self.load_lidarseg(points.len())?,
+            false => None,
+        };
         Ok(SweepPoints::single_sensor(points, labels))
     }
 
