@@ -262,8 +262,8 @@ fn global_box(label: &Label, ego_to_global: &Pose) -> Option<Box3> {
 struct LaserReturns {
     /// `LaserName`.
     laser: i32,
-    /// The `RangeImage` they come from.
-    image: super::proto::RangeImage,
+    /// The range image's compressed segmentation labels, when it has them.
+    segmentation: Option<bytes::Bytes>,
     returns: Returns,
     /// The LiDAR's position in the vehicle frame.
     origin: DVec3,
@@ -271,7 +271,7 @@ struct LaserReturns {
 
 /// Every return of every LiDAR of `record`, the TOP LiDAR's first (its pixel poses compensate the
 /// ego motion of both its returns; the short-range LiDARs have none).
-fn frame_returns(record: &WaymoRecord) -> Result<(Frame, Vec<LaserReturns>)> {
+fn frame_returns(record: &WaymoRecord) -> Result<Vec<LaserReturns>> {
     let path = record.segment.path();
     let i = record.frame;
     let frame = record.segment.frame(i)?;
@@ -327,13 +327,16 @@ fn frame_returns(record: &WaymoRecord) -> Result<(Frame, Vec<LaserReturns>)> {
                 .map_err(|e| Error::Invalid(at(&format!("{name} ri_return{k}: {e}"))))?;
             out.push(LaserReturns {
                 laser: laser.name.unwrap_or_default(),
-                image: image.clone(),
+                segmentation: image
+                    .segmentation_label_compressed
+                    .clone()
+                    .filter(|b| !b.is_empty()),
                 returns,
                 origin,
             });
         }
     }
-    Ok((frame, out))
+    Ok(out)
 }
 
 /// The points of a Waymo sweep in its sensor frame `sensor_to_ego`, every LiDAR's and return's,
@@ -344,7 +347,7 @@ pub fn sweep_points(
     sensor_to_ego: &Pose,
     labelled: bool,
 ) -> Result<SweepPoints> {
-    let (_, lasers) = frame_returns(record)?;
+    let lasers = frame_returns(record)?;
     let to_sensor = sensor_to_ego.inverse();
     let mut out = SweepPoints {
         labels: labelled.then(Vec::new),
@@ -435,12 +438,7 @@ fn points_of(returns: &Returns, sensor_to_ego: &Pose) -> Vec<LidarPoint> {
 fn labels_of(record: &WaymoRecord, laser: &LaserReturns) -> Result<Vec<u8>> {
     let path = record.segment.path();
     let at = |field: &str| format!("{}: record {}: {field}", path.display(), record.frame);
-    let Some(bytes) = laser
-        .image
-        .segmentation_label_compressed
-        .as_ref()
-        .filter(|b| !b.is_empty())
-    else {
+    let Some(bytes) = &laser.segmentation else {
         return Ok(vec![NO_POINT_LABEL; laser.returns.points.len()]);
     };
     let seg = decode_int_matrix(bytes, 2, &at("TOP segmentation_label_compressed"))?;
