@@ -136,15 +136,13 @@ pub struct RayBasis {
     pub lens: Option<LensRays>,
 }
 
-/// Pixel rays through a distorted lens: `R (undistort((px - cx - s y) / fx, (py - cy) / fy), 1)`.
+/// Pixel rays through a distorted lens ([`Lens::ray`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LensRays {
     /// The distortion.
     pub lens: Lens,
-    /// `fx, fy, cx, cy` of the intrinsics.
-    pub focal_centre: [f64; 4],
-    /// The intrinsics' skew.
-    pub skew: f64,
+    /// The camera's intrinsics.
+    pub intrinsics: [[f64; 3]; 3],
     /// Camera -> ego rotation.
     pub rotation: DMat3,
 }
@@ -152,11 +150,7 @@ pub struct LensRays {
 impl LensRays {
     /// The direction through `(px, py)`, unit depth along the optical axis.
     pub fn direction(&self, px: f64, py: f64) -> DVec3 {
-        let [fx, fy, cx, cy] = self.focal_centre;
-        let yn = (py - cy) / fy;
-        let xn = (px - cx - self.skew * yn) / fx;
-        let (x, y) = self.lens.undistort(xn, yn);
-        self.rotation * DVec3::new(x, y, 1.0)
+        self.lens.ray(&self.intrinsics, &self.rotation, px, py)
     }
 }
 
@@ -165,7 +159,6 @@ impl RayBasis {
     /// lens when it has one.
     pub fn pinhole(cam: &PinholeCamera) -> RayBasis {
         let m = cam.pixel_to_ray_matrix();
-        let k = &cam.intrinsics;
         RayBasis {
             origin: cam.center(),
             ox: DVec3::ZERO,
@@ -175,8 +168,7 @@ impl RayBasis {
             dy: m.y_axis,
             lens: cam.lens.map(|lens| LensRays {
                 lens,
-                focal_centre: [k[0][0], k[1][1], k[0][2], k[1][2]],
-                skew: k[0][1],
+                intrinsics: cam.intrinsics,
                 rotation: DMat3::from_quat(cam.cam_to_ego.rotation),
             }),
         }
