@@ -163,23 +163,24 @@ fn frame_worker(
     }
 }
 
-/// Frames loaded ahead of time, for one source (identified by its allocation).
+/// Frames loaded ahead of time, for one source (the one held, compared by allocation: holding
+/// it keeps another source from reusing its address).
 #[derive(Default)]
 struct Prefetch {
-    source: usize,
     current: Option<Arc<Source>>,
     frames: Vec<LoadedFrame>,
 }
 
 impl Prefetch {
-    fn key(source: &Arc<Source>) -> usize {
-        Arc::as_ptr(source) as usize
+    fn holds(&self, source: &Arc<Source>) -> bool {
+        self.current
+            .as_ref()
+            .is_some_and(|c| Arc::ptr_eq(c, source))
     }
 
     /// Switches to `source`, dropping frames of another one.
     fn source(&mut self, source: &Arc<Source>) {
-        if self.source != Self::key(source) {
-            self.source = Self::key(source);
+        if !self.holds(source) {
             self.current = Some(source.clone());
             self.frames.clear();
         }
@@ -199,7 +200,7 @@ impl Prefetch {
     }
 
     fn take(&mut self, source: &Arc<Source>, index: usize) -> Option<LoadedFrame> {
-        if self.source != Self::key(source) {
+        if !self.holds(source) {
             return None;
         }
         let at = self.frames.iter().position(|f| f.index == index)?;
