@@ -134,8 +134,8 @@ pub struct Inspector {
     /// A frame whose first draw was submitted in the previous UI pass, with its request time:
     /// the next pass starts once that draw was presented.
     drawn: Option<(usize, Instant)>,
-    /// The consistency figures of the frame being switched to, asked for once it is presented
-    /// (so that they do not take the cores from the switch).
+    /// The consistency figures of the frame being switched to, asked for once no switch waits
+    /// for its first draw (so that they do not take the cores from the switch).
     consistency_due: Option<Request>,
     /// When the process started the inspector (for the start-up timing).
     started: Instant,
@@ -319,15 +319,11 @@ impl Inspector {
     }
 
     /// Records how long the last frame switch took, from request to presented frame, and asks
-    /// the loader for the presented frame's consistency figures and to prefetch its neighbours,
-    /// now that the switch is done.
+    /// the loader to prefetch the presented frame's neighbours, now that the switch is done.
     fn finish_switch(&mut self) {
         let Some((index, started)) = self.drawn.take() else {
             return;
         };
-        if let Some(request) = self.consistency_due.take() {
-            self.loader.send(request);
-        }
         if let Some(source) = &self.source {
             self.loader.send(Request::Prefetch(source.clone(), index));
         }
@@ -441,11 +437,7 @@ impl Inspector {
                 frame.frame.clone(),
                 Arc::new(frame.label.clone()),
             );
-            // Without a GPU no draw presents the frame: ask at once.
-            match self.gpu_ready {
-                true => self.consistency_due = Some(request),
-                false => self.loader.send(request),
-            }
+            self.consistency_due = Some(request);
         }
         self.probe.clear();
         self.frame = Some(frame);
@@ -641,11 +633,12 @@ impl eframe::App for Inspector {
             self.editor.pending = Some(Pending::Quit);
         }
         self.receive();
-        if self.wanted.is_none() && self.drawn.is_none() {
-            // A frame that arrived with no switch waiting on its first draw.
-            if let Some(request) = self.consistency_due.take() {
-                self.loader.send(request);
-            }
+        // Once the switch's first draw was submitted (or none can be: no GPU), the figures may
+        // take the cores.
+        if (self.wanted.is_none() || !self.gpu_ready)
+            && let Some(request) = self.consistency_due.take()
+        {
+            self.loader.send(request);
         }
         self.handle_keys(&ctx);
         self.refresh_scene();
