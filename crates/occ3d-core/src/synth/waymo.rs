@@ -211,18 +211,16 @@ fn range_image_order(returns: &[Return], columns: usize) -> Vec<(usize, &Return)
     ordered
 }
 
-/// A short-range LiDAR's scan of frame `i` at its instant: the range image and the returns in
-/// the frame's vehicle frame.
+/// A short-range LiDAR's scan of frame `i` at its instant, in `bvh` (the world posed then): the
+/// range image and the returns in the frame's vehicle frame.
 fn short_range_scan(
-    config: &SynthConfig,
-    world: &World,
+    (config, world, bvh): (&SynthConfig, &World, &Bvh),
     lidar: &RigLidar,
     (i, time): (usize, f64),
 ) -> (Vec<f32>, Vec<Vec3>) {
-    let bvh = Bvh::new(world.parts_at(time));
     let sensor = world.ego.pose(time).compose(&lidar.mount);
     let mut rng = crate::rng::Rng::new(mix(config.seed, 9, i as u64 * 8 + lidar.name() as u64));
-    let mut returns = lidar::scan(&bvh, lidar, &|_| sensor, Some((noise_of(config), &mut rng)));
+    let mut returns = lidar::scan(bvh, lidar, &|_| sensor, Some((noise_of(config), &mut rng)));
     returns.retain(|r| lidar.sees(r.point.xyz));
     let (rows, columns) = lidar.size();
     let mut range_image = empty_range_image(rows * columns);
@@ -355,9 +353,10 @@ impl Segment<'_> {
         }];
         let mut points = scan.points;
         let top_points = points.len();
+        let bvh = Bvh::new(self.world.parts_at(sweep.time));
         for lidar in &self.short_range {
             let (range_image, lidar_points) =
-                short_range_scan(self.config, &self.world, lidar, (i, sweep.time));
+                short_range_scan((self.config, &self.world, &bvh), lidar, (i, sweep.time));
             let (rows, columns) = lidar.size();
             lasers.push(Laser {
                 name: Some(lidar.name()),
