@@ -122,20 +122,20 @@ impl PinholeCamera {
     pub fn pixel_ray_with(&self, m: &DMat3, u: f64, v: f64) -> DVec3 {
         match &self.lens {
             None => *m * DVec3::new(u, v, 1.0),
-            Some(lens) => lens.ray(&self.intrinsics, &self.rotation_matrix(), u, v),
+            Some(lens) => lens.ray(&self.k_inverse(), self.cam_to_ego.rotation, u, v),
         }
     }
 
-    /// Camera -> ego rotation as a matrix.
-    fn rotation_matrix(&self) -> DMat3 {
-        DMat3::from_quat(self.cam_to_ego.rotation)
+    /// `K^-1`.
+    pub fn k_inverse(&self) -> DMat3 {
+        self.k().inverse()
     }
 
     /// The matrix `R * K^-1` that maps a homogeneous pixel `(u, v, 1)` to its ego-frame ray
     /// direction when the camera has no lens distortion (see [`PinholeCamera::pixel_ray`]);
     /// hoist it out of per-pixel loops.
     pub fn pixel_to_ray_matrix(&self) -> DMat3 {
-        self.rotation_matrix() * self.k().inverse()
+        DMat3::from_quat(self.cam_to_ego.rotation) * self.k_inverse()
     }
 
     /// Calls `ray(u, direction)` for every `stride`-th pixel centre of image row `v`, directions
@@ -150,12 +150,12 @@ impl PinholeCamera {
     ) {
         let vc = v as f64 + 0.5;
         let row = m.y_axis * vc + m.z_axis;
-        let rotation = self.rotation_matrix();
+        let k_inv = self.k_inverse();
         for u in (start..end).step_by(stride.max(1) as usize) {
             let uc = u as f64 + 0.5;
             match &self.lens {
                 None => ray(u, row + m.x_axis * uc),
-                Some(lens) => ray(u, lens.ray(&self.intrinsics, &rotation, uc, vc)),
+                Some(lens) => ray(u, lens.ray(&k_inv, self.cam_to_ego.rotation, uc, vc)),
             }
         }
     }

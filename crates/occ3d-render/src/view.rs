@@ -141,16 +141,18 @@ pub struct RayBasis {
 pub struct LensRays {
     /// The distortion.
     pub lens: Lens,
-    /// The camera's intrinsics.
+    /// The camera's intrinsics (the shader reads them).
     pub intrinsics: [[f64; 3]; 3],
+    /// Their inverse.
+    pub k_inv: DMat3,
     /// Camera -> ego rotation.
-    pub rotation: DMat3,
+    pub rotation: DQuat,
 }
 
 impl LensRays {
     /// The direction through `(px, py)`, unit depth along the optical axis.
     pub fn direction(&self, px: f64, py: f64) -> DVec3 {
-        self.lens.ray(&self.intrinsics, &self.rotation, px, py)
+        self.lens.ray(&self.k_inv, self.rotation, px, py)
     }
 }
 
@@ -169,7 +171,8 @@ impl RayBasis {
             lens: cam.lens.map(|lens| LensRays {
                 lens,
                 intrinsics: cam.intrinsics,
-                rotation: DMat3::from_quat(cam.cam_to_ego.rotation),
+                k_inv: cam.k_inverse(),
+                rotation: cam.cam_to_ego.rotation,
             }),
         }
     }

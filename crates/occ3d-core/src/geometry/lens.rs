@@ -3,7 +3,7 @@
 //! knows the radius beyond which the polynomial folds back (`d(r * radial)/dr <= 0`), where
 //! distorting a point would wrongly land it inside the image again.
 
-use glam::{DMat3, DVec3};
+use glam::{DMat3, DQuat, DVec3};
 
 /// The coefficients of the distortion.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -144,14 +144,12 @@ impl Lens {
     }
 
     /// The direction, unit depth along the optical axis, of the ray through pixel `(u, v)` of a
-    /// camera with row-major `intrinsics` (`fx, skew, cx; 0, fy, cy; 0, 0, 1`) and camera ->
-    /// ego `rotation`: `R (undistort(K^-1 (u, v, 1)), 1)`.
-    pub fn ray(&self, intrinsics: &[[f64; 3]; 3], rotation: &DMat3, u: f64, v: f64) -> DVec3 {
-        let k = intrinsics;
-        let yn = (v - k[1][2]) / k[1][1];
-        let xn = (u - k[0][2] - k[0][1] * yn) / k[0][0];
-        let (x, y) = self.undistort(xn, yn);
-        *rotation * DVec3::new(x, y, 1.0)
+    /// camera with inverse intrinsics `k_inv` and camera -> ego `rotation`:
+    /// `R (undistort(K^-1 (u, v, 1)), 1)`.
+    pub fn ray(&self, k_inv: &DMat3, rotation: DQuat, u: f64, v: f64) -> DVec3 {
+        let n = *k_inv * DVec3::new(u, v, 1.0);
+        let (x, y) = self.undistort(n.x, n.y);
+        rotation * DVec3::new(x, y, 1.0)
     }
 
     /// Checks that the coefficients are finite.

@@ -195,14 +195,15 @@ fn lens_params(lens: Option<&LensRays>) -> Params {
         return zero;
     };
     let (d, k) = (l.lens.distortion(), &l.intrinsics);
+    let r = glam::DMat3::from_quat(l.rotation);
     let f = |v: [f64; 4]| v.map(|x| x as f32);
     Params {
         lens_k: f([d.k1, d.k2, d.p1, d.p2]),
         lens_f: f([k[0][0], k[1][1], k[0][2], k[1][2]]),
         lens_x: f([d.k3, k[0][1], 1.0, 0.0]),
-        lens_r0: v4(l.rotation.x_axis, 0.0),
-        lens_r1: v4(l.rotation.y_axis, 0.0),
-        lens_r2: v4(l.rotation.z_axis, 0.0),
+        lens_r0: v4(r.x_axis, 0.0),
+        lens_r1: v4(r.y_axis, 0.0),
+        lens_r2: v4(r.z_axis, 0.0),
         ..zero
     }
 }
