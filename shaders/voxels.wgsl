@@ -1,7 +1,8 @@
 // Voxel ray marching: each pixel's ray (an affine function of the pixel, see render/view.rs, or
 // bent by a dataset camera's lens distortion) is
 // traversed Amanatides-Woo style through a 4^3 brick table, skipping empty bricks, then voxel by
-// voxel inside occupied ones; the first non-empty display code is shaded per face with thin dark
+// voxel inside occupied ones, testing the bits of the brick's occupancy mask; the display code of
+// the first occupied voxel is read once, after the march, and shaded per face with thin dark
 // edges. A second target receives 1 + the flat index of the voxel hit (0 for none).
 
 struct Params {
@@ -26,7 +27,7 @@ struct Params {
     to_clip: mat4x4<f32>,
     box_min: vec4<f32>,
     box_max: vec4<f32>,
-    // A distorted lens (lens_x.z = 1): k1, k2, p1, p2; fx, fy, cx, cy; k3, skew; and the
+    // A distorted lens (pipelines with LENS): k1, k2, p1, p2; fx, fy, cx, cy; k3, skew; and the
     // camera -> ego rotation's columns. The direction is then R (undistort(K^-1 pixel), 1).
     lens_k: vec4<f32>,
     lens_f: vec4<f32>,
@@ -37,6 +38,8 @@ struct Params {
 };
 
 @group(0) @binding(0) var<uniform> P: Params;
+// Per brick: 0 or 1 + pool slot, the occupancy mask's low and high words (bit l of local voxel
+// l = (x * BRICK + y) * BRICK + z), padding.
 @group(0) @binding(1) var brick_table: texture_3d<u32>;
 @group(0) @binding(2) var brick_pool: texture_3d<u32>;
 // The palette lives in a uniform block: llvmpipe pays for texture fetches even in branches no
@@ -44,9 +47,12 @@ struct Params {
 @group(0) @binding(3) var<uniform> palette: array<vec4<f32>, 256>;
 @group(0) @binding(4) var camera_image: texture_2d<f32>;
 
-// Pipeline constants: whether a camera image lies under the voxels. A constant rather than a
-// uniform so that pipelines without an image carry no texture fetch at all.
+// Pipeline constants: whether a camera image lies under the voxels, and whether the rays are
+// bent by a lens. Constants rather than uniforms: llvmpipe runs a branch on a uniform for every
+// pixel whichever way it goes, so pipelines without an image or a lens carry no texture fetch
+// and no Newton steps at all.
 override OVERLAY: bool = false;
+override LENS: bool = false;
 
 struct FragOut {
     @location(0) color: vec4<f32>,
@@ -71,7 +77,7 @@ const BOX: array<u32, 36> = array<u32, 36>(
 
 @vertex
 fn vs_box(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
-    if P.lens_x.z > 0.5 {
+    if LENS {
         // Bent rays have no projection: one screen-covering triangle, wound to survive the
         // front-face culling, and the other vertices degenerate.
         if i >= 3u {
@@ -114,14 +120,13 @@ fn first_axis(v: vec3<f32>) -> vec3<bool> {
     return vec3<bool>(x, y, !x && !y);
 }
 
+/// The index of the one true lane of a `first_axis` result.
+fn axis_of(m: vec3<bool>) -> u32 {
+    return select(select(2u, 1u, m.y), 0u, m.x);
+}
+
 fn argmax3(v: vec3<f32>) -> u32 {
-    if v.x > v.y && v.x > v.z {
-        return 0u;
-    }
-    if v.y > v.z {
-        return 1u;
-    }
-    return 2u;
+    return select(select(2u, 1u, v.y > v.z), 0u, v.x > v.y && v.x > v.z);
 }
 
 struct Hit {
@@ -132,10 +137,10 @@ struct Hit {
     code: u32,
 };
 
-fn march(o: vec3<f32>, d: vec3<f32>) -> Hit {
+// The march of the ray o + t d (voxel units); `inv` is safe_inv(d).
+fn march(o: vec3<f32>, d: vec3<f32>, inv: vec3<f32>) -> Hit {
     var hit = Hit(false, 0.0, 2u, vec3<i32>(0), 0u);
     let dims = vec3<f32>(P.dims.xyz);
-    let inv = safe_inv(d);
     let ta = (vec3<f32>(0.0) - o) * inv;
     let tb = (dims - o) * inv;
     let near = min(ta, tb);
@@ -147,77 +152,66 @@ fn march(o: vec3<f32>, d: vec3<f32>) -> Hit {
     }
     let stepf = select(vec3<f32>(-1.0), vec3<f32>(1.0), d >= vec3<f32>(0.0));
     let step = vec3<i32>(stepf);
+    let ahead = select(vec3<f32>(0.0), vec3<f32>(1.0), step > vec3<i32>(0));
     let tdelta = abs(inv);
     let idims = vec3<i32>(P.dims.xyz);
+    let limit = 4u * (P.dims.x + P.dims.y + P.dims.z) + 64u;
     var t = t0;
     var axis = argmax3(near);
-    var restart = true;
-    var cur = vec3<i32>(0);
-    var tmax = vec3<f32>(0.0);
-    let limit = 4u * (P.dims.x + P.dims.y + P.dims.z) + 64u;
-    // The brick table is read once per brick entered, not per voxel.
-    var brick = vec3<u32>(0xffffffffu);
-    var id = 0u;
+    var cur = enter_voxel(o, d, t, stepf, idims);
+    var tmax = (vec3<f32>(cur) + ahead - o) * inv;
+    var entry = vec4<u32>(0u);
+    // Every iteration does the same work, a voxel step or a jump out of an empty brick chosen by
+    // selects: llvmpipe runs both sides of a branch its pixels disagree on, and the jump lands in
+    // the next brick's first voxel at once instead of in an extra restart iteration.
     for (var i = 0u; i < limit; i = i + 1u) {
-        if restart {
-            // (Re)start the traversal at parameter t, nudged into the voxel being entered.
-            let p = o + d * t + stepf * 1e-4;
-            cur = clamp(vec3<i32>(floor(p)), vec3<i32>(0), idims - vec3<i32>(1));
-            let bound = vec3<f32>(cur) + select(vec3<f32>(0.0), vec3<f32>(1.0), step > vec3<i32>(0));
-            tmax = (bound - o) * inv;
-            restart = false;
+        let brick = vec3<u32>(cur) / BRICK;
+        entry = textureLoad(brick_table, brick, 0);
+        let local = vec3<u32>(cur) % BRICK;
+        let l = (local.x * BRICK + local.y) * BRICK + local.z;
+        if ((select(entry.z, entry.y, l < 32u) >> (l & 31u)) & 1u) != 0u {
+            hit = Hit(true, t, axis, cur, 0u);
+            break;
         }
-        let b = vec3<u32>(cur) / BRICK;
-        if any(b != brick) {
-            brick = b;
-            id = textureLoad(brick_table, brick, 0).r;
-        }
-        if id == 0u {
-            // Jump to where the ray leaves this empty brick.
-            let lo = vec3<f32>(brick * BRICK);
-            let bound = lo + select(vec3<f32>(0.0), vec3<f32>(f32(BRICK)), step > vec3<i32>(0));
-            let te = (bound - o) * inv;
-            let em = first_axis(te);
-            let exit_axis = select(select(2u, 1u, em.y), 0u, em.x);
-            let texit = min(min(te.x, te.y), te.z);
-            if texit >= t1 {
-                return hit;
-            }
-            t = texit;
-            axis = exit_axis;
-            restart = true;
-            continue;
-        }
-        let code = code_at(id - 1u, vec3<u32>(cur) % BRICK);
-        if code != 0u {
-            hit = Hit(true, t, axis, cur, code);
-            return hit;
-        }
-        // Step along the axis whose face comes first, with lane-wise selects rather than
-        // dynamic vector indexing (which CPU rasterisers scalarise).
+        let empty = (entry.y | entry.z) == 0u;
+        // The next voxel, stepping along the axis whose face comes first.
         let m = first_axis(tmax);
-        axis = select(select(2u, 1u, m.y), 0u, m.x);
-        t = min(min(tmax.x, tmax.y), tmax.z);
-        if t > t1 {
-            return hit;
+        let t_voxel = min(min(tmax.x, tmax.y), tmax.z);
+        // Or where the ray leaves this empty brick.
+        let te = (vec3<f32>(brick * BRICK) + ahead * f32(BRICK) - o) * inv;
+        let em = first_axis(te);
+        let t_brick = min(min(te.x, te.y), te.z);
+        if select(t_voxel > t1, t_brick >= t1, empty) {
+            break;
         }
-        cur = cur + select(vec3<i32>(0), step, m);
-        tmax = tmax + select(vec3<f32>(0.0), tdelta, m);
+        t = select(t_voxel, t_brick, empty);
+        axis = axis_of(select(m, em, vec3<bool>(empty)));
+        let jumped = enter_voxel(o, d, t_brick, stepf, idims);
+        cur = select(cur + select(vec3<i32>(0), step, m), jumped, vec3<bool>(empty));
+        tmax = select(
+            tmax + select(vec3<f32>(0.0), tdelta, m),
+            (vec3<f32>(jumped) + ahead - o) * inv,
+            vec3<bool>(empty),
+        );
         if any(cur < vec3<i32>(0)) || any(cur >= idims) {
-            return hit;
+            break;
         }
+    }
+    if hit.found {
+        // The one pool read of the pixel, out of the loop.
+        hit.code = code_at(entry.x - 1u, vec3<u32>(hit.voxel) % BRICK);
     }
     return hit;
 }
 
+/// The voxel the ray enters at parameter t, nudged along the ray into it.
+fn enter_voxel(o: vec3<f32>, d: vec3<f32>, t: f32, stepf: vec3<f32>, idims: vec3<i32>) -> vec3<i32> {
+    let p = o + d * t + stepf * 1e-4;
+    return clamp(vec3<i32>(floor(p)), vec3<i32>(0), idims - vec3<i32>(1));
+}
+
 fn face_shade(axis: u32) -> f32 {
-    if axis == 2u {
-        return 1.0;
-    }
-    if axis == 0u {
-        return 0.8;
-    }
-    return 0.66;
+    return select(select(0.66, 0.8, axis == 0u), 1.0, axis == 2u);
 }
 
 // The direction through pixel (px, py) of a distorted lens: Newton's method, as
@@ -250,7 +244,7 @@ fn shade_pixel(pos: vec4<f32>) -> FragOut {
     let py = pos.y;
     let origin = P.origin.xyz + P.ox.xyz * px + P.oy.xyz * py;
     var dir = P.dir0.xyz + P.dx.xyz * px + P.dy.xyz * py;
-    if P.lens_x.z > 0.5 {
+    if LENS {
         dir = lens_direction(px, py);
     }
     let o = (origin - P.grid_min.xyz) * P.inv_voxel.xyz;
@@ -262,43 +256,38 @@ fn shade_pixel(pos: vec4<f32>) -> FragOut {
     var out: FragOut;
     out.color = background;
     out.id = 0u;
-    let h = march(o, d);
-    var t_hit = 1e30;
-    if h.found {
-        t_hit = h.t;
-        var c = palette[h.code].rgb * face_shade(h.axis);
-        let p = o + d * h.t - vec3<f32>(h.voxel);
-        let a = (h.axis + 1u) % 3u;
-        let b = (h.axis + 2u) % 3u;
-        let e = min(min(p[a], 1.0 - p[a]), min(p[b], 1.0 - p[b]));
-        // Edges a fixed number of pixels wide; none once voxels shrink below ~3 pixels, where
-        // they would only alias.
-        let footprint = length(P.ox.xyz * P.inv_voxel.xyz)
-            + length(P.dx.xyz * P.inv_voxel.xyz) / length(dir * P.inv_voxel.xyz) * h.t;
-        if footprint < 0.35 && e < max(P.style.y * footprint, 0.02) {
-            c = c * 0.3;
-        }
-        let alpha = select(1.0, P.style.x, OVERLAY);
-        out.color = vec4<f32>(mix(background.rgb, c, alpha), 1.0);
-        let dims = P.dims.xyz;
-        let v = vec3<u32>(h.voxel);
-        out.id = (v.x * dims.y + v.y) * dims.z + v.z + 1u;
-    }
-    if P.ego_min.w > 0.5 {
-        let inv = safe_inv(d);
-        let ea = (P.ego_min.xyz - o) * inv;
-        let eb = (P.ego_max.xyz - o) * inv;
-        let en = min(ea, eb);
-        let ef = max(ea, eb);
-        // Only from outside: a camera mounted on the ego sees out of it.
-        let te0 = max(max(en.x, en.y), en.z);
-        let te1 = min(min(ef.x, ef.y), ef.z);
-        if te0 > 0.0 && te0 <= te1 && te0 < t_hit {
-            let shade = face_shade(argmax3(en));
-            out.color = vec4<f32>(vec3<f32>(0.55, 1.0, 1.0) * shade, 1.0);
-            out.id = 0u;
-        }
-    }
+    let inv = safe_inv(d);
+    let h = march(o, d, inv);
+    // Shaded by selects too (see the march); a miss keeps the background.
+    let t_hit = select(1e30, h.t, h.found);
+    var c = palette[h.code].rgb * face_shade(h.axis);
+    let p = o + d * h.t - vec3<f32>(h.voxel);
+    // Distance to the nearest edge of the face hit: the two coordinates across the hit axis.
+    let across = vec3<u32>(h.axis) != vec3<u32>(0u, 1u, 2u);
+    let q = select(vec3<f32>(1e9), min(p, vec3<f32>(1.0) - p), across);
+    let e = min(min(q.x, q.y), q.z);
+    // Edges a fixed number of pixels wide; none once voxels shrink below ~3 pixels, where
+    // they would only alias.
+    let footprint = length(P.ox.xyz * P.inv_voxel.xyz)
+        + length(P.dx.xyz * P.inv_voxel.xyz) / length(dir * P.inv_voxel.xyz) * h.t;
+    c = select(c, c * 0.3, footprint < 0.35 && e < max(P.style.y * footprint, 0.02));
+    let alpha = select(1.0, P.style.x, OVERLAY);
+    out.color = select(background, vec4<f32>(mix(background.rgb, c, alpha), 1.0), h.found);
+    let dims = P.dims.xyz;
+    let v = vec3<u32>(h.voxel);
+    out.id = select(0u, (v.x * dims.y + v.y) * dims.z + v.z + 1u, h.found);
+    // The ego box, by selects (see the march).
+    let ea = (P.ego_min.xyz - o) * inv;
+    let eb = (P.ego_max.xyz - o) * inv;
+    let en = min(ea, eb);
+    let ef = max(ea, eb);
+    // Only from outside: a camera mounted on the ego sees out of it.
+    let te0 = max(max(en.x, en.y), en.z);
+    let te1 = min(min(ef.x, ef.y), ef.z);
+    let ego = P.ego_min.w > 0.5 && te0 > 0.0 && te0 <= te1 && te0 < t_hit;
+    let ego_color = vec4<f32>(vec3<f32>(0.55, 1.0, 1.0) * face_shade(argmax3(en)), 1.0);
+    out.color = select(out.color, ego_color, ego);
+    out.id = select(out.id, 0u, ego);
     return out;
 }
 

@@ -5,9 +5,9 @@
 use bytemuck::{Pod, Zeroable};
 use glam::DVec3;
 
-use super::pipelines::COLOR;
+use super::pipelines::{COLOR, PipelineKind};
 use super::{Frame, Gpu, Overlay, Scene, Targets, VoxelRenderer};
-use crate::view::LensRays;
+use crate::view::{LensRays, RayBasis};
 use occ3d_core::error::{Error, Result};
 
 /// The uniform block of `shaders/voxels.wgsl`.
@@ -87,7 +87,13 @@ impl VoxelRenderer {
             None => 1.0,
         };
         let scene = self.scene.as_ref().expect("checked");
-        let params = params(scene, frame, opacity);
+        let rays = frame.view.rays(w, h);
+        let kind = PipelineKind {
+            ids: frame.ids,
+            overlay: frame.overlay.is_some(),
+            lens: rays.lens.is_some(),
+        };
+        let params = params(scene, frame, &rays, opacity);
         gpu.queue
             .write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
         let bind = match frame.overlay {
@@ -121,7 +127,7 @@ impl VoxelRenderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            pass.set_pipeline(self.pipelines.get(frame.ids, frame.overlay.is_some()));
+            pass.set_pipeline(self.pipelines.get(kind));
             pass.set_bind_group(0, bind, &[]);
             pass.draw(if frame.overlay.is_some() { 0..3 } else { 0..36 }, 0..1);
         }
@@ -146,9 +152,8 @@ impl VoxelRenderer {
     }
 }
 
-fn params(scene: &Scene, frame: &Frame<'_>, opacity: f32) -> Params {
+fn params(scene: &Scene, frame: &Frame<'_>, rays: &RayBasis, opacity: f32) -> Params {
     let g = &scene.grid;
-    let rays = frame.view.rays(frame.width, frame.height);
     // Every view without a lens is a pinhole or an orthographic basis, so the projection
     // exists; with one the box pass covers the screen instead.
     let to_clip = rays
@@ -188,7 +193,7 @@ fn params(scene: &Scene, frame: &Frame<'_>, opacity: f32) -> Params {
     }
 }
 
-/// The lens fields of [`Params`] (all zero, flag off, without a lens).
+/// The lens fields of [`Params`] (all zero without a lens).
 fn lens_params(lens: Option<&LensRays>) -> Params {
     let zero = Params::zeroed();
     let Some(l) = lens else {
@@ -200,7 +205,7 @@ fn lens_params(lens: Option<&LensRays>) -> Params {
     Params {
         lens_k: f([d.k1, d.k2, d.p1, d.p2]),
         lens_f: f([k[0][0], k[1][1], k[0][2], k[1][2]]),
-        lens_x: f([d.k3, k[0][1], 1.0, 0.0]),
+        lens_x: f([d.k3, k[0][1], 0.0, 0.0]),
         lens_r0: v4(r.x_axis, 0.0),
         lens_r1: v4(r.y_axis, 0.0),
         lens_r2: v4(r.z_axis, 0.0),

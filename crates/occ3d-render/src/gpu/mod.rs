@@ -186,13 +186,14 @@ impl VoxelRenderer {
         let d3 = wgpu::TextureDimension::D3;
         let r32 = wgpu::TextureFormat::R32Uint;
         let [tx, ty, _] = packed.table_size;
-        let table = gpu.texture(extent(packed.table_size), d3, r32, usage);
+        let rgba32 = wgpu::TextureFormat::Rgba32Uint;
+        let table = gpu.texture(extent(packed.table_size), d3, rgba32, usage);
         let table_bytes = bytemuck::cast_slice(&packed.table);
         gpu.write_texture(
             &table,
             [0; 3],
             table_bytes,
-            (tx * 4, ty),
+            (tx * 16, ty),
             extent(packed.table_size),
         );
         let [pw, ph, _] = packed.pool_size;
@@ -239,7 +240,9 @@ impl VoxelRenderer {
         self.overlay = None;
         Ok(UploadStats {
             bricks: packed.stored,
-            gpu_bytes: ((packed.table.len() + packed.pool.len()) * 4 + 256 * 16) as u64,
+            gpu_bytes: (std::mem::size_of_val(packed.table.as_slice())
+                + packed.pool.len() * 4
+                + 256 * 16) as u64,
         })
     }
 

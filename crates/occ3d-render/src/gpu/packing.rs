@@ -1,10 +1,22 @@
-//! Brick packing, plain CPU code: the brick table laid out as the shader reads it (x fastest)
-//! and the pool of stored bricks cut into the layers of a 3D texture whose layer sides are
+//! Brick packing, plain CPU code: the brick table laid out as the shader reads it (x fastest,
+//! one [`TableEntry`] per brick: its pool id and occupancy mask in one texel, so that the march
+//! fetches one texel per brick entered and none per voxel) and the pool of stored bricks cut into the layers of a 3D texture whose layer sides are
 //! powers of two (so that the shader addresses texels with shifts and masks: integer division
 //! is scalarised on CPU rasterisers), checked against the adapter's 3D texture limit.
 
+use rayon::prelude::*;
+
 use crate::bricks::Bricks;
 use occ3d_core::error::{Error, Result};
+
+/// One `Rgba32Uint` texel of the brick table: 0 or 1 + pool slot, the occupancy mask's low and
+/// high words (see [`crate::bricks::occupancy`]), and padding.
+pub type TableEntry = [u32; 4];
+
+/// The table entry of a brick with pool id `id` (0 = not stored) and occupancy `mask`.
+pub fn table_entry(id: u32, mask: u64) -> TableEntry {
+    [id, mask as u32, (mask >> 32) as u32, 0]
+}
 
 /// What the GPU textures hold.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -12,7 +24,7 @@ pub struct Packed {
     /// Bricks per axis as texture width, height, depth (x, y, z).
     pub table_size: [u32; 3],
     /// The brick table with x fastest: entry `(z * by + y) * bx + x`.
-    pub table: Vec<u32>,
+    pub table: Vec<TableEntry>,
     /// Pool texture width, height (powers of two) and layers.
     pub pool_size: [u32; 3],
     /// The pool, zero-padded to whole layers.
@@ -41,14 +53,18 @@ pub fn pack(bricks: Bricks, max_side: u32) -> Result<Packed> {
     }
     let [bx, by, bz] = bricks.dims;
     // The table is C order with z fastest; the shader reads (x, y, z) texel coordinates.
-    let mut table = vec![0u32; bricks.table.len()];
-    for x in 0..bx {
-        for y in 0..by {
-            for z in 0..bz {
-                table[(z * by + y) * bx + x] = bricks.table[(x * by + y) * bz + z];
+    let mut table = vec![table_entry(0, 0); bricks.table.len()];
+    table
+        .par_chunks_mut((bx * by).max(1))
+        .enumerate()
+        .for_each(|(z, layer)| {
+            for y in 0..by {
+                for x in 0..bx {
+                    let id = bricks.table[(x * by + y) * bz + z];
+                    layer[y * bx + x] = table_entry(id, bricks.mask(id));
+                }
             }
-        }
-    }
+        });
     let mut pool = bricks.pool;
     pool.resize(side * rows * layers, 0);
     Ok(Packed {
@@ -96,8 +112,12 @@ mod tests {
         for x in 0..bx {
             for y in 0..by {
                 for z in 0..bz {
-                    let c_order = bricks.table[(x * by + y) * bz + z];
-                    assert_eq!(p.table[(z * by + y) * bx + x], c_order);
+                    let id = bricks.table[(x * by + y) * bz + z];
+                    let entry = p.table[(z * by + y) * bx + x];
+                    assert_eq!(entry[0], id);
+                    let mask = entry[1] as u64 | (entry[2] as u64) << 32;
+                    assert_eq!(mask, bricks.mask(id));
+                    assert_eq!(mask == 0, id == 0, "stored bricks are not empty");
                 }
             }
         }

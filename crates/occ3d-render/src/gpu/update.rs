@@ -1,13 +1,15 @@
 //! Rewriting the bricks of a few changed voxels in place (an edit), instead of uploading the
-//! whole grid again: each touched brick's pool words are rewritten, a brick that becomes
+//! whole grid again: each touched brick's pool words and table entry (its occupancy mask) are
+//! rewritten, a brick that becomes
 //! non-empty takes a free slot of the pool's last layer, and one that becomes empty keeps its
 //! slot (drawn as empty voxels). When no slot is free the caller uploads the grid.
 
 use occ3d_core::error::Result;
 use occ3d_core::grid::Dense3;
 
+use super::packing::table_entry;
 use super::{Gpu, VoxelRenderer};
-use crate::bricks::{WORDS_PER_BRICK, brick_words, bricks_of};
+use crate::bricks::{Brick, WORDS_PER_BRICK, brick_words, bricks_of};
 
 /// The CPU side of the uploaded bricks.
 pub(super) struct Resident {
@@ -36,7 +38,7 @@ impl VoxelRenderer {
         if codes.dims() != scene.grid.dims || !(pw as usize).is_multiple_of(WORDS_PER_BRICK) {
             return Ok(false);
         }
-        let touched: Vec<(usize, Option<[u32; WORDS_PER_BRICK]>)> = bricks_of(codes.dims(), voxels)
+        let touched: Vec<(usize, Option<Brick>)> = bricks_of(codes.dims(), voxels)
             .into_iter()
             .map(|b| (b, brick_words(codes, b)))
             .collect();
@@ -53,26 +55,25 @@ impl VoxelRenderer {
             depth_or_array_layers: 1,
         };
         let [_, by, bz] = r.dims;
-        for (b, words) in touched {
-            let slot = match (r.table[b], words) {
-                (0, None) => continue,
-                (0, Some(_)) => {
-                    r.stored += 1;
-                    r.table[b] = r.stored as u32;
-                    let texel = [
-                        (b / (by * bz)) as u32,
-                        ((b / bz) % by) as u32,
-                        (b % bz) as u32,
-                    ];
-                    let entry = r.table[b].to_ne_bytes();
-                    gpu.write_texture(&r.table_texture, texel, &entry, (4, 1), one(1));
-                    r.stored - 1
+        for (b, brick) in touched {
+            if r.table[b] == 0 {
+                if brick.is_none() {
+                    continue;
                 }
-                (id, _) => id as usize - 1,
-            };
-            let linear = (slot * WORDS_PER_BRICK) as u32;
+                r.stored += 1;
+                r.table[b] = r.stored as u32;
+            }
+            let Brick { words, mask } = brick.unwrap_or_default();
+            let texel = [
+                (b / (by * bz)) as u32,
+                ((b / bz) % by) as u32,
+                (b % bz) as u32,
+            ];
+            let entry = table_entry(r.table[b], mask);
+            let entry = bytemuck::cast_slice(&entry);
+            gpu.write_texture(&r.table_texture, texel, entry, (16, 1), one(1));
+            let linear = (r.table[b] as usize - 1) as u32 * WORDS_PER_BRICK as u32;
             let texel = [linear % pw, (linear / pw) % ph, linear / (pw * ph)];
-            let words = words.unwrap_or([0; WORDS_PER_BRICK]);
             let bytes = bytemuck::cast_slice(&words);
             gpu.write_texture(
                 &r.pool_texture,
