@@ -95,6 +95,10 @@ fn vs_box(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
 
 // Brick edge in voxels, set from render/bricks.rs when the pipelines are made.
 override BRICK: u32 = 4u;
+// A bound on a ray's iterations (a ray crosses at most the sum of the grid's sides, once per
+// voxel; this is 4x that for 3200 x 3200 x 128). A constant, not a uniform: lavapipe inlines
+// uniforms that bound loops into the shader and compiles it again whenever their values change.
+const MAX_STEPS: u32 = 32768u;
 
 fn code_at(brick: u32, local: vec3<u32>) -> u32 {
     let l = (local.x * BRICK + local.y) * BRICK + local.z;
@@ -155,7 +159,6 @@ fn march(o: vec3<f32>, d: vec3<f32>, inv: vec3<f32>) -> Hit {
     let ahead = select(vec3<f32>(0.0), vec3<f32>(1.0), step > vec3<i32>(0));
     let tdelta = abs(inv);
     let idims = vec3<i32>(P.dims.xyz);
-    let limit = 4u * (P.dims.x + P.dims.y + P.dims.z) + 64u;
     var t = t0;
     var axis = argmax3(near);
     var cur = enter_voxel(o, d, t, stepf, idims);
@@ -164,7 +167,7 @@ fn march(o: vec3<f32>, d: vec3<f32>, inv: vec3<f32>) -> Hit {
     // Every iteration does the same work, a voxel step or a jump out of an empty brick chosen by
     // selects: llvmpipe runs both sides of a branch its pixels disagree on, and the jump lands in
     // the next brick's first voxel at once instead of in an extra restart iteration.
-    for (var i = 0u; i < limit; i = i + 1u) {
+    for (var i = 0u; i < MAX_STEPS; i = i + 1u) {
         let brick = vec3<u32>(cur) / BRICK;
         entry = textureLoad(brick_table, brick, 0);
         let local = vec3<u32>(cur) % BRICK;
