@@ -312,7 +312,7 @@ fn relabel_a_general_object_undo_redo_save_and_reopen() {
     assert_eq!(h.state().cameras_seeing_highlight(), &want[..]);
     let marked = h.query_all_by_label_contains("sees the object").count();
     assert_eq!(marked, want.iter().filter(|s| **s).count());
-    h.state_mut().editor_mut().relabel_class = 8;
+    h.state_mut().edit_panel_mut().relabel_class = 8;
     h.get_by_label("Relabel").click();
     h.run_steps(2);
     let label = &h.state().frame().unwrap().label;
@@ -369,9 +369,9 @@ fn refine_region_previews_the_library_result_and_applies_it() {
     let mut h = inspector(writable_sample(&dir));
     wait_for(&mut h, "the first frame", loaded(0));
     let (min, max) = ([80, 80, 0], [130, 120, 15]);
-    h.state_mut().editor_mut().region = (min, max);
+    h.state_mut().tools_mut().region = (min, max);
     // The bundled labels were refined with the defaults; the paper's any-ray rule frees more.
-    h.state_mut().editor_mut().refine.min_free_fraction = 0.0;
+    h.state_mut().tools_mut().refine.min_free_fraction = 0.0;
     h.get_by_label("Region").click();
     h.run_steps(2);
     h.get_by_label("Refine region").click();

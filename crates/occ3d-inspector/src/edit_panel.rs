@@ -1,13 +1,102 @@
-//! The editing panels: history with undo/redo, the paint brush, the general-object list
-//! (select, frame, relabel, merge, split by the region box, mark reviewed), the region tool
-//! (refine with preview, apply or discard), and the dialogs about unsaved edits and recovery.
+//! The editing panel: history with undo/redo, the paint brush's options, the general-object list
+//! (select, relabel, merge, split by the region box, mark reviewed), the region tool (refine with
+//! preview, apply or discard) and the clicked component's relabel. The panel owns its own choices
+//! (list order, the classes picked, the instance to merge), reads the frame through an
+//! [`EditView`] and edits only the tool options; every change to the label comes back as an
+//! [`EditAction`] for the app to carry out.
 
-use super::editing::{Brush, GoSort, Pending};
-use super::{Inspector, Orbit};
-use occ3d_core::edit::EditCommand;
-use occ3d_core::edit::command::split_by_box;
-use occ3d_core::edit::voxel_box::VoxelBox;
+use std::collections::BTreeSet;
+
+use super::editing::{Brush, Tools};
+use occ3d_core::edit::diff::DiffCounts;
+use occ3d_core::edit::{EditCommand, EditSession};
+use occ3d_core::inspect::instances::InstanceInfo;
+use occ3d_core::label::OccLabel;
 use occ3d_core::pipeline::config::UnmatchedRays;
+
+/// What the panel shows, borrowed from the app for one pass.
+pub struct EditView<'a> {
+    /// The shown label.
+    pub label: &'a OccLabel,
+    /// Its general-object instances.
+    pub instances: Vec<InstanceInfo>,
+    /// The edit session, once the frame was edited.
+    pub session: Option<&'a EditSession>,
+    /// Unsaved edits exist.
+    pub dirty: bool,
+    /// Instances marked reviewed.
+    pub reviewed: &'a BTreeSet<u16>,
+    /// The selected instance.
+    pub selected: Option<u16>,
+    /// The previewed region's counts.
+    pub preview: Option<DiffCounts>,
+    /// Whether region refinement can run, or why not.
+    pub refinable: Result<(), &'static str>,
+    /// Flat index of the clicked voxel.
+    pub clicked: Option<usize>,
+    /// The result of the last action.
+    pub message: Option<&'a str>,
+}
+
+/// A change the panel asks for.
+#[derive(Clone, Debug, PartialEq)]
+pub enum EditAction {
+    /// Undo the last edit.
+    Undo,
+    /// Redo the last undone edit.
+    Redo,
+    /// Save the frame's edits.
+    Save,
+    /// Apply `command` as `tool`.
+    Edit {
+        /// The tool's name in the history.
+        tool: &'static str,
+        /// The edit.
+        command: EditCommand,
+    },
+    /// Select (highlight and frame) this general object.
+    Select(u16),
+    /// Split off the part of this instance inside the region box.
+    SplitOff(u16),
+    /// Relabel the connected component of this voxel.
+    RelabelComponent {
+        /// Flat index of the clicked voxel.
+        flat: usize,
+        /// The new class.
+        class: u8,
+    },
+    /// Refine the region box as a preview.
+    PreviewRegion,
+    /// Apply the preview.
+    ApplyPreview,
+    /// Drop the preview.
+    DiscardPreview,
+}
+
+/// Order of the general-object list.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum GoSort {
+    /// By instance id.
+    #[default]
+    Id,
+    /// Largest first.
+    Size,
+    /// Nearest to the ego first.
+    Distance,
+}
+
+/// The panel's own state.
+#[derive(Default)]
+pub struct EditPanel {
+    /// Order of the general-object list.
+    pub go_sort: GoSort,
+    /// Class for relabelling (the taxonomy's general-object class until one is picked).
+    pub relabel_class: u8,
+    /// Instance to merge into the selected one.
+    pub merge_from: Option<u16>,
+    /// The taxonomy the class choice was made for: a label of another one resets it.
+    made_for: Option<&'static str>,
+}
 
 fn class_picker(ui: &mut egui::Ui, id: &str, class: &mut u8, names: &[&'static str]) {
     egui::ComboBox::from_id_salt(id)
@@ -19,48 +108,170 @@ fn class_picker(ui: &mut egui::Ui, id: &str, class: &mut u8, names: &[&'static s
         });
 }
 
-pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
-    let Some(frame) = &app.frame else { return };
-    let tax = frame.label.taxonomy();
-    let names: Vec<&'static str> = tax.classes.iter().map(|c| c.name).collect();
-    let mut list = frame.stats.instances();
-    let mut result: Option<occ3d_core::error::Result<usize>> = None;
-
-    ui.heading("Edit");
-    ui.horizontal(|ui| {
-        let (undo, redo) = app.editor.doc.as_ref().map_or((false, false), |d| {
-            (
-                !d.session.history().is_empty(),
-                !d.session.redoable().is_empty(),
-            )
+impl EditPanel {
+    /// Shows the panel; returns the change asked for in this pass, if any.
+    pub fn show(
+        &mut self,
+        ui: &mut egui::Ui,
+        view: EditView<'_>,
+        tools: &mut Tools,
+    ) -> Option<EditAction> {
+        let tax = view.label.taxonomy();
+        if self.made_for != Some(tax.name) {
+            self.made_for = Some(tax.name);
+            self.relabel_class = tax.general_object;
+            self.merge_from = None;
+        }
+        let names: Vec<&'static str> = tax.classes.iter().map(|c| c.name).collect();
+        // The free class is not a class to paint or relabel with.
+        let classes = &names[..names.len() - 1];
+        let mut action = None;
+        ui.heading("Edit");
+        history(ui, &view, &mut action);
+        egui::CollapsingHeader::new("Paint").show(ui, |ui| paint(ui, tools, classes));
+        egui::CollapsingHeader::new("General objects").show(ui, |ui| {
+            self.general_objects(ui, &view, classes, &mut action)
         });
+        egui::CollapsingHeader::new("Region").show(ui, |ui| region(ui, &view, tools, &mut action));
+        if let Some(flat) = view.clicked {
+            ui.horizontal(|ui| {
+                ui.label("clicked component as");
+                class_picker(ui, "component-class", &mut self.relabel_class, classes);
+                if ui.button("Relabel component").clicked() {
+                    let class = self.relabel_class;
+                    action = Some(EditAction::RelabelComponent { flat, class });
+                }
+            });
+        }
+        if let Some(m) = view.message {
+            ui.label(m);
+        }
+        action
+    }
+
+    fn general_objects(
+        &mut self,
+        ui: &mut egui::Ui,
+        view: &EditView<'_>,
+        classes: &[&'static str],
+        action: &mut Option<EditAction>,
+    ) {
+        let mut list = view.instances.clone();
+        if list.is_empty() {
+            ui.weak("no general-object instances in this frame");
+        }
+        ui.horizontal(|ui| {
+            ui.label("sort by");
+            ui.radio_value(&mut self.go_sort, GoSort::Id, "id");
+            ui.radio_value(&mut self.go_sort, GoSort::Size, "size");
+            ui.radio_value(&mut self.go_sort, GoSort::Distance, "distance");
+        });
+        match self.go_sort {
+            GoSort::Id => {}
+            GoSort::Size => list.sort_by_key(|i| std::cmp::Reverse(i.voxels)),
+            GoSort::Distance => list.sort_by(|a, b| a.distance.total_cmp(&b.distance)),
+        }
+        egui::Grid::new("go-list").striped(true).show(ui, |ui| {
+            for inst in &list {
+                let text = format!(
+                    "GO {} · {} voxels · {:.1} m",
+                    inst.id, inst.voxels, inst.distance
+                );
+                if ui
+                    .selectable_label(view.selected == Some(inst.id), text)
+                    .clicked()
+                {
+                    *action = Some(EditAction::Select(inst.id));
+                }
+                let mut mark = view.reviewed.contains(&inst.id);
+                if ui.checkbox(&mut mark, "reviewed").changed() {
+                    let command = EditCommand::MarkReviewed {
+                        instance: inst.id,
+                        reviewed: mark,
+                    };
+                    let tool = "go-review";
+                    *action = Some(EditAction::Edit { tool, command });
+                }
+                ui.end_row();
+            }
+        });
+        let Some(id) = view.selected else { return };
+        ui.horizontal(|ui| {
+            ui.label(format!("GO {id} as"));
+            class_picker(ui, "go-class", &mut self.relabel_class, classes);
+            if ui.button("Relabel").clicked() {
+                let command = EditCommand::RelabelInstance {
+                    instance: id,
+                    class: self.relabel_class,
+                };
+                let tool = "go-relabel";
+                *action = Some(EditAction::Edit { tool, command });
+            }
+        });
+        ui.horizontal(|ui| {
+            egui::ComboBox::from_id_salt("go-merge")
+                .selected_text(
+                    self.merge_from
+                        .map_or("merge…".into(), |m| format!("GO {m}")),
+                )
+                .show_ui(ui, |ui| {
+                    for other in list.iter().map(|i| i.id).filter(|&o| o != id) {
+                        ui.selectable_value(
+                            &mut self.merge_from,
+                            Some(other),
+                            format!("GO {other}"),
+                        );
+                    }
+                });
+            if let Some(merge) = self.merge_from
+                && ui.button("Merge into selected").clicked()
+            {
+                self.merge_from = None;
+                let command = EditCommand::MergeInstances { keep: id, merge };
+                let tool = "go-merge";
+                *action = Some(EditAction::Edit { tool, command });
+            }
+        });
+        if ui
+            .button("Split off the part inside the region box")
+            .clicked()
+        {
+            *action = Some(EditAction::SplitOff(id));
+        }
+    }
+}
+
+fn history(ui: &mut egui::Ui, view: &EditView<'_>, action: &mut Option<EditAction>) {
+    let (undo, redo) = view.session.map_or((false, false), |s| {
+        (!s.history().is_empty(), !s.redoable().is_empty())
+    });
+    ui.horizontal(|ui| {
         if ui.add_enabled(undo, egui::Button::new("Undo")).clicked() {
-            app.undo();
+            *action = Some(EditAction::Undo);
         }
         if ui.add_enabled(redo, egui::Button::new("Redo")).clicked() {
-            app.redo();
+            *action = Some(EditAction::Redo);
         }
         if ui
-            .add_enabled(app.is_dirty(), egui::Button::new("Save  Ctrl+S"))
+            .add_enabled(view.dirty, egui::Button::new("Save  Ctrl+S"))
             .clicked()
-            && let Err(e) = app.save()
         {
-            app.error = Some(e.to_string());
+            *action = Some(EditAction::Save);
         }
     });
     egui::CollapsingHeader::new("History")
         .default_open(true)
-        .show(ui, |ui| match &app.editor.doc {
-            Some(d) if !d.session.history().is_empty() || !d.session.redoable().is_empty() => {
+        .show(ui, |ui| match view.session {
+            Some(s) if !s.history().is_empty() || !s.redoable().is_empty() => {
                 ui.weak(format!(
                     "{} edits, {:.1} KB of deltas",
-                    d.session.history().len() + d.session.redoable().len(),
-                    d.session.history_bytes() as f64 / 1024.0
+                    s.history().len() + s.redoable().len(),
+                    s.history_bytes() as f64 / 1024.0
                 ));
-                for a in d.session.history() {
+                for a in s.history() {
                     ui.label(format!("{}: {}", a.tool, a.command.name()));
                 }
-                for a in d.session.redoable().iter().rev() {
+                for a in s.redoable().iter().rev() {
                     ui.weak(format!("(undone) {}: {}", a.tool, a.command.name()));
                 }
             }
@@ -68,280 +279,68 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
                 ui.weak("no edits");
             }
         });
-
-    egui::CollapsingHeader::new("Paint").show(ui, |ui| {
-        let e = &mut app.editor;
-        ui.horizontal(|ui| {
-            ui.radio_value(&mut e.brush, Brush::Off, "off");
-            ui.radio_value(&mut e.brush, Brush::Paint, "paint");
-            ui.radio_value(&mut e.brush, Brush::Erase, "erase");
-        });
-        class_picker(ui, "brush-class", &mut e.class, &names[..names.len() - 1]);
-        let shape = &mut e.shape;
-        ui.add(egui::Slider::new(&mut shape.radius, 0..=6).text("radius (voxels)"));
-        ui.checkbox(&mut shape.pierce, "pierce: every depth of the columns");
-        ui.checkbox(&mut shape.camera_visible_only, "only camera-visible voxels");
-        ui.label("protect classes:");
-        ui.horizontal_wrapped(|ui| {
-            for (i, n) in names.iter().enumerate().take(names.len() - 1) {
-                ui.checkbox(&mut shape.protect[i], *n);
-            }
-        });
-    });
-
-    egui::CollapsingHeader::new("General objects").show(ui, |ui| {
-        if list.is_empty() {
-            ui.weak("no general-object instances in this frame");
-        }
-        ui.horizontal(|ui| {
-            ui.label("sort by");
-            ui.radio_value(&mut app.editor.go_sort, GoSort::Id, "id");
-            ui.radio_value(&mut app.editor.go_sort, GoSort::Size, "size");
-            ui.radio_value(&mut app.editor.go_sort, GoSort::Distance, "distance");
-        });
-        match app.editor.go_sort {
-            GoSort::Id => {}
-            GoSort::Size => list.sort_by_key(|i| std::cmp::Reverse(i.voxels)),
-            GoSort::Distance => list.sort_by(|a, b| a.distance.total_cmp(&b.distance)),
-        }
-        let mut select = None;
-        egui::Grid::new("go-list").striped(true).show(ui, |ui| {
-            for inst in &list {
-                let sel = app.editor.go_selected == Some(inst.id);
-                if ui
-                    .selectable_label(
-                        sel,
-                        format!(
-                            "GO {} · {} voxels · {:.1} m",
-                            inst.id, inst.voxels, inst.distance
-                        ),
-                    )
-                    .clicked()
-                {
-                    select = Some(inst.id);
-                }
-                let mut mark = app.reviewed().contains(&inst.id);
-                if ui.checkbox(&mut mark, "reviewed").changed() {
-                    let command = EditCommand::MarkReviewed {
-                        instance: inst.id,
-                        reviewed: mark,
-                    };
-                    result = Some(app.apply_edit("go-review", command));
-                }
-                ui.end_row();
-            }
-        });
-        if let Some(id) = select {
-            app.editor.go_selected = Some(id);
-            if let Some(inst) = list.iter().find(|i| i.id == id) {
-                app.orbit = Orbit {
-                    target: inst.centroid,
-                    distance: 15.0,
-                    ..app.orbit
-                };
-            }
-            app.highlight_instance(Some(id));
-        }
-        if let Some(id) = app.editor.go_selected {
-            ui.horizontal(|ui| {
-                ui.label(format!("GO {id} as"));
-                class_picker(
-                    ui,
-                    "go-class",
-                    &mut app.editor.relabel_class,
-                    &names[..names.len() - 1],
-                );
-                if ui.button("Relabel").clicked() {
-                    let class = app.editor.relabel_class;
-                    result = Some(app.apply_edit(
-                        "go-relabel",
-                        EditCommand::RelabelInstance {
-                            instance: id,
-                            class,
-                        },
-                    ));
-                }
-            });
-            ui.horizontal(|ui| {
-                let others: Vec<u16> = list.iter().map(|i| i.id).filter(|&o| o != id).collect();
-                egui::ComboBox::from_id_salt("go-merge")
-                    .selected_text(
-                        app.editor
-                            .merge_from
-                            .map_or("merge…".into(), |m| format!("GO {m}")),
-                    )
-                    .show_ui(ui, |ui| {
-                        for o in others {
-                            ui.selectable_value(
-                                &mut app.editor.merge_from,
-                                Some(o),
-                                format!("GO {o}"),
-                            );
-                        }
-                    });
-                if let Some(m) = app.editor.merge_from
-                    && ui.button("Merge into selected").clicked()
-                {
-                    app.editor.merge_from = None;
-                    result = Some(app.apply_edit(
-                        "go-merge",
-                        EditCommand::MergeInstances { keep: id, merge: m },
-                    ));
-                }
-            });
-            if ui
-                .button("Split off the part inside the region box")
-                .clicked()
-            {
-                let (min, max) = app.editor.region;
-                let label = &app.frame.as_ref().expect("shown").label;
-                let command = split_by_box(label, id, &VoxelBox { min, max });
-                result = Some(app.apply_edit("go-split", command));
-            }
-        }
-    });
-
-    egui::CollapsingHeader::new("Region").show(ui, |ui| {
-        let dims = app.frame.as_ref().map_or([1; 3], |f| f.label.grid.dims);
-        let (min, max) = &mut app.editor.region;
-        for (a, axis) in ["i", "j", "k"].iter().enumerate() {
-            ui.horizontal(|ui| {
-                ui.label(*axis);
-                ui.add(egui::DragValue::new(&mut min[a]).range(0..=dims[a] - 1));
-                ui.label("to");
-                ui.add(egui::DragValue::new(&mut max[a]).range(0..=dims[a] - 1));
-            });
-        }
-        let r = &mut app.editor.refine;
-        ui.add(egui::Slider::new(&mut r.min_free_fraction, 0.0..=1.0).text("min free fraction"));
-        ui.horizontal(|ui| {
-            ui.radio_value(&mut r.unmatched, UnmatchedRays::Keep, "keep unmatched rays");
-            ui.radio_value(&mut r.unmatched, UnmatchedRays::FreeTraversed, "free them");
-        });
-        let refinable = app.region_refinable();
-        let button = ui.add_enabled(refinable.is_ok(), egui::Button::new("Refine region"));
-        if let Err(why) = refinable {
-            ui.weak(why);
-        }
-        if button.clicked() {
-            result = Some(app.preview_region().map(|c| c.total()));
-        }
-        if let Some(p) = &app.editor.preview {
-            ui.label(format!(
-                "preview: {} added · {} removed · {} relabelled",
-                p.counts.added, p.counts.removed, p.counts.relabelled
-            ));
-            ui.horizontal(|ui| {
-                if ui.button("Apply").clicked() {
-                    result = Some(app.apply_preview());
-                }
-                if ui.button("Discard").clicked() {
-                    app.discard_preview();
-                }
-            });
-        }
-    });
-    if let Some(flat) = app
-        .probe
-        .selected()
-        .map(|s| app.frame.as_ref().map(|f| f.label.grid.flat(s.ijk)))
-    {
-        ui.horizontal(|ui| {
-            ui.label("clicked component as");
-            class_picker(
-                ui,
-                "component-class",
-                &mut app.editor.relabel_class,
-                &names[..names.len() - 1],
-            );
-            if ui.button("Relabel component").clicked()
-                && let Some(flat) = flat
-            {
-                let class = app.editor.relabel_class;
-                result = Some(app.relabel_component(flat, class));
-            }
-        });
-    }
-    match result {
-        Some(Ok(n)) => app.editor.message = Some(format!("{n} voxels changed")),
-        Some(Err(e)) => app.editor.message = Some(format!("error: {e}")),
-        None => {}
-    }
-    if let Some(m) = &app.editor.message {
-        ui.label(m);
-    }
 }
 
-/// The modal questions: unsaved edits before switching frame or quitting, and recovery of an
-/// autosaved session.
-pub fn dialogs(app: &mut Inspector, ctx: &egui::Context) {
-    if let Some(pending) = app.editor.pending {
-        let mut answer = None;
-        egui::Modal::new(egui::Id::unique("unsaved")).show(ctx, |ui| {
-            ui.heading("Unsaved edits");
-            ui.label("This frame has edits that are not saved.");
-            ui.horizontal(|ui| {
-                if ui.button("Save").clicked() {
-                    answer = Some(0);
-                }
-                if ui.button("Discard").clicked() {
-                    answer = Some(1);
-                }
-                if ui.button("Cancel").clicked() {
-                    answer = Some(2);
-                }
-            });
-        });
-        if let Some(a) = answer {
-            app.editor.pending = None;
-            let proceed = match a {
-                0 => match app.save() {
-                    Ok(()) => true,
-                    Err(e) => {
-                        app.error = Some(e.to_string());
-                        false
-                    }
-                },
-                1 => {
-                    // Discarded on purpose: no recovery offer next time.
-                    if let Some(doc) = app.editor.doc.take()
-                        && let Err(e) = occ3d_core::edit::Document::discard_autosave(&doc.path)
-                    {
-                        app.error = Some(e.to_string());
-                    }
-                    true
-                }
-                _ => false,
-            };
-            if proceed {
-                match pending {
-                    Pending::Frame(i) => app.go_to(i),
-                    Pending::Quit => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
-                }
-            }
+fn paint(ui: &mut egui::Ui, tools: &mut Tools, classes: &[&'static str]) {
+    ui.horizontal(|ui| {
+        ui.radio_value(&mut tools.brush, Brush::Off, "off");
+        ui.radio_value(&mut tools.brush, Brush::Paint, "paint");
+        ui.radio_value(&mut tools.brush, Brush::Erase, "erase");
+    });
+    class_picker(ui, "brush-class", &mut tools.class, classes);
+    let shape = &mut tools.shape;
+    ui.add(egui::Slider::new(&mut shape.radius, 0..=6).text("radius (voxels)"));
+    ui.checkbox(&mut shape.pierce, "pierce: every depth of the columns");
+    ui.checkbox(&mut shape.camera_visible_only, "only camera-visible voxels");
+    ui.label("protect classes:");
+    ui.horizontal_wrapped(|ui| {
+        for (i, n) in classes.iter().enumerate() {
+            ui.checkbox(&mut shape.protect[i], *n);
         }
+    });
+}
+
+fn region(
+    ui: &mut egui::Ui,
+    view: &EditView<'_>,
+    tools: &mut Tools,
+    action: &mut Option<EditAction>,
+) {
+    let dims = view.label.grid.dims;
+    let (min, max) = &mut tools.region;
+    for (a, axis) in ["i", "j", "k"].iter().enumerate() {
+        ui.horizontal(|ui| {
+            ui.label(*axis);
+            ui.add(egui::DragValue::new(&mut min[a]).range(0..=dims[a] - 1));
+            ui.label("to");
+            ui.add(egui::DragValue::new(&mut max[a]).range(0..=dims[a] - 1));
+        });
     }
-    if app.editor.offer_recovery {
-        let mut answer = None;
-        egui::Modal::new(egui::Id::unique("recover")).show(ctx, |ui| {
-            ui.heading("Recover unsaved edits?");
-            ui.label("An earlier session left unsaved edits of this frame (autosaved journal).");
-            ui.horizontal(|ui| {
-                if ui.button("Recover").clicked() {
-                    answer = Some(true);
-                }
-                if ui.button("Discard them").clicked() {
-                    answer = Some(false);
-                }
-            });
+    let r = &mut tools.refine;
+    ui.add(egui::Slider::new(&mut r.min_free_fraction, 0.0..=1.0).text("min free fraction"));
+    ui.horizontal(|ui| {
+        ui.radio_value(&mut r.unmatched, UnmatchedRays::Keep, "keep unmatched rays");
+        ui.radio_value(&mut r.unmatched, UnmatchedRays::FreeTraversed, "free them");
+    });
+    let button = ui.add_enabled(view.refinable.is_ok(), egui::Button::new("Refine region"));
+    if let Err(why) = view.refinable {
+        ui.weak(why);
+    }
+    if button.clicked() {
+        *action = Some(EditAction::PreviewRegion);
+    }
+    if let Some(p) = &view.preview {
+        ui.label(format!(
+            "preview: {} added · {} removed · {} relabelled",
+            p.added, p.removed, p.relabelled
+        ));
+        ui.horizontal(|ui| {
+            if ui.button("Apply").clicked() {
+                *action = Some(EditAction::ApplyPreview);
+            }
+            if ui.button("Discard").clicked() {
+                *action = Some(EditAction::DiscardPreview);
+            }
         });
-        let r = match answer {
-            Some(true) => app.recover(),
-            Some(false) => app.discard_recovery(),
-            None => Ok(()),
-        };
-        if let Err(e) = r {
-            app.error = Some(e.to_string());
-        }
     }
 }

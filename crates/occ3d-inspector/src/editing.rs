@@ -1,13 +1,18 @@
 //! The inspector's editing state and actions: the document of the shown frame, undo/redo, safe
 //! saving with confirmation before unsaved edits are dropped, autosave recovery, and the tools
 //! (paint, GO instances, connected components, region refinement). Every change is an
-//! `edit::EditCommand` applied through the library's edit model.
+//! `edit::EditCommand` applied through the library's edit model; the edit panel's
+//! [`EditAction`]s and the dialogs' answers are carried out here.
 
-use super::Inspector;
+use super::edit_dialogs::Answer;
+use super::edit_panel::{EditAction, EditView};
+use super::{Inspector, Orbit};
 use occ3d_core::edit::brush::BrushShape;
+use occ3d_core::edit::command::split_by_box;
 use occ3d_core::edit::component::connected_component;
 use occ3d_core::edit::diff::DiffCounts;
 use occ3d_core::edit::region::refine_region;
+use occ3d_core::edit::voxel_box::VoxelBox;
 use occ3d_core::edit::{Document, EditCommand};
 use occ3d_core::error::{Error, Result};
 use occ3d_core::inspect::LoadedFrame;
@@ -26,18 +31,6 @@ pub enum Brush {
     Paint,
     /// Clicks free voxels.
     Erase,
-}
-
-/// Order of the general-object list.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum GoSort {
-    /// By instance id.
-    #[default]
-    Id,
-    /// Largest first.
-    Size,
-    /// Nearest to the ego first.
-    Distance,
 }
 
 /// Which way an edit step moved the label.
@@ -68,31 +61,31 @@ pub struct RegionPreview {
     pub counts: DiffCounts,
 }
 
-/// Editing state of the inspector.
-pub struct Editor {
-    /// The document of the shown frame, once edited.
-    pub doc: Option<Document>,
+/// The options of the editing tools, set in the edit panel and used by the viewport's clicks
+/// and the region tool.
+pub struct Tools {
     /// Paint mode.
     pub brush: Brush,
     /// Which voxels a stroke covers: radius, pierce, protected classes, camera-visible only.
     pub shape: BrushShape,
     /// Class painted.
     pub class: u8,
-    /// Selected general object.
-    pub go_selected: Option<u16>,
-    /// Order of the GO list.
-    pub go_sort: GoSort,
-    /// Class for relabelling (the general-object class of the taxonomy until one is picked).
-    pub relabel_class: u8,
-    /// The taxonomy and grid the region and class choices were made for: a frame of another
-    /// kind resets them.
-    made_for: Option<(&'static str, [usize; 3])>,
-    /// Instance to merge into the selected one.
-    pub merge_from: Option<u16>,
     /// Region box, voxel indices (inclusive).
     pub region: ([usize; 3], [usize; 3]),
     /// Refinement parameters of the region tool.
     pub refine: RefineConfig,
+}
+
+/// Editing state of the inspector.
+#[derive(Default)]
+pub struct Editor {
+    /// The document of the shown frame, once edited.
+    pub doc: Option<Document>,
+    /// Selected general object.
+    pub go_selected: Option<u16>,
+    /// The taxonomy and grid the region and class choices were made for: a frame of another
+    /// kind resets them.
+    made_for: Option<(&'static str, [usize; 3])>,
     /// The previewed region result.
     pub preview: Option<RegionPreview>,
     /// A question about unsaved edits.
@@ -105,26 +98,62 @@ pub struct Editor {
     pub message: Option<String>,
 }
 
-impl Default for Editor {
+impl Default for Tools {
     fn default() -> Self {
-        Editor {
-            doc: None,
+        Tools {
             brush: Brush::Off,
             shape: BrushShape::default(),
             class: 0,
-            go_selected: None,
-            go_sort: GoSort::Id,
-            relabel_class: 0,
-            made_for: None,
-            merge_from: None,
             region: ([0; 3], [0; 3]),
             refine: RefineConfig::default(),
-            preview: None,
-            pending: None,
-            saved_reviewed: Default::default(),
-            offer_recovery: false,
-            message: None,
         }
+    }
+}
+
+impl Editor {
+    /// Whether the shown frame has unsaved edits.
+    pub fn is_dirty(&self) -> bool {
+        self.doc.as_ref().is_some_and(|d| d.session.is_dirty())
+    }
+
+    /// The instances marked reviewed (journaled with the edits, so they persist): the edit
+    /// session's once the frame is edited, the saved journal's before.
+    pub fn reviewed(&self) -> &std::collections::BTreeSet<u16> {
+        match &self.doc {
+            Some(doc) => doc.reviewed(),
+            None => &self.saved_reviewed,
+        }
+    }
+
+    /// What the edit panel shows of `frame`, whose clicked voxel is `clicked`.
+    pub(super) fn view<'a>(
+        &'a self,
+        frame: &'a LoadedFrame,
+        clicked: Option<usize>,
+    ) -> EditView<'a> {
+        EditView {
+            label: &frame.label,
+            instances: frame.stats.instances(),
+            session: self.doc.as_ref().map(|d| &d.session),
+            dirty: self.is_dirty(),
+            reviewed: self.reviewed(),
+            selected: self.go_selected,
+            preview: self.preview.as_ref().map(|p| p.counts),
+            refinable: refinable(Some(frame)),
+            clicked,
+            message: self.message.as_deref(),
+        }
+    }
+}
+
+/// Whether region refinement can run on `frame`, or why not.
+fn refinable(frame: Option<&LoadedFrame>) -> std::result::Result<(), &'static str> {
+    match frame {
+        None => Err("no frame loaded"),
+        Some(f) if !f.cameras.iter().any(|c| c.mask.is_some()) => Err(
+            "only labels are loaded: refinement needs the scene's cameras and 2D masks (open a generate output beside its scene)",
+        ),
+        Some(_) => Ok(()),
     }
 }
 
@@ -142,10 +171,7 @@ fn central_region(dims: [usize; 3]) -> ([usize; 3], [usize; 3]) {
 impl Inspector {
     /// Whether the shown frame has unsaved edits.
     pub fn is_dirty(&self) -> bool {
-        self.editor
-            .doc
-            .as_ref()
-            .is_some_and(|d| d.session.is_dirty())
+        self.editor.is_dirty()
     }
 
     /// The editing state.
@@ -153,9 +179,14 @@ impl Inspector {
         &self.editor
     }
 
-    /// The editing state, mutably (tool options).
-    pub fn editor_mut(&mut self) -> &mut Editor {
-        &mut self.editor
+    /// The editing tools' options.
+    pub fn tools_mut(&mut self) -> &mut Tools {
+        &mut self.tools
+    }
+
+    /// The edit panel's state.
+    pub fn edit_panel_mut(&mut self) -> &mut super::EditPanel {
+        &mut self.edit_panel
     }
 
     /// The shown frame and its document (opened on the first edit). The frame owns the one copy
@@ -238,13 +269,9 @@ impl Inspector {
         Ok(())
     }
 
-    /// The instances marked reviewed (journaled with the edits, so they persist): the edit
-    /// session's once the frame is edited, the saved journal's before.
+    /// The instances marked reviewed (see [`Editor::reviewed`]).
     pub fn reviewed(&self) -> &std::collections::BTreeSet<u16> {
-        match &self.editor.doc {
-            Some(doc) => doc.reviewed(),
-            None => &self.editor.saved_reviewed,
-        }
+        self.editor.reviewed()
     }
 
     /// Called when a new frame is shown: reads the reviewed marks of earlier sessions and offers
@@ -258,9 +285,8 @@ impl Inspector {
             let kind = (tax.name, f.label.grid.dims);
             if self.editor.made_for != Some(kind) {
                 self.editor.made_for = Some(kind);
-                self.editor.region = central_region(kind.1);
-                self.editor.relabel_class = tax.general_object;
-                self.editor.class = tax.general_object;
+                self.tools.region = central_region(kind.1);
+                self.tools.class = tax.general_object;
             }
         }
         let path = self.frame.as_ref().map(|f| f.frame.label.clone());
@@ -309,12 +335,12 @@ impl Inspector {
             return Ok(0);
         };
         let label = &frame.label;
-        let e = &self.editor;
-        let voxels = e.shape.voxels(label, label.grid.unflat(flat));
-        let (tool, class) = if e.brush == Brush::Erase {
+        let t = &self.tools;
+        let voxels = t.shape.voxels(label, label.grid.unflat(flat));
+        let (tool, class) = if t.brush == Brush::Erase {
             ("erase", label.taxonomy().free_id())
         } else {
-            ("paint", e.class)
+            ("paint", t.class)
         };
         self.apply_edit(tool, EditCommand::SetClass { voxels, class })
     }
@@ -334,13 +360,7 @@ impl Inspector {
 
     /// Whether region refinement can run on the shown frame, or why not.
     pub fn region_refinable(&self) -> std::result::Result<(), &'static str> {
-        match &self.frame {
-            None => Err("no frame loaded"),
-            Some(f) if !f.cameras.iter().any(|c| c.mask.is_some()) => Err(
-                "only labels are loaded: refinement needs the scene's cameras and 2D masks (open a generate output beside its scene)",
-            ),
-            Some(_) => Ok(()),
-        }
+        refinable(self.frame.as_ref())
     }
 
     /// Computes the refined region as a preview (not applied).
@@ -359,12 +379,12 @@ impl Inspector {
             })
             .collect();
         let cameras: Vec<_> = frame.cameras.iter().map(|c| c.camera.clone()).collect();
-        let (min, max) = self.editor.region;
+        let (min, max) = self.tools.region;
         let command = refine_region(
             &frame.label,
             &masked,
             &cameras,
-            &self.editor.refine,
+            &self.tools.refine,
             min,
             max,
         )?;
@@ -396,5 +416,118 @@ impl Inspector {
     pub fn discard_preview(&mut self) {
         self.editor.preview = None;
         self.scene_dirty = true;
+    }
+
+    /// Carries out what the edit panel asked for, and reports the outcome in the panel.
+    pub(super) fn perform_edit(&mut self, action: EditAction) {
+        let result: Result<Option<usize>> = match action {
+            EditAction::Undo => {
+                self.undo();
+                Ok(None)
+            }
+            EditAction::Redo => {
+                self.redo();
+                Ok(None)
+            }
+            EditAction::Save => {
+                if let Err(e) = self.save() {
+                    self.error = Some(e.to_string());
+                }
+                return;
+            }
+            EditAction::Edit { tool, command } => self.apply_edit(tool, command).map(Some),
+            EditAction::Select(id) => {
+                self.select_instance(id);
+                return;
+            }
+            EditAction::SplitOff(id) => match &self.frame {
+                Some(frame) => {
+                    let (min, max) = self.tools.region;
+                    let command = split_by_box(&frame.label, id, &VoxelBox { min, max });
+                    self.apply_edit("go-split", command).map(Some)
+                }
+                None => Ok(None),
+            },
+            EditAction::RelabelComponent { flat, class } => {
+                self.relabel_component(flat, class).map(Some)
+            }
+            EditAction::PreviewRegion => self.preview_region().map(|c| Some(c.total())),
+            EditAction::ApplyPreview => self.apply_preview().map(Some),
+            EditAction::DiscardPreview => {
+                self.discard_preview();
+                Ok(None)
+            }
+        };
+        match result {
+            Ok(Some(n)) => self.editor.message = Some(format!("{n} voxels changed")),
+            Ok(None) => {}
+            Err(e) => self.editor.message = Some(format!("error: {e}")),
+        }
+    }
+
+    /// Selects general object `id`: the orbit frames it, the viewport and cameras highlight it.
+    fn select_instance(&mut self, id: u16) {
+        self.editor.go_selected = Some(id);
+        let centroid = self.frame.as_ref().and_then(|f| {
+            f.stats
+                .instances()
+                .into_iter()
+                .find(|i| i.id == id)
+                .map(|i| i.centroid)
+        });
+        if let Some(target) = centroid {
+            self.orbit = Orbit {
+                target,
+                distance: 15.0,
+                ..self.orbit
+            };
+        }
+        self.highlight_instance(Some(id));
+    }
+
+    /// Acts on the answer to a dialog of `edit_dialogs`.
+    pub(super) fn answer(&mut self, ctx: &egui::Context, answer: Answer) {
+        match answer {
+            Answer::Save | Answer::Discard | Answer::Cancel => {
+                let Some(pending) = self.editor.pending.take() else {
+                    return;
+                };
+                let proceed = match answer {
+                    Answer::Save => match self.save() {
+                        Ok(()) => true,
+                        Err(e) => {
+                            self.error = Some(e.to_string());
+                            false
+                        }
+                    },
+                    Answer::Discard => {
+                        // Discarded on purpose: no recovery offer next time.
+                        if let Some(doc) = self.editor.doc.take()
+                            && let Err(e) = Document::discard_autosave(&doc.path)
+                        {
+                            self.error = Some(e.to_string());
+                        }
+                        true
+                    }
+                    _ => false,
+                };
+                if proceed {
+                    match pending {
+                        Pending::Frame(i) => self.go_to(i),
+                        Pending::Quit => ctx.send_viewport_cmd(egui::ViewportCommand::Close),
+                    }
+                }
+            }
+            Answer::Recover | Answer::DiscardRecovery => {
+                let done = if answer == Answer::Recover {
+                    self.recover()
+                } else {
+                    self.discard_recovery()
+                };
+                if let Err(e) = done {
+                    self.error = Some(e.to_string());
+                }
+            }
+        }
     }
 }

@@ -6,6 +6,7 @@
 #![forbid(unsafe_code)]
 
 mod cameras;
+mod edit_dialogs;
 mod edit_panel;
 mod editing;
 mod export;
@@ -26,12 +27,14 @@ mod settings;
 mod status_bar;
 mod viewport;
 mod viewport_gpu;
+mod viewport_resolution;
 
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
-pub use editing::{Brush, Editor, Pending};
+pub use edit_panel::EditPanel;
+pub use editing::{Brush, Editor, Pending, Tools};
 pub use export::Target as ExportTarget;
 pub use layer_state::{DiffMode, LayerState};
 pub use orbit::Orbit;
@@ -146,8 +149,16 @@ pub struct Inspector {
     gpu_ready: bool,
     /// The viewport's rectangle in the last pass (points).
     viewport_rect: Option<egui::Rect>,
+    /// The viewport's resolution while the view moves.
+    resolution: viewport_resolution::AdaptiveResolution,
+    /// How long the viewport's last draw took.
+    draw_time: viewport_gpu::DrawTime,
     /// Editing state and tools.
     editor: Editor,
+    /// The editing tools' options.
+    tools: Tools,
+    /// The edit panel and its state.
+    edit_panel: edit_panel::EditPanel,
     /// The review statuses of the open root's frames.
     review: Option<ReviewSession>,
     /// The review queue window and its state.
@@ -161,13 +172,11 @@ impl Inspector {
             .storage
             .and_then(|s| eframe::get_value(s, settings::KEY))
             .unwrap_or_default();
-        let gpu_ready = match &cc.wgpu_render_state {
-            Some(state) => {
-                ViewportResources::install(state);
-                true
-            }
-            None => false,
-        };
+        let draw_time = cc
+            .wgpu_render_state
+            .as_ref()
+            .map(ViewportResources::install);
+        let gpu_ready = draw_time.is_some();
         let offscreen = cc.wgpu_render_state.as_ref().map(Offscreen::new);
         let ctx = cc.egui_ctx.clone();
         let mut app = Inspector {
@@ -195,7 +204,11 @@ impl Inspector {
             log_timings: std::env::var_os("OCC3D_STUDIO_TIMINGS").is_some(),
             gpu_ready,
             viewport_rect: None,
+            resolution: Default::default(),
+            draw_time: draw_time.unwrap_or_default(),
             editor: Editor::default(),
+            tools: Tools::default(),
+            edit_panel: Default::default(),
             review: None,
             queue: Default::default(),
         };
@@ -663,7 +676,15 @@ impl eframe::App for Inspector {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     self.probe.show(ui);
                     ui.separator();
-                    edit_panel::show(self, ui);
+                    let clicked = self.probe.selected().map(|s| s.ijk);
+                    let action = self.frame.as_ref().and_then(|frame| {
+                        let clicked = clicked.map(|ijk| frame.label.grid.flat(ijk));
+                        let view = self.editor.view(frame, clicked);
+                        self.edit_panel.show(ui, view, &mut self.tools)
+                    });
+                    if let Some(action) = action {
+                        self.perform_edit(action);
+                    }
                     probe_panel::error(self, ui);
                 });
             });
@@ -683,7 +704,10 @@ impl eframe::App for Inspector {
         export::window(self, &ctx);
         queue_panel::window(self, &ctx);
         self.help.window(&ctx);
-        edit_panel::dialogs(self, &ctx);
+        let unsaved = self.editor.pending.is_some();
+        if let Some(answer) = edit_dialogs::show(&ctx, unsaved, self.editor.offer_recovery) {
+            self.answer(&ctx, answer);
+        }
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {

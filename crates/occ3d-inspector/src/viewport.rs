@@ -1,6 +1,7 @@
 //! The central 3D viewport: pointer and wheel control the orbit (drag rotates, right/middle or
-//! Shift-drag pans, wheel zooms), the renderer draws through an egui-wgpu callback, and the
-//! voxel under the pointer is found by the same ray the GPU casts for that pixel.
+//! Shift-drag pans, wheel zooms), the renderer draws through an egui-wgpu callback (with fewer
+//! pixels while the view moves, when full frames are slow: `viewport_resolution`), and the voxel
+//! under the pointer is found by the same ray the GPU casts for that pixel.
 
 use super::Inspector;
 use super::viewport_gpu::ViewportCallback;
@@ -37,6 +38,18 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
         (rect.height() * ppp).round().max(1.0) as u32,
     ];
     let view = app.orbit.view();
+    let last_ms = app.draw_time.ms();
+    let divisor = app.resolution.divisor(&view, last_ms);
+    if app.log_timings && app.resolution.moving() {
+        eprintln!(
+            "[timings] moving frame: the last draw took {last_ms:.1} ms; this one at 1/{divisor}"
+        );
+    }
+    if divisor > 1 {
+        // Drawn smaller while moving: once the view stays, the next pass draws it in full.
+        ui.ctx()
+            .request_repaint_after(std::time::Duration::from_millis(150));
+    }
     if let (Some(scene), true) = (&app.scene, app.gpu_ready) {
         ui.painter()
             .add(eframe::egui_wgpu::Callback::new_paint_callback(
@@ -44,7 +57,7 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
                 ViewportCallback {
                     scene: scene.clone(),
                     view: view.clone(),
-                    size,
+                    size: size.map(|n| n.div_ceil(divisor)),
                     background: BACKGROUND,
                     ego: true,
                 },
@@ -84,7 +97,7 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
             .as_ref()
             .zip(app.frame.as_ref())
             .map(|(h, f)| f.label.grid.flat(h.ijk));
-        match (app.editor.brush, flat) {
+        match (app.tools.brush, flat) {
             (super::Brush::Off, _) => {
                 let stride = app.source().map_or(1, |s| s.camera_pixel_stride());
                 let cameras = flat
@@ -102,13 +115,13 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
             _ => {}
         }
     }
-    if app.editor.brush != super::Brush::Off
+    if app.tools.brush != super::Brush::Off
         && let Some(p) = response.hover_pos()
     {
         ui.painter().text(
             p + egui::vec2(14.0, -14.0),
             egui::Align2::LEFT_BOTTOM,
-            format!("brush r = {} voxels", app.editor.shape.radius),
+            format!("brush r = {} voxels", app.tools.shape.radius),
             egui::FontId::proportional(13.0),
             egui::Color32::BLACK,
         );
@@ -162,7 +175,7 @@ fn region_drag(app: &mut Inspector, ui: &egui::Ui, response: &egui::Response, re
         ]
     };
     let (a, b) = (cell(origin), cell(now));
-    let (min, max) = &mut app.editor.region;
+    let (min, max) = &mut app.tools.region;
     for axis in 0..2 {
         min[axis] = a[axis].min(b[axis]);
         max[axis] = a[axis].max(b[axis]);

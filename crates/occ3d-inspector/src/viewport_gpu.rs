@@ -3,6 +3,8 @@
 //! render pass during paint. Uploads happen only when the displayed grid changes.
 
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU32, Ordering};
+use std::time::Instant;
 
 use eframe::egui_wgpu::{self, CallbackResources, CallbackTrait, ScreenDescriptor};
 use egui::PaintCallbackInfo;
@@ -82,11 +84,30 @@ pub struct ViewportResources {
     bind: Option<(wgpu::Extent3d, wgpu::BindGroup)>,
     /// The last draw failed with this message.
     pub error: Option<String>,
+    /// How long the last voxel draw took.
+    draw_time: DrawTime,
+}
+
+/// The milliseconds of the viewport's last voxel draw (submission to completion), shared between
+/// the paint callback that measures it and the UI that sizes the next frames by it.
+#[derive(Clone, Debug, Default)]
+pub struct DrawTime(Arc<AtomicU32>);
+
+impl DrawTime {
+    /// The last draw's milliseconds (0 before the first).
+    pub fn ms(&self) -> f32 {
+        f32::from_bits(self.0.load(Ordering::Relaxed))
+    }
+
+    fn set(&self, ms: f32) {
+        self.0.store(ms.to_bits(), Ordering::Relaxed);
+    }
 }
 
 impl ViewportResources {
-    /// Builds the renderer on eframe's device and registers it with egui-wgpu.
-    pub fn install(state: &egui_wgpu::RenderState) {
+    /// Builds the renderer on eframe's device and registers it with egui-wgpu; returns where
+    /// the viewport's draw times will be found.
+    pub fn install(state: &egui_wgpu::RenderState) -> DrawTime {
         let gpu = Gpu {
             device: state.device.clone(),
             queue: state.queue.clone(),
@@ -168,8 +189,11 @@ impl ViewportResources {
             params,
             bind: None,
             error: None,
+            draw_time: DrawTime::default(),
         };
+        let draw_time = resources.draw_time.clone();
         state.renderer.write().callback_resources.insert(resources);
+        draw_time
     }
 
     fn prepare(&mut self, scene: &Scene, frame: &Frame<'_>) -> occ3d_core::error::Result<()> {
@@ -183,7 +207,12 @@ impl ViewportResources {
         };
         if self.drawn.as_ref() != Some(&this) {
             self.drawn = None;
-            self.renderer.draw(&self.gpu, frame)?;
+            // Waited for, so that the time is the draw's own: the window would wait for it
+            // before presenting anyway.
+            let started = Instant::now();
+            let submitted = self.renderer.draw(&self.gpu, frame)?;
+            self.renderer.wait(&self.gpu, submitted)?;
+            self.draw_time.set(started.elapsed().as_secs_f32() * 1e3);
             self.drawn = Some(this);
         }
         let size = wgpu::Extent3d {

@@ -1,0 +1,48 @@
+//! The modal questions about edits: unsaved edits before switching frame or quitting, and
+//! recovery of an autosaved session. They only ask; the app acts on the answer.
+
+/// The user's answer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Answer {
+    /// Save the unsaved edits, then go on.
+    Save,
+    /// Drop the unsaved edits, then go on.
+    Discard,
+    /// Stay on the frame.
+    Cancel,
+    /// Recover the autosaved session.
+    Recover,
+    /// Delete the autosaved session.
+    DiscardRecovery,
+}
+
+/// Shows the question that is due (unsaved edits first); returns the answer once given.
+pub fn show(ctx: &egui::Context, unsaved: bool, recovery: bool) -> Option<Answer> {
+    let mut answer = None;
+    let mut button = |ui: &mut egui::Ui, text: &str, a: Answer| {
+        if ui.button(text).clicked() {
+            answer = Some(a);
+        }
+    };
+    if unsaved {
+        egui::Modal::new(egui::Id::unique("unsaved")).show(ctx, |ui| {
+            ui.heading("Unsaved edits");
+            ui.label("This frame has edits that are not saved.");
+            ui.horizontal(|ui| {
+                button(ui, "Save", Answer::Save);
+                button(ui, "Discard", Answer::Discard);
+                button(ui, "Cancel", Answer::Cancel);
+            });
+        });
+    } else if recovery {
+        egui::Modal::new(egui::Id::unique("recover")).show(ctx, |ui| {
+            ui.heading("Recover unsaved edits?");
+            ui.label("An earlier session left unsaved edits of this frame (autosaved journal).");
+            ui.horizontal(|ui| {
+                button(ui, "Recover", Answer::Recover);
+                button(ui, "Discard them", Answer::DiscardRecovery);
+            });
+        });
+    }
+    answer
+}
