@@ -189,7 +189,14 @@ fn march(o: vec3<f32>, d: vec3<f32>, inv: vec3<f32>) -> Hit {
         }
         t = select(t_voxel, t_brick, empty);
         axis = axis_of(select(m, em, vec3<bool>(empty)));
-        let jumped = enter_voxel(o, d, t_brick, stepf, idims);
+        // The first voxel of the next brick: across the exit face by index, not by nudging the
+        // exit point, which at a thousand voxels from the origin is below f32's resolution and
+        // left rays spinning in place until the step bound; along the other axes the exit
+        // point's voxel, kept inside this brick's slab.
+        let lo = vec3<i32>(brick * BRICK);
+        let slab = clamp(vec3<i32>(floor(o + d * t_brick)), lo, lo + vec3<i32>(i32(BRICK) - 1));
+        let across = select(lo - vec3<i32>(1), lo + vec3<i32>(i32(BRICK)), step > vec3<i32>(0));
+        let jumped = select(slab, across, em);
         cur = select(cur + select(vec3<i32>(0), step, m), jumped, vec3<bool>(empty));
         tmax = select(
             tmax + select(vec3<f32>(0.0), tdelta, m),

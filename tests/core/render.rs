@@ -168,6 +168,50 @@ fn gpu_ids_equal_the_cpu_ray_cast() {
     }
 }
 
+/// Rays thousands of voxels long, where f32 cannot nudge a point across a brick face: before
+/// the march jumped bricks by index, such rays spun in place until the step bound and came back
+/// empty (and an orbit frame of the fine grid took seconds).
+#[test]
+fn long_rays_still_find_their_voxels() {
+    use occ3d_core::GridSpec;
+    use occ3d_core::label::Flavour;
+    let grid = GridSpec::from_range([-240.0, -240.0, -5.0, 240.0, 240.0, 1.4], [0.4; 3]).unwrap();
+    let mut label = OccLabel::empty(grid, Flavour::Nuscenes);
+    let [nx, ny, nz] = grid.dims;
+    let sem = label.semantics.as_mut_slice();
+    for i in 0..nx {
+        for j in 0..ny {
+            let column = (i * ny + j) * nz;
+            sem[column..column + 2].fill(11);
+            // Blocks of 6 x 6 columns, 8 voxels high, on a 20-column lattice.
+            if i % 20 < 6 && j % 20 < 6 {
+                sem[column + 2..column + 10].fill(15);
+            }
+        }
+    }
+    let options = LayerOptions::default();
+    for view in [
+        View::Orbit {
+            target: DVec3::new(200.0, 190.0, -3.0),
+            yaw_deg: 200.0,
+            pitch_deg: 20.0,
+            distance: 1500.0,
+            fov_y_deg: 3.0,
+        },
+        View::Orbit {
+            target: DVec3::new(-210.0, 180.0, -3.0),
+            yaw_deg: 300.0,
+            pitch_deg: 12.0,
+            distance: 1200.0,
+            fov_y_deg: 4.0,
+        },
+    ] {
+        let (n, differ, far) = compare_ids(&label, &options, &view, (320, 200), 4);
+        assert!(differ * 200 <= n, "{view:?}: {differ} of {n} pixels differ");
+        assert_eq!(far, 0, "{view:?}: mismatches must be neighbouring voxels");
+    }
+}
+
 fn bundled() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes/synth-0001")
 }
