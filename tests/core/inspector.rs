@@ -296,9 +296,36 @@ fn relabel_a_general_object_undo_redo_save_and_reopen() {
 
     h.get_by_label("General objects").click();
     h.run_steps(2);
+    // The list says which scene-level object each is and in how many keyframes it appears, as
+    // the library tracks the scene's objects (asked for in the background).
+    let objects = {
+        let source = h.state().source().unwrap();
+        let scene = &source.frames[0].scene;
+        occ3d_core::inspect::tracks::SceneObjects::of_scene(source, scene)
+            .unwrap()
+            .unwrap()
+    };
+    let track = objects.track_of(0, 1).unwrap();
+    let want = format!(
+        "GO 1 · {} vx · {:.1} m · {}/4 kf",
+        members.len(),
+        h.state().frame().unwrap().stats.instances()[0].distance,
+        track.members.len()
+    );
+    let start = Instant::now();
+    while h.query_by_label(&want).is_none() {
+        assert!(start.elapsed() < Duration::from_secs(60), "no row {want:?}");
+        h.step();
+        std::thread::sleep(Duration::from_millis(5));
+    }
     h.get_by_label_contains("GO 1 ·").click();
     h.run_steps(2);
     assert_eq!(h.state().editor().go_selected, Some(1));
+    h.get_by_label(&format!(
+        "GO 1 is the scene's object {}: in {} of 4 keyframes",
+        track.id,
+        track.members.len()
+    ));
     assert!(
         h.state().layers().unwrap().highlight.is_some(),
         "the instance is highlighted"

@@ -204,3 +204,59 @@ fn the_quality_columns_are_checks_measures_and_sort_worst_first() {
         assert!(close(&q["returns_in_free"], rate), "{q} {row}");
     }
 }
+
+/// The bundled generated root's general objects tracked across its keyframes, checked against
+/// centroids computed here from the raw instance ids and the annotations' ego poses.
+#[test]
+fn general_objects_are_tracked_across_the_keyframes_of_a_scene() {
+    use occ3d_core::inspect::tracks::{MATCH_DISTANCE_M, SceneObjects};
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes/synth-0001-occ3d");
+    let source = occ3d_core::inspect::Source::open(&root).unwrap();
+    let scene = source.scenes()[0].clone();
+    let objects = SceneObjects::of_scene(&source, &scene).unwrap().unwrap();
+    assert_eq!(objects.frames.len(), 4);
+    assert_eq!(
+        SceneObjects::of_scene(&source, &scene).unwrap().unwrap(),
+        objects
+    );
+    let annotations = source.annotations.as_ref().unwrap();
+    let mut instances = 0;
+    for &f in &objects.frames {
+        let frame = &source.frames[f];
+        let label = occ3d_core::io::load_label(&frame.label).unwrap();
+        let ids = label.go_instances.as_ref().unwrap().as_slice();
+        let pose = annotations.scene_infos[&scene][&frame.token]
+            .ego_pose
+            .pose();
+        let mut sums: std::collections::BTreeMap<u16, (glam::DVec3, f64)> = Default::default();
+        for (flat, &id) in ids.iter().enumerate().filter(|(_, id)| **id != 0) {
+            let centre = label.grid.voxel_center(label.grid.unflat(flat));
+            let e = sums.entry(id).or_default();
+            *e = (e.0 + centre, e.1 + 1.0);
+        }
+        for (id, (sum, n)) in sums {
+            instances += 1;
+            let track = objects
+                .track_of(f, id)
+                .expect("every instance is in a track");
+            assert!(
+                track
+                    .members
+                    .contains(&(objects.frames.iter().position(|&g| g == f).unwrap(), id))
+            );
+            let global = pose.transform_point(sum / n);
+            assert!(
+                global.distance(track.centroid) <= MATCH_DISTANCE_M,
+                "frame {f} GO {id}: {global} is {:.2} m from its track's centroid",
+                global.distance(track.centroid)
+            );
+        }
+    }
+    let members: usize = objects.tracks.tracks.iter().map(|t| t.members.len()).sum();
+    assert_eq!(members, instances, "each instance in exactly one track");
+    assert!(
+        objects.tracks.tracks.iter().any(|t| t.members.len() > 1),
+        "some static object is seen in more than one keyframe"
+    );
+    assert!(objects.tracks.tracks.len() < instances);
+}

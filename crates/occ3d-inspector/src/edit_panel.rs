@@ -11,6 +11,7 @@ use super::editing::{Brush, Tools};
 use occ3d_core::edit::diff::DiffCounts;
 use occ3d_core::edit::{EditCommand, EditSession};
 use occ3d_core::inspect::instances::InstanceInfo;
+use occ3d_core::inspect::tracks::SceneObjects;
 use occ3d_core::label::OccLabel;
 use occ3d_core::pipeline::config::UnmatchedRays;
 
@@ -36,6 +37,8 @@ pub struct EditView<'a> {
     pub clicked: Option<usize>,
     /// The result of the last action.
     pub message: Option<&'a str>,
+    /// The scene's tracked general objects and the shown frame's index among the source's.
+    pub objects: Option<(&'a SceneObjects, usize)>,
 }
 
 /// A change the panel asks for.
@@ -173,14 +176,27 @@ impl EditPanel {
         }
         egui::Grid::new("go-list").striped(true).show(ui, |ui| {
             for inst in &list {
-                let text = format!(
-                    "GO {} · {} voxels · {:.1} m",
+                // Short rows: the panel must not widen over the camera strip.
+                let mut text = format!(
+                    "GO {} · {} vx · {:.1} m",
                     inst.id, inst.voxels, inst.distance
                 );
-                if ui
-                    .selectable_label(view.selected == Some(inst.id), text)
-                    .clicked()
-                {
+                let track = view
+                    .objects
+                    .and_then(|(o, frame)| o.track_of(frame, inst.id).map(|t| (t, o.frames.len())));
+                if let Some((track, keyframes)) = track {
+                    text += &format!(" · {}/{keyframes} kf", track.members.len());
+                }
+                let row = ui.selectable_label(view.selected == Some(inst.id), text);
+                let row = match track {
+                    Some((track, keyframes)) => row.on_hover_text(format!(
+                        "the scene's object {}, in {} of its {keyframes} keyframes",
+                        track.id,
+                        track.members.len()
+                    )),
+                    None => row,
+                };
+                if row.clicked() {
                     *action = Some(EditAction::Select(inst.id));
                 }
                 let mut mark = view.reviewed.contains(&inst.id);
@@ -196,6 +212,16 @@ impl EditPanel {
             }
         });
         let Some(id) = view.selected else { return };
+        if let Some((objects, frame)) = view.objects
+            && let Some(track) = objects.track_of(frame, id)
+        {
+            ui.weak(format!(
+                "GO {id} is the scene's object {}: in {} of {} keyframes",
+                track.id,
+                track.members.len(),
+                objects.frames.len()
+            ));
+        }
         ui.horizontal(|ui| {
             ui.label(format!("GO {id} as"));
             class_picker(ui, "go-class", &mut self.relabel_class, classes);

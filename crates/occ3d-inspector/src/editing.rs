@@ -6,6 +6,7 @@
 
 use super::edit_dialogs::Answer;
 use super::edit_panel::{EditAction, EditView};
+use super::loader::Request;
 use super::{Inspector, Orbit};
 use occ3d_core::edit::brush::BrushShape;
 use occ3d_core::edit::command::split_by_box;
@@ -17,9 +18,11 @@ use occ3d_core::edit::{Document, EditCommand};
 use occ3d_core::error::{Error, Result};
 use occ3d_core::inspect::LoadedFrame;
 use occ3d_core::inspect::stats::FrameStats;
+use occ3d_core::inspect::tracks::SceneObjects;
 use occ3d_core::label::OccLabel;
 use occ3d_core::pipeline::config::RefineConfig;
 use occ3d_core::pipeline::refine::MaskedCamera;
+use std::sync::Arc;
 
 /// The paint tool's mode.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -96,6 +99,10 @@ pub struct Editor {
     pub offer_recovery: bool,
     /// Result of the last action.
     pub message: Option<String>,
+    /// The shown scene's general objects tracked across its keyframes (as saved).
+    objects: Option<Arc<SceneObjects>>,
+    /// The scene whose objects were asked for (or answered).
+    objects_asked: Option<String>,
 }
 
 impl Default for Tools {
@@ -125,13 +132,26 @@ impl Editor {
         }
     }
 
+    /// Takes the tracked objects of `scene` when they are the ones asked for last.
+    pub(super) fn objects_tracked(&mut self, scene: &str, objects: Option<Arc<SceneObjects>>) {
+        if self.objects_asked.as_deref() == Some(scene) {
+            self.objects = objects;
+        }
+    }
+
     /// What the edit panel shows of `frame`, whose clicked voxel is `clicked`.
     pub(super) fn view<'a>(
         &'a self,
         frame: &'a LoadedFrame,
         clicked: Option<usize>,
     ) -> EditView<'a> {
+        let objects = self
+            .objects
+            .as_deref()
+            .filter(|o| o.scene == frame.frame.scene)
+            .map(|o| (o, frame.index));
         EditView {
+            objects,
             label: &frame.label,
             instances: frame.stats.instances(),
             session: self.doc.as_ref().map(|d| &d.session),
@@ -266,7 +286,24 @@ impl Inspector {
         };
         doc.save(&frame.label)?;
         self.editor.message = Some(format!("saved {}", doc.path.display()));
+        // The tracks follow the saved labels: ask again.
+        self.editor.objects_asked = None;
         Ok(())
+    }
+
+    /// Asks the loader to track the shown scene's general objects, once per scene (and again
+    /// after a save), for sources that know the keyframes' ego poses.
+    pub(super) fn ask_for_objects(&mut self) {
+        let (Some(source), Some(frame)) = (&self.source, &self.frame) else {
+            return;
+        };
+        let scene = &frame.frame.scene;
+        if source.annotations.is_none() || self.editor.objects_asked.as_ref() == Some(scene) {
+            return;
+        }
+        self.editor.objects_asked = Some(scene.clone());
+        self.loader
+            .send(Request::Objects(source.clone(), scene.clone()));
     }
 
     /// The instances marked reviewed (see [`Editor::reviewed`]).

@@ -407,6 +407,11 @@ impl Inspector {
                         self.cameras.consistency_failed(&message);
                     }
                 }
+                Reply::Objects(scene, objects) => self.editor.objects_tracked(&scene, objects),
+                Reply::ObjectsFailed(scene, message) => {
+                    self.editor.objects_tracked(&scene, None);
+                    self.editor.message = Some(format!("tracking {scene}'s objects: {message}"));
+                }
                 Reply::Failed(message) => {
                     self.error = Some(message);
                     self.wanted = None;
@@ -652,6 +657,9 @@ impl eframe::App for Inspector {
             && let Some(request) = self.consistency_due.take()
         {
             self.loader.send(request);
+        }
+        if self.wanted.is_none() || !self.gpu_ready {
+            self.ask_for_objects();
         }
         self.handle_keys(&ctx);
         self.refresh_scene();

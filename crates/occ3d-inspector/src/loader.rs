@@ -1,5 +1,5 @@
 //! Loading off the UI thread: one worker opens sources and loads frames, another computes
-//! their consistency figures, and both post the results back; the UI polls them every frame, so it stays
+//! their consistency figures and tracks a scene's general objects, and both post the results back; the UI polls them every frame, so it stays
 //! responsive while a frame loads. Once the UI has put a frame on screen it asks the worker to
 //! prefetch the frames before and after it, so that stepping through a scene does not wait for
 //! the disk, and the prefetch never competes with the UI for the cores while the frame switch
@@ -10,6 +10,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender, channel};
 
+use occ3d_core::inspect::tracks::SceneObjects;
 use occ3d_core::inspect::{FrameRef, LoadedFrame, Source};
 use occ3d_core::label::OccLabel;
 use occ3d_core::quality::CameraConsistency;
@@ -27,6 +28,8 @@ pub enum Request {
     Prefetch(Arc<Source>, usize),
     /// Compute the per-camera consistency of this label of frame `index`.
     Consistency(Arc<Source>, usize, FrameRef, Arc<OccLabel>),
+    /// Track the general objects of this scene across its keyframes (saved labels).
+    Objects(Arc<Source>, String),
 }
 
 /// What the loader sends back.
@@ -39,6 +42,10 @@ pub enum Reply {
     Consistency(usize, Vec<CameraConsistency>),
     /// The consistency of frame `index` could not be computed (the frame itself is fine).
     ConsistencyFailed(usize, String),
+    /// The tracked general objects of a scene (`None`: the source has no ego poses).
+    Objects(String, Option<Arc<SceneObjects>>),
+    /// The general objects of a scene could not be tracked.
+    ObjectsFailed(String, String),
     /// Something failed; the message names the file and the problem.
     Failed(String),
 }
@@ -83,7 +90,7 @@ impl Loader {
     /// Queues `request`.
     pub fn send(&mut self, request: Request) {
         match request {
-            Request::Consistency(..) => {
+            Request::Consistency(..) | Request::Objects(..) => {
                 let _ = self.figures.send(request);
             }
             Request::Prefetch(..) => {
@@ -246,6 +253,10 @@ fn handle(request: Request, cache: &mut Prefetch) -> Vec<Reply> {
             }
             replies
         }
+        Request::Objects(source, scene) => match SceneObjects::of_scene(&source, &scene) {
+            Ok(objects) => vec![Reply::Objects(scene, objects.map(Arc::new))],
+            Err(e) => vec![Reply::ObjectsFailed(scene, e.to_string())],
+        },
         Request::Consistency(source, index, frame, label) => {
             match source.consistency(&frame, &label) {
                 Ok(c) => vec![Reply::Consistency(index, c)],

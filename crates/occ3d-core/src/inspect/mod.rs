@@ -1,6 +1,7 @@
 //! The inspector's data model, free of any UI: what can be opened ([`Source`]), what one frame
 //! holds ([`LoadedFrame`]), its statistics kept up to date through edits ([`stats::FrameStats`]),
-//! and voxel queries for the hover inspector.
+//! voxel queries for the hover inspector, and general objects tracked across a scene
+//! ([`tracks::SceneObjects`]).
 
 pub mod camera_layout;
 pub mod frame;
@@ -9,6 +10,7 @@ pub mod probe;
 pub mod review;
 pub mod source;
 pub mod stats;
+pub mod tracks;
 
 pub use frame::{CameraImage, LoadedFrame, Rgba};
 pub use source::{FrameRef, Source, SourceKind};
