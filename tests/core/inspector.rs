@@ -130,7 +130,15 @@ fn open_toggle_layers_step_and_pick_on_the_bundled_sample() {
     h.run_steps(1);
     let frame = h.state().frame().unwrap();
     let flat = frame.label.grid.flat(want);
-    let lines = occ3d_core::inspect::probe::camera_lines(frame, flat, 1);
+    let report = occ3d_core::inspect::probe::camera_report(frame, flat, 1);
+    let lines = report.lines.clone();
+    // The rays drawn over the view and the tiles are the library's: its seeing cameras, their
+    // first pixels and ray counts.
+    assert_eq!(h.state().clicked_camera_rays(), &report.seen[..]);
+    assert_eq!(
+        report.seen.len(),
+        lines.iter().filter(|l| l.contains("seen by")).count()
+    );
     assert_eq!(lines.len(), 6);
     for line in &lines {
         h.get_by_label(line);

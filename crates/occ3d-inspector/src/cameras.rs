@@ -11,6 +11,7 @@ use super::viewport_gpu::Scene;
 use occ3d_core::error::Result;
 use occ3d_core::inspect::camera_layout::strip_rows;
 use occ3d_core::inspect::frame::THUMBNAIL_WIDTH;
+use occ3d_core::inspect::probe::SeenBy;
 use occ3d_core::inspect::{LoadedFrame, Rgba};
 use occ3d_core::quality::CameraConsistency;
 use occ3d_render::Image;
@@ -45,10 +46,25 @@ pub struct CameraStrip {
     sees_highlight: Vec<bool>,
     /// Scroll to the first camera that sees the highlight in the next pass.
     scroll_to_highlight: bool,
+    /// The cameras whose pixel rays reach the clicked voxel: the first such pixel is marked.
+    ray_pixels: Vec<SeenBy>,
 }
 
 /// Tallest camera tile, points: two rows of them and the 3D view fit a 900-point window.
 const MAX_TILE_HEIGHT: f32 = 150.0;
+
+/// The colour of camera `i`'s rays, in the viewport and on its tile.
+pub fn ray_colour(i: usize) -> egui::Color32 {
+    const COLOURS: [egui::Color32; 6] = [
+        egui::Color32::from_rgb(230, 25, 75),
+        egui::Color32::from_rgb(0, 130, 200),
+        egui::Color32::from_rgb(245, 130, 48),
+        egui::Color32::from_rgb(145, 30, 180),
+        egui::Color32::from_rgb(60, 180, 75),
+        egui::Color32::from_rgb(240, 50, 230),
+    ];
+    COLOURS[i % COLOURS.len()]
+}
 
 fn texture(ctx: &egui::Context, name: &str, image: &Image) -> egui::TextureHandle {
     let color = egui::ColorImage::from_rgba_unmultiplied(
@@ -112,6 +128,11 @@ impl CameraStrip {
     pub fn set_highlight(&mut self, sees: Vec<bool>) {
         self.scroll_to_highlight = sees.iter().any(|s| *s);
         self.sees_highlight = sees;
+    }
+
+    /// Marks the pixels whose rays reach the clicked voxel.
+    pub fn set_ray_pixels(&mut self, seen: &[SeenBy]) {
+        self.ray_pixels = seen.to_vec();
     }
 
     /// Which cameras see the highlighted general object.
@@ -179,6 +200,16 @@ impl CameraStrip {
                                     stroke,
                                     egui::StrokeKind::Inside,
                                 );
+                            }
+                            if let Some(s) = self.ray_pixels.iter().find(|s| s.camera == i) {
+                                // The pixel's centre on the tile, as the viewport draws the ray.
+                                let scale = size.x / cam.camera.width.max(1) as f32;
+                                let at = response.rect.min
+                                    + egui::vec2(s.pixel.0 as f32 + 0.5, s.pixel.1 as f32 + 0.5)
+                                        * scale;
+                                let colour = ray_colour(i);
+                                ui.painter()
+                                    .circle_stroke(at, 5.0, egui::Stroke::new(2.0, colour));
                             }
                             if scroll_to == Some(i) {
                                 response.scroll_to_me(None);

@@ -549,6 +549,11 @@ impl Inspector {
         }
     }
 
+    /// The cameras whose pixel rays reach the clicked voxel, as drawn over the view and tiles.
+    pub fn clicked_camera_rays(&self) -> &[occ3d_core::inspect::probe::SeenBy] {
+        self.probe.seen_by()
+    }
+
     /// Which cameras see the highlighted general object.
     pub fn cameras_seeing_highlight(&self) -> &[bool] {
         self.cameras.sees_highlight()

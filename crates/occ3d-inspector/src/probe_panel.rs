@@ -1,19 +1,20 @@
 //! The hover/click inspector: the voxel under the pointer and the clicked voxel (index, metric
 //! centre, class, mask states, GO instance, truth and prediction classes), and for the clicked
-//! voxel why each camera observes it or not. Each block keeps room for the most lines it can
+//! voxel why each camera observes it or not (the viewport and the camera strip draw the rays of
+//! those that do). Each block keeps room for the most lines it can
 //! have, so that the panels below it stay put while the pointer moves.
 //! The panel owns what it shows ([`Probe`]); the viewport tells it what is under the pointer.
 
 use super::Inspector;
-use occ3d_core::inspect::probe::{MAX_CAMERA_LINES, VoxelFacts};
+use occ3d_core::inspect::probe::{CameraReport, MAX_CAMERA_LINES, SeenBy, VoxelFacts};
 
 /// The voxel under the pointer and the clicked one.
 #[derive(Default)]
 pub struct Probe {
     hover: Option<VoxelFacts>,
     selected: Option<VoxelFacts>,
-    /// Why each camera observes the clicked voxel or not.
-    cameras: Vec<String>,
+    /// Why each camera observes the clicked voxel or not, and the rays of those that do.
+    cameras: CameraReport,
 }
 
 impl Probe {
@@ -24,7 +25,7 @@ impl Probe {
 
     /// A click: the voxel under the pointer becomes the clicked one, with what each camera
     /// makes of it.
-    pub fn click(&mut self, cameras: Vec<String>) {
+    pub fn click(&mut self, cameras: CameraReport) {
         self.selected = self.hover.clone();
         self.cameras = cameras;
     }
@@ -44,6 +45,11 @@ impl Probe {
         self.selected.as_ref()
     }
 
+    /// The cameras whose pixel rays reach the clicked voxel.
+    pub fn seen_by(&self) -> &[SeenBy] {
+        &self.cameras.seen
+    }
+
     /// The panel.
     pub fn show(&self, ui: &mut egui::Ui) {
         ui.heading("Voxel");
@@ -51,7 +57,7 @@ impl Probe {
         ui.separator();
         facts(ui, "clicked", self.selected(), "click a voxel");
         for k in 0..MAX_CAMERA_LINES {
-            ui.label(self.cameras.get(k).map_or(" ", String::as_str));
+            ui.label(self.cameras.lines.get(k).map_or(" ", String::as_str));
         }
     }
 }

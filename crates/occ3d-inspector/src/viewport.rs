@@ -1,11 +1,12 @@
 //! The central 3D viewport: pointer and wheel control the orbit (drag rotates, right/middle or
 //! Shift-drag pans, wheel zooms), the renderer draws through an egui-wgpu callback (with fewer
-//! pixels while the view moves, when full frames are slow: `viewport_resolution`), and the voxel
-//! under the pointer is found by the same ray the GPU casts for that pixel.
+//! pixels while the view moves, when full frames are slow: `viewport_resolution`), the voxel
+//! under the pointer is found by the same ray the GPU casts for that pixel, and the clicked
+//! voxel's camera rays are drawn over the view.
 
 use super::Inspector;
 use super::viewport_gpu::ViewportCallback;
-use occ3d_core::inspect::probe::{VoxelFacts, camera_lines};
+use occ3d_core::inspect::probe::{VoxelFacts, camera_report};
 use occ3d_render::pick;
 
 /// Viewport background.
@@ -102,9 +103,10 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
                 let stride = app.source().map_or(1, |s| s.camera_pixel_stride());
                 let cameras = flat
                     .zip(app.frame.as_ref())
-                    .map(|(flat, frame)| camera_lines(frame, flat, stride))
+                    .map(|(flat, frame)| camera_report(frame, flat, stride))
                     .unwrap_or_default();
                 app.probe.click(cameras);
+                app.cameras.set_ray_pixels(app.probe.seen_by());
                 highlight_clicked_instance(app);
             }
             (_, Some(flat)) => {
@@ -115,6 +117,7 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
             _ => {}
         }
     }
+    draw_camera_rays(app, ui, rect, &view, size);
     if app.tools.brush != super::Brush::Off
         && let Some(p) = response.hover_pos()
     {
@@ -186,6 +189,47 @@ fn region_drag(app: &mut Inspector, ui: &egui::Ui, response: &egui::Response, re
         egui::Stroke::new(2.0, egui::Color32::from_rgb(220, 40, 200)),
         egui::StrokeKind::Middle,
     );
+}
+
+/// For the clicked voxel, the ray of each camera that sees it, from the camera's centre to the
+/// voxel's, with the camera's name and how many of its pixel rays reach the voxel (the library's
+/// camera visibility, `inspect::probe::camera_report`).
+fn draw_camera_rays(
+    app: &Inspector,
+    ui: &egui::Ui,
+    rect: egui::Rect,
+    view: &occ3d_render::View,
+    size: [u32; 2],
+) {
+    let (Some(frame), Some(clicked)) = (&app.frame, app.probe.selected()) else {
+        return;
+    };
+    let basis = view.rays(size[0], size[1]);
+    let to_points = |p: glam::DVec2| {
+        rect.min + egui::vec2(p.x as f32, p.y as f32) / ui.ctx().pixels_per_point()
+    };
+    let painter = ui.painter_at(rect);
+    for seen in app.probe.seen_by() {
+        let Some(camera) = frame.cameras.get(seen.camera).map(|c| &c.camera) else {
+            continue;
+        };
+        let Some((from, to)) =
+            basis.project_segment(camera.center(), clicked.center, size[0], size[1])
+        else {
+            continue;
+        };
+        let colour = super::cameras::ray_colour(seen.camera);
+        let (from, to) = (to_points(from), to_points(to));
+        painter.line_segment([from, to], egui::Stroke::new(2.0, colour));
+        painter.circle_filled(to, 3.5, colour);
+        painter.text(
+            from,
+            egui::Align2::LEFT_BOTTOM,
+            format!("{} · {} rays", camera.name, seen.rays),
+            egui::FontId::proportional(12.0),
+            colour,
+        );
+    }
 }
 
 /// Highlights the general object of the clicked voxel, if it has one.

@@ -214,6 +214,38 @@ impl RayBasis {
         }
     }
 
+    /// The part of the segment `a -> b` in front of the view, in pixel coordinates of a
+    /// `width` x `height` image (for drawing 2D lines over a frame); `None` when all of it lies
+    /// behind, or the basis has no projection.
+    pub fn project_segment(
+        &self,
+        a: DVec3,
+        b: DVec3,
+        width: u32,
+        height: u32,
+    ) -> Option<(glam::DVec2, glam::DVec2)> {
+        let m = self.world_to_clip(width, height)?;
+        let clip = |p: DVec3| m * DVec4::new(p.x, p.y, p.z, 1.0);
+        let (mut ca, mut cb) = (clip(a), clip(b));
+        // Cut at a small positive w (just in front of the eye).
+        const NEAR_W: f64 = 1e-3;
+        if ca.w < NEAR_W && cb.w < NEAR_W {
+            return None;
+        }
+        if ca.w < NEAR_W {
+            ca = cb + (ca - cb) * ((cb.w - NEAR_W) / (cb.w - ca.w));
+        } else if cb.w < NEAR_W {
+            cb = ca + (cb - ca) * ((ca.w - NEAR_W) / (ca.w - cb.w));
+        }
+        let pixel = |c: DVec4| {
+            glam::DVec2::new(
+                (c.x / c.w + 1.0) * 0.5 * width as f64,
+                (1.0 - c.y / c.w) * 0.5 * height as f64,
+            )
+        };
+        Some((pixel(ca), pixel(cb)))
+    }
+
     /// Origin and (unnormalised) direction of the ray through `(px, py)`.
     pub fn ray(&self, px: f64, py: f64) -> (DVec3, DVec3) {
         let direction = match &self.lens {
@@ -281,6 +313,25 @@ mod tests {
             );
             assert!(c.w > 0.0 && (0.0..=c.w).contains(&c.z));
         }
+    }
+
+    #[test]
+    fn a_projected_segment_runs_between_the_pixels_of_its_ends_and_is_cut_behind_the_eye() {
+        let b = View::official_orbit().rays(320, 200);
+        let (o, d1) = b.ray(40.5, 150.5);
+        let (_, d2) = b.ray(250.5, 20.5);
+        let (p, q) = b
+            .project_segment(o + d1 * 5.0, o + d2 * 9.0, 320, 200)
+            .unwrap();
+        assert!((p - glam::DVec2::new(40.5, 150.5)).length() < 1e-6, "{p}");
+        assert!((q - glam::DVec2::new(250.5, 20.5)).length() < 1e-6, "{q}");
+        // From behind the eye to a point in view: the visible part ends on that point's pixel
+        // and starts on the line through both ends, beyond the image.
+        let behind = o - d1 * 3.0;
+        let (a, e) = b.project_segment(behind, o + d2 * 9.0, 320, 200).unwrap();
+        assert!((e - glam::DVec2::new(250.5, 20.5)).length() < 1e-6);
+        assert!(a.x.abs() > 320.0 || a.y.abs() > 200.0, "{a}");
+        assert!(b.project_segment(behind, o - d2 * 2.0, 320, 200).is_none());
     }
 
     #[test]

@@ -1,17 +1,38 @@
 //! What the hover/click inspector says about one voxel, and for the clicked one, why each
-//! camera observes it or not (the library's camera visibility rays, [`explain_cameras`]).
+//! camera observes it or not and which pixel rays reach it (the library's camera visibility
+//! rays, [`explain_cameras`]).
 
 use glam::DVec3;
 
 use super::frame::LoadedFrame;
 use crate::visibility::explain::{CameraVerdict, explain_cameras};
 
-/// Lines of [`camera_lines`] kept at most (nuScenes has six cameras).
+/// Lines of [`CameraReport::lines`] kept at most (nuScenes has six cameras).
 pub const MAX_CAMERA_LINES: usize = 6;
 
-/// One line per camera of `frame` saying why voxel `flat` is observed by it or not, with pixel
-/// rays sampled every `stride` pixels (as the label's camera mask was made).
-pub fn camera_lines(frame: &LoadedFrame, flat: usize, stride: u32) -> Vec<String> {
+/// A camera whose pixel rays reach a voxel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SeenBy {
+    /// Index into the frame's cameras.
+    pub camera: usize,
+    /// The first pixel (in row-major order) whose ray reaches the voxel, as (column, row).
+    pub pixel: (u32, u32),
+    /// How many sampled pixel rays reach it.
+    pub rays: usize,
+}
+
+/// Why the cameras of a frame observe a voxel or not.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CameraReport {
+    /// One line per camera.
+    pub lines: Vec<String>,
+    /// The cameras that see it, with their rays (drawn by the inspector).
+    pub seen: Vec<SeenBy>,
+}
+
+/// Why each camera of `frame` observes voxel `flat` or not, with pixel rays sampled every
+/// `stride` pixels (as the label's camera mask was made).
+pub fn camera_report(frame: &LoadedFrame, flat: usize, stride: u32) -> CameraReport {
     let label = &frame.label;
     let tax = label.taxonomy();
     let cameras: Vec<_> = frame.cameras.iter().map(|c| c.camera.clone()).collect();
@@ -23,7 +44,22 @@ pub fn camera_lines(frame: &LoadedFrame, flat: usize, stride: u32) -> Vec<String
         stride,
         flat,
     );
-    explained
+    let seen = explained
+        .iter()
+        .enumerate()
+        .filter_map(|(camera, e)| match e.verdict {
+            CameraVerdict::Seen {
+                rays,
+                pixel: (row, column),
+            } => Some(SeenBy {
+                camera,
+                pixel: (column, row),
+                rays,
+            }),
+            _ => None,
+        })
+        .collect();
+    let lines = explained
         .iter()
         .take(MAX_CAMERA_LINES)
         .map(|e| match e.verdict {
@@ -38,7 +74,8 @@ pub fn camera_lines(frame: &LoadedFrame, flat: usize, stride: u32) -> Vec<String
                 format!("{}: in view, between sampled rays", e.camera)
             }
         })
-        .collect()
+        .collect();
+    CameraReport { lines, seen }
 }
 
 /// The facts of one voxel.

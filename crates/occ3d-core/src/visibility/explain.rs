@@ -14,7 +14,8 @@ use crate::raycast::VoxelRay;
 /// What one camera makes of a voxel.
 #[derive(Clone, Debug, PartialEq)]
 pub enum CameraVerdict {
-    /// `rays` sampled pixel rays reach it; `pixel` is the first of them (row-major order).
+    /// `rays` sampled pixel rays reach it; `pixel` is the first of them in row-major order, as
+    /// (row, column).
     Seen { rays: usize, pixel: (u32, u32) },
     /// No part of it projects into the image (or it lies behind the camera).
     OutOfView,
