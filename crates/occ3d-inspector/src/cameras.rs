@@ -46,8 +46,6 @@ pub struct CameraStrip {
     sees_highlight: Vec<bool>,
     /// Scroll to the first camera that sees the highlight in the next pass.
     scroll_to_highlight: bool,
-    /// The cameras whose pixel rays reach the clicked voxel: the first such pixel is marked.
-    ray_pixels: Vec<SeenBy>,
 }
 
 /// Tallest camera tile, points: two rows of them and the 3D view fit a 900-point window.
@@ -130,18 +128,20 @@ impl CameraStrip {
         self.sees_highlight = sees;
     }
 
-    /// Marks the pixels whose rays reach the clicked voxel.
-    pub fn set_ray_pixels(&mut self, seen: &[SeenBy]) {
-        self.ray_pixels = seen.to_vec();
-    }
-
     /// Which cameras see the highlighted general object.
     pub fn sees_highlight(&self) -> &[bool] {
         &self.sees_highlight
     }
 
-    /// The strip of `frame`, with the overlay opacity slider.
-    pub fn show(&mut self, ui: &mut egui::Ui, frame: &LoadedFrame, opacity: &mut f32) {
+    /// The strip of `frame`, with the overlay opacity slider; on the tiles of the cameras in
+    /// `rays` (those that see the clicked voxel), the first pixel whose ray reaches it is marked.
+    pub fn show(
+        &mut self,
+        ui: &mut egui::Ui,
+        frame: &LoadedFrame,
+        opacity: &mut f32,
+        rays: &[SeenBy],
+    ) {
         ui.horizontal(|ui| {
             ui.label("Cameras");
             let slider = egui::Slider::new(opacity, 0.0..=1.0).text("voxel opacity");
@@ -149,10 +149,10 @@ impl CameraStrip {
                 self.dirty = true;
             }
         });
-        self.tiles_grid(ui, frame);
+        self.tiles_grid(ui, frame, rays);
     }
 
-    fn tiles_grid(&mut self, ui: &mut egui::Ui, frame: &LoadedFrame) {
+    fn tiles_grid(&mut self, ui: &mut egui::Ui, frame: &LoadedFrame, rays: &[SeenBy]) {
         let names: Vec<&str> = frame
             .cameras
             .iter()
@@ -201,7 +201,7 @@ impl CameraStrip {
                                     egui::StrokeKind::Inside,
                                 );
                             }
-                            if let Some(s) = self.ray_pixels.iter().find(|s| s.camera == i) {
+                            if let Some(s) = rays.iter().find(|s| s.camera == i) {
                                 // The pixel's centre on the tile, as the viewport draws the ray.
                                 let scale = size.x / cam.camera.width.max(1) as f32;
                                 let at = response.rect.min

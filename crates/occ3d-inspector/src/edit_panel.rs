@@ -116,7 +116,7 @@ impl EditPanel {
     pub fn show(
         &mut self,
         ui: &mut egui::Ui,
-        view: EditView<'_>,
+        mut view: EditView<'_>,
         tools: &mut Tools,
     ) -> Option<EditAction> {
         let tax = view.label.taxonomy();
@@ -133,7 +133,7 @@ impl EditPanel {
         history(ui, &view, &mut action);
         egui::CollapsingHeader::new("Paint").show(ui, |ui| paint(ui, tools, classes));
         egui::CollapsingHeader::new("General objects").show(ui, |ui| {
-            self.general_objects(ui, &view, classes, &mut action)
+            self.general_objects(ui, &mut view, classes, &mut action)
         });
         egui::CollapsingHeader::new("Region").show(ui, |ui| region(ui, &view, tools, &mut action));
         if let Some(flat) = view.clicked {
@@ -155,11 +155,11 @@ impl EditPanel {
     fn general_objects(
         &mut self,
         ui: &mut egui::Ui,
-        view: &EditView<'_>,
+        view: &mut EditView<'_>,
         classes: &[&'static str],
         action: &mut Option<EditAction>,
     ) {
-        let mut list = view.instances.clone();
+        let mut list = std::mem::take(&mut view.instances);
         if list.is_empty() {
             ui.weak("no general-object instances in this frame");
         }

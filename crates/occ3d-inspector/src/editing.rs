@@ -66,6 +66,7 @@ pub struct RegionPreview {
 
 /// The options of the editing tools, set in the edit panel and used by the viewport's clicks
 /// and the region tool.
+#[derive(Default)]
 pub struct Tools {
     /// Paint mode.
     pub brush: Brush,
@@ -103,18 +104,6 @@ pub struct Editor {
     objects: Option<Arc<SceneObjects>>,
     /// The scene whose objects were asked for (or answered).
     objects_asked: Option<String>,
-}
-
-impl Default for Tools {
-    fn default() -> Self {
-        Tools {
-            brush: Brush::Off,
-            shape: BrushShape::default(),
-            class: 0,
-            region: ([0; 3], [0; 3]),
-            refine: RefineConfig::default(),
-        }
-    }
 }
 
 impl Editor {

@@ -707,7 +707,7 @@ impl eframe::App for Inspector {
                 .default_size(370.0)
                 .show(ui, |ui| {
                     let opacity = &mut self.settings.overlay_opacity;
-                    self.cameras.show(ui, frame, opacity);
+                    self.cameras.show(ui, frame, opacity, self.probe.seen_by());
                 });
         }
         self.receive_requested_frame();

@@ -106,7 +106,6 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
                     .map(|(flat, frame)| camera_report(frame, flat, stride))
                     .unwrap_or_default();
                 app.probe.click(cameras);
-                app.cameras.set_ray_pixels(app.probe.seen_by());
                 highlight_clicked_instance(app);
             }
             (_, Some(flat)) => {
