@@ -280,7 +280,7 @@ fn a_consistency_figure_that_fails_leaves_the_frame_shown() {
 }
 
 /// A writable copy of the bundled generated root (its scene stays where it is).
-fn writable_sample(dir: &tempfile::TempDir) -> PathBuf {
+pub fn writable_sample(dir: &tempfile::TempDir) -> PathBuf {
     let root = dir.path().join("occ3d");
     let src = bundled_sample();
     copy_dir(&src, &root);

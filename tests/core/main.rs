@@ -14,6 +14,7 @@ mod raycast_reference;
 mod real_data;
 mod render;
 mod review;
+mod scene_edits;
 mod slurm;
 mod synth_scenes;
 mod visibility;

@@ -76,6 +76,13 @@ impl Taxonomy {
         self.classes.iter().find(|c| c.name == name).map(|c| c.id)
     }
 
+    /// Whether `id` stays where it is from one keyframe to the next without a box saying so: free
+    /// space, the general-object class and the static background ([`STATIC_CLASSES`]). The other
+    /// classes are the box-annotated objects, which may move between keyframes.
+    pub fn is_unboxed_static(&self, id: u8) -> bool {
+        id == self.free_id() || id == self.general_object || STATIC_CLASSES.contains(&self.name(id))
+    }
+
     /// Number of classes that count in the mIoU mean (all but free).
     pub fn num_scored(&self) -> usize {
         self.classes.len() - 1
@@ -232,6 +239,21 @@ mod tests {
         for (i, c) in OCC3D_WAYMO.classes.iter().enumerate() {
             assert_eq!(c.id as usize, i);
         }
+    }
+
+    #[test]
+    fn unboxed_static_classes_are_free_general_objects_and_the_background() {
+        let unboxed: Vec<u8> = (0..18)
+            .filter(|&c| OCC3D_NUSCENES.is_unboxed_static(c))
+            .collect();
+        // others, driveable_surface .. vegetation, free.
+        assert_eq!(unboxed, vec![0, 11, 12, 13, 14, 15, 16, 17]);
+        let waymo: Vec<&str> = (0..16)
+            .filter(|&c| OCC3D_WAYMO.is_unboxed_static(c))
+            .map(|c| OCC3D_WAYMO.name(c))
+            .collect();
+        assert!(waymo.contains(&"general_object") && waymo.contains(&"building"));
+        assert!(!waymo.contains(&"vehicle") && !waymo.contains(&"pedestrian"));
     }
 
     #[test]

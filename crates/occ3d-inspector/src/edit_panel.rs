@@ -1,6 +1,7 @@
 //! The editing panel: history with undo/redo, the paint brush's options, the general-object list
 //! (select, relabel, merge, split by the region box, mark reviewed), the region tool (refine with
-//! preview, apply or discard) and the clicked component's relabel. The panel owns its own choices
+//! preview, apply or discard), the clicked component's relabel, and the scope of all of them
+//! (the shown keyframe or its whole scene: `scene_edit_panel`). The panel owns its own choices
 //! (list order, the classes picked, the instance to merge), reads the frame through an
 //! [`EditView`] and edits only the tool options; every change to the label comes back as an
 //! [`EditAction`] for the app to carry out.
@@ -8,6 +9,8 @@
 use std::collections::BTreeSet;
 
 use super::editing::{Brush, Tools};
+use super::scene_edit_panel::{self, SceneView};
+use super::scene_editing::SceneStep;
 use occ3d_core::edit::diff::DiffCounts;
 use occ3d_core::edit::{EditCommand, EditSession};
 use occ3d_core::inspect::instances::InstanceInfo;
@@ -39,6 +42,8 @@ pub struct EditView<'a> {
     pub message: Option<&'a str>,
     /// The scene's tracked general objects and the shown frame's index among the source's.
     pub objects: Option<(&'a SceneObjects, usize)>,
+    /// The scope, the previewed scene edit and the scene history.
+    pub scene: SceneView<'a>,
 }
 
 /// A change the panel asks for.
@@ -74,6 +79,10 @@ pub enum EditAction {
     ApplyPreview,
     /// Drop the preview.
     DiscardPreview,
+    /// Apply the previewed scene edit, or undo or redo one.
+    Scene(SceneStep),
+    /// Drop the previewed scene edit.
+    DiscardScenePlan,
 }
 
 /// Order of the general-object list.
@@ -131,6 +140,7 @@ impl EditPanel {
         let mut action = None;
         ui.heading("Edit");
         history(ui, &view, &mut action);
+        scene_edit_panel::show(ui, &view.scene, &mut tools.scope, &mut action);
         egui::CollapsingHeader::new("Paint").show(ui, |ui| paint(ui, tools, classes));
         egui::CollapsingHeader::new("General objects").show(ui, |ui| {
             self.general_objects(ui, &mut view, classes, &mut action)

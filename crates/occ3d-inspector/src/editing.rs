@@ -7,12 +7,15 @@
 use super::edit_dialogs::Answer;
 use super::edit_panel::{EditAction, EditView};
 use super::loader::Request;
+use super::scene_edit_panel::SceneView;
+use super::scene_editing::Scope;
 use super::{Inspector, Orbit};
 use occ3d_core::edit::brush::BrushShape;
 use occ3d_core::edit::command::split_by_box;
 use occ3d_core::edit::component::connected_component;
 use occ3d_core::edit::diff::DiffCounts;
 use occ3d_core::edit::region::refine_region;
+use occ3d_core::edit::scene_history::{SceneEdit, SceneHistory};
 use occ3d_core::edit::voxel_box::VoxelBox;
 use occ3d_core::edit::{Document, EditCommand};
 use occ3d_core::error::{Error, Result};
@@ -78,6 +81,8 @@ pub struct Tools {
     pub region: ([usize; 3], [usize; 3]),
     /// Refinement parameters of the region tool.
     pub refine: RefineConfig,
+    /// Whether edits are made in the shown keyframe or planned for its whole scene.
+    pub scope: Scope,
 }
 
 /// Editing state of the inspector.
@@ -104,6 +109,10 @@ pub struct Editor {
     objects: Option<Arc<SceneObjects>>,
     /// The scene whose objects were asked for (or answered).
     objects_asked: Option<String>,
+    /// A scene edit planned and shown as a preview, not applied yet.
+    pub scene_plan: Option<SceneEdit>,
+    /// The scene edits applied in this session, undone and redone whole.
+    pub scene_history: SceneHistory,
 }
 
 impl Editor {
@@ -128,16 +137,26 @@ impl Editor {
         }
     }
 
-    /// What the edit panel shows of `frame`, whose clicked voxel is `clicked`.
+    /// The tracked objects of `scene`, when they are known.
+    pub(super) fn scene_objects(&self, scene: &str) -> Option<&SceneObjects> {
+        self.objects.as_deref().filter(|o| o.scene == scene)
+    }
+
+    /// The saved labels changed: track the scene's objects again.
+    pub(super) fn retrack(&mut self) {
+        self.objects_asked = None;
+    }
+
+    /// What the edit panel shows of `frame`, whose clicked voxel is `clicked` and whose scene
+    /// has `keyframes` (or cannot take scene edits, for the reason given).
     pub(super) fn view<'a>(
         &'a self,
         frame: &'a LoadedFrame,
         clicked: Option<usize>,
+        keyframes: std::result::Result<usize, &'static str>,
     ) -> EditView<'a> {
         let objects = self
-            .objects
-            .as_deref()
-            .filter(|o| o.scene == frame.frame.scene)
+            .scene_objects(&frame.frame.scene)
             .map(|o| (o, frame.index));
         EditView {
             objects,
@@ -151,6 +170,12 @@ impl Editor {
             refinable: refinable(Some(frame)),
             clicked,
             message: self.message.as_deref(),
+            scene: SceneView {
+                keyframes,
+                plan: self.scene_plan.as_ref(),
+                history: &self.scene_history,
+                shown: &frame.frame.token,
+            },
         }
     }
 }
@@ -211,8 +236,13 @@ impl Inspector {
         Ok((frame, self.editor.doc.as_mut().expect("just made")))
     }
 
-    /// Applies `command` from `tool`; returns the voxels changed.
+    /// Applies `command` from `tool`; returns the voxels changed. With the scope set to the
+    /// scene, the edit is planned for every keyframe of the scene and previewed instead (the
+    /// count is then the preview's).
     pub fn apply_edit(&mut self, tool: &str, command: EditCommand) -> Result<usize> {
+        if self.tools.scope == Scope::Scene {
+            return self.plan_scene_edit(tool, &command);
+        }
         let (frame, doc) = self.frame_and_document()?;
         let n = doc.session.apply(&mut frame.label, tool, command)?;
         self.autosave_and_follow(Step::Forwards);
@@ -276,7 +306,7 @@ impl Inspector {
         doc.save(&frame.label)?;
         self.editor.message = Some(format!("saved {}", doc.path.display()));
         // The tracks follow the saved labels: ask again.
-        self.editor.objects_asked = None;
+        self.editor.retrack();
         Ok(())
     }
 
@@ -305,6 +335,7 @@ impl Inspector {
     pub(super) fn editor_frame_changed(&mut self) {
         self.editor.doc = None;
         self.editor.preview = None;
+        self.editor.scene_plan = None;
         self.editor.go_selected = None;
         if let Some(f) = &self.frame {
             let tax = f.label.taxonomy();
@@ -446,7 +477,15 @@ impl Inspector {
 
     /// Carries out what the edit panel asked for, and reports the outcome in the panel.
     pub(super) fn perform_edit(&mut self, action: EditAction) {
-        let result: Result<Option<usize>> = match action {
+        let changed = |n: usize| Some(format!("{n} voxels changed"));
+        let planned = |n: usize| {
+            Some(format!(
+                "scene edit previewed: {n} voxels in the keyframes listed, not applied yet"
+            ))
+        };
+        let scene = self.tools.scope == Scope::Scene;
+        let edited = move |n: usize| if scene { planned(n) } else { changed(n) };
+        let result: Result<Option<String>> = match action {
             EditAction::Undo => {
                 self.undo();
                 Ok(None)
@@ -461,7 +500,7 @@ impl Inspector {
                 }
                 return;
             }
-            EditAction::Edit { tool, command } => self.apply_edit(tool, command).map(Some),
+            EditAction::Edit { tool, command } => self.apply_edit(tool, command).map(edited),
             EditAction::Select(id) => {
                 self.select_instance(id);
                 return;
@@ -470,22 +509,32 @@ impl Inspector {
                 Some(frame) => {
                     let (min, max) = self.tools.region;
                     let command = split_by_box(&frame.label, id, &VoxelBox { min, max });
-                    self.apply_edit("go-split", command).map(Some)
+                    self.apply_edit("go-split", command).map(edited)
                 }
                 None => Ok(None),
             },
             EditAction::RelabelComponent { flat, class } => {
-                self.relabel_component(flat, class).map(Some)
+                self.relabel_component(flat, class).map(edited)
             }
-            EditAction::PreviewRegion => self.preview_region().map(|c| Some(c.total())),
-            EditAction::ApplyPreview => self.apply_preview().map(Some),
+            EditAction::PreviewRegion => self.preview_region().map(|c| changed(c.total())),
+            EditAction::ApplyPreview => self.apply_preview().map(edited),
             EditAction::DiscardPreview => {
                 self.discard_preview();
                 Ok(None)
             }
+            EditAction::Scene(step) => self.step_scene(step).map(|done| {
+                Some(match done {
+                    Some((name, n)) => format!("{} {name}: {n} voxels", step.done()),
+                    None => "nothing to do".into(),
+                })
+            }),
+            EditAction::DiscardScenePlan => {
+                self.editor.scene_plan = None;
+                Ok(None)
+            }
         };
         match result {
-            Ok(Some(n)) => self.editor.message = Some(format!("{n} voxels changed")),
+            Ok(Some(m)) => self.editor.message = Some(m),
             Ok(None) => {}
             Err(e) => self.editor.message = Some(format!("error: {e}")),
         }

@@ -23,6 +23,8 @@ mod orbit;
 mod probe_panel;
 mod queue_panel;
 mod reviewing;
+mod scene_edit_panel;
+mod scene_editing;
 mod settings;
 mod status_bar;
 mod viewport;
@@ -38,6 +40,7 @@ pub use editing::{Brush, Editor, Pending, Tools};
 pub use export::Target as ExportTarget;
 pub use layer_state::{DiffMode, LayerState};
 pub use orbit::Orbit;
+pub use scene_editing::{SceneStep, Scope};
 pub use settings::{Settings, Theme};
 
 use keys::Action;
@@ -690,9 +693,10 @@ impl eframe::App for Inspector {
                     self.probe.show(ui);
                     ui.separator();
                     let clicked = self.probe.selected().map(|s| s.ijk);
+                    let keyframes = self.scene_scope();
                     let action = self.frame.as_ref().and_then(|frame| {
                         let clicked = clicked.map(|ijk| frame.label.grid.flat(ijk));
-                        let view = self.editor.view(frame, clicked);
+                        let view = self.editor.view(frame, clicked, keyframes);
                         self.edit_panel.show(ui, view, &mut self.tools)
                     });
                     if let Some(action) = action {

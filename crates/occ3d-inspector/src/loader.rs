@@ -26,6 +26,8 @@ pub enum Request {
     /// Frame `index` of `source` is on screen: load its neighbours ahead while nothing else
     /// waits (no reply).
     Prefetch(Arc<Source>, usize),
+    /// Label files changed on disk (a scene edit): drop the prefetched frames (no reply).
+    Forget,
     /// Compute the per-camera consistency of this label of frame `index`.
     Consistency(Arc<Source>, usize, FrameRef, Arc<OccLabel>),
     /// Track the general objects of this scene across its keyframes (saved labels).
@@ -93,7 +95,7 @@ impl Loader {
             Request::Consistency(..) | Request::Objects(..) => {
                 let _ = self.figures.send(request);
             }
-            Request::Prefetch(..) => {
+            Request::Prefetch(..) | Request::Forget => {
                 let _ = self.frames.send(request);
             }
             _ => {
@@ -219,6 +221,10 @@ fn handle(request: Request, cache: &mut Prefetch) -> Vec<Reply> {
     let failed = |e: occ3d_core::error::Error| vec![Reply::Failed(e.to_string())];
     match request {
         Request::Prefetch(..) => Vec::new(),
+        Request::Forget => {
+            cache.frames.clear();
+            Vec::new()
+        }
         Request::Open(path, index) => match Source::open(&path) {
             Ok(source) => {
                 let source = Arc::new(source);

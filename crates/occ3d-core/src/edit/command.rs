@@ -27,6 +27,14 @@ pub enum EditCommand {
         /// Class id.
         class: u8,
     },
+    /// Set each of these voxels to its own class (a scene edit carried into another keyframe,
+    /// where one edit may give different voxels different classes).
+    SetClasses {
+        /// Flat voxel indices.
+        voxels: Vec<u32>,
+        /// The class of each voxel, in the same order.
+        classes: Vec<u8>,
+    },
     /// Set a mask bit of these voxels.
     SetMask {
         /// Flat voxel indices.
@@ -88,6 +96,9 @@ impl EditCommand {
             EditCommand::SetClass { voxels, class } => {
                 format!("set class {class} on {} voxels", voxels.len())
             }
+            EditCommand::SetClasses { voxels, .. } => {
+                format!("set the classes of {} voxels", voxels.len())
+            }
             EditCommand::SetMask {
                 voxels,
                 mask,
@@ -129,6 +140,12 @@ impl EditCommand {
             EditCommand::SetClass { voxels, class } => {
                 for &v in voxels {
                     d.set(label, Field::Semantics, v as usize, *class as u16);
+                }
+                sync_instances(label, &mut d, voxels.iter().map(|&v| v as usize));
+            }
+            EditCommand::SetClasses { voxels, classes } => {
+                for (&v, &class) in voxels.iter().zip(classes) {
+                    d.set(label, Field::Semantics, v as usize, class as u16);
                 }
                 sync_instances(label, &mut d, voxels.iter().map(|&v| v as usize));
             }
@@ -230,6 +247,18 @@ impl EditCommand {
             EditCommand::SetClass { voxels, class } => {
                 check_voxels(voxels)?;
                 check_class(*class)
+            }
+            EditCommand::SetClasses { voxels, classes } => {
+                check_voxels(voxels)?;
+                if voxels.len() != classes.len() {
+                    return Err(Error::Invalid(format!(
+                        "{}: {} classes for {} voxels",
+                        self.name(),
+                        classes.len(),
+                        voxels.len()
+                    )));
+                }
+                classes.iter().try_for_each(|&c| check_class(c))
             }
             EditCommand::SetMask { voxels, .. } => check_voxels(voxels),
             EditCommand::ReplaceRegion {

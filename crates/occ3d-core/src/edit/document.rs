@@ -76,6 +76,40 @@ impl Document {
         self.session.reviewed()
     }
 
+    /// Opens `path` with its whole saved history: the original with the saved journal replayed
+    /// on it, so that the session can undo and redo steps of earlier sessions (what a scene edit
+    /// does to the keyframes it changed). Fails when the replay does not give the saved label
+    /// (the file was changed behind the journal's back) or when an unsaved session is autosaved
+    /// beside it (it must be recovered or discarded first).
+    pub fn open_with_history(path: &Path) -> Result<(Document, OccLabel)> {
+        if Document::has_autosave(path) {
+            return Err(Error::bad_file(
+                path,
+                "an unsaved session is autosaved beside it: open it and recover or discard that first",
+            ));
+        }
+        let earlier = Document::earlier_journal(path)?;
+        if earlier.is_empty() {
+            return Document::open(path);
+        }
+        let mut label = load_label(original_path(path))?;
+        let mut session = EditSession::replay(&mut label, &earlier)?;
+        if load_label(path)? != label {
+            return Err(Error::bad_file(
+                path,
+                "its journal replayed on the original does not give the saved label",
+            ));
+        }
+        session.mark_saved();
+        let doc = Document {
+            path: path.to_path_buf(),
+            session,
+            earlier: Vec::new(),
+            autosaved: 0,
+        };
+        Ok((doc, label))
+    }
+
     /// Whether an autosave of an unsaved session exists beside the file.
     pub fn has_autosave(path: &Path) -> bool {
         autosave_path(path).is_file()

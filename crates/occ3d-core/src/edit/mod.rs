@@ -1,8 +1,10 @@
 //! The edit model, free of any UI: commands on a label ([`EditCommand`]) with sparse deltas,
 //! undo/redo ([`EditSession`]), the replayable journal, safe saving ([`Document`]) and the
-//! region refinement tool's library half.
+//! region refinement tool's library half, and scene edits: one keyframe's static edit carried to
+//! every keyframe of its scene ([`carry`]) and undone as one ([`scene_history`]).
 
 pub mod brush;
+pub mod carry;
 pub mod command;
 pub mod component;
 pub mod delta;
@@ -10,6 +12,7 @@ pub mod diff;
 pub mod document;
 pub mod journal;
 pub mod region;
+pub mod scene_history;
 pub mod session;
 pub mod voxel_box;
 

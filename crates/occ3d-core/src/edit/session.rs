@@ -85,6 +85,10 @@ impl EditSession {
                     session.redo(label);
                 }
             }
+            // The replayed history keeps the times the steps were first made.
+            if let Some(last) = session.journal.last_mut() {
+                last.time = e.time;
+            }
         }
         Ok(session)
     }

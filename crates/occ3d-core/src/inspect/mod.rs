@@ -8,6 +8,7 @@ pub mod frame;
 pub mod instances;
 pub mod probe;
 pub mod review;
+pub mod scene_edit;
 pub mod source;
 pub mod stats;
 pub mod tracks;

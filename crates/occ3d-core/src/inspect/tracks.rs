@@ -8,6 +8,7 @@ use std::collections::BTreeMap;
 use glam::DVec3;
 
 use super::Source;
+use super::scene_edit::scene_keyframes;
 use super::stats::FrameStats;
 use crate::error::Result;
 use crate::geometry::Pose;
@@ -34,34 +35,23 @@ impl SceneObjects {
     /// pose from the source's `annotations.json`; `None` when the source has no ego pose for
     /// some keyframe of the scene (a lone label file).
     pub fn of_scene(source: &Source, scene: &str) -> Result<Option<SceneObjects>> {
-        let Some(infos) = source
-            .annotations
-            .as_ref()
-            .and_then(|a| a.scene_infos.get(scene))
-        else {
+        let Some(keyframes) = scene_keyframes(source, scene) else {
             return Ok(None);
         };
-        let mut frames = Vec::new();
         let mut objects = Vec::new();
-        for (i, f) in source.frames.iter().enumerate() {
-            if f.scene != scene {
-                continue;
-            }
-            let Some(record) = infos.get(&f.token) else {
-                return Ok(None);
-            };
-            let label = load_label(&f.label)?;
+        for k in &keyframes {
+            let label = load_label(&k.label)?;
             let instances = FrameStats::of(&label)
                 .instances()
                 .into_iter()
                 .map(|i| (i.id, i.centroid))
                 .collect();
-            frames.push(i);
             objects.push(KeyframeObjects {
-                ego_to_global: record.ego_pose.pose(),
+                ego_to_global: k.ego_to_global,
                 instances,
             });
         }
+        let frames = keyframes.iter().map(|k| k.frame).collect();
         Ok(Some(SceneObjects {
             scene: scene.to_string(),
             frames,

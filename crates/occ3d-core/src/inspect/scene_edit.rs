@@ -1,0 +1,204 @@
+//! Scene edits as the inspector plans them: an edit made in the shown keyframe becomes one part
+//! per keyframe of its scene that it changes, each with its voxel count, for the preview and for
+//! [`SceneHistory`](crate::edit::scene_history::SceneHistory) to apply.
+//!
+//! - Voxel edits (paint, erase, component relabel, region refinement) apply as made in the shown
+//!   keyframe; their static semantic changes are carried to the others through the ego poses
+//!   ([`StaticChanges`]).
+//! - General-object edits (relabel, merge, mark reviewed) apply to the object's instance in
+//!   each keyframe of its track ([`SceneObjects`]).
+//! - Mask edits and splits belong to one keyframe and are refused.
+
+use std::path::PathBuf;
+
+use super::Source;
+use super::tracks::SceneObjects;
+use crate::edit::carry::StaticChanges;
+use crate::edit::command::EditCommand;
+use crate::edit::scene_history::{SceneEdit, ScenePart};
+use crate::error::{Error, Result};
+use crate::geometry::Pose;
+use crate::io::load_label;
+use crate::label::OccLabel;
+
+/// One keyframe of a scene, with what a scene edit needs of it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneKeyframe {
+    /// Its index in `Source::frames`.
+    pub frame: usize,
+    /// Sample token.
+    pub token: String,
+    /// The label file.
+    pub label: PathBuf,
+    /// Ego -> global, from `annotations.json`.
+    pub ego_to_global: Pose,
+}
+
+/// The keyframes of `scene` in order, with their ego poses; `None` when the source has no ego
+/// pose for one of them (a lone label file, a release without `annotations.json`).
+pub fn scene_keyframes(source: &Source, scene: &str) -> Option<Vec<SceneKeyframe>> {
+    let infos = source.annotations.as_ref()?.scene_infos.get(scene)?;
+    source
+        .frames
+        .iter()
+        .enumerate()
+        .filter(|(_, f)| f.scene == scene)
+        .map(|(i, f)| {
+            infos.get(&f.token).map(|record| SceneKeyframe {
+                frame: i,
+                token: f.token.clone(),
+                label: f.label.clone(),
+                ego_to_global: record.ego_pose.pose(),
+            })
+        })
+        .collect()
+}
+
+/// What a scene edit starts from: the shown keyframe and its label as saved (no unsaved edits),
+/// and the scene's tracked objects once known.
+pub struct EditedKeyframe<'a> {
+    /// The source.
+    pub source: &'a Source,
+    /// Index of the shown frame in `source.frames`.
+    pub frame: usize,
+    /// Its label.
+    pub label: &'a OccLabel,
+    /// The scene's general objects tracked over its saved labels.
+    pub objects: Option<&'a SceneObjects>,
+}
+
+impl EditedKeyframe<'_> {
+    /// The scene edit that makes `command` of `tool` in this keyframe and carries it to the
+    /// scene's other keyframes: the parts that change something, in keyframe order.
+    pub fn plan(&self, tool: &str, command: &EditCommand) -> Result<SceneEdit> {
+        let scene = &self.source.frames[self.frame].scene;
+        let keyframes = scene_keyframes(self.source, scene).ok_or_else(|| {
+            Error::Invalid(
+                "a scene edit needs every keyframe's ego pose: open a release or generated root with its annotations.json".into(),
+            )
+        })?;
+        let tool = format!("scene:{tool}");
+        let parts = match command {
+            EditCommand::SetClass { .. }
+            | EditCommand::SetClasses { .. }
+            | EditCommand::ReplaceRegion { .. } => self.carry(&keyframes, &tool, command)?,
+            EditCommand::RelabelInstance { .. }
+            | EditCommand::MergeInstances { .. }
+            | EditCommand::MarkReviewed { .. } => self.per_track(&keyframes, &tool, command)?,
+            EditCommand::SetMask { .. } | EditCommand::SplitInstance { .. } => {
+                return Err(Error::Invalid(format!(
+                    "{} is an edit of one keyframe: masks and splits are not carried to the scene",
+                    command.name()
+                )));
+            }
+        };
+        Ok(SceneEdit {
+            name: format!("{} in {} keyframes of {scene}", command.name(), parts.len()),
+            parts,
+        })
+    }
+
+    /// The command as made here, and its static changes carried into every other keyframe.
+    fn carry(
+        &self,
+        keyframes: &[SceneKeyframe],
+        tool: &str,
+        command: &EditCommand,
+    ) -> Result<Vec<ScenePart>> {
+        let here = keyframes
+            .iter()
+            .find(|k| k.frame == self.frame)
+            .expect("the shown frame is a keyframe of its scene");
+        let delta = command.apply(&mut self.label.clone())?;
+        let statics = StaticChanges::of(self.label, here.ego_to_global, &delta);
+        let mut parts = Vec::new();
+        for k in keyframes {
+            let (command, changes) = if k.frame == self.frame {
+                (command.clone(), delta.voxels())
+            } else if statics.is_empty() {
+                continue;
+            } else {
+                let mut label = load_label(&k.label)?;
+                let carried = statics.carried_into(&label, &k.ego_to_global);
+                let n = carried.apply(&mut label)?.voxels();
+                (carried, n)
+            };
+            if changes > 0 {
+                parts.push(part(k, tool, command, changes));
+            }
+        }
+        Ok(parts)
+    }
+
+    /// The general-object command made on the instance of the same tracked object in every
+    /// keyframe where it appears (for a merge: where both objects appear).
+    fn per_track(
+        &self,
+        keyframes: &[SceneKeyframe],
+        tool: &str,
+        command: &EditCommand,
+    ) -> Result<Vec<ScenePart>> {
+        let objects = self.objects.ok_or_else(|| {
+            Error::Invalid(
+                "the scene's general objects are still being tracked: try again in a moment".into(),
+            )
+        })?;
+        let track = |id: u16| {
+            objects.track_of(self.frame, id).ok_or_else(|| {
+                Error::Invalid(format!(
+                    "GO {id} is not among the scene's tracked objects (save first)"
+                ))
+            })
+        };
+        let in_keyframe =
+            |t: &super::tracks::Track, k: usize| t.members.iter().find(|m| m.0 == k).map(|m| m.1);
+        let mut parts = Vec::new();
+        for (k, &frame) in objects.frames.iter().enumerate() {
+            let keyframe = keyframes
+                .iter()
+                .find(|kf| kf.frame == frame)
+                .expect("tracked keyframes are the scene's");
+            let here = match command {
+                EditCommand::RelabelInstance { instance, class } => {
+                    in_keyframe(track(*instance)?, k).map(|instance| EditCommand::RelabelInstance {
+                        instance,
+                        class: *class,
+                    })
+                }
+                EditCommand::MarkReviewed { instance, reviewed } => {
+                    in_keyframe(track(*instance)?, k).map(|instance| EditCommand::MarkReviewed {
+                        instance,
+                        reviewed: *reviewed,
+                    })
+                }
+                EditCommand::MergeInstances { keep, merge } => {
+                    match (
+                        in_keyframe(track(*keep)?, k),
+                        in_keyframe(track(*merge)?, k),
+                    ) {
+                        (Some(keep), Some(merge)) => {
+                            Some(EditCommand::MergeInstances { keep, merge })
+                        }
+                        _ => None,
+                    }
+                }
+                _ => unreachable!("only general-object commands are planned per track"),
+            };
+            let Some(here) = here else { continue };
+            let mut label = load_label(&keyframe.label)?;
+            let changes = here.apply(&mut label)?.voxels();
+            parts.push(part(keyframe, tool, here, changes));
+        }
+        Ok(parts)
+    }
+}
+
+fn part(k: &SceneKeyframe, tool: &str, command: EditCommand, changes: usize) -> ScenePart {
+    ScenePart {
+        keyframe: k.token.clone(),
+        path: k.label.clone(),
+        tool: tool.to_string(),
+        command,
+        changes,
+    }
+}
