@@ -39,6 +39,14 @@ pub fn wait_for(h: &mut Harness<'_, Inspector>, what: &str, done: impl Fn(&Inspe
     h.step();
 }
 
+/// Clicks the widget labelled `label` in a side panel, scrolled into view first (the right
+/// panel scrolls once its sections are open; the scroll is animated over a few passes).
+pub fn click_in_panel(h: &mut Harness<'_, Inspector>, label: &str) {
+    h.get_by_label(label).scroll_to_me();
+    h.run_steps(20);
+    h.get_by_label(label).click();
+}
+
 pub fn loaded(index: usize) -> impl Fn(&Inspector) -> bool {
     move |s: &Inspector| !s.is_loading() && s.frame().is_some_and(|f| f.index == index)
 }
@@ -152,6 +160,20 @@ fn open_toggle_layers_step_and_pick_on_the_bundled_sample() {
             "{lines:?}"
         );
     }
+    // The LiDAR line and rays come from the keyframe's rays rebuilt by the library, on the
+    // loader's LiDAR worker; the line agrees with the LiDAR mask.
+    let observed = frame.label.mask_lidar.as_slice()[flat] == 1;
+    h.get_by_label("LiDAR: casting the keyframe's rays…");
+    wait_for(&mut h, "the LiDAR answer", |s| s.clicked_lidar().is_some());
+    let source = h.state().source().unwrap();
+    let want = occ3d_core::inspect::lidar_probe::KeyframeLidar::of_frame(source, 0)
+        .unwrap()
+        .unwrap()
+        .report(flat)
+        .unwrap();
+    assert_eq!(h.state().clicked_lidar(), Some(&want));
+    assert_eq!(want.observed(), observed, "{}", want.line());
+    h.get_by_label(&want.line());
 }
 
 #[test]
@@ -348,7 +370,7 @@ fn relabel_a_general_object_undo_redo_save_and_reopen() {
     let marked = h.query_all_by_label_contains("sees the object").count();
     assert_eq!(marked, want.iter().filter(|s| **s).count());
     h.state_mut().edit_panel_mut().relabel_class = 8;
-    h.get_by_label("Relabel").click();
+    click_in_panel(&mut h, "Relabel");
     h.run_steps(2);
     let label = &h.state().frame().unwrap().label;
     assert!(members.iter().all(|&f| label.semantics.as_slice()[f] == 8));

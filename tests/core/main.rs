@@ -6,6 +6,7 @@ mod cli;
 mod common;
 mod editing;
 mod eval;
+mod explain;
 mod inspector;
 mod label_files;
 mod numpy_interop;

@@ -18,7 +18,7 @@ use occ3d_core::io::load_label;
 use occ3d_core::label::OccLabel;
 
 use crate::common::{studio, temp_dir};
-use crate::inspector::{inspector, loaded, wait_for, writable_sample};
+use crate::inspector::{click_in_panel, inspector, loaded, wait_for, writable_sample};
 
 /// Ego -> global of each keyframe, read from `annotations.json` by hand (not through the
 /// library's pose type): `(rotation, translation)` by token.
@@ -151,7 +151,7 @@ fn a_general_object_relabelled_for_the_scene_changes_every_keyframe_that_holds_i
     h.get_by_label(&row).click();
     h.run_steps(2);
     h.state_mut().edit_panel_mut().relabel_class = 8;
-    h.get_by_label("Relabel").click();
+    click_in_panel(&mut h, "Relabel");
     h.run_steps(2);
     // The preview lists one part per keyframe that holds the object, with its voxel count; the
     // files are untouched until it is applied.
@@ -182,7 +182,7 @@ fn a_general_object_relabelled_for_the_scene_changes_every_keyframe_that_holds_i
         );
     }
     h.get_by_label_contains("(shown)");
-    h.get_by_label("Apply to the scene").click();
+    click_in_panel(&mut h, "Apply to the scene");
     h.run_steps(2);
     wait_for(&mut h, "the shown frame read again", loaded(0));
     let after: Vec<OccLabel> = frames.iter().map(|f| load_label(&f.1).unwrap()).collect();
@@ -203,14 +203,14 @@ fn a_general_object_relabelled_for_the_scene_changes_every_keyframe_that_holds_i
     assert!(!h.state().is_dirty());
 
     // One undo restores every keyframe.
-    h.get_by_label("Undo scene edit").click();
+    click_in_panel(&mut h, "Undo scene edit");
     h.run_steps(2);
     wait_for(&mut h, "the shown frame read again", loaded(0));
     for (f, b) in frames.iter().zip(&before) {
         assert!(load_label(&f.1).unwrap() == *b, "{} restored", f.0);
     }
     assert!(h.state().frame().unwrap().label == before[0]);
-    h.get_by_label("Redo scene edit").click();
+    click_in_panel(&mut h, "Redo scene edit");
     h.run_steps(2);
     wait_for(&mut h, "the shown frame read again", loaded(0));
     for (f, a) in frames.iter().zip(&after) {

@@ -15,6 +15,7 @@ mod keys;
 mod layer_panel;
 mod layer_state;
 mod legend;
+mod lidar_worker;
 mod loader;
 mod menu;
 mod navigator;
@@ -329,6 +330,25 @@ impl Inspector {
         self.error.as_deref()
     }
 
+    /// Asks the LiDAR worker what the shown keyframe's rays make of voxel `flat`, when the
+    /// source is a generated root (whose scene the rays are rebuilt from); whether it asked.
+    fn ask_lidar(&mut self, flat: usize) -> bool {
+        let (Some(source), Some(frame)) = (&self.source, &self.frame) else {
+            return false;
+        };
+        if source.generation.is_none() || source.keyframe(&frame.frame).is_none() {
+            return false;
+        }
+        let request = Request::Lidar(source.clone(), frame.index, flat);
+        self.loader.send(request);
+        true
+    }
+
+    /// The LiDAR rays the probe shows for the clicked voxel, once the worker answered.
+    pub fn clicked_lidar(&self) -> Option<&occ3d_core::inspect::lidar_probe::LidarReport> {
+        self.probe.lidar()
+    }
+
     /// The voxel under the pointer and the clicked one.
     pub fn probes(&self) -> (Option<&VoxelFacts>, Option<&VoxelFacts>) {
         (self.probe.hover(), self.probe.selected())
@@ -411,6 +431,11 @@ impl Inspector {
                     }
                 }
                 Reply::Objects(scene, objects) => self.editor.objects_tracked(&scene, objects),
+                Reply::Lidar(index, answer) => {
+                    if self.frame.as_ref().is_some_and(|f| f.index == index) {
+                        self.probe.lidar_answered(answer);
+                    }
+                }
                 Reply::ObjectsFailed(scene, message) => {
                     self.editor.objects_tracked(&scene, None);
                     self.editor.message = Some(format!("tracking {scene}'s objects: {message}"));

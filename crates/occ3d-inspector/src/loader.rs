@@ -1,6 +1,7 @@
 //! Loading off the UI thread: one worker opens sources and loads frames, another computes
-//! their consistency figures and tracks a scene's general objects, and both post the results back; the UI polls them every frame, so it stays
-//! responsive while a frame loads. Once the UI has put a frame on screen it asks the worker to
+//! their consistency figures and tracks a scene's general objects, a third rebuilds a generated
+//! keyframe's LiDAR rays to explain the clicked voxel (`lidar_worker`), and all post the results
+//! back; the UI polls them every frame, so it stays responsive while a frame loads. Once the UI has put a frame on screen it asks the worker to
 //! prefetch the frames before and after it, so that stepping through a scene does not wait for
 //! the disk, and the prefetch never competes with the UI for the cores while the frame switch
 //! itself builds and uploads the display (on 2 cores that doubled a 0.1 m Waymo frame switch).
@@ -10,6 +11,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender, channel};
 
+use super::lidar_worker::lidar_worker;
+use occ3d_core::inspect::lidar_probe::LidarReport;
 use occ3d_core::inspect::tracks::SceneObjects;
 use occ3d_core::inspect::{FrameRef, LoadedFrame, Source};
 use occ3d_core::label::OccLabel;
@@ -32,6 +35,8 @@ pub enum Request {
     Consistency(Arc<Source>, usize, FrameRef, Arc<OccLabel>),
     /// Track the general objects of this scene across its keyframes (saved labels).
     Objects(Arc<Source>, String),
+    /// Explain voxel `flat` of frame `index` by the keyframe's LiDAR rays.
+    Lidar(Arc<Source>, usize, usize),
 }
 
 /// What the loader sends back.
@@ -48,6 +53,9 @@ pub enum Reply {
     Objects(String, Option<Arc<SceneObjects>>),
     /// The general objects of a scene could not be tracked.
     ObjectsFailed(String, String),
+    /// What the LiDAR rays of frame `index` make of a voxel (`None`: the frame is not a generated
+    /// keyframe beside its scene), or why they could not be rebuilt.
+    Lidar(usize, std::result::Result<Option<LidarReport>, String>),
     /// Something failed; the message names the file and the problem.
     Failed(String),
 }
@@ -56,6 +64,7 @@ pub enum Reply {
 pub struct Loader {
     frames: Sender<Request>,
     figures: Sender<Request>,
+    lidar: Sender<Request>,
     replies: Receiver<Reply>,
     /// Frame requests sent and not yet answered.
     pub pending: usize,
@@ -69,8 +78,11 @@ impl Loader {
         let (outbox, replies) = channel::<Reply>();
         let (frames, frame_inbox) = channel::<Request>();
         let (figures, figure_inbox) = channel::<Request>();
+        let (lidar, lidar_inbox) = channel::<Request>();
         let (out, w) = (outbox.clone(), wake.clone());
         spawn("occ3d-loader", move || frame_worker(frame_inbox, out, w));
+        let (out, w) = (outbox.clone(), wake.clone());
+        spawn("occ3d-lidar", move || lidar_worker(lidar_inbox, out, w));
         spawn("occ3d-figures", move || {
             for request in figure_inbox {
                 for reply in handle(request, &mut Prefetch::default()) {
@@ -84,6 +96,7 @@ impl Loader {
         Loader {
             frames,
             figures,
+            lidar,
             replies,
             pending: 0,
         }
@@ -97,6 +110,9 @@ impl Loader {
             }
             Request::Prefetch(..) | Request::Forget => {
                 let _ = self.frames.send(request);
+            }
+            Request::Lidar(..) => {
+                let _ = self.lidar.send(request);
             }
             _ => {
                 if self.frames.send(request).is_ok() {
@@ -220,7 +236,7 @@ impl Prefetch {
 fn handle(request: Request, cache: &mut Prefetch) -> Vec<Reply> {
     let failed = |e: occ3d_core::error::Error| vec![Reply::Failed(e.to_string())];
     match request {
-        Request::Prefetch(..) => Vec::new(),
+        Request::Prefetch(..) | Request::Lidar(..) => Vec::new(),
         Request::Forget => {
             cache.frames.clear();
             Vec::new()

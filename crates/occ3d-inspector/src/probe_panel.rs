@@ -1,12 +1,28 @@
 //! The hover/click inspector: the voxel under the pointer and the clicked voxel (index, metric
 //! centre, class, mask states, GO instance, truth and prediction classes), and for the clicked
 //! voxel why each camera observes it or not (the viewport and the camera strip draw the rays of
-//! those that do). Each block keeps room for the most lines it can
+//! those that do) and, on generated roots, what the LiDAR rays make of it (counted on the loader's
+//! LiDAR worker; the viewport draws some of them). Each block keeps room for the most lines it can
 //! have, so that the panels below it stay put while the pointer moves.
 //! The panel owns what it shows ([`Probe`]); the viewport tells it what is under the pointer.
 
 use super::Inspector;
+use occ3d_core::inspect::lidar_probe::LidarReport;
 use occ3d_core::inspect::probe::{CameraReport, MAX_CAMERA_LINES, SeenBy, VoxelFacts};
+
+/// What the LiDAR makes of the clicked voxel.
+#[derive(Default)]
+enum Lidar {
+    /// Nothing to say (no click, or not a generated keyframe).
+    #[default]
+    Nothing,
+    /// Asked the worker about this voxel (flat index).
+    Waiting(usize),
+    /// The answer.
+    Report(LidarReport),
+    /// The rays could not be rebuilt.
+    Failed(String),
+}
 
 /// The voxel under the pointer and the clicked one.
 #[derive(Default)]
@@ -15,6 +31,8 @@ pub struct Probe {
     selected: Option<VoxelFacts>,
     /// Why each camera observes the clicked voxel or not, and the rays of those that do.
     cameras: CameraReport,
+    /// What the LiDAR makes of it.
+    lidar: Lidar,
 }
 
 impl Probe {
@@ -24,10 +42,32 @@ impl Probe {
     }
 
     /// A click: the voxel under the pointer becomes the clicked one, with what each camera
-    /// makes of it.
-    pub fn click(&mut self, cameras: CameraReport) {
+    /// makes of it; `lidar_asked` is the voxel the LiDAR worker was asked about, if it was.
+    pub fn click(&mut self, cameras: CameraReport, lidar_asked: Option<usize>) {
         self.selected = self.hover.clone();
         self.cameras = cameras;
+        self.lidar = lidar_asked.map_or(Lidar::Nothing, Lidar::Waiting);
+    }
+
+    /// The LiDAR worker's answer: kept when it is about the voxel asked for last.
+    pub fn lidar_answered(&mut self, answer: Result<Option<LidarReport>, String>) {
+        let Lidar::Waiting(flat) = self.lidar else {
+            return;
+        };
+        self.lidar = match answer {
+            Ok(Some(report)) if report.flat == flat => Lidar::Report(report),
+            Ok(Some(_)) => return,
+            Ok(None) => Lidar::Nothing,
+            Err(e) => Lidar::Failed(e),
+        };
+    }
+
+    /// What the LiDAR rays make of the clicked voxel, once known.
+    pub fn lidar(&self) -> Option<&LidarReport> {
+        match &self.lidar {
+            Lidar::Report(r) => Some(r),
+            _ => None,
+        }
     }
 
     /// A new frame: nothing is under the pointer or clicked.
@@ -59,6 +99,12 @@ impl Probe {
         for k in 0..MAX_CAMERA_LINES {
             ui.label(self.cameras.lines.get(k).map_or(" ", String::as_str));
         }
+        ui.label(match &self.lidar {
+            Lidar::Nothing => " ".to_string(),
+            Lidar::Waiting(_) => "LiDAR: casting the keyframe's rays…".to_string(),
+            Lidar::Report(r) => r.line(),
+            Lidar::Failed(e) => format!("LiDAR: {e}"),
+        });
     }
 }
 

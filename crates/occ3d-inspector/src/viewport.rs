@@ -105,7 +105,8 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
                     .zip(app.frame.as_ref())
                     .map(|(flat, frame)| camera_report(frame, flat, stride))
                     .unwrap_or_default();
-                app.probe.click(cameras);
+                let lidar = flat.filter(|&f| app.ask_lidar(f));
+                app.probe.click(cameras, lidar);
                 highlight_clicked_instance(app);
             }
             (_, Some(flat)) => {
@@ -117,6 +118,7 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
         }
     }
     draw_camera_rays(app, ui, rect, &view, size);
+    draw_lidar_rays(app, ui, rect, &view, size);
     if app.tools.brush != super::Brush::Off
         && let Some(p) = response.hover_pos()
     {
@@ -228,6 +230,46 @@ fn draw_camera_rays(
             egui::FontId::proportional(12.0),
             colour,
         );
+    }
+}
+
+/// For the clicked voxel, some of the LiDAR rays that end in it or cross it, from their sensor
+/// origin to their return, with the counts (the library's `inspect::lidar_probe`).
+fn draw_lidar_rays(
+    app: &Inspector,
+    ui: &egui::Ui,
+    rect: egui::Rect,
+    view: &occ3d_render::View,
+    size: [u32; 2],
+) {
+    let Some(report) = app.probe.lidar() else {
+        return;
+    };
+    let basis = view.rays(size[0], size[1]);
+    let to_points = |p: glam::DVec2| {
+        rect.min + egui::vec2(p.x as f32, p.y as f32) / ui.ctx().pixels_per_point()
+    };
+    let painter = ui.painter_at(rect);
+    let colour = egui::Color32::from_rgb(255, 120, 0);
+    for (n, &(origin, point)) in report.rays.iter().enumerate() {
+        let Some((from, to)) = basis.project_segment(origin, point, size[0], size[1]) else {
+            continue;
+        };
+        let (from, to) = (to_points(from), to_points(to));
+        painter.line_segment([from, to], egui::Stroke::new(1.5, colour));
+        painter.circle_filled(to, 2.5, colour);
+        if n == 0 {
+            painter.text(
+                from,
+                egui::Align2::LEFT_TOP,
+                format!(
+                    "LiDAR · {} returns · {} crossing",
+                    report.hits, report.passes
+                ),
+                egui::FontId::proportional(12.0),
+                colour,
+            );
+        }
     }
 }
 

@@ -6,6 +6,7 @@
 pub mod camera_layout;
 pub mod frame;
 pub mod instances;
+pub mod lidar_probe;
 pub mod probe;
 pub mod review;
 pub mod scene_edit;

@@ -124,13 +124,26 @@ pub fn prepare<'a>(
     })
 }
 
-/// Runs the per-keyframe stages for keyframe `kf`.
-pub fn generate_keyframe(
+/// What keyframe `kf`'s voxels and LiDAR mask are made from: its aggregated, labelled cloud and
+/// the labelled mesh and ground samples (stages 2 to 4).
+pub struct KeyframeCloud {
+    /// The aggregated cloud.
+    pub cloud: Cloud,
+    /// Mesh and ground samples.
+    pub samples: Vec<Vec3>,
+    /// Their classes.
+    pub sample_labels: Vec<u8>,
+    /// What the stages did so far.
+    pub stats: KeyframeStats,
+}
+
+/// Runs stages 2 to 4 for keyframe `kf`: aggregation, KNN labels, mesh and ground samples.
+pub fn keyframe_cloud(
     prep: &PreparedSequence<'_>,
     kf: usize,
     config: &PipelineConfig,
     timings: &Timings,
-) -> Result<KeyframeResult> {
+) -> Result<KeyframeCloud> {
     let grid = config.grid.spec()?;
     let seq = prep.seq;
     let taxonomy = seq.flavour.taxonomy();
@@ -175,6 +188,30 @@ pub fn generate_keyframe(
         samples.extend(s);
         sample_labels.extend(l);
     }
+    Ok(KeyframeCloud {
+        cloud,
+        samples,
+        sample_labels,
+        stats,
+    })
+}
+
+/// Runs the per-keyframe stages for keyframe `kf`.
+pub fn generate_keyframe(
+    prep: &PreparedSequence<'_>,
+    kf: usize,
+    config: &PipelineConfig,
+    timings: &Timings,
+) -> Result<KeyframeResult> {
+    let grid = config.grid.spec()?;
+    let seq = prep.seq;
+    let taxonomy = seq.flavour.taxonomy();
+    let KeyframeCloud {
+        cloud,
+        samples,
+        sample_labels,
+        mut stats,
+    } = keyframe_cloud(prep, kf, config, timings)?;
     let vis = timings.time("5 voxelize", || {
         voxelize::voxelize(&grid, taxonomy, &cloud, (&samples, &sample_labels))
     })?;

@@ -18,6 +18,23 @@ use crate::visibility::{
     LidarRays, LidarVisibility, LidarVisibilityOptions, VoxelState, lidar_visibility,
 };
 
+/// The options both LiDAR passes are cast with: as the paper, points outside the grid cast no
+/// ray.
+pub const OPTIONS: LidarVisibilityOptions = LidarVisibilityOptions {
+    rays_of_points_outside_grid: false,
+};
+
+/// Where each point's ray starts: its sensor for static points and the keyframe sweep's own
+/// dynamic points, the point itself (a zero-length ray) for points moved with their box.
+pub fn ray_origins(cloud: &Cloud) -> Vec<Vec3> {
+    (0..cloud.len())
+        .map(|i| match cloud.sources[i] {
+            Source::Static | Source::StaticCurrent | Source::DynamicCurrent => cloud.origins[i],
+            Source::DynamicMoved => cloud.points[i],
+        })
+        .collect()
+}
+
 /// Voxelises `cloud` plus the labelled `samples` onto `grid`.
 pub fn voxelize(
     grid: &GridSpec,
@@ -25,19 +42,13 @@ pub fn voxelize(
     cloud: &Cloud,
     samples: (&[Vec3], &[u8]),
 ) -> Result<LidarVisibility> {
-    let mut origins = Vec::with_capacity(cloud.len());
-    for i in 0..cloud.len() {
-        origins.push(match cloud.sources[i] {
-            Source::Static | Source::StaticCurrent | Source::DynamicCurrent => cloud.origins[i],
-            Source::DynamicMoved => cloud.points[i],
-        });
-    }
+    let origins = ray_origins(cloud);
     let rays = |points, origins, labels| LidarRays {
         points,
         origins,
         labels,
     };
-    let options = LidarVisibilityOptions::default();
+    let options = OPTIONS;
     let mut measured = lidar_visibility(
         grid,
         taxonomy,

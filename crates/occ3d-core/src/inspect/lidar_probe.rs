@@ -1,0 +1,122 @@
+//! The LiDAR side of a voxel's explanation, for the keyframes of a generated root. The rays its
+//! `mask_lidar` was cast from are rebuilt by the pipeline itself: the keyframe's aggregated cloud
+//! with each point's ray origin, and the mesh and ground samples (zero-length rays), from the
+//! source scene with the recorded configuration (generation is deterministic, so these are the
+//! very rays). For a voxel: how many returns end in it, how many rays cross it, how many samples
+//! fill it, and a few of the rays, to draw.
+
+use glam::{DVec3, Vec3};
+
+use super::Source;
+use crate::error::{Error, Result};
+use crate::grid::GridSpec;
+use crate::pipeline::timings::Timings;
+use crate::pipeline::voxelize::{OPTIONS, ray_origins};
+use crate::pipeline::{keyframe_cloud, prepare};
+use crate::visibility::LidarRays;
+use crate::visibility::explain::explain_lidar;
+
+/// The LiDAR rays of one generated keyframe.
+pub struct KeyframeLidar {
+    grid: GridSpec,
+    points: Vec<Vec3>,
+    origins: Vec<Vec3>,
+    labels: Vec<u8>,
+    samples: Vec<Vec3>,
+}
+
+/// What the LiDAR makes of one voxel.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LidarReport {
+    /// The flat index of the voxel.
+    pub flat: usize,
+    /// Returns that end in it.
+    pub hits: usize,
+    /// Rays that cross it and end beyond.
+    pub passes: usize,
+    /// Mesh or ground samples in it (they occupy a voxel no return fell in).
+    pub samples: usize,
+    /// Some of the rays that end in or cross it, `(origin, point)` in the label's frame.
+    pub rays: Vec<(DVec3, DVec3)>,
+}
+
+impl LidarReport {
+    /// Whether the LiDAR observed the voxel, as `mask_lidar` has it.
+    pub fn observed(&self) -> bool {
+        self.hits + self.passes + self.samples > 0
+    }
+
+    /// The probe's line.
+    pub fn line(&self) -> String {
+        match (self.hits, self.passes, self.samples) {
+            (0, 0, 0) => "LiDAR: no return ends in it, no ray crosses it".into(),
+            (0, 0, s) => format!("LiDAR: no return, filled by {s} mesh or ground samples"),
+            (h, p, _) => format!("LiDAR: {h} returns end in it, {p} rays cross it"),
+        }
+    }
+}
+
+impl KeyframeLidar {
+    /// The rays of frame `frame` of `source`, rebuilt from its source scene; `None` when the
+    /// source is not a generated root beside its scene.
+    pub fn of_frame(source: &Source, frame: usize) -> Result<Option<KeyframeLidar>> {
+        let (Some(generation), Some(f)) = (&source.generation, source.frames.get(frame)) else {
+            return Ok(None);
+        };
+        let Some((seq, kf)) = source.keyframe(f) else {
+            return Ok(None);
+        };
+        let config = &generation.config;
+        let timings = Timings::default();
+        let prep = prepare(seq, config, &timings)?;
+        let made = keyframe_cloud(&prep, kf, config, &timings)?;
+        Ok(Some(KeyframeLidar {
+            grid: config.grid.spec()?,
+            origins: ray_origins(&made.cloud),
+            points: made.cloud.points,
+            labels: made.cloud.labels,
+            samples: made.samples,
+        }))
+    }
+
+    /// The grid the rays were cast into.
+    pub fn grid(&self) -> &GridSpec {
+        &self.grid
+    }
+
+    /// What the rays make of voxel `flat`, cast as the LiDAR pass casts them.
+    pub fn report(&self, flat: usize) -> Result<LidarReport> {
+        if flat >= self.grid.len() {
+            return Err(Error::Invalid(format!(
+                "voxel {flat} is outside the grid of {} voxels",
+                self.grid.len()
+            )));
+        }
+        let rays = LidarRays {
+            points: &self.points,
+            origins: &self.origins,
+            labels: &self.labels,
+        };
+        let e = explain_lidar(&self.grid, rays, OPTIONS.rays_of_points_outside_grid, flat);
+        let samples = self
+            .samples
+            .iter()
+            .filter(|p| {
+                self.grid
+                    .voxel_of(p.as_dvec3())
+                    .is_some_and(|ijk| self.grid.flat(ijk) == flat)
+            })
+            .count();
+        Ok(LidarReport {
+            flat,
+            hits: e.hits,
+            passes: e.passes,
+            samples,
+            rays: e
+                .examples
+                .iter()
+                .map(|&i| (self.origins[i].as_dvec3(), self.points[i].as_dvec3()))
+                .collect(),
+        })
+    }
+}

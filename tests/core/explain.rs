@@ -1,0 +1,69 @@
+//! Why a voxel is observed, against the masks it explains: on the bundled generated keyframes,
+//! the LiDAR rays rebuilt from the source scene explain a voxel as observed exactly when its
+//! `mask_lidar` bit is set.
+
+use std::path::Path;
+
+use occ3d_core::inspect::Source;
+use occ3d_core::inspect::lidar_probe::KeyframeLidar;
+use occ3d_core::io::load_label;
+use occ3d_core::rng::Rng;
+
+#[test]
+fn the_lidar_explanation_agrees_with_mask_lidar_on_the_bundled_keyframes() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes/synth-0001-occ3d");
+    let source = Source::open(&root).unwrap();
+    let mut r = Rng::new(23);
+    let mut sampled = 0;
+    for (index, frame) in source.frames.iter().enumerate() {
+        let label = load_label(&frame.label).unwrap();
+        let rays = KeyframeLidar::of_frame(&source, index).unwrap().unwrap();
+        assert_eq!(*rays.grid(), label.grid);
+        let mask = label.mask_lidar.as_slice();
+        let g = label.grid;
+        // Observed and unobserved voxels at random, and unobserved ones beside observed ones
+        // (where an off-by-one voxel in the traversal would show).
+        let (mut observed, mut unobserved, mut border) = (Vec::new(), Vec::new(), Vec::new());
+        while observed.len() < 25 || unobserved.len() < 25 || border.len() < 25 {
+            let v = r.below(g.len() as u64) as usize;
+            let [i, j, k] = g.unflat(v);
+            let beside_observed = [[1i64, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1]]
+                .iter()
+                .any(|d| {
+                    let n = [i as i64 + d[0], j as i64 + d[1], k as i64 + d[2]];
+                    g.contains(n) && mask[g.flat(n.map(|c| c as usize))] == 1
+                });
+            let bucket = match (mask[v], beside_observed) {
+                (1, _) => &mut observed,
+                (_, true) => &mut border,
+                _ => &mut unobserved,
+            };
+            if bucket.len() < 25 {
+                bucket.push(v);
+            }
+        }
+        let mut counts = [0usize; 3];
+        for v in observed.iter().chain(&unobserved).chain(&border) {
+            let report = rays.report(*v).unwrap();
+            assert_eq!(
+                report.observed(),
+                mask[*v] == 1,
+                "keyframe {index} voxel {:?}: {}",
+                g.unflat(*v),
+                report.line()
+            );
+            counts[0] += usize::from(report.hits > 0);
+            counts[1] += usize::from(report.hits == 0 && report.passes > 0);
+            counts[2] += usize::from(report.hits + report.passes == 0 && report.samples > 0);
+            sampled += 1;
+            assert!(report.rays.len() <= report.hits + report.passes);
+        }
+        // Both ways rays observe a voxel occur (voxels filled only by mesh or ground samples are
+        // rarer and may not be drawn).
+        assert!(
+            counts[0] > 0 && counts[1] > 0,
+            "keyframe {index}: {counts:?}"
+        );
+    }
+    assert_eq!(sampled, 4 * 75);
+}
