@@ -306,3 +306,69 @@ fn a_painted_patch_is_carried_through_the_ego_poses_as_a_brute_force_mapping_say
         assert!(load_label(&f.label).unwrap() == *l);
     }
 }
+
+#[test]
+fn marking_an_object_reviewed_for_the_scene_marks_its_instance_in_every_keyframe() {
+    use occ3d_core::edit::Document;
+    use occ3d_core::inspect::tracks::SceneObjects;
+    let dir = temp_dir("scene-edit-review");
+    let root = writable_sample(&dir);
+    let source = Source::open(&root).unwrap();
+    let objects = SceneObjects::of_scene(&source, &source.frames[0].scene)
+        .unwrap()
+        .unwrap();
+    let label = load_label(&source.frames[0].label).unwrap();
+    let track = objects
+        .tracks
+        .tracks
+        .iter()
+        .find(|t| t.members.len() > 1 && t.members[0].0 == 0)
+        .expect("an object of the first keyframe seen again");
+    let shown = EditedKeyframe {
+        source: &source,
+        frame: 0,
+        label: &label,
+        objects: Some(&objects),
+    };
+    let command = EditCommand::MarkReviewed {
+        instance: track.members[0].1,
+        reviewed: true,
+    };
+    let edit = shown.plan("go-review", &command).unwrap();
+    assert_eq!(edit.parts.len(), track.members.len());
+    SceneHistory::default().apply(edit).unwrap();
+    for &(k, id) in &track.members {
+        let path = &source.frames[objects.frames[k]].label;
+        let reviewed = Document::saved_reviewed(path).unwrap();
+        assert_eq!(
+            reviewed.into_iter().collect::<Vec<_>>(),
+            vec![id],
+            "keyframe {k}"
+        );
+    }
+    // Masks and splits stay per keyframe; a lone label file has no scene to carry edits to.
+    let mask = EditCommand::SetMask {
+        voxels: vec![0],
+        mask: occ3d_core::edit::Mask::Camera,
+        value: true,
+    };
+    let e = shown.plan("mask", &mask).unwrap_err().to_string();
+    assert!(e.contains("an edit of one keyframe"), "{e}");
+    let lone = Source::open(&source.frames[0].label).unwrap();
+    let e = EditedKeyframe {
+        source: &lone,
+        frame: 0,
+        label: &label,
+        objects: None,
+    }
+    .plan(
+        "paint",
+        &EditCommand::SetClass {
+            voxels: vec![0],
+            class: 15,
+        },
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("ego pose"), "{e}");
+}

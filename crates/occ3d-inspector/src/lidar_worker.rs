@@ -26,6 +26,7 @@ pub(super) fn lidar_worker(
         let same = kept
             .as_ref()
             .is_some_and(|(s, i, _)| Arc::ptr_eq(s, &source) && *i == index);
+        let started = std::time::Instant::now();
         if !same {
             match KeyframeLidar::of_frame(&source, index) {
                 Ok(rays) => kept = Some((source, index, rays)),
@@ -42,6 +43,14 @@ pub(super) fn lidar_worker(
             Ok(report) => Reply::Lidar(index, Ok(report)),
             Err(e) => Reply::Lidar(index, Err(e.to_string())),
         };
+        if std::env::var_os("OCC3D_STUDIO_TIMINGS").is_some() {
+            let how = if same { "kept" } else { "rebuilt" };
+            let ms = started.elapsed().as_secs_f64() * 1e3;
+            eprintln!(
+                "lidar: frame {} voxel {flat}: rays {how}, answered in {ms:.0} ms",
+                index + 1
+            );
+        }
         if outbox.send(reply).is_err() {
             return;
         }

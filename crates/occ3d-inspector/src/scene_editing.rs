@@ -69,6 +69,7 @@ impl Inspector {
             return Err(Error::Invalid("no frame to edit".into()));
         };
         let objects = self.editor.scene_objects(&frame.frame.scene);
+        let started = std::time::Instant::now();
         let edit = EditedKeyframe {
             source,
             frame: frame.index,
@@ -77,6 +78,7 @@ impl Inspector {
         }
         .plan(tool, command)?;
         let n = edit.changes();
+        self.log_scene("planned", edit.parts.len(), started);
         self.editor.scene_plan = Some(edit);
         Ok(n)
     }
@@ -94,6 +96,7 @@ impl Inspector {
                 "save or undo this keyframe's edits first: a scene edit saves every keyframe it changes".into(),
             ));
         }
+        let started = std::time::Instant::now();
         let history = &mut self.editor.scene_history;
         let done = match step {
             SceneStep::Apply => match self.editor.scene_plan.take() {
@@ -106,8 +109,17 @@ impl Inspector {
         let Some(edit) = done else { return Ok(None) };
         let outcome = (edit.name.clone(), edit.changes());
         let paths: Vec<PathBuf> = edit.parts.iter().map(|p| p.path.clone()).collect();
+        self.log_scene(step.done(), paths.len(), started);
         self.scene_files_changed(&paths);
         Ok(Some(outcome))
+    }
+
+    /// With `OCC3D_STUDIO_TIMINGS`, how long planning or a step of the scene history took.
+    fn log_scene(&self, what: &str, parts: usize, started: std::time::Instant) {
+        if self.log_timings {
+            let ms = started.elapsed().as_secs_f64() * 1e3;
+            eprintln!("scene edit {what}: {parts} parts, {ms:.0} ms");
+        }
     }
 
     /// Label files changed on disk: prefetched frames are dropped, the scene's objects tracked

@@ -262,10 +262,7 @@ fn draw_lidar_rays(
             painter.text(
                 from,
                 egui::Align2::LEFT_TOP,
-                format!(
-                    "LiDAR · {} returns · {} crossing",
-                    report.hits, report.passes
-                ),
+                format!("LiDAR · {} in · {} crossing", report.hits, report.passes),
                 egui::FontId::proportional(12.0),
                 colour,
             );

@@ -48,10 +48,21 @@ impl LidarReport {
 
     /// The probe's line.
     pub fn line(&self) -> String {
+        let plural = |n: usize, one: &str, many: &str| match n {
+            1 => format!("1 {one}"),
+            n => format!("{n} {many}"),
+        };
         match (self.hits, self.passes, self.samples) {
             (0, 0, 0) => "LiDAR: no return ends in it, no ray crosses it".into(),
-            (0, 0, s) => format!("LiDAR: no return, filled by {s} mesh or ground samples"),
-            (h, p, _) => format!("LiDAR: {h} returns end in it, {p} rays cross it"),
+            (0, 0, s) => format!(
+                "LiDAR: no return, filled by {} mesh or ground",
+                plural(s, "sample", "samples")
+            ),
+            (h, p, _) => format!(
+                "LiDAR: {} in it, {} it",
+                plural(h, "return ends", "returns end"),
+                plural(p, "ray crosses", "rays cross")
+            ),
         }
     }
 }

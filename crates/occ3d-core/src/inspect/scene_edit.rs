@@ -93,9 +93,25 @@ impl EditedKeyframe<'_> {
             }
         };
         Ok(SceneEdit {
-            name: format!("{} in {} keyframes of {scene}", command.name(), parts.len()),
+            name: format!(
+                "{}{} in {} keyframes of {scene}",
+                command.name(),
+                self.class_named(command),
+                parts.len()
+            ),
             parts,
         })
+    }
+
+    /// ` (name)` of the class a command sets, for the history list; empty for commands that set
+    /// none or several.
+    fn class_named(&self, command: &EditCommand) -> String {
+        match command {
+            EditCommand::SetClass { class, .. } | EditCommand::RelabelInstance { class, .. } => {
+                format!(" ({})", self.label.taxonomy().name(*class))
+            }
+            _ => String::new(),
+        }
     }
 
     /// The command as made here, and its static changes carried into every other keyframe.
@@ -187,7 +203,10 @@ impl EditedKeyframe<'_> {
             let Some(here) = here else { continue };
             let mut label = load_label(&keyframe.label)?;
             let changes = here.apply(&mut label)?.voxels();
-            parts.push(part(keyframe, tool, here, changes));
+            // A review mark changes no voxel but is the edit itself.
+            if changes > 0 || matches!(here, EditCommand::MarkReviewed { .. }) {
+                parts.push(part(keyframe, tool, here, changes));
+            }
         }
         Ok(parts)
     }
