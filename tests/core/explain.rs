@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use occ3d_core::inspect::Source;
-use occ3d_core::inspect::lidar_probe::KeyframeLidar;
+use occ3d_core::inspect::lidar_probe::{KeyframeLidar, SceneStages};
 use occ3d_core::io::load_label;
 use occ3d_core::rng::Rng;
 
@@ -15,9 +15,13 @@ fn the_lidar_explanation_agrees_with_mask_lidar_on_the_bundled_keyframes() {
     let source = Source::open(&root).unwrap();
     let mut r = Rng::new(23);
     let mut sampled = 0;
+    // The scene's per-sequence stages are made once and reused for its other keyframes.
+    let mut stages = SceneStages::default();
     for (index, frame) in source.frames.iter().enumerate() {
         let label = load_label(&frame.label).unwrap();
-        let rays = KeyframeLidar::of_frame(&source, index).unwrap().unwrap();
+        let rays = KeyframeLidar::of_frame_with(&source, index, &mut stages)
+            .unwrap()
+            .unwrap();
         assert_eq!(*rays.grid(), label.grid);
         let mask = label.mask_lidar.as_slice();
         let g = label.grid;
@@ -64,6 +68,13 @@ fn the_lidar_explanation_agrees_with_mask_lidar_on_the_bundled_keyframes() {
             counts[0] > 0 && counts[1] > 0,
             "keyframe {index}: {counts:?}"
         );
+        if index == 2 {
+            // Reused stages give the rays a fresh rebuild gives.
+            let fresh = KeyframeLidar::of_frame(&source, index).unwrap().unwrap();
+            for v in observed.iter().take(5) {
+                assert_eq!(fresh.report(*v).unwrap(), rays.report(*v).unwrap());
+            }
+        }
     }
     assert_eq!(sampled, 4 * 75);
 }

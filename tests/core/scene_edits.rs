@@ -266,11 +266,15 @@ fn a_painted_patch_is_carried_through_the_ego_poses_as_a_brute_force_mapping_say
 
     // Brute force: every voxel of every other keyframe, its centre carried to the first
     // keyframe's frame; it must now be vegetation exactly when it falls in the patch on a voxel
-    // whose class was static there and is static here.
+    // whose class was static there and is static here, and is occupied here unless it was free
+    // there.
     let p0 = poses[&source.frames[0].token];
-    let painted: std::collections::BTreeSet<u32> = painted
+    let free = tax.free_id();
+    let painted: BTreeMap<u32, bool> = painted
         .into_iter()
-        .filter(|&v| tax.is_unboxed_static(first.semantics.as_slice()[v as usize]))
+        .map(|v| (v, first.semantics.as_slice()[v as usize]))
+        .filter(|&(_, c)| tax.is_unboxed_static(c))
+        .map(|(v, c)| (v, c == free))
         .collect();
     for (k, f) in source.frames.iter().enumerate().skip(1) {
         let pk = poses[&f.token];
@@ -282,9 +286,10 @@ fn a_painted_patch_is_carried_through_the_ego_poses_as_a_brute_force_mapping_say
             let in_first = p0.0.inverse() * (global - p0.1);
             let hit = grid
                 .voxel_of(in_first)
-                .is_some_and(|ijk| painted.contains(&(grid.flat(ijk) as u32)));
+                .and_then(|ijk| painted.get(&(grid.flat(ijk) as u32)));
             let before = was.semantics.as_slice()[v];
-            let expected = if hit && tax.is_unboxed_static(before) {
+            let reaches = hit.is_some_and(|&was_free| was_free || before != free);
+            let expected = if reaches && tax.is_unboxed_static(before) {
                 16
             } else {
                 before

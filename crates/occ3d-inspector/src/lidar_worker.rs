@@ -1,13 +1,14 @@
 //! The worker that explains the clicked voxel by the LiDAR: it rebuilds the shown generated
-//! keyframe's rays once (the pipeline's aggregation and samples, seconds on a real keyframe) and
-//! keeps them while clicks stay on that keyframe; only the latest click waiting is answered.
+//! keyframe's rays once (the pipeline's aggregation and samples) and keeps them while clicks stay
+//! on that keyframe, and keeps the scene's per-sequence stages for its other keyframes; only the
+//! latest click waiting is answered.
 
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender};
 
 use super::loader::{Reply, Request};
 use occ3d_core::inspect::Source;
-use occ3d_core::inspect::lidar_probe::KeyframeLidar;
+use occ3d_core::inspect::lidar_probe::{KeyframeLidar, SceneStages};
 
 /// Answers `Request::Lidar` from `inbox` until the UI goes away.
 pub(super) fn lidar_worker(
@@ -18,6 +19,8 @@ pub(super) fn lidar_worker(
     // The rays of one keyframe: its source (held, so no other source reuses the address) and
     // frame index.
     let mut kept: Option<(Arc<Source>, usize, Option<KeyframeLidar>)> = None;
+    // The stages of the scene of the kept source's last keyframe.
+    let mut stages = SceneStages::default();
     while let Ok(first) = inbox.recv() {
         let Some(Request::Lidar(source, index, flat)) = inbox.try_iter().last().or(Some(first))
         else {
@@ -28,7 +31,13 @@ pub(super) fn lidar_worker(
             .is_some_and(|(s, i, _)| Arc::ptr_eq(s, &source) && *i == index);
         let started = std::time::Instant::now();
         if !same {
-            match KeyframeLidar::of_frame(&source, index) {
+            if !kept
+                .as_ref()
+                .is_some_and(|(s, _, _)| Arc::ptr_eq(s, &source))
+            {
+                stages = SceneStages::default();
+            }
+            match KeyframeLidar::of_frame_with(&source, index, &mut stages) {
                 Ok(rays) => kept = Some((source, index, rays)),
                 Err(e) => {
                     kept = None;

@@ -4,7 +4,9 @@
 //! its centre falls in, in the edited keyframe's grid, so the carried edit has no holes however
 //! the poses are turned. Only classes that do not move without a box
 //! ([`Taxonomy::is_unboxed_static`](crate::taxonomy::Taxonomy::is_unboxed_static)) are carried or
-//! overwritten: a keyframe's boxed objects are its own.
+//! overwritten: a keyframe's boxed objects are its own. A change of an occupied voxel (relabel,
+//! erase) is carried onto occupied voxels only, a change of a free one (paint) onto any: a
+//! relabelled wall does not grow into the free space beside the other keyframe's wall.
 
 use super::command::EditCommand;
 use super::delta::{Delta, Field};
@@ -19,8 +21,8 @@ pub struct StaticChanges {
     pub grid: GridSpec,
     /// Its ego -> global pose.
     pub ego_to_global: Pose,
-    /// `(flat voxel, new class)`, sorted by voxel.
-    pub changes: Vec<(u32, u8)>,
+    /// `(flat voxel, new class, whether it was free)`, sorted by voxel.
+    pub changes: Vec<(u32, u8, bool)>,
 }
 
 impl StaticChanges {
@@ -29,11 +31,12 @@ impl StaticChanges {
     pub fn of(label: &OccLabel, ego_to_global: Pose, delta: &Delta) -> StaticChanges {
         let taxonomy = label.taxonomy();
         let is_static = |c: u16| u8::try_from(c).is_ok_and(|c| taxonomy.is_unboxed_static(c));
-        let mut changes: Vec<(u32, u8)> = delta
+        let free = u16::from(taxonomy.free_id());
+        let mut changes: Vec<(u32, u8, bool)> = delta
             .changes
             .iter()
             .filter(|c| c.field == Field::Semantics && is_static(c.before) && is_static(c.after))
-            .map(|c| (c.voxel, c.after as u8))
+            .map(|c| (c.voxel, c.after as u8, c.before == free))
             .collect();
         changes.sort_unstable();
         StaticChanges {
@@ -48,21 +51,22 @@ impl StaticChanges {
         self.changes.is_empty()
     }
 
-    fn class_at(&self, flat: u32) -> Option<u8> {
+    fn change_at(&self, flat: u32) -> Option<(u8, bool)> {
         self.changes
             .binary_search_by_key(&flat, |c| c.0)
             .ok()
-            .map(|i| self.changes[i].1)
+            .map(|i| (self.changes[i].1, self.changes[i].2))
     }
 
     /// The command that carries these changes into `label`, whose ego pose is `ego_to_global`:
     /// every voxel whose centre falls in a changed voxel, whose class is unboxed static and
-    /// differs from the new one, in C order.
+    /// differs from the new one, and is occupied unless the changed voxel was free; in C order.
     pub fn carried_into(&self, label: &OccLabel, ego_to_global: &Pose) -> EditCommand {
         let to_here = ego_to_global.inverse().compose(&self.ego_to_global);
         let to_source = to_here.inverse();
         let grid = &label.grid;
         let taxonomy = label.taxonomy();
+        let free = taxonomy.free_id();
         let semantics = label.semantics.as_slice();
         let (mut voxels, mut classes) = (Vec::new(), Vec::new());
         let Some((lo, hi)) = self.bounds_in(grid, &to_here) else {
@@ -75,12 +79,14 @@ impl StaticChanges {
                     let Some(from) = self.grid.voxel_of(at) else {
                         continue;
                     };
-                    let Some(class) = self.class_at(self.grid.flat(from) as u32) else {
+                    let Some((class, was_free)) = self.change_at(self.grid.flat(from) as u32)
+                    else {
                         continue;
                     };
                     let flat = grid.flat([i, j, k]);
                     let now = semantics[flat];
-                    if now != class && taxonomy.is_unboxed_static(now) {
+                    let reaches = was_free || now != free;
+                    if now != class && taxonomy.is_unboxed_static(now) && reaches {
                         voxels.push(flat as u32);
                         classes.push(class);
                     }
@@ -99,7 +105,7 @@ impl StaticChanges {
         let margin: [i64; 3] = std::array::from_fn(|a| (reach / grid.voxel_size[a]).ceil() as i64);
         let mut lo = [i64::MAX; 3];
         let mut hi = [i64::MIN; 3];
-        for &(flat, _) in &self.changes {
+        for &(flat, ..) in &self.changes {
             let centre = self.grid.voxel_center(self.grid.unflat(flat as usize));
             let Some(c) = grid.voxel_coords(to_here.transform_point(centre)) else {
                 continue;
@@ -158,6 +164,10 @@ mod tests {
             .collect()
     }
 
+    fn moved(changes: &StaticChanges) -> Vec<(u32, u8)> {
+        changes.changes.iter().map(|c| (c.0, c.1)).collect()
+    }
+
     #[test]
     fn carried_into_its_own_keyframe_an_edit_is_itself() {
         let l = label();
@@ -167,7 +177,7 @@ mod tests {
         };
         let c = changes_to(&l, &[[7, 5, 1], [7, 5, 2], [3, 3, 0]], 16, pose);
         let carried = flats(&c.carried_into(&l, &pose));
-        assert_eq!(carried, c.changes);
+        assert_eq!(carried, moved(&c));
     }
 
     #[test]
@@ -196,13 +206,35 @@ mod tests {
         let pose = Pose::IDENTITY;
         // Painting the car voxel and a free one as vegetation: the car voxel is not carried.
         let c = changes_to(&l, &[[2, 2, 0], [2, 3, 0]], 16, pose);
-        assert_eq!(c.changes, vec![(l.grid.flat([2, 3, 0]) as u32, 16)]);
+        assert_eq!(moved(&c), vec![(l.grid.flat([2, 3, 0]) as u32, 16)]);
         // Painting as car carries nothing.
         assert!(changes_to(&l, &[[2, 3, 0]], 4, pose).is_empty());
         // Where the other keyframe has a car, the carried class does not overwrite it.
         let mut other = label();
         other.semantics.as_mut_slice()[other.grid.flat([2, 3, 0])] = 4;
         assert!(flats(&c.carried_into(&other, &pose)).is_empty());
+    }
+
+    #[test]
+    fn a_relabel_stays_on_occupied_voxels_a_paint_reaches_free_ones() {
+        let l = label();
+        let pose = Pose::IDENTITY;
+        let mut other = label();
+        // The other keyframe's column stands one voxel further in x.
+        for k in 0..4 {
+            other.semantics.as_mut_slice()[other.grid.flat([7, 5, k])] = 17;
+            other.semantics.as_mut_slice()[other.grid.flat([8, 5, k])] = 15;
+        }
+        // Relabelling the column [7, 5, *] as vegetation: the free voxels of the other
+        // keyframe there stay free.
+        let column: Vec<[usize; 3]> = (0..4).map(|k| [7, 5, k]).collect();
+        let relabel = changes_to(&l, &column, 16, pose);
+        assert!(flats(&relabel.carried_into(&other, &pose)).is_empty());
+        // Painting the free voxels [8, 5, *] of the first keyframe: the other keyframe's
+        // occupied ones there are painted.
+        let beside: Vec<[usize; 3]> = (0..4).map(|k| [8, 5, k]).collect();
+        let paint = changes_to(&l, &beside, 16, pose);
+        assert_eq!(flats(&paint.carried_into(&other, &pose)).len(), 4);
     }
 
     #[test]

@@ -3,16 +3,19 @@
 //! with each point's ray origin, and the mesh and ground samples (zero-length rays), from the
 //! source scene with the recorded configuration (generation is deterministic, so these are the
 //! very rays). For a voxel: how many returns end in it, how many rays cross it, how many samples
-//! fill it, and a few of the rays, to draw.
+//! fill it, and a few of the rays, to draw. The per-sequence stages, most of the cost, are kept
+//! for the scene ([`SceneStages`]), so the scene's other keyframes only rerun their own.
 
 use glam::{DVec3, Vec3};
 
 use super::Source;
 use crate::error::{Error, Result};
 use crate::grid::GridSpec;
+use crate::pipeline::aggregate::InstanceClouds;
+use crate::pipeline::split::SplitScene;
 use crate::pipeline::timings::Timings;
 use crate::pipeline::voxelize::{OPTIONS, ray_origins};
-use crate::pipeline::{keyframe_cloud, prepare};
+use crate::pipeline::{PreparedSequence, keyframe_cloud, prepare};
 use crate::visibility::LidarRays;
 use crate::visibility::explain::explain_lidar;
 
@@ -67,10 +70,28 @@ impl LidarReport {
     }
 }
 
+/// The per-sequence stages (split, instance clouds) of one scene of a generated root, kept to
+/// rebuild the rays of its keyframes.
+#[derive(Default)]
+pub struct SceneStages {
+    kept: Option<(String, SplitScene, InstanceClouds)>,
+}
+
 impl KeyframeLidar {
     /// The rays of frame `frame` of `source`, rebuilt from its source scene; `None` when the
     /// source is not a generated root beside its scene.
     pub fn of_frame(source: &Source, frame: usize) -> Result<Option<KeyframeLidar>> {
+        KeyframeLidar::of_frame_with(source, frame, &mut SceneStages::default())
+    }
+
+    /// As [`KeyframeLidar::of_frame`], reusing the scene's stages in `stages` when they are of
+    /// this frame's scene (and keeping them there for the next keyframe). `source` must be the
+    /// source the stages were made from.
+    pub fn of_frame_with(
+        source: &Source,
+        frame: usize,
+        stages: &mut SceneStages,
+    ) -> Result<Option<KeyframeLidar>> {
         let (Some(generation), Some(f)) = (&source.generation, source.frames.get(frame)) else {
             return Ok(None);
         };
@@ -79,8 +100,17 @@ impl KeyframeLidar {
         };
         let config = &generation.config;
         let timings = Timings::default();
-        let prep = prepare(seq, config, &timings)?;
-        let made = keyframe_cloud(&prep, kf, config, &timings)?;
+        let prep = match stages.kept.take() {
+            Some((scene, split, instances)) if scene == f.scene => PreparedSequence {
+                seq,
+                split,
+                instances,
+            },
+            _ => prepare(seq, config, &timings)?,
+        };
+        let made = keyframe_cloud(&prep, kf, config, &timings);
+        stages.kept = Some((f.scene.clone(), prep.split, prep.instances));
+        let made = made?;
         Ok(Some(KeyframeLidar {
             grid: config.grid.spec()?,
             origins: ray_origins(&made.cloud),
