@@ -192,6 +192,38 @@ fn region_drag(app: &mut Inspector, ui: &egui::Ui, response: &egui::Response, re
     );
 }
 
+/// Segments of the 3D view drawn over the viewport: projected by the view's pixel rays (cut just
+/// in front of the eye), in the viewport's points.
+struct Overlay {
+    basis: occ3d_render::RayBasis,
+    rect: egui::Rect,
+    pixels_per_point: f32,
+    size: [u32; 2],
+}
+
+impl Overlay {
+    fn new(ui: &egui::Ui, rect: egui::Rect, view: &occ3d_render::View, size: [u32; 2]) -> Self {
+        Overlay {
+            basis: view.rays(size[0], size[1]),
+            rect,
+            pixels_per_point: ui.ctx().pixels_per_point(),
+            size,
+        }
+    }
+
+    /// The segment from `a` to `b` (metres, the label's frame) on screen, if any of it is in
+    /// front of the eye.
+    fn segment(&self, a: glam::DVec3, b: glam::DVec3) -> Option<(egui::Pos2, egui::Pos2)> {
+        let (from, to) = self
+            .basis
+            .project_segment(a, b, self.size[0], self.size[1])?;
+        let to_points = |p: glam::DVec2| {
+            self.rect.min + egui::vec2(p.x as f32, p.y as f32) / self.pixels_per_point
+        };
+        Some((to_points(from), to_points(to)))
+    }
+}
+
 /// For the clicked voxel, the ray of each camera that sees it, from the camera's centre to the
 /// voxel's, with the camera's name and how many of its pixel rays reach the voxel (the library's
 /// camera visibility, `inspect::probe::camera_report`).
@@ -205,22 +237,16 @@ fn draw_camera_rays(
     let (Some(frame), Some(clicked)) = (&app.frame, app.probe.selected()) else {
         return;
     };
-    let basis = view.rays(size[0], size[1]);
-    let to_points = |p: glam::DVec2| {
-        rect.min + egui::vec2(p.x as f32, p.y as f32) / ui.ctx().pixels_per_point()
-    };
+    let overlay = Overlay::new(ui, rect, view, size);
     let painter = ui.painter_at(rect);
     for seen in app.probe.seen_by() {
         let Some(camera) = frame.cameras.get(seen.camera).map(|c| &c.camera) else {
             continue;
         };
-        let Some((from, to)) =
-            basis.project_segment(camera.center(), clicked.center, size[0], size[1])
-        else {
+        let Some((from, to)) = overlay.segment(camera.center(), clicked.center) else {
             continue;
         };
         let colour = super::cameras::ray_colour(seen.camera);
-        let (from, to) = (to_points(from), to_points(to));
         painter.line_segment([from, to], egui::Stroke::new(2.0, colour));
         painter.circle_filled(to, 3.5, colour);
         painter.text(
@@ -245,17 +271,13 @@ fn draw_lidar_rays(
     let Some(report) = app.probe.lidar() else {
         return;
     };
-    let basis = view.rays(size[0], size[1]);
-    let to_points = |p: glam::DVec2| {
-        rect.min + egui::vec2(p.x as f32, p.y as f32) / ui.ctx().pixels_per_point()
-    };
+    let overlay = Overlay::new(ui, rect, view, size);
     let painter = ui.painter_at(rect);
     let colour = egui::Color32::from_rgb(255, 120, 0);
     for (n, &(origin, point)) in report.rays.iter().enumerate() {
-        let Some((from, to)) = basis.project_segment(origin, point, size[0], size[1]) else {
+        let Some((from, to)) = overlay.segment(origin, point) else {
             continue;
         };
-        let (from, to) = (to_points(from), to_points(to));
         painter.line_segment([from, to], egui::Stroke::new(1.5, colour));
         painter.circle_filled(to, 2.5, colour);
         if n == 0 {

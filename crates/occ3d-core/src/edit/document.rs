@@ -101,13 +101,7 @@ impl Document {
             ));
         }
         session.mark_saved();
-        let doc = Document {
-            path: path.to_path_buf(),
-            session,
-            earlier: Vec::new(),
-            autosaved: 0,
-        };
-        Ok((doc, label))
+        Ok((Document::with_whole_history(path, session), label))
     }
 
     /// Whether an autosave of an unsaved session exists beside the file.
@@ -128,13 +122,17 @@ impl Document {
         };
         let mut label = load_label(&base)?;
         let session = EditSession::replay(&mut label, &entries)?;
-        let doc = Document {
+        Ok((Document::with_whole_history(path, session), label))
+    }
+
+    /// The document of `path` whose `session` holds everything since the original (a replay).
+    fn with_whole_history(path: &Path, session: EditSession) -> Document {
+        Document {
             path: path.to_path_buf(),
             session,
             earlier: Vec::new(),
             autosaved: 0,
-        };
-        Ok((doc, label))
+        }
     }
 
     /// Deletes the autosave (after a save, or when the user declines recovery).
