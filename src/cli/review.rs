@@ -8,8 +8,8 @@ use serde_json::json;
 
 use occ3d_core::error::{Error, Result};
 use occ3d_core::io::npz::write_atomic;
-use occ3d_core::release::find_gt_frames;
-use occ3d_core::review::queue::{Column, QueueRow, build_queue, sort_queue};
+use occ3d_core::release::{find_gt_frames, index_predictions};
+use occ3d_core::review::queue::{Column, QueueOptions, QueueRow, build_queue, sort_queue};
 use occ3d_core::review::state::{Review, ReviewFile, Status};
 
 /// Review a release root keyframe by keyframe.
@@ -46,6 +46,11 @@ pub struct ReviewArgs {
     /// others). Worst first: --quality --sort returns-in-free --desc.
     #[arg(long)]
     pub quality: bool,
+    /// A prediction folder (as `eval --pred` takes): each keyframe's prediction mIoU against its
+    /// label over the camera mask, percent (cached with the prediction file's hash). Worst
+    /// first: --sort prediction-miou.
+    #[arg(long, value_name = "DIR")]
+    pub predictions: Option<PathBuf>,
     /// Write the (filtered, sorted) queue as CSV.
     #[arg(long)]
     pub csv: Option<PathBuf>,
@@ -98,7 +103,16 @@ pub fn run(args: ReviewArgs) -> Result<()> {
         .iter()
         .map(|s| Status::parse(s))
         .collect::<Result<_>>()?;
-    let mut rows: Vec<QueueRow> = build_queue(&args.root, &frames, &reviews, args.quality)?
+    let predictions = args
+        .predictions
+        .as_deref()
+        .map(index_predictions)
+        .transpose()?;
+    let options = QueueOptions {
+        with_quality: args.quality,
+        predictions: predictions.as_ref(),
+    };
+    let mut rows: Vec<QueueRow> = build_queue(&args.root, &frames, &reviews, options)?
         .into_iter()
         .filter(|r| args.scenes.is_empty() || args.scenes.contains(&r.scene))
         .filter(|r| wanted.is_empty() || wanted.contains(&r.review.status))
@@ -134,7 +148,7 @@ fn split_pair<'a>(item: &'a str, flag: &str, form: &str) -> Result<(&'a str, &'a
         .ok_or_else(|| Error::Invalid(format!("{flag} {item}: expected {form}")))
 }
 
-const HEADER: [&str; 11] = [
+const HEADER: [&str; 12] = [
     "scene",
     "token",
     "status",
@@ -145,6 +159,7 @@ const HEADER: [&str; 11] = [
     "consistency_miou",
     "returns_in_free",
     "trail_rate",
+    "prediction_miou",
     "note",
 ];
 
@@ -153,7 +168,7 @@ fn percent(v: Option<f64>) -> String {
     v.map_or_else(String::new, |v| format!("{v:.2}"))
 }
 
-fn fields(r: &QueueRow) -> [String; 11] {
+fn fields(r: &QueueRow) -> [String; 12] {
     let (m, q) = (&r.measures, r.quality.unwrap_or_default());
     [
         r.scene.clone(),
@@ -166,13 +181,14 @@ fn fields(r: &QueueRow) -> [String; 11] {
         percent(q.consistency_miou),
         percent(q.returns_in_free),
         percent(q.trail_rate),
+        percent(r.prediction_miou),
         r.review.note.clone(),
     ]
 }
 
 fn print_queue(rows: &[QueueRow]) {
     println!(
-        "{:<14} {:<32} {:<10} {:>9} {:>9} {:>4} {:>5} {:>7} {:>7} {:>7}  note",
+        "{:<14} {:<32} {:<10} {:>9} {:>9} {:>4} {:>5} {:>7} {:>7} {:>7} {:>7}  note",
         "scene",
         "token",
         "status",
@@ -182,7 +198,8 @@ fn print_queue(rows: &[QueueRow]) {
         "edits",
         "consist",
         "free%",
-        "trail%"
+        "trail%",
+        "pred"
     );
     for r in rows {
         let [
@@ -196,10 +213,11 @@ fn print_queue(rows: &[QueueRow]) {
             c,
             f,
             t,
+            p,
             note,
         ] = fields(r);
         println!(
-            "{scene:<14} {token:<32} {status:<10} {occupied:>9} {camera:>9} {go:>4} {edits:>5} {c:>7} {f:>7} {t:>7}  {note}"
+            "{scene:<14} {token:<32} {status:<10} {occupied:>9} {camera:>9} {go:>4} {edits:>5} {c:>7} {f:>7} {t:>7} {p:>7}  {note}"
         );
     }
 }
@@ -232,5 +250,6 @@ fn row_json(r: &QueueRow) -> serde_json::Value {
         "general_objects": r.measures.general_objects,
         "edits": r.measures.edits,
         "quality": r.quality,
+        "prediction_miou": r.prediction_miou,
     })
 }

@@ -260,3 +260,108 @@ fn general_objects_are_tracked_across_the_keyframes_of_a_scene() {
     );
     assert!(objects.tracks.tracks.len() < instances);
 }
+
+/// The prediction column: each keyframe's mIoU of a prediction folder's file against its label,
+/// as a confusion over the camera mask computed here says; cached, and scored again when the
+/// prediction file changes.
+#[test]
+fn the_prediction_column_is_each_keyframes_miou_and_follows_the_prediction_file() {
+    use occ3d_core::io::{load_label, save_label};
+    let dir = temp_dir("review-predictions");
+    let root = root_copy(dir.path());
+    let preds = dir.path().join("preds");
+    std::fs::create_dir_all(&preds).unwrap();
+    let tokens = tokens(&root);
+    // Keyframe 0 predicted perfectly, keyframe 1 with its ground turned to vegetation, the
+    // others not predicted.
+    let label_of = |t: &str| root.join(format!("gts/synth-0001/{t}/labels.npz"));
+    std::fs::copy(
+        label_of(&tokens[0]),
+        preds.join(format!("{}.npz", tokens[0])),
+    )
+    .unwrap();
+    let truth = load_label(label_of(&tokens[1])).unwrap();
+    let mut wrong = truth.clone();
+    for s in wrong.semantics.as_mut_slice() {
+        if *s == 11 {
+            *s = 16;
+        }
+    }
+    let wrong_path = preds.join(format!("{}.npz", tokens[1]));
+    save_label(&wrong_path, &wrong).unwrap();
+    // The mIoU over camera-observed voxels, by hand: per class intersection over union, the
+    // classes with a union averaged, free left out.
+    let miou = |gt: &occ3d_core::label::OccLabel, pred: &occ3d_core::label::OccLabel| {
+        let (mut inter, mut union) = ([0u64; 18], [0u64; 18]);
+        let cells = gt
+            .semantics
+            .as_slice()
+            .iter()
+            .zip(pred.semantics.as_slice());
+        for ((&g, &p), &m) in cells.zip(gt.mask_camera.as_slice()) {
+            if m == 0 {
+                continue;
+            }
+            if g == p {
+                inter[g as usize] += 1;
+                union[g as usize] += 1;
+            } else {
+                union[g as usize] += 1;
+                union[p as usize] += 1;
+            }
+        }
+        let ious: Vec<f64> = (0..17)
+            .filter(|&c| union[c] > 0)
+            .map(|c| inter[c] as f64 / union[c] as f64)
+            .collect();
+        100.0 * ious.iter().sum::<f64>() / ious.len() as f64
+    };
+    let queue = |out: &str| -> serde_json::Value {
+        let json = dir.path().join(out);
+        let r = root.to_str().unwrap();
+        let p = preds.to_str().unwrap();
+        let args = ["review", r, "--predictions", p, "--sort", "prediction-miou"];
+        studio_ok(&[&args[..], &["--json", json.to_str().unwrap()]].concat());
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap()
+    };
+    let rows = queue("first.json");
+    let rows = rows["keyframes"].as_array().unwrap();
+    let score = |t: &str| {
+        let row = rows.iter().find(|k| k["token"] == t).unwrap();
+        row["prediction_miou"].as_f64()
+    };
+    assert_eq!(score(&tokens[0]), Some(100.0));
+    let want = miou(&truth, &wrong);
+    assert!(want < 90.0, "{want}");
+    assert!((score(&tokens[1]).unwrap() - want).abs() < 1e-9);
+    assert!(score(&tokens[2]).is_none() && score(&tokens[3]).is_none());
+    // Worst first: the wrong prediction, then the perfect one, then the unpredicted keyframes.
+    assert_eq!(rows[0]["token"], tokens[1].as_str());
+    assert_eq!(rows[1]["token"], tokens[0].as_str());
+    // A changed prediction file is scored again; the label measures stay cached.
+    std::fs::copy(label_of(&tokens[1]), &wrong_path).unwrap();
+    let rows = queue("second.json");
+    let row = rows["keyframes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|k| k["token"] == tokens[1].as_str())
+        .unwrap()
+        .clone();
+    assert_eq!(row["prediction_miou"].as_f64(), Some(100.0));
+    // Without the folder the column is empty, though the cache keeps the score.
+    let csv = dir.path().join("queue.csv");
+    studio_ok(&[
+        "review",
+        root.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines().map(|l| l.split(',').collect::<Vec<_>>());
+    let header = lines.next().unwrap();
+    let at = header.iter().position(|h| *h == "prediction_miou").unwrap();
+    let rows: Vec<Vec<&str>> = lines.collect();
+    assert_eq!(rows.len(), 4);
+    assert!(rows.iter().all(|r| r[at].is_empty()), "{text}");
+}

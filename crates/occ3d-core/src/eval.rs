@@ -203,6 +203,31 @@ struct FrameContext<'a> {
     dirs: &'a [DVec3],
 }
 
+/// The confusion matrix of one frame's prediction `pred` against `gt`, scored under `mask` as
+/// [`evaluate`] scores each frame (what a per-keyframe mIoU is computed from).
+pub fn score_alone(gt: &GtFrame, pred: &Path, mask: MaskKind) -> Result<ConfusionMatrix> {
+    let flavour = LabelFile::open(&gt.path)?.flavour();
+    let n = flavour.taxonomy().num_classes();
+    let ctx = FrameContext {
+        flavour,
+        options: EvalOptions {
+            mask,
+            allow_missing: false,
+            ray_iou: false,
+        },
+        annotations: None,
+        dirs: &[],
+    };
+    let job = Job {
+        gt,
+        pred: pred.to_path_buf(),
+    };
+    let mut cm = ConfusionMatrix::new(n);
+    let mut rays = RayIouCounts::new(n);
+    score_frame(&job, &ctx, &mut cm, &mut rays, &mut Buffers::default())?;
+    Ok(cm)
+}
+
 /// Inflate buffers reused from frame to frame (semantics, mask, prediction).
 #[derive(Default)]
 struct Buffers([Vec<u8>; 3]);

@@ -16,7 +16,7 @@ use super::Inspector;
 use occ3d_core::error::Result;
 use occ3d_core::inspect::review::ReviewSession;
 use occ3d_core::inspect::{Source, SourceKind};
-use occ3d_core::review::queue::{Column, QueueRow, build_queue_counting, sort_queue};
+use occ3d_core::review::queue::{Column, QueueOptions, QueueRow, build_queue_counting, sort_queue};
 use occ3d_core::review::state::{ReviewFile, Status};
 
 /// A fill running on its own thread.
@@ -44,10 +44,10 @@ pub struct QueuePanel {
 }
 
 /// The width of each column, points.
-const WIDTHS: [f32; 9] = [170.0, 80.0, 64.0, 64.0, 40.0, 40.0, 56.0, 56.0, 56.0];
+const WIDTHS: [f32; 10] = [170.0, 80.0, 64.0, 64.0, 40.0, 40.0, 56.0, 56.0, 56.0, 64.0];
 
 /// The columns, their headers and whether descending is worst first.
-const COLUMNS: [(Column, &str, bool); 9] = [
+const COLUMNS: [(Column, &str, bool); 10] = [
     (Column::Keyframe, "keyframe", false),
     (Column::Status, "status", false),
     (Column::Occupied, "occupied", false),
@@ -57,6 +57,7 @@ const COLUMNS: [(Column, &str, bool); 9] = [
     (Column::Consistency, "consist.", false),
     (Column::ReturnsInFree, "free %", true),
     (Column::TrailRate, "trail %", true),
+    (Column::PredictionMiou, "pred. mIoU", false),
 ];
 
 impl QueuePanel {
@@ -85,12 +86,18 @@ impl QueuePanel {
         }
         let root = source.root.clone();
         let with_quality = source.kind == SourceKind::Generated;
+        // With a prediction folder open, each keyframe's prediction mIoU too.
+        let predictions = source.predictions.clone();
         let measured = Arc::new(AtomicUsize::new(0));
         let counter = measured.clone();
         let total = frames.len();
         let thread = std::thread::spawn(move || {
             let reviews = ReviewFile::new();
-            build_queue_counting(&root, &frames, &reviews, with_quality, &counter)
+            let options = QueueOptions {
+                with_quality,
+                predictions: (!predictions.is_empty()).then_some(&predictions),
+            };
+            build_queue_counting(&root, &frames, &reviews, options, &counter)
         });
         self.filling = Some(Filling {
             thread,
@@ -306,6 +313,7 @@ fn table(app: &mut Inspector, ui: &mut egui::Ui) -> Option<usize> {
                 cell(ui, 6, measure(quality.consistency_miou));
                 cell(ui, 7, measure(quality.returns_in_free));
                 cell(ui, 8, measure(quality.trail_rate));
+                cell(ui, 9, measure(row.prediction_miou));
             });
         }
     });

@@ -1,6 +1,7 @@
 //! The review queue: every keyframe of a root with its review and the measures of its label —
 //! occupied and camera-observed voxels, general objects, edits in effect in its journal, and on
-//! request, for generated roots, the quality measures of its source scene. The measures are
+//! request, for generated roots, the quality measures of its source scene, and with a prediction
+//! folder, the prediction's mIoU. The measures are
 //! cached in `<root>/review-cache.json`, keyed by a BLAKE3 hash of the label file and its
 //! journal, so a changed or edited label is measured again and the others are not. Sortable by
 //! any column; keyframes without the sorted measure come last.
@@ -11,6 +12,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
 
+use super::prediction::{PredictionScore, score_prediction};
 use super::quality::{QualityMeasures, measure_quality};
 use super::state::{Review, ReviewFile};
 use crate::edit::journal::{in_effect, journal_path, read_journal};
@@ -46,6 +48,18 @@ pub struct QueueRow {
     pub measures: LabelMeasures,
     /// When asked for and the root is a generated one.
     pub quality: Option<QualityMeasures>,
+    /// The prediction's mIoU against the label, percent, when a prediction was given for the
+    /// keyframe (and some class is present).
+    pub prediction_miou: Option<f64>,
+}
+
+/// What the queue measures besides the labels.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct QueueOptions<'a> {
+    /// The quality measures of a generated root's source scene.
+    pub with_quality: bool,
+    /// Prediction files by token (`release::index_predictions`), scored against the labels.
+    pub predictions: Option<&'a BTreeMap<String, PathBuf>>,
 }
 
 /// A column to sort by.
@@ -65,18 +79,20 @@ pub enum Column {
     ReturnsInFree,
     /// Dynamic trail rate (highest first is worst first).
     TrailRate,
+    /// The prediction's mIoU (lowest first is worst first).
+    PredictionMiou,
 }
 
 /// Every keyframe of `root` (its `frames`, as [`find_gt_frames`](crate::release::find_gt_frames)
-/// lists them) with its review (from `reviews`) and measures, in keyframe order, with the
-/// quality measures when `with_quality`; the measure cache is read and brought up to date.
+/// lists them) with its review (from `reviews`) and measures, in keyframe order, with what
+/// `options` asks for besides; the measure cache is read and brought up to date.
 pub fn build_queue(
     root: &Path,
     frames: &[GtFrame],
     reviews: &ReviewFile,
-    with_quality: bool,
+    options: QueueOptions<'_>,
 ) -> Result<Vec<QueueRow>> {
-    build_queue_counting(root, frames, reviews, with_quality, &AtomicUsize::new(0))
+    build_queue_counting(root, frames, reviews, options, &AtomicUsize::new(0))
 }
 
 /// [`build_queue`], adding one to `measured` as each keyframe's label measures are ready (for a
@@ -85,21 +101,31 @@ pub fn build_queue_counting(
     root: &Path,
     frames: &[GtFrame],
     reviews: &ReviewFile,
-    with_quality: bool,
+    options: QueueOptions<'_>,
     measured: &AtomicUsize,
 ) -> Result<Vec<QueueRow>> {
-    let cached = measure_all(root, frames, with_quality, measured)?;
+    let cached = measure_all(root, frames, options, measured)?;
     Ok(frames
         .iter()
         .cloned()
         .zip(cached)
         .map(|(f, c)| QueueRow {
+            // A score kept from an earlier prediction folder is not this one's.
+            prediction_miou: options
+                .predictions
+                .and_then(|p| p.get(&f.token))
+                .and(c.prediction.as_ref())
+                .and_then(|p| p.miou),
             review: reviews.get(&f.scene, &f.token),
             scene: f.scene,
             token: f.token,
             path: f.path,
             measures: c.measures,
-            quality: if with_quality { c.quality } else { None },
+            quality: if options.with_quality {
+                c.quality
+            } else {
+                None
+            },
         })
         .collect())
 }
@@ -119,6 +145,7 @@ pub fn sort_queue(rows: &mut [QueueRow], column: Column, descending: bool) {
             Column::Consistency => q.consistency_miou,
             Column::ReturnsInFree => q.returns_in_free,
             Column::TrailRate => q.trail_rate,
+            Column::PredictionMiou => r.prediction_miou,
         }
     };
     rows.sort_by(|a, b| {
@@ -149,13 +176,16 @@ struct CachedMeasures {
     /// Once measured.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     quality: Option<QualityMeasures>,
+    /// The last prediction scored against this label.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    prediction: Option<PredictionScore>,
 }
 
 /// The measures of every frame, from the cache where its key still matches.
 fn measure_all(
     root: &Path,
     frames: &[GtFrame],
-    with_quality: bool,
+    options: QueueOptions<'_>,
     measured: &AtomicUsize,
 ) -> Result<Vec<CachedMeasures>> {
     let cache_path = root.join(CACHE_FILE);
@@ -175,20 +205,25 @@ fn measure_all(
         .par_iter()
         .map(|f| {
             let key = label_key(f)?;
-            let row = match cache.get(&rel(f)) {
+            let mut row = match cache.get(&rel(f)) {
                 Some(c) if c.key == key => c.clone(),
                 _ => CachedMeasures {
                     measures: measure(f)?,
                     key,
                     quality: None,
+                    prediction: None,
                 },
             };
+            let prediction = options.predictions.and_then(|p| p.get(&f.token));
+            if let Some(path) = prediction {
+                row.prediction = Some(score_prediction(f, path, row.prediction.as_ref())?);
+            }
             measured.fetch_add(1, Ordering::Relaxed);
             Ok(row)
         })
         .collect();
     let mut out: Vec<CachedMeasures> = fresh.into_iter().collect::<Result<_>>()?;
-    if with_quality {
+    if options.with_quality {
         let missing: Vec<usize> = (0..out.len())
             .filter(|&i| out[i].quality.is_none())
             .collect();
