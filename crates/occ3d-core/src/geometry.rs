@@ -4,7 +4,7 @@
 
 pub mod lens;
 
-use glam::{DMat3, DQuat, DVec3};
+use glam::{DMat3, DQuat, DVec2, DVec3};
 
 pub use lens::{Distortion, Lens};
 
@@ -186,6 +186,33 @@ impl PinholeCamera {
         }
     }
 
+    /// The segment from `a` to `b` (ego frame) in pixels, as `pieces` + 1 points along it, each
+    /// projected (a lens bends the line); the part closer to the camera than `near` metres (or
+    /// behind it) is cut off. Empty when none of it is that far in front.
+    pub fn project_polyline(&self, a: DVec3, b: DVec3, pieces: usize, near: f64) -> Vec<DVec2> {
+        let to_camera = self.cam_to_ego.inverse();
+        let (ca, cb) = (to_camera.transform_point(a), to_camera.transform_point(b));
+        if ca.z < near && cb.z < near {
+            return Vec::new();
+        }
+        let cut = |inside: DVec3, outside: DVec3| {
+            let t = (near - inside.z) / (outside.z - inside.z);
+            inside + (outside - inside) * t
+        };
+        let (ca, cb) = match (ca.z < near, cb.z < near) {
+            (true, _) => (cut(cb, ca), cb),
+            (_, true) => (ca, cut(ca, cb)),
+            _ => (ca, cb),
+        };
+        let pieces = pieces.max(1);
+        (0..=pieces)
+            .map(|i| {
+                let c = ca.lerp(cb, i as f64 / pieces as f64);
+                self.project(self.cam_to_ego.transform_point(c)).truncate()
+            })
+            .collect()
+    }
+
     /// The same camera for an image scaled to `width` x `height` pixels.
     pub fn scaled(&self, width: u32, height: u32) -> PinholeCamera {
         let (sx, sy) = (
@@ -231,6 +258,49 @@ impl PinholeCamera {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_segment_is_projected_point_by_point_and_cut_in_front_of_the_camera() {
+        // Looking along +x from 1.5 m up: camera x right = ego -y, camera y down = ego -z.
+        let rot = DMat3::from_cols(DVec3::NEG_Y, DVec3::NEG_Z, DVec3::X);
+        let cam = PinholeCamera {
+            name: "F".into(),
+            width: 100,
+            height: 80,
+            intrinsics: [[50.0, 0.0, 50.0], [0.0, 50.0, 40.0], [0.0, 0.0, 1.0]],
+            cam_to_ego: Pose {
+                rotation: DQuat::from_mat3(&rot),
+                translation: DVec3::new(0.0, 0.0, 1.5),
+            },
+            lens: None,
+        };
+        let (a, b) = (DVec3::new(2.0, 1.0, 0.0), DVec3::new(10.0, -1.0, 0.0));
+        let line = cam.project_polyline(a, b, 4, 0.1);
+        assert_eq!(line.len(), 5);
+        assert!((line[0] - cam.project(a).truncate()).length() < 1e-9);
+        assert!((line[4] - cam.project(b).truncate()).length() < 1e-9);
+        // The midpoint of a pinhole projection lies on the straight image line.
+        let mid = cam.project(a.lerp(b, 0.5)).truncate();
+        assert!((line[2] - mid).length() < 1e-9);
+        // From behind the camera: cut where it is 0.5 m in front.
+        let behind = cam.project_polyline(
+            DVec3::new(-3.0, 0.0, 1.5),
+            DVec3::new(4.0, 0.0, 1.5),
+            1,
+            0.5,
+        );
+        let first = cam.project(DVec3::new(0.5, 0.0, 1.5)).truncate();
+        assert!((behind[0] - first).length() < 1e-9, "{behind:?}");
+        assert!(
+            cam.project_polyline(
+                DVec3::new(-3.0, 0.0, 0.0),
+                DVec3::new(-1.0, 0.0, 0.0),
+                2,
+                0.1
+            )
+            .is_empty()
+        );
+    }
 
     #[test]
     fn pose_inverse_and_compose() {

@@ -1,13 +1,15 @@
 //! The camera strip: the frame's camera images in the rig's layout (nuScenes: two rows of
 //! three) with the voxel semantics reprojected over them (opacity slider), per-camera 3D-2D
 //! consistency where the scene has 2D masks, a frame around the cameras that see the
-//! highlighted general object, and an enlarged view of the camera clicked. The strip owns its
+//! highlighted general object, the clicked voxel's first seeing pixel and its LiDAR rays, and an
+//! enlarged view of the camera clicked. The strip owns its
 //! state ([`CameraStrip`]); the app lends it the frame, scene and offscreen renderer.
 
 use std::collections::VecDeque;
 
 use super::offscreen::Offscreen;
 use super::viewport_gpu::Scene;
+use glam::DVec3;
 use occ3d_core::error::Result;
 use occ3d_core::inspect::camera_layout::strip_rows;
 use occ3d_core::inspect::frame::THUMBNAIL_WIDTH;
@@ -50,6 +52,18 @@ pub struct CameraStrip {
 
 /// Tallest camera tile, points: two rows of them and the 3D view fit a 900-point window.
 const MAX_TILE_HEIGHT: f32 = 150.0;
+
+/// Draws a LiDAR ray given as points on screen: lime over a dark edge, seen on voxels, on the
+/// white background and on camera images alike, and unlike any camera's colour.
+pub fn draw_lidar_ray(painter: &egui::Painter, points: Vec<egui::Pos2>) {
+    let edge = egui::Stroke::new(3.0, egui::Color32::from_black_alpha(200));
+    painter.add(egui::Shape::line(points.clone(), edge));
+    let line = egui::Stroke::new(1.5, LIDAR_RAY_COLOUR);
+    painter.add(egui::Shape::line(points, line));
+}
+
+/// The colour of the LiDAR rays' lines and labels.
+pub const LIDAR_RAY_COLOUR: egui::Color32 = egui::Color32::from_rgb(170, 255, 0);
 
 /// The colour of camera `i`'s rays, in the viewport and on its tile.
 pub fn ray_colour(i: usize) -> egui::Color32 {
@@ -134,13 +148,14 @@ impl CameraStrip {
     }
 
     /// The strip of `frame`, with the overlay opacity slider; on the tiles of the cameras in
-    /// `rays` (those that see the clicked voxel), the first pixel whose ray reaches it is marked.
+    /// `rays` (those that see the clicked voxel), the first pixel whose ray reaches it is marked,
+    /// and on every tile the `lidar` rays (origin, return) that reach it are drawn.
     pub fn show(
         &mut self,
         ui: &mut egui::Ui,
         frame: &LoadedFrame,
         opacity: &mut f32,
-        rays: &[SeenBy],
+        (rays, lidar): (&[SeenBy], &[(DVec3, DVec3)]),
     ) {
         ui.horizontal(|ui| {
             ui.label("Cameras");
@@ -149,10 +164,15 @@ impl CameraStrip {
                 self.dirty = true;
             }
         });
-        self.tiles_grid(ui, frame, rays);
+        self.tiles_grid(ui, frame, (rays, lidar));
     }
 
-    fn tiles_grid(&mut self, ui: &mut egui::Ui, frame: &LoadedFrame, rays: &[SeenBy]) {
+    fn tiles_grid(
+        &mut self,
+        ui: &mut egui::Ui,
+        frame: &LoadedFrame,
+        (rays, lidar): (&[SeenBy], &[(DVec3, DVec3)]),
+    ) {
         let names: Vec<&str> = frame
             .cameras
             .iter()
@@ -210,6 +230,17 @@ impl CameraStrip {
                                 let colour = ray_colour(i);
                                 ui.painter()
                                     .circle_stroke(at, 5.0, egui::Stroke::new(2.0, colour));
+                            }
+                            let scale = size.x / cam.camera.width.max(1) as f32;
+                            let painter = ui.painter_at(response.rect);
+                            for &(origin, point) in lidar {
+                                let line = cam.camera.project_polyline(origin, point, 16, 0.1);
+                                let to_tile = |p: &glam::DVec2| {
+                                    response.rect.min + egui::vec2(p.x as f32, p.y as f32) * scale
+                                };
+                                if line.len() > 1 {
+                                    draw_lidar_ray(&painter, line.iter().map(to_tile).collect());
+                                }
                             }
                             if scroll_to == Some(i) {
                                 response.scroll_to_me(None);

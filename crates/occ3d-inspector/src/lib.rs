@@ -736,7 +736,9 @@ impl eframe::App for Inspector {
                 .default_size(370.0)
                 .show(ui, |ui| {
                     let opacity = &mut self.settings.overlay_opacity;
-                    self.cameras.show(ui, frame, opacity, self.probe.seen_by());
+                    let lidar = self.probe.lidar().map_or(&[][..], |r| &r.rays);
+                    let rays = (self.probe.seen_by(), lidar);
+                    self.cameras.show(ui, frame, opacity, rays);
                 });
         }
         self.receive_requested_frame();

@@ -273,12 +273,12 @@ fn draw_lidar_rays(
     };
     let overlay = Overlay::new(ui, rect, view, size);
     let painter = ui.painter_at(rect);
-    let colour = egui::Color32::from_rgb(255, 120, 0);
+    let colour = super::cameras::LIDAR_RAY_COLOUR;
     for (n, &(origin, point)) in report.rays.iter().enumerate() {
         let Some((from, to)) = overlay.segment(origin, point) else {
             continue;
         };
-        painter.line_segment([from, to], egui::Stroke::new(1.5, colour));
+        super::cameras::draw_lidar_ray(&painter, vec![from, to]);
         painter.circle_filled(to, 2.5, colour);
         if n == 0 {
             painter.text(
