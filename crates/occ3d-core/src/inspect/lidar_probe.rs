@@ -37,6 +37,8 @@ pub struct LidarReport {
     pub hits: usize,
     /// Rays that cross it and end beyond.
     pub passes: usize,
+    /// When no ray reaches it: rays it lies behind the return of.
+    pub beyond: usize,
     /// Mesh or ground samples in it (they occupy a voxel no return fell in).
     pub samples: usize,
     /// Some of the rays that end in or cross it, `(origin, point)` in the label's frame.
@@ -56,7 +58,11 @@ impl LidarReport {
             n => format!("{n} {many}"),
         };
         match (self.hits, self.passes, self.samples) {
-            (0, 0, 0) => "LiDAR: no return ends in it, no ray crosses it".into(),
+            (0, 0, 0) if self.beyond > 0 => format!(
+                "LiDAR: no ray reaches it: it lies beyond the returns of {}",
+                plural(self.beyond, "ray", "rays")
+            ),
+            (0, 0, 0) => "LiDAR: no ray's line passes through it".into(),
             (0, 0, s) => format!(
                 "LiDAR: no return, filled by {} mesh or ground",
                 plural(s, "sample", "samples")
@@ -152,6 +158,7 @@ impl KeyframeLidar {
             flat,
             hits: e.hits,
             passes: e.passes,
+            beyond: e.beyond,
             samples,
             rays: e
                 .examples

@@ -154,6 +154,9 @@ pub struct LidarExplanation {
     pub hits: usize,
     /// Rays that pass through it between their point and their origin.
     pub passes: usize,
+    /// Rays that would pass through it if they went on past their point: it lies behind what
+    /// they hit (counted for a voxel no ray reaches).
+    pub beyond: usize,
     /// Up to [`LidarExplanation::EXAMPLES`] of those rays, by index.
     pub examples: Vec<usize>,
 }
@@ -165,7 +168,7 @@ impl LidarExplanation {
 
 /// The rays of `rays` that observe voxel `flat` of `grid`, cast as [`super::lidar_visibility`]
 /// casts them (from the point back to its origin; with `rays_of_points_outside_grid` false, rays
-/// of points outside the grid are not cast).
+/// of points outside the grid are not cast), and when none does, those it lies beyond.
 pub fn explain_lidar(
     grid: &GridSpec,
     rays: LidarRays<'_>,
@@ -173,6 +176,10 @@ pub fn explain_lidar(
     flat: usize,
 ) -> LidarExplanation {
     let mut out = LidarExplanation::default();
+    // Cast rays that neither end in the voxel nor cross it, and whose line past their point
+    // comes near it.
+    let mut beyond = Vec::new();
+    let centre = grid.voxel_center(grid.unflat(flat));
     for i in 0..rays.points.len() {
         let p = rays.points[i].as_dvec3();
         let hit = grid.voxel_of(p).map(|ijk| grid.flat(ijk));
@@ -190,8 +197,49 @@ pub fn explain_lidar(
         if (hits || passes) && out.examples.len() < LidarExplanation::EXAMPLES {
             out.examples.push(i);
         }
+        if !hits && !passes && comes_near(grid, p, p - rays.origins[i].as_dvec3(), centre) {
+            beyond.push(i);
+        }
+    }
+    if out.hits + out.passes == 0 {
+        out.beyond = beyond
+            .into_iter()
+            .filter(|&i| {
+                let p = rays.points[i].as_dvec3();
+                lies_beyond(grid, p, p - rays.origins[i].as_dvec3(), flat)
+            })
+            .count();
     }
     out
+}
+
+/// Whether the half-line from `p` along `direction` comes within half a voxel's diagonal of
+/// `centre` (so that it may pass through that voxel).
+fn comes_near(grid: &GridSpec, p: DVec3, direction: DVec3, centre: DVec3) -> bool {
+    let Some(d) = direction.try_normalize() else {
+        return false;
+    };
+    let reach = 0.5 * DVec3::from_array(grid.voxel_size).length();
+    let along = (centre - p).dot(d);
+    along >= 0.0 && (centre - p).length_squared() - along * along <= reach * reach
+}
+
+/// Whether the half-line from `p` along `direction` passes through voxel `flat` (traversed up
+/// to just past the voxel).
+fn lies_beyond(grid: &GridSpec, p: DVec3, direction: DVec3, flat: usize) -> bool {
+    let centre = grid.voxel_center(grid.unflat(flat));
+    if !comes_near(grid, p, direction, centre) {
+        return false;
+    }
+    let d = direction.normalize();
+    let reach = 0.5 * DVec3::from_array(grid.voxel_size).length();
+    let along = (centre - p).dot(d);
+    let mut found = false;
+    VoxelRay::new(grid, p, p + d * (along + reach)).for_each_flat(|f| {
+        found |= f == flat;
+        !found
+    });
+    found
 }
 
 #[cfg(test)]
@@ -266,6 +314,33 @@ mod tests {
                 "{seen} {occluded} {out_of_view}"
             );
         }
+    }
+
+    #[test]
+    fn a_voxel_behind_the_returns_is_said_to_lie_beyond_them() {
+        let g = grid();
+        // Rays from the origin to a wall at x = 3 m, fanned over y.
+        let points: Vec<Vec3> = (0..9)
+            .map(|k| Vec3::new(3.1, -1.0 + 0.25 * k as f32, 0.6))
+            .collect();
+        let origins = vec![Vec3::new(0.1, 0.0, 0.6); points.len()];
+        let labels = vec![3u8; points.len()];
+        let rays = LidarRays {
+            points: &points,
+            origins: &origins,
+            labels: &labels,
+        };
+        let at = |x: f64, y: f64, z: f64| g.flat(g.voxel_of(DVec3::new(x, y, z)).unwrap());
+        // Behind the wall on the rays' lines: no ray reaches it, several would.
+        let behind = explain_lidar(&g, rays, false, at(6.1, 0.1, 0.6));
+        assert_eq!((behind.hits, behind.passes), (0, 0));
+        assert!(behind.beyond > 0, "{behind:?}");
+        // Off every line: none.
+        let aside = explain_lidar(&g, rays, false, at(-6.0, 6.0, 2.5));
+        assert_eq!((aside.hits, aside.passes, aside.beyond), (0, 0, 0));
+        // In front of the wall, crossed: beyond is not counted.
+        let crossed = explain_lidar(&g, rays, false, at(1.6, 0.1, 0.6));
+        assert!(crossed.passes > 0 && crossed.beyond == 0, "{crossed:?}");
     }
 
     #[test]
