@@ -1,20 +1,25 @@
 //! Why a voxel is observed, against the masks it explains: on the bundled generated keyframes,
 //! the LiDAR rays rebuilt from the source scene explain a voxel as observed exactly when its
-//! `mask_lidar` bit is set.
+//! `mask_lidar` bit is set (every voxel, through the rays' traversals; the explanation itself on
+//! random, observed and border voxels), and the cameras' explanation says seen exactly where
+//! `mask_camera` is set within the LiDAR mask (on the same voxels).
 
 use std::path::Path;
 
 use occ3d_core::inspect::Source;
 use occ3d_core::inspect::lidar_probe::{KeyframeLidar, SceneStages};
+use occ3d_core::inspect::probe::camera_report;
 use occ3d_core::io::load_label;
+use occ3d_core::raycast::VoxelRay;
 use occ3d_core::rng::Rng;
 
 #[test]
-fn the_lidar_explanation_agrees_with_mask_lidar_on_the_bundled_keyframes() {
+fn the_explanations_agree_with_the_masks_on_the_bundled_keyframes() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes/synth-0001-occ3d");
     let source = Source::open(&root).unwrap();
     let mut r = Rng::new(23);
     let mut sampled = 0;
+    let mut camera_seen = 0;
     // The scene's per-sequence stages are made once and reused for its other keyframes.
     let mut stages = SceneStages::default();
     for (index, frame) in source.frames.iter().enumerate() {
@@ -25,6 +30,35 @@ fn the_lidar_explanation_agrees_with_mask_lidar_on_the_bundled_keyframes() {
         assert_eq!(*rays.grid(), label.grid);
         let mask = label.mask_lidar.as_slice();
         let g = label.grid;
+        // Every voxel: each ray's traversal from its point back to its origin (as the
+        // explanation casts it; points outside the grid cast none) and each sample's voxel,
+        // marked over the grid, give the mask.
+        let mut reached = vec![false; g.len()];
+        let cast = rays.rays();
+        for (p, o) in cast.points.iter().zip(cast.origins) {
+            let Some(ijk) = g.voxel_of(p.as_dvec3()) else {
+                continue;
+            };
+            reached[g.flat(ijk)] = true;
+            VoxelRay::new(&g, p.as_dvec3(), o.as_dvec3()).for_each_flat(|f| {
+                reached[f] = true;
+                true
+            });
+        }
+        for s in rays.samples() {
+            if let Some(ijk) = g.voxel_of(s.as_dvec3()) {
+                reached[g.flat(ijk)] = true;
+            }
+        }
+        let wrong = (0..g.len())
+            .filter(|&v| reached[v] != (mask[v] == 1))
+            .count();
+        assert_eq!(
+            wrong, 0,
+            "keyframe {index}: voxels whose rays disagree with mask_lidar"
+        );
+        let shown = source.load(index).unwrap();
+        let stride = source.camera_pixel_stride();
         // Observed and unobserved voxels at random, and unobserved ones beside observed ones
         // (where an off-by-one voxel in the traversal would show).
         let (mut observed, mut unobserved, mut border) = (Vec::new(), Vec::new(), Vec::new());
@@ -56,6 +90,17 @@ fn the_lidar_explanation_agrees_with_mask_lidar_on_the_bundled_keyframes() {
                 g.unflat(*v),
                 report.line()
             );
+            assert_eq!(report.observed(), reached[*v]);
+            let cameras = camera_report(&shown, *v, stride);
+            let seen = !cameras.seen.is_empty() && mask[*v] == 1;
+            assert_eq!(
+                seen,
+                label.mask_camera.as_slice()[*v] == 1,
+                "keyframe {index} voxel {:?}: {:?}",
+                g.unflat(*v),
+                cameras.lines
+            );
+            camera_seen += usize::from(seen);
             counts[0] += usize::from(report.hits > 0);
             counts[1] += usize::from(report.hits == 0 && report.passes > 0);
             counts[2] += usize::from(report.hits + report.passes == 0 && report.samples > 0);
@@ -77,4 +122,8 @@ fn the_lidar_explanation_agrees_with_mask_lidar_on_the_bundled_keyframes() {
         }
     }
     assert_eq!(sampled, 4 * 75);
+    assert!(
+        camera_seen > 10,
+        "{camera_seen} sampled voxels seen by a camera"
+    );
 }

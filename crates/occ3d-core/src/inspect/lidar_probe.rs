@@ -131,6 +131,21 @@ impl KeyframeLidar {
         &self.grid
     }
 
+    /// The cloud's rays: each point with its ray's origin (the point itself for a zero-length
+    /// ray) and class.
+    pub fn rays(&self) -> LidarRays<'_> {
+        LidarRays {
+            points: &self.points,
+            origins: &self.origins,
+            labels: &self.labels,
+        }
+    }
+
+    /// The mesh and ground samples.
+    pub fn samples(&self) -> &[Vec3] {
+        &self.samples
+    }
+
     /// What the rays make of voxel `flat`, cast as the LiDAR pass casts them.
     pub fn report(&self, flat: usize) -> Result<LidarReport> {
         if flat >= self.grid.len() {
@@ -139,12 +154,12 @@ impl KeyframeLidar {
                 self.grid.len()
             )));
         }
-        let rays = LidarRays {
-            points: &self.points,
-            origins: &self.origins,
-            labels: &self.labels,
-        };
-        let e = explain_lidar(&self.grid, rays, OPTIONS.rays_of_points_outside_grid, flat);
+        let e = explain_lidar(
+            &self.grid,
+            self.rays(),
+            OPTIONS.rays_of_points_outside_grid,
+            flat,
+        );
         let samples = self
             .samples
             .iter()
