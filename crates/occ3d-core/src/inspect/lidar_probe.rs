@@ -57,18 +57,22 @@ impl LidarReport {
             1 => format!("1 {one}"),
             n => format!("{n} {many}"),
         };
-        match (self.hits, self.passes, self.samples) {
-            (0, 0, 0) if self.beyond > 0 => format!(
+        let samples = match self.samples {
+            0 => String::new(),
+            s => format!(
+                ", {}",
+                plural(s, "mesh/ground sample", "mesh/ground samples")
+            ),
+        };
+        match (self.hits, self.passes) {
+            (0, 0) if self.samples > 0 => format!("LiDAR: no ray reaches it{samples}"),
+            (0, 0) if self.beyond > 0 => format!(
                 "LiDAR: no ray reaches it: it lies beyond the returns of {}",
                 plural(self.beyond, "ray", "rays")
             ),
-            (0, 0, 0) => "LiDAR: no ray's line passes through it".into(),
-            (0, 0, s) => format!(
-                "LiDAR: no return, filled by {} mesh or ground",
-                plural(s, "sample", "samples")
-            ),
-            (h, p, _) => format!(
-                "LiDAR: {} in it, {} it",
+            (0, 0) => "LiDAR: no ray's line passes through it".into(),
+            (h, p) => format!(
+                "LiDAR: {} here, {}{samples}",
                 plural(h, "return ends", "returns end"),
                 plural(p, "ray crosses", "rays cross")
             ),
@@ -181,5 +185,42 @@ impl KeyframeLidar {
                 .map(|&i| (self.origins[i].as_dvec3(), self.points[i].as_dvec3()))
                 .collect(),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_line_says_how_the_lidar_observed_the_voxel_or_why_not() {
+        let r = |hits, passes, samples, beyond| LidarReport {
+            hits,
+            passes,
+            samples,
+            beyond,
+            ..LidarReport::default()
+        };
+        assert_eq!(
+            r(1, 11, 0, 0).line(),
+            "LiDAR: 1 return ends here, 11 rays cross"
+        );
+        assert_eq!(
+            r(0, 15, 3, 0).line(),
+            "LiDAR: 0 returns end here, 15 rays cross, 3 mesh/ground samples"
+        );
+        assert_eq!(
+            r(0, 0, 1, 0).line(),
+            "LiDAR: no ray reaches it, 1 mesh/ground sample"
+        );
+        assert_eq!(
+            r(0, 0, 0, 7).line(),
+            "LiDAR: no ray reaches it: it lies beyond the returns of 7 rays"
+        );
+        assert_eq!(
+            r(0, 0, 0, 0).line(),
+            "LiDAR: no ray's line passes through it"
+        );
+        assert!(r(0, 0, 1, 0).observed() && !r(0, 0, 0, 7).observed());
     }
 }
