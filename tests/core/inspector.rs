@@ -594,6 +594,22 @@ fn the_review_queue_fills_in_the_background_sorts_worst_first_and_shows_a_frame(
     h.key_press(egui::Key::F);
     h.run_steps(2);
     h.get_by_label("needs_fix");
+    // J follows the queue's order: the next row, worst first, is shown.
+    let next = h
+        .state()
+        .source()
+        .unwrap()
+        .frames
+        .iter()
+        .position(|f| f.token == rows[1].token)
+        .unwrap();
+    assert_ne!(
+        next,
+        (index + 1) % 4,
+        "here the queue's order is not the frames' order"
+    );
+    h.key_press(egui::Key::J);
+    wait_for(&mut h, "the second worst frame", loaded(next));
     // Reopened, the root keeps the status, and the cached measures come back the same.
     let mut again = inspector(root);
     wait_for(&mut again, "the first frame", loaded(0));

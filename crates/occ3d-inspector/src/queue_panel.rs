@@ -66,6 +66,20 @@ impl QueuePanel {
         self.rows.as_deref()
     }
 
+    /// The frame indices of the rows in the order shown, within the scene filter (the status
+    /// filter aside); `None` before the queue is filled. The order the next-unreviewed key
+    /// follows.
+    pub fn order(&self) -> Option<Vec<usize>> {
+        let rows = self.rows.as_ref()?;
+        let in_scene = |r: &&QueueRow| self.scene.as_ref().is_none_or(|s| *s == r.scene);
+        let order = rows.iter().filter(in_scene);
+        Some(
+            order
+                .filter_map(|r| frame_index(&self.frame_of, r))
+                .collect(),
+        )
+    }
+
     /// Whether a fill is running.
     pub fn is_filling(&self) -> bool {
         self.filling.is_some()
@@ -238,13 +252,7 @@ fn table(app: &mut Inspector, ui: &mut egui::Ui) -> Option<usize> {
             ui.label(format!("measured in {s:.1} s"));
         }
     });
-    let frame_of = &q.frame_of;
-    let index_of = |r: &QueueRow| {
-        frame_of
-            .get(r.scene.as_str())?
-            .get(r.token.as_str())
-            .copied()
-    };
+    let index_of = |r: &QueueRow| frame_index(&q.frame_of, r);
     let statuses: Vec<(usize, Status)> = q
         .rows
         .iter()
@@ -321,6 +329,17 @@ fn table(app: &mut Inspector, ui: &mut egui::Ui) -> Option<usize> {
         q.sort_by(column, descending, app.review.as_ref());
     }
     clicked
+}
+
+/// The source's frame index of a row.
+fn frame_index(
+    frame_of: &HashMap<String, HashMap<String, usize>>,
+    row: &QueueRow,
+) -> Option<usize> {
+    frame_of
+        .get(row.scene.as_str())?
+        .get(row.token.as_str())
+        .copied()
 }
 
 /// The first 12 characters of a token (nuScenes tokens are 32).

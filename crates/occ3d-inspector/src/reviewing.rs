@@ -39,13 +39,18 @@ impl Inspector {
         }
     }
 
-    /// Shows the next unreviewed frame, if any.
+    /// Shows the next unreviewed frame, if any: in the review queue's order once it is filled
+    /// (sorted, within its scene filter), in frame order before.
     pub(super) fn next_unreviewed(&mut self) {
+        let order = self.queue.order();
         let next = self
             .review
             .as_ref()
             .zip(self.frame.as_ref())
-            .and_then(|(r, f)| r.next_unreviewed(f.index));
+            .and_then(|(r, f)| match &order {
+                Some(order) => r.next_unreviewed_in(order, f.index),
+                None => r.next_unreviewed(f.index),
+            });
         if let Some(index) = next {
             self.go_to(index);
         }

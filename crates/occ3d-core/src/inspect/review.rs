@@ -66,9 +66,20 @@ impl ReviewSession {
     /// The first unreviewed frame after `index`, wrapping around; `None` when every frame is
     /// reviewed.
     pub fn next_unreviewed(&self, index: usize) -> Option<usize> {
-        let n = self.frames.len();
+        let order: Vec<usize> = (0..self.frames.len()).collect();
+        self.next_unreviewed_in(&order, index)
+    }
+
+    /// The first unreviewed frame after `index` in `order` (frame indices, as a sorted queue
+    /// shows them), wrapping around; from the start of `order` when `index` is not in it.
+    pub fn next_unreviewed_in(&self, order: &[usize], index: usize) -> Option<usize> {
+        let n = order.len();
+        let start = order
+            .iter()
+            .position(|&i| i == index)
+            .unwrap_or(n.checked_sub(1)?);
         (1..=n)
-            .map(|d| (index + d) % n)
+            .map(|d| order[(start + d) % n])
             .find(|&i| !self.review(i).status.is_reviewed())
     }
 
@@ -118,6 +129,15 @@ mod tests {
         r.set_status(2, Status::Ok).unwrap();
         assert_eq!(r.next_unreviewed(0), Some(3));
         assert_eq!(r.next_unreviewed(3), Some(0), "wraps around");
+        // In a queue's order: after 3 come 1 and 2 (reviewed), then 0.
+        assert_eq!(r.next_unreviewed_in(&[3, 1, 2, 0], 3), Some(0));
+        assert_eq!(
+            r.next_unreviewed_in(&[3, 1, 2, 0], 0),
+            Some(3),
+            "wraps around"
+        );
+        assert_eq!(r.next_unreviewed_in(&[2, 0], 1), Some(0), "from the start");
+        assert_eq!(r.next_unreviewed_in(&[], 1), None);
         let (all, scene) = r.progress(1);
         assert_eq!(
             (all.reviewed, all.total, scene.reviewed, scene.total),
