@@ -355,13 +355,22 @@ impl Inspector {
     }
 
     /// Records how long the last frame switch took, from request to presented frame, and asks
-    /// the loader to prefetch the presented frame's neighbours, now that the switch is done.
+    /// the loader to prefetch, now that the switch is done, the frame the next-unreviewed key
+    /// would show and the presented frame's neighbours.
     fn finish_switch(&mut self) {
         let Some((index, started)) = self.drawn.take() else {
             return;
         };
         if let Some(source) = &self.source {
-            self.loader.send(Request::Prefetch(source.clone(), index));
+            let neighbours = [index + 1, index.wrapping_sub(1)];
+            let ahead = self.unreviewed_after(index).into_iter().chain(neighbours);
+            let mut wanted: Vec<usize> = Vec::new();
+            for i in ahead {
+                if !wanted.contains(&i) {
+                    wanted.push(i);
+                }
+            }
+            self.loader.send(Request::Prefetch(source.clone(), wanted));
         }
         let ms = started.elapsed().as_secs_f64() * 1e3;
         if self.log_timings {

@@ -26,9 +26,9 @@ pub enum Request {
     Predictions(Arc<Source>, PathBuf, usize),
     /// Load frame `index` of `source`.
     Frame(Arc<Source>, usize),
-    /// Frame `index` of `source` is on screen: load its neighbours ahead while nothing else
-    /// waits (no reply).
-    Prefetch(Arc<Source>, usize),
+    /// A frame of `source` is on screen: load these frames ahead (the likeliest next first)
+    /// while nothing else waits (no reply).
+    Prefetch(Arc<Source>, Vec<usize>),
     /// Label files changed on disk (a scene edit): drop the prefetched frames (no reply).
     Forget,
     /// Compute the per-camera consistency of this label of frame `index`.
@@ -150,7 +150,7 @@ fn spawn(name: &str, f: impl FnOnce() + Send + 'static) {
         .expect("spawn a loader thread");
 }
 
-/// Answers requests in order; on a prefetch request, loads the frame's neighbours while no
+/// Answers requests in order; on a prefetch request, loads the frames asked for ahead while no
 /// other request waits.
 fn frame_worker(
     inbox: Receiver<Request>,
@@ -167,8 +167,8 @@ fn frame_worker(
                 Err(_) => return,
             },
         };
-        if let Request::Prefetch(source, index) = request {
-            for i in [index + 1, index.wrapping_sub(1)] {
+        if let Request::Prefetch(source, ahead) = request {
+            for i in ahead {
                 queue.extend(inbox.try_iter());
                 if queue.is_empty() && i < source.frames.len() {
                     cache.fill(&source, i);

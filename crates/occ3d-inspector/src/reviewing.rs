@@ -42,17 +42,21 @@ impl Inspector {
     /// Shows the next unreviewed frame, if any: in the review queue's order once it is filled
     /// (sorted, within its scene filter), in frame order before.
     pub(super) fn next_unreviewed(&mut self) {
-        let order = self.queue.order();
         let next = self
-            .review
+            .frame
             .as_ref()
-            .zip(self.frame.as_ref())
-            .and_then(|(r, f)| match &order {
-                Some(order) => r.next_unreviewed_in(order, f.index),
-                None => r.next_unreviewed(f.index),
-            });
+            .and_then(|f| self.unreviewed_after(f.index));
         if let Some(index) = next {
             self.go_to(index);
+        }
+    }
+
+    /// The frame the next-unreviewed key shows after frame `index` (what the loader prefetches).
+    pub(super) fn unreviewed_after(&self, index: usize) -> Option<usize> {
+        let review = self.review.as_ref()?;
+        match self.queue.order() {
+            Some(order) => review.next_unreviewed_in(&order, index),
+            None => review.next_unreviewed(index),
         }
     }
 }
