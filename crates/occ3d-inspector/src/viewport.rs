@@ -117,8 +117,9 @@ pub fn show(app: &mut Inspector, ui: &mut egui::Ui) {
             _ => {}
         }
     }
-    draw_camera_rays(app, ui, rect, &view, size);
-    draw_lidar_rays(app, ui, rect, &view, size);
+    let overlay = Overlay::new(ui, rect, &view, size);
+    draw_camera_rays(app, ui, &overlay);
+    draw_lidar_rays(app, ui, &overlay);
     if app.tools.brush != super::Brush::Off
         && let Some(p) = response.hover_pos()
     {
@@ -227,18 +228,11 @@ impl Overlay {
 /// For the clicked voxel, the ray of each camera that sees it, from the camera's centre to the
 /// voxel's, with the camera's name and how many of its pixel rays reach the voxel (the library's
 /// camera visibility, `inspect::probe::camera_report`).
-fn draw_camera_rays(
-    app: &Inspector,
-    ui: &egui::Ui,
-    rect: egui::Rect,
-    view: &occ3d_render::View,
-    size: [u32; 2],
-) {
+fn draw_camera_rays(app: &Inspector, ui: &egui::Ui, overlay: &Overlay) {
     let (Some(frame), Some(clicked)) = (&app.frame, app.probe.selected()) else {
         return;
     };
-    let overlay = Overlay::new(ui, rect, view, size);
-    let painter = ui.painter_at(rect);
+    let painter = ui.painter_at(overlay.rect);
     for seen in app.probe.seen_by() {
         let Some(camera) = frame.cameras.get(seen.camera).map(|c| &c.camera) else {
             continue;
@@ -261,18 +255,11 @@ fn draw_camera_rays(
 
 /// For the clicked voxel, some of the LiDAR rays that end in it or cross it, from their sensor
 /// origin to their return, with the counts (the library's `inspect::lidar_probe`).
-fn draw_lidar_rays(
-    app: &Inspector,
-    ui: &egui::Ui,
-    rect: egui::Rect,
-    view: &occ3d_render::View,
-    size: [u32; 2],
-) {
+fn draw_lidar_rays(app: &Inspector, ui: &egui::Ui, overlay: &Overlay) {
     let Some(report) = app.probe.lidar() else {
         return;
     };
-    let overlay = Overlay::new(ui, rect, view, size);
-    let painter = ui.painter_at(rect);
+    let painter = ui.painter_at(overlay.rect);
     let colour = super::cameras::LIDAR_RAY_COLOUR;
     for (n, &(origin, point)) in report.rays.iter().enumerate() {
         let Some((from, to)) = overlay.segment(origin, point) else {
