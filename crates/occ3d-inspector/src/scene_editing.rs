@@ -11,7 +11,7 @@ use super::loader::Request;
 use occ3d_core::edit::EditCommand;
 use occ3d_core::edit::scene_history::SceneEdit;
 use occ3d_core::error::{Error, Result};
-use occ3d_core::inspect::scene_edit::{EditedKeyframe, scene_keyframes};
+use occ3d_core::inspect::scene_edit::{EditedKeyframe, scene_keyframe_count};
 
 /// Which keyframes an edit is made in.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -52,19 +52,25 @@ impl Inspector {
         let (Some(source), Some(frame)) = (&self.source, &self.frame) else {
             return Err("no frame loaded");
         };
-        scene_keyframes(source, &frame.frame.scene)
-            .map(|k| k.len())
+        scene_keyframe_count(source, &frame.frame.scene)
             .ok_or("scene edits need every keyframe's ego pose (a root with annotations.json)")
     }
 
-    /// Plans `command` of `tool` for the whole scene and keeps it as the preview; returns the
-    /// voxels it would change over all keyframes.
-    pub(super) fn plan_scene_edit(&mut self, tool: &str, command: &EditCommand) -> Result<usize> {
+    /// A scene edit saves every keyframe it changes, so the shown keyframe's unsaved edits would
+    /// be saved with it: it is refused until they are saved or undone.
+    fn refuse_when_dirty(&self) -> Result<()> {
         if self.is_dirty() {
             return Err(Error::Invalid(
                 "save or undo this keyframe's edits first: a scene edit saves every keyframe it changes".into(),
             ));
         }
+        Ok(())
+    }
+
+    /// Plans `command` of `tool` for the whole scene and keeps it as the preview; returns the
+    /// voxels it would change over all keyframes.
+    pub(super) fn plan_scene_edit(&mut self, tool: &str, command: &EditCommand) -> Result<usize> {
+        self.refuse_when_dirty()?;
         let (Some(source), Some(frame)) = (&self.source, &self.frame) else {
             return Err(Error::Invalid("no frame to edit".into()));
         };
@@ -91,11 +97,7 @@ impl Inspector {
     /// Applies the previewed scene edit, undoes the last one or redoes the last undone one;
     /// returns the edit and the voxels it changed.
     pub(super) fn step_scene(&mut self, step: SceneStep) -> Result<Option<(String, usize)>> {
-        if self.is_dirty() {
-            return Err(Error::Invalid(
-                "save or undo this keyframe's edits first: a scene edit saves every keyframe it changes".into(),
-            ));
-        }
+        self.refuse_when_dirty()?;
         let started = std::time::Instant::now();
         let history = &mut self.editor.scene_history;
         let done = match step {

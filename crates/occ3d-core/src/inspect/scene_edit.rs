@@ -54,6 +54,14 @@ pub fn scene_keyframes(source: &Source, scene: &str) -> Option<Vec<SceneKeyframe
         .collect()
 }
 
+/// How many keyframes `scene` has when every one has an ego pose (what [`scene_keyframes`]
+/// would list), without building the list: the edit panel asks on every repaint.
+pub fn scene_keyframe_count(source: &Source, scene: &str) -> Option<usize> {
+    let infos = source.annotations.as_ref()?.scene_infos.get(scene)?;
+    let mut frames = source.frames.iter().filter(|f| f.scene == scene);
+    frames.try_fold(0, |n, f| infos.contains_key(&f.token).then_some(n + 1))
+}
+
 /// What a scene edit starts from: the shown keyframe and its label as saved (no unsaved edits),
 /// and the scene's tracked objects once known.
 pub struct EditedKeyframe<'a> {

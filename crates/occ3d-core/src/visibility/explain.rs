@@ -177,8 +177,8 @@ pub fn explain_lidar(
 ) -> LidarExplanation {
     let mut out = LidarExplanation::default();
     // Cast rays that neither end in the voxel nor cross it, and whose line past their point
-    // comes near it.
-    let mut beyond = Vec::new();
+    // comes near it: the point and the end of that line just past the voxel.
+    let mut beyond: Vec<(DVec3, DVec3)> = Vec::new();
     let centre = grid.voxel_center(grid.unflat(flat));
     for i in 0..rays.points.len() {
         let p = rays.points[i].as_dvec3();
@@ -197,49 +197,36 @@ pub fn explain_lidar(
         if (hits || passes) && out.examples.len() < LidarExplanation::EXAMPLES {
             out.examples.push(i);
         }
-        if !hits && !passes && comes_near(grid, p, p - rays.origins[i].as_dvec3(), centre) {
-            beyond.push(i);
+        if !hits && !passes {
+            let end = past_voxel(grid, p, p - rays.origins[i].as_dvec3(), centre);
+            beyond.extend(end.map(|end| (p, end)));
         }
     }
     if out.hits + out.passes == 0 {
         out.beyond = beyond
             .into_iter()
-            .filter(|&i| {
-                let p = rays.points[i].as_dvec3();
-                lies_beyond(grid, p, p - rays.origins[i].as_dvec3(), flat)
+            .filter(|&(p, end)| {
+                let mut found = false;
+                VoxelRay::new(grid, p, end).for_each_flat(|f| {
+                    found |= f == flat;
+                    !found
+                });
+                found
             })
             .count();
     }
     out
 }
 
-/// Whether the half-line from `p` along `direction` comes within half a voxel's diagonal of
-/// `centre` (so that it may pass through that voxel).
-fn comes_near(grid: &GridSpec, p: DVec3, direction: DVec3, centre: DVec3) -> bool {
-    let Some(d) = direction.try_normalize() else {
-        return false;
-    };
+/// Where the half-line from `p` along `direction` is just past the voxel centred at `centre`,
+/// when it comes within half a voxel's diagonal of that centre (so that it may pass through the
+/// voxel); `None` otherwise.
+fn past_voxel(grid: &GridSpec, p: DVec3, direction: DVec3, centre: DVec3) -> Option<DVec3> {
+    let d = direction.try_normalize()?;
     let reach = 0.5 * DVec3::from_array(grid.voxel_size).length();
     let along = (centre - p).dot(d);
-    along >= 0.0 && (centre - p).length_squared() - along * along <= reach * reach
-}
-
-/// Whether the half-line from `p` along `direction` passes through voxel `flat` (traversed up
-/// to just past the voxel).
-fn lies_beyond(grid: &GridSpec, p: DVec3, direction: DVec3, flat: usize) -> bool {
-    let centre = grid.voxel_center(grid.unflat(flat));
-    if !comes_near(grid, p, direction, centre) {
-        return false;
-    }
-    let d = direction.normalize();
-    let reach = 0.5 * DVec3::from_array(grid.voxel_size).length();
-    let along = (centre - p).dot(d);
-    let mut found = false;
-    VoxelRay::new(grid, p, p + d * (along + reach)).for_each_flat(|f| {
-        found |= f == flat;
-        !found
-    });
-    found
+    let near = along >= 0.0 && (centre - p).length_squared() - along * along <= reach * reach;
+    near.then(|| p + d * (along + reach))
 }
 
 #[cfg(test)]
