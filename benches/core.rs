@@ -49,9 +49,11 @@ use occ3d_core::scene::nuscenes::NuScenes;
 use occ3d_core::synth::{SynthConfig, generate};
 use occ3d_core::taxonomy::OCC3D_NUSCENES;
 use occ3d_core::visibility::{
-    CameraVisibilityOptions, LidarRays, camera_observed, lidar_visibility,
+    CameraCaster, CameraVisibilityOptions, CpuCameraCaster, LidarRays, camera_observed,
+    lidar_visibility,
 };
 use occ3d_core::{Dense3, GridSpec, OccLabel};
+use occ3d_render::GpuCameraCaster;
 
 fn median_ms(runs: usize, mut f: impl FnMut()) -> (f64, f64) {
     let mut t: Vec<f64> = (0..runs)
@@ -298,32 +300,57 @@ fn bench_camera(sample: &Path) {
         "camera_observed differs from the reference"
     );
     let observed = got.count_nonzero();
+    // The GPU pass where an adapter runs f64 shaders (lavapipe on the 2-core box).
+    let gpu = GpuCameraCaster::new()
+        .map_err(|e| println!("camera_visibility: no GPU pass: {e}"))
+        .ok();
+    let on_gpu = |g: &GpuCameraCaster| g.observed(&label.grid, &occ, &cams, options).unwrap();
+    if let Some(g) = &gpu {
+        assert!(on_gpu(g) == got, "the GPU pass differs from the CPU pass");
+    }
+    let mut variants: Vec<Box<dyn FnMut()>> = vec![
+        Box::new(|| {
+            reference_visibility::camera(&label.grid, occ.as_slice(), &cams);
+        }),
+        Box::new(|| {
+            current();
+        }),
+        Box::new(|| {
+            in_pool(1, current);
+        }),
+    ];
+    if let Some(g) = &gpu {
+        variants.push(Box::new(|| {
+            on_gpu(g);
+        }));
+    }
     let times = interleaved_ms(
         runs,
-        &mut [
-            &mut || {
-                reference_visibility::camera(&label.grid, occ.as_slice(), &cams);
-            },
-            &mut || {
-                current();
-            },
-            &mut || {
-                in_pool(1, current);
-            },
-        ],
+        &mut variants
+            .iter_mut()
+            .map(|f| f.as_mut() as &mut dyn FnMut())
+            .collect::<Vec<_>>(),
     );
-    let (reference, now, sequential) = (times[0], times[1], times[2]);
+    drop(variants);
     let cores = rayon::current_num_threads();
+    let gpu_name = gpu
+        .as_ref()
+        .map(|g| format!("GPU pass on {}", g.adapter().name));
+    let threads = format!("current, {cores} threads");
+    let mut named = vec![
+        ("reference (before the speed-ups)", times[0]),
+        (threads.as_str(), times[1]),
+        ("current, 1 thread", times[2]),
+    ];
+    if let Some(name) = &gpu_name {
+        named.push((name, times[3]));
+    }
     report_variants(
         &format!(
             "camera_visibility 6 x 1600x900 rays, real frame 200x200x16, {observed} observed voxels, identical to the reference:"
         ),
         runs,
-        &[
-            ("reference (before the speed-ups)", reference),
-            (&format!("current, {cores} threads"), now),
-            ("current, 1 thread", sequential),
-        ],
+        &named,
     );
     // The Occ3D-Waymo fine grid: a street of blocks on 164 M voxels, bit maps per thread.
     let fine = GridSpec::OCC3D_WAYMO_FINE;
@@ -348,6 +375,18 @@ fn bench_camera(sample: &Path) {
         "camera_visibility 6 x 1600x900 rays, street on 1600x1600x64: median {med:.1} ms (min {min:.1}, 3 runs), {observed} observed voxels, peak RSS of the process so far {:.0} MB",
         peak_rss_mb().unwrap_or(f64::NAN)
     );
+    if let Some(g) = &gpu {
+        let cpu = camera_observed(&fine, &occupied, &cams, options).unwrap();
+        let run = || g.observed(&fine, &occupied, &cams, options).unwrap();
+        assert!(run() == cpu, "the GPU pass differs on the fine grid");
+        let (med, min) = median_ms(3, || {
+            run();
+        });
+        println!(
+            "camera_visibility 6 x 1600x900 rays, street on 1600x1600x64, GPU pass on {}: median {med:.1} ms (min {min:.1}, 3 runs), identical to the CPU pass",
+            g.adapter().name
+        );
+    }
 }
 
 /// A frame derived from the real one: rolled in x/y, optionally mirrored, so that the content
@@ -782,7 +821,7 @@ fn bench_pipeline() {
     let run = |config: &PipelineConfig| {
         let timings = Timings::default();
         let prep = prepare(&seq, config, &timings).unwrap();
-        let r = generate_keyframe(&prep, kf, config, &timings).unwrap();
+        let r = generate_keyframe(&prep, kf, config, &timings, &CpuCameraCaster).unwrap();
         (r.stats.points, timings)
     };
     let mut last = Vec::new();

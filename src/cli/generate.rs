@@ -14,6 +14,7 @@ use occ3d_core::pipeline::output::relative;
 use occ3d_core::pipeline::{KeyframeStats, PipelineConfig, Timings};
 use occ3d_core::scene::source::open_scenes;
 
+use super::camera_caster::camera_caster;
 use super::generate_progress::{Reporter, Totals};
 use super::merge::report_failures;
 
@@ -72,6 +73,10 @@ pub struct GenerateArgs {
     /// Print per-stage timings.
     #[arg(long)]
     pub timings: bool,
+    /// Cast the camera-visibility rays on a GPU (wgpu compute, f64 shaders); the labels are
+    /// bit-identical to the CPU's, the default.
+    #[arg(long)]
+    pub gpu: bool,
     /// Print the default configuration as JSON and exit.
     #[arg(long, exclusive = true)]
     pub print_config: bool,
@@ -135,6 +140,7 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path) -> Result<()> {
         reporter.shard(&shard.to_string(), shard_source, &mine, plan.len());
     }
     let timings = Timings::default();
+    let cameras_cast_by = camera_caster(args.gpu)?;
     let settings = RunSettings {
         dataset: ds.as_ref(),
         out,
@@ -144,6 +150,7 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path) -> Result<()> {
         version: args.version.clone(),
         force: args.force,
         timings: &timings,
+        cameras_cast_by: cameras_cast_by.as_ref(),
     };
     let mut totals = Totals::default();
     let mut stats = KeyframeStats::default();

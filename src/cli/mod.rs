@@ -3,6 +3,7 @@
 
 mod ablate;
 mod apply_edits;
+mod camera_caster;
 mod check;
 mod check_report;
 mod eval;

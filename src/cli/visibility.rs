@@ -13,7 +13,9 @@ use occ3d_core::quality::single_frame_rays;
 use occ3d_core::scene::Sequence;
 use occ3d_core::scene::source::{SceneSource, open_scenes};
 use occ3d_core::visibility::CameraVisibilityOptions;
-use occ3d_core::visibility::recompute::recompute_masks;
+use occ3d_core::visibility::recompute::{CameraInputs, recompute_masks};
+
+use super::camera_caster::camera_caster;
 
 /// Recompute `mask_lidar` and `mask_camera` of a label file and write the label with them.
 ///
@@ -56,6 +58,10 @@ pub struct VisibilityArgs {
     /// Print the ray casting time apart from file IO.
     #[arg(long)]
     pub timings: bool,
+    /// Cast the camera rays on a GPU (wgpu compute, f64 shaders); the masks are bit-identical
+    /// to the CPU's, the default. Needs the keyframe's cameras (`--scene-root`, `--token`).
+    #[arg(long, requires = "scene_root")]
+    pub gpu: bool,
 }
 
 pub fn run(a: VisibilityArgs) -> Result<()> {
@@ -87,17 +93,17 @@ pub fn run(a: VisibilityArgs) -> Result<()> {
             .collect()
     });
     let io_ms = io_start.elapsed().as_secs_f64() * 1e3;
+    let cast_by = camera_caster(a.gpu)?;
     let cast_start = Instant::now();
     let options = CameraVisibilityOptions {
         pixel_stride: a.pixel_stride,
     };
-    recompute_masks(
-        &mut label,
-        &points,
-        &origins,
-        cameras.as_deref().map(|c| (c, options)),
-    )
-    .map_err(|e| match e {
+    let inputs = cameras.as_deref().map(|cameras| CameraInputs {
+        cameras,
+        options,
+        cast_by: cast_by.as_ref(),
+    });
+    recompute_masks(&mut label, &points, &origins, inputs).map_err(|e| match e {
         Error::Invalid(m) => Error::Invalid(format!("{}: {m}", a.label.display())),
         other => other,
     })?;

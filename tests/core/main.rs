@@ -7,6 +7,7 @@ mod common;
 mod editing;
 mod eval;
 mod explain;
+mod gpu_visibility;
 mod inspector;
 mod label_files;
 mod numpy_interop;

@@ -8,6 +8,7 @@ use occ3d_core::io::{load_label, save_label};
 use occ3d_core::pipeline::{PipelineConfig, Timings, generate_keyframe, prepare};
 use occ3d_core::quality::truth::TruthQuality;
 use occ3d_core::scene::nuscenes::NuScenes;
+use occ3d_core::visibility::CpuCameraCaster;
 
 use crate::common::{copy_dir, run_python, studio, studio_ok, temp_dir};
 
@@ -143,7 +144,7 @@ fn generated_labels_are_close_to_the_truth() {
     config.refine.enabled = false;
     let timings = Timings::default();
     let prep = prepare(&seq, &config, &timings).unwrap();
-    let result = generate_keyframe(&prep, 2, &config, &timings).unwrap();
+    let result = generate_keyframe(&prep, 2, &config, &timings, &CpuCameraCaster).unwrap();
     let truth = load_label(
         root()
             .join("synth-0001/truth/synth-0001")

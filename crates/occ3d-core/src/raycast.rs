@@ -140,7 +140,35 @@ impl VoxelRay {
     }
 }
 
+/// A traversal's state before its first step: what [`VoxelRay::for_each_flat`] steps through,
+/// so that the same steps can run elsewhere (the GPU pass of camera visibility) and give the
+/// same voxels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RaySteps {
+    /// Flat index of the first voxel.
+    pub flat: usize,
+    /// Signed change of the flat index for a step along each axis.
+    pub stride: [isize; 3],
+    /// Segment parameter of the next face along each axis (infinite where no step remains).
+    pub t_max: [f64; 3],
+    /// Segment parameter between faces along each axis (infinite where no step remains).
+    pub t_delta: [f64; 3],
+    /// Steps left along each axis.
+    pub remaining: [usize; 3],
+}
+
 impl VoxelRay {
+    /// The steps of this traversal, `None` when it visits no voxel.
+    pub fn steps(&self) -> Option<RaySteps> {
+        (!self.done).then_some(RaySteps {
+            flat: self.flat,
+            stride: self.stride,
+            t_max: self.t_max,
+            t_delta: self.t_delta,
+            remaining: self.remaining,
+        })
+    }
+
     /// Calls `visit` with the flat index of each voxel in order, stopping early when it returns
     /// `false`. The same voxels as the iterator, without the entry/exit parameters; this is the
     /// hot loop of the visibility passes.

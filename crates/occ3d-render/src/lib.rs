@@ -11,10 +11,12 @@
 #![forbid(unsafe_code)]
 
 pub mod bricks;
+pub mod camera_visibility;
 pub mod gpu;
 pub mod layers;
 pub mod view;
 
+pub use camera_visibility::GpuCameraCaster;
 pub use gpu::{Frame, Gpu, Image, VoxelRenderer};
 pub use layers::{
     Layer, LayerOptions, display_codes, muted_palette, palette, update_display_codes,

@@ -17,6 +17,7 @@ use crate::pipeline::output::{label_path, scene_infos};
 use crate::pipeline::{PipelineConfig, Timings, generate_keyframe, prepare};
 use crate::scene::Sequence;
 use crate::scene::source::SceneSource;
+use crate::visibility::CameraCaster;
 
 /// What every scene of a run shares.
 pub struct RunSettings<'a> {
@@ -36,6 +37,8 @@ pub struct RunSettings<'a> {
     pub force: bool,
     /// Per-stage timings, summed.
     pub timings: &'a Timings,
+    /// Who casts the camera rays (the CPU, or a GPU pass giving the same voxels).
+    pub cameras_cast_by: &'a dyn CameraCaster,
 }
 
 /// What a scene's run reports as it goes.
@@ -182,13 +185,14 @@ fn generate_scene(
         .into_par_iter()
         .map(|kf| {
             let token = &seq.keyframes[kf].token;
-            let result = generate_keyframe(&prep, kf, s.config, s.timings).and_then(|r| {
-                let path = label_path(s.out, name, token);
-                let dir = path.parent().expect("gts/<scene>/<token>");
-                std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-                s.timings.time("9 write", || save_label(&path, &r.label))?;
-                Ok(r.stats)
-            });
+            let result = generate_keyframe(&prep, kf, s.config, s.timings, s.cameras_cast_by)
+                .and_then(|r| {
+                    let path = label_path(s.out, name, token);
+                    let dir = path.parent().expect("gts/<scene>/<token>");
+                    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+                    s.timings.time("9 write", || save_label(&path, &r.label))?;
+                    Ok(r.stats)
+                });
             progress(Progress::Keyframe {
                 token,
                 ok: result.is_ok(),

@@ -44,7 +44,7 @@ use crate::geometry::PinholeCamera;
 use crate::grid::GridSpec;
 use crate::label::{Flavour, OccLabel};
 use crate::scene::Sequence;
-use crate::visibility::{CameraVisibilityOptions, camera_mask, camera_observed, field_of_view};
+use crate::visibility::{CameraCaster, CameraVisibilityOptions, camera_mask, field_of_view};
 use aggregate::{Cloud, InstanceClouds, Source};
 use evidence::{EvidencePoint, VoxelEvidence};
 use knn::LabelIndex;
@@ -202,6 +202,7 @@ pub fn generate_keyframe(
     kf: usize,
     config: &PipelineConfig,
     timings: &Timings,
+    cameras_cast_by: &dyn CameraCaster,
 ) -> Result<KeyframeResult> {
     let grid = config.grid.spec()?;
     let seq = prep.seq;
@@ -250,7 +251,8 @@ pub fn generate_keyframe(
         let options = CameraVisibilityOptions {
             pixel_stride: config.visibility.camera_pixel_stride,
         };
-        camera_observed(&grid, &occupied, &cameras, options)
+        cameras_cast_by
+            .observed(&grid, &occupied, &cameras, options)
             .and_then(|o| camera_mask(&o, &mask_lidar))
     })?;
     let go_instances = if config.general_objects.enabled {

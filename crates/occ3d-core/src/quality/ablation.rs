@@ -14,6 +14,7 @@ use crate::metrics::ConfusionMatrix;
 use crate::pipeline::{PipelineConfig, Timings, generate_keyframe, prepare};
 use crate::scene::Sequence;
 use crate::taxonomy::Taxonomy;
+use crate::visibility::CpuCameraCaster;
 
 /// One row of the ablation.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
@@ -71,7 +72,7 @@ pub fn ablate(
             truth: None,
         };
         for kf in 0..seq.keyframes.len() {
-            let result = generate_keyframe(&prep, kf, &config, &timings)?;
+            let result = generate_keyframe(&prep, kf, &config, &timings, &CpuCameraCaster)?;
             let single = single_frame_points(seq, kf, &config.split)?;
             let labels = if as_points {
                 Labels3d::Points {

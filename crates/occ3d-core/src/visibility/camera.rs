@@ -41,6 +41,55 @@ pub fn camera_observed(
     cameras: &[PinholeCamera],
     options: CameraVisibilityOptions,
 ) -> Result<Dense3<u8>> {
+    check_camera_inputs(grid, occupied, cameras, options)?;
+    let pass = CameraPass {
+        grid,
+        occ: occupied.as_slice(),
+        cameras,
+        stride: options.pixel_stride,
+    };
+    let observed = with_voxel_marks(grid.len(), pass);
+    Ok(Dense3::from_vec(grid.dims, observed).expect("grid-sized map"))
+}
+
+/// Casts the pixel rays of camera visibility. Every implementation gives, voxel for voxel, what
+/// [`camera_observed`] gives: the CPU ([`CpuCameraCaster`]) or a GPU compute pass (crate
+/// `occ3d-render`).
+pub trait CameraCaster: Sync {
+    /// The voxels `cameras` observe over `occupied`, as [`camera_observed`].
+    fn observed(
+        &self,
+        grid: &GridSpec,
+        occupied: &Dense3<u8>,
+        cameras: &[PinholeCamera],
+        options: CameraVisibilityOptions,
+    ) -> Result<Dense3<u8>>;
+}
+
+/// [`camera_observed`] on the CPU's threads.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct CpuCameraCaster;
+
+impl CameraCaster for CpuCameraCaster {
+    fn observed(
+        &self,
+        grid: &GridSpec,
+        occupied: &Dense3<u8>,
+        cameras: &[PinholeCamera],
+        options: CameraVisibilityOptions,
+    ) -> Result<Dense3<u8>> {
+        camera_observed(grid, occupied, cameras, options)
+    }
+}
+
+/// The input checks of [`camera_observed`], for every [`CameraCaster`]: occupancy of the grid's
+/// shape, a stride of at least 1, valid cameras.
+pub fn check_camera_inputs(
+    grid: &GridSpec,
+    occupied: &Dense3<u8>,
+    cameras: &[PinholeCamera],
+    options: CameraVisibilityOptions,
+) -> Result<()> {
     if occupied.dims() != grid.dims {
         return Err(Error::Invalid(format!(
             "camera visibility: occupancy is {:?}, the grid is {:?}",
@@ -56,14 +105,13 @@ pub fn camera_observed(
     for cam in cameras {
         cam.validate().map_err(Error::Invalid)?;
     }
-    let pass = CameraPass {
-        grid,
-        occ: occupied.as_slice(),
-        cameras,
-        stride: options.pixel_stride,
-    };
-    let observed = with_voxel_marks(grid.len(), pass);
-    Ok(Dense3::from_vec(grid.dims, observed).expect("grid-sized map"))
+    Ok(())
+}
+
+/// The traversal of one pixel ray: from the camera centre `origin` along `direction` (unit depth
+/// along the optical axis) to [`DEPTH_MAX`].
+pub fn pixel_traversal(grid: &GridSpec, origin: DVec3, direction: DVec3) -> VoxelRay {
+    VoxelRay::new(grid, origin, origin + direction * DEPTH_MAX)
 }
 
 /// The pixel rays of [`camera_observed`], on whichever mark map fits.
@@ -82,7 +130,7 @@ impl MarksPass<Vec<u8>> for CameraPass<'_> {
             self.cameras,
             self.stride,
             |_, _, _, origin, dir, seen: &mut M| {
-                VoxelRay::new(grid, origin, origin + dir * DEPTH_MAX).for_each_flat(|f| {
+                pixel_traversal(grid, origin, dir).for_each_flat(|f| {
                     seen.mark(f);
                     occ[f] == 0
                 });
@@ -101,24 +149,29 @@ pub fn for_each_pixel_ray<M: RayMarks>(
     stride: u32,
     ray: impl Fn(usize, u32, u32, DVec3, DVec3, &mut M) + Sync,
 ) -> M {
-    let stride = stride.max(1) as usize;
-    // Work items are image rows: (camera, sampled row).
-    let rows: Vec<(usize, u32)> = cameras
-        .iter()
-        .enumerate()
-        .flat_map(|(c, cam)| (0..cam.height).step_by(stride).map(move |v| (c, v)))
-        .collect();
+    let stride = stride.max(1);
+    let rows = pixel_rows(cameras, stride);
     let (marks, _) = blocks_with_marks(rows.len(), n_voxels, |range, marks: &mut M| {
         for &(c, v) in &rows[range] {
             let cam = &cameras[c];
             let origin = cam.center();
             let m = cam.pixel_to_ray_matrix();
-            cam.for_each_row_ray(&m, v, (0, cam.width, stride as u32), |u, dir| {
+            cam.for_each_row_ray(&m, v, (0, cam.width, stride), |u, dir| {
                 ray(c, u, v, origin, dir, marks)
             });
         }
     });
     marks
+}
+
+/// The work items of the pixel passes: `(camera, row)` for every `stride`-th row of every camera.
+pub fn pixel_rows(cameras: &[PinholeCamera], stride: u32) -> Vec<(usize, u32)> {
+    let stride = stride.max(1) as usize;
+    cameras
+        .iter()
+        .enumerate()
+        .flat_map(|(c, cam)| (0..cam.height).step_by(stride).map(move |v| (c, v)))
+        .collect()
 }
 
 /// `mask_camera` = observed AND `mask_lidar`.

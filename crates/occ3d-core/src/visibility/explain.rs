@@ -5,7 +5,7 @@
 
 use glam::DVec3;
 
-use super::camera::DEPTH_MAX;
+use super::camera::pixel_traversal;
 use super::lidar::LidarRays;
 use crate::geometry::PinholeCamera;
 use crate::grid::{Dense3, GridSpec};
@@ -110,7 +110,7 @@ fn explain_camera(
     // The first occupied voxel a ray of direction `dir` stops at, and whether it reached `flat`.
     let cast = |dir: DVec3| {
         let (mut reached, mut stop) = (false, None);
-        VoxelRay::new(grid, origin, origin + dir * DEPTH_MAX).for_each_flat(|f| {
+        pixel_traversal(grid, origin, dir).for_each_flat(|f| {
             reached |= f == flat;
             let occ = occupied(f);
             if occ {

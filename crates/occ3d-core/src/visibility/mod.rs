@@ -12,7 +12,8 @@ mod lidar;
 pub mod recompute;
 
 pub use camera::{
-    CameraVisibilityOptions, DEPTH_MAX, camera_mask, camera_observed, for_each_pixel_ray,
+    CameraCaster, CameraVisibilityOptions, CpuCameraCaster, DEPTH_MAX, camera_mask,
+    camera_observed, check_camera_inputs, for_each_pixel_ray, pixel_rows, pixel_traversal,
 };
 pub use field_of_view::field_of_view;
 pub use lidar::{LidarRays, LidarVisibility, LidarVisibilityOptions, VoxelState, lidar_visibility};

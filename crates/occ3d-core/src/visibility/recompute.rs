@@ -7,12 +7,23 @@
 use glam::Vec3;
 
 use super::{
-    CameraVisibilityOptions, LidarRays, LidarVisibilityOptions, camera_mask, camera_observed,
+    CameraCaster, CameraVisibilityOptions, LidarRays, LidarVisibilityOptions, camera_mask,
     lidar_visibility,
 };
 use crate::error::{Error, Result};
 use crate::geometry::PinholeCamera;
 use crate::label::OccLabel;
+
+/// The cameras of [`recompute_masks`], how their rays are sampled and who casts them.
+#[derive(Clone, Copy)]
+pub struct CameraInputs<'a> {
+    /// The cameras, in the label's ego frame.
+    pub cameras: &'a [PinholeCamera],
+    /// The pixel stride.
+    pub options: CameraVisibilityOptions,
+    /// The CPU pass or a GPU one; they give the same voxels.
+    pub cast_by: &'a dyn CameraCaster,
+}
 
 /// Replaces `label`'s `mask_lidar` by the voxels the rays `origins[i] -> points[i]` observe and,
 /// with `cameras`, its `mask_camera` by what they see of its occupancy.
@@ -20,7 +31,7 @@ pub fn recompute_masks(
     label: &mut OccLabel,
     points: &[Vec3],
     origins: &[Vec3],
-    cameras: Option<(&[PinholeCamera], CameraVisibilityOptions)>,
+    cameras: Option<CameraInputs<'_>>,
 ) -> Result<()> {
     if points.len() != origins.len() {
         return Err(Error::Invalid(format!(
@@ -45,10 +56,11 @@ pub fn recompute_masks(
     )?;
     let mask_lidar = lidar.mask();
     let observed = match cameras {
-        Some((cameras, options)) => {
+        Some(c) => {
             let free = taxonomy.free_id();
             let occupied = label.semantics.map(|s| u8::from(s != free));
-            camera_observed(&label.grid, &occupied, cameras, options)?
+            c.cast_by
+                .observed(&label.grid, &occupied, c.cameras, c.options)?
         }
         None => label.mask_camera.clone(),
     };

@@ -23,6 +23,12 @@ impl Gpu {
     /// A headless device (no window, no display) on the adapter wgpu prefers, honouring
     /// `WGPU_BACKEND`; requests the adapter's real limits rather than the defaults.
     pub fn headless() -> Result<Gpu> {
+        Gpu::headless_with(wgpu::Features::empty(), "")
+    }
+
+    /// [`Gpu::headless`] with `features`; when the adapter lacks them, fails with a message
+    /// naming the adapter and `need`, what they are and what needs them.
+    pub fn headless_with(features: wgpu::Features, need: &str) -> Result<Gpu> {
         let instance =
             wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let options = wgpu::RequestAdapterOptions {
@@ -33,9 +39,16 @@ impl Gpu {
         };
         let adapter = pollster::block_on(instance.request_adapter(&options))
             .map_err(|e| Error::Invalid(format!("{NO_ADAPTER} ({e})")))?;
+        if !adapter.features().contains(features) {
+            let info = adapter.get_info();
+            return Err(Error::Invalid(format!(
+                "the graphics adapter {} ({:?}) lacks {need}",
+                info.name, info.backend
+            )));
+        }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("occ3d-studio"),
-            required_features: wgpu::Features::empty(),
+            required_features: features,
             required_limits: adapter.limits(),
             experimental_features: wgpu::ExperimentalFeatures::disabled(),
             memory_hints: wgpu::MemoryHints::Performance,
@@ -104,6 +117,6 @@ impl Gpu {
                 timeout: Some(Duration::from_secs(60)),
             })
             .map(|_| ())
-            .map_err(|e| Error::Invalid(format!("render: the GPU did not finish: {e}")))
+            .map_err(|e| Error::Invalid(format!("the GPU did not finish: {e}")))
     }
 }
