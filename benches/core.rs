@@ -1,7 +1,8 @@
 //! Benchmarks of the core library (issue targets in brackets):
-//! - LiDAR visibility, 2,000,000 aggregated 32-beam points into 200x200x16 at 0.4 m [<= 300 ms],
+//! - LiDAR visibility, 2,000,000 aggregated 32-beam points into 200x200x16 at 0.4 m [<= 100 ms],
 //!   and into the Waymo fine grid 1600x1600x64 at 0.1/0.2 m;
-//! - camera visibility, 6 cameras at 1600x900, every pixel, 200x200x16 [<= 1 s];
+//! - camera visibility, 6 cameras at 1600x900, every pixel, 200x200x16 [<= 0.4 s], on the CPU
+//!   and, where an adapter runs f64 shaders, the GPU pass, and on the Waymo fine grid;
 //! - evaluation of 1000 compressed frames against a straightforward numpy implementation run on
 //!   the same files in the same invocation [>= 10x its frames per second].
 //!

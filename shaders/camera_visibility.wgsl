@@ -3,8 +3,8 @@
 // Each invocation runs the steps of one pixel ray's voxel traversal, set up on the CPU by the
 // core's `VoxelRay` (clipping, EPS nudge, first voxel), exactly as `VoxelRay::for_each_flat`
 // runs them: it marks each voxel it visits in the `seen` bit map and stops after the first
-// occupied one. The loop only compares and adds f64 values, which IEEE 754 rounds the same on
-// every device, so the marked set is the CPU's to the bit.
+// occupied one. The loop only compares and adds f64 values, which IEEE 754 hardware rounds as
+// the CPU does, so the marked set is the CPU's to the bit (tested on lavapipe).
 
 struct Ray {
     // Segment parameter of the next face along x, y, z; FAR where no step remains.
