@@ -19,16 +19,18 @@
 //! of that voxel's points, grown by `refine.point_margin`.
 //!
 //! Every ray reads the labels as they were before refinement and the voxels to free are the
-//! union over rays, so the result does not depend on ray order or thread count.
+//! union over rays, so the result does not depend on ray order or thread count. A ray whose
+//! pixel class is nowhere in the grid (every sky pixel) can only change something under
+//! `refine.unmatched = "free_traversed"`, so otherwise it is not cast at all; and a ray tests
+//! the boxes of points only once it has met its class.
 
 use super::config::{RefineConfig, UnmatchedRays};
 use super::evidence::VoxelEvidence;
 use crate::error::{Error, Result};
 use crate::geometry::PinholeCamera;
 use crate::grid::{Dense3, GridSpec};
-use crate::raycast::VoxelRay;
 use crate::taxonomy::Taxonomy;
-use crate::visibility::{DEPTH_MAX, for_each_pixel_ray};
+use crate::visibility::{RayMarks, for_each_pixel_ray, merge_elementwise, pixel_traversal};
 
 /// A camera with its 2D semantic mask (Occ3D ids, 255 = no label), row-major.
 #[derive(Clone, Debug, PartialEq)]
@@ -80,44 +82,48 @@ pub fn refine(
                 || (config.keep_min_sweeps > 0 && e.sweeps(f) >= config.keep_min_sweeps)
         })
     };
-    // Per voxel: rays that passed through it on the way to their label (high 32 bits, votes to
-    // free) and rays that stopped at it because it has their label (low 32 bits, votes to keep).
-    const FREE_VOTE: u64 = 1 << 32;
-    let votes: Vec<u64> = for_each_pixel_ray(
+    let mut present = [false; 256];
+    for &s in sem {
+        present[s as usize] = true;
+    }
+    let votes: RayVotes = for_each_pixel_ray(
         grid.len(),
         &cams,
         config.pixel_stride,
-        |c, u, v, origin, dir, votes: &mut Vec<u64>| {
+        |c, u, v, origin, dir, votes: &mut RayVotes| {
             let cam = &cameras[c];
             let want = cam.mask[v as usize * cam.camera.width as usize + u as usize];
-            let mut passed: Vec<usize> = Vec::new();
+            if !present[want as usize] && !unmatched_frees {
+                return;
+            }
+            votes.passed.clear();
             let mut matched = None;
-            VoxelRay::new(grid, origin, origin + dir * DEPTH_MAX).for_each_flat(|f| {
+            pixel_traversal(grid, origin, dir).for_each_flat(|f| {
                 let s = sem[f];
                 if s == want {
                     matched = Some(f);
                     return false;
                 }
-                if s != free
-                    && !protect[s as usize]
-                    && (!must_meet || evidence.is_none_or(|e| e.ray_meets(f, origin, dir)))
-                {
-                    passed.push(f);
+                if s != free && !protect[s as usize] {
+                    votes.passed.push(f);
                 }
                 true
             });
             if let Some(f) = matched {
-                votes[f] += 1;
+                votes.counts[f] += 1;
             }
             if matched.is_some() || unmatched_frees {
-                for f in passed {
-                    votes[f] += FREE_VOTE;
+                for &f in &votes.passed {
+                    if !must_meet || evidence.is_none_or(|e| e.ray_meets(f, origin, dir)) {
+                        votes.counts[f] += FREE_VOTE;
+                    }
                 }
             }
         },
     );
     let mut freed = 0;
-    for (f, (s, v)) in semantics.as_mut_slice().iter_mut().zip(votes).enumerate() {
+    let per_voxel = semantics.as_mut_slice().iter_mut().zip(votes.counts);
+    for (f, (s, v)) in per_voxel.enumerate() {
         let (to_free, to_keep) = ((v >> 32) as f64, (v & 0xffff_ffff) as f64);
         if to_free > 0.0
             && !kept(f)
@@ -129,6 +135,32 @@ pub fn refine(
         }
     }
     Ok(freed)
+}
+
+/// A vote to free, in the high 32 bits of a voxel's count.
+const FREE_VOTE: u64 = 1 << 32;
+
+/// One thread's votes: per voxel, the rays that passed through it on the way to their label
+/// (high 32 bits, votes to free) and the rays that stopped at it because it has their label (low
+/// 32 bits, votes to keep); and the voxels the current ray passed, kept between rays so that no
+/// ray allocates.
+struct RayVotes {
+    counts: Vec<u64>,
+    passed: Vec<usize>,
+}
+
+impl RayMarks for RayVotes {
+    fn zeroed(n_voxels: usize) -> Self {
+        RayVotes {
+            counts: vec![0; n_voxels],
+            passed: Vec::new(),
+        }
+    }
+
+    fn merge(&mut self, others: &[Self]) {
+        let counts: Vec<&[u64]> = others.iter().map(|o| o.counts.as_slice()).collect();
+        merge_elementwise(&mut self.counts, &counts, |o, v| *o += v);
+    }
 }
 
 #[cfg(test)]

@@ -119,15 +119,15 @@ impl RayMarks for Vec<u64> {
 }
 
 /// Folds every map of `others` into `map` element by element with `op`, in parallel chunks.
-fn merge_elementwise<T: Copy + Send + Sync>(
+pub(crate) fn merge_elementwise<T: Copy + Send + Sync, S: AsRef<[T]> + Sync>(
     map: &mut [T],
-    others: &[Vec<T>],
+    others: &[S],
     op: impl Fn(&mut T, T) + Sync,
 ) {
     const CHUNK: usize = 1 << 16;
     map.par_chunks_mut(CHUNK).enumerate().for_each(|(c, out)| {
         for m in others {
-            for (o, v) in out.iter_mut().zip(&m[c * CHUNK..]) {
+            for (o, v) in out.iter_mut().zip(&m.as_ref()[c * CHUNK..]) {
                 op(o, *v);
             }
         }
