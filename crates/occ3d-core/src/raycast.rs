@@ -50,93 +50,124 @@ impl VoxelRay {
     /// The traversal of the segment `start -> end` (metric, in the grid's frame).
     /// Non-finite input gives an empty traversal.
     pub fn new(grid: &GridSpec, start: DVec3, end: DVec3) -> VoxelRay {
+        let [ray] = VoxelRay::fan(grid, start, [end]);
+        ray
+    }
+
+    /// The traversals of the `N` segments `start -> ends[l]`, each exactly [`VoxelRay::new`]'s,
+    /// set up side by side: the stages of a set-up are long chains of divisions, and with several
+    /// independent rays per stage the processor overlaps them (the pixel rays of a camera, which
+    /// share their start).
+    pub fn fan<const N: usize>(grid: &GridSpec, start: DVec3, ends: [DVec3; N]) -> [VoxelRay; N] {
         let dims = grid.dims;
-        let s: [f64; 3] = std::array::from_fn(|k| (start[k] - grid.min[k]) / grid.voxel_size[k]);
-        let e: [f64; 3] = std::array::from_fn(|k| (end[k] - grid.min[k]) / grid.voxel_size[k]);
-        let d: [f64; 3] = std::array::from_fn(|k| e[k] - s[k]);
-        let empty = VoxelRay {
-            cur: [0; 3],
-            flat: 0,
-            step: [1; 3],
-            stride: [0; 3],
-            t_max: [f64::INFINITY; 3],
-            t_delta: [f64::INFINITY; 3],
-            remaining: [0; 3],
-            t: 0.0,
-            t_end: 0.0,
-            done: true,
+        let to_voxels = |p: DVec3| -> [f64; 3] {
+            std::array::from_fn(|k| (p[k] - grid.min[k]) / grid.voxel_size[k])
         };
-        if s.iter().chain(&e).any(|v| !v.is_finite()) || grid.is_empty() {
-            return empty;
-        }
+        let s = to_voxels(start);
+        let e: [[f64; 3]; N] = ends.map(to_voxels);
+        let d: [[f64; 3]; N] = std::array::from_fn(|l| std::array::from_fn(|k| e[l][k] - s[k]));
+        let inv_d: [[f64; 3]; N] = d.map(|d| d.map(|v| 1.0 / v));
+        let start_ok = s.iter().all(|v| v.is_finite()) && !grid.is_empty();
         // Clip to the box [0, dims] (Liang-Barsky); a ray parallel to an axis must lie in the
         // half-open slab [0, dims) of that axis.
-        let inv_d: [f64; 3] = std::array::from_fn(|k| 1.0 / d[k]);
-        let (mut t0, mut t1) = (0.0f64, 1.0f64);
-        for k in 0..3 {
-            let n = dims[k] as f64;
-            if d[k] == 0.0 {
-                if s[k] < 0.0 || s[k] >= n {
-                    return empty;
+        let mut inside = [start_ok; N];
+        let mut t0 = [0.0f64; N];
+        let mut t1 = [1.0f64; N];
+        for l in 0..N {
+            inside[l] &= e[l].iter().all(|v| v.is_finite());
+            for k in 0..3 {
+                let n = dims[k] as f64;
+                if d[l][k] == 0.0 {
+                    inside[l] &= s[k] >= 0.0 && s[k] < n;
+                } else {
+                    let ta = -s[k] * inv_d[l][k];
+                    let tb = (n - s[k]) * inv_d[l][k];
+                    t0[l] = t0[l].max(ta.min(tb));
+                    t1[l] = t1[l].min(ta.max(tb));
                 }
-            } else {
-                let ta = -s[k] * inv_d[k];
-                let tb = (n - s[k]) * inv_d[k];
-                t0 = t0.max(ta.min(tb));
-                t1 = t1.min(ta.max(tb));
             }
+            inside[l] &= t0[l] <= t1[l];
         }
-        if t0 > t1 {
-            return empty;
-        }
-        let step: [isize; 3] = std::array::from_fn(|k| if d[k] >= 0.0 { 1 } else { -1 });
-        let mut cur = [0usize; 3];
-        let mut remaining = [0usize; 3];
-        let mut t_max = [f64::INFINITY; 3];
-        let mut t_delta = [f64::INFINITY; 3];
         // The in-grid part is nudged inwards by EPS voxel lengths along the ray, at both ends.
         // Nudging each axis by EPS instead would invert an axis that the ray crosses by less
         // than 2 EPS (a direction component of 1e-12, or the 6e-17 of cos 90 deg) and lose a
         // ray that crosses hundreds of voxels along another axis.
         let (t_start, t_stop) = (t0, t1);
-        let length = d.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if length > 0.0 {
-            let nudge = EPS / length;
-            if t1 - t0 < 2.0 * nudge {
+        for l in 0..N {
+            let length = d[l].iter().map(|v| v * v).sum::<f64>().sqrt();
+            if length > 0.0 {
+                let nudge = EPS / length;
                 // Less than 2 EPS of the segment inside the grid: it only touches a face.
-                return empty;
-            }
-            t0 += nudge;
-            t1 -= nudge;
-        }
-        let ends: [(f64, f64); 3] = std::array::from_fn(|k| (s[k] + t0 * d[k], s[k] + t1 * d[k]));
-        for k in 0..3 {
-            let hi = dims[k] as f64 - 1.0;
-            let (a, b) = ends[k];
-            let first = a.floor().clamp(0.0, hi);
-            let last = b.floor().clamp(0.0, hi);
-            cur[k] = first as usize;
-            let span = (last - first) * step[k] as f64;
-            remaining[k] = if span > 0.0 { span as usize } else { 0 };
-            if remaining[k] > 0 {
-                t_delta[k] = inv_d[k].abs();
-                let boundary = if step[k] > 0 { first + 1.0 } else { first };
-                t_max[k] = (boundary - s[k]) * inv_d[k];
+                inside[l] &= t1[l] - t0[l] >= 2.0 * nudge;
+                t0[l] += nudge;
+                t1[l] -= nudge;
             }
         }
         let stride = [(dims[1] * dims[2]) as isize, dims[2] as isize, 1];
-        VoxelRay {
-            cur,
-            flat: grid.flat(cur),
-            step: std::array::from_fn(|k| step[k]),
-            stride: std::array::from_fn(|k| stride[k] * step[k]),
-            t_max,
-            t_delta,
-            remaining,
-            t: t_start,
-            t_end: t_stop,
-            done: false,
-        }
+        std::array::from_fn(|l| {
+            if !inside[l] {
+                return VoxelRay::EMPTY;
+            }
+            let (d, inv_d) = (d[l], inv_d[l]);
+            let step: [isize; 3] = std::array::from_fn(|k| if d[k] >= 0.0 { 1 } else { -1 });
+            let mut cur = [0usize; 3];
+            let mut remaining = [0usize; 3];
+            let mut t_max = [f64::INFINITY; 3];
+            let mut t_delta = [f64::INFINITY; 3];
+            for k in 0..3 {
+                let hi = dims[k] as f64 - 1.0;
+                let first = floor(s[k] + t0[l] * d[k]).clamp(0.0, hi);
+                let last = floor(s[k] + t1[l] * d[k]).clamp(0.0, hi);
+                cur[k] = first as usize;
+                let span = (last - first) * step[k] as f64;
+                remaining[k] = if span > 0.0 { span as usize } else { 0 };
+                if remaining[k] > 0 {
+                    t_delta[k] = inv_d[k].abs();
+                    let boundary = if step[k] > 0 { first + 1.0 } else { first };
+                    t_max[k] = (boundary - s[k]) * inv_d[k];
+                }
+            }
+            VoxelRay {
+                cur,
+                flat: grid.flat(cur),
+                step,
+                stride: std::array::from_fn(|k| stride[k] * step[k]),
+                t_max,
+                t_delta,
+                remaining,
+                t: t_start[l],
+                t_end: t_stop[l],
+                done: false,
+            }
+        })
+    }
+
+    /// A traversal that visits no voxel.
+    const EMPTY: VoxelRay = VoxelRay {
+        cur: [0; 3],
+        flat: 0,
+        step: [1; 3],
+        stride: [0; 3],
+        t_max: [f64::INFINITY; 3],
+        t_delta: [f64::INFINITY; 3],
+        remaining: [0; 3],
+        t: 0.0,
+        t_end: 0.0,
+        done: true,
+    };
+}
+
+/// `x.floor()` without the libm call that the baseline x86-64 target (no SSE4.1) makes: the same
+/// value for every finite `x` (below 2^52 in magnitude by truncation; above it `x` is whole),
+/// but `-0.0` gives `0.0`, which the set-up cannot tell apart (a voxel index of 0 either way).
+#[inline]
+fn floor(x: f64) -> f64 {
+    const WHOLE_ABOVE: f64 = 4_503_599_627_370_496.0; // 2^52
+    if x.abs() < WHOLE_ABOVE {
+        let t = x as i64 as f64;
+        if t > x { t - 1.0 } else { t }
+    } else {
+        x.floor()
     }
 }
 
@@ -263,6 +294,69 @@ mod tests {
         VoxelRay::new(g, DVec3::from(a), DVec3::from(b))
             .map(|v| v.ijk)
             .collect()
+    }
+
+    #[test]
+    fn a_fan_sets_up_each_lane_as_its_own_ray() {
+        // Segments from one start (inside, outside, on a face) to ends of every kind: random,
+        // along an axis, on faces, equal to the start, outside the grid, non-finite.
+        let g = GridSpec {
+            min: [-2.0, 1.0, -1.0],
+            voxel_size: [0.4, 0.5, 0.3],
+            dims: [12, 9, 7],
+        };
+        let mut r = crate::rng::Rng::new(17);
+        let point = |r: &mut crate::rng::Rng| {
+            DVec3::new(r.range(-4.0, 5.0), r.range(-1.0, 7.0), r.range(-2.0, 2.0))
+        };
+        for start in [
+            DVec3::new(0.1, 3.0, 0.2),
+            DVec3::new(-6.0, 3.0, 0.2),
+            DVec3::new(0.0, 1.5, 0.2),
+        ] {
+            let specials = [
+                start + DVec3::X * 3.0,
+                start - DVec3::Z * 9.0,
+                DVec3::new(2.8, 5.5, 1.1),
+                start,
+                DVec3::new(40.0, -30.0, 9.0),
+                DVec3::new(f64::NAN, 0.0, 0.0),
+                DVec3::new(0.0, f64::INFINITY, 0.0),
+            ];
+            let ends: Vec<DVec3> = specials
+                .into_iter()
+                .chain((0..2000).map(|_| point(&mut r)))
+                .collect();
+            for fan in ends.chunks_exact(4) {
+                let fan: [DVec3; 4] = fan.try_into().unwrap();
+                let lanes = VoxelRay::fan(&g, start, fan);
+                for (lane, end) in lanes.into_iter().zip(fan) {
+                    let alone = VoxelRay::new(&g, start, end);
+                    assert_eq!(lane.steps(), alone.steps(), "{start} -> {end}");
+                    let cells =
+                        |ray: VoxelRay| ray.map(|v| (v.flat, v.t_enter)).collect::<Vec<_>>();
+                    assert_eq!(cells(lane), cells(alone), "{start} -> {end}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn floor_is_the_standard_floor() {
+        let mut r = crate::rng::Rng::new(4);
+        let wide = (0..20_000).map(|i| {
+            let x = r.range(-3000.0, 3000.0);
+            [x, x.round(), x * 1e13][i % 3]
+        });
+        let special = [
+            0.5, -0.5, 1.0, -1.0, 2.5, -2.5, 1e-300, -1e-300, 4.5e15, -4.5e15, 1e300,
+        ];
+        let near_2_52 = [2f64.powi(52) - 0.5, -(2f64.powi(52) - 0.5), 9.1e15, -9.1e15];
+        for x in wide.chain(special).chain(near_2_52) {
+            assert_eq!(floor(x).to_bits(), x.floor().to_bits(), "{x}");
+        }
+        // Zero keeps no sign, which nothing downstream can see: -0.0 compares and adds as 0.0.
+        assert_eq!(floor(-0.0), 0.0);
     }
 
     #[test]

@@ -18,7 +18,7 @@ use occ3d_core::geometry::PinholeCamera;
 use occ3d_core::grid::{Dense3, GridSpec};
 use occ3d_core::raycast::RaySteps;
 use occ3d_core::visibility::{
-    CameraCaster, CameraVisibilityOptions, check_camera_inputs, pixel_rows, pixel_traversal,
+    CameraCaster, CameraVisibilityOptions, check_camera_inputs, for_each_row_traversal, pixel_rows,
 };
 
 use crate::gpu::Gpu;
@@ -342,11 +342,9 @@ impl<'a> RayChunks<'a> {
     }
 
     fn row(&self, c: usize, v: u32) -> Vec<GpuRay> {
-        let cam = &self.cameras[c];
-        let (origin, m) = (cam.center(), cam.pixel_to_ray_matrix());
         let mut row = Vec::with_capacity(self.widest);
-        cam.for_each_row_ray(&m, v, (0, cam.width, self.stride), |_, dir| {
-            if let Some(steps) = pixel_traversal(self.grid, origin, dir).steps() {
+        for_each_row_traversal(self.grid, &self.cameras[c], v, self.stride, |_, _, ray| {
+            if let Some(steps) = ray.steps() {
                 row.push(GpuRay::new(&steps));
             }
         });

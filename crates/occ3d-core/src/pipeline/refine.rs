@@ -30,7 +30,7 @@ use crate::error::{Error, Result};
 use crate::geometry::PinholeCamera;
 use crate::grid::{Dense3, GridSpec};
 use crate::taxonomy::Taxonomy;
-use crate::visibility::{RayMarks, for_each_pixel_ray, merge_elementwise, pixel_traversal};
+use crate::visibility::{RayMarks, for_each_pixel_ray, merge_elementwise};
 
 /// A camera with its 2D semantic mask (Occ3D ids, 255 = no label), row-major.
 #[derive(Clone, Debug, PartialEq)]
@@ -87,18 +87,18 @@ pub fn refine(
         present[s as usize] = true;
     }
     let votes: RayVotes = for_each_pixel_ray(
-        grid.len(),
+        grid,
         &cams,
         config.pixel_stride,
-        |c, u, v, origin, dir, votes: &mut RayVotes| {
-            let cam = &cameras[c];
-            let want = cam.mask[v as usize * cam.camera.width as usize + u as usize];
+        |pixel, traversal, votes: &mut RayVotes| {
+            let cam = &cameras[pixel.camera];
+            let want = cam.mask[pixel.v as usize * cam.camera.width as usize + pixel.u as usize];
             if !present[want as usize] && !unmatched_frees {
                 return;
             }
             votes.passed.clear();
             let mut matched = None;
-            pixel_traversal(grid, origin, dir).for_each_flat(|f| {
+            traversal.for_each_flat(|f| {
                 let s = sem[f];
                 if s == want {
                     matched = Some(f);
@@ -114,7 +114,8 @@ pub fn refine(
             }
             if matched.is_some() || unmatched_frees {
                 for &f in &votes.passed {
-                    if !must_meet || evidence.is_none_or(|e| e.ray_meets(f, origin, dir)) {
+                    let meets = |e: &VoxelEvidence| e.ray_meets(f, pixel.origin, pixel.direction);
+                    if !must_meet || evidence.is_none_or(meets) {
                         votes.counts[f] += FREE_VOTE;
                     }
                 }

@@ -126,11 +126,11 @@ impl MarksPass<Vec<u8>> for CameraPass<'_> {
     fn run<M: VoxelMarks>(self) -> Vec<u8> {
         let (grid, occ) = (self.grid, self.occ);
         let seen: M = for_each_pixel_ray(
-            grid.len(),
+            grid,
             self.cameras,
             self.stride,
-            |_, _, _, origin, dir, seen: &mut M| {
-                pixel_traversal(grid, origin, dir).for_each_flat(|f| {
+            |_, traversal, seen: &mut M| {
+                traversal.for_each_flat(|f| {
                     seen.mark(f);
                     occ[f] == 0
                 });
@@ -140,28 +140,81 @@ impl MarksPass<Vec<u8>> for CameraPass<'_> {
     }
 }
 
-/// Calls `ray(camera, u, v, origin, direction, marks)` for every `stride`-th pixel centre of
-/// every camera (rows split across threads, each with its own zeroed map of `n_voxels`) and
-/// returns the merged maps. `direction` has unit depth along the optical axis.
+/// One pixel ray of a camera pass.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PixelRay {
+    /// Index of the camera.
+    pub camera: usize,
+    /// Pixel column.
+    pub u: u32,
+    /// Pixel row.
+    pub v: u32,
+    /// The camera centre.
+    pub origin: DVec3,
+    /// The ray's direction, of unit depth along the optical axis.
+    pub direction: DVec3,
+}
+
+/// Calls `ray(pixel, traversal, marks)` for every `stride`-th pixel centre of every camera, with
+/// the pixel ray's [`pixel_traversal`] (rows split across threads, each with its own zeroed map
+/// of the grid) and returns the merged maps.
 pub fn for_each_pixel_ray<M: RayMarks>(
-    n_voxels: usize,
+    grid: &GridSpec,
     cameras: &[PinholeCamera],
     stride: u32,
-    ray: impl Fn(usize, u32, u32, DVec3, DVec3, &mut M) + Sync,
+    ray: impl Fn(PixelRay, VoxelRay, &mut M) + Sync,
 ) -> M {
     let stride = stride.max(1);
     let rows = pixel_rows(cameras, stride);
-    let (marks, _) = blocks_with_marks(rows.len(), n_voxels, |range, marks: &mut M| {
-        for &(c, v) in &rows[range] {
-            let cam = &cameras[c];
-            let origin = cam.center();
-            let m = cam.pixel_to_ray_matrix();
-            cam.for_each_row_ray(&m, v, (0, cam.width, stride), |u, dir| {
-                ray(c, u, v, origin, dir, marks)
-            });
+    let (marks, _) = blocks_with_marks(rows.len(), grid.len(), |range, marks: &mut M| {
+        for &(camera, v) in &rows[range] {
+            for_each_row_traversal(
+                grid,
+                &cameras[camera],
+                v,
+                stride,
+                |u, direction, traversal| {
+                    let pixel = PixelRay {
+                        camera,
+                        u,
+                        v,
+                        origin: cameras[camera].center(),
+                        direction,
+                    };
+                    ray(pixel, traversal, marks)
+                },
+            );
         }
     });
     marks
+}
+
+/// Calls `ray(u, direction, traversal)` for every `stride`-th pixel of row `v` of `camera`, with
+/// [`pixel_traversal`]'s traversal, set up four rays at a time ([`VoxelRay::fan`]).
+pub fn for_each_row_traversal(
+    grid: &GridSpec,
+    camera: &PinholeCamera,
+    v: u32,
+    stride: u32,
+    mut ray: impl FnMut(u32, DVec3, VoxelRay),
+) {
+    const FAN: usize = 4;
+    let origin = camera.center();
+    let m = camera.pixel_to_ray_matrix();
+    let mut pixels: Vec<(u32, DVec3)> = Vec::with_capacity(camera.width.div_ceil(stride) as usize);
+    camera.for_each_row_ray(&m, v, (0, camera.width, stride), |u, dir| {
+        pixels.push((u, dir))
+    });
+    let mut fans = pixels.chunks_exact(FAN);
+    for fan in &mut fans {
+        let ends = std::array::from_fn(|i| origin + fan[i].1 * DEPTH_MAX);
+        for (&(u, dir), traversal) in fan.iter().zip(VoxelRay::fan::<FAN>(grid, origin, ends)) {
+            ray(u, dir, traversal);
+        }
+    }
+    for &(u, dir) in fans.remainder() {
+        ray(u, dir, pixel_traversal(grid, origin, dir));
+    }
 }
 
 /// The work items of the pixel passes: `(camera, row)` for every `stride`-th row of every camera.

@@ -12,8 +12,9 @@ mod lidar;
 pub mod recompute;
 
 pub use camera::{
-    CameraCaster, CameraVisibilityOptions, CpuCameraCaster, DEPTH_MAX, camera_mask,
-    camera_observed, check_camera_inputs, for_each_pixel_ray, pixel_rows, pixel_traversal,
+    CameraCaster, CameraVisibilityOptions, CpuCameraCaster, DEPTH_MAX, PixelRay, camera_mask,
+    camera_observed, check_camera_inputs, for_each_pixel_ray, for_each_row_traversal, pixel_rows,
+    pixel_traversal,
 };
 pub use field_of_view::field_of_view;
 pub use lidar::{LidarRays, LidarVisibility, LidarVisibilityOptions, VoxelState, lidar_visibility};
