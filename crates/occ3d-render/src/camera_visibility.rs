@@ -4,8 +4,8 @@
 //! (`shaders/camera_visibility.wgsl`) runs the steps in f64, comparing and adding only, which
 //! IEEE 754 hardware rounds exactly as the CPU does (no multiply, so no fused multiply-add can
 //! creep in), and marks a bit map of the observed voxels up to each ray's first occupied one.
-//! Vulkan itself promises f64 no more than single-precision accuracy, so bit-identity is tested on
-//! lavapipe and must be checked once on any other driver (README: `visibility` with and without
+//! A driver's f64 is its own implementation, so bit-identity is tested on lavapipe and must be
+//! checked once on any other driver (README: `visibility` with and without
 //! `--gpu` writes the same file). Rays go up in bounded chunks, at most two in flight, so memory
 //! stays a few tens of MB whatever the image sizes; the grid's two bit maps are an eighth of a
 //! byte per voxel (20 MB each on the 164M-voxel Occ3D-Waymo fine grid).
