@@ -15,6 +15,7 @@ use std::num::NonZeroU64;
 
 use occ3d_core::error::{Error, Result};
 use occ3d_core::geometry::PinholeCamera;
+use occ3d_core::grid::bits::VoxelBits;
 use occ3d_core::grid::{Dense3, GridSpec};
 use occ3d_core::raycast::RaySteps;
 use occ3d_core::visibility::{
@@ -173,15 +174,17 @@ impl CameraCaster for GpuCameraCaster {
     ) -> Result<Dense3<u8>> {
         check_camera_inputs(grid, occupied, cameras, options)?;
         check_grid_fits(grid)?;
-        let words = grid.len().div_ceil(32);
+        // The shader reads the bit maps' u64 words as pairs of u32 words, as a little-endian
+        // host (every wgpu one) lays them out: voxel `flat` is bit `flat % 32` of u32 `flat / 32`.
+        let bits = VoxelBits::of_nonzero(occupied.as_slice());
+        let bytes = bits.words().len() * 8;
         let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST;
-        let occupied_buf = self.buffer(words * 4, storage);
-        let bits = bit_words(occupied.as_slice());
+        let occupied_buf = self.buffer(bytes, storage);
         self.gpu
             .queue
-            .write_buffer(&occupied_buf, 0, bytemuck::cast_slice(&bits));
+            .write_buffer(&occupied_buf, 0, bytemuck::cast_slice(bits.words()));
         drop(bits);
-        let seen_buf = self.buffer(words * 4, storage | wgpu::BufferUsages::COPY_SRC);
+        let seen_buf = self.buffer(bytes, storage | wgpu::BufferUsages::COPY_SRC);
         let chunks = RayChunks::new(grid, cameras, options.pixel_stride)?;
         // Two sets of chunk buffers: one being filled while the other is traversed.
         let ray_bufs = [(); 2].map(|_| self.buffer(chunks.capacity * size_of::<GpuRay>(), storage));
@@ -205,6 +208,12 @@ impl CameraCaster for GpuCameraCaster {
                     ],
                 })
         });
+        let strides = Params {
+            stride_x: (grid.dims[1] * grid.dims[2]) as i32,
+            stride_y: grid.dims[2] as i32,
+            count: 0,
+            pad: 0,
+        };
         let mut in_flight: [Option<wgpu::SubmissionIndex>; 2] = [None, None];
         for (n, rays) in chunks.into_iter().enumerate() {
             let slot = n % 2;
@@ -212,10 +221,8 @@ impl CameraCaster for GpuCameraCaster {
                 self.gpu.wait(done)?;
             }
             let params = Params {
-                stride_x: (grid.dims[1] * grid.dims[2]) as i32,
-                stride_y: grid.dims[2] as i32,
                 count: rays.len() as u32,
-                pad: 0,
+                ..strides
             };
             let queue = &self.gpu.queue;
             queue.write_buffer(&ray_bufs[slot], 0, bytemuck::cast_slice(&rays));
@@ -229,24 +236,21 @@ impl CameraCaster for GpuCameraCaster {
             }
             in_flight[slot] = Some(queue.submit([encoder.finish()]));
         }
-        let seen = self.read_words(&seen_buf, words)?;
-        let bytes = (0..grid.len())
-            .into_par_iter()
-            .map(|f| u8::from(seen[f >> 5] & (1 << (f & 31)) != 0))
-            .collect();
-        Ok(Dense3::from_vec(grid.dims, bytes).expect("grid-sized map"))
+        let seen = VoxelBits::from_words(self.read_words(&seen_buf, bytes / 8)?, grid.len())
+            .expect("as many words as the occupancy's");
+        Ok(Dense3::from_vec(grid.dims, seen.to_bytes(1)).expect("grid-sized map"))
     }
 }
 
 impl GpuCameraCaster {
-    /// The first `words` words of `buffer`, after every submitted pass.
-    fn read_words(&self, buffer: &wgpu::Buffer, words: usize) -> Result<Vec<u32>> {
+    /// The first `words` u64 words of `buffer`, after every submitted pass.
+    fn read_words(&self, buffer: &wgpu::Buffer, words: usize) -> Result<Vec<u64>> {
         let staging = self.buffer(
-            words * 4,
+            words * 8,
             wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
         );
         let mut encoder = self.gpu.device.create_command_encoder(&Default::default());
-        encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, (words * 4) as u64);
+        encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, (words * 8) as u64);
         let done = self.gpu.queue.submit([encoder.finish()]);
         staging.slice(..).map_async(wgpu::MapMode::Read, |_| {});
         // Waiting for the copy also runs the mapping.
@@ -254,7 +258,7 @@ impl GpuCameraCaster {
         let data = staging.slice(..).get_mapped_range().map_err(|e| {
             Error::Invalid(format!("GPU camera visibility: read-back failed: {e:?}"))
         })?;
-        Ok(bytemuck::pod_collect_to_vec(&data[..words * 4]))
+        Ok(bytemuck::pod_collect_to_vec(&data[..words * 8]))
     }
 }
 
@@ -275,19 +279,6 @@ fn check_grid_fits(grid: &GridSpec) -> Result<()> {
         )));
     }
     Ok(())
-}
-
-/// One bit per voxel (set where `bytes` is non-zero), 32 voxels a word, least significant bit
-/// first.
-fn bit_words(bytes: &[u8]) -> Vec<u32> {
-    bytes
-        .par_chunks(32)
-        .map(|c| {
-            c.iter()
-                .enumerate()
-                .fold(0u32, |w, (k, &b)| w | (u32::from(b != 0) << k))
-        })
-        .collect()
 }
 
 /// The pixel rays of every camera, in chunks of whole rows of at most `capacity` rays (about

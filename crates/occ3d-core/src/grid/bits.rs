@@ -19,6 +19,33 @@ impl VoxelBits {
         }
     }
 
+    /// The voxels where `bytes` (one per voxel) is non-zero.
+    pub fn of_nonzero(bytes: &[u8]) -> VoxelBits {
+        let words = bytes
+            .par_chunks(64)
+            .map(|c| {
+                c.iter()
+                    .enumerate()
+                    .fold(0u64, |w, (i, &b)| w | (u64::from(b != 0) << i))
+            })
+            .collect();
+        VoxelBits {
+            words,
+            len: bytes.len(),
+        }
+    }
+
+    /// The set of `len` voxels stored in `words`, as [`VoxelBits::words`] gives them; `None`
+    /// when there are not `len.div_ceil(64)` of them.
+    pub fn from_words(words: Vec<u64>, len: usize) -> Option<VoxelBits> {
+        (words.len() == len.div_ceil(64)).then_some(VoxelBits { words, len })
+    }
+
+    /// The words: voxel `flat` is bit `flat % 64` of word `flat / 64`.
+    pub fn words(&self) -> &[u64] {
+        &self.words
+    }
+
     /// Whether voxel `flat` is in the set.
     #[inline]
     pub fn contains(&self, flat: usize) -> bool {
@@ -93,5 +120,20 @@ mod tests {
         a.union_with(&[b]);
         assert_eq!(a.to_bytes(5), want);
         assert!(a.contains(n - 1) == (want[n - 1] != 0));
+    }
+
+    #[test]
+    fn a_byte_map_and_its_words_round_trip() {
+        let n = 64 * 3 + 5;
+        let bytes: Vec<u8> = (0..n)
+            .map(|f| u8::from(f % 3 == 0) * (f % 7) as u8)
+            .collect();
+        let bits = VoxelBits::of_nonzero(&bytes);
+        let want: Vec<u8> = bytes.iter().map(|&b| u8::from(b != 0)).collect();
+        assert_eq!(bits.to_bytes(1), want);
+        assert!(bits.contains(3) && !bits.contains(21) && bits.contains(n - 2));
+        let again = VoxelBits::from_words(bits.words().to_vec(), n).unwrap();
+        assert_eq!(again, bits);
+        assert!(VoxelBits::from_words(vec![0; 3], n).is_none());
     }
 }

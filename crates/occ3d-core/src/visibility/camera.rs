@@ -111,7 +111,12 @@ pub fn check_camera_inputs(
 /// The traversal of one pixel ray: from the camera centre `origin` along `direction` (unit depth
 /// along the optical axis) to [`DEPTH_MAX`].
 pub fn pixel_traversal(grid: &GridSpec, origin: DVec3, direction: DVec3) -> VoxelRay {
-    VoxelRay::new(grid, origin, origin + direction * DEPTH_MAX)
+    VoxelRay::new(grid, origin, pixel_ray_end(origin, direction))
+}
+
+/// The virtual point a pixel ray is cast to, [`DEPTH_MAX`] deep.
+fn pixel_ray_end(origin: DVec3, direction: DVec3) -> DVec3 {
+    origin + direction * DEPTH_MAX
 }
 
 /// The pixel rays of [`camera_observed`], on whichever mark map fits.
@@ -168,6 +173,7 @@ pub fn for_each_pixel_ray<M: RayMarks>(
     let rows = pixel_rows(cameras, stride);
     let (marks, _) = blocks_with_marks(rows.len(), grid.len(), |range, marks: &mut M| {
         for &(camera, v) in &rows[range] {
+            let origin = cameras[camera].center();
             for_each_row_traversal(
                 grid,
                 &cameras[camera],
@@ -178,7 +184,7 @@ pub fn for_each_pixel_ray<M: RayMarks>(
                         camera,
                         u,
                         v,
-                        origin: cameras[camera].center(),
+                        origin,
                         direction,
                     };
                     ray(pixel, traversal, marks)
@@ -207,7 +213,7 @@ pub fn for_each_row_traversal(
     });
     let mut fans = pixels.chunks_exact(FAN);
     for fan in &mut fans {
-        let ends = std::array::from_fn(|i| origin + fan[i].1 * DEPTH_MAX);
+        let ends = std::array::from_fn(|i| pixel_ray_end(origin, fan[i].1));
         for (&(u, dir), traversal) in fan.iter().zip(VoxelRay::fan::<FAN>(grid, origin, ends)) {
             ray(u, dir, traversal);
         }

@@ -197,7 +197,8 @@ pub fn explain_lidar(
         if (hits || passes) && out.examples.len() < LidarExplanation::EXAMPLES {
             out.examples.push(i);
         }
-        if !hits && !passes {
+        // Candidates only matter while no ray has reached the voxel.
+        if out.hits + out.passes == 0 {
             let end = past_voxel(grid, p, p - rays.origins[i].as_dvec3(), centre);
             beyond.extend(end.map(|end| (p, end)));
         }
