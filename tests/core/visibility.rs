@@ -434,3 +434,134 @@ fn the_visibility_subcommand_reproduces_masks_from_the_keyframe_sweep() {
         "{err}"
     );
 }
+
+/// A street of the nuScenes grid: the ground layer, two rows of buildings and a few cars.
+fn street_occupancy(g: &GridSpec) -> Dense3<u8> {
+    let mut occ = Dense3::filled(g.dims, 0u8);
+    for f in 0..g.len() {
+        let [i, j, k] = g.unflat(f);
+        let building = !(70..130).contains(&j) && k < 12 && i % 25 < 20;
+        let car = (85..90).contains(&j) && k < 6 && i % 17 < 9 && (60..180).contains(&i);
+        occ.as_mut_slice()[f] = u8::from(k <= 2 || building || car);
+    }
+    occ
+}
+
+/// Cameras that the skipping must survive: the six of a rig, one centred on a voxel corner with
+/// odd image sizes (its central row and column run along voxel faces), one straight down, one
+/// straight up, one outside the grid looking in.
+fn awkward_cameras() -> Vec<PinholeCamera> {
+    let mut cams: Vec<PinholeCamera> = [0.0f64, -55.0, 55.0, -110.0, 110.0, 180.0]
+        .into_iter()
+        .map(|yaw| {
+            let base = front_camera(1, 1).cam_to_ego.rotation;
+            PinholeCamera {
+                cam_to_ego: Pose {
+                    rotation: DQuat::from_rotation_z(yaw.to_radians()) * base,
+                    translation: DVec3::new(1.0, 0.0, 1.6),
+                },
+                ..front_camera(320, 180)
+            }
+        })
+        .collect();
+    let corner = PinholeCamera {
+        intrinsics: [[150.0, 0.0, 120.5], [0.0, 150.0, 60.5], [0.0, 0.0, 1.0]],
+        cam_to_ego: Pose {
+            translation: DVec3::new(0.4, 0.0, 2.2),
+            ..front_camera(1, 1).cam_to_ego
+        },
+        ..front_camera(241, 121)
+    };
+    let pitched = |pitch: f64, at: DVec3| PinholeCamera {
+        cam_to_ego: Pose {
+            rotation: DQuat::from_rotation_y(pitch.to_radians())
+                * front_camera(1, 1).cam_to_ego.rotation,
+            translation: at,
+        },
+        ..front_camera(160, 90)
+    };
+    cams.push(corner);
+    cams.push(pitched(90.0, DVec3::new(2.0, 3.0, 3.0)));
+    cams.push(pitched(-90.0, DVec3::new(-2.0, 3.0, 1.0)));
+    cams.push(pitched(0.0, DVec3::new(-45.0, 2.0, 2.0)));
+    cams
+}
+
+/// Every pixel ray cast in full with the iterator, up to and including its first occupied voxel.
+fn observed_in_full(g: &GridSpec, occ: &Dense3<u8>, cams: &[PinholeCamera]) -> Vec<u8> {
+    let mut seen = vec![0u8; g.len()];
+    for cam in cams {
+        for v in 0..cam.height {
+            for u in 0..cam.width {
+                let dir = cam.pixel_ray(u as f64 + 0.5, v as f64 + 0.5);
+                for vox in pixel_traversal(g, cam.center(), dir) {
+                    seen[vox.flat] = 1;
+                    if occ.as_slice()[vox.flat] != 0 {
+                        break;
+                    }
+                }
+            }
+        }
+    }
+    seen
+}
+
+#[test]
+fn skipped_voxels_are_always_safe() {
+    // The safe depths of a tile bound every voxel its pixel rays leave before them: each pixel
+    // ray is walked in full and every voxel it leaves before its skip parameter must be safe.
+    let g = GridSpec::OCC3D_NUSCENES;
+    let occ = street_occupancy(&g);
+    let cams = awkward_cameras();
+    let observed = observed_in_full(&g, &occ, &cams);
+    let safe = |f: usize| observed[f] != 0 && occ.as_slice()[f] == 0;
+    let depths = safe_depths(&g, &cams, &safe);
+    let (mut skipped, mut infinite) = (0usize, 0usize);
+    for (cam, depth) in cams.iter().zip(&depths) {
+        infinite += depth.depths().iter().filter(|d| d.is_infinite()).count();
+        for v in 0..cam.height {
+            for u in 0..cam.width {
+                let dir = cam.pixel_ray(u as f64 + 0.5, v as f64 + 0.5);
+                let t = depth.skip_param(u, v);
+                for vox in pixel_traversal(&g, cam.center(), dir) {
+                    if vox.t_exit >= t {
+                        break;
+                    }
+                    assert!(
+                        safe(vox.flat),
+                        "{} pixel ({u}, {v}) skips {:?}",
+                        cam.name,
+                        vox.ijk
+                    );
+                    skipped += 1;
+                }
+            }
+        }
+    }
+    let rays: usize = cams.iter().map(|c| (c.width * c.height) as usize).sum();
+    assert!(
+        skipped > 10 * rays,
+        "{skipped} voxels skipped by {rays} rays"
+    );
+    assert!(infinite > 0, "no tile is safe to the end");
+}
+
+#[test]
+fn camera_observed_with_skipping_equals_every_ray_in_full() {
+    let g = GridSpec::OCC3D_NUSCENES;
+    let occ = street_occupancy(&g);
+    let cams = awkward_cameras();
+    let observed = camera_observed(&g, &occ, &cams, CameraVisibilityOptions::default()).unwrap();
+    let want = observed_in_full(&g, &occ, &cams);
+    let differ: Vec<[usize; 3]> = (0..g.len())
+        .filter(|&f| observed.as_slice()[f] != want[f])
+        .map(|f| g.unflat(f))
+        .collect();
+    assert!(
+        differ.is_empty(),
+        "{} voxels differ: {:?}",
+        differ.len(),
+        &differ[..differ.len().min(10)]
+    );
+    assert!(want.iter().filter(|&&o| o != 0).count() > 50_000);
+}

@@ -104,9 +104,12 @@ impl VoxelRay {
             }
         }
         let stride = [(dims[1] * dims[2]) as isize, dims[2] as isize, 1];
-        std::array::from_fn(|l| {
+        // Filled in place: an array built by `from_fn` is copied out ray by ray, which measured
+        // a fifth of the camera pass.
+        let mut rays = [VoxelRay::EMPTY; N];
+        for (l, ray) in rays.iter_mut().enumerate() {
             if !inside[l] {
-                return VoxelRay::EMPTY;
+                continue;
             }
             let (d, inv_d) = (d[l], inv_d[l]);
             let step: [isize; 3] = std::array::from_fn(|k| if d[k] >= 0.0 { 1 } else { -1 });
@@ -127,7 +130,7 @@ impl VoxelRay {
                     t_max[k] = (boundary - s[k]) * inv_d[k];
                 }
             }
-            VoxelRay {
+            *ray = VoxelRay {
                 cur,
                 flat: grid.flat(cur),
                 step,
@@ -138,8 +141,9 @@ impl VoxelRay {
                 t: t_start[l],
                 t_end: t_stop[l],
                 done: false,
-            }
-        })
+            };
+        }
+        rays
     }
 
     /// A traversal that visits no voxel.
@@ -198,6 +202,31 @@ impl VoxelRay {
             t_delta: self.t_delta,
             remaining: self.remaining,
         })
+    }
+
+    /// Skips the voxels this traversal leaves before segment parameter `t`: it takes every face
+    /// crossing whose parameter is below `t`, axis by axis. The traversal takes crossings in
+    /// order of their parameters, so those below `t` come before all others whatever the order
+    /// among them: the state reached is one the traversal passes through, and it goes on from
+    /// there exactly as it would have (at the voxel it is in at `t`). The parameters are the
+    /// traversal's own sums, so no rounding can tell the two apart.
+    pub fn skip_before(&mut self, t: f64) {
+        if self.done {
+            return;
+        }
+        for k in 0..3 {
+            while self.remaining[k] > 0 && self.t_max[k] < t {
+                self.t = self.t.max(self.t_max[k]);
+                self.remaining[k] -= 1;
+                self.cur[k] = (self.cur[k] as isize + self.step[k]) as usize;
+                self.flat = (self.flat as isize + self.stride[k]) as usize;
+                self.t_max[k] = if self.remaining[k] > 0 {
+                    self.t_max[k] + self.t_delta[k]
+                } else {
+                    f64::INFINITY
+                };
+            }
+        }
     }
 
     /// Calls `visit` with the flat index of each voxel in order, stopping early when it returns
@@ -339,6 +368,53 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn skipping_leaves_the_rest_of_the_traversal_as_it_was() {
+        // After `skip_before(t)` a traversal is the full one from the first voxel it leaves at
+        // or after `t` (its last voxel when it leaves none), entry parameter included.
+        let g = GridSpec {
+            min: [-2.0, 1.0, -1.0],
+            voxel_size: [0.4, 0.5, 0.3],
+            dims: [12, 9, 7],
+        };
+        let mut r = crate::rng::Rng::new(29);
+        let point = |r: &mut crate::rng::Rng| {
+            DVec3::new(r.range(-4.0, 5.0), r.range(-1.0, 7.0), r.range(-2.0, 2.0))
+        };
+        let mut skipped = 0;
+        for i in 0..3000 {
+            let start = if i % 3 == 0 {
+                DVec3::new(0.0, 1.5, 0.2)
+            } else {
+                point(&mut r)
+            };
+            let end = if i % 5 == 0 {
+                start + DVec3::X * 3.0
+            } else {
+                point(&mut r)
+            };
+            let full: Vec<RayVoxel> = VoxelRay::new(&g, start, end).collect();
+            let cuts = [r.range(-0.2, 1.2), f64::INFINITY, f64::NEG_INFINITY];
+            let at_faces = full.iter().map(|v| v.t_exit);
+            for t in cuts.into_iter().chain(at_faces) {
+                let mut ray = VoxelRay::new(&g, start, end);
+                ray.skip_before(t);
+                let rest: Vec<RayVoxel> = ray.collect();
+                let from = full
+                    .iter()
+                    .position(|v| v.t_exit >= t)
+                    .unwrap_or(full.len().saturating_sub(1));
+                assert_eq!(
+                    rest,
+                    full[from.min(full.len())..],
+                    "{start} -> {end}, t {t}"
+                );
+                skipped += from;
+            }
+        }
+        assert!(skipped > 10_000);
     }
 
     #[test]

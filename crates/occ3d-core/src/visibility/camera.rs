@@ -10,7 +10,9 @@
 
 use glam::DVec3;
 
-use super::{MarksPass, RayMarks, VoxelMarks, blocks_with_marks, with_voxel_marks};
+use super::{
+    MarksPass, RayMarks, SafeDepths, VoxelMarks, blocks_with_marks, safe_depths, with_voxel_marks,
+};
 use crate::error::{Error, Result};
 use crate::geometry::PinholeCamera;
 use crate::grid::{Dense3, GridSpec};
@@ -128,22 +130,39 @@ struct CameraPass<'a> {
 }
 
 impl MarksPass<Vec<u8>> for CameraPass<'_> {
+    /// Two passes: every [`SPARSE_STRIDE`]-th ray in full, then every ray with the voxels that
+    /// the first pass found observed and free skipped where a whole tile of rays can only pass
+    /// through such voxels ([`safe_depths`]). The skipped voxels are marked already, and a ray
+    /// cannot stop in a free voxel, so the union is the one every ray cast in full gives.
     fn run<M: VoxelMarks>(self) -> Vec<u8> {
         let (grid, occ) = (self.grid, self.occ);
-        let seen: M = for_each_pixel_ray(
-            grid,
-            self.cameras,
-            self.stride,
-            |_, traversal, seen: &mut M| {
-                traversal.for_each_flat(|f| {
-                    seen.mark(f);
-                    occ[f] == 0
-                });
-            },
-        );
+        let cast = |stride: u32, skip: Option<&[SafeDepths]>| -> M {
+            for_each_pixel_ray(
+                grid,
+                self.cameras,
+                stride,
+                |pixel, mut traversal, seen: &mut M| {
+                    if let Some(skip) = skip {
+                        traversal.skip_before(skip[pixel.camera].skip_param(pixel.u, pixel.v));
+                    }
+                    traversal.for_each_flat(|f| {
+                        seen.mark(f);
+                        occ[f] == 0
+                    });
+                },
+            )
+        };
+        let sparse = cast(self.stride.saturating_mul(SPARSE_STRIDE), None);
+        let skip = safe_depths(grid, self.cameras, &|f| sparse.is_marked(f) && occ[f] == 0);
+        let mut seen = cast(self.stride, Some(&skip));
+        seen.merge(std::slice::from_ref(&sparse));
         seen.into_bytes(1)
     }
 }
+
+/// The first pass of [`CameraPass`] casts every this many rays in each image direction: few
+/// enough to cost little, enough to observe the space near the cameras in full.
+const SPARSE_STRIDE: u32 = 8;
 
 /// One pixel ray of a camera pass.
 #[derive(Clone, Copy, Debug, PartialEq)]

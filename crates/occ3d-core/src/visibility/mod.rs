@@ -1,15 +1,16 @@
 //! Occlusion reasoning (paper Section 3.3 and Appendix Algorithms 2 and 3): which voxels the
 //! aggregated LiDAR and the current cameras observe.
 //!
-//! Both passes split their rays into one contiguous block per thread, mark voxels in a per-thread
-//! bit map (20 MB per thread on the 164M-voxel fine grid) and OR the maps together, so the result
-//! does not depend on the thread count.
+//! Both passes split their rays into fixed blocks that the threads take as they come free, mark
+//! voxels in a per-thread bit map (20 MB per thread on the 164M-voxel fine grid) and OR the maps
+//! together, so the result depends neither on the thread count nor on the scheduling.
 
 mod camera;
 pub mod explain;
 mod field_of_view;
 mod lidar;
 pub mod recompute;
+mod safe_depth;
 
 pub use camera::{
     CameraCaster, CameraVisibilityOptions, CpuCameraCaster, DEPTH_MAX, PixelRay, camera_mask,
@@ -18,9 +19,11 @@ pub use camera::{
 };
 pub use field_of_view::field_of_view;
 pub use lidar::{LidarRays, LidarVisibility, LidarVisibilityOptions, VoxelState, lidar_visibility};
+pub use safe_depth::{SafeDepths, safe_depths};
 
 use rayon::prelude::*;
 use std::ops::Range;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::grid::bits::VoxelBits;
 
@@ -38,6 +41,8 @@ pub trait RayMarks: Send + Sync + Sized {
 pub trait VoxelMarks: RayMarks {
     /// Marks `flat`.
     fn mark(&mut self, flat: usize);
+    /// Whether `flat` is marked.
+    fn is_marked(&self, flat: usize) -> bool;
     /// `value` where marked, 0 elsewhere, one byte per voxel.
     fn into_bytes(self, value: u8) -> Vec<u8>;
 }
@@ -78,6 +83,11 @@ impl VoxelMarks for Vec<u8> {
         self[flat] = 1;
     }
 
+    #[inline]
+    fn is_marked(&self, flat: usize) -> bool {
+        self[flat] != 0
+    }
+
     fn into_bytes(mut self, value: u8) -> Vec<u8> {
         if value != 1 {
             self.par_iter_mut().for_each(|b| *b *= value);
@@ -90,6 +100,11 @@ impl VoxelMarks for VoxelBits {
     #[inline]
     fn mark(&mut self, flat: usize) {
         self.set(flat);
+    }
+
+    #[inline]
+    fn is_marked(&self, flat: usize) -> bool {
+        self.contains(flat)
     }
 
     fn into_bytes(self, value: u8) -> Vec<u8> {
@@ -135,28 +150,39 @@ pub(crate) fn merge_elementwise<T: Copy + Send + Sync, S: AsRef<[T]> + Sync>(
     });
 }
 
-/// Runs `work` over `n_items` split into one contiguous block per rayon thread, each with its
-/// own zeroed map of `n_voxels`; returns the merged map and the per-block results in block
-/// order.
+/// Runs `work` over `n_items` split into [`BLOCKS`] contiguous blocks, which the rayon threads
+/// take one at a time as they come free (rays differ in length, so fixed shares leave a thread
+/// idle), each thread marking its own zeroed map of `n_voxels`; returns the merged map and the
+/// per-block results in block order. The blocks do not depend on the thread count and the merge
+/// is associative and commutative, so neither the thread count nor the order in which threads
+/// took blocks shows in the result.
 pub(crate) fn blocks_with_marks<M: RayMarks, R: Send>(
     n_items: usize,
     n_voxels: usize,
     work: impl Fn(Range<usize>, &mut M) -> R + Sync,
 ) -> (M, Vec<R>) {
-    let threads = rayon::current_num_threads().max(1);
-    let per = n_items.div_ceil(threads).max(1);
-    let ranges: Vec<Range<usize>> = (0..threads)
-        .map(|t| (t * per).min(n_items)..((t + 1) * per).min(n_items))
-        .filter(|r| !r.is_empty())
-        .collect();
-    let (maps, results): (Vec<M>, Vec<R>) = ranges
+    let per = n_items.div_ceil(BLOCKS).max(1);
+    let n_blocks = n_items.div_ceil(per);
+    let next = AtomicUsize::new(0);
+    let threads = rayon::current_num_threads().clamp(1, n_blocks.max(1));
+    let (maps, done): (Vec<M>, Vec<Vec<(usize, R)>>) = (0..threads)
         .into_par_iter()
-        .map(|r| {
+        .map(|_| {
             let mut map = M::zeroed(n_voxels);
-            let out = work(r, &mut map);
-            (map, out)
+            let mut done = Vec::new();
+            loop {
+                let b = next.fetch_add(1, Ordering::Relaxed);
+                if b >= n_blocks {
+                    break;
+                }
+                done.push((b, work(b * per..((b + 1) * per).min(n_items), &mut map)));
+            }
+            (map, done)
         })
         .unzip();
+    let mut done: Vec<(usize, R)> = done.into_iter().flatten().collect();
+    done.sort_unstable_by_key(|(b, _)| *b);
+    let results = done.into_iter().map(|(_, r)| r).collect();
     let mut maps = maps.into_iter();
     let Some(mut map) = maps.next() else {
         return (M::zeroed(n_voxels), results);
@@ -167,3 +193,7 @@ pub(crate) fn blocks_with_marks<M: RayMarks, R: Send>(
     }
     (map, results)
 }
+
+/// How many blocks [`blocks_with_marks`] splits its items into: enough for the threads to even
+/// out, few enough that a block's overhead does not show.
+const BLOCKS: usize = 64;

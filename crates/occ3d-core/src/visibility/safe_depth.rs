@@ -1,0 +1,171 @@
+//! Empty-space skipping for the pixel passes: per square tile of a camera's image, the depth up
+//! to which every voxel that one of the tile's pixel rays can pass through is known not to
+//! matter to the pass (already observed and free for camera visibility; free for refinement). A
+//! pixel ray then skips the voxels it leaves before that depth ([`VoxelRay::skip_before`]), which
+//! changes none of its results and none of its later steps.
+//!
+//! The bound is conservative. Without lens distortion a pixel ray's direction is linear in the
+//! pixel coordinates, so the rays of a tile lie in the pyramid spanned by its four corner pixel
+//! rays, and the part of that pyramid between two depths lies in the box of its eight corners. A
+//! depth is safe only when every voxel meeting the boxes of all the slabs before it, widened by a
+//! margin far above the traversal's rounding, is safe. Cameras with a lens get no skipping.
+//!
+//! [`VoxelRay::skip_before`]: crate::raycast::VoxelRay::skip_before
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use super::DEPTH_MAX;
+use crate::geometry::PinholeCamera;
+use crate::grid::GridSpec;
+
+/// Edge of an image tile, pixels.
+const TILE: u32 = 32;
+
+/// Widening of each slab's box, voxels: a pixel ray's traversal strays from the exact segment
+/// by rounding (about 1e-12 voxels) and the start nudge (1e-9 voxels).
+const MARGIN: f64 = 1e-6;
+
+/// The safe depth of every tile of one camera.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SafeDepths {
+    tiles_across: u32,
+    /// Safe depth per tile, metres along the optical axis (infinite: the whole ray).
+    depth: Vec<f64>,
+}
+
+impl SafeDepths {
+    /// The segment parameter of a pixel ray ([`super::pixel_traversal`]) through pixel `(u, v)`
+    /// below which its voxels may be skipped.
+    pub fn skip_param(&self, u: u32, v: u32) -> f64 {
+        self.depth[((v / TILE) * self.tiles_across + u / TILE) as usize] / DEPTH_MAX
+    }
+
+    /// The number of tiles and their safe depths, metres (for reports and tests).
+    pub fn depths(&self) -> &[f64] {
+        &self.depth
+    }
+}
+
+/// The [`SafeDepths`] of each of `cameras`, where `safe(flat)` tells whether a pass may skip
+/// voxel `flat`. Tiles are computed in parallel; the result does not depend on the thread count.
+pub fn safe_depths(
+    grid: &GridSpec,
+    cameras: &[PinholeCamera],
+    safe: &(impl Fn(usize) -> bool + Sync),
+) -> Vec<SafeDepths> {
+    cameras
+        .iter()
+        .map(|camera| {
+            let across = camera.width.div_ceil(TILE);
+            let down = camera.height.div_ceil(TILE);
+            let depth = (0..across * down)
+                .into_par_iter()
+                .map(|t| match camera.lens {
+                    Some(_) => 0.0,
+                    None => tile_depth(grid, camera, t % across, t / across, safe),
+                })
+                .collect();
+            SafeDepths {
+                tiles_across: across,
+                depth,
+            }
+        })
+        .collect()
+}
+
+/// The safe depth of tile `(tx, ty)`: slabs of half the smallest voxel edge are checked from the
+/// camera centre outwards until one meets a voxel that is not safe (the depth is that slab's
+/// near end) or no later slab can meet the grid (infinite).
+fn tile_depth(
+    grid: &GridSpec,
+    camera: &PinholeCamera,
+    tx: u32,
+    ty: u32,
+    safe: &impl Fn(usize) -> bool,
+) -> f64 {
+    let m = camera.pixel_to_ray_matrix();
+    let first = |t: u32| (t * TILE) as f64 + 0.5;
+    let last = |t: u32, n: u32| ((t + 1) * TILE).min(n) as f64 - 0.5;
+    let (u0, u1) = (first(tx), last(tx, camera.width));
+    let (v0, v1) = (first(ty), last(ty, camera.height));
+    let in_voxels = |p: DVec3| -> DVec3 {
+        DVec3::from_array(std::array::from_fn(|k| {
+            (p[k] - grid.min[k]) / grid.voxel_size[k]
+        }))
+    };
+    let per_metre = |d: DVec3| -> DVec3 {
+        DVec3::from_array(std::array::from_fn(|k| d[k] / grid.voxel_size[k]))
+    };
+    let origin = in_voxels(camera.center());
+    let corners =
+        [(u0, v0), (u1, v0), (u0, v1), (u1, v1)].map(|(u, v)| per_metre(m * DVec3::new(u, v, 1.0)));
+    let dims = grid.dims.map(|n| n as f64);
+    let origin_inside = (0..3).all(|k| origin[k] >= 0.0 && origin[k] < dims[k]);
+    // A point at depth z lies at least z metres from the centre (a direction of unit depth is
+    // at least a unit long): beyond the farthest grid corner no slab meets the grid.
+    let farthest = grid_corners(grid)
+        .map(|c| c.distance(camera.center()))
+        .into_iter()
+        .fold(0.0, f64::max);
+    let step = grid
+        .voxel_size
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min)
+        * 0.5;
+    let mut near = 0.0;
+    while near <= farthest {
+        let far = near + step;
+        let (mut lo, mut hi) = (origin + corners[0] * near, origin + corners[0] * near);
+        for c in corners {
+            for z in [near, far] {
+                let p = origin + c * z;
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+        }
+        match voxel_range(lo, hi, dims) {
+            Some(range) if !range_is_safe(grid, range, safe) => return near,
+            Some(_) => {}
+            // From a centre inside the grid the pyramid meets the grid at every depth up to the
+            // one where it leaves for good.
+            None if origin_inside => break,
+            None => {}
+        }
+        near = far;
+    }
+    f64::INFINITY
+}
+
+/// The voxels `[lo, hi]` (voxel units) widened by [`MARGIN`] meet, clamped to the grid; `None`
+/// when they miss it (a non-finite bound widens to the whole axis).
+fn voxel_range(lo: DVec3, hi: DVec3, dims: [f64; 3]) -> Option<[(usize, usize); 3]> {
+    let mut range = [(0, 0); 3];
+    for k in 0..3 {
+        let a = (lo[k] - MARGIN).floor().max(0.0);
+        let b = (hi[k] + MARGIN).floor().min(dims[k] - 1.0);
+        if a > b {
+            return None;
+        }
+        range[k] = (a as usize, b as usize);
+    }
+    Some(range)
+}
+
+fn range_is_safe(
+    grid: &GridSpec,
+    [(i0, i1), (j0, j1), (k0, k1)]: [(usize, usize); 3],
+    safe: &impl Fn(usize) -> bool,
+) -> bool {
+    (i0..=i1).all(|i| (j0..=j1).all(|j| (k0..=k1).all(|k| safe(grid.flat([i, j, k])))))
+}
+
+fn grid_corners(grid: &GridSpec) -> [DVec3; 8] {
+    let (lo, hi) = (grid.min, grid.max());
+    std::array::from_fn(|c| {
+        DVec3::from_array(std::array::from_fn(|k| {
+            if c >> k & 1 == 0 { lo[k] } else { hi[k] }
+        }))
+    })
+}
