@@ -21,8 +21,11 @@
 //! Every ray reads the labels as they were before refinement and the voxels to free are the
 //! union over rays, so the result does not depend on ray order or thread count. A ray whose
 //! pixel class is nowhere in the grid (every sky pixel) can only change something under
-//! `refine.unmatched = "free_traversed"`, so otherwise it is not cast at all; and a ray tests
-//! the boxes of points only once it has met its class.
+//! `refine.unmatched = "free_traversed"`, so otherwise it is not cast at all; a ray tests the
+//! boxes of points only once it has met its class; and a ray skips the free space in front of it
+//! where a whole tile of rays can only pass free voxels ([`safe_depths`]): a free voxel neither
+//! gets a vote nor stops a ray (unless the pixel's class is the free class itself, and such rays
+//! do not skip).
 
 use super::config::{RefineConfig, UnmatchedRays};
 use super::evidence::VoxelEvidence;
@@ -30,7 +33,7 @@ use crate::error::{Error, Result};
 use crate::geometry::PinholeCamera;
 use crate::grid::{Dense3, GridSpec};
 use crate::taxonomy::Taxonomy;
-use crate::visibility::{RayMarks, for_each_pixel_ray, merge_elementwise};
+use crate::visibility::{RayMarks, for_each_pixel_ray, merge_elementwise, safe_depths};
 
 /// A camera with its 2D semantic mask (Occ3D ids, 255 = no label), row-major.
 #[derive(Clone, Debug, PartialEq)]
@@ -86,15 +89,19 @@ pub fn refine(
     for &s in sem {
         present[s as usize] = true;
     }
+    let skip = safe_depths(grid, &cams, &|f| sem[f] == free);
     let votes: RayVotes = for_each_pixel_ray(
         grid,
         &cams,
         config.pixel_stride,
-        |pixel, traversal, votes: &mut RayVotes| {
+        |pixel, mut traversal, votes: &mut RayVotes| {
             let cam = &cameras[pixel.camera];
             let want = cam.mask[pixel.v as usize * cam.camera.width as usize + pixel.u as usize];
             if !present[want as usize] && !unmatched_frees {
                 return;
+            }
+            if want != free {
+                traversal.skip_before(skip[pixel.camera].skip_param(pixel.u, pixel.v));
             }
             votes.passed.clear();
             let mut matched = None;
