@@ -4,6 +4,8 @@
 //! (`shaders/camera_visibility.wgsl`) runs the steps in f64, comparing and adding only, which
 //! IEEE 754 hardware rounds exactly as the CPU does (no multiply, so no fused multiply-add can
 //! creep in), and marks a bit map of the observed voxels up to each ray's first occupied one.
+//! The rays skip the empty space the core's `camera_skip` finds (a 64th of the rays walked on the
+//! CPU first), as the CPU pass does, and the result is the union with what those rays observed.
 //! A driver's f64 is its own implementation, so bit-identity is tested on lavapipe and must be
 //! checked once on any other driver (README: `visibility` with and without
 //! `--gpu` writes the same file). Rays go up in bounded chunks, at most two in flight, so memory
@@ -19,7 +21,8 @@ use occ3d_core::grid::bits::VoxelBits;
 use occ3d_core::grid::{Dense3, GridSpec};
 use occ3d_core::raycast::RaySteps;
 use occ3d_core::visibility::{
-    CameraCaster, CameraVisibilityOptions, check_camera_inputs, for_each_row_traversal, pixel_rows,
+    CameraCaster, CameraSkip, CameraVisibilityOptions, SafeDepths, camera_skip,
+    check_camera_inputs, for_each_row_traversal, pixel_rows,
 };
 
 use crate::gpu::Gpu;
@@ -185,7 +188,9 @@ impl CameraCaster for GpuCameraCaster {
             .write_buffer(&occupied_buf, 0, bytemuck::cast_slice(bits.words()));
         drop(bits);
         let seen_buf = self.buffer(bytes, storage | wgpu::BufferUsages::COPY_SRC);
-        let chunks = RayChunks::new(grid, cameras, options.pixel_stride)?;
+        let skip: CameraSkip<VoxelBits> =
+            camera_skip(grid, occupied.as_slice(), cameras, options.pixel_stride);
+        let chunks = RayChunks::new(grid, cameras, &skip.depths, options.pixel_stride)?;
         // Two sets of chunk buffers: one being filled while the other is traversed.
         let ray_bufs = [(); 2].map(|_| self.buffer(chunks.capacity * size_of::<GpuRay>(), storage));
         let param_bufs = [(); 2].map(|_| {
@@ -236,8 +241,9 @@ impl CameraCaster for GpuCameraCaster {
             }
             in_flight[slot] = Some(queue.submit([encoder.finish()]));
         }
-        let seen = VoxelBits::from_words(self.read_words(&seen_buf, bytes / 8)?, grid.len())
+        let mut seen = VoxelBits::from_words(self.read_words(&seen_buf, bytes / 8)?, grid.len())
             .expect("as many words as the occupancy's");
+        seen.union_with(std::slice::from_ref(&skip.sparse));
         Ok(Dense3::from_vec(grid.dims, seen.to_bytes(1)).expect("grid-sized map"))
     }
 }
@@ -286,6 +292,7 @@ fn check_grid_fits(grid: &GridSpec) -> Result<()> {
 struct RayChunks<'a> {
     grid: &'a GridSpec,
     cameras: &'a [PinholeCamera],
+    depths: &'a [SafeDepths],
     stride: u32,
     rows: Vec<(usize, u32)>,
     rows_per_chunk: usize,
@@ -294,7 +301,12 @@ struct RayChunks<'a> {
 }
 
 impl<'a> RayChunks<'a> {
-    fn new(grid: &'a GridSpec, cameras: &'a [PinholeCamera], stride: u32) -> Result<Self> {
+    fn new(
+        grid: &'a GridSpec,
+        cameras: &'a [PinholeCamera],
+        depths: &'a [SafeDepths],
+        stride: u32,
+    ) -> Result<Self> {
         let widest = cameras
             .iter()
             .map(|c| c.width.div_ceil(stride) as usize)
@@ -312,6 +324,7 @@ impl<'a> RayChunks<'a> {
         Ok(RayChunks {
             grid,
             cameras,
+            depths,
             stride,
             rows: pixel_rows(cameras, stride),
             rows_per_chunk,
@@ -320,7 +333,8 @@ impl<'a> RayChunks<'a> {
         })
     }
 
-    /// Each chunk's rays with a non-empty traversal, set up by the core in parallel by rows.
+    /// Each chunk's rays with a non-empty traversal, set up by the core in parallel by rows and
+    /// started past the empty space that [`camera_skip`] lets them skip.
     fn into_iter(self) -> impl Iterator<Item = Vec<GpuRay>> + 'a {
         let starts = (0..self.rows.len()).step_by(self.rows_per_chunk);
         starts.map(move |start| {
@@ -334,11 +348,19 @@ impl<'a> RayChunks<'a> {
 
     fn row(&self, c: usize, v: u32) -> Vec<GpuRay> {
         let mut row = Vec::with_capacity(self.widest);
-        for_each_row_traversal(self.grid, &self.cameras[c], v, self.stride, |_, _, ray| {
-            if let Some(steps) = ray.steps() {
-                row.push(GpuRay::new(&steps));
-            }
-        });
+        let depths = &self.depths[c];
+        for_each_row_traversal(
+            self.grid,
+            &self.cameras[c],
+            v,
+            self.stride,
+            |u, _, mut ray| {
+                ray.skip_before(depths.skip_param(u, v));
+                if let Some(steps) = ray.steps() {
+                    row.push(GpuRay::new(&steps));
+                }
+            },
+        );
         row
     }
 }

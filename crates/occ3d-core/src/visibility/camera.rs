@@ -130,38 +130,75 @@ struct CameraPass<'a> {
 }
 
 impl MarksPass<Vec<u8>> for CameraPass<'_> {
-    /// Two passes: every [`SPARSE_STRIDE`]-th ray in full, then every ray with the voxels that
-    /// the first pass found observed and free skipped where a whole tile of rays can only pass
-    /// through such voxels ([`safe_depths`]). The skipped voxels are marked already, and a ray
-    /// cannot stop in a free voxel, so the union is the one every ray cast in full gives.
+    /// Every ray, skipping where [`camera_skip`] allows, plus the skip's own first pass.
     fn run<M: VoxelMarks>(self) -> Vec<u8> {
-        let (grid, occ) = (self.grid, self.occ);
-        let cast = |stride: u32, skip: Option<&[SafeDepths]>| -> M {
-            for_each_pixel_ray(
-                grid,
-                self.cameras,
-                stride,
-                |pixel, mut traversal, seen: &mut M| {
-                    if let Some(skip) = skip {
-                        traversal.skip_before(skip[pixel.camera].skip_param(pixel.u, pixel.v));
-                    }
-                    traversal.for_each_flat(|f| {
-                        seen.mark(f);
-                        occ[f] == 0
-                    });
-                },
-            )
-        };
-        let sparse = cast(self.stride.saturating_mul(SPARSE_STRIDE), None);
-        let skip = safe_depths(grid, self.cameras, &|f| sparse.is_marked(f) && occ[f] == 0);
-        let mut seen = cast(self.stride, Some(&skip));
-        seen.merge(std::slice::from_ref(&sparse));
+        let (grid, occ, cameras) = (self.grid, self.occ, self.cameras);
+        let skip: CameraSkip<M> = camera_skip(grid, occ, cameras, self.stride);
+        let mut seen: M = observe(grid, occ, cameras, self.stride, Some(&skip.depths));
+        seen.merge(std::slice::from_ref(&skip.sparse));
         seen.into_bytes(1)
     }
 }
 
-/// The first pass of [`CameraPass`] casts every this many rays in each image direction: few
-/// enough to cost little, enough to observe the space near the cameras in full.
+/// The voxels the pixel rays of `cameras` observe over `occ`, every `stride`-th ray, each ray
+/// skipping the voxels before its tile's depth in `skip`.
+fn observe<M: VoxelMarks>(
+    grid: &GridSpec,
+    occ: &[u8],
+    cameras: &[PinholeCamera],
+    stride: u32,
+    skip: Option<&[SafeDepths]>,
+) -> M {
+    for_each_pixel_ray(
+        grid,
+        cameras,
+        stride,
+        |pixel, mut traversal, seen: &mut M| {
+            if let Some(skip) = skip {
+                traversal.skip_before(skip[pixel.camera].skip_param(pixel.u, pixel.v));
+            }
+            traversal.for_each_flat(|f| {
+                seen.mark(f);
+                occ[f] == 0
+            });
+        },
+    )
+}
+
+/// Empty-space skipping for a camera pass: what every [`SPARSE_STRIDE`]-th ray observes when
+/// walked in full, and the tile depths up to which every voxel a ray can pass through is
+/// observed by those rays and free ([`safe_depths`]). A pass whose rays skip the voxels before
+/// their depth ([`VoxelRay::skip_before`]) and that adds `sparse` to what they mark gives the
+/// observed set of every ray walked in full: the skipped voxels are in `sparse`, and a ray
+/// cannot stop in a free voxel.
+pub struct CameraSkip<M> {
+    /// The voxels the sparse rays observe.
+    pub sparse: M,
+    /// Per camera, the safe depth of each image tile.
+    pub depths: Vec<SafeDepths>,
+}
+
+/// The [`CameraSkip`] of `cameras` over `occ` (one byte per voxel, non-zero = occupied) for a
+/// pass of every `stride`-th ray.
+pub fn camera_skip<M: VoxelMarks>(
+    grid: &GridSpec,
+    occ: &[u8],
+    cameras: &[PinholeCamera],
+    stride: u32,
+) -> CameraSkip<M> {
+    let sparse: M = observe(
+        grid,
+        occ,
+        cameras,
+        stride.saturating_mul(SPARSE_STRIDE),
+        None,
+    );
+    let depths = safe_depths(grid, cameras, &|f| sparse.is_marked(f) && occ[f] == 0);
+    CameraSkip { sparse, depths }
+}
+
+/// The first pass of [`camera_skip`] casts every this many rays in each image direction: few
+/// enough to cost little (a 64th), enough to observe the space near the cameras in full.
 const SPARSE_STRIDE: u32 = 8;
 
 /// One pixel ray of a camera pass.
