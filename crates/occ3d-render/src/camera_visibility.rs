@@ -354,8 +354,8 @@ impl<'a> RayChunks<'a> {
             &self.cameras[c],
             v,
             self.stride,
-            |u, _, mut ray| {
-                ray.skip_before(depths.skip_param(u, v));
+            |u| depths.skip_param(u, v),
+            |_, _, ray| {
                 if let Some(steps) = ray.steps() {
                     row.push(GpuRay::new(&steps));
                 }

@@ -94,14 +94,16 @@ pub fn refine(
         grid,
         &cams,
         config.pixel_stride,
-        |pixel, mut traversal, votes: &mut RayVotes| {
+        |c, u, v| match cameras[c].mask[v as usize * cameras[c].camera.width as usize + u as usize]
+        {
+            want if want == free => f64::NEG_INFINITY,
+            _ => skip[c].skip_param(u, v),
+        },
+        |pixel, traversal, votes: &mut RayVotes| {
             let cam = &cameras[pixel.camera];
             let want = cam.mask[pixel.v as usize * cam.camera.width as usize + pixel.u as usize];
             if !present[want as usize] && !unmatched_frees {
                 return;
-            }
-            if want != free {
-                traversal.skip_before(skip[pixel.camera].skip_param(pixel.u, pixel.v));
             }
             votes.passed.clear();
             let mut matched = None;

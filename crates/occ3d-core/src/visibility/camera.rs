@@ -149,14 +149,16 @@ fn observe<M: VoxelMarks>(
     stride: u32,
     skip: Option<&[SafeDepths]>,
 ) -> M {
+    let skip_param = |c: usize, u: u32, v: u32| match skip {
+        Some(skip) => skip[c].skip_param(u, v),
+        None => no_skip(c, u, v),
+    };
     for_each_pixel_ray(
         grid,
         cameras,
         stride,
-        |pixel, mut traversal, seen: &mut M| {
-            if let Some(skip) = skip {
-                traversal.skip_before(skip[pixel.camera].skip_param(pixel.u, pixel.v));
-            }
+        skip_param,
+        |_, traversal, seen: &mut M| {
             traversal.for_each_flat(|f| {
                 seen.mark(f);
                 occ[f] == 0
@@ -217,12 +219,14 @@ pub struct PixelRay {
 }
 
 /// Calls `ray(pixel, traversal, marks)` for every `stride`-th pixel centre of every camera, with
-/// the pixel ray's [`pixel_traversal`] (rows split across threads, each with its own zeroed map
-/// of the grid) and returns the merged maps.
+/// the pixel ray's [`pixel_traversal`] past the voxels it leaves before segment parameter
+/// `skip(camera, u, v)` ([`VoxelRay::skip_before`]; [`no_skip`] skips nothing), rows split across
+/// threads, each with its own zeroed map of the grid, and returns the merged maps.
 pub fn for_each_pixel_ray<M: RayMarks>(
     grid: &GridSpec,
     cameras: &[PinholeCamera],
     stride: u32,
+    skip: impl Fn(usize, u32, u32) -> f64 + Sync,
     ray: impl Fn(PixelRay, VoxelRay, &mut M) + Sync,
 ) -> M {
     let stride = stride.max(1);
@@ -235,6 +239,7 @@ pub fn for_each_pixel_ray<M: RayMarks>(
                 &cameras[camera],
                 v,
                 stride,
+                |u| skip(camera, u, v),
                 |u, direction, traversal| {
                     let pixel = PixelRay {
                         camera,
@@ -251,13 +256,20 @@ pub fn for_each_pixel_ray<M: RayMarks>(
     marks
 }
 
+/// A `skip` of [`for_each_pixel_ray`] that skips nothing.
+pub fn no_skip(_camera: usize, _u: u32, _v: u32) -> f64 {
+    f64::NEG_INFINITY
+}
+
 /// Calls `ray(u, direction, traversal)` for every `stride`-th pixel of row `v` of `camera`, with
-/// [`pixel_traversal`]'s traversal, set up four rays at a time ([`VoxelRay::fan`]).
+/// [`pixel_traversal`]'s traversal past the voxels it leaves before `skip(u)`, set up four rays
+/// at a time ([`VoxelRay::fan`]).
 pub fn for_each_row_traversal(
     grid: &GridSpec,
     camera: &PinholeCamera,
     v: u32,
     stride: u32,
+    skip: impl Fn(u32) -> f64,
     mut ray: impl FnMut(u32, DVec3, VoxelRay),
 ) {
     const FAN: usize = 4;
@@ -270,12 +282,15 @@ pub fn for_each_row_traversal(
     let mut fans = pixels.chunks_exact(FAN);
     for fan in &mut fans {
         let ends = std::array::from_fn(|i| pixel_ray_end(origin, fan[i].1));
-        for (&(u, dir), traversal) in fan.iter().zip(VoxelRay::fan::<FAN>(grid, origin, ends)) {
+        for (&(u, dir), mut traversal) in fan.iter().zip(VoxelRay::fan::<FAN>(grid, origin, ends)) {
+            traversal.skip_before(skip(u));
             ray(u, dir, traversal);
         }
     }
     for &(u, dir) in fans.remainder() {
-        ray(u, dir, pixel_traversal(grid, origin, dir));
+        let mut traversal = pixel_traversal(grid, origin, dir);
+        traversal.skip_before(skip(u));
+        ray(u, dir, traversal);
     }
 }
 
