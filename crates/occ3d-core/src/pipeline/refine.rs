@@ -90,21 +90,21 @@ pub fn refine(
         present[s as usize] = true;
     }
     let skip = safe_depths(grid, &cams, &|f| sem[f] == free);
+    let want_of = |c: usize, u: u32, v: u32| {
+        cameras[c].mask[v as usize * cameras[c].camera.width as usize + u as usize]
+    };
+    let cast = |want: u8| present[want as usize] || unmatched_frees;
     let votes: RayVotes = for_each_pixel_ray(
         grid,
         &cams,
         config.pixel_stride,
-        |c, u, v| match cameras[c].mask[v as usize * cameras[c].camera.width as usize + u as usize]
-        {
-            want if want == free => f64::NEG_INFINITY,
-            _ => skip[c].skip_param(u, v),
+        |c, u, v| match want_of(c, u, v) {
+            want if !cast(want) => None,
+            want if want == free => Some(f64::NEG_INFINITY),
+            _ => Some(skip[c].skip_param(u, v)),
         },
         |pixel, traversal, votes: &mut RayVotes| {
-            let cam = &cameras[pixel.camera];
-            let want = cam.mask[pixel.v as usize * cam.camera.width as usize + pixel.u as usize];
-            if !present[want as usize] && !unmatched_frees {
-                return;
-            }
+            let want = want_of(pixel.camera, pixel.u, pixel.v);
             votes.passed.clear();
             let mut matched = None;
             traversal.for_each_flat(|f| {

@@ -149,22 +149,16 @@ fn observe<M: VoxelMarks>(
     stride: u32,
     skip: Option<&[SafeDepths]>,
 ) -> M {
-    let skip_param = |c: usize, u: u32, v: u32| match skip {
-        Some(skip) => skip[c].skip_param(u, v),
-        None => no_skip(c, u, v),
+    let cast = |c: usize, u: u32, v: u32| match skip {
+        Some(skip) => Some(skip[c].skip_param(u, v)),
+        None => in_full(c, u, v),
     };
-    for_each_pixel_ray(
-        grid,
-        cameras,
-        stride,
-        skip_param,
-        |_, traversal, seen: &mut M| {
-            traversal.for_each_flat(|f| {
-                seen.mark(f);
-                occ[f] == 0
-            });
-        },
-    )
+    for_each_pixel_ray(grid, cameras, stride, cast, |_, traversal, seen: &mut M| {
+        traversal.for_each_flat(|f| {
+            seen.mark(f);
+            occ[f] == 0
+        });
+    })
 }
 
 /// Empty-space skipping for a camera pass: what every [`SPARSE_STRIDE`]-th ray observes when
@@ -218,15 +212,15 @@ pub struct PixelRay {
     pub direction: DVec3,
 }
 
-/// Calls `ray(pixel, traversal, marks)` for every `stride`-th pixel centre of every camera, with
-/// the pixel ray's [`pixel_traversal`] past the voxels it leaves before segment parameter
-/// `skip(camera, u, v)` ([`VoxelRay::skip_before`]; [`no_skip`] skips nothing), rows split across
-/// threads, each with its own zeroed map of the grid, and returns the merged maps.
+/// Calls `ray(pixel, traversal, marks)` for every `stride`-th pixel centre of every camera that
+/// `cast(camera, u, v)` casts, with the pixel ray's [`pixel_traversal`] (see
+/// [`for_each_row_traversal`]), rows split across threads, each with its own zeroed map of the
+/// grid, and returns the merged maps.
 pub fn for_each_pixel_ray<M: RayMarks>(
     grid: &GridSpec,
     cameras: &[PinholeCamera],
     stride: u32,
-    skip: impl Fn(usize, u32, u32) -> f64 + Sync,
+    cast: impl Fn(usize, u32, u32) -> Option<f64> + Sync,
     ray: impl Fn(PixelRay, VoxelRay, &mut M) + Sync,
 ) -> M {
     let stride = stride.max(1);
@@ -239,7 +233,7 @@ pub fn for_each_pixel_ray<M: RayMarks>(
                 &cameras[camera],
                 v,
                 stride,
-                |u| skip(camera, u, v),
+                |u| cast(camera, u, v),
                 |u, direction, traversal| {
                     let pixel = PixelRay {
                         camera,
@@ -256,40 +250,46 @@ pub fn for_each_pixel_ray<M: RayMarks>(
     marks
 }
 
-/// A `skip` of [`for_each_pixel_ray`] that skips nothing.
-pub fn no_skip(_camera: usize, _u: u32, _v: u32) -> f64 {
-    f64::NEG_INFINITY
+/// A `cast` of [`for_each_pixel_ray`] that casts every ray in full.
+pub fn in_full(_camera: usize, _u: u32, _v: u32) -> Option<f64> {
+    Some(f64::NEG_INFINITY)
 }
 
-/// Calls `ray(u, direction, traversal)` for every `stride`-th pixel of row `v` of `camera`, with
-/// [`pixel_traversal`]'s traversal past the voxels it leaves before `skip(u)`, set up four rays
-/// at a time ([`VoxelRay::fan`]).
+/// Calls `ray(u, direction, traversal)` for every `stride`-th pixel of row `v` of `camera` for
+/// which `cast(u)` is some parameter `t`, with [`pixel_traversal`]'s traversal past the voxels it
+/// leaves before `t` ([`VoxelRay::skip_before`]), set up four rays at a time
+/// ([`VoxelRay::fan`]). Pixels whose `cast` is `None` are left out before any set-up.
 pub fn for_each_row_traversal(
     grid: &GridSpec,
     camera: &PinholeCamera,
     v: u32,
     stride: u32,
-    skip: impl Fn(u32) -> f64,
+    cast: impl Fn(u32) -> Option<f64>,
     mut ray: impl FnMut(u32, DVec3, VoxelRay),
 ) {
     const FAN: usize = 4;
     let origin = camera.center();
     let m = camera.pixel_to_ray_matrix();
-    let mut pixels: Vec<(u32, DVec3)> = Vec::with_capacity(camera.width.div_ceil(stride) as usize);
+    let mut pixels: Vec<(u32, DVec3, f64)> =
+        Vec::with_capacity(camera.width.div_ceil(stride) as usize);
     camera.for_each_row_ray(&m, v, (0, camera.width, stride), |u, dir| {
-        pixels.push((u, dir))
+        if let Some(t) = cast(u) {
+            pixels.push((u, dir, t))
+        }
     });
     let mut fans = pixels.chunks_exact(FAN);
     for fan in &mut fans {
         let ends = std::array::from_fn(|i| pixel_ray_end(origin, fan[i].1));
-        for (&(u, dir), mut traversal) in fan.iter().zip(VoxelRay::fan::<FAN>(grid, origin, ends)) {
-            traversal.skip_before(skip(u));
+        for (&(u, dir, t), mut traversal) in
+            fan.iter().zip(VoxelRay::fan::<FAN>(grid, origin, ends))
+        {
+            traversal.skip_before(t);
             ray(u, dir, traversal);
         }
     }
-    for &(u, dir) in fans.remainder() {
+    for &(u, dir, t) in fans.remainder() {
         let mut traversal = pixel_traversal(grid, origin, dir);
-        traversal.skip_before(skip(u));
+        traversal.skip_before(t);
         ray(u, dir, traversal);
     }
 }

@@ -15,7 +15,7 @@ mod safe_depth;
 pub use camera::{
     CameraCaster, CameraSkip, CameraVisibilityOptions, CpuCameraCaster, DEPTH_MAX, PixelRay,
     camera_mask, camera_observed, camera_skip, check_camera_inputs, for_each_pixel_ray,
-    for_each_row_traversal, no_skip, pixel_rows, pixel_traversal,
+    for_each_row_traversal, in_full, pixel_rows, pixel_traversal,
 };
 pub use field_of_view::field_of_view;
 pub use lidar::{LidarRays, LidarVisibility, LidarVisibilityOptions, VoxelState, lidar_visibility};
