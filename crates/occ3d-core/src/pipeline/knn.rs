@@ -31,7 +31,8 @@ pub struct LabelIndex<'a> {
     /// Width of the coarse cells: a little over the cap, so that rounding in the cell
     /// arithmetic cannot put a point within the cap two coarse cells away.
     coarse_cell: f32,
-    /// Keys of the non-empty coarse cells.
+    /// Keys of the coarse cells with a non-empty cell among their 27 (themselves included):
+    /// one lookup answers whether any point may be within the cap.
     coarse: FxHashSet<u64>,
 }
 
@@ -58,10 +59,19 @@ impl<'a> LabelIndex<'a> {
             .collect();
         keyed.par_sort_unstable();
         let coarse_cell = cap * 1.01;
-        let coarse = points
-            .iter()
-            .map(|p| key(cell_of(*p, coarse_cell)))
-            .collect();
+        let occupied: FxHashSet<[i32; 3]> =
+            points.iter().map(|p| cell_of(*p, coarse_cell)).collect();
+        let mut coarse = FxHashSet::default();
+        coarse.reserve(occupied.len() * 4);
+        for c in occupied {
+            for dx in -1..=1 {
+                for dy in -1..=1 {
+                    for dz in -1..=1 {
+                        coarse.insert(key([c[0] + dx, c[1] + dy, c[2] + dz]));
+                    }
+                }
+            }
+        }
         let mut cells = FxHashMap::default();
         cells.reserve(keyed.len() / 4);
         let mut start = 0;
@@ -83,17 +93,9 @@ impl<'a> LabelIndex<'a> {
     }
 
     /// Whether an indexed point may lie within the cap of `q`: one of the 27 coarse cells
-    /// around `q`'s holds a point.
+    /// around `q`'s holds a point, that is `q`'s coarse cell is in the grown set.
     fn any_near(&self, q: Vec3) -> bool {
-        let c = cell_of(q, self.coarse_cell);
-        (-1..=1).any(|dx| {
-            (-1..=1).any(|dy| {
-                (-1..=1).any(|dz| {
-                    self.coarse
-                        .contains(&key([c[0] + dx, c[1] + dy, c[2] + dz]))
-                })
-            })
-        })
+        self.coarse.contains(&key(cell_of(q, self.coarse_cell)))
     }
 
     /// Visits the points of the cells at Chebyshev distance `r` from cell `c`.
