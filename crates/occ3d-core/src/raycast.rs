@@ -55,26 +55,36 @@ impl VoxelRay {
     }
 
     /// The traversals of the `N` segments `start -> ends[l]`, each exactly [`VoxelRay::new`]'s,
-    /// set up side by side: the stages of a set-up are long chains of divisions, and with several
-    /// independent rays per stage the processor overlaps them (the pixel rays of a camera, which
-    /// share their start).
+    /// set up side by side (the pixel rays of a camera, which share their start); see
+    /// [`VoxelRay::fan_between`].
     pub fn fan<const N: usize>(grid: &GridSpec, start: DVec3, ends: [DVec3; N]) -> [VoxelRay; N] {
+        let start = VoxelPoint::of(grid, start);
+        VoxelRay::fan_between(grid, [start; N], ends.map(|e| VoxelPoint::of(grid, e)))
+    }
+
+    /// The traversals of the `N` segments `starts[l] -> ends[l]`, each exactly
+    /// [`VoxelRay::new`]'s, set up side by side: the stages of a set-up are long chains of
+    /// divisions, and with several independent rays per stage the processor overlaps them. The
+    /// points come in voxel units so that a caller can convert a shared point once (a camera
+    /// centre, a LiDAR origin) and look up a point's own voxel without converting it again.
+    pub fn fan_between<const N: usize>(
+        grid: &GridSpec,
+        starts: [VoxelPoint; N],
+        ends: [VoxelPoint; N],
+    ) -> [VoxelRay; N] {
         let dims = grid.dims;
-        let to_voxels = |p: DVec3| -> [f64; 3] {
-            std::array::from_fn(|k| (p[k] - grid.min[k]) / grid.voxel_size[k])
-        };
-        let s = to_voxels(start);
-        let e: [[f64; 3]; N] = ends.map(to_voxels);
-        let d: [[f64; 3]; N] = std::array::from_fn(|l| std::array::from_fn(|k| e[l][k] - s[k]));
+        let s: [[f64; 3]; N] = starts.map(|p| p.0);
+        let e: [[f64; 3]; N] = ends.map(|p| p.0);
+        let d: [[f64; 3]; N] = std::array::from_fn(|l| std::array::from_fn(|k| e[l][k] - s[l][k]));
         let inv_d: [[f64; 3]; N] = d.map(|d| d.map(|v| 1.0 / v));
-        let start_ok = s.iter().all(|v| v.is_finite()) && !grid.is_empty();
         // Clip to the box [0, dims] (Liang-Barsky); a ray parallel to an axis must lie in the
         // half-open slab [0, dims) of that axis.
-        let mut inside = [start_ok; N];
+        let mut inside = [!grid.is_empty(); N];
         let mut t0 = [0.0f64; N];
         let mut t1 = [1.0f64; N];
         for l in 0..N {
-            inside[l] &= e[l].iter().all(|v| v.is_finite());
+            let s = s[l];
+            inside[l] &= s.iter().chain(&e[l]).all(|v| v.is_finite());
             for k in 0..3 {
                 let n = dims[k] as f64;
                 if d[l][k] == 0.0 {
@@ -111,7 +121,7 @@ impl VoxelRay {
             if !inside[l] {
                 continue;
             }
-            let (d, inv_d) = (d[l], inv_d[l]);
+            let (s, d, inv_d) = (s[l], d[l], inv_d[l]);
             let step: [isize; 3] = std::array::from_fn(|k| if d[k] >= 0.0 { 1 } else { -1 });
             let mut cur = [0usize; 3];
             let mut remaining = [0usize; 3];
@@ -159,6 +169,36 @@ impl VoxelRay {
         t_end: 0.0,
         done: true,
     };
+}
+
+/// A point in a grid's voxel units, `(p - min) / voxel_size` per axis, as a traversal's set-up
+/// computes it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VoxelPoint([f64; 3]);
+
+impl VoxelPoint {
+    /// `p` (metric, in the grid's frame) in `grid`'s voxel units.
+    #[inline]
+    pub fn of(grid: &GridSpec, p: DVec3) -> VoxelPoint {
+        VoxelPoint(std::array::from_fn(|k| {
+            (p[k] - grid.min[k]) / grid.voxel_size[k]
+        }))
+    }
+
+    /// The voxel holding the point: [`GridSpec::voxel_of`] of the metric point, without
+    /// converting it again.
+    #[inline]
+    pub fn voxel(&self, grid: &GridSpec) -> Option<[usize; 3]> {
+        let mut ijk = [0usize; 3];
+        for (k, index) in ijk.iter_mut().enumerate() {
+            let c = floor(self.0[k]);
+            if !(0.0..grid.dims[k] as f64).contains(&c) {
+                return None;
+            }
+            *index = c as usize;
+        }
+        Some(ijk)
+    }
 }
 
 /// `x.floor()` without the libm call that the baseline x86-64 target (no SSE4.1) makes: the same
@@ -415,6 +455,36 @@ mod tests {
             }
         }
         assert!(skipped > 10_000);
+    }
+
+    #[test]
+    fn a_voxel_point_lies_in_the_grids_voxel() {
+        let g = GridSpec {
+            min: [-2.0, 1.0, -1.0],
+            voxel_size: [0.4, 0.5, 0.3],
+            dims: [12, 9, 7],
+        };
+        let mut r = crate::rng::Rng::new(31);
+        let faces = (0..200).map(|i| {
+            let k = i % 3;
+            let mut p = DVec3::new(0.1, 2.3, 0.2);
+            p[k] = g.min[k] + (i / 3 % 14) as f64 * g.voxel_size[k] - g.voxel_size[k];
+            p
+        });
+        let random = (0..5000)
+            .map(|_| DVec3::new(r.range(-5.0, 5.0), r.range(-1.0, 7.0), r.range(-3.0, 2.0)));
+        let odd = [
+            DVec3::new(f64::NAN, 2.0, 0.0),
+            DVec3::new(0.0, f64::INFINITY, 0.0),
+            DVec3::new(0.0, 2.0, f64::NEG_INFINITY),
+            DVec3::new(-1e300, 2.0, 0.0),
+            DVec3::new(1e300, 2.0, 0.0),
+            DVec3::new(-2.0, 1.0, -1.0),
+            DVec3::from(g.max()),
+        ];
+        for p in faces.chain(random).chain(odd) {
+            assert_eq!(VoxelPoint::of(&g, p).voxel(&g), g.voxel_of(p), "{p}");
+        }
     }
 
     #[test]

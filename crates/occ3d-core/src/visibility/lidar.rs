@@ -8,7 +8,7 @@ use glam::Vec3;
 use super::{MarksPass, VoxelMarks, blocks_with_marks, with_voxel_marks};
 use crate::error::{Error, Result};
 use crate::grid::{Dense3, GridSpec};
-use crate::raycast::VoxelRay;
+use crate::raycast::{VoxelPoint, VoxelRay};
 use crate::taxonomy::Taxonomy;
 
 /// Occupancy state of a voxel after LiDAR ray casting.
@@ -100,27 +100,66 @@ struct LidarPass<'a> {
 }
 
 impl MarksPass<(Vec<u8>, Vec<Vec<u64>>)> for LidarPass<'_> {
+    /// Each point is converted to voxel units once, for its own voxel and its ray; a run of
+    /// points from one origin (a sweep) converts the origin once; the rays are set up four at a
+    /// time ([`VoxelRay::fan_between`]).
     fn run<M: VoxelMarks>(self) -> (Vec<u8>, Vec<Vec<u64>>) {
+        const BATCH: usize = 64;
         let (grid, rays) = (self.grid, self.rays);
         let (free, hits) =
             blocks_with_marks(rays.points.len(), grid.len(), |range, free: &mut M| {
                 let mut hits: Vec<u64> = Vec::with_capacity(range.len());
+                let mut origin = None;
+                let mut batch: Vec<(VoxelPoint, VoxelPoint)> = Vec::with_capacity(BATCH);
                 for i in range {
-                    let p = rays.points[i].as_dvec3();
-                    let hit = grid.voxel_of(p);
-                    if let Some(ijk) = hit {
+                    let p = VoxelPoint::of(grid, rays.points[i].as_dvec3());
+                    if let Some(ijk) = p.voxel(grid) {
                         hits.push(((grid.flat(ijk) as u64) << 8) | rays.labels[i] as u64);
                     } else if !self.options.rays_of_points_outside_grid {
                         continue;
                     }
-                    VoxelRay::new(grid, p, rays.origins[i].as_dvec3()).for_each_flat(|f| {
-                        free.mark(f);
-                        true
-                    });
+                    let o = rays.origins[i];
+                    let end = match origin {
+                        Some((at, end)) if at == o => end,
+                        _ => {
+                            let end = VoxelPoint::of(grid, o.as_dvec3());
+                            origin = Some((o, end));
+                            end
+                        }
+                    };
+                    batch.push((p, end));
+                    if batch.len() == BATCH {
+                        mark_traversed(grid, &batch, free);
+                        batch.clear();
+                    }
                 }
+                mark_traversed(grid, &batch, free);
                 hits
             });
         (free.into_bytes(VoxelState::Free as u8), hits)
+    }
+}
+
+/// Marks every voxel the segments `rays` (`start -> end` in voxel units) pass through.
+fn mark_traversed<M: VoxelMarks>(grid: &GridSpec, rays: &[(VoxelPoint, VoxelPoint)], free: &mut M) {
+    const FAN: usize = 4;
+    let mut mark = |f| {
+        free.mark(f);
+        true
+    };
+    let mut fans = rays.chunks_exact(FAN);
+    for fan in &mut fans {
+        let (starts, ends) = (
+            std::array::from_fn(|i| fan[i].0),
+            std::array::from_fn(|i| fan[i].1),
+        );
+        for ray in VoxelRay::fan_between::<FAN>(grid, starts, ends) {
+            ray.for_each_flat(&mut mark);
+        }
+    }
+    for &(start, end) in fans.remainder() {
+        let [ray] = VoxelRay::fan_between(grid, [start], [end]);
+        ray.for_each_flat(&mut mark);
     }
 }
 
