@@ -268,6 +268,7 @@ pub fn for_each_row_traversal(
     mut ray: impl FnMut(u32, DVec3, VoxelRay),
 ) {
     const FAN: usize = 4;
+    const BATCH: usize = 256;
     let origin = camera.center();
     let m = camera.pixel_to_ray_matrix();
     let mut pixels: Vec<(u32, DVec3, f64)> =
@@ -277,20 +278,19 @@ pub fn for_each_row_traversal(
             pixels.push((u, dir, t))
         }
     });
-    let mut fans = pixels.chunks_exact(FAN);
-    for fan in &mut fans {
-        let ends = std::array::from_fn(|i| pixel_ray_end(origin, fan[i].1));
-        for (&(u, dir, t), mut traversal) in
-            fan.iter().zip(VoxelRay::fan::<FAN>(grid, origin, ends))
-        {
+    let mut set_up: Vec<VoxelRay> = Vec::with_capacity(BATCH);
+    for batch in pixels.chunks(BATCH) {
+        let mut fans = batch.chunks_exact(FAN);
+        for fan in &mut fans {
+            let ends = std::array::from_fn(|i| pixel_ray_end(origin, fan[i].1));
+            set_up.extend(VoxelRay::fan::<FAN>(grid, origin, ends));
+        }
+        let rest = fans.remainder().iter();
+        set_up.extend(rest.map(|&(_, dir, _)| pixel_traversal(grid, origin, dir)));
+        for (&(u, dir, t), mut traversal) in batch.iter().zip(set_up.drain(..)) {
             traversal.skip_before(t);
             ray(u, dir, traversal);
         }
-    }
-    for &(u, dir, t) in fans.remainder() {
-        let mut traversal = pixel_traversal(grid, origin, dir);
-        traversal.skip_before(t);
-        ray(u, dir, traversal);
     }
 }
 

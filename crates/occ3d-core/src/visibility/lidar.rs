@@ -104,7 +104,7 @@ impl MarksPass<(Vec<u8>, Vec<Vec<u64>>)> for LidarPass<'_> {
     /// points from one origin (a sweep) converts the origin once; the rays are set up four at a
     /// time ([`VoxelRay::fan_between`]).
     fn run<M: VoxelMarks>(self) -> (Vec<u8>, Vec<Vec<u64>>) {
-        const BATCH: usize = 64;
+        const BATCH: usize = 256;
         let (grid, rays) = (self.grid, self.rays);
         let (free, hits) =
             blocks_with_marks(rays.points.len(), grid.len(), |range, free: &mut M| {
@@ -148,14 +148,16 @@ fn mark_traversed<M: VoxelMarks>(grid: &GridSpec, rays: &[(VoxelPoint, VoxelPoin
         true
     };
     let mut fans = rays.chunks_exact(FAN);
+    let mut set_up: Vec<VoxelRay> = Vec::with_capacity(rays.len());
     for fan in &mut fans {
         let (starts, ends) = (
             std::array::from_fn(|i| fan[i].0),
             std::array::from_fn(|i| fan[i].1),
         );
-        for ray in VoxelRay::fan_between::<FAN>(grid, starts, ends) {
-            ray.for_each_flat(&mut mark);
-        }
+        set_up.extend(VoxelRay::fan_between::<FAN>(grid, starts, ends));
+    }
+    for ray in set_up {
+        ray.for_each_flat(&mut mark);
     }
     for &(start, end) in fans.remainder() {
         let [ray] = VoxelRay::fan_between(grid, [start], [end]);
