@@ -354,7 +354,7 @@ impl<'a> RayChunks<'a> {
             &self.cameras[c],
             v,
             self.stride,
-            |u| Some(depths.skip_param(u, v)),
+            |u| depths.cast(u, v),
             |_, _, ray| {
                 if let Some(steps) = ray.steps() {
                     row.push(GpuRay::new(&steps));

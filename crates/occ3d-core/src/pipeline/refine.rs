@@ -101,7 +101,7 @@ pub fn refine(
         |c, u, v| match want_of(c, u, v) {
             want if !cast(want) => None,
             want if want == free => Some(f64::NEG_INFINITY),
-            _ => Some(skip[c].skip_param(u, v)),
+            _ => skip[c].cast(u, v),
         },
         |pixel, traversal, votes: &mut RayVotes| {
             let want = want_of(pixel.camera, pixel.u, pixel.v);

@@ -150,7 +150,7 @@ fn observe<M: VoxelMarks>(
     skip: Option<&[SafeDepths]>,
 ) -> M {
     let cast = |c: usize, u: u32, v: u32| match skip {
-        Some(skip) => Some(skip[c].skip_param(u, v)),
+        Some(skip) => skip[c].cast(u, v),
         None => in_full(c, u, v),
     };
     for_each_pixel_ray(grid, cameras, stride, cast, |_, traversal, seen: &mut M| {

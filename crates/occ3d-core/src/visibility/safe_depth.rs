@@ -41,6 +41,13 @@ impl SafeDepths {
         self.depth[((v / TILE) * self.tiles_across + u / TILE) as usize] / DEPTH_MAX
     }
 
+    /// The `cast` of a pass ([`super::for_each_pixel_ray`]) that skips what these depths allow:
+    /// [`SafeDepths::skip_param`], or `None` where the tile is safe to its end, since every
+    /// voxel such a ray can pass through is safe and the ray can change nothing.
+    pub fn cast(&self, u: u32, v: u32) -> Option<f64> {
+        Some(self.skip_param(u, v)).filter(|t| t.is_finite())
+    }
+
     /// The number of tiles and their safe depths, metres (for reports and tests).
     pub fn depths(&self) -> &[f64] {
         &self.depth
