@@ -365,19 +365,26 @@ mod tests {
             .collect()
     }
 
+    /// A grid with a different voxel edge and count per axis, off the origin.
+    fn odd_grid() -> GridSpec {
+        GridSpec {
+            min: [-2.0, 1.0, -1.0],
+            voxel_size: [0.4, 0.5, 0.3],
+            dims: [12, 9, 7],
+        }
+    }
+
+    /// A random point in and around [`odd_grid`].
+    fn around_odd_grid(r: &mut crate::rng::Rng) -> DVec3 {
+        DVec3::new(r.range(-4.0, 5.0), r.range(-1.0, 7.0), r.range(-2.0, 2.0))
+    }
+
     #[test]
     fn a_fan_sets_up_each_lane_as_its_own_ray() {
         // Segments from one start (inside, outside, on a face) to ends of every kind: random,
         // along an axis, on faces, equal to the start, outside the grid, non-finite.
-        let g = GridSpec {
-            min: [-2.0, 1.0, -1.0],
-            voxel_size: [0.4, 0.5, 0.3],
-            dims: [12, 9, 7],
-        };
+        let g = odd_grid();
         let mut r = crate::rng::Rng::new(17);
-        let point = |r: &mut crate::rng::Rng| {
-            DVec3::new(r.range(-4.0, 5.0), r.range(-1.0, 7.0), r.range(-2.0, 2.0))
-        };
         for start in [
             DVec3::new(0.1, 3.0, 0.2),
             DVec3::new(-6.0, 3.0, 0.2),
@@ -394,7 +401,7 @@ mod tests {
             ];
             let ends: Vec<DVec3> = specials
                 .into_iter()
-                .chain((0..2000).map(|_| point(&mut r)))
+                .chain((0..2000).map(|_| around_odd_grid(&mut r)))
                 .collect();
             for fan in ends.chunks_exact(4) {
                 let fan: [DVec3; 4] = fan.try_into().unwrap();
@@ -414,26 +421,19 @@ mod tests {
     fn skipping_leaves_the_rest_of_the_traversal_as_it_was() {
         // After `skip_before(t)` a traversal is the full one from the first voxel it leaves at
         // or after `t` (its last voxel when it leaves none), entry parameter included.
-        let g = GridSpec {
-            min: [-2.0, 1.0, -1.0],
-            voxel_size: [0.4, 0.5, 0.3],
-            dims: [12, 9, 7],
-        };
+        let g = odd_grid();
         let mut r = crate::rng::Rng::new(29);
-        let point = |r: &mut crate::rng::Rng| {
-            DVec3::new(r.range(-4.0, 5.0), r.range(-1.0, 7.0), r.range(-2.0, 2.0))
-        };
         let mut skipped = 0;
         for i in 0..3000 {
             let start = if i % 3 == 0 {
                 DVec3::new(0.0, 1.5, 0.2)
             } else {
-                point(&mut r)
+                around_odd_grid(&mut r)
             };
             let end = if i % 5 == 0 {
                 start + DVec3::X * 3.0
             } else {
-                point(&mut r)
+                around_odd_grid(&mut r)
             };
             let full: Vec<RayVoxel> = VoxelRay::new(&g, start, end).collect();
             let cuts = [r.range(-0.2, 1.2), f64::INFINITY, f64::NEG_INFINITY];
@@ -459,11 +459,7 @@ mod tests {
 
     #[test]
     fn a_voxel_point_lies_in_the_grids_voxel() {
-        let g = GridSpec {
-            min: [-2.0, 1.0, -1.0],
-            voxel_size: [0.4, 0.5, 0.3],
-            dims: [12, 9, 7],
-        };
+        let g = odd_grid();
         let mut r = crate::rng::Rng::new(31);
         let faces = (0..200).map(|i| {
             let k = i % 3;
