@@ -449,7 +449,7 @@ fn street_occupancy(g: &GridSpec) -> Dense3<u8> {
 
 /// Cameras that the skipping must survive: the six of a rig, one centred on a voxel corner with
 /// odd image sizes (its central row and column run along voxel faces), one straight down, one
-/// straight up, one outside the grid looking in.
+/// straight up, one just outside the grid looking in and one 900 m away looking in.
 fn awkward_cameras() -> Vec<PinholeCamera> {
     let mut cams: Vec<PinholeCamera> = [0.0f64, -55.0, 55.0, -110.0, 110.0, 180.0]
         .into_iter()
@@ -484,6 +484,7 @@ fn awkward_cameras() -> Vec<PinholeCamera> {
     cams.push(pitched(90.0, DVec3::new(2.0, 3.0, 3.0)));
     cams.push(pitched(-90.0, DVec3::new(-2.0, 3.0, 1.0)));
     cams.push(pitched(0.0, DVec3::new(-45.0, 2.0, 2.0)));
+    cams.push(pitched(0.0, DVec3::new(-900.0, 3.0, 2.5)));
     cams
 }
 

@@ -105,8 +105,8 @@ fn tile_depth(
         DVec3::from_array(std::array::from_fn(|k| d[k] / grid.voxel_size[k]))
     };
     let origin = in_voxels(camera.center());
-    let corners =
-        [(u0, v0), (u1, v0), (u0, v1), (u1, v1)].map(|(u, v)| per_metre(m * DVec3::new(u, v, 1.0)));
+    let rays = [(u0, v0), (u1, v0), (u0, v1), (u1, v1)].map(|(u, v)| m * DVec3::new(u, v, 1.0));
+    let corners = rays.map(per_metre);
     let dims = grid.dims.map(|n| n as f64);
     let origin_inside = (0..3).all(|k| origin[k] >= 0.0 && origin[k] < dims[k]);
     // A point at depth z lies at least z metres from the centre (a direction of unit depth is
@@ -121,7 +121,14 @@ fn tile_depth(
         .copied()
         .fold(f64::INFINITY, f64::min)
         * 0.5;
-    let mut near = 0.0;
+    // No grid point is nearer the centre than the grid's box, and no ray of the tile is longer
+    // per unit of depth than its longest corner ray: before that depth no slab meets the grid
+    // (widened for rounding), which bounds the march of a camera far outside the grid.
+    let longest = rays.iter().map(|r| r.length()).fold(0.0, f64::max);
+    let mut near = match origin_inside {
+        true => 0.0,
+        false => distance_to_box(grid, camera.center()) / longest * (1.0 - 1e-6),
+    };
     while near <= farthest {
         let far = near + step;
         let (mut lo, mut hi) = (origin + corners[0] * near, origin + corners[0] * near);
@@ -166,6 +173,14 @@ fn range_is_safe(
     safe: &impl Fn(usize) -> bool,
 ) -> bool {
     (i0..=i1).all(|i| (j0..=j1).all(|j| (k0..=k1).all(|k| safe(grid.flat([i, j, k])))))
+}
+
+fn distance_to_box(grid: &GridSpec, p: DVec3) -> f64 {
+    let (lo, hi) = (grid.min, grid.max());
+    DVec3::from_array(std::array::from_fn(|k| {
+        (lo[k] - p[k]).max(p[k] - hi[k]).max(0.0)
+    }))
+    .length()
 }
 
 fn grid_corners(grid: &GridSpec) -> [DVec3; 8] {
