@@ -7,6 +7,10 @@
 //! occupancy `[free, free, car, free, wall]`, LiDAR mask `[1, 1, 1, 0, 1]`. The ray observes
 //! voxels 0, 1 and 2 (the car stops it); 3 and 4 are hidden. `mask_camera` = observed AND LiDAR =
 //! `[1, 1, 1, 0, 0]`: the wall is LiDAR-observed but occluded from this camera.
+//!
+//! The pass gives exactly that union while walking a sixth of the voxels: a first pass of every
+//! eighth ray each way observes the space near the cameras, and every ray then skips the free,
+//! already observed space its image tile can only pass through ([`camera_skip`]).
 
 use glam::DVec3;
 
