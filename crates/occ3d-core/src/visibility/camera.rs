@@ -165,7 +165,7 @@ fn observe<M: VoxelMarks>(
     })
 }
 
-/// Empty-space skipping for a camera pass: what every [`SPARSE_STRIDE`]-th ray observes when
+/// Empty-space skipping for a camera pass: what every `SPARSE_STRIDE`-th ray observes when
 /// walked in full, and the tile depths up to which every voxel a ray can pass through is
 /// observed by those rays and free ([`safe_depths`]). A pass whose rays skip the voxels before
 /// their depth ([`VoxelRay::skip_before`]) and that adds `sparse` to what they mark gives the
