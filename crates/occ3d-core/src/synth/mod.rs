@@ -1,6 +1,6 @@
 //! Synthetic driving scenes with exact ground truth: a procedural street ([`world`]), a spinning
 //! LiDAR ([`lidar`]) and six cameras ([`camera`]) ray cast against the same solids, exact
-//! occupancy ([`truth`]), all written in the nuScenes v1.0 layout ([`writer`]) so that every
+//! occupancy ([`truth`]), all written in the nuScenes v1.0 layout (`writer`) so that every
 //! reader of nuScenes, ours and the official devkit, reads them.
 
 pub mod bvh;

@@ -138,7 +138,7 @@ impl RigLidar {
 
     /// Whether a sensor-frame return is one the LiDAR can see: the TOP LiDAR sees all round, a
     /// short-range one the half turn in front of it (the car's body hides the rest) from
-    /// [`SHORT_RANGE_MIN`] on (which also drops returns whose range noise crossed zero).
+    /// `SHORT_RANGE_MIN` on (which also drops returns whose range noise crossed zero).
     pub fn sees(&self, sensor_point: [f32; 3]) -> bool {
         let [x, y, z] = sensor_point;
         self.is_top() || (x > 0.0 && x * x + y * y + z * z > SHORT_RANGE_MIN * SHORT_RANGE_MIN)
