@@ -50,16 +50,30 @@ impl VoxelRay {
     /// The traversal of the segment `start -> end` (metric, in the grid's frame).
     /// Non-finite input gives an empty traversal.
     pub fn new(grid: &GridSpec, start: DVec3, end: DVec3) -> VoxelRay {
-        let [ray] = VoxelRay::fan(grid, start, [end]);
+        let point = |p| VoxelPoint::of(grid, p);
+        let [ray] = VoxelRay::fan_between(grid, [point(start)], [point(end)]);
         ray
     }
 
-    /// The traversals of the `N` segments `start -> ends[l]`, each exactly [`VoxelRay::new`]'s,
-    /// set up side by side (the pixel rays of a camera, which share their start); see
-    /// [`VoxelRay::fan_between`].
-    pub fn fan<const N: usize>(grid: &GridSpec, start: DVec3, ends: [DVec3; N]) -> [VoxelRay; N] {
-        let start = VoxelPoint::of(grid, start);
-        VoxelRay::fan_between(grid, [start; N], ends.map(|e| VoxelPoint::of(grid, e)))
+    /// Appends to `out` the traversals of `segments` (`start -> end`, voxel units), each exactly
+    /// [`VoxelRay::new`]'s, set up four at a time ([`VoxelRay::fan_between`]). The visibility
+    /// passes set up a batch this way and then walk it: set-ups interleaved with walks slowed the
+    /// walks by half.
+    pub fn set_up_each(
+        grid: &GridSpec,
+        segments: &[(VoxelPoint, VoxelPoint)],
+        out: &mut Vec<VoxelRay>,
+    ) {
+        const FAN: usize = 4;
+        let mut fans = segments.chunks_exact(FAN);
+        for fan in &mut fans {
+            let starts = std::array::from_fn(|i| fan[i].0);
+            let ends = std::array::from_fn(|i| fan[i].1);
+            out.extend(VoxelRay::fan_between::<FAN>(grid, starts, ends));
+        }
+        for &(start, end) in fans.remainder() {
+            out.extend(VoxelRay::fan_between(grid, [start], [end]));
+        }
     }
 
     /// The traversals of the `N` segments `starts[l] -> ends[l]`, each exactly
@@ -185,6 +199,11 @@ impl VoxelPoint {
         }))
     }
 
+    /// The coordinates, voxel units.
+    pub fn coords(&self) -> [f64; 3] {
+        self.0
+    }
+
     /// The voxel holding the point: [`GridSpec::voxel_of`] of the metric point, without
     /// converting it again.
     #[inline]
@@ -257,16 +276,23 @@ impl VoxelRay {
         for k in 0..3 {
             while self.remaining[k] > 0 && self.t_max[k] < t {
                 self.t = self.t.max(self.t_max[k]);
-                self.remaining[k] -= 1;
-                self.cur[k] = (self.cur[k] as isize + self.step[k]) as usize;
-                self.flat = (self.flat as isize + self.stride[k]) as usize;
-                self.t_max[k] = if self.remaining[k] > 0 {
-                    self.t_max[k] + self.t_delta[k]
-                } else {
-                    f64::INFINITY
-                };
+                self.cross(k);
             }
         }
+    }
+
+    /// Takes the next face crossing along `axis`: into the neighbouring voxel, with one step
+    /// fewer left along that axis (and none: its next face at infinity).
+    #[inline]
+    fn cross(&mut self, axis: usize) {
+        self.cur[axis] = (self.cur[axis] as isize + self.step[axis]) as usize;
+        self.flat = (self.flat as isize + self.stride[axis]) as usize;
+        self.remaining[axis] -= 1;
+        self.t_max[axis] = if self.remaining[axis] > 0 {
+            self.t_max[axis] + self.t_delta[axis]
+        } else {
+            f64::INFINITY
+        };
     }
 
     /// Calls `visit` with the flat index of each voxel in order, stopping early when it returns
@@ -334,14 +360,7 @@ impl Iterator for VoxelRay {
             self.done = true;
         } else {
             self.t = self.t_max[axis];
-            self.cur[axis] = (self.cur[axis] as isize + self.step[axis]) as usize;
-            self.flat = (self.flat as isize + self.stride[axis]) as usize;
-            self.remaining[axis] -= 1;
-            self.t_max[axis] = if self.remaining[axis] > 0 {
-                self.t_max[axis] + self.t_delta[axis]
-            } else {
-                f64::INFINITY
-            };
+            self.cross(axis);
         }
         Some(item)
     }
@@ -405,7 +424,11 @@ mod tests {
                 .collect();
             for fan in ends.chunks_exact(4) {
                 let fan: [DVec3; 4] = fan.try_into().unwrap();
-                let lanes = VoxelRay::fan(&g, start, fan);
+                let lanes = VoxelRay::fan_between(
+                    &g,
+                    [VoxelPoint::of(&g, start); 4],
+                    fan.map(|e| VoxelPoint::of(&g, e)),
+                );
                 for (lane, end) in lanes.into_iter().zip(fan) {
                     let alone = VoxelRay::new(&g, start, end);
                     assert_eq!(lane.steps(), alone.steps(), "{start} -> {end}");

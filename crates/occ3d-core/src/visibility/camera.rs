@@ -20,7 +20,7 @@ use super::{
 use crate::error::{Error, Result};
 use crate::geometry::PinholeCamera;
 use crate::grid::{Dense3, GridSpec};
-use crate::raycast::VoxelRay;
+use crate::raycast::{VoxelPoint, VoxelRay};
 
 /// Depth of the virtual point each pixel ray is cast to (the paper's `DEPTH_MAX`), metres.
 pub const DEPTH_MAX: f64 = 1e3;
@@ -261,8 +261,8 @@ pub fn in_full(_camera: usize, _u: u32, _v: u32) -> Option<f64> {
 
 /// Calls `ray(u, direction, traversal)` for every `stride`-th pixel of row `v` of `camera` for
 /// which `cast(u)` is some parameter `t`, with [`pixel_traversal`]'s traversal past the voxels it
-/// leaves before `t` ([`VoxelRay::skip_before`]), set up four rays at a time
-/// ([`VoxelRay::fan`]). Pixels whose `cast` is `None` are left out before any set-up.
+/// leaves before `t` ([`VoxelRay::skip_before`]), set up in batches ([`VoxelRay::set_up_each`]).
+/// Pixels whose `cast` is `None` are left out before any set-up.
 pub fn for_each_row_traversal(
     grid: &GridSpec,
     camera: &PinholeCamera,
@@ -271,7 +271,6 @@ pub fn for_each_row_traversal(
     cast: impl Fn(u32) -> Option<f64>,
     mut ray: impl FnMut(u32, DVec3, VoxelRay),
 ) {
-    const FAN: usize = 4;
     const BATCH: usize = 256;
     let origin = camera.center();
     let m = camera.pixel_to_ray_matrix();
@@ -282,15 +281,14 @@ pub fn for_each_row_traversal(
             pixels.push((u, dir, t))
         }
     });
+    let start = VoxelPoint::of(grid, origin);
+    let mut segments = Vec::with_capacity(BATCH);
     let mut set_up: Vec<VoxelRay> = Vec::with_capacity(BATCH);
     for batch in pixels.chunks(BATCH) {
-        let mut fans = batch.chunks_exact(FAN);
-        for fan in &mut fans {
-            let ends = std::array::from_fn(|i| pixel_ray_end(origin, fan[i].1));
-            set_up.extend(VoxelRay::fan::<FAN>(grid, origin, ends));
-        }
-        let rest = fans.remainder().iter();
-        set_up.extend(rest.map(|&(_, dir, _)| pixel_traversal(grid, origin, dir)));
+        segments.clear();
+        let end = |dir| VoxelPoint::of(grid, pixel_ray_end(origin, dir));
+        segments.extend(batch.iter().map(|&(_, dir, _)| (start, end(dir))));
+        VoxelRay::set_up_each(grid, &segments, &mut set_up);
         for (&(u, dir, t), mut traversal) in batch.iter().zip(set_up.drain(..)) {
             traversal.skip_before(t);
             ray(u, dir, traversal);

@@ -101,8 +101,8 @@ struct LidarPass<'a> {
 
 impl MarksPass<(Vec<u8>, Vec<Vec<u64>>)> for LidarPass<'_> {
     /// Each point is converted to voxel units once, for its own voxel and its ray; a run of
-    /// points from one origin (a sweep) converts the origin once; the rays are set up four at a
-    /// time ([`VoxelRay::fan_between`]).
+    /// points from one origin (a sweep) converts the origin once; the rays are set up in batches
+    /// ([`VoxelRay::set_up_each`]) and then walked.
     fn run<M: VoxelMarks>(self) -> (Vec<u8>, Vec<Vec<u64>>) {
         const BATCH: usize = 256;
         let (grid, rays) = (self.grid, self.rays);
@@ -142,26 +142,13 @@ impl MarksPass<(Vec<u8>, Vec<Vec<u64>>)> for LidarPass<'_> {
 
 /// Marks every voxel the segments `rays` (`start -> end` in voxel units) pass through.
 fn mark_traversed<M: VoxelMarks>(grid: &GridSpec, rays: &[(VoxelPoint, VoxelPoint)], free: &mut M) {
-    const FAN: usize = 4;
-    let mut mark = |f| {
-        free.mark(f);
-        true
-    };
-    let mut fans = rays.chunks_exact(FAN);
     let mut set_up: Vec<VoxelRay> = Vec::with_capacity(rays.len());
-    for fan in &mut fans {
-        let (starts, ends) = (
-            std::array::from_fn(|i| fan[i].0),
-            std::array::from_fn(|i| fan[i].1),
-        );
-        set_up.extend(VoxelRay::fan_between::<FAN>(grid, starts, ends));
-    }
+    VoxelRay::set_up_each(grid, rays, &mut set_up);
     for ray in set_up {
-        ray.for_each_flat(&mut mark);
-    }
-    for &(start, end) in fans.remainder() {
-        let [ray] = VoxelRay::fan_between(grid, [start], [end]);
-        ray.for_each_flat(&mut mark);
+        ray.for_each_flat(|f| {
+            free.mark(f);
+            true
+        });
     }
 }
 

@@ -12,12 +12,13 @@
 //!
 //! [`VoxelRay::skip_before`]: crate::raycast::VoxelRay::skip_before
 
-use glam::DVec3;
+use glam::{DMat3, DVec3};
 use rayon::prelude::*;
 
 use super::DEPTH_MAX;
 use crate::geometry::PinholeCamera;
 use crate::grid::GridSpec;
+use crate::raycast::VoxelPoint;
 
 /// Edge of an image tile, pixels.
 const TILE: u32 = 32;
@@ -66,11 +67,12 @@ pub fn safe_depths(
         .map(|camera| {
             let across = camera.width.div_ceil(TILE);
             let down = camera.height.div_ceil(TILE);
+            let march = camera.lens.is_none().then(|| March::of(grid, camera));
             let depth = (0..across * down)
                 .into_par_iter()
-                .map(|t| match camera.lens {
-                    Some(_) => 0.0,
-                    None => tile_depth(grid, camera, t % across, t / across, safe),
+                .map(|t| match &march {
+                    Some(march) => march.tile_depth(grid, camera, t % across, t / across, safe),
+                    None => 0.0,
                 })
                 .collect();
             SafeDepths {
@@ -81,75 +83,99 @@ pub fn safe_depths(
         .collect()
 }
 
-/// The safe depth of tile `(tx, ty)`: slabs of half the smallest voxel edge are checked from the
-/// camera centre outwards until one meets a voxel that is not safe (the depth is that slab's
-/// near end) or no later slab can meet the grid (infinite).
-fn tile_depth(
-    grid: &GridSpec,
-    camera: &PinholeCamera,
-    tx: u32,
-    ty: u32,
-    safe: &impl Fn(usize) -> bool,
-) -> f64 {
-    let m = camera.pixel_to_ray_matrix();
-    let first = |t: u32| (t * TILE) as f64 + 0.5;
-    let last = |t: u32, n: u32| ((t + 1) * TILE).min(n) as f64 - 0.5;
-    let (u0, u1) = (first(tx), last(tx, camera.width));
-    let (v0, v1) = (first(ty), last(ty, camera.height));
-    let in_voxels = |p: DVec3| -> DVec3 {
-        DVec3::from_array(std::array::from_fn(|k| {
-            (p[k] - grid.min[k]) / grid.voxel_size[k]
-        }))
-    };
-    let per_metre = |d: DVec3| -> DVec3 {
-        DVec3::from_array(std::array::from_fn(|k| d[k] / grid.voxel_size[k]))
-    };
-    let origin = in_voxels(camera.center());
-    let rays = [(u0, v0), (u1, v0), (u0, v1), (u1, v1)].map(|(u, v)| m * DVec3::new(u, v, 1.0));
-    let corners = rays.map(per_metre);
-    let dims = grid.dims.map(|n| n as f64);
-    let origin_inside = (0..3).all(|k| origin[k] >= 0.0 && origin[k] < dims[k]);
-    // A point at depth z lies at least z metres from the centre (a direction of unit depth is
-    // at least a unit long): beyond the farthest grid corner no slab meets the grid.
-    let farthest = grid_corners(grid)
-        .map(|c| c.distance(camera.center()))
-        .into_iter()
-        .fold(0.0, f64::max);
-    let step = grid
-        .voxel_size
-        .iter()
-        .copied()
-        .fold(f64::INFINITY, f64::min)
-        * 0.5;
-    // No grid point is nearer the centre than the grid's box, and no ray of the tile is longer
-    // per unit of depth than its longest corner ray: before that depth no slab meets the grid
-    // (widened for rounding), which bounds the march of a camera far outside the grid.
-    let longest = rays.iter().map(|r| r.length()).fold(0.0, f64::max);
-    let mut near = match origin_inside {
-        true => 0.0,
-        false => distance_to_box(grid, camera.center()) / longest * (1.0 - 1e-6),
-    };
-    while near <= farthest {
-        let far = near + step;
-        let (mut lo, mut hi) = (origin + corners[0] * near, origin + corners[0] * near);
-        for c in corners {
-            for z in [near, far] {
-                let p = origin + c * z;
-                lo = lo.min(p);
-                hi = hi.max(p);
-            }
+/// What every tile's march of one camera shares.
+struct March {
+    /// `PinholeCamera::pixel_to_ray_matrix`.
+    pixel_to_ray: DMat3,
+    /// The camera centre, voxel units.
+    origin: DVec3,
+    origin_inside: bool,
+    /// Distance from the centre to the farthest grid corner, metres: a point at depth z lies at
+    /// least z metres from the centre (a direction of unit depth is at least a unit long), so
+    /// beyond it no slab meets the grid.
+    farthest: f64,
+    /// Distance from the centre to the grid's box, metres (0 inside).
+    nearest: f64,
+    /// Slab thickness: half the smallest voxel edge, metres.
+    step: f64,
+}
+
+impl March {
+    fn of(grid: &GridSpec, camera: &PinholeCamera) -> March {
+        let centre = camera.center();
+        let origin = DVec3::from_array(VoxelPoint::of(grid, centre).coords());
+        let dims = grid.dims.map(|n| n as f64);
+        let farthest = grid_corners(grid)
+            .map(|c| c.distance(centre))
+            .into_iter()
+            .fold(0.0, f64::max);
+        March {
+            pixel_to_ray: camera.pixel_to_ray_matrix(),
+            origin,
+            origin_inside: (0..3).all(|k| origin[k] >= 0.0 && origin[k] < dims[k]),
+            farthest,
+            nearest: distance_to_box(grid, centre),
+            step: grid
+                .voxel_size
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min)
+                * 0.5,
         }
-        match voxel_range(lo, hi, dims) {
-            Some(range) if !range_is_safe(grid, range, safe) => return near,
-            Some(_) => {}
-            // From a centre inside the grid the pyramid meets the grid at every depth up to the
-            // one where it leaves for good.
-            None if origin_inside => break,
-            None => {}
-        }
-        near = far;
     }
-    f64::INFINITY
+
+    /// The safe depth of tile `(tx, ty)`: slabs are checked from the camera centre outwards
+    /// until one meets a voxel that is not safe (the depth is that slab's near end) or no later
+    /// slab can meet the grid (infinite).
+    fn tile_depth(
+        &self,
+        grid: &GridSpec,
+        camera: &PinholeCamera,
+        tx: u32,
+        ty: u32,
+        safe: &impl Fn(usize) -> bool,
+    ) -> f64 {
+        let first = |t: u32| (t * TILE) as f64 + 0.5;
+        let last = |t: u32, n: u32| ((t + 1) * TILE).min(n) as f64 - 0.5;
+        let (u0, u1) = (first(tx), last(tx, camera.width));
+        let (v0, v1) = (first(ty), last(ty, camera.height));
+        let rays = [(u0, v0), (u1, v0), (u0, v1), (u1, v1)]
+            .map(|(u, v)| self.pixel_to_ray * DVec3::new(u, v, 1.0));
+        let per_metre = |d: DVec3| -> DVec3 {
+            DVec3::from_array(std::array::from_fn(|k| d[k] / grid.voxel_size[k]))
+        };
+        let corners = rays.map(per_metre);
+        let dims = grid.dims.map(|n| n as f64);
+        // No grid point is nearer the centre than the grid's box, and no ray of the tile is
+        // longer per unit of depth than its longest corner ray: before that depth no slab meets
+        // the grid (widened for rounding), which bounds the march of a camera far outside it.
+        let longest = rays.iter().map(|r| r.length()).fold(0.0, f64::max);
+        let mut near = match self.origin_inside {
+            true => 0.0,
+            false => self.nearest / longest * (1.0 - 1e-6),
+        };
+        while near <= self.farthest {
+            let far = near + self.step;
+            let at = |c: DVec3, z: f64| self.origin + c * z;
+            let (mut lo, mut hi) = (at(corners[0], near), at(corners[0], near));
+            for c in corners {
+                for z in [near, far] {
+                    lo = lo.min(at(c, z));
+                    hi = hi.max(at(c, z));
+                }
+            }
+            match voxel_range(lo, hi, dims) {
+                Some(range) if !range_is_safe(grid, range, safe) => return near,
+                Some(_) => {}
+                // From a centre inside the grid the pyramid meets the grid at every depth up to
+                // the one where it leaves for good.
+                None if self.origin_inside => break,
+                None => {}
+            }
+            near = far;
+        }
+        f64::INFINITY
+    }
 }
 
 /// The voxels `[lo, hi]` (voxel units) widened by [`MARGIN`] meet, clamped to the grid; `None`
