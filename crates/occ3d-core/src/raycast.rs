@@ -50,13 +50,14 @@ impl VoxelRay {
     /// The traversal of the segment `start -> end` (metric, in the grid's frame).
     /// Non-finite input gives an empty traversal.
     pub fn new(grid: &GridSpec, start: DVec3, end: DVec3) -> VoxelRay {
-        let point = |p| VoxelPoint::of(grid, p);
-        let [ray] = VoxelRay::fan_between(grid, [point(start)], [point(end)]);
+        let mut ray = VoxelRay::EMPTY;
+        let segment = (VoxelPoint::of(grid, start), VoxelPoint::of(grid, end));
+        VoxelRay::set_up_fan(grid, &[segment], std::array::from_mut(&mut ray));
         ray
     }
 
     /// Appends to `out` the traversals of `segments` (`start -> end`, voxel units), each exactly
-    /// [`VoxelRay::new`]'s, set up four at a time ([`VoxelRay::fan_between`]). The visibility
+    /// [`VoxelRay::new`]'s, set up four at a time. The visibility
     /// passes set up a batch this way and then walk it: set-ups interleaved with walks slowed the
     /// walks by half.
     pub fn set_up_each(
@@ -65,30 +66,38 @@ impl VoxelRay {
         out: &mut Vec<VoxelRay>,
     ) {
         const FAN: usize = 4;
+        // Set up where they lie: rays built elsewhere and moved in were copied twice over,
+        // which measured a seventh of the set-up.
+        let at = out.len();
+        out.resize(at + segments.len(), VoxelRay::EMPTY);
         let mut fans = segments.chunks_exact(FAN);
-        for fan in &mut fans {
-            let starts = std::array::from_fn(|i| fan[i].0);
-            let ends = std::array::from_fn(|i| fan[i].1);
-            out.extend(VoxelRay::fan_between::<FAN>(grid, starts, ends));
+        let mut slots = out[at..].chunks_exact_mut(FAN);
+        for (fan, rays) in (&mut fans).zip(&mut slots) {
+            let whole = "chunks of exactly FAN";
+            VoxelRay::set_up_fan::<FAN>(
+                grid,
+                fan.try_into().expect(whole),
+                rays.try_into().expect(whole),
+            );
         }
-        for &(start, end) in fans.remainder() {
-            out.extend(VoxelRay::fan_between(grid, [start], [end]));
+        for (&segment, ray) in fans.remainder().iter().zip(slots.into_remainder()) {
+            VoxelRay::set_up_fan(grid, &[segment], std::array::from_mut(ray));
         }
     }
 
-    /// The traversals of the `N` segments `starts[l] -> ends[l]`, each exactly
-    /// [`VoxelRay::new`]'s, set up side by side: the stages of a set-up are long chains of
-    /// divisions, and with several independent rays per stage the processor overlaps them. The
-    /// points come in voxel units so that a caller can convert a shared point once (a camera
-    /// centre, a LiDAR origin) and look up a point's own voxel without converting it again.
-    pub fn fan_between<const N: usize>(
+    /// Sets up `rays[l]` as the traversal of segment `segments[l]` (`start -> end`), each exactly
+    /// [`VoxelRay::new`]'s, side by side: the stages of a set-up are long chains of divisions,
+    /// and with several independent rays per stage the processor overlaps them. The points come
+    /// in voxel units so that a caller can convert a shared point once (a camera centre, a LiDAR
+    /// origin) and look up a point's own voxel without converting it again.
+    fn set_up_fan<const N: usize>(
         grid: &GridSpec,
-        starts: [VoxelPoint; N],
-        ends: [VoxelPoint; N],
-    ) -> [VoxelRay; N] {
+        segments: &[(VoxelPoint, VoxelPoint); N],
+        rays: &mut [VoxelRay; N],
+    ) {
         let dims = grid.dims;
-        let s: [[f64; 3]; N] = starts.map(|p| p.0);
-        let e: [[f64; 3]; N] = ends.map(|p| p.0);
+        let s: [[f64; 3]; N] = segments.map(|(start, _)| start.0);
+        let e: [[f64; 3]; N] = segments.map(|(_, end)| end.0);
         let d: [[f64; 3]; N] = std::array::from_fn(|l| std::array::from_fn(|k| e[l][k] - s[l][k]));
         let inv_d: [[f64; 3]; N] = d.map(|d| d.map(|v| 1.0 / v));
         // Clip to the box [0, dims] (Liang-Barsky); a ray parallel to an axis must lie in the
@@ -128,11 +137,9 @@ impl VoxelRay {
             }
         }
         let stride = [(dims[1] * dims[2]) as isize, dims[2] as isize, 1];
-        // Filled in place: an array built by `from_fn` is copied out ray by ray, which measured
-        // a fifth of the camera pass.
-        let mut rays = [VoxelRay::EMPTY; N];
         for (l, ray) in rays.iter_mut().enumerate() {
             if !inside[l] {
+                *ray = VoxelRay::EMPTY;
                 continue;
             }
             let (s, d, inv_d) = (s[l], d[l], inv_d[l]);
@@ -142,16 +149,22 @@ impl VoxelRay {
             let mut t_max = [f64::INFINITY; 3];
             let mut t_delta = [f64::INFINITY; 3];
             for k in 0..3 {
-                let hi = dims[k] as f64 - 1.0;
-                let first = floor(s[k] + t0[l] * d[k]).clamp(0.0, hi);
-                let last = floor(s[k] + t1[l] * d[k]).clamp(0.0, hi);
+                // Whole voxel indices: one conversion each and integer clamps, where float
+                // floors, clamps and unsigned conversions measured a third of the set-up.
+                let last_index = dims[k] as i64 - 1;
+                let first = voxel_index(s[k] + t0[l] * d[k], last_index);
+                let last = voxel_index(s[k] + t1[l] * d[k], last_index);
                 cur[k] = first as usize;
-                let span = (last - first) * step[k] as f64;
-                remaining[k] = if span > 0.0 { span as usize } else { 0 };
+                let span = if step[k] > 0 {
+                    last - first
+                } else {
+                    first - last
+                };
+                remaining[k] = span.max(0) as usize;
                 if remaining[k] > 0 {
                     t_delta[k] = inv_d[k].abs();
-                    let boundary = if step[k] > 0 { first + 1.0 } else { first };
-                    t_max[k] = (boundary - s[k]) * inv_d[k];
+                    let boundary = if step[k] > 0 { first + 1 } else { first };
+                    t_max[k] = (boundary as f64 - s[k]) * inv_d[k];
                 }
             }
             *ray = VoxelRay {
@@ -167,7 +180,6 @@ impl VoxelRay {
                 done: false,
             };
         }
-        rays
     }
 
     /// A traversal that visits no voxel.
@@ -234,6 +246,16 @@ fn floor(x: f64) -> f64 {
     }
 }
 
+/// The voxel holding coordinate `x` (voxel units) along an axis whose last voxel is `last`:
+/// `x.floor().clamp(0.0, last as f64)` as a whole number (NaN gives 0), with one conversion.
+#[inline]
+fn voxel_index(x: f64, last: i64) -> i64 {
+    // Truncation, less one where it rounded up. Anything below -1 clamps to 0 in the end, and
+    // bounding it first keeps the subtraction from overflowing.
+    let t = (x as i64).max(-1);
+    (t - i64::from(t as f64 > x)).max(0).min(last)
+}
+
 /// A traversal's state before its first step: what [`VoxelRay::for_each_flat`] steps through,
 /// so that the same steps can run elsewhere (the GPU pass of camera visibility) and give the
 /// same voxels.
@@ -273,11 +295,31 @@ impl VoxelRay {
         if self.done {
             return;
         }
+        // Axis by axis in registers: a crossing is then one addition, where the fields in
+        // memory (the rays of a batch are set up and skipped where they lie) made it a chain
+        // of stores and loads.
         for k in 0..3 {
-            while self.remaining[k] > 0 && self.t_max[k] < t {
-                self.t = self.t.max(self.t_max[k]);
-                self.cross(k);
+            let (mut t_max, mut remaining, t_delta) =
+                (self.t_max[k], self.remaining[k], self.t_delta[k]);
+            if remaining == 0 || t_max >= t {
+                continue;
             }
+            let mut last = t_max;
+            let mut taken = 0;
+            while remaining > 0 && t_max < t {
+                last = t_max;
+                taken += 1;
+                remaining -= 1;
+                t_max = if remaining > 0 {
+                    t_max + t_delta
+                } else {
+                    f64::INFINITY
+                };
+            }
+            self.t = self.t.max(last);
+            self.cur[k] = (self.cur[k] as isize + self.step[k] * taken) as usize;
+            self.flat = (self.flat as isize + self.stride[k] * taken) as usize;
+            (self.t_max[k], self.remaining[k]) = (t_max, remaining);
         }
     }
 
@@ -299,7 +341,7 @@ impl VoxelRay {
     /// `false`. The same voxels as the iterator, without the entry/exit parameters; this is the
     /// hot loop of the visibility passes.
     #[inline]
-    pub fn for_each_flat(self, mut visit: impl FnMut(usize) -> bool) {
+    pub fn for_each_flat(&self, mut visit: impl FnMut(usize) -> bool) {
         if self.done {
             return;
         }
@@ -399,7 +441,7 @@ mod tests {
     }
 
     #[test]
-    fn a_fan_sets_up_each_lane_as_its_own_ray() {
+    fn a_batch_sets_up_each_ray_as_it_would_be_alone() {
         // Segments from one start (inside, outside, on a face) to ends of every kind: random,
         // along an axis, on faces, equal to the start, outside the grid, non-finite.
         let g = odd_grid();
@@ -422,16 +464,21 @@ mod tests {
                 .into_iter()
                 .chain((0..2000).map(|_| around_odd_grid(&mut r)))
                 .collect();
-            for fan in ends.chunks_exact(4) {
-                let fan: [DVec3; 4] = fan.try_into().unwrap();
-                let lanes = VoxelRay::fan_between(
-                    &g,
-                    [VoxelPoint::of(&g, start); 4],
-                    fan.map(|e| VoxelPoint::of(&g, e)),
-                );
-                for (lane, end) in lanes.into_iter().zip(fan) {
+            // Batches of every length, so that rays run in fans of four and alone.
+            for batch in ends.chunks(7) {
+                let point = |p| VoxelPoint::of(&g, p);
+                let segments: Vec<_> = batch.iter().map(|&e| (point(start), point(e))).collect();
+                let mut lanes = vec![VoxelRay::EMPTY; 3];
+                VoxelRay::set_up_each(&g, &segments, &mut lanes);
+                assert_eq!(lanes.len(), 3 + batch.len(), "appended");
+                for (lane, &end) in lanes.into_iter().skip(3).zip(batch) {
                     let alone = VoxelRay::new(&g, start, end);
-                    assert_eq!(lane.steps(), alone.steps(), "{start} -> {end}");
+                    // Every field, bit for bit (the debug form tells -0.0 from 0.0).
+                    assert_eq!(
+                        format!("{lane:?}"),
+                        format!("{alone:?}"),
+                        "{start} -> {end}"
+                    );
                     let cells =
                         |ray: VoxelRay| ray.map(|v| (v.flat, v.t_enter)).collect::<Vec<_>>();
                     assert_eq!(cells(lane), cells(alone), "{start} -> {end}");
@@ -522,6 +569,43 @@ mod tests {
         }
         // Zero keeps no sign, which nothing downstream can see: -0.0 compares and adds as 0.0.
         assert_eq!(floor(-0.0), 0.0);
+    }
+
+    #[test]
+    fn a_voxel_index_is_the_clamped_floor() {
+        let mut r = crate::rng::Rng::new(5);
+        let wide: Vec<f64> = (0..20_000)
+            .map(|i| {
+                let x = r.range(-30.0, 230.0);
+                [x, x.round(), x * 1e13, -x * 1e17][i % 4]
+            })
+            .collect();
+        let special = [
+            -0.0,
+            0.5,
+            -0.5,
+            -1.0,
+            -1.5,
+            -2.0,
+            199.0,
+            199.999,
+            200.0,
+            1e-300,
+            -1e-300,
+            1e300,
+            -1e300,
+            9.3e18,
+            -9.3e18,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for last in [0, 1, 199] {
+            for x in wide.iter().copied().chain(special) {
+                let want = x.floor().clamp(0.0, last as f64) as i64;
+                assert_eq!(voxel_index(x, last), want, "{x} in [0, {last}]");
+            }
+            assert_eq!(voxel_index(f64::NAN, last), 0);
+        }
     }
 
     #[test]

@@ -32,6 +32,7 @@ use super::evidence::VoxelEvidence;
 use crate::error::{Error, Result};
 use crate::geometry::PinholeCamera;
 use crate::grid::{Dense3, GridSpec};
+use crate::raycast::VoxelRay;
 use crate::taxonomy::Taxonomy;
 use crate::visibility::{RayMarks, for_each_pixel_ray, merge_elementwise, safe_depths};
 
@@ -103,7 +104,7 @@ pub fn refine(
             want if want == free => Some(f64::NEG_INFINITY),
             _ => skip[c].cast(u, v),
         },
-        |pixel, traversal, votes: &mut RayVotes| {
+        |pixel, traversal: &VoxelRay, votes: &mut RayVotes| {
             let want = want_of(pixel.camera, pixel.u, pixel.v);
             votes.passed.clear();
             let mut matched = None;

@@ -225,7 +225,7 @@ pub fn for_each_pixel_ray<M: RayMarks>(
     cameras: &[PinholeCamera],
     stride: u32,
     cast: impl Fn(usize, u32, u32) -> Option<f64> + Sync,
-    ray: impl Fn(PixelRay, VoxelRay, &mut M) + Sync,
+    ray: impl Fn(PixelRay, &VoxelRay, &mut M) + Sync,
 ) -> M {
     let stride = stride.max(1);
     let rows = pixel_rows(cameras, stride);
@@ -269,7 +269,7 @@ pub fn for_each_row_traversal(
     v: u32,
     stride: u32,
     cast: impl Fn(u32) -> Option<f64>,
-    mut ray: impl FnMut(u32, DVec3, VoxelRay),
+    mut ray: impl FnMut(u32, DVec3, &VoxelRay),
 ) {
     const BATCH: usize = 256;
     let origin = camera.center();
@@ -288,8 +288,9 @@ pub fn for_each_row_traversal(
         segments.clear();
         let end = |dir| VoxelPoint::of(grid, pixel_ray_end(origin, dir));
         segments.extend(batch.iter().map(|&(_, dir, _)| (start, end(dir))));
+        set_up.clear();
         VoxelRay::set_up_each(grid, &segments, &mut set_up);
-        for (&(u, dir, t), mut traversal) in batch.iter().zip(set_up.drain(..)) {
+        for (&(u, dir, t), traversal) in batch.iter().zip(&mut set_up) {
             traversal.skip_before(t);
             ray(u, dir, traversal);
         }

@@ -144,7 +144,7 @@ impl MarksPass<(Vec<u8>, Vec<Vec<u64>>)> for LidarPass<'_> {
 fn mark_traversed<M: VoxelMarks>(grid: &GridSpec, rays: &[(VoxelPoint, VoxelPoint)], free: &mut M) {
     let mut set_up: Vec<VoxelRay> = Vec::with_capacity(rays.len());
     VoxelRay::set_up_each(grid, rays, &mut set_up);
-    for ray in set_up {
+    for ray in &set_up {
         ray.for_each_flat(|f| {
             free.mark(f);
             true
