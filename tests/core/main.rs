@@ -14,6 +14,7 @@ mod numpy_interop;
 mod pipeline;
 mod raycast_reference;
 mod real_data;
+mod refinement;
 mod render;
 mod review;
 mod scene_edits;

@@ -436,7 +436,7 @@ fn the_visibility_subcommand_reproduces_masks_from_the_keyframe_sweep() {
 }
 
 /// A street of the nuScenes grid: the ground layer, two rows of buildings and a few cars.
-fn street_occupancy(g: &GridSpec) -> Dense3<u8> {
+pub(crate) fn street_occupancy(g: &GridSpec) -> Dense3<u8> {
     let mut occ = Dense3::filled(g.dims, 0u8);
     for f in 0..g.len() {
         let [i, j, k] = g.unflat(f);
@@ -450,7 +450,7 @@ fn street_occupancy(g: &GridSpec) -> Dense3<u8> {
 /// Cameras that the skipping must survive: the six of a rig, one centred on a voxel corner with
 /// odd image sizes (its central row and column run along voxel faces), one straight down, one
 /// straight up, one just outside the grid looking in and one 900 m away looking in.
-fn awkward_cameras() -> Vec<PinholeCamera> {
+pub(crate) fn awkward_cameras() -> Vec<PinholeCamera> {
     let mut cams: Vec<PinholeCamera> = [0.0f64, -55.0, 55.0, -110.0, 110.0, 180.0]
         .into_iter()
         .map(|yaw| {
@@ -565,4 +565,62 @@ fn camera_observed_with_skipping_equals_every_ray_in_full() {
         &differ[..differ.len().min(10)]
     );
     assert!(want.iter().filter(|&&o| o != 0).count() > 50_000);
+}
+
+/// Voxels, gathered by `|=` (the union of [`beyond_safe_depths`], duplicates and all).
+#[derive(Default)]
+struct Voxels(Option<usize>, Vec<usize>);
+
+impl std::ops::BitOrAssign for Voxels {
+    fn bitor_assign(&mut self, other: Voxels) {
+        self.1.extend(other.0.into_iter().chain(other.1));
+    }
+}
+
+#[test]
+fn what_lies_beyond_the_safe_depths_holds_every_voxel_a_ray_walks() {
+    // Every voxel a pixel ray walks from its skip parameter on is in its tile's union; a
+    // camera with a lens gets none.
+    let g = GridSpec::OCC3D_NUSCENES;
+    let occ = street_occupancy(&g);
+    let mut cams = awkward_cameras();
+    let mut lens = cams[0].clone();
+    lens.lens = crate::common::waymo_like_lens();
+    cams.push(lens);
+    let free = |f: usize| occ.as_slice()[f] == 0;
+    let depths = safe_depths(&g, &cams, &free);
+    let beyond = beyond_safe_depths(&g, &cams, &depths, &|f| Voxels(Some(f), Vec::new()));
+    assert!(
+        beyond.last().unwrap().is_none(),
+        "a lens camera has no tile bound"
+    );
+    let mut walked = 0usize;
+    for ((cam, depth), tiles) in cams.iter().zip(&depths).zip(&beyond) {
+        let Some(tiles) = tiles else { continue };
+        let mut sets = std::collections::HashMap::new();
+        for v in 0..cam.height {
+            for u in 0..cam.width {
+                let tile = (u / 32, v / 32);
+                let set = sets.entry(tile).or_insert_with(|| {
+                    let Voxels(_, voxels) = tiles.at(u, v);
+                    voxels
+                        .iter()
+                        .copied()
+                        .collect::<std::collections::HashSet<usize>>()
+                });
+                let dir = cam.pixel_ray(u as f64 + 0.5, v as f64 + 0.5);
+                let t = depth.skip_param(u, v);
+                for vox in pixel_traversal(&g, cam.center(), dir).filter(|v| v.t_exit >= t) {
+                    assert!(
+                        set.contains(&vox.flat),
+                        "{} pixel ({u}, {v}) walks {:?}, not in its tile's union",
+                        cam.name,
+                        vox.ijk
+                    );
+                    walked += 1;
+                }
+            }
+        }
+    }
+    assert!(walked > 1_000_000, "only {walked} voxels walked");
 }

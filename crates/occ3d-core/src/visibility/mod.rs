@@ -19,7 +19,7 @@ pub use camera::{
 };
 pub use field_of_view::field_of_view;
 pub use lidar::{LidarRays, LidarVisibility, LidarVisibilityOptions, VoxelState, lidar_visibility};
-pub use safe_depth::{SafeDepths, safe_depths};
+pub use safe_depth::{PerTile, SafeDepths, beyond_safe_depths, safe_depths};
 
 use rayon::prelude::*;
 use std::ops::Range;

@@ -12,6 +12,8 @@
 //!
 //! [`VoxelRay::skip_before`]: crate::raycast::VoxelRay::skip_before
 
+use std::ops::BitOrAssign;
+
 use glam::{DMat3, DVec3};
 use rayon::prelude::*;
 
@@ -39,7 +41,7 @@ impl SafeDepths {
     /// The segment parameter of a pixel ray ([`super::pixel_traversal`]) through pixel `(u, v)`
     /// below which its voxels may be skipped.
     pub fn skip_param(&self, u: u32, v: u32) -> f64 {
-        self.depth[((v / TILE) * self.tiles_across + u / TILE) as usize] / DEPTH_MAX
+        self.depth[tile_of(self.tiles_across, u, v)] / DEPTH_MAX
     }
 
     /// The `cast` of a pass ([`super::for_each_pixel_ray`]) that skips what these depths allow:
@@ -71,7 +73,7 @@ pub fn safe_depths(
             let depth = (0..across * down)
                 .into_par_iter()
                 .map(|t| match &march {
-                    Some(march) => march.tile_depth(grid, camera, t % across, t / across, safe),
+                    Some(march) => march.tile_depth(grid, camera, (t % across, t / across), safe),
                     None => 0.0,
                 })
                 .collect();
@@ -131,10 +133,27 @@ impl March {
         &self,
         grid: &GridSpec,
         camera: &PinholeCamera,
-        tx: u32,
-        ty: u32,
+        tile: (u32, u32),
         safe: &impl Fn(usize) -> bool,
     ) -> f64 {
+        self.slabs(grid, camera, tile, None, |range| {
+            range_is_safe(grid, range, safe)
+        })
+        .unwrap_or(f64::INFINITY)
+    }
+
+    /// Calls `visit` with the voxels that the box of each slab of tile `tile` meets, slab by
+    /// slab outwards from depth `from` (from the camera centre, or from where the tile can
+    /// first meet the grid, when `None`), until `visit` returns `false`, which gives that
+    /// slab's near depth, or no later slab can meet the grid (`None`).
+    fn slabs(
+        &self,
+        grid: &GridSpec,
+        camera: &PinholeCamera,
+        (tx, ty): (u32, u32),
+        from: Option<f64>,
+        mut visit: impl FnMut([(usize, usize); 3]) -> bool,
+    ) -> Option<f64> {
         let first = |t: u32| (t * TILE) as f64 + 0.5;
         let last = |t: u32, n: u32| ((t + 1) * TILE).min(n) as f64 - 0.5;
         let (u0, u1) = (first(tx), last(tx, camera.width));
@@ -150,10 +169,10 @@ impl March {
         // longer per unit of depth than its longest corner ray: before that depth no slab meets
         // the grid (widened for rounding), which bounds the march of a camera far outside it.
         let longest = rays.iter().map(|r| r.length()).fold(0.0, f64::max);
-        let mut near = match self.origin_inside {
+        let mut near = from.unwrap_or(match self.origin_inside {
             true => 0.0,
             false => self.nearest / longest * (1.0 - 1e-6),
-        };
+        });
         while near <= self.farthest {
             let far = near + self.step;
             let at = |c: DVec3, z: f64| self.origin + c * z;
@@ -165,7 +184,7 @@ impl March {
                 }
             }
             match voxel_range(lo, hi, dims) {
-                Some(range) if !range_is_safe(grid, range, safe) => return near,
+                Some(range) if !visit(range) => return Some(near),
                 Some(_) => {}
                 // From a centre inside the grid the pyramid meets the grid at every depth up to
                 // the one where it leaves for good.
@@ -174,8 +193,70 @@ impl March {
             }
             near = far;
         }
-        f64::INFINITY
+        None
     }
+}
+
+/// What the voxels beyond the safe depths of each camera's tiles hold: per tile, the union
+/// (`|=`) of `of(flat)` over every voxel that one of the tile's pixel rays can pass through
+/// after it skipped what `depths` allow, on the same conservative bound (nothing for a tile
+/// safe to its end). `None` for a camera with a lens, whose rays no pyramid bounds. A pass
+/// leaves out the rays that, by their tile's union, can change nothing.
+pub fn beyond_safe_depths<T>(
+    grid: &GridSpec,
+    cameras: &[PinholeCamera],
+    depths: &[SafeDepths],
+    of: &(impl Fn(usize) -> T + Sync),
+) -> Vec<Option<PerTile<T>>>
+where
+    T: Default + BitOrAssign + Send,
+{
+    cameras
+        .iter()
+        .zip(depths)
+        .map(|(camera, depths)| {
+            let march = camera.lens.is_none().then(|| March::of(grid, camera))?;
+            let across = depths.tiles_across;
+            let values = (0..depths.depth.len() as u32)
+                .into_par_iter()
+                .map(|t| {
+                    let mut union = T::default();
+                    let from = depths.depth[t as usize];
+                    if from.is_finite() {
+                        let tile = (t % across, t / across);
+                        march.slabs(grid, camera, tile, Some(from), |range| {
+                            for_each_in(grid, range, |f| union |= of(f));
+                            true
+                        });
+                    }
+                    union
+                })
+                .collect();
+            Some(PerTile {
+                tiles_across: across,
+                values,
+            })
+        })
+        .collect()
+}
+
+/// A value per image tile of a camera ([`beyond_safe_depths`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PerTile<T> {
+    tiles_across: u32,
+    values: Vec<T>,
+}
+
+impl<T> PerTile<T> {
+    /// The value of the tile holding pixel `(u, v)`.
+    pub fn at(&self, u: u32, v: u32) -> &T {
+        &self.values[tile_of(self.tiles_across, u, v)]
+    }
+}
+
+/// The index of the tile holding pixel `(u, v)` in a row-major order of `across` tiles a row.
+fn tile_of(across: u32, u: u32, v: u32) -> usize {
+    ((v / TILE) * across + u / TILE) as usize
 }
 
 /// The voxels `[lo, hi]` (voxel units) widened by [`MARGIN`] meet, clamped to the grid; `None`
@@ -199,6 +280,18 @@ fn range_is_safe(
     safe: &impl Fn(usize) -> bool,
 ) -> bool {
     (i0..=i1).all(|i| (j0..=j1).all(|j| (k0..=k1).all(|k| safe(grid.flat([i, j, k])))))
+}
+
+fn for_each_in(
+    grid: &GridSpec,
+    [(i0, i1), (j0, j1), (k0, k1)]: [(usize, usize); 3],
+    mut visit: impl FnMut(usize),
+) {
+    for i in i0..=i1 {
+        for j in j0..=j1 {
+            (k0..=k1).for_each(|k| visit(grid.flat([i, j, k])));
+        }
+    }
 }
 
 fn distance_to_box(grid: &GridSpec, p: DVec3) -> f64 {

@@ -19,13 +19,16 @@
 //! of that voxel's points, grown by `refine.point_margin`.
 //!
 //! Every ray reads the labels as they were before refinement and the voxels to free are the
-//! union over rays, so the result does not depend on ray order or thread count. A ray whose
-//! pixel class is nowhere in the grid (every sky pixel) can only change something under
-//! `refine.unmatched = "free_traversed"`, so otherwise it is not cast at all; a ray tests the
-//! boxes of points only once it has met its class; and a ray skips the free space in front of it
-//! where a whole tile of rays can only pass free voxels ([`safe_depths`]): a free voxel neither
-//! gets a vote nor stops a ray (unless the pixel's class is the free class itself, and such rays
-//! do not skip).
+//! union over rays, so the result does not depend on ray order or thread count. Rays that can
+//! change nothing are not cast ([`roles`]): one whose pixel class is nowhere in what its image
+//! tile's rays can meet (every sky pixel) can only change something under
+//! `refine.unmatched = "free_traversed"`, and one that can pass no voxel it could vote to free
+//! can only vote to keep the voxel it stops at, which matters only to a voxel that has votes to
+//! free; such rays are cast in a second pass, and only in the tiles that can meet such a voxel.
+//! A ray tests the boxes of points only once it has met its class, and it skips the free space
+//! in front of it where a whole tile of rays can only pass free voxels ([`safe_depths`]): a free
+//! voxel neither gets a vote nor stops a ray (unless the pixel's class is the free class itself,
+//! and such rays do not skip).
 
 use super::config::{RefineConfig, UnmatchedRays};
 use super::evidence::VoxelEvidence;
@@ -34,7 +37,12 @@ use crate::geometry::PinholeCamera;
 use crate::grid::{Dense3, GridSpec};
 use crate::raycast::VoxelRay;
 use crate::taxonomy::Taxonomy;
-use crate::visibility::{RayMarks, for_each_pixel_ray, merge_elementwise, safe_depths};
+use crate::visibility::{
+    PixelRay, RayMarks, beyond_safe_depths, for_each_pixel_ray, merge_elementwise, safe_depths,
+};
+use roles::{RayRoles, Role};
+
+mod roles;
 
 /// A camera with its 2D semantic mask (Occ3D ids, 255 = no label), row-major.
 #[derive(Clone, Debug, PartialEq)]
@@ -86,52 +94,69 @@ pub fn refine(
                 || (config.keep_min_sweeps > 0 && e.sweeps(f) >= config.keep_min_sweeps)
         })
     };
-    let mut present = [false; 256];
-    for &s in sem {
-        present[s as usize] = true;
-    }
     let skip = safe_depths(grid, &cams, &|f| sem[f] == free);
     let want_of = |c: usize, u: u32, v: u32| {
         cameras[c].mask[v as usize * cameras[c].camera.width as usize + u as usize]
     };
-    let cast = |want: u8| present[want as usize] || unmatched_frees;
-    let votes: RayVotes = for_each_pixel_ray(
+    let roles = RayRoles::new(grid, &cams, &skip, sem, free, &protect, unmatched_frees);
+    let role = |c: usize, u: u32, v: u32| roles.of(c, u, v, want_of(c, u, v));
+    let cast = |c: usize, u: u32, v: u32, wanted: Role| match role(c, u, v) {
+        role if role != wanted => None,
+        _ if want_of(c, u, v) == free => Some(f64::NEG_INFINITY),
+        _ => skip[c].cast(u, v),
+    };
+    let ray = |pixel: PixelRay, traversal: &VoxelRay, votes: &mut RayVotes| {
+        let want = want_of(pixel.camera, pixel.u, pixel.v);
+        votes.passed.clear();
+        let mut matched = None;
+        traversal.for_each_flat(|f| {
+            let s = sem[f];
+            if s == want {
+                matched = Some(f);
+                return false;
+            }
+            if s != free && !protect[s as usize] {
+                votes.passed.push(f);
+            }
+            true
+        });
+        if let Some(f) = matched {
+            votes.counts[f] += 1;
+        }
+        if matched.is_some() || unmatched_frees {
+            for &f in &votes.passed {
+                let meets = |e: &VoxelEvidence| e.ray_meets(f, pixel.origin, pixel.direction);
+                if !must_meet || evidence.is_none_or(meets) {
+                    votes.counts[f] += FREE_VOTE;
+                }
+            }
+        }
+    };
+    let stride = config.pixel_stride;
+    let mut votes: RayVotes = for_each_pixel_ray(
         grid,
         &cams,
-        config.pixel_stride,
-        |c, u, v| match want_of(c, u, v) {
-            want if !cast(want) => None,
-            want if want == free => Some(f64::NEG_INFINITY),
-            _ => skip[c].cast(u, v),
-        },
-        |pixel, traversal: &VoxelRay, votes: &mut RayVotes| {
-            let want = want_of(pixel.camera, pixel.u, pixel.v);
-            votes.passed.clear();
-            let mut matched = None;
-            traversal.for_each_flat(|f| {
-                let s = sem[f];
-                if s == want {
-                    matched = Some(f);
-                    return false;
-                }
-                if s != free && !protect[s as usize] {
-                    votes.passed.push(f);
-                }
-                true
-            });
-            if let Some(f) = matched {
-                votes.counts[f] += 1;
-            }
-            if matched.is_some() || unmatched_frees {
-                for &f in &votes.passed {
-                    let meets = |e: &VoxelEvidence| e.ray_meets(f, pixel.origin, pixel.direction);
-                    if !must_meet || evidence.is_none_or(meets) {
-                        votes.counts[f] += FREE_VOTE;
-                    }
-                }
-            }
-        },
+        stride,
+        |c, u, v| cast(c, u, v, Role::Votes),
+        ray,
     );
+    // A keep vote matters only to a voxel that has votes to free and may be freed.
+    let may_free = |f: usize| {
+        votes.counts[f] >> 32 > 0 && sem[f] != free && !kept(f) && config.min_free_fraction > 0.0
+    };
+    if (0..sem.len()).any(may_free) {
+        let matter = beyond_safe_depths(grid, &cams, &skip, &may_free);
+        let keeps_matter =
+            |c: usize, u: u32, v: u32| matter[c].as_ref().is_some_and(|t| *t.at(u, v));
+        let keeps: RayVotes = for_each_pixel_ray(
+            grid,
+            &cams,
+            stride,
+            |c, u, v| keeps_matter(c, u, v).then(|| cast(c, u, v, Role::KeepsOnly))?,
+            ray,
+        );
+        votes.merge(std::slice::from_ref(&keeps));
+    }
     let mut freed = 0;
     let per_voxel = semantics.as_mut_slice().iter_mut().zip(votes.counts);
     for (f, (s, v)) in per_voxel.enumerate() {

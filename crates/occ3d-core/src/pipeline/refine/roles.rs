@@ -1,0 +1,133 @@
+//! Which pixel rays of refinement can change anything. What a tile's rays can meet beyond its
+//! safe depth ([`beyond_safe_depths`], the classes of those voxels) bounds what each of them
+//! can do: a ray that passes no voxel it could vote to free can at most vote to keep the voxel
+//! of its class that it stops at, and one that can never meet its class (under
+//! `refine.unmatched = "keep"`) can do nothing at all.
+
+use crate::geometry::PinholeCamera;
+use crate::grid::GridSpec;
+use crate::visibility::{PerTile, SafeDepths, beyond_safe_depths};
+
+/// What a pixel ray can do, by the classes its tile's rays can meet beyond their safe depth.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Role {
+    /// It may vote to free voxels: cast in the first pass.
+    Votes,
+    /// It can only vote to keep the voxel of its class that it stops at: cast in a second
+    /// pass, and only where a voxel it may stop at has votes to free.
+    KeepsOnly,
+    /// It can change nothing: never meets its class (under `unmatched = "keep"`) and passes
+    /// no voxel it could vote to free.
+    Nothing,
+}
+
+/// A set of class ids.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+struct ClassSet([u64; 4]);
+
+impl ClassSet {
+    /// The class of an occupied voxel; nothing for a free one.
+    fn of_voxel(class: u8, free: u8) -> ClassSet {
+        let mut set = ClassSet::default();
+        if class != free {
+            set.insert(class);
+        }
+        set
+    }
+
+    /// Every class but `free` and those marked in `except`.
+    fn all_but(except: &[bool; 256], free: u8) -> ClassSet {
+        let mut set = ClassSet::default();
+        for class in (0..=255u8).filter(|&c| c != free && !except[c as usize]) {
+            set.insert(class);
+        }
+        set
+    }
+
+    fn insert(&mut self, class: u8) {
+        self.0[class as usize / 64] |= 1 << (class % 64);
+    }
+
+    fn and(self, other: ClassSet) -> ClassSet {
+        ClassSet(std::array::from_fn(|w| self.0[w] & other.0[w]))
+    }
+
+    fn contains(self, class: u8) -> bool {
+        self.0[class as usize / 64] >> (class % 64) & 1 == 1
+    }
+
+    /// Whether the set holds a class other than `class`.
+    fn any_but(self, class: u8) -> bool {
+        let mut only = ClassSet::default();
+        only.insert(class);
+        (0..4).any(|w| self.0[w] & !only.0[w] != 0)
+    }
+}
+
+impl std::ops::BitOrAssign for ClassSet {
+    fn bitor_assign(&mut self, other: ClassSet) {
+        for (a, b) in self.0.iter_mut().zip(other.0) {
+            *a |= b;
+        }
+    }
+}
+
+/// The [`Role`] of each pixel ray of a refinement pass.
+pub(super) struct RayRoles {
+    /// Per camera and tile, the classes beyond the safe depth (`None`: a camera with a lens).
+    met: Vec<Option<PerTile<ClassSet>>>,
+    /// The classes a ray may vote to free.
+    votable: ClassSet,
+    /// The classes in the grid.
+    present: ClassSet,
+    free: u8,
+    unmatched_frees: bool,
+}
+
+impl RayRoles {
+    /// The roles of the pixel rays of `cameras` over the labels `sem`, whose rays skip what
+    /// `skip` allows; `protect[class]` for the classes never freed.
+    pub(super) fn new(
+        grid: &GridSpec,
+        cameras: &[PinholeCamera],
+        skip: &[SafeDepths],
+        sem: &[u8],
+        free: u8,
+        protect: &[bool; 256],
+        unmatched_frees: bool,
+    ) -> RayRoles {
+        let mut present = ClassSet::default();
+        for &s in sem {
+            present.insert(s);
+        }
+        RayRoles {
+            met: beyond_safe_depths(grid, cameras, skip, &|f| ClassSet::of_voxel(sem[f], free)),
+            votable: ClassSet::all_but(protect, free),
+            present,
+            free,
+            unmatched_frees,
+        }
+    }
+
+    /// The role of the ray through pixel `(u, v)` of camera `c`, whose pixel has class `want`.
+    pub(super) fn of(&self, c: usize, u: u32, v: u32, want: u8) -> Role {
+        if !(self.present.contains(want) || self.unmatched_frees) {
+            return Role::Nothing;
+        }
+        if want == self.free {
+            return Role::Votes;
+        }
+        let Some(tiles) = &self.met[c] else {
+            return Role::Votes;
+        };
+        let classes = *tiles.at(u, v);
+        let meets_its_class = classes.contains(want);
+        if classes.and(self.votable).any_but(want) && (meets_its_class || self.unmatched_frees) {
+            Role::Votes
+        } else if meets_its_class {
+            Role::KeepsOnly
+        } else {
+            Role::Nothing
+        }
+    }
+}
