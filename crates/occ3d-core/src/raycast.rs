@@ -299,27 +299,28 @@ impl VoxelRay {
         // memory (the rays of a batch are set up and skipped where they lie) made it a chain
         // of stores and loads.
         for k in 0..3 {
-            let (mut t_max, mut remaining, t_delta) =
+            let (mut t_max, remaining, t_delta) =
                 (self.t_max[k], self.remaining[k], self.t_delta[k]);
-            if remaining == 0 || t_max >= t {
+            let mut taken = 0;
+            let mut last = self.t;
+            while taken < remaining && t_max < t {
+                last = t_max;
+                t_max += t_delta;
+                taken += 1;
+            }
+            if taken == 0 {
                 continue;
             }
-            let mut last = t_max;
-            let mut taken = 0;
-            while remaining > 0 && t_max < t {
-                last = t_max;
-                taken += 1;
-                remaining -= 1;
-                t_max = if remaining > 0 {
-                    t_max + t_delta
-                } else {
-                    f64::INFINITY
-                };
-            }
             self.t = self.t.max(last);
-            self.cur[k] = (self.cur[k] as isize + self.step[k] * taken) as usize;
-            self.flat = (self.flat as isize + self.stride[k] * taken) as usize;
-            (self.t_max[k], self.remaining[k]) = (t_max, remaining);
+            self.cur[k] = (self.cur[k] as isize + self.step[k] * taken as isize) as usize;
+            self.flat = (self.flat as isize + self.stride[k] * taken as isize) as usize;
+            self.remaining[k] = remaining - taken;
+            // No face is left along the axis once its last step is taken.
+            self.t_max[k] = if taken == remaining {
+                f64::INFINITY
+            } else {
+                t_max
+            };
         }
     }
 
