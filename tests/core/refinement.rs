@@ -12,8 +12,7 @@ use occ3d_core::taxonomy::OCC3D_NUSCENES;
 use occ3d_core::visibility::pixel_traversal;
 use occ3d_core::{Dense3, GridSpec};
 
-use crate::common::waymo_like_lens;
-use crate::visibility::{awkward_cameras, street_occupancy};
+use crate::visibility::{assert_same_voxels, awkward_cameras_and_a_lens, street_occupancy};
 
 fn id(name: &str) -> u8 {
     OCC3D_NUSCENES.id_of(name).unwrap()
@@ -185,11 +184,7 @@ fn evidence(g: &GridSpec, sem: &Dense3<u8>) -> VoxelEvidence {
 fn refinement_equals_every_ray_walked_in_full() {
     let g = GridSpec::OCC3D_NUSCENES;
     let sem = street_semantics(&g);
-    let mut cams = awkward_cameras();
-    // And a camera with a lens, whose rays no tile pyramid bounds.
-    let mut lens = cams[0].clone();
-    lens.lens = waymo_like_lens();
-    cams.push(lens);
+    let cams = awkward_cameras_and_a_lens();
     let masked = masks(&g, &sem, &cams);
     let points = evidence(&g, &sem);
     let plain = RefineConfig {
@@ -239,16 +234,7 @@ fn refinement_equals_every_ray_walked_in_full() {
         let mut got = sem.clone();
         let freed = refine(&g, &OCC3D_NUSCENES, &mut got, &masked, &config, evidence).unwrap();
         let (want, want_freed) = refine_every_ray(&g, &sem, &masked, &config, evidence);
-        let differ: Vec<[usize; 3]> = (0..g.len())
-            .filter(|&f| got.as_slice()[f] != want.as_slice()[f])
-            .map(|f| g.unflat(f))
-            .collect();
-        assert!(
-            differ.is_empty(),
-            "{what}: {} voxels differ, first {:?}",
-            differ.len(),
-            &differ[..differ.len().min(5)]
-        );
+        assert_same_voxels(&g, got.as_slice(), want.as_slice(), what);
         assert_eq!(freed, want_freed, "{what}");
         assert!(freed >= 20, "{what}: only {freed} voxels freed");
     }

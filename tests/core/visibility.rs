@@ -450,7 +450,7 @@ pub(crate) fn street_occupancy(g: &GridSpec) -> Dense3<u8> {
 /// Cameras that the skipping must survive: the six of a rig, one centred on a voxel corner with
 /// odd image sizes (its central row and column run along voxel faces), one straight down, one
 /// straight up, one just outside the grid looking in and one 900 m away looking in.
-pub(crate) fn awkward_cameras() -> Vec<PinholeCamera> {
+fn awkward_cameras() -> Vec<PinholeCamera> {
     let mut cams: Vec<PinholeCamera> = [0.0f64, -55.0, 55.0, -110.0, 110.0, 180.0]
         .into_iter()
         .map(|yaw| {
@@ -485,6 +485,30 @@ pub(crate) fn awkward_cameras() -> Vec<PinholeCamera> {
     cams.push(pitched(-90.0, DVec3::new(-2.0, 3.0, 1.0)));
     cams.push(pitched(0.0, DVec3::new(-45.0, 2.0, 2.0)));
     cams.push(pitched(0.0, DVec3::new(-900.0, 3.0, 2.5)));
+    cams
+}
+
+/// Fails naming the first voxels where `got` and `want` (one value per voxel of `g`) differ.
+pub(crate) fn assert_same_voxels(g: &GridSpec, got: &[u8], want: &[u8], what: &str) {
+    let differ: Vec<[usize; 3]> = (0..g.len())
+        .filter(|&f| got[f] != want[f])
+        .map(|f| g.unflat(f))
+        .collect();
+    assert!(
+        differ.is_empty(),
+        "{what}: {} voxels differ, first {:?}",
+        differ.len(),
+        &differ[..differ.len().min(10)]
+    );
+}
+
+/// [`awkward_cameras`], and last the first of them with a lens, whose rays no tile pyramid
+/// bounds.
+pub(crate) fn awkward_cameras_and_a_lens() -> Vec<PinholeCamera> {
+    let mut cams = awkward_cameras();
+    let mut lens = cams[0].clone();
+    lens.lens = crate::common::waymo_like_lens();
+    cams.push(lens);
     cams
 }
 
@@ -554,16 +578,7 @@ fn camera_observed_with_skipping_equals_every_ray_in_full() {
     let cams = awkward_cameras();
     let observed = camera_observed(&g, &occ, &cams, CameraVisibilityOptions::default()).unwrap();
     let want = observed_in_full(&g, &occ, &cams);
-    let differ: Vec<[usize; 3]> = (0..g.len())
-        .filter(|&f| observed.as_slice()[f] != want[f])
-        .map(|f| g.unflat(f))
-        .collect();
-    assert!(
-        differ.is_empty(),
-        "{} voxels differ: {:?}",
-        differ.len(),
-        &differ[..differ.len().min(10)]
-    );
+    assert_same_voxels(&g, observed.as_slice(), &want, "camera_observed");
     assert!(want.iter().filter(|&&o| o != 0).count() > 50_000);
 }
 
@@ -583,10 +598,7 @@ fn what_lies_beyond_the_safe_depths_holds_every_voxel_a_ray_walks() {
     // camera with a lens gets none.
     let g = GridSpec::OCC3D_NUSCENES;
     let occ = street_occupancy(&g);
-    let mut cams = awkward_cameras();
-    let mut lens = cams[0].clone();
-    lens.lens = crate::common::waymo_like_lens();
-    cams.push(lens);
+    let cams = awkward_cameras_and_a_lens();
     let free = |f: usize| occ.as_slice()[f] == 0;
     let depths = safe_depths(&g, &cams, &free);
     let beyond = beyond_safe_depths(&g, &cams, &depths, &|f| Voxels(Some(f), Vec::new()));

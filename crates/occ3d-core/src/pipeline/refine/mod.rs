@@ -20,7 +20,7 @@
 //!
 //! Every ray reads the labels as they were before refinement and the voxels to free are the
 //! union over rays, so the result does not depend on ray order or thread count. Rays that can
-//! change nothing are not cast ([`roles`]): one whose pixel class is nowhere in what its image
+//! change nothing are not cast (`roles.rs`): one whose pixel class is nowhere in what its image
 //! tile's rays can meet (every sky pixel) can only change something under
 //! `refine.unmatched = "free_traversed"`, and one that can pass no voxel it could vote to free
 //! can only vote to keep the voxel it stops at, which matters only to a voxel that has votes to
