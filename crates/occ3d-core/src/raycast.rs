@@ -57,9 +57,8 @@ impl VoxelRay {
     }
 
     /// Appends to `out` the traversals of `segments` (`start -> end`, voxel units), each exactly
-    /// [`VoxelRay::new`]'s, set up four at a time. The visibility
-    /// passes set up a batch this way and then walk it: set-ups interleaved with walks slowed the
-    /// walks by half.
+    /// [`VoxelRay::new`]'s, set up four at a time. The visibility passes set up a batch this way
+    /// and then walk it: set-ups interleaved with walks slowed the walks by half.
     pub fn set_up_each(
         grid: &GridSpec,
         segments: &[(VoxelPoint, VoxelPoint)],

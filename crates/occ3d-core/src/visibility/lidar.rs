@@ -111,6 +111,7 @@ impl MarksPass<(Vec<u8>, Vec<Vec<u64>>)> for LidarPass<'_> {
                 let mut hits: Vec<u64> = Vec::with_capacity(range.len());
                 let mut origin = None;
                 let mut batch: Vec<(VoxelPoint, VoxelPoint)> = Vec::with_capacity(BATCH);
+                let mut set_up: Vec<VoxelRay> = Vec::with_capacity(BATCH);
                 for i in range {
                     let p = VoxelPoint::of(grid, rays.points[i].as_dvec3());
                     if let Some(ijk) = p.voxel(grid) {
@@ -129,22 +130,28 @@ impl MarksPass<(Vec<u8>, Vec<Vec<u64>>)> for LidarPass<'_> {
                     };
                     batch.push((p, end));
                     if batch.len() == BATCH {
-                        mark_traversed(grid, &batch, free);
+                        mark_traversed(grid, &batch, &mut set_up, free);
                         batch.clear();
                     }
                 }
-                mark_traversed(grid, &batch, free);
+                mark_traversed(grid, &batch, &mut set_up, free);
                 hits
             });
         (free.into_bytes(VoxelState::Free as u8), hits)
     }
 }
 
-/// Marks every voxel the segments `rays` (`start -> end` in voxel units) pass through.
-fn mark_traversed<M: VoxelMarks>(grid: &GridSpec, rays: &[(VoxelPoint, VoxelPoint)], free: &mut M) {
-    let mut set_up: Vec<VoxelRay> = Vec::with_capacity(rays.len());
-    VoxelRay::set_up_each(grid, rays, &mut set_up);
-    for ray in &set_up {
+/// Marks every voxel the segments `rays` (`start -> end` in voxel units) pass through, setting
+/// them up in `set_up` (kept between batches so that no batch allocates).
+fn mark_traversed<M: VoxelMarks>(
+    grid: &GridSpec,
+    rays: &[(VoxelPoint, VoxelPoint)],
+    set_up: &mut Vec<VoxelRay>,
+    free: &mut M,
+) {
+    set_up.clear();
+    VoxelRay::set_up_each(grid, rays, set_up);
+    for ray in set_up.iter() {
         ray.for_each_flat(|f| {
             free.mark(f);
             true

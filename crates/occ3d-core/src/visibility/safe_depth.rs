@@ -32,16 +32,15 @@ const MARGIN: f64 = 1e-6;
 /// The safe depth of every tile of one camera.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SafeDepths {
-    tiles_across: u32,
     /// Safe depth per tile, metres along the optical axis (infinite: the whole ray).
-    depth: Vec<f64>,
+    depth: PerTile<f64>,
 }
 
 impl SafeDepths {
     /// The segment parameter of a pixel ray ([`super::pixel_traversal`]) through pixel `(u, v)`
     /// below which its voxels may be skipped.
     pub fn skip_param(&self, u: u32, v: u32) -> f64 {
-        self.depth[tile_of(self.tiles_across, u, v)] / DEPTH_MAX
+        self.depth.at(u, v) / DEPTH_MAX
     }
 
     /// The `cast` of a pass ([`super::for_each_pixel_ray`]) that skips what these depths allow:
@@ -53,7 +52,7 @@ impl SafeDepths {
 
     /// The number of tiles and their safe depths, metres (for reports and tests).
     pub fn depths(&self) -> &[f64] {
-        &self.depth
+        &self.depth.values
     }
 }
 
@@ -78,8 +77,10 @@ pub fn safe_depths(
                 })
                 .collect();
             SafeDepths {
-                tiles_across: across,
-                depth,
+                depth: PerTile {
+                    tiles_across: across,
+                    values: depth,
+                },
             }
         })
         .collect()
@@ -137,7 +138,7 @@ impl March {
         safe: &impl Fn(usize) -> bool,
     ) -> f64 {
         self.slabs(grid, camera, tile, None, |range| {
-            range_is_safe(grid, range, safe)
+            voxels_in(grid, range).all(safe)
         })
         .unwrap_or(f64::INFINITY)
     }
@@ -216,16 +217,16 @@ where
         .zip(depths)
         .map(|(camera, depths)| {
             let march = camera.lens.is_none().then(|| March::of(grid, camera))?;
-            let across = depths.tiles_across;
-            let values = (0..depths.depth.len() as u32)
+            let across = depths.depth.tiles_across;
+            let values = (0..depths.depth.values.len() as u32)
                 .into_par_iter()
                 .map(|t| {
                     let mut union = T::default();
-                    let from = depths.depth[t as usize];
+                    let from = depths.depth.values[t as usize];
                     if from.is_finite() {
                         let tile = (t % across, t / across);
                         march.slabs(grid, camera, tile, Some(from), |range| {
-                            for_each_in(grid, range, |f| union |= of(f));
+                            voxels_in(grid, range).for_each(|f| union |= of(f));
                             true
                         });
                     }
@@ -250,13 +251,8 @@ pub struct PerTile<T> {
 impl<T> PerTile<T> {
     /// The value of the tile holding pixel `(u, v)`.
     pub fn at(&self, u: u32, v: u32) -> &T {
-        &self.values[tile_of(self.tiles_across, u, v)]
+        &self.values[((v / TILE) * self.tiles_across + u / TILE) as usize]
     }
-}
-
-/// The index of the tile holding pixel `(u, v)` in a row-major order of `across` tiles a row.
-fn tile_of(across: u32, u: u32, v: u32) -> usize {
-    ((v / TILE) * across + u / TILE) as usize
 }
 
 /// The voxels `[lo, hi]` (voxel units) widened by [`MARGIN`] meet, clamped to the grid; `None`
@@ -274,24 +270,14 @@ fn voxel_range(lo: DVec3, hi: DVec3, dims: [f64; 3]) -> Option<[(usize, usize); 
     Some(range)
 }
 
-fn range_is_safe(
+/// The flat indices of the voxels `[(i0, i1), (j0, j1), (k0, k1)]` (inclusive), in C order.
+fn voxels_in(
     grid: &GridSpec,
     [(i0, i1), (j0, j1), (k0, k1)]: [(usize, usize); 3],
-    safe: &impl Fn(usize) -> bool,
-) -> bool {
-    (i0..=i1).all(|i| (j0..=j1).all(|j| (k0..=k1).all(|k| safe(grid.flat([i, j, k])))))
-}
-
-fn for_each_in(
-    grid: &GridSpec,
-    [(i0, i1), (j0, j1), (k0, k1)]: [(usize, usize); 3],
-    mut visit: impl FnMut(usize),
-) {
-    for i in i0..=i1 {
-        for j in j0..=j1 {
-            (k0..=k1).for_each(|k| visit(grid.flat([i, j, k])));
-        }
-    }
+) -> impl Iterator<Item = usize> + '_ {
+    (i0..=i1).flat_map(move |i| {
+        (j0..=j1).flat_map(move |j| (k0..=k1).map(move |k| grid.flat([i, j, k])))
+    })
 }
 
 fn distance_to_box(grid: &GridSpec, p: DVec3) -> f64 {

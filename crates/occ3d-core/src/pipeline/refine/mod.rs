@@ -99,11 +99,13 @@ pub fn refine(
         cameras[c].mask[v as usize * cameras[c].camera.width as usize + u as usize]
     };
     let roles = RayRoles::new(grid, &cams, &skip, sem, free, &protect, unmatched_frees);
-    let role = |c: usize, u: u32, v: u32| roles.of(c, u, v, want_of(c, u, v));
-    let cast = |c: usize, u: u32, v: u32, wanted: Role| match role(c, u, v) {
-        role if role != wanted => None,
-        _ if want_of(c, u, v) == free => Some(f64::NEG_INFINITY),
-        _ => skip[c].cast(u, v),
+    let cast = |c: usize, u: u32, v: u32, wanted: Role| {
+        let want = want_of(c, u, v);
+        match roles.of(c, u, v, want) {
+            role if role != wanted => None,
+            _ if want == free => Some(f64::NEG_INFINITY),
+            _ => skip[c].cast(u, v),
+        }
     };
     let ray = |pixel: PixelRay, traversal: &VoxelRay, votes: &mut RayVotes| {
         let want = want_of(pixel.camera, pixel.u, pixel.v);
@@ -140,11 +142,10 @@ pub fn refine(
         |c, u, v| cast(c, u, v, Role::Votes),
         ray,
     );
-    // A keep vote matters only to a voxel that has votes to free and may be freed.
-    let may_free = |f: usize| {
-        votes.counts[f] >> 32 > 0 && sem[f] != free && !kept(f) && config.min_free_fraction > 0.0
-    };
-    if (0..sem.len()).any(may_free) {
+    // A keep vote matters only to a voxel that has votes to free and may be freed, and not at
+    // all when a single vote to free is enough.
+    let may_free = |f: usize| votes.counts[f] >> 32 > 0 && sem[f] != free && !kept(f);
+    if config.min_free_fraction > 0.0 && (0..sem.len()).any(may_free) {
         let matter = beyond_safe_depths(grid, &cams, &skip, &may_free);
         let keeps_matter =
             |c: usize, u: u32, v: u32| matter[c].as_ref().is_some_and(|t| *t.at(u, v));
