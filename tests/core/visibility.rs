@@ -140,23 +140,98 @@ fn cloud(n: usize, seed: u64) -> (Vec<Vec3>, Vec<Vec3>, Vec<u8>) {
 fn lidar_matches_sequential_reference() {
     let g = GridSpec::OCC3D_NUSCENES;
     let (points, origins, labels) = cloud(20_000, 5);
-    let rays = LidarRays {
-        points: &points,
-        origins: &origins,
-        labels: &labels,
+    assert_lidar_matches_reference(&g, &points, &origins, &labels);
+}
+
+/// Sweeps along a drive, 0.6 m apart, of 32 beams each (+10 to -30 degrees), over a ground
+/// plane with a few boxes beside the road: the rays of all but the first sweep walk only what
+/// the sweeps before them left unmarked near their origin.
+fn drive(sweeps: usize, per_beam: usize, seed: u64) -> (Vec<Vec3>, Vec<Vec3>, Vec<u8>) {
+    let boxes = [
+        (DVec3::new(4.0, 3.0, 0.0), DVec3::new(8.0, 5.0, 1.6), 4u8),
+        (DVec3::new(-6.0, -7.0, 0.0), DVec3::new(9.0, -5.5, 6.0), 15),
+        (DVec3::new(-3.0, 2.5, 0.0), DVec3::new(-2.2, 3.3, 1.1), 1),
+    ];
+    let hit = |o: DVec3, d: DVec3| -> Option<(f64, u8)> {
+        let mut best = (d.z < 0.0).then(|| (-o.z / d.z, 11u8));
+        for (lo, hi, class) in boxes {
+            let (t0, t1) = (0..3).fold((0.0f64, f64::INFINITY), |(t0, t1), k| {
+                let (a, b) = ((lo[k] - o[k]) / d[k], (hi[k] - o[k]) / d[k]);
+                (t0.max(a.min(b)), t1.min(a.max(b)))
+            });
+            if t0 <= t1 && best.is_none_or(|(t, _)| t0 < t) {
+                best = Some((t0, class));
+            }
+        }
+        best.filter(|(t, _)| *t < 60.0)
     };
-    let v = lidar_visibility(&g, &OCC3D_NUSCENES, rays, Default::default()).unwrap();
-    // Reference: per-voxel label counts in a map, plain loops, no threads.
+    let mut r = Rng::new(seed);
+    let (mut points, mut origins, mut labels) = (Vec::new(), Vec::new(), Vec::new());
+    for s in 0..sweeps {
+        let o = DVec3::new(-4.0 + 0.6 * s as f64, 0.3, 1.84);
+        for beam in 0..32 {
+            let el = (10.0 - 40.0 * beam as f64 / 31.0).to_radians();
+            for step in 0..per_beam {
+                let az = (step as f64 + r.f64()) / per_beam as f64 * std::f64::consts::TAU;
+                let d = DVec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
+                if let Some((t, class)) = hit(o, d) {
+                    points.push((o + d * (t + r.normal() * 0.02)).as_vec3());
+                    origins.push(o.as_vec3());
+                    labels.push(class);
+                }
+            }
+        }
+    }
+    (points, origins, labels)
+}
+
+#[test]
+fn lidar_sweeps_match_sequential_reference_on_every_thread_count() {
+    let (points, origins, labels) = drive(8, 300, 12);
+    let odd = GridSpec {
+        min: [-30.0, -25.0, -2.0],
+        voxel_size: [0.3, 0.5, 0.25],
+        dims: [200, 100, 40],
+    };
+    for g in [GridSpec::OCC3D_NUSCENES, odd] {
+        let v = assert_lidar_matches_reference(&g, &points, &origins, &labels);
+        let rays = LidarRays {
+            points: &points,
+            origins: &origins,
+            labels: &labels,
+        };
+        for n in [1, 3] {
+            let run = || lidar_visibility(&g, &OCC3D_NUSCENES, rays, Default::default());
+            assert!(in_pool(n, run).unwrap() == v, "{n} threads");
+        }
+    }
+}
+
+/// Checks `lidar_visibility` of the rays against a reference: per-voxel label counts in a map,
+/// every ray walked in full, plain loops, no threads. Returns the result checked.
+fn assert_lidar_matches_reference(
+    g: &GridSpec,
+    points: &[Vec3],
+    origins: &[Vec3],
+    labels: &[u8],
+) -> LidarVisibility {
+    let rays = LidarRays {
+        points,
+        origins,
+        labels,
+    };
+    let v = lidar_visibility(g, &OCC3D_NUSCENES, rays, Default::default()).unwrap();
     let mut counts: BTreeMap<usize, [u32; 17]> = BTreeMap::new();
     let mut free = vec![false; g.len()];
     for i in 0..points.len() {
         let p = points[i].as_dvec3();
         let Some(ijk) = g.voxel_of(p) else { continue };
         counts.entry(g.flat(ijk)).or_insert([0; 17])[labels[i] as usize] += 1;
-        for vox in VoxelRay::new(&g, p, origins[i].as_dvec3()) {
+        for vox in VoxelRay::new(g, p, origins[i].as_dvec3()) {
             free[vox.flat] = true;
         }
     }
+    assert!(free.iter().filter(|&&f| f).count() > 10_000, "a real test");
     for (f, &traversed) in free.iter().enumerate() {
         let expected = match counts.get(&f) {
             Some(c) => {
@@ -175,6 +250,7 @@ fn lidar_matches_sequential_reference() {
             g.unflat(f)
         );
     }
+    v
 }
 
 fn front_camera(width: u32, height: u32) -> PinholeCamera {

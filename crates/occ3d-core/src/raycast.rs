@@ -235,7 +235,7 @@ impl VoxelPoint {
 /// value for every finite `x` (below 2^52 in magnitude by truncation; above it `x` is whole),
 /// but `-0.0` gives `0.0`, which the set-up cannot tell apart (a voxel index of 0 either way).
 #[inline]
-fn floor(x: f64) -> f64 {
+pub(crate) fn floor(x: f64) -> f64 {
     const WHOLE_ABOVE: f64 = 4_503_599_627_370_496.0; // 2^52
     if x.abs() < WHOLE_ABOVE {
         let t = x as i64 as f64;
@@ -341,7 +341,41 @@ impl VoxelRay {
     /// `false`. The same voxels as the iterator, without the entry/exit parameters; this is the
     /// hot loop of the visibility passes.
     #[inline]
-    pub fn for_each_flat(&self, mut visit: impl FnMut(usize) -> bool) {
+    pub fn for_each_flat(&self, visit: impl FnMut(usize) -> bool) {
+        self.walk::<false>([0; 3], visit);
+    }
+
+    /// Calls `visit` with the flat index of each voxel in order, up to (and without) the first
+    /// one whose index along `axis` reaches `bound`: is at or past it in the direction the
+    /// traversal moves along that axis, which it does not turn back from. The voxels
+    /// [`VoxelRay::for_each_flat`] visits before that one; all of them when it never gets there.
+    #[inline]
+    pub fn for_each_flat_until(&self, axis: usize, bound: usize, mut visit: impl FnMut(usize)) {
+        let (at, left) = (self.cur[axis] as isize, self.remaining[axis] as isize);
+        let (bound, step) = (bound as isize, self.step[axis]);
+        let last = at + step * left;
+        // How far `bound` lies ahead of the voxel now, and of the last voxel, along the axis.
+        let (ahead, beyond_last) = ((bound - at) * step, (bound - last) * step);
+        if self.done || ahead <= 0 {
+            return;
+        }
+        // Reached once fewer than `1 - beyond_last` steps are left along the axis.
+        let mut fewer_than = [0; 3];
+        fewer_than[axis] = (1 - beyond_last).max(0) as usize;
+        self.walk::<true>(fewer_than, |f| {
+            visit(f);
+            true
+        });
+    }
+
+    #[inline(always)]
+    /// The walk of [`VoxelRay::for_each_flat`]; when `BOUNDED`, it also stops before the first
+    /// voxel entered along an axis with fewer than `fewer_than` of that axis' steps left.
+    fn walk<const BOUNDED: bool>(
+        &self,
+        [qx, qy, qz]: [usize; 3],
+        mut visit: impl FnMut(usize) -> bool,
+    ) {
         if self.done {
             return;
         }
@@ -359,14 +393,23 @@ impl VoxelRay {
             if tx < ty && tx < tz {
                 flat += sx;
                 rx -= 1;
+                if BOUNDED && rx < qx {
+                    return;
+                }
                 tx = if rx == 0 { f64::INFINITY } else { tx + dx };
             } else if ty < tz {
                 flat += sy;
                 ry -= 1;
+                if BOUNDED && ry < qy {
+                    return;
+                }
                 ty = if ry == 0 { f64::INFINITY } else { ty + dy };
             } else {
                 flat += sz;
                 rz -= 1;
+                if BOUNDED && rz < qz {
+                    return;
+                }
                 tz = if rz == 0 { f64::INFINITY } else { tz + dz };
             }
             if !visit(flat as usize) {
@@ -485,6 +528,39 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn walking_until_an_index_stops_where_the_full_walk_reaches_it() {
+        // The voxels before the first whose index along the axis is at or past the bound in
+        // the direction of travel (the sign of the segment along the axis, + for none).
+        let g = odd_grid();
+        let mut r = crate::rng::Rng::new(31);
+        let mut stopped = 0;
+        for i in 0..3000 {
+            let start = around_odd_grid(&mut r);
+            let end = if i % 7 == 0 {
+                start + DVec3::Y * 2.0
+            } else {
+                around_odd_grid(&mut r)
+            };
+            let full: Vec<RayVoxel> = VoxelRay::new(&g, start, end).collect();
+            let d = |k: usize| VoxelPoint::of(&g, end).0[k] - VoxelPoint::of(&g, start).0[k];
+            for axis in 0..3 {
+                let step: isize = if d(axis) >= 0.0 { 1 } else { -1 };
+                for bound in 0..g.dims[axis] {
+                    let reached =
+                        |v: &RayVoxel| (v.ijk[axis] as isize - bound as isize) * step >= 0;
+                    let until = full.iter().position(reached).unwrap_or(full.len());
+                    let mut got = Vec::new();
+                    VoxelRay::new(&g, start, end).for_each_flat_until(axis, bound, |f| got.push(f));
+                    let want: Vec<usize> = full[..until].iter().map(|v| v.flat).collect();
+                    assert_eq!(got, want, "{start} -> {end}, axis {axis}, bound {bound}");
+                    stopped += usize::from(until > 0 && until < full.len());
+                }
+            }
+        }
+        assert!(stopped > 10_000, "{stopped} walks stopped part way");
     }
 
     #[test]

@@ -150,39 +150,17 @@ pub(crate) fn merge_elementwise<T: Copy + Send + Sync, S: AsRef<[T]> + Sync>(
     });
 }
 
-/// Runs `work` over `n_items` split into [`BLOCKS`] contiguous blocks, which the rayon threads
-/// take one at a time as they come free (rays differ in length, so fixed shares leave a thread
-/// idle), each thread marking its own zeroed map of `n_voxels`; returns the merged map and the
-/// per-block results in block order. The blocks do not depend on the thread count and the merge
-/// is associative and commutative, so neither the thread count nor the order in which threads
-/// took blocks shows in the result.
+/// Runs `work` over `n_items` split into [`BLOCKS`] contiguous blocks, each thread marking its
+/// own zeroed map of `n_voxels` ([`blocks_in_order`]); returns the merged map and the per-block
+/// results in block order. The blocks do not depend on the thread count and the merge is
+/// associative and commutative, so neither the thread count nor the order in which threads took
+/// blocks shows in the result.
 pub(crate) fn blocks_with_marks<M: RayMarks, R: Send>(
     n_items: usize,
     n_voxels: usize,
     work: impl Fn(Range<usize>, &mut M) -> R + Sync,
 ) -> (M, Vec<R>) {
-    let per = n_items.div_ceil(BLOCKS).max(1);
-    let n_blocks = n_items.div_ceil(per);
-    let next = AtomicUsize::new(0);
-    let threads = rayon::current_num_threads().clamp(1, n_blocks.max(1));
-    let (maps, done): (Vec<M>, Vec<Vec<(usize, R)>>) = (0..threads)
-        .into_par_iter()
-        .map(|_| {
-            let mut map = M::zeroed(n_voxels);
-            let mut done = Vec::new();
-            loop {
-                let b = next.fetch_add(1, Ordering::Relaxed);
-                if b >= n_blocks {
-                    break;
-                }
-                done.push((b, work(b * per..((b + 1) * per).min(n_items), &mut map)));
-            }
-            (map, done)
-        })
-        .unzip();
-    let mut done: Vec<(usize, R)> = done.into_iter().flatten().collect();
-    done.sort_unstable_by_key(|(b, _)| *b);
-    let results = done.into_iter().map(|(_, r)| r).collect();
+    let (maps, results) = blocks_in_order(n_items, || M::zeroed(n_voxels), work);
     let mut maps = maps.into_iter();
     let Some(mut map) = maps.next() else {
         return (M::zeroed(n_voxels), results);
@@ -192,6 +170,39 @@ pub(crate) fn blocks_with_marks<M: RayMarks, R: Send>(
         map.merge(&others);
     }
     (map, results)
+}
+
+/// Runs `work` over `n_items` split into [`BLOCKS`] contiguous blocks, which the rayon threads
+/// take one at a time in order as they come free (rays differ in length, so fixed shares leave a
+/// thread idle), each thread with its own state from `init`; returns the threads' states and the
+/// per-block results in block order.
+pub(crate) fn blocks_in_order<S: Send, R: Send>(
+    n_items: usize,
+    init: impl Fn() -> S + Sync,
+    work: impl Fn(Range<usize>, &mut S) -> R + Sync,
+) -> (Vec<S>, Vec<R>) {
+    let per = n_items.div_ceil(BLOCKS).max(1);
+    let n_blocks = n_items.div_ceil(per);
+    let next = AtomicUsize::new(0);
+    let threads = rayon::current_num_threads().clamp(1, n_blocks.max(1));
+    let (states, done): (Vec<S>, Vec<Vec<(usize, R)>>) = (0..threads)
+        .into_par_iter()
+        .map(|_| {
+            let mut state = init();
+            let mut done = Vec::new();
+            loop {
+                let b = next.fetch_add(1, Ordering::Relaxed);
+                if b >= n_blocks {
+                    break;
+                }
+                done.push((b, work(b * per..((b + 1) * per).min(n_items), &mut state)));
+            }
+            (state, done)
+        })
+        .unzip();
+    let mut done: Vec<(usize, R)> = done.into_iter().flatten().collect();
+    done.sort_unstable_by_key(|(b, _)| *b);
+    (states, done.into_iter().map(|(_, r)| r).collect())
 }
 
 /// How many blocks [`blocks_with_marks`] splits its items into: enough for the threads to even

@@ -138,7 +138,7 @@ impl March {
         safe: &impl Fn(usize) -> bool,
     ) -> f64 {
         self.slabs(grid, camera, tile, None, |range| {
-            voxels_in(grid, range).all(safe)
+            all_voxels_in(grid, range, safe)
         })
         .unwrap_or(f64::INFINITY)
     }
@@ -268,6 +268,25 @@ fn voxel_range(lo: DVec3, hi: DVec3, dims: [f64; 3]) -> Option<[(usize, usize); 
         range[k] = (a as usize, b as usize);
     }
     Some(range)
+}
+
+/// Whether `pred` holds for every voxel of `[(i0, i1), (j0, j1), (k0, k1)]` (inclusive), asked in
+/// C order up to the first that fails: [`voxels_in`] with `all`, in plain loops, which the
+/// compiler makes a tighter loop of than the flattened iterator.
+pub(super) fn all_voxels_in(
+    grid: &GridSpec,
+    [(i0, i1), (j0, j1), (k0, k1)]: [(usize, usize); 3],
+    pred: &impl Fn(usize) -> bool,
+) -> bool {
+    for i in i0..=i1 {
+        for j in j0..=j1 {
+            let row = grid.flat([i, j, 0]);
+            if !(row + k0..=row + k1).all(pred) {
+                return false;
+            }
+        }
+    }
+    true
 }
 
 /// The flat indices of the voxels `[(i0, i1), (j0, j1), (k0, k1)]` (inclusive), in C order.

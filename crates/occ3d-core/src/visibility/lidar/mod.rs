@@ -2,13 +2,28 @@
 //! origin. A voxel holding a point is occupied; a voxel only traversed is free; occupied wins over
 //! free; every other voxel stays unobserved. A voxel's label is the majority label of the points
 //! in it (ties go to the lowest class id), not the last point written as in the GPU original.
+//!
+//! Files, in the order a pass uses them: [`sweeps`] splits the cloud into runs of points with
+//! one origin; [`cast`] walks their rays in parallel blocks into one [`shared_marks`] map and
+//! counts each point in its voxel ([`hits`]); a sweep's [`cover`] leaves out of each walk the
+//! voxels near its origin that the sweeps cast before it marked already. Marks are only ever
+//! set, so what a walk leaves out changes nothing: the traversed voxels, and with them the
+//! result, are those of every ray walked in full, whatever the thread count.
+
+mod cast;
+mod cover;
+mod hits;
+mod shared_marks;
+mod sweeps;
 
 use glam::Vec3;
 
-use super::{MarksPass, VoxelMarks, blocks_with_marks, with_voxel_marks};
+use self::cast::{SweepRays, cast};
+use self::cover::OriginCover;
+use self::shared_marks::{SharedMarks, SharedMarksPass, with_shared_marks};
 use crate::error::{Error, Result};
 use crate::grid::{Dense3, GridSpec};
-use crate::raycast::{VoxelPoint, VoxelRay};
+use crate::raycast::VoxelPoint;
 use crate::taxonomy::Taxonomy;
 
 /// Occupancy state of a voxel after LiDAR ray casting.
@@ -69,7 +84,7 @@ pub fn lidar_visibility(
     options: LidarVisibilityOptions,
 ) -> Result<LidarVisibility> {
     validate(taxonomy, &rays)?;
-    let (traversed, hit_blocks) = with_voxel_marks(
+    let (traversed, hits) = with_shared_marks(
         grid.len(),
         LidarPass {
             grid,
@@ -77,103 +92,48 @@ pub fn lidar_visibility(
             options,
         },
     );
-    let mut hits: Vec<u64> = hit_blocks.into_iter().flatten().collect();
-    sort_keys(&mut hits);
-    let free_id = taxonomy.free_id();
     let mut state = Dense3::from_vec(grid.dims, traversed).expect("grid-sized map");
-    let mut label = Dense3::filled(grid.dims, free_id);
+    let mut label = Dense3::filled(grid.dims, taxonomy.free_id());
     let (st, lb) = (state.as_mut_slice(), label.as_mut_slice());
-    for run in hits.chunk_by(|a, b| a >> 8 == b >> 8) {
-        let flat = (run[0] >> 8) as usize;
+    hits::for_each_occupied(grid.len(), hits, |flat, majority| {
         st[flat] = VoxelState::Occupied as u8;
-        lb[flat] = majority(run);
-    }
+        lb[flat] = majority;
+    });
     Ok(LidarVisibility { state, label })
 }
 
 /// The rays of [`lidar_visibility`], on whichever mark map fits: the traversed voxels
-/// ([`VoxelState::Free`] bytes) and each block's `(flat << 8 | label)` hit keys.
+/// ([`VoxelState::Free`] bytes) and the hit entries of all points ([`hits`]).
 struct LidarPass<'a> {
     grid: &'a GridSpec,
     rays: LidarRays<'a>,
     options: LidarVisibilityOptions,
 }
 
-impl MarksPass<(Vec<u8>, Vec<Vec<u64>>)> for LidarPass<'_> {
-    /// Each point is converted to voxel units once, for its own voxel and its ray; a run of
-    /// points from one origin (a sweep) converts the origin once; the rays are set up in batches
-    /// ([`VoxelRay::set_up_each`]) and then walked.
-    fn run<M: VoxelMarks>(self) -> (Vec<u8>, Vec<Vec<u64>>) {
-        const BATCH: usize = 256;
+impl SharedMarksPass<(Vec<u8>, Vec<u64>)> for LidarPass<'_> {
+    fn run<M: SharedMarks>(self) -> (Vec<u8>, Vec<u64>) {
         let (grid, rays) = (self.grid, self.rays);
-        let (free, hits) =
-            blocks_with_marks(rays.points.len(), grid.len(), |range, free: &mut M| {
-                let mut hits: Vec<u64> = Vec::with_capacity(range.len());
-                let mut origin = None;
-                let mut batch: Vec<(VoxelPoint, VoxelPoint)> = Vec::with_capacity(BATCH);
-                let mut set_up: Vec<VoxelRay> = Vec::with_capacity(BATCH);
-                for i in range {
-                    let p = VoxelPoint::of(grid, rays.points[i].as_dvec3());
-                    if let Some(ijk) = p.voxel(grid) {
-                        hits.push(((grid.flat(ijk) as u64) << 8) | rays.labels[i] as u64);
-                    } else if !self.options.rays_of_points_outside_grid {
-                        continue;
-                    }
-                    let o = rays.origins[i];
-                    let end = match origin {
-                        Some((at, end)) if at == o => end,
-                        _ => {
-                            let end = VoxelPoint::of(grid, o.as_dvec3());
-                            origin = Some((o, end));
-                            end
-                        }
-                    };
-                    batch.push((p, end));
-                    if batch.len() == BATCH {
-                        mark_traversed(grid, &batch, &mut set_up, free);
-                        batch.clear();
-                    }
-                }
-                mark_traversed(grid, &batch, &mut set_up, free);
-                hits
-            });
-        (free.into_bytes(VoxelState::Free as u8), hits)
+        let sweeps = sweeps::sweeps(grid, rays.origins);
+        let covers: Vec<Option<OriginCover>> = sweeps
+            .iter()
+            .map(|s| {
+                let origin = || VoxelPoint::of(grid, rays.origins[s.points.start].as_dvec3());
+                s.covered.then(|| OriginCover::new(origin()))
+            })
+            .collect();
+        let sweeps: Vec<SweepRays> = sweeps
+            .into_iter()
+            .zip(&covers)
+            .map(|(s, cover)| SweepRays {
+                points: s.points,
+                cover: cover.as_ref(),
+            })
+            .collect();
+        let marks = M::zeroed(grid.len());
+        let outside_too = self.options.rays_of_points_outside_grid;
+        let hits = cast(grid, rays, outside_too, &sweeps, &marks);
+        (marks.into_bytes(VoxelState::Free as u8), hits.concat())
     }
-}
-
-/// Marks every voxel the segments `rays` (`start -> end` in voxel units) pass through, setting
-/// them up in `set_up` (kept between batches so that no batch allocates).
-fn mark_traversed<M: VoxelMarks>(
-    grid: &GridSpec,
-    rays: &[(VoxelPoint, VoxelPoint)],
-    set_up: &mut Vec<VoxelRay>,
-    free: &mut M,
-) {
-    set_up.clear();
-    VoxelRay::set_up_each(grid, rays, set_up);
-    for ray in set_up.iter() {
-        ray.for_each_flat(|f| {
-            free.mark(f);
-            true
-        });
-    }
-}
-
-/// The most frequent label of one voxel's sorted `(flat << 8 | label)` keys; ties go to the lowest
-/// label because runs come in ascending label order and only a strictly larger count replaces.
-fn majority(run: &[u64]) -> u8 {
-    let mut best = (0usize, 0u8);
-    for same in run.chunk_by(|a, b| a == b) {
-        if same.len() > best.0 {
-            best = (same.len(), (same[0] & 0xff) as u8);
-        }
-    }
-    best.1
-}
-
-fn sort_keys(keys: &mut [u64]) {
-    use rayon::slice::ParallelSliceMut;
-    keys.par_sort_unstable();
 }
 
 fn validate(taxonomy: &Taxonomy, rays: &LidarRays<'_>) -> Result<()> {
@@ -212,8 +172,10 @@ fn validate(taxonomy: &Taxonomy, rays: &LidarRays<'_>) -> Result<()> {
 
 #[cfg(test)]
 mod tests {
+    use std::sync::atomic::AtomicU8;
+
+    use super::shared_marks::SharedBits;
     use super::*;
-    use crate::grid::bits::VoxelBits;
     use crate::rng::Rng;
 
     #[test]
@@ -229,8 +191,12 @@ mod tests {
             )
         };
         let points: Vec<Vec3> = (0..n).map(|_| point(&mut r)).collect();
+        // Points from seven origins in turn, then sweeps of 2000 points 0.5 m apart (covered).
         let origins: Vec<Vec3> = (0..n)
-            .map(|i| Vec3::new((i % 7) as f32, 0.0, 1.8))
+            .map(|i| match i < 6000 {
+                true => Vec3::new((i % 7) as f32, 0.0, 1.8),
+                false => Vec3::new((i / 2000) as f32 * 0.5, 0.0, 1.8),
+            })
             .collect();
         let labels: Vec<u8> = (0..n).map(|i| (i % 17) as u8).collect();
         let rays = LidarRays {
@@ -246,8 +212,8 @@ mod tests {
                     rays_of_points_outside_grid: outside,
                 },
             };
-            let (bytes, hits_a) = pass().run::<Vec<u8>>();
-            let (bits, hits_b) = pass().run::<VoxelBits>();
+            let (bytes, hits_a) = pass().run::<Vec<AtomicU8>>();
+            let (bits, hits_b) = pass().run::<SharedBits>();
             assert_eq!(hits_a, hits_b);
             assert!(bytes == bits, "traversed voxels differ");
             assert!(

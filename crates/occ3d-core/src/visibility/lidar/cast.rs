@@ -1,0 +1,128 @@
+//! Casting the rays of some sweeps into a mark map, each point also counted in its voxel
+//! ([`Hits`]). Each point is converted to voxel units once, for its own voxel and its ray; a
+//! run of points from one origin converts the origin once; the rays that must be walked are set
+//! up in batches ([`VoxelRay::set_up_each`]) and then walked, each as far as its sweep's cover
+//! requires.
+
+use std::ops::Range;
+
+use super::LidarRays;
+use super::cover::{OriginCover, Walk, walk_ray};
+use super::hits::Hits;
+use super::shared_marks::SharedMarks;
+use crate::grid::GridSpec;
+use crate::raycast::{VoxelPoint, VoxelRay};
+use crate::visibility::blocks_in_order;
+
+/// Rays set up and walked together.
+const BATCH: usize = 256;
+
+/// Some points: one covered sweep with its cover, or any run of points walked in full.
+pub(super) struct SweepRays<'a> {
+    pub points: Range<usize>,
+    pub cover: Option<&'a OriginCover>,
+}
+
+/// Casts the rays of `sweeps` into `marks`, in parallel blocks taken in order (so that a sweep's
+/// cover sees the marks of the sweeps before it); returns each block's hit entries.
+pub(super) fn cast<M: SharedMarks>(
+    grid: &GridSpec,
+    rays: LidarRays<'_>,
+    outside_too: bool,
+    sweeps: &[SweepRays<'_>],
+    marks: &M,
+) -> Vec<Vec<u64>> {
+    // Where each sweep's points start among all of theirs.
+    let starts: Vec<usize> = sweeps
+        .iter()
+        .scan(0, |n, s| {
+            let at = *n;
+            *n += s.points.len();
+            Some(at)
+        })
+        .collect();
+    let total = sweeps.iter().map(|s| s.points.len()).sum();
+    let safe = |f: usize| marks.is_marked(f);
+    let (_, hits) = blocks_in_order(
+        total,
+        || (),
+        |block, _| {
+            let mut hits = Hits::new(grid.len(), block.len() / 4);
+            let mut batch = Batch::default();
+            // The last origin converted: points of one sweep share it.
+            let mut origin = None;
+            let first = starts.partition_point(|&s| s <= block.start) - 1;
+            for (sweep, &start) in sweeps.iter().zip(&starts).skip(first) {
+                if start >= block.end {
+                    break;
+                }
+                let from = block.start.max(start) - start;
+                let to = block.end.min(start + sweep.points.len()) - start;
+                let points = sweep.points.start + from..sweep.points.start + to;
+                for i in points {
+                    let p = VoxelPoint::of(grid, rays.points[i].as_dvec3());
+                    if let Some(ijk) = p.voxel(grid) {
+                        hits.push(grid.flat(ijk), rays.labels[i]);
+                    } else if !outside_too {
+                        continue;
+                    }
+                    let walk = match sweep.cover {
+                        Some(cover) => cover.walk(grid, p, &safe),
+                        None => Walk::Full,
+                    };
+                    if walk != Walk::Nothing {
+                        let o = rays.origins[i];
+                        let end = match origin {
+                            Some((at, end)) if at == o => end,
+                            _ => {
+                                let end = VoxelPoint::of(grid, o.as_dvec3());
+                                origin = Some((o, end));
+                                end
+                            }
+                        };
+                        batch.push(grid, (p, end), walk, marks);
+                    }
+                }
+            }
+            batch.flush(grid, marks);
+            hits.into_entries()
+        },
+    );
+    hits
+}
+
+/// Rays waiting to be set up and walked, with what each walk must visit; the set-up vector is
+/// kept between batches so that no batch allocates.
+#[derive(Default)]
+struct Batch {
+    segments: Vec<(VoxelPoint, VoxelPoint)>,
+    walks: Vec<Walk>,
+    set_up: Vec<VoxelRay>,
+}
+
+impl Batch {
+    fn push<M: SharedMarks>(
+        &mut self,
+        grid: &GridSpec,
+        segment: (VoxelPoint, VoxelPoint),
+        walk: Walk,
+        marks: &M,
+    ) {
+        self.segments.push(segment);
+        self.walks.push(walk);
+        if self.segments.len() == BATCH {
+            self.flush(grid, marks);
+        }
+    }
+
+    /// Sets up and walks the rays waiting, marking every voxel they visit.
+    fn flush<M: SharedMarks>(&mut self, grid: &GridSpec, marks: &M) {
+        self.set_up.clear();
+        VoxelRay::set_up_each(grid, &self.segments, &mut self.set_up);
+        for (ray, &walk) in self.set_up.iter().zip(&self.walks) {
+            walk_ray(ray, walk, |f| marks.mark(f));
+        }
+        self.segments.clear();
+        self.walks.clear();
+    }
+}

@@ -1,0 +1,354 @@
+//! How much of each ray of a sweep its walk may leave out: near the sweep's origin the rays of
+//! the sweeps walked before it have usually marked every voxel already, and the voxels a ray
+//! walks there can add nothing to the union of traversed voxels.
+//!
+//! The bound is exact, not a guess. Around the origin the directions are cut into the tiles of
+//! a cube map: a face per signed axis `k`, tiled in `(u, v) = (w_a, w_b) / |w_k|` for a
+//! direction `w` whose largest component is along `k`. The rays of one tile lie in the pyramid
+//! spanned by its four corner directions. The voxel layers along `k` are checked outwards from
+//! the origin's: a layer is safe when every voxel meeting the box of the pyramid's part within
+//! it (widened by a margin far above the traversal's rounding) is marked. A ray toward the
+//! origin moves monotonically along `k`, so once it enters the first of a tile's safe layers it
+//! stays in them and inside the pyramid: every voxel it visits from there on is marked, and its
+//! walk stops there ([`VoxelRay::for_each_flat_until`]). A ray that starts in a safe layer is
+//! not walked at all.
+//!
+//! Each tile is checked on first use, from any thread; a tile's count of safe layers depends only
+//! on the marks seen, and marks are only ever added, so any count stored is safe. Tiles come in
+//! [`LEVELS`] of size: a tile's check starts where that of the tile holding it one level up
+//! stopped, since its pyramid lies inside the larger one, and a ray that a larger tile already
+//! covers needs no smaller one.
+
+use std::sync::atomic::{AtomicU32, Ordering};
+
+use glam::DVec3;
+
+use crate::grid::GridSpec;
+use crate::raycast::{VoxelPoint, VoxelRay, floor};
+use crate::visibility::safe_depth::all_voxels_in;
+
+/// Widening of each layer's box, voxels: a traversal strays from its exact segment by rounding
+/// (about 1e-12 voxels) and its start nudge (1e-9 voxels).
+const MARGIN: f64 = 1e-6;
+
+/// Tiles along each edge of a cube face at each level, coarsest first, each a multiple of the
+/// one before.
+const LEVELS: [usize; 2] = [16, 32];
+const FINEST: usize = LEVELS[LEVELS.len() - 1];
+
+/// A tile not checked yet.
+const UNCHECKED: u32 = u32::MAX;
+/// A tile whose pyramid is safe wherever it meets the grid.
+const WHOLE: u32 = u32::MAX - 1;
+
+/// The tiles around one sweep origin and their counts of safe layers.
+pub(super) struct OriginCover {
+    /// The origin, voxel units.
+    origin: DVec3,
+    /// Its voxel index along each axis.
+    layer: [isize; 3],
+    /// Safe layers per tile, per level of [`LEVELS`].
+    levels: [Vec<AtomicU32>; LEVELS.len()],
+}
+
+/// What the walk of one ray toward the origin must visit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Walk {
+    /// Nothing: every voxel it can visit is marked.
+    Nothing,
+    /// Every voxel.
+    Full,
+    /// The voxels before its index along `axis` reaches `bound`.
+    Until { axis: usize, bound: usize },
+}
+
+impl OriginCover {
+    /// The cover of the sweep from `origin`, no tile checked yet.
+    pub(super) fn new(origin: VoxelPoint) -> OriginCover {
+        let unchecked = |n: usize| (0..6 * n * n).map(|_| AtomicU32::new(UNCHECKED)).collect();
+        let origin = DVec3::from_array(origin.coords());
+        OriginCover {
+            origin,
+            layer: std::array::from_fn(|k| floor(origin[k]) as isize),
+            levels: LEVELS.map(unchecked),
+        }
+    }
+
+    /// What the walk of the ray `point -> origin` must visit, where `safe(flat)` tells whether
+    /// voxel `flat` is marked.
+    pub(super) fn walk(
+        &self,
+        grid: &GridSpec,
+        point: VoxelPoint,
+        safe: &impl Fn(usize) -> bool,
+    ) -> Walk {
+        let point = DVec3::from_array(point.coords());
+        let w = point - self.origin;
+        let a = w.abs();
+        // Which face varies from ray to ray: a branch here is mispredicted half the time.
+        use std::hint::select_unpredictable as pick;
+        let k = pick(a.x >= a.y && a.x >= a.z, 0, pick(a.y >= a.z, 1, 2));
+        if a[k] == 0.0 {
+            return Walk::Full;
+        }
+        let tile = Tile::of(k, w, FINEST);
+        // The point's layer along k, relative to the origin's and signed toward the face,
+        // either side of rounding: it is where the walk starts.
+        let outwards = |x: f64| (floor(x) as isize - self.layer[k]) * tile.sign();
+        let starts = [outwards(point[k] - MARGIN), outwards(point[k] + MARGIN)];
+        let holds_start =
+            |layers: u32| layers == WHOLE || starts.iter().all(|&s| s >= 0 && s < layers as isize);
+        let mut layers = 0;
+        for (level, &n) in LEVELS.iter().enumerate() {
+            let shrink = FINEST / n;
+            let at = Tile {
+                iu: tile.iu / shrink,
+                iv: tile.iv / shrink,
+                n,
+                ..tile
+            };
+            layers = self.safe_layers(grid, level, &at, layers, safe);
+            if holds_start(layers) {
+                return Walk::Nothing;
+            }
+        }
+        match layers {
+            0 => Walk::Full,
+            n => Walk::Until {
+                axis: k,
+                bound: (self.layer[k] + (n as isize - 1) * tile.sign()) as usize,
+            },
+        }
+    }
+
+    /// The safe layers of `tile` of level `level`, checked now unless known; all before `from`
+    /// are known safe (those of the tile holding it one level up).
+    fn safe_layers(
+        &self,
+        grid: &GridSpec,
+        level: usize,
+        tile: &Tile,
+        from: u32,
+        safe: &impl Fn(usize) -> bool,
+    ) -> u32 {
+        if from == WHOLE {
+            return WHOLE;
+        }
+        let slot = &self.levels[level][tile.index()];
+        match slot.load(Ordering::Relaxed) {
+            UNCHECKED => {
+                let layers = self.check(grid, tile, from, safe);
+                slot.store(layers, Ordering::Relaxed);
+                layers
+            }
+            layers => layers,
+        }
+    }
+
+    /// Counts the safe layers of `tile` outwards from the origin's, starting at layer `from`.
+    fn check(&self, grid: &GridSpec, tile: &Tile, from: u32, safe: &impl Fn(usize) -> bool) -> u32 {
+        let k = tile.axis;
+        let (ka, kb) = ((k + 1) % 3, (k + 2) % 3);
+        let edge = |i: usize| -1.0 + 2.0 * i as f64 / tile.n as f64;
+        // Per lateral axis: the origin's coordinate, the slopes of the tile's two edges, and
+        // the axis' last voxel.
+        let lateral = [
+            (ka, edge(tile.iu), edge(tile.iu + 1)),
+            (kb, edge(tile.iv), edge(tile.iv + 1)),
+        ];
+        let o = self.origin[k];
+        let mut layers = from;
+        loop {
+            let m = self.layer[k] + layers as isize * tile.sign();
+            if m < 0 || m >= grid.dims[k] as isize {
+                return WHOLE;
+            }
+            // The depths (distances from the origin along k) the layer spans.
+            let (near, far) = if tile.negative {
+                ((o - (m + 1) as f64).max(0.0), o - m as f64)
+            } else {
+                ((m as f64 - o).max(0.0), (m + 1) as f64 - o)
+            };
+            let mut range = [(m as usize, m as usize); 3];
+            for (a, low, high) in lateral {
+                let lo = self.origin[a] + (low * near).min(low * far) - MARGIN;
+                let hi = self.origin[a] + (high * near).max(high * far) + MARGIN;
+                let (first, last) = (floor(lo).max(0.0), floor(hi).min(grid.dims[a] as f64 - 1.0));
+                if first > last {
+                    // Beyond this layer the pyramid lies outside the grid along `a`.
+                    return WHOLE;
+                }
+                range[a] = (first as usize, last as usize);
+            }
+            if !all_voxels_in(grid, range, safe) {
+                return layers;
+            }
+            layers += 1;
+        }
+    }
+}
+
+/// One tile of the cube map: face `(axis, negative)`, index `(iu, iv)` of `n` per edge.
+#[derive(Clone, Copy, Debug)]
+struct Tile {
+    axis: usize,
+    negative: bool,
+    iu: usize,
+    iv: usize,
+    n: usize,
+}
+
+impl Tile {
+    /// The tile of `n` per edge holding direction `w`, whose largest component is along `axis`.
+    fn of(axis: usize, w: DVec3, n: usize) -> Tile {
+        let inv = 1.0 / w[axis].abs();
+        let index = |x: f64| (((x * inv + 1.0) * 0.5 * n as f64) as usize).min(n - 1);
+        Tile {
+            axis,
+            negative: w[axis] < 0.0,
+            iu: index(w[(axis + 1) % 3]),
+            iv: index(w[(axis + 2) % 3]),
+            n,
+        }
+    }
+
+    /// +1 or -1: which way the face looks along its axis.
+    fn sign(&self) -> isize {
+        if self.negative { -1 } else { 1 }
+    }
+
+    fn index(&self) -> usize {
+        let face = 2 * self.axis + usize::from(self.negative);
+        (face * self.n + self.iv) * self.n + self.iu
+    }
+}
+
+/// Walks `ray` as `walk` says, calling `visit` with each voxel's flat index.
+#[inline]
+pub(super) fn walk_ray(ray: &VoxelRay, walk: Walk, mut visit: impl FnMut(usize)) {
+    match walk {
+        Walk::Nothing => {}
+        Walk::Full => ray.for_each_flat(|f| {
+            visit(f);
+            true
+        }),
+        Walk::Until { axis, bound } => ray.for_each_flat_until(axis, bound, visit),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    /// A grid with a different voxel edge and count per axis, off the origin.
+    fn odd_grid() -> GridSpec {
+        GridSpec {
+            min: [-8.0, -8.5, -2.0],
+            voxel_size: [0.4, 0.5, 0.3],
+            dims: [40, 34, 20],
+        }
+    }
+
+    #[test]
+    fn a_walk_leaves_out_only_marked_voxels_and_leaves_out_many() {
+        let grid = odd_grid();
+        let mut r = Rng::new(41);
+        // Marked: the voxels within 4.5 m of the sensor, less some holes and a corner beside
+        // it, and a slab under it.
+        let sensor = DVec3::new(0.3, 0.1, 0.9);
+        let marked: Vec<bool> = (0..grid.len())
+            .map(|f| {
+                let c = grid.voxel_center(grid.unflat(f));
+                let corner = c.x < 0.0 && c.y < -0.3 && c.z > 0.8;
+                let near = c.distance(sensor) < 4.5 && r.f64() > 0.02 && !corner;
+                near || (c.z < -0.5 && c.x > 0.0)
+            })
+            .collect();
+        let safe = |f: usize| marked[f];
+        let point = |p: DVec3| VoxelPoint::of(&grid, p);
+        // A second sensor where nothing is marked: every walk is in full.
+        let bare = DVec3::new(7.0, 7.0, 3.0);
+        let covers = [
+            (sensor, OriginCover::new(point(sensor))),
+            (bare, OriginCover::new(point(bare))),
+        ];
+        let (mut walked, mut left_out) = (0, 0);
+        let mut seen = [0; 3];
+        for i in 0..24_000 {
+            let (sensor, cover) = &covers[usize::from(i % 6 == 0)];
+            // Points all around, some on faces and some outside the grid.
+            let mut p = DVec3::new(
+                r.range(-10.0, 10.0),
+                r.range(-10.0, 10.0),
+                r.range(-3.0, 5.0),
+            );
+            if i % 10 == 0 {
+                p.x = (p.x / 0.4).round() * 0.4;
+            }
+            let ray = VoxelRay::new(&grid, p, *sensor);
+            let mut full = Vec::new();
+            ray.for_each_flat(|f| {
+                full.push(f);
+                true
+            });
+            let walk = cover.walk(&grid, point(p), &safe);
+            let mut part = Vec::new();
+            walk_ray(&ray, walk, |f| part.push(f));
+            assert_eq!(part[..], full[..part.len()], "{p}: {walk:?} is a prefix");
+            for &f in &full[part.len()..] {
+                assert!(
+                    marked[f],
+                    "{p}: {walk:?} leaves out unmarked {:?}",
+                    grid.unflat(f)
+                );
+            }
+            walked += part.len();
+            left_out += full.len() - part.len();
+            seen[match walk {
+                Walk::Nothing => 0,
+                Walk::Full => 1,
+                Walk::Until { .. } => 2,
+            }] += 1;
+        }
+        assert!(
+            seen.iter().all(|&n| n > 2000),
+            "every kind of walk: {seen:?}"
+        );
+        assert!(
+            left_out > walked / 2,
+            "left out {left_out}, walked {walked}"
+        );
+    }
+
+    #[test]
+    fn a_tile_holds_every_direction_it_is_chosen_for() {
+        // Directions on tile edges and corners, and along the axes, fall in a tile whose
+        // pyramid holds them: within its corner slopes along both lateral axes.
+        let mut r = Rng::new(7);
+        for _ in 0..20_000 {
+            let mut w = DVec3::new(r.range(-1.0, 1.0), r.range(-1.0, 1.0), r.range(-1.0, 1.0));
+            if r.f64() < 0.3 {
+                w = (w * 16.0).round() / 16.0;
+            }
+            let a = w.abs();
+            let k = if a.x >= a.y && a.x >= a.z {
+                0
+            } else if a.y >= a.z {
+                1
+            } else {
+                2
+            };
+            if a[k] == 0.0 {
+                continue;
+            }
+            let tile = Tile::of(k, w, FINEST);
+            let edge = |i: usize| -1.0 + 2.0 * i as f64 / FINEST as f64;
+            for (lateral, i) in [((k + 1) % 3, tile.iu), ((k + 2) % 3, tile.iv)] {
+                let slope = w[lateral] / a[k];
+                assert!(edge(i) <= slope && slope <= edge(i + 1), "{w}");
+            }
+            assert_eq!(tile.negative, w[k] < 0.0);
+        }
+    }
+}
