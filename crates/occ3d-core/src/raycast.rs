@@ -235,7 +235,7 @@ impl VoxelPoint {
 /// value for every finite `x` (below 2^52 in magnitude by truncation; above it `x` is whole),
 /// but `-0.0` gives `0.0`, which the set-up cannot tell apart (a voxel index of 0 either way).
 #[inline]
-pub(crate) fn floor(x: f64) -> f64 {
+fn floor(x: f64) -> f64 {
     const WHOLE_ABOVE: f64 = 4_503_599_627_370_496.0; // 2^52
     if x.abs() < WHOLE_ABOVE {
         let t = x as i64 as f64;

@@ -24,7 +24,7 @@ use std::sync::atomic::{AtomicU32, Ordering};
 use glam::DVec3;
 
 use crate::grid::GridSpec;
-use crate::raycast::{VoxelPoint, VoxelRay, floor};
+use crate::raycast::{VoxelPoint, VoxelRay};
 use crate::visibility::safe_depth::all_voxels_in;
 
 /// Widening of each layer's box, voxels: a traversal strays from its exact segment by rounding
@@ -69,7 +69,7 @@ impl OriginCover {
         let origin = DVec3::from_array(origin.coords());
         OriginCover {
             origin,
-            layer: std::array::from_fn(|k| floor(origin[k]) as isize),
+            layer: std::array::from_fn(|k| whole_floor(origin[k])),
             levels: LEVELS.map(unchecked),
         }
     }
@@ -94,7 +94,7 @@ impl OriginCover {
         let tile = Tile::of(k, w, FINEST);
         // The point's layer along k, relative to the origin's and signed toward the face,
         // either side of rounding: it is where the walk starts.
-        let outwards = |x: f64| (floor(x) as isize - self.layer[k]) * tile.sign();
+        let outwards = |x: f64| (whole_floor(x) - self.layer[k]) * tile.sign();
         let starts = [outwards(point[k] - MARGIN), outwards(point[k] + MARGIN)];
         let holds_start =
             |layers: u32| layers == WHOLE || starts.iter().all(|&s| s >= 0 && s < layers as isize);
@@ -173,7 +173,8 @@ impl OriginCover {
             for (a, low, high) in lateral {
                 let lo = self.origin[a] + (low * near).min(low * far) - MARGIN;
                 let hi = self.origin[a] + (high * near).max(high * far) + MARGIN;
-                let (first, last) = (floor(lo).max(0.0), floor(hi).min(grid.dims[a] as f64 - 1.0));
+                let first = whole_floor(lo).max(0);
+                let last = whole_floor(hi).min(grid.dims[a] as isize - 1);
                 if first > last {
                     // Beyond this layer the pyramid lies outside the grid along `a`.
                     return WHOLE;
@@ -186,6 +187,16 @@ impl OriginCover {
             layers += 1;
         }
     }
+}
+
+/// `x.floor()` as a whole number, with one conversion, for `|x|` up to 2^40 voxels; beyond, the
+/// bound (farther than any grid reaches).
+#[inline]
+fn whole_floor(x: f64) -> isize {
+    const FAR: f64 = (1u64 << 40) as f64;
+    let x = x.clamp(-FAR, FAR);
+    let t = x as isize;
+    t - isize::from(t as f64 > x)
 }
 
 /// One tile of the cube map: face `(axis, negative)`, index `(iu, iv)` of `n` per edge.
@@ -202,7 +213,9 @@ impl Tile {
     /// The tile of `n` per edge holding direction `w`, whose largest component is along `axis`.
     fn of(axis: usize, w: DVec3, n: usize) -> Tile {
         let inv = 1.0 / w[axis].abs();
-        let index = |x: f64| (((x * inv + 1.0) * 0.5 * n as f64) as usize).min(n - 1);
+        let index = |x: f64| {
+            whole_floor((x * inv + 1.0) * (0.5 * n as f64)).clamp(0, n as isize - 1) as usize
+        };
         Tile {
             axis,
             negative: w[axis] < 0.0,
