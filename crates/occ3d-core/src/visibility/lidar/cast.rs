@@ -18,47 +18,37 @@ use crate::visibility::blocks_in_order;
 const BATCH: usize = 256;
 
 /// Some points: one covered sweep with its cover, or any run of points walked in full.
-pub(super) struct SweepRays<'a> {
+pub(super) struct SweepRays {
     pub points: Range<usize>,
-    pub cover: Option<&'a OriginCover>,
+    pub cover: Option<OriginCover>,
 }
 
-/// Casts the rays of `sweeps` into `marks`, in parallel blocks taken in order (so that a sweep's
-/// cover sees the marks of the sweeps before it); returns each block's hit entries.
+/// Casts the rays of `sweeps`, which split the points in order, into `marks`, in parallel
+/// blocks taken in order (so that a sweep's cover sees the marks of the sweeps before it);
+/// returns each block's hit entries.
 pub(super) fn cast<M: SharedMarks>(
     grid: &GridSpec,
     rays: LidarRays<'_>,
     outside_too: bool,
-    sweeps: &[SweepRays<'_>],
+    sweeps: &[SweepRays],
     marks: &M,
 ) -> Vec<Vec<u64>> {
-    // Where each sweep's points start among all of theirs.
-    let starts: Vec<usize> = sweeps
-        .iter()
-        .scan(0, |n, s| {
-            let at = *n;
-            *n += s.points.len();
-            Some(at)
-        })
-        .collect();
-    let total = sweeps.iter().map(|s| s.points.len()).sum();
+    let n_points = sweeps.last().map_or(0, |s| s.points.end);
     let safe = |f: usize| marks.is_marked(f);
     let (_, hits) = blocks_in_order(
-        total,
+        n_points,
         || (),
         |block, _| {
             let mut hits = Hits::new(grid.len(), block.len() / 4);
             let mut batch = Batch::default();
             // The last origin converted: points of one sweep share it.
             let mut origin = None;
-            let first = starts.partition_point(|&s| s <= block.start) - 1;
-            for (sweep, &start) in sweeps.iter().zip(&starts).skip(first) {
-                if start >= block.end {
-                    break;
-                }
-                let from = block.start.max(start) - start;
-                let to = block.end.min(start + sweep.points.len()) - start;
-                let points = sweep.points.start + from..sweep.points.start + to;
+            let first = sweeps.partition_point(|s| s.points.end <= block.start);
+            for sweep in sweeps[first..]
+                .iter()
+                .take_while(|s| s.points.start < block.end)
+            {
+                let points = sweep.points.start.max(block.start)..sweep.points.end.min(block.end);
                 for i in points {
                     let p = VoxelPoint::of(grid, rays.points[i].as_dvec3());
                     if let Some(ijk) = p.voxel(grid) {
@@ -66,7 +56,7 @@ pub(super) fn cast<M: SharedMarks>(
                     } else if !outside_too {
                         continue;
                     }
-                    let walk = match sweep.cover {
+                    let walk = match &sweep.cover {
                         Some(cover) => cover.walk(grid, p, &safe),
                         None => Walk::Full,
                     };

@@ -113,20 +113,14 @@ struct LidarPass<'a> {
 impl SharedMarksPass<(Vec<u8>, Vec<u64>)> for LidarPass<'_> {
     fn run<M: SharedMarks>(self) -> (Vec<u8>, Vec<u64>) {
         let (grid, rays) = (self.grid, self.rays);
-        let sweeps = sweeps::sweeps(grid, rays.origins);
-        let covers: Vec<Option<OriginCover>> = sweeps
-            .iter()
+        let sweeps: Vec<SweepRays> = sweeps::sweeps(grid, rays.origins)
+            .into_iter()
             .map(|s| {
                 let origin = || VoxelPoint::of(grid, rays.origins[s.points.start].as_dvec3());
-                s.covered.then(|| OriginCover::new(origin()))
-            })
-            .collect();
-        let sweeps: Vec<SweepRays> = sweeps
-            .into_iter()
-            .zip(&covers)
-            .map(|(s, cover)| SweepRays {
-                points: s.points,
-                cover: cover.as_ref(),
+                SweepRays {
+                    cover: s.covered.then(|| OriginCover::new(origin())),
+                    points: s.points,
+                }
             })
             .collect();
         let marks = M::zeroed(grid.len());
