@@ -31,10 +31,16 @@ use crate::visibility::safe_depth::all_voxels_in;
 /// (about 1e-12 voxels) and its start nudge (1e-9 voxels).
 const MARGIN: f64 = 1e-6;
 
-/// Tiles along each edge of a cube face at each level, coarsest first, each a multiple of the
-/// one before.
+/// Tiles along each edge of a cube face at each level, coarsest first: powers of two.
 const LEVELS: [usize; 2] = [16, 32];
 const FINEST: usize = LEVELS[LEVELS.len() - 1];
+const _: () = {
+    let mut level = 0;
+    while level < LEVELS.len() {
+        assert!(LEVELS[level].is_power_of_two());
+        level += 1;
+    }
+};
 
 /// A tile not checked yet.
 const UNCHECKED: u32 = u32::MAX;
@@ -100,10 +106,11 @@ impl OriginCover {
             |layers: u32| layers == WHOLE || starts.iter().all(|&s| s >= 0 && s < layers as isize);
         let mut layers = 0;
         for (level, &n) in LEVELS.iter().enumerate() {
-            let shrink = FINEST / n;
+            // Tile counts are powers of two: a shift, not a division.
+            let shrink = (FINEST / n).trailing_zeros();
             let at = Tile {
-                iu: tile.iu / shrink,
-                iv: tile.iv / shrink,
+                iu: tile.iu >> shrink,
+                iv: tile.iv >> shrink,
                 n,
                 ..tile
             };
