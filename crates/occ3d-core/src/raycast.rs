@@ -248,11 +248,16 @@ fn floor(x: f64) -> f64 {
 /// The voxel holding coordinate `x` (voxel units) along an axis whose last voxel is `last`:
 /// `x.floor().clamp(0.0, last as f64)` as a whole number (NaN gives 0), with one conversion.
 #[inline]
-fn voxel_index(x: f64, last: i64) -> i64 {
-    // Truncation, less one where it rounded up. Anything below -1 clamps to 0 in the end, and
-    // bounding it first keeps the subtraction from overflowing.
-    let t = (x as i64).max(-1);
-    (t - i64::from(t as f64 > x)).max(0).min(last)
+pub(crate) fn voxel_index(x: f64, last: i64) -> i64 {
+    whole_floor(x).clamp(0, last)
+}
+
+/// `x.floor()` as a whole number with one conversion: truncation, less one where it rounded up.
+/// Saturates at the ends of `i64` (infinities included); NaN gives 0.
+#[inline]
+pub(crate) fn whole_floor(x: f64) -> i64 {
+    let t = x as i64;
+    t.saturating_sub(i64::from(t as f64 > x))
 }
 
 /// A traversal's state before its first step: what [`VoxelRay::for_each_flat`] steps through,
@@ -368,9 +373,9 @@ impl VoxelRay {
         });
     }
 
-    #[inline(always)]
     /// The walk of [`VoxelRay::for_each_flat`]; when `BOUNDED`, it also stops before the first
     /// voxel entered along an axis with fewer than `fewer_than` of that axis' steps left.
+    #[inline(always)]
     fn walk<const BOUNDED: bool>(
         &self,
         [qx, qy, qz]: [usize; 3],

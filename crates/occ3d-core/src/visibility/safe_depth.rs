@@ -20,14 +20,14 @@ use rayon::prelude::*;
 use super::DEPTH_MAX;
 use crate::geometry::PinholeCamera;
 use crate::grid::GridSpec;
-use crate::raycast::VoxelPoint;
+use crate::raycast::{VoxelPoint, whole_floor};
 
 /// Edge of an image tile, pixels.
 const TILE: u32 = 32;
 
 /// Widening of each slab's box, voxels: a pixel ray's traversal strays from the exact segment
 /// by rounding (about 1e-12 voxels) and the start nudge (1e-9 voxels).
-const MARGIN: f64 = 1e-6;
+pub(super) const MARGIN: f64 = 1e-6;
 
 /// The safe depth of every tile of one camera.
 #[derive(Clone, Debug, PartialEq)]
@@ -226,8 +226,10 @@ where
                     if from.is_finite() {
                         let tile = (t % across, t / across);
                         march.slabs(grid, camera, tile, Some(from), |range| {
-                            voxels_in(grid, range).for_each(|f| union |= of(f));
-                            true
+                            all_voxels_in(grid, range, |f| {
+                                union |= of(f);
+                                true
+                            })
                         });
                     }
                     union
@@ -260,43 +262,40 @@ impl<T> PerTile<T> {
 fn voxel_range(lo: DVec3, hi: DVec3, dims: [f64; 3]) -> Option<[(usize, usize); 3]> {
     let mut range = [(0, 0); 3];
     for k in 0..3 {
-        let a = (lo[k] - MARGIN).floor().max(0.0);
-        let b = (hi[k] + MARGIN).floor().min(dims[k] - 1.0);
-        if a > b {
-            return None;
-        }
-        range[k] = (a as usize, b as usize);
+        range[k] = voxel_span(lo[k], hi[k], dims[k] as i64 - 1)?;
     }
     Some(range)
 }
 
+/// The voxels `[lo, hi]` (voxel units, along one axis whose last voxel is `last`) widened by
+/// [`MARGIN`] meet, clamped to the axis; `None` when they miss it (an infinite or NaN bound
+/// widens to the whole axis).
+pub(super) fn voxel_span(lo: f64, hi: f64, last: i64) -> Option<(usize, usize)> {
+    let first = whole_floor(lo - MARGIN).max(0);
+    let end = match hi.is_nan() {
+        true => last,
+        false => whole_floor(hi + MARGIN).min(last),
+    };
+    (first <= end).then_some((first as usize, end as usize))
+}
+
 /// Whether `pred` holds for every voxel of `[(i0, i1), (j0, j1), (k0, k1)]` (inclusive), asked in
-/// C order up to the first that fails: [`voxels_in`] with `all`, in plain loops, which the
-/// compiler makes a tighter loop of than the flattened iterator.
+/// C order up to the first that fails, in plain loops (the compiler makes a tighter loop of them
+/// than of a flattened iterator).
 pub(super) fn all_voxels_in(
     grid: &GridSpec,
     [(i0, i1), (j0, j1), (k0, k1)]: [(usize, usize); 3],
-    pred: &impl Fn(usize) -> bool,
+    mut pred: impl FnMut(usize) -> bool,
 ) -> bool {
     for i in i0..=i1 {
         for j in j0..=j1 {
             let row = grid.flat([i, j, 0]);
-            if !(row + k0..=row + k1).all(pred) {
+            if !(row + k0..=row + k1).all(&mut pred) {
                 return false;
             }
         }
     }
     true
-}
-
-/// The flat indices of the voxels `[(i0, i1), (j0, j1), (k0, k1)]` (inclusive), in C order.
-fn voxels_in(
-    grid: &GridSpec,
-    [(i0, i1), (j0, j1), (k0, k1)]: [(usize, usize); 3],
-) -> impl Iterator<Item = usize> + '_ {
-    (i0..=i1).flat_map(move |i| {
-        (j0..=j1).flat_map(move |j| (k0..=k1).map(move |k| grid.flat([i, j, k])))
-    })
 }
 
 fn distance_to_box(grid: &GridSpec, p: DVec3) -> f64 {

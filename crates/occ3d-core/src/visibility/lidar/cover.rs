@@ -24,12 +24,8 @@ use std::sync::atomic::{AtomicU32, Ordering};
 use glam::DVec3;
 
 use crate::grid::GridSpec;
-use crate::raycast::{VoxelPoint, VoxelRay};
-use crate::visibility::safe_depth::all_voxels_in;
-
-/// Widening of each layer's box, voxels: a traversal strays from its exact segment by rounding
-/// (about 1e-12 voxels) and its start nudge (1e-9 voxels).
-const MARGIN: f64 = 1e-6;
+use crate::raycast::{VoxelPoint, VoxelRay, voxel_index, whole_floor};
+use crate::visibility::safe_depth::{MARGIN, all_voxels_in, voxel_span};
 
 /// Tiles along each edge of a cube face at each level, coarsest first: powers of two.
 const LEVELS: [usize; 2] = [16, 32];
@@ -52,7 +48,7 @@ pub(super) struct OriginCover {
     /// The origin, voxel units.
     origin: DVec3,
     /// Its voxel index along each axis.
-    layer: [isize; 3],
+    layer: [i64; 3],
     /// Safe layers per tile, per level of [`LEVELS`].
     levels: [Vec<AtomicU32>; LEVELS.len()],
 }
@@ -100,10 +96,15 @@ impl OriginCover {
         let tile = Tile::of(k, w, FINEST);
         // The point's layer along k, relative to the origin's and signed toward the face,
         // either side of rounding: it is where the walk starts.
-        let outwards = |x: f64| (whole_floor(x) - self.layer[k]) * tile.sign();
+        let outwards = |x: f64| {
+            whole_floor(x)
+                .saturating_sub(self.layer[k])
+                .saturating_mul(tile.sign())
+        };
         let starts = [outwards(point[k] - MARGIN), outwards(point[k] + MARGIN)];
-        let holds_start =
-            |layers: u32| layers == WHOLE || starts.iter().all(|&s| s >= 0 && s < layers as isize);
+        let holds_start = |layers: u32| {
+            layers == WHOLE || starts.iter().all(|&s| s >= 0 && s < i64::from(layers))
+        };
         let mut layers = 0;
         for (level, &n) in LEVELS.iter().enumerate() {
             // Tile counts are powers of two: a shift, not a division.
@@ -123,7 +124,7 @@ impl OriginCover {
             0 => Walk::Full,
             n => Walk::Until {
                 axis: k,
-                bound: (self.layer[k] + (n as isize - 1) * tile.sign()) as usize,
+                bound: (self.layer[k] + (i64::from(n) - 1) * tile.sign()) as usize,
             },
         }
     }
@@ -157,8 +158,7 @@ impl OriginCover {
         let k = tile.axis;
         let (ka, kb) = ((k + 1) % 3, (k + 2) % 3);
         let edge = |i: usize| -1.0 + 2.0 * i as f64 / tile.n as f64;
-        // Per lateral axis: the origin's coordinate, the slopes of the tile's two edges, and
-        // the axis' last voxel.
+        // Per lateral axis: the slopes of the tile's two edges.
         let lateral = [
             (ka, edge(tile.iu), edge(tile.iu + 1)),
             (kb, edge(tile.iv), edge(tile.iv + 1)),
@@ -166,8 +166,8 @@ impl OriginCover {
         let o = self.origin[k];
         let mut layers = from;
         loop {
-            let m = self.layer[k] + layers as isize * tile.sign();
-            if m < 0 || m >= grid.dims[k] as isize {
+            let m = self.layer[k] + i64::from(layers) * tile.sign();
+            if m < 0 || m >= grid.dims[k] as i64 {
                 return WHOLE;
             }
             // The depths (distances from the origin along k) the layer spans.
@@ -178,15 +178,13 @@ impl OriginCover {
             };
             let mut range = [(m as usize, m as usize); 3];
             for (a, low, high) in lateral {
-                let lo = self.origin[a] + (low * near).min(low * far) - MARGIN;
-                let hi = self.origin[a] + (high * near).max(high * far) + MARGIN;
-                let first = whole_floor(lo).max(0);
-                let last = whole_floor(hi).min(grid.dims[a] as isize - 1);
-                if first > last {
+                let lo = self.origin[a] + (low * near).min(low * far);
+                let hi = self.origin[a] + (high * near).max(high * far);
+                match voxel_span(lo, hi, grid.dims[a] as i64 - 1) {
+                    Some(span) => range[a] = span,
                     // Beyond this layer the pyramid lies outside the grid along `a`.
-                    return WHOLE;
+                    None => return WHOLE,
                 }
-                range[a] = (first as usize, last as usize);
             }
             if !all_voxels_in(grid, range, safe) {
                 return layers;
@@ -194,16 +192,6 @@ impl OriginCover {
             layers += 1;
         }
     }
-}
-
-/// `x.floor()` as a whole number, with one conversion, for `|x|` up to 2^40 voxels; beyond, the
-/// bound (farther than any grid reaches).
-#[inline]
-fn whole_floor(x: f64) -> isize {
-    const FAR: f64 = (1u64 << 40) as f64;
-    let x = x.clamp(-FAR, FAR);
-    let t = x as isize;
-    t - isize::from(t as f64 > x)
 }
 
 /// One tile of the cube map: face `(axis, negative)`, index `(iu, iv)` of `n` per edge.
@@ -220,9 +208,7 @@ impl Tile {
     /// The tile of `n` per edge holding direction `w`, whose largest component is along `axis`.
     fn of(axis: usize, w: DVec3, n: usize) -> Tile {
         let inv = 1.0 / w[axis].abs();
-        let index = |x: f64| {
-            whole_floor((x * inv + 1.0) * (0.5 * n as f64)).clamp(0, n as isize - 1) as usize
-        };
+        let index = |x: f64| voxel_index((x * inv + 1.0) * (0.5 * n as f64), n as i64 - 1) as usize;
         Tile {
             axis,
             negative: w[axis] < 0.0,
@@ -233,7 +219,7 @@ impl Tile {
     }
 
     /// +1 or -1: which way the face looks along its axis.
-    fn sign(&self) -> isize {
+    fn sign(&self) -> i64 {
         if self.negative { -1 } else { 1 }
     }
 
