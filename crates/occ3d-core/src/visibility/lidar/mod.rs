@@ -17,6 +17,7 @@ mod shared_marks;
 mod sweeps;
 
 use glam::Vec3;
+use rayon::prelude::*;
 
 use self::cast::{SweepRays, cast};
 use self::cover::OriginCover;
@@ -130,6 +131,18 @@ impl SharedMarksPass<(Vec<u8>, Vec<u64>)> for LidarPass<'_> {
     }
 }
 
+/// Points each thread takes at once where a whole cloud is scanned in parallel (the checks of
+/// the input and the search for its sweeps read every point).
+const SCAN_CHUNK: usize = 1 << 16;
+
+/// The index of the first of `values` for which `bad` holds, scanned in parallel chunks.
+fn position_first<T: Sync>(values: &[T], bad: impl Fn(&T) -> bool + Sync) -> Option<usize> {
+    values
+        .par_chunks(SCAN_CHUNK)
+        .enumerate()
+        .find_map_first(|(c, chunk)| Some(c * SCAN_CHUNK + chunk.iter().position(&bad)?))
+}
+
 fn validate(taxonomy: &Taxonomy, rays: &LidarRays<'_>) -> Result<()> {
     let n = rays.points.len();
     if rays.origins.len() != n || rays.labels.len() != n {
@@ -139,21 +152,21 @@ fn validate(taxonomy: &Taxonomy, rays: &LidarRays<'_>) -> Result<()> {
             rays.labels.len()
         )));
     }
-    let finite = |v: &Vec3| v.is_finite();
-    if let Some(i) = rays.points.iter().position(|p| !finite(p)) {
+    let first = |values: &[Vec3]| position_first(values, |v| !v.is_finite());
+    if let Some(i) = first(rays.points) {
         return Err(Error::Invalid(format!(
             "LiDAR point {i} is not finite: {:?}",
             rays.points[i]
         )));
     }
-    if let Some(i) = rays.origins.iter().position(|p| !finite(p)) {
+    if let Some(i) = first(rays.origins) {
         return Err(Error::Invalid(format!(
             "LiDAR origin {i} is not finite: {:?}",
             rays.origins[i]
         )));
     }
     let free = taxonomy.free_id();
-    if let Some(i) = rays.labels.iter().position(|&l| l >= free) {
+    if let Some(i) = position_first(rays.labels, |&l| l >= free) {
         return Err(Error::Invalid(format!(
             "LiDAR point {i} has class id {}, not an object class of {} (0..{})",
             rays.labels[i],
@@ -171,6 +184,20 @@ mod tests {
     use super::shared_marks::SharedBits;
     use super::*;
     use crate::rng::Rng;
+
+    #[test]
+    fn the_first_bad_value_is_found_whatever_chunk_holds_it() {
+        let n = 3 * SCAN_CHUNK + 11;
+        let at = |bad: &[usize]| {
+            let values: Vec<bool> = (0..n).map(|i| bad.contains(&i)).collect();
+            position_first(&values, |&b| b)
+        };
+        assert_eq!(at(&[]), None);
+        assert_eq!(at(&[n - 1]), Some(n - 1));
+        assert_eq!(at(&[2 * SCAN_CHUNK + 3, SCAN_CHUNK]), Some(SCAN_CHUNK));
+        assert_eq!(at(&[3 * SCAN_CHUNK, 5, SCAN_CHUNK - 1]), Some(5));
+        assert_eq!(position_first(&[] as &[u8], |_| true), None);
+    }
 
     #[test]
     fn bit_and_byte_mark_maps_give_the_same_voxels() {
