@@ -56,21 +56,21 @@ impl VoxelRay {
         ray
     }
 
-    /// Appends to `out` the traversals of `segments` (`start -> end`, voxel units), each exactly
-    /// [`VoxelRay::new`]'s, set up four at a time. The visibility passes set up a batch this way
-    /// and then walk it: set-ups interleaved with walks slowed the walks by half.
+    /// Sets up `out[l]` as the traversal of `segments[l]` (`start -> end`, voxel units), each
+    /// exactly [`VoxelRay::new`]'s, four at a time; `out` must hold as many rays as there are
+    /// segments. The visibility passes set up a batch this way and then walk it: set-ups
+    /// interleaved with walks slowed the walks by half. The rays are set up where they lie and
+    /// the slots are kept from batch to batch: rays built elsewhere and moved in were copied
+    /// twice over (a seventh of the set-up), and refilling the slots before each batch once more.
     pub fn set_up_each(
         grid: &GridSpec,
         segments: &[(VoxelPoint, VoxelPoint)],
-        out: &mut Vec<VoxelRay>,
+        out: &mut [VoxelRay],
     ) {
         const FAN: usize = 4;
-        // Set up where they lie: rays built elsewhere and moved in were copied twice over,
-        // which measured a seventh of the set-up.
-        let at = out.len();
-        out.resize(at + segments.len(), VoxelRay::EMPTY);
+        let out = &mut out[..segments.len()];
         let mut fans = segments.chunks_exact(FAN);
-        let mut slots = out[at..].chunks_exact_mut(FAN);
+        let mut slots = out.chunks_exact_mut(FAN);
         for (fan, rays) in (&mut fans).zip(&mut slots) {
             let whole = "chunks of exactly FAN";
             VoxelRay::set_up_fan::<FAN>(
@@ -98,7 +98,7 @@ impl VoxelRay {
         let s: [[f64; 3]; N] = segments.map(|(start, _)| start.0);
         let e: [[f64; 3]; N] = segments.map(|(_, end)| end.0);
         let d: [[f64; 3]; N] = std::array::from_fn(|l| std::array::from_fn(|k| e[l][k] - s[l][k]));
-        let inv_d: [[f64; 3]; N] = d.map(|d| d.map(|v| 1.0 / v));
+        let inv_d: [[f64; 3]; N] = std::array::from_fn(|l| std::array::from_fn(|k| 1.0 / d[l][k]));
         // Clip to the box [0, dims] (Liang-Barsky); a ray parallel to an axis must lie in the
         // half-open slab [0, dims) of that axis.
         let mut inside = [!grid.is_empty(); N];
@@ -106,7 +106,8 @@ impl VoxelRay {
         let mut t1 = [1.0f64; N];
         for l in 0..N {
             let s = s[l];
-            inside[l] &= s.iter().chain(&e[l]).all(|v| v.is_finite());
+            // Every coordinate at once: an iterator chain stayed a loop.
+            inside[l] &= (0..3).fold(true, |all, k| all & s[k].is_finite() & e[l][k].is_finite());
             for k in 0..3 {
                 let n = dims[k] as f64;
                 if d[l][k] == 0.0 {
@@ -182,7 +183,7 @@ impl VoxelRay {
     }
 
     /// A traversal that visits no voxel.
-    const EMPTY: VoxelRay = VoxelRay {
+    pub const EMPTY: VoxelRay = VoxelRay {
         cur: [0; 3],
         flat: 0,
         step: [1; 3],
@@ -221,27 +222,19 @@ impl VoxelPoint {
     pub fn voxel(&self, grid: &GridSpec) -> Option<[usize; 3]> {
         let mut ijk = [0usize; 3];
         for (k, index) in ijk.iter_mut().enumerate() {
-            let c = floor(self.0[k]);
-            if !(0.0..grid.dims[k] as f64).contains(&c) {
+            let x = self.0[k];
+            // Below 0 (and NaN) no voxel holds it; from 0 up the floor is the truncation, one
+            // conversion, which saturates far above any axis.
+            if x.is_nan() || x < 0.0 {
                 return None;
             }
-            *index = c as usize;
+            let i = x as i64;
+            if i >= grid.dims[k] as i64 {
+                return None;
+            }
+            *index = i as usize;
         }
         Some(ijk)
-    }
-}
-
-/// `x.floor()` without the libm call that the baseline x86-64 target (no SSE4.1) makes: the same
-/// value for every finite `x` (below 2^52 in magnitude by truncation; above it `x` is whole),
-/// but `-0.0` gives `0.0`, which the set-up cannot tell apart (a voxel index of 0 either way).
-#[inline]
-fn floor(x: f64) -> f64 {
-    const WHOLE_ABOVE: f64 = 4_503_599_627_370_496.0; // 2^52
-    if x.abs() < WHOLE_ABOVE {
-        let t = x as i64 as f64;
-        if t > x { t - 1.0 } else { t }
-    } else {
-        x.floor()
     }
 }
 
@@ -516,10 +509,11 @@ mod tests {
             for batch in ends.chunks(7) {
                 let point = |p| VoxelPoint::of(&g, p);
                 let segments: Vec<_> = batch.iter().map(|&e| (point(start), point(e))).collect();
-                let mut lanes = vec![VoxelRay::EMPTY; 3];
+                // Slots holding a ray of an earlier batch, one more than needed.
+                let stale = VoxelRay::new(&g, DVec3::new(0.3, 0.2, 0.1), DVec3::new(3.9, 6.5, 1.5));
+                let mut lanes = vec![stale; batch.len() + 1];
                 VoxelRay::set_up_each(&g, &segments, &mut lanes);
-                assert_eq!(lanes.len(), 3 + batch.len(), "appended");
-                for (lane, &end) in lanes.into_iter().skip(3).zip(batch) {
+                for (lane, &end) in lanes.into_iter().zip(batch) {
                     let alone = VoxelRay::new(&g, start, end);
                     // Every field, bit for bit (the debug form tells -0.0 from 0.0).
                     assert_eq!(
@@ -632,24 +626,6 @@ mod tests {
         for p in faces.chain(random).chain(odd) {
             assert_eq!(VoxelPoint::of(&g, p).voxel(&g), g.voxel_of(p), "{p}");
         }
-    }
-
-    #[test]
-    fn floor_is_the_standard_floor() {
-        let mut r = crate::rng::Rng::new(4);
-        let wide = (0..20_000).map(|i| {
-            let x = r.range(-3000.0, 3000.0);
-            [x, x.round(), x * 1e13][i % 3]
-        });
-        let special = [
-            0.5, -0.5, 1.0, -1.0, 2.5, -2.5, 1e-300, -1e-300, 4.5e15, -4.5e15, 1e300,
-        ];
-        let near_2_52 = [2f64.powi(52) - 0.5, -(2f64.powi(52) - 0.5), 9.1e15, -9.1e15];
-        for x in wide.chain(special).chain(near_2_52) {
-            assert_eq!(floor(x).to_bits(), x.floor().to_bits(), "{x}");
-        }
-        // Zero keeps no sign, which nothing downstream can see: -0.0 compares and adds as 0.0.
-        assert_eq!(floor(-0.0), 0.0);
     }
 
     #[test]

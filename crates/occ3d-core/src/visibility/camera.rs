@@ -284,11 +284,10 @@ pub fn for_each_row_traversal(
     let start = VoxelPoint::of(grid, origin);
     let end = |dir| VoxelPoint::of(grid, pixel_ray_end(origin, dir));
     let mut segments = Vec::with_capacity(BATCH);
-    let mut set_up: Vec<VoxelRay> = Vec::with_capacity(BATCH);
+    let mut set_up = vec![VoxelRay::EMPTY; BATCH];
     for batch in pixels.chunks(BATCH) {
         segments.clear();
         segments.extend(batch.iter().map(|&(_, dir, _)| (start, end(dir))));
-        set_up.clear();
         VoxelRay::set_up_each(grid, &segments, &mut set_up);
         for (&(u, dir, t), traversal) in batch.iter().zip(&mut set_up) {
             traversal.skip_before(t);

@@ -12,7 +12,7 @@
 //!
 //! [`VoxelRay::skip_before`]: crate::raycast::VoxelRay::skip_before
 
-use std::ops::BitOrAssign;
+use std::ops::{BitOrAssign, Range};
 
 use glam::{DMat3, DVec3};
 use rayon::prelude::*;
@@ -138,7 +138,7 @@ impl March {
         safe: &impl Fn(usize) -> bool,
     ) -> f64 {
         self.slabs(grid, camera, tile, None, |range| {
-            all_voxels_in(grid, range, safe)
+            all_runs_in(grid, range, |mut run| run.all(safe))
         })
         .unwrap_or(f64::INFINITY)
     }
@@ -226,8 +226,8 @@ where
                     if from.is_finite() {
                         let tile = (t % across, t / across);
                         march.slabs(grid, camera, tile, Some(from), |range| {
-                            all_voxels_in(grid, range, |f| {
-                                union |= of(f);
+                            all_runs_in(grid, range, |run| {
+                                run.for_each(|f| union |= of(f));
                                 true
                             })
                         });
@@ -279,23 +279,21 @@ pub(super) fn voxel_span(lo: f64, hi: f64, last: i64) -> Option<(usize, usize)> 
     (first <= end).then_some((first as usize, end as usize))
 }
 
-/// Whether `pred` holds for every voxel of `[(i0, i1), (j0, j1), (k0, k1)]` (inclusive), asked in
-/// C order up to the first that fails, in plain loops (the compiler makes a tighter loop of them
-/// than of a flattened iterator).
-pub(super) fn all_voxels_in(
+/// Whether `pred` holds for every run of flat indices that `[(i0, i1), (j0, j1), (k0, k1)]`
+/// (inclusive) covers, one run per `(i, j)` along the last axis (contiguous in memory), asked
+/// in C order up to the first that fails.
+#[inline]
+pub(super) fn all_runs_in(
     grid: &GridSpec,
     [(i0, i1), (j0, j1), (k0, k1)]: [(usize, usize); 3],
-    mut pred: impl FnMut(usize) -> bool,
+    mut pred: impl FnMut(Range<usize>) -> bool,
 ) -> bool {
-    for i in i0..=i1 {
-        for j in j0..=j1 {
+    (i0..=i1).all(|i| {
+        (j0..=j1).all(|j| {
             let row = grid.flat([i, j, 0]);
-            if !(row + k0..=row + k1).all(&mut pred) {
-                return false;
-            }
-        }
-    }
-    true
+            pred(row + k0..row + k1 + 1)
+        })
+    })
 }
 
 fn distance_to_box(grid: &GridSpec, p: DVec3) -> f64 {

@@ -34,43 +34,57 @@ pub(super) fn cast<M: SharedMarks>(
     marks: &M,
 ) -> Vec<Vec<u64>> {
     let n_points = sweeps.last().map_or(0, |s| s.points.end);
-    let safe = |f: usize| marks.is_marked(f);
+    let safe = |run| marks.all_marked(run);
     let (_, hits) = blocks_in_order(
         n_points,
         || (),
         |block, _| {
             let mut hits = Hits::new(grid.len(), block.len() / 4);
-            let mut batch = Batch::default();
-            // The last origin converted: points of one sweep share it.
-            let mut origin = None;
+            let mut batch = Batch::new();
+            // Each point in voxel units, counted in its voxel; `None` where its ray is not cast.
+            let mut point = |i: usize| {
+                let p = VoxelPoint::of(grid, rays.points[i].as_dvec3());
+                match p.voxel(grid) {
+                    Some(ijk) => hits.push(grid.flat(ijk), rays.labels[i]),
+                    None if !outside_too => return None,
+                    None => {}
+                }
+                Some(p)
+            };
             let first = sweeps.partition_point(|s| s.points.end <= block.start);
             for sweep in sweeps[first..]
                 .iter()
                 .take_while(|s| s.points.start < block.end)
             {
                 let points = sweep.points.start.max(block.start)..sweep.points.end.min(block.end);
-                for i in points {
-                    let p = VoxelPoint::of(grid, rays.points[i].as_dvec3());
-                    if let Some(ijk) = p.voxel(grid) {
-                        hits.push(grid.flat(ijk), rays.labels[i]);
-                    } else if !outside_too {
-                        continue;
-                    }
-                    let walk = match &sweep.cover {
-                        Some(cover) => cover.walk(grid, p, &safe),
-                        None => Walk::Full,
-                    };
-                    if walk != Walk::Nothing {
-                        let o = rays.origins[i];
-                        let end = match origin {
-                            Some((at, end)) if at == o => end,
-                            _ => {
-                                let end = VoxelPoint::of(grid, o.as_dvec3());
-                                origin = Some((o, end));
-                                end
+                match &sweep.cover {
+                    // One origin, converted with the cover.
+                    Some(cover) => {
+                        for i in points {
+                            let Some(p) = point(i) else { continue };
+                            let walk = cover.walk(grid, p, &safe);
+                            if walk != Walk::Nothing {
+                                batch.push(grid, (p, cover.origin()), walk, marks);
                             }
-                        };
-                        batch.push(grid, (p, end), walk, marks);
+                        }
+                    }
+                    // Origins that may change from point to point: the last one converted is
+                    // kept.
+                    None => {
+                        let mut origin = None;
+                        for i in points {
+                            let Some(p) = point(i) else { continue };
+                            let o = rays.origins[i];
+                            let end = match origin {
+                                Some((at, end)) if at == o => end,
+                                _ => {
+                                    let end = VoxelPoint::of(grid, o.as_dvec3());
+                                    origin = Some((o, end));
+                                    end
+                                }
+                            };
+                            batch.push(grid, (p, end), Walk::Full, marks);
+                        }
                     }
                 }
             }
@@ -81,9 +95,8 @@ pub(super) fn cast<M: SharedMarks>(
     hits
 }
 
-/// Rays waiting to be set up and walked, with what each walk must visit; the set-up vector is
-/// kept between batches so that no batch allocates.
-#[derive(Default)]
+/// Rays waiting to be set up and walked, with what each walk must visit; the set-up slots are
+/// kept between batches so that no batch allocates or refills them.
 struct Batch {
     segments: Vec<(VoxelPoint, VoxelPoint)>,
     walks: Vec<Walk>,
@@ -91,6 +104,14 @@ struct Batch {
 }
 
 impl Batch {
+    fn new() -> Batch {
+        Batch {
+            segments: Vec::with_capacity(BATCH),
+            walks: Vec::with_capacity(BATCH),
+            set_up: vec![VoxelRay::EMPTY; BATCH],
+        }
+    }
+
     fn push<M: SharedMarks>(
         &mut self,
         grid: &GridSpec,
@@ -107,7 +128,6 @@ impl Batch {
 
     /// Sets up and walks the rays waiting, marking every voxel they visit.
     fn flush<M: SharedMarks>(&mut self, grid: &GridSpec, marks: &M) {
-        self.set_up.clear();
         VoxelRay::set_up_each(grid, &self.segments, &mut self.set_up);
         for (ray, &walk) in self.set_up.iter().zip(&self.walks) {
             walk_ray(ray, walk, |f| marks.mark(f));

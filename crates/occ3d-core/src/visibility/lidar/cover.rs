@@ -19,13 +19,12 @@
 //! stopped, since its pyramid lies inside the larger one, and a ray that a larger tile already
 //! covers needs no smaller one.
 
+use std::ops::Range;
 use std::sync::atomic::{AtomicU32, Ordering};
-
-use glam::DVec3;
 
 use crate::grid::GridSpec;
 use crate::raycast::{VoxelPoint, VoxelRay, voxel_index, whole_floor};
-use crate::visibility::safe_depth::{MARGIN, all_voxels_in, voxel_span};
+use crate::visibility::safe_depth::{MARGIN, all_runs_in, voxel_span};
 
 /// Tiles along each edge of a cube face at each level, coarsest first: powers of two.
 const LEVELS: [usize; 2] = [16, 32];
@@ -45,8 +44,9 @@ const WHOLE: u32 = u32::MAX - 1;
 
 /// The tiles around one sweep origin and their counts of safe layers.
 pub(super) struct OriginCover {
-    /// The origin, voxel units.
-    origin: DVec3,
+    /// The origin, voxel units, and its coordinates.
+    at: VoxelPoint,
+    origin: [f64; 3],
     /// Its voxel index along each axis.
     layer: [i64; 3],
     /// Safe layers per tile, per level of [`LEVELS`].
@@ -66,62 +66,51 @@ pub(super) enum Walk {
 
 impl OriginCover {
     /// The cover of the sweep from `origin`, no tile checked yet.
-    pub(super) fn new(origin: VoxelPoint) -> OriginCover {
+    pub(super) fn new(at: VoxelPoint) -> OriginCover {
         let unchecked = |n: usize| (0..6 * n * n).map(|_| AtomicU32::new(UNCHECKED)).collect();
-        let origin = DVec3::from_array(origin.coords());
+        let origin = at.coords();
         OriginCover {
+            at,
             origin,
             layer: std::array::from_fn(|k| whole_floor(origin[k])),
             levels: LEVELS.map(unchecked),
         }
     }
 
-    /// What the walk of the ray `point -> origin` must visit, where `safe(flat)` tells whether
-    /// voxel `flat` is marked.
+    /// The origin, in voxel units.
+    pub(super) fn origin(&self) -> VoxelPoint {
+        self.at
+    }
+
+    /// What the walk of the ray `point -> origin` must visit, where `safe(flats)` tells whether
+    /// every voxel of a run of flat indices is marked.
     pub(super) fn walk(
         &self,
         grid: &GridSpec,
         point: VoxelPoint,
-        safe: &impl Fn(usize) -> bool,
+        safe: &impl Fn(Range<usize>) -> bool,
     ) -> Walk {
-        let point = DVec3::from_array(point.coords());
-        let w = point - self.origin;
-        let a = w.abs();
+        let point = point.coords();
+        let w: [f64; 3] = std::array::from_fn(|k| point[k] - self.origin[k]);
+        let a = w.map(f64::abs);
         // Which face varies from ray to ray: a branch here is mispredicted half the time.
         use std::hint::select_unpredictable as pick;
-        let k = pick(a.x >= a.y && a.x >= a.z, 0, pick(a.y >= a.z, 1, 2));
+        let k = pick(a[0] >= a[1] && a[0] >= a[2], 0, pick(a[1] >= a[2], 1, 2));
         if a[k] == 0.0 {
             return Walk::Full;
         }
         let tile = Tile::of(k, w, FINEST);
-        // The point's layer along k, relative to the origin's and signed toward the face,
-        // either side of rounding: it is where the walk starts.
-        let outwards = |x: f64| {
-            whole_floor(x)
-                .saturating_sub(self.layer[k])
-                .saturating_mul(tile.sign())
+        // Most rays meet a finest tile checked already, which holds all that its coarser ones
+        // know: its check started from theirs.
+        let finest = &self.levels[LEVELS.len() - 1][tile.index()];
+        let layers = match finest.load(Ordering::Relaxed) {
+            UNCHECKED => self.check_levels(grid, &tile, safe),
+            layers => layers,
         };
-        let starts = [outwards(point[k] - MARGIN), outwards(point[k] + MARGIN)];
-        let holds_start = |layers: u32| {
-            layers == WHOLE || starts.iter().all(|&s| s >= 0 && s < i64::from(layers))
-        };
-        let mut layers = 0;
-        for (level, &n) in LEVELS.iter().enumerate() {
-            // Tile counts are powers of two: a shift, not a division.
-            let shrink = (FINEST / n).trailing_zeros();
-            let at = Tile {
-                iu: tile.iu >> shrink,
-                iv: tile.iv >> shrink,
-                n,
-                ..tile
-            };
-            layers = self.safe_layers(grid, level, &at, layers, safe);
-            if holds_start(layers) {
-                return Walk::Nothing;
-            }
-        }
         match layers {
+            WHOLE => Walk::Nothing,
             0 => Walk::Full,
+            n if self.starts_within(&tile, point[k], n) => Walk::Nothing,
             n => Walk::Until {
                 axis: k,
                 bound: (self.layer[k] + (i64::from(n) - 1) * tile.sign()) as usize,
@@ -129,23 +118,61 @@ impl OriginCover {
         }
     }
 
+    /// Whether a ray starting at coordinate `x` along the axis of `tile` (voxel units) starts
+    /// within its first `layers` safe layers, either side of rounding. Its layer counted
+    /// outwards from the origin's, `s = sign * (floor(x) - layer)`, lies in `[0, layers)` when
+    /// `r = sign * (x - edge)` does in `(0, layers)`, where `edge` is the origin layer's inner
+    /// face, so a margin inside that open range keeps both sides of rounding in it.
+    fn starts_within(&self, tile: &Tile, x: f64, layers: u32) -> bool {
+        let k = tile.axis;
+        let edge = (self.layer[k] + i64::from(tile.negative)) as f64;
+        let r = if tile.negative { edge - x } else { x - edge };
+        MARGIN < r && r < f64::from(layers) - MARGIN
+    }
+
+    /// The safe layers of the finest `tile`, checking it and the tiles holding it that are not
+    /// checked yet: coarsest first, each check starting where the one up stopped. The finest
+    /// tile is checked even where a coarser one holds the ray, so that the rays after it take
+    /// the finest tile's count at once.
+    #[cold]
+    fn check_levels(
+        &self,
+        grid: &GridSpec,
+        tile: &Tile,
+        safe: &impl Fn(Range<usize>) -> bool,
+    ) -> u32 {
+        let mut layers = 0;
+        for (level, &n) in LEVELS.iter().enumerate() {
+            let shrink = (FINEST / n).trailing_zeros();
+            let at = Tile {
+                iu: tile.iu >> shrink,
+                iv: tile.iv >> shrink,
+                n,
+                ..*tile
+            };
+            layers = self.safe_layers(grid, level, &at, layers, safe);
+        }
+        layers
+    }
+
     /// The safe layers of `tile` of level `level`, checked now unless known; all before `from`
-    /// are known safe (those of the tile holding it one level up).
+    /// are known safe (those of the tile holding it one level up), and all are when the tile
+    /// holding it is whole.
     fn safe_layers(
         &self,
         grid: &GridSpec,
         level: usize,
         tile: &Tile,
         from: u32,
-        safe: &impl Fn(usize) -> bool,
+        safe: &impl Fn(Range<usize>) -> bool,
     ) -> u32 {
-        if from == WHOLE {
-            return WHOLE;
-        }
         let slot = &self.levels[level][tile.index()];
         match slot.load(Ordering::Relaxed) {
             UNCHECKED => {
-                let layers = self.check(grid, tile, from, safe);
+                let layers = match from {
+                    WHOLE => WHOLE,
+                    from => self.check(grid, tile, from, safe),
+                };
                 slot.store(layers, Ordering::Relaxed);
                 layers
             }
@@ -154,7 +181,13 @@ impl OriginCover {
     }
 
     /// Counts the safe layers of `tile` outwards from the origin's, starting at layer `from`.
-    fn check(&self, grid: &GridSpec, tile: &Tile, from: u32, safe: &impl Fn(usize) -> bool) -> u32 {
+    fn check(
+        &self,
+        grid: &GridSpec,
+        tile: &Tile,
+        from: u32,
+        safe: &impl Fn(Range<usize>) -> bool,
+    ) -> u32 {
         let k = tile.axis;
         let (ka, kb) = ((k + 1) % 3, (k + 2) % 3);
         let edge = |i: usize| -1.0 + 2.0 * i as f64 / tile.n as f64;
@@ -178,15 +211,18 @@ impl OriginCover {
             };
             let mut range = [(m as usize, m as usize); 3];
             for (a, low, high) in lateral {
-                let lo = self.origin[a] + (low * near).min(low * far);
-                let hi = self.origin[a] + (high * near).max(high * far);
+                // The depths are ordered and not negative: an edge's extreme is at the near
+                // depth or the far one by its sign (the products' min and max, without their
+                // NaN cases).
+                let lo = self.origin[a] + low * if low < 0.0 { far } else { near };
+                let hi = self.origin[a] + high * if high > 0.0 { far } else { near };
                 match voxel_span(lo, hi, grid.dims[a] as i64 - 1) {
                     Some(span) => range[a] = span,
                     // Beyond this layer the pyramid lies outside the grid along `a`.
                     None => return WHOLE,
                 }
             }
-            if !all_voxels_in(grid, range, safe) {
+            if !all_runs_in(grid, range, safe) {
                 return layers;
             }
             layers += 1;
@@ -206,7 +242,7 @@ struct Tile {
 
 impl Tile {
     /// The tile of `n` per edge holding direction `w`, whose largest component is along `axis`.
-    fn of(axis: usize, w: DVec3, n: usize) -> Tile {
+    fn of(axis: usize, w: [f64; 3], n: usize) -> Tile {
         let inv = 1.0 / w[axis].abs();
         let index = |x: f64| voxel_index((x * inv + 1.0) * (0.5 * n as f64), n as i64 - 1) as usize;
         Tile {
@@ -244,6 +280,8 @@ pub(super) fn walk_ray(ray: &VoxelRay, walk: Walk, mut visit: impl FnMut(usize))
 
 #[cfg(test)]
 mod tests {
+    use glam::DVec3;
+
     use super::*;
     use crate::rng::Rng;
 
@@ -271,7 +309,7 @@ mod tests {
                 near || (c.z < -0.5 && c.x > 0.0)
             })
             .collect();
-        let safe = |f: usize| marked[f];
+        let safe = |run: Range<usize>| marked[run].iter().all(|&m| m);
         let point = |p: DVec3| VoxelPoint::of(&grid, p);
         // A second sensor where nothing is marked: every walk is in full.
         let bare = DVec3::new(7.0, 7.0, 3.0);
@@ -348,7 +386,7 @@ mod tests {
             if a[k] == 0.0 {
                 continue;
             }
-            let tile = Tile::of(k, w, FINEST);
+            let tile = Tile::of(k, w.to_array(), FINEST);
             let edge = |i: usize| -1.0 + 2.0 * i as f64 / FINEST as f64;
             for (lateral, i) in [((k + 1) % 3, tile.iu), ((k + 2) % 3, tile.iv)] {
                 let slope = w[lateral] / a[k];

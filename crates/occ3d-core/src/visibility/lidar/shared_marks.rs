@@ -4,6 +4,7 @@
 //! cover ([`super::cover`]) leave out less. Sweeps cast later are covered by the marks of all
 //! sweeps cast before them, not only of a few seeds, and no per-thread map is merged.
 
+use std::ops::Range;
 use std::sync::atomic::{AtomicU8, AtomicU64, Ordering};
 
 use rayon::prelude::*;
@@ -16,8 +17,8 @@ pub(super) trait SharedMarks: Sync + Sized {
     fn zeroed(n_voxels: usize) -> Self;
     /// Marks `flat`.
     fn mark(&self, flat: usize);
-    /// Whether `flat` is marked (by a store this thread can see).
-    fn is_marked(&self, flat: usize) -> bool;
+    /// Whether every voxel of `flats` is marked (by a store this thread can see).
+    fn all_marked(&self, flats: Range<usize>) -> bool;
     /// `value` where marked, 0 elsewhere, one byte per voxel.
     fn into_bytes(self, value: u8) -> Vec<u8>;
 }
@@ -58,8 +59,8 @@ impl SharedMarks for Vec<AtomicU8> {
     }
 
     #[inline]
-    fn is_marked(&self, flat: usize) -> bool {
-        self[flat].load(Ordering::Relaxed) != 0
+    fn all_marked(&self, flats: Range<usize>) -> bool {
+        self[flats].iter().all(|b| b.load(Ordering::Relaxed) != 0)
     }
 
     fn into_bytes(self, value: u8) -> Vec<u8> {
@@ -93,9 +94,26 @@ impl SharedMarks for SharedBits {
         }
     }
 
+    /// Word by word, each under the mask of the bits of `flats` it holds.
     #[inline]
-    fn is_marked(&self, flat: usize) -> bool {
-        self.words[flat / 64].load(Ordering::Relaxed) & (1 << (flat % 64)) != 0
+    fn all_marked(&self, flats: Range<usize>) -> bool {
+        if flats.is_empty() {
+            return true;
+        }
+        let (first, last) = (flats.start / 64, (flats.end - 1) / 64);
+        self.words[first..=last]
+            .iter()
+            .enumerate()
+            .all(|(i, word)| {
+                let low = if i == 0 { flats.start % 64 } else { 0 };
+                let high = if first + i == last {
+                    (flats.end - 1) % 64
+                } else {
+                    63
+                };
+                let mask = (u64::MAX >> (63 - high)) & (u64::MAX << low);
+                word.load(Ordering::Relaxed) & mask == mask
+            })
     }
 
     fn into_bytes(self, value: u8) -> Vec<u8> {
