@@ -9,8 +9,8 @@
 # Exit 0: identical; 1: different or Slurm failed; 3: Slurm or munge not installed.
 set -euo pipefail
 studio=$(realpath "${1:-target/release/occ3d-studio}")
-for tool in slurmctld slurmd sbatch munged; do
-    command -v "$tool" >/dev/null || { echo "skip: $tool not installed (apt-get install slurm-wlm munge)"; exit 3; }
+for tool in slurmctld slurmd sbatch munged pgrep; do
+    command -v "$tool" >/dev/null || { echo "skip: $tool not installed (apt-get install slurm-wlm munge procps)"; exit 3; }
 done
 work=$(mktemp -d /tmp/occ3d-slurm.XXXXXX)
 stop() {
@@ -76,8 +76,17 @@ CONF
 export SLURM_CONF=$conf
 slurmctld -f "$conf"
 slurmd -f "$conf"
-for _ in $(seq 60); do sinfo -h -o %T 2>/dev/null | grep -qx idle && break; sleep 1; done
-sinfo -h -o %T | grep -qx idle || { echo "slurm did not come up:"; tail -n 20 "$work"/slurm/log/*.log; exit 1; }
+# A minute at most for the node to come up idle, each sinfo bounded on its own (one asking a
+# dead controller waits for it). A controller that died (another Slurm on its ports, say; it
+# removes its pid file on the way out) is reported at once rather than waited on.
+idle() { timeout 5 sinfo -h -o %T 2>/dev/null | grep -qx idle; }
+deadline=$(( $(date +%s) + 60 ))
+until idle; do
+    if ! pgrep -f "slurmctld -f $conf" >/dev/null || [ "$(date +%s)" -ge "$deadline" ]; then
+        echo "slurm did not come up:"; tail -n 20 "$work"/slurm/log/*.log; exit 1
+    fi
+    sleep 1
+done
 echo "slurm up: $(sinfo -h -o '%P %N %c CPUs %T')"
 
 # The data: three small synthetic scenes in one dataroot, and a single run to compare with.
