@@ -205,6 +205,6 @@ pub(crate) fn blocks_in_order<S: Send, R: Send>(
     (states, done.into_iter().map(|(_, r)| r).collect())
 }
 
-/// How many blocks [`blocks_with_marks`] splits its items into: enough for the threads to even
+/// How many blocks [`blocks_in_order`] splits its items into: enough for the threads to even
 /// out, few enough that a block's overhead does not show.
 const BLOCKS: usize = 64;

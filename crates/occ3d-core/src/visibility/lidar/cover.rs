@@ -16,8 +16,8 @@
 //! Each tile is checked on first use, from any thread; a tile's count of safe layers depends only
 //! on the marks seen, and marks are only ever added, so any count stored is safe. Tiles come in
 //! [`LEVELS`] of size: a tile's check starts where that of the tile holding it one level up
-//! stopped, since its pyramid lies inside the larger one, and a ray that a larger tile already
-//! covers needs no smaller one.
+//! stopped, since its pyramid lies inside the larger one. So a finest tile's count holds all its
+//! coarser tiles know, and a ray looks up its finest tile alone once that tile is checked.
 
 use std::ops::Range;
 use std::sync::atomic::{AtomicU32, Ordering};
@@ -44,9 +44,8 @@ const WHOLE: u32 = u32::MAX - 1;
 
 /// The tiles around one sweep origin and their counts of safe layers.
 pub(super) struct OriginCover {
-    /// The origin, voxel units, and its coordinates.
-    at: VoxelPoint,
-    origin: [f64; 3],
+    /// The origin, voxel units.
+    origin: VoxelPoint,
     /// Its voxel index along each axis.
     layer: [i64; 3],
     /// Safe layers per tile, per level of [`LEVELS`].
@@ -66,20 +65,18 @@ pub(super) enum Walk {
 
 impl OriginCover {
     /// The cover of the sweep from `origin`, no tile checked yet.
-    pub(super) fn new(at: VoxelPoint) -> OriginCover {
+    pub(super) fn new(origin: VoxelPoint) -> OriginCover {
         let unchecked = |n: usize| (0..6 * n * n).map(|_| AtomicU32::new(UNCHECKED)).collect();
-        let origin = at.coords();
         OriginCover {
-            at,
             origin,
-            layer: std::array::from_fn(|k| whole_floor(origin[k])),
+            layer: origin.coords().map(whole_floor),
             levels: LEVELS.map(unchecked),
         }
     }
 
     /// The origin, in voxel units.
     pub(super) fn origin(&self) -> VoxelPoint {
-        self.at
+        self.origin
     }
 
     /// What the walk of the ray `point -> origin` must visit, where `safe(flats)` tells whether
@@ -90,8 +87,8 @@ impl OriginCover {
         point: VoxelPoint,
         safe: &impl Fn(Range<usize>) -> bool,
     ) -> Walk {
-        let point = point.coords();
-        let w: [f64; 3] = std::array::from_fn(|k| point[k] - self.origin[k]);
+        let (point, origin) = (point.coords(), self.origin.coords());
+        let w: [f64; 3] = std::array::from_fn(|k| point[k] - origin[k]);
         let a = w.map(f64::abs);
         // Which face varies from ray to ray: a branch here is mispredicted half the time.
         use std::hint::select_unpredictable as pick;
@@ -196,7 +193,8 @@ impl OriginCover {
             (ka, edge(tile.iu), edge(tile.iu + 1)),
             (kb, edge(tile.iv), edge(tile.iv + 1)),
         ];
-        let o = self.origin[k];
+        let origin = self.origin.coords();
+        let o = origin[k];
         let mut layers = from;
         loop {
             let m = self.layer[k] + i64::from(layers) * tile.sign();
@@ -214,8 +212,8 @@ impl OriginCover {
                 // The depths are ordered and not negative: an edge's extreme is at the near
                 // depth or the far one by its sign (the products' min and max, without their
                 // NaN cases).
-                let lo = self.origin[a] + low * if low < 0.0 { far } else { near };
-                let hi = self.origin[a] + high * if high > 0.0 { far } else { near };
+                let lo = origin[a] + low * if low < 0.0 { far } else { near };
+                let hi = origin[a] + high * if high > 0.0 { far } else { near };
                 match voxel_span(lo, hi, grid.dims[a] as i64 - 1) {
                     Some(span) => range[a] = span,
                     // Beyond this layer the pyramid lies outside the grid along `a`.
