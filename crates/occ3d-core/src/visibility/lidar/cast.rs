@@ -34,22 +34,17 @@ pub(super) fn cast<M: SharedMarks>(
     marks: &M,
 ) -> Vec<Vec<u64>> {
     let n_points = sweeps.last().map_or(0, |s| s.points.end);
-    let safe = |run| marks.all_marked(run);
     let (_, hits) = blocks_in_order(
         n_points,
         || (),
         |block, _| {
-            let mut hits = Hits::new(grid.len(), block.len() / 4);
-            let mut batch = Batch::new();
-            // Each point in voxel units, counted in its voxel; `None` where its ray is not cast.
-            let mut point = |i: usize| {
-                let p = VoxelPoint::of(grid, rays.points[i].as_dvec3());
-                match p.voxel(grid) {
-                    Some(ijk) => hits.push(grid.flat(ijk), rays.labels[i]),
-                    None if !outside_too => return None,
-                    None => {}
-                }
-                Some(p)
+            let mut cast = BlockCast {
+                grid,
+                rays,
+                outside_too,
+                marks,
+                hits: Hits::new(grid.len(), block.len() / 4),
+                batch: Batch::new(),
             };
             let first = sweeps.partition_point(|s| s.points.end <= block.start);
             for sweep in sweeps[first..]
@@ -58,41 +53,71 @@ pub(super) fn cast<M: SharedMarks>(
             {
                 let points = sweep.points.start.max(block.start)..sweep.points.end.min(block.end);
                 match &sweep.cover {
-                    // One origin, converted with the cover.
-                    Some(cover) => {
-                        for i in points {
-                            let Some(p) = point(i) else { continue };
-                            let walk = cover.walk(grid, p, &safe);
-                            if walk != Walk::Nothing {
-                                batch.push(grid, (p, cover.origin()), walk, marks);
-                            }
-                        }
-                    }
-                    // Origins that may change from point to point: the last one converted is
-                    // kept.
-                    None => {
-                        let mut origin = None;
-                        for i in points {
-                            let Some(p) = point(i) else { continue };
-                            let o = rays.origins[i];
-                            let end = match origin {
-                                Some((at, end)) if at == o => end,
-                                _ => {
-                                    let end = VoxelPoint::of(grid, o.as_dvec3());
-                                    origin = Some((o, end));
-                                    end
-                                }
-                            };
-                            batch.push(grid, (p, end), Walk::Full, marks);
-                        }
-                    }
+                    Some(cover) => cast.covered(points, cover),
+                    None => cast.in_full(points),
                 }
             }
-            batch.flush(grid, marks);
-            hits.into_entries()
+            cast.batch.flush(grid, marks);
+            cast.hits.into_entries()
         },
     );
     hits
+}
+
+/// The casting of one block: its points' hits and its rays waiting to be walked.
+struct BlockCast<'a, M> {
+    grid: &'a GridSpec,
+    rays: LidarRays<'a>,
+    outside_too: bool,
+    marks: &'a M,
+    hits: Hits,
+    batch: Batch,
+}
+
+impl<M: SharedMarks> BlockCast<'_, M> {
+    /// Point `i` in voxel units, counted in its voxel; `None` where its ray is not cast.
+    #[inline(always)]
+    fn point(&mut self, i: usize) -> Option<VoxelPoint> {
+        let p = VoxelPoint::of(self.grid, self.rays.points[i].as_dvec3());
+        match p.voxel(self.grid) {
+            Some(ijk) => self.hits.push(self.grid.flat(ijk), self.rays.labels[i]),
+            None if !self.outside_too => return None,
+            None => {}
+        }
+        Some(p)
+    }
+
+    /// The points of a covered sweep: one origin, converted with the cover.
+    fn covered(&mut self, points: Range<usize>, cover: &OriginCover) {
+        let marks = self.marks;
+        let safe = |run| marks.all_marked(run);
+        for i in points {
+            let Some(p) = self.point(i) else { continue };
+            let walk = cover.walk(self.grid, p, &safe);
+            if walk != Walk::Nothing {
+                self.batch.push(self.grid, (p, cover.origin()), walk, marks);
+            }
+        }
+    }
+
+    /// Points whose origin may change from one to the next, walked in full: the last origin
+    /// converted is kept.
+    fn in_full(&mut self, points: Range<usize>) {
+        let mut origin = None;
+        for i in points {
+            let Some(p) = self.point(i) else { continue };
+            let o = self.rays.origins[i];
+            let end = match origin {
+                Some((at, end)) if at == o => end,
+                _ => {
+                    let end = VoxelPoint::of(self.grid, o.as_dvec3());
+                    origin = Some((o, end));
+                    end
+                }
+            };
+            self.batch.push(self.grid, (p, end), Walk::Full, self.marks);
+        }
+    }
 }
 
 /// Rays waiting to be set up and walked, with what each walk must visit; the set-up slots are
