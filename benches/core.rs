@@ -458,7 +458,7 @@ fn bench_eval(sample: &Path) {
     let opts = EvalOptions {
         mask: MaskKind::Camera,
         allow_missing: false,
-        ray_iou: false,
+        ray_iou: None,
     };
     let mut miou = 0.0;
     let (ours, _) = median_ms(5, || {

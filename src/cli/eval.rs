@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use occ3d_core::error::Result;
 use occ3d_core::eval::{EvalOptions, EvalReport, MaskKind, evaluate};
 use occ3d_core::format::percent;
-use occ3d_core::metrics::rayiou::THRESHOLDS;
+use occ3d_core::metrics::rayiou::{RayConvention, THRESHOLDS};
 
 /// Score predictions against Occ3D ground truth with the official challenge metric.
 ///
@@ -39,8 +39,21 @@ pub struct EvalArgs {
     /// keyframe's own calibrated LiDAR when the file records it (this project's releases do),
     /// else the nuScenes LIDAR_TOP calibration (0.986, 0, 1.840) m in that keyframe's ego frame.
     /// Without `annotations.json` every frame gets that one fixed origin in its own ego frame.
+    ///
+    /// Convention in force: SparseOcc's own (`loaders/ray_metrics.py` and its CUDA ray caster
+    /// at af4d9df), so the figures compare with published ones: origins and ray end points in
+    /// float32 voxel units, the start voxel the truncated origin (a ray leaving it at once still
+    /// hits it, at depth 0), ties between axes to the later axis, at most 1001 steps, float32
+    /// depths. --rayiou-exact casts exactly instead.
     #[arg(long, verbatim_doc_comment)]
     pub rayiou: bool,
+    /// RayIoU with exact float64 rays instead of SparseOcc's conventions (implies --rayiou).
+    ///
+    /// The start voxel is the one the ray runs through from its origin, and nothing is rounded
+    /// to float32. NOT comparable with published RayIoU figures: on the nuScenes LiDAR origin,
+    /// whose y = 0 is a voxel face, the rays towards -y start in another voxel.
+    #[arg(long, verbatim_doc_comment)]
+    pub rayiou_exact: bool,
     /// Write the full-precision report (per-class IoU, confusion matrix) as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -55,7 +68,11 @@ pub fn run(args: EvalArgs) -> Result<()> {
     let options = EvalOptions {
         mask: args.mask,
         allow_missing: args.allow_missing,
-        ray_iou: args.rayiou,
+        ray_iou: match (args.rayiou, args.rayiou_exact) {
+            (_, true) => Some(RayConvention::Exact),
+            (true, false) => Some(RayConvention::SparseOcc),
+            (false, false) => None,
+        },
     };
     let report = evaluate(&args.gt, &args.pred, options, &|total| {
         bar.set_length(total as u64);
@@ -88,10 +105,23 @@ fn print_report(r: &EvalReport) {
     );
     if let Some(rays) = &r.ray_iou {
         let per = rays.per_threshold();
+        println!(
+            "===> RayIoU ({} rays): {} rays kept from {} origins",
+            convention_name(r),
+            r.ray_frames.iter().map(|f| f.rays_kept).sum::<u64>(),
+            r.ray_frames.iter().map(|f| f.origins.len()).sum::<usize>()
+        );
         for (t, v) in THRESHOLDS.iter().zip(&per) {
             println!("===> RayIoU@{t} = {}", percent(*v));
         }
         println!("===> RayIoU = {}", percent(rays.ray_iou()));
+    }
+}
+
+fn convention_name(r: &EvalReport) -> &'static str {
+    match r.ray_convention {
+        Some(RayConvention::Exact) => "exact",
+        _ => "SparseOcc",
     }
 }
 
@@ -115,7 +145,8 @@ fn report_json(r: &EvalReport) -> String {
     let rays = r.ray_iou.as_ref().map(|c| {
         serde_json::json!({
             "thresholds_m": THRESHOLDS, "per_threshold": c.per_threshold(), "ray_iou": c.ray_iou(),
-            "per_class": c.iou(), "counts": c,
+            "per_class": c.iou(), "counts": c, "convention": r.ray_convention,
+            "frames": r.ray_frames,
         })
     });
     let doc = serde_json::json!({

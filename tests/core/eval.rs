@@ -6,6 +6,7 @@ use occ3d_core::eval::{EvalOptions, MaskKind, evaluate};
 use occ3d_core::io::npy::{DType, NpyArray};
 use occ3d_core::io::npz::write_npz;
 use occ3d_core::io::save_label;
+use occ3d_core::metrics::rayiou::RayConvention;
 use occ3d_core::{Dense3, OccLabel};
 
 use crate::common::{perturbed, random_label, temp_dir};
@@ -76,7 +77,7 @@ fn options(mask: MaskKind) -> EvalOptions {
     EvalOptions {
         mask,
         allow_missing: false,
-        ray_iou: false,
+        ray_iou: None,
     }
 }
 
@@ -163,7 +164,7 @@ fn rayiou_of_a_perfect_prediction_is_100() {
     let d = dataset(1);
     let gt = d.dir.path().join("gts/scene-0000/tok000/labels.npz");
     let mut o = options(MaskKind::Camera);
-    o.ray_iou = true;
+    o.ray_iou = Some(RayConvention::SparseOcc);
     let r = evaluate(&gt, &gt, o, &|_| {}).unwrap();
     let rays = r.ray_iou.unwrap();
     assert_eq!(rays.ray_iou(), Some(100.0));

@@ -13,6 +13,7 @@ mod label_files;
 mod numpy_interop;
 mod pipeline;
 mod raycast_reference;
+mod rayiou;
 mod real_data;
 mod refinement;
 mod render;

@@ -5,13 +5,14 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
+use crate::geometry::Pose;
 use crate::io::labels::{LabelFile, Layer, read_prediction};
 use crate::label::Flavour;
-use crate::metrics::{ConfusionMatrix, RayIouCounts, rayiou};
+use crate::metrics::rayiou::{self, Origin, RayCaster, RayConvention, origins};
+use crate::metrics::{ConfusionMatrix, RayIouCounts};
 use crate::release::{Annotations, GtFrame, find_gt_frames, index_predictions};
 
 /// Which voxels are scored.
@@ -34,8 +35,8 @@ pub struct EvalOptions {
     pub mask: MaskKind,
     /// Skip frames without a prediction instead of failing.
     pub allow_missing: bool,
-    /// Also compute RayIoU.
-    pub ray_iou: bool,
+    /// Also compute RayIoU, with rays cast by this convention.
+    pub ray_iou: Option<RayConvention>,
 }
 
 /// The result of an evaluation.
@@ -53,6 +54,46 @@ pub struct EvalReport {
     pub confusion: ConfusionMatrix,
     /// RayIoU counts when requested.
     pub ray_iou: Option<RayIouCounts>,
+    /// How RayIoU's rays were cast, when requested.
+    pub ray_convention: Option<RayConvention>,
+    /// What RayIoU cast per frame, in ground-truth order (empty without RayIoU).
+    pub ray_frames: Vec<RayFrame>,
+}
+
+/// The rays RayIoU cast for one frame.
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct RayFrame {
+    /// The frame's sample token.
+    pub token: String,
+    /// The origins the rays started from.
+    pub origins: Vec<Origin>,
+    /// Rays kept (those whose ground truth is not free).
+    pub rays_kept: u64,
+}
+
+/// One worker's running totals.
+struct Totals {
+    confusion: ConfusionMatrix,
+    rays: RayIouCounts,
+    /// `(job index, frame)`.
+    ray_frames: Vec<(usize, RayFrame)>,
+}
+
+impl Totals {
+    fn new(n: usize) -> Totals {
+        Totals {
+            confusion: ConfusionMatrix::new(n),
+            rays: RayIouCounts::new(n),
+            ray_frames: Vec::new(),
+        }
+    }
+
+    fn merge(mut self, other: Totals) -> Totals {
+        self.confusion.merge(&other.confusion);
+        self.rays.merge(&other.rays);
+        self.ray_frames.extend(other.ray_frames);
+        self
+    }
 }
 
 /// One frame and its prediction.
@@ -98,37 +139,39 @@ pub fn evaluate(
     }
     let flavour = LabelFile::open(&jobs[0].gt.path)?.flavour();
     let annotations = load_annotations(gt)?;
-    let dirs = if options.ray_iou {
-        rayiou::ray_directions()
-    } else {
-        Vec::new()
-    };
     let n = flavour.taxonomy().num_classes();
-    let empty = || {
-        (
-            ConfusionMatrix::new(n),
-            RayIouCounts::new(n),
-            Buffers::default(),
-        )
+    let caster = match options.ray_iou {
+        Some(convention) => {
+            let mut first = LabelFile::open(&jobs[0].gt.path)?;
+            let dims = first.peek_dims()?;
+            Some(RayCaster::new(first.grid(dims)?, n, convention))
+        }
+        None => None,
     };
     let ctx = FrameContext {
         flavour,
         options,
         annotations: annotations.as_ref(),
-        dirs: &dirs,
+        caster: caster.as_ref(),
     };
-    let (confusion, rays, _) = jobs
+    let totals = jobs
         .par_iter()
-        .try_fold(empty, |(mut cm, mut rc, mut buffers), job| {
-            score_frame(job, &ctx, &mut cm, &mut rc, &mut buffers)?;
-            tick(jobs.len());
-            Ok::<_, Error>((cm, rc, buffers))
-        })
-        .try_reduce(empty, |(mut a, mut ar, buffers), (b, br, _)| {
-            a.merge(&b);
-            ar.merge(&br);
-            Ok((a, ar, buffers))
-        })?;
+        .enumerate()
+        .try_fold(
+            || (Totals::new(n), Buffers::default()),
+            |(mut totals, mut buffers), (index, job)| {
+                let counts = (&mut totals.confusion, &mut totals.rays);
+                if let Some(frame) = score_frame(job, &ctx, counts, &mut buffers)? {
+                    totals.ray_frames.push((index, frame));
+                }
+                tick(jobs.len());
+                Ok::<_, Error>((totals, buffers))
+            },
+        )
+        .map(|r| r.map(|(totals, _)| totals))
+        .try_reduce(|| Totals::new(n), |a, b| Ok(a.merge(b)))?;
+    let mut ray_frames = totals.ray_frames;
+    ray_frames.sort_by_key(|(index, _)| *index);
     Ok(EvalReport {
         frames: jobs.len(),
         missing,
@@ -139,8 +182,10 @@ pub fn evaluate(
             .map(|c| c.name.to_string())
             .collect(),
         mask: options.mask,
-        confusion,
-        ray_iou: options.ray_iou.then_some(rays),
+        confusion: totals.confusion,
+        ray_iou: options.ray_iou.map(|_| totals.rays),
+        ray_convention: options.ray_iou,
+        ray_frames: ray_frames.into_iter().map(|(_, f)| f).collect(),
     })
 }
 
@@ -200,7 +245,7 @@ struct FrameContext<'a> {
     flavour: Flavour,
     options: EvalOptions,
     annotations: Option<&'a Annotations>,
-    dirs: &'a [DVec3],
+    caster: Option<&'a RayCaster>,
 }
 
 /// The confusion matrix of one frame's prediction `pred` against `gt`, scored under `mask` as
@@ -213,10 +258,10 @@ pub fn score_alone(gt: &GtFrame, pred: &Path, mask: MaskKind) -> Result<Confusio
         options: EvalOptions {
             mask,
             allow_missing: false,
-            ray_iou: false,
+            ray_iou: None,
         },
         annotations: None,
-        dirs: &[],
+        caster: None,
     };
     let job = Job {
         gt,
@@ -224,7 +269,7 @@ pub fn score_alone(gt: &GtFrame, pred: &Path, mask: MaskKind) -> Result<Confusio
     };
     let mut cm = ConfusionMatrix::new(n);
     let mut rays = RayIouCounts::new(n);
-    score_frame(&job, &ctx, &mut cm, &mut rays, &mut Buffers::default())?;
+    score_frame(&job, &ctx, (&mut cm, &mut rays), &mut Buffers::default())?;
     Ok(cm)
 }
 
@@ -232,13 +277,14 @@ pub fn score_alone(gt: &GtFrame, pred: &Path, mask: MaskKind) -> Result<Confusio
 #[derive(Default)]
 struct Buffers([Vec<u8>; 3]);
 
+/// Adds one frame to the confusion matrix and, when RayIoU is asked for, to its counts, with
+/// what its rays were cast from.
 fn score_frame(
     job: &Job<'_>,
     ctx: &FrameContext<'_>,
-    cm: &mut ConfusionMatrix,
-    rays: &mut RayIouCounts,
+    (cm, rays): (&mut ConfusionMatrix, &mut RayIouCounts),
     buffers: &mut Buffers,
-) -> Result<()> {
+) -> Result<Option<RayFrame>> {
     let [sem_buf, mask_buf, pred_buf] = std::mem::take(&mut buffers.0);
     let mut file = LabelFile::open(&job.gt.path)?;
     if file.flavour() != ctx.flavour {
@@ -269,20 +315,48 @@ fn score_frame(
         pred.data(),
         mask.as_ref().map(|m| m.data()),
     );
-    if !ctx.dirs.is_empty() {
-        let grid = file.grid(dims)?;
-        let lidar = DVec3::from(rayiou::NUSCENES_LIDAR_ORIGIN);
-        let candidates = ctx
-            .annotations
-            .and_then(|a| a.keyframe_lidar_origins(&job.gt.token, lidar))
-            .unwrap_or_else(|| vec![lidar]);
-        let origins = rayiou::pick_origins(&candidates);
-        rays.add_frame(&grid, semantics.data(), pred.data(), &origins, ctx.dirs);
+    if let Some(caster) = ctx.caster
+        && file.grid(dims)? != *caster.grid()
+    {
+        return Err(Error::bad_file(
+            file.path(),
+            "its grid differs from the first frame's: RayIoU casts one grid",
+        ));
     }
+    let ray_frame = ctx.caster.map(|caster| {
+        let origins = frame_origins(ctx.annotations, &job.gt.token, caster.convention());
+        let positions: Vec<_> = origins.iter().map(|o| o.position).collect();
+        let rays_kept = rays.add_frame(caster, semantics.data(), pred.data(), &positions);
+        RayFrame {
+            token: job.gt.token.clone(),
+            origins,
+            rays_kept,
+        }
+    });
     buffers.0 = [
         semantics.into_buffer(),
         mask.map(|m| m.into_buffer()).unwrap_or_default(),
         pred.into_buffer(),
     ];
-    Ok(())
+    Ok(ray_frame)
+}
+
+/// RayIoU's origins for frame `token`: up to 8 keyframe LiDARs of its scene from
+/// `annotations.json` (the nuScenes LIDAR_TOP calibration for keyframes that record none), or
+/// that fixed LiDAR in the frame's own ego frame without annotations.
+fn frame_origins(
+    annotations: Option<&Annotations>,
+    token: &str,
+    convention: RayConvention,
+) -> Vec<Origin> {
+    let default_lidar = Pose {
+        translation: rayiou::NUSCENES_LIDAR_ORIGIN.into(),
+        ..Pose::IDENTITY
+    };
+    match annotations.and_then(|a| a.scene_lidars(token, default_lidar)) {
+        Some((lidars, current)) => {
+            origins::pick(origins::keyframe_origins(&lidars, current, convention))
+        }
+        None => vec![Origin::default_lidar()],
+    }
 }

@@ -5,10 +5,9 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use glam::DVec3;
-
 use crate::error::{Error, Result};
 use crate::geometry::{Distortion, Pose};
+use crate::metrics::rayiou::origins::KeyframeLidar;
 
 /// A translation + `[w, x, y, z]` rotation as the release writes it.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -96,29 +95,27 @@ impl Annotations {
             .map(|(s, _)| s.as_str())
     }
 
-    /// Positions of the scene's keyframe LiDARs in the ego frame of `token`, in time order. Each
-    /// keyframe's LiDAR sits at its own `lidar_extrinsic` translation when recorded, else at
-    /// `default_lidar_in_ego`.
-    pub fn keyframe_lidar_origins(
+    /// The poses of every keyframe of `token`'s scene, in time order, and the index of `token`
+    /// among them: what RayIoU's origins are computed from. Each keyframe's LiDAR is its own
+    /// `lidar_extrinsic` when recorded, else `default_lidar`.
+    pub fn scene_lidars(
         &self,
         token: &str,
-        default_lidar_in_ego: DVec3,
-    ) -> Option<Vec<DVec3>> {
+        default_lidar: Pose,
+    ) -> Option<(Vec<KeyframeLidar>, usize)> {
         let scene = self.scene_infos.get(self.scene_of(token)?)?;
-        let to_current = scene.get(token)?.ego_pose.pose().inverse();
-        let mut frames: Vec<&FrameRecord> = scene.values().collect();
-        frames.sort_by_key(|f| f.timestamp);
-        Some(
-            frames
-                .iter()
-                .map(|f| {
-                    let lidar = f
-                        .lidar_extrinsic
-                        .map_or(default_lidar_in_ego, |e| DVec3::from(e.translation));
-                    to_current.transform_point(f.ego_pose.pose().transform_point(lidar))
-                })
-                .collect(),
-        )
+        let mut frames: Vec<(&String, &FrameRecord)> = scene.iter().collect();
+        frames.sort_by_key(|(_, f)| f.timestamp);
+        let current = frames.iter().position(|(t, _)| *t == token)?;
+        let lidars = frames
+            .iter()
+            .map(|(t, f)| KeyframeLidar {
+                token: t.to_string(),
+                ego_pose: f.ego_pose.pose(),
+                lidar: f.lidar_extrinsic.map_or(default_lidar, |e| e.pose()),
+            })
+            .collect();
+        Some((lidars, current))
     }
 }
 
@@ -279,41 +276,30 @@ mod tests {
     }
 
     #[test]
-    fn keyframe_origins_in_the_current_ego_frame() {
-        // Two keyframes: the second 10 m further along global x, the ego yawed by 90 degrees.
+    fn scene_lidars_in_time_order_with_the_current_index() {
+        // Two keyframes listed out of time order; b records its own LiDAR.
         let json = r#"{"scene_infos": {"scene-0001": {
-            "a": {"timestamp": 1, "ego_pose": {"translation": [100, 0, 0], "rotation": [0.7071067811865476, 0, 0, 0.7071067811865476]}, "gt_path": "gts/scene-0001/a/labels.npz", "prev": "", "next": "b"},
-            "b": {"timestamp": 2, "ego_pose": {"translation": [100, 10, 0], "rotation": [0.7071067811865476, 0, 0, 0.7071067811865476]}, "gt_path": "gts/scene-0001/b/labels.npz", "prev": "a", "next": ""}
+            "b": {"timestamp": 2, "ego_pose": {"translation": [100, 10, 0], "rotation": [0.7071067811865476, 0, 0, 0.7071067811865476]}, "gt_path": "gts/scene-0001/b/labels.npz", "prev": "a", "next": "",
+                  "lidar_extrinsic": {"translation": [0.5, 0.2, 2.0], "rotation": [1, 0, 0, 0]}},
+            "a": {"timestamp": 1, "ego_pose": {"translation": [100, 0, 0], "rotation": [0.7071067811865476, 0, 0, 0.7071067811865476]}, "gt_path": "gts/scene-0001/a/labels.npz", "prev": "", "next": "b"}
         }}}"#;
         let ann: Annotations = serde_json::from_str(json).unwrap();
         assert_eq!(ann.scene_of("b"), Some("scene-0001"));
-        let lidar = DVec3::new(1.0, 0.0, 1.8);
-        let o = ann.keyframe_lidar_origins("a", lidar).unwrap();
-        assert!(
-            (o[0] - lidar).length() < 1e-9,
-            "own keyframe: the LiDAR in its ego frame"
+        let fallback = Pose {
+            translation: glam::DVec3::new(1.0, 0.0, 1.8),
+            ..Pose::IDENTITY
+        };
+        let (lidars, current) = ann.scene_lidars("b", fallback).unwrap();
+        assert_eq!(current, 1);
+        let tokens: Vec<&str> = lidars.iter().map(|l| l.token.as_str()).collect();
+        assert_eq!(tokens, ["a", "b"]);
+        assert_eq!(lidars[0].lidar, fallback);
+        assert_eq!(lidars[1].lidar.translation, glam::DVec3::new(0.5, 0.2, 2.0));
+        assert_eq!(
+            lidars[1].ego_pose.translation,
+            glam::DVec3::new(100.0, 10.0, 0.0)
         );
-        // Keyframe b is 10 m ahead along the ego's forward axis (global +y after the yaw).
-        assert!(
-            (o[1] - (lidar + DVec3::new(10.0, 0.0, 0.0))).length() < 1e-9,
-            "{:?}",
-            o[1]
-        );
-        assert!(ann.keyframe_lidar_origins("zzz", lidar).is_none());
-    }
-
-    #[test]
-    fn each_keyframe_uses_its_own_calibrated_lidar() {
-        // Same ego pose twice; keyframe b records its LiDAR at (0.5, 0.2, 2.0).
-        let json = r#"{"scene_infos": {"s": {
-            "a": {"timestamp": 1, "ego_pose": {"translation": [0, 0, 0], "rotation": [1, 0, 0, 0]}, "gt_path": ""},
-            "b": {"timestamp": 2, "ego_pose": {"translation": [0, 0, 0], "rotation": [1, 0, 0, 0]}, "gt_path": "",
-                  "lidar_extrinsic": {"translation": [0.5, 0.2, 2.0], "rotation": [1, 0, 0, 0]}}
-        }}}"#;
-        let ann: Annotations = serde_json::from_str(json).unwrap();
-        let fallback = DVec3::new(1.0, 0.0, 1.8);
-        let o = ann.keyframe_lidar_origins("a", fallback).unwrap();
-        assert_eq!(o, vec![fallback, DVec3::new(0.5, 0.2, 2.0)]);
+        assert!(ann.scene_lidars("zzz", fallback).is_none());
         let round_trip: Annotations =
             serde_json::from_str(&serde_json::to_string(&ann).unwrap()).unwrap();
         assert_eq!(round_trip, ann);
