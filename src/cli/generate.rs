@@ -2,20 +2,16 @@
 //! dataroot or of Waymo segments and write an Occ3D release tree.
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
-use occ3d_core::batch::merge::merge;
-use occ3d_core::batch::run::{RunSettings, run_scene};
+use occ3d_core::batch::generate::{GenerateRequest, generate as run_generate};
 use occ3d_core::batch::shard::Shard;
 use occ3d_core::error::{Error, Result};
 use occ3d_core::format::thousands;
 use occ3d_core::pipeline::config::UnlabelledRule;
-use occ3d_core::pipeline::output::relative;
 use occ3d_core::pipeline::{KeyframeStats, PipelineConfig, Timings};
-use occ3d_core::scene::source::open_scenes;
 
 use super::camera_caster::camera_caster;
-use super::generate_progress::{Reporter, Totals};
+use super::generate_progress::Reporter;
 use super::merge::report_failures;
 
 /// Generate Occ3D labels from a nuScenes-layout dataset or Waymo Open Dataset segments (paper
@@ -109,67 +105,34 @@ fn this_shard(flag: Option<&str>) -> Result<(Shard, &'static str)> {
 }
 
 fn generate(args: &GenerateArgs, root: &Path, out: &Path) -> Result<()> {
-    let start = Instant::now();
-    let (shard, shard_source) = this_shard(args.shard.as_deref())?;
-    let ds = open_scenes(root, args.version.as_deref())?;
-    for w in ds.warnings() {
-        eprintln!("warning: {w}");
-    }
     let config = match &args.config {
-        Some(p) => PipelineConfig::load_for(p, ds.flavour())?,
-        None => PipelineConfig::for_flavour(ds.flavour()),
+        Some(p) => Some((
+            p.clone(),
+            std::fs::read_to_string(p).map_err(|e| Error::io(p, e))?,
+        )),
+        None => None,
     };
-    config.validate()?;
-    let config = &config;
-    let known = ds.scene_names();
-    let plan: Vec<String> = if args.scenes.is_empty() {
-        known.clone()
-    } else {
-        args.scenes.clone()
-    };
-    if let Some(unknown) = plan.iter().find(|s| !known.contains(s)) {
-        return Err(Error::Invalid(format!(
-            "--scene {unknown}: no such scene in {} (it has {})",
-            root.display(),
-            known.join(", ")
-        )));
-    }
-    let mine = shard.take(&plan);
-    let reporter = Reporter::new(args.json);
-    if !shard.is_whole() {
-        reporter.shard(&shard.to_string(), shard_source, &mine, plan.len());
-    }
     let timings = Timings::default();
     let cameras_cast_by = camera_caster(args.gpu)?;
-    let settings = RunSettings {
-        dataset: ds.as_ref(),
+    let request = GenerateRequest {
+        root,
         out,
-        config,
-        plan: &plan,
-        source: relative(root, out),
         version: args.version.clone(),
+        config,
+        scenes: args.scenes.clone(),
+        shard: this_shard(args.shard.as_deref())?,
         force: args.force,
-        timings: &timings,
         cameras_cast_by: cameras_cast_by.as_ref(),
+        timings: &timings,
     };
-    let mut totals = Totals::default();
-    let mut stats = KeyframeStats::default();
-    let mut failures = Vec::new();
-    for name in mine {
-        let progress = reporter.scene(name);
-        let outcome = run_scene(&settings, name, &|p| progress.on(p))?;
-        progress.finish(&outcome);
-        totals.add(&outcome);
-        outcome
-            .record
-            .keyframes
-            .values()
-            .for_each(|s| add_stats(&mut stats, s));
-        failures.extend(outcome.record.failures);
-    }
-    let merged = if shard.is_whole() {
-        let m = merge(out)?;
-        Some(format!(
+    let reporter = Reporter::new(args.json);
+    let summary = run_generate(&request, &|e| reporter.on(e)).map_err(|e| match e {
+        Error::Invalid(m) if m.starts_with("scene ") => Error::Invalid(format!("--{m}")),
+        other => other,
+    })?;
+    let merged = summary.merged.as_ref().map(|m| {
+        let stats = &summary.stats;
+        format!(
             "wrote {} keyframes of {} scenes to {} ({} points aggregated, {} mesh and {} ground samples, {} voxels refined, {} general objects)",
             m.keyframes,
             m.scenes,
@@ -179,22 +142,24 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path) -> Result<()> {
             thousands(stats.ground_samples as u64),
             thousands(stats.refined_voxels as u64),
             stats.general_objects,
-        ))
-    } else {
+        )
+    });
+    if merged.is_none() {
         eprintln!(
-            "shard {shard} done; once every shard has finished, run: occ3d-studio merge {}",
+            "shard {} done; once every shard has finished, run: occ3d-studio merge {}",
+            summary.shard,
             out.display()
         );
-        None
-    };
-    reporter.summary(&totals, start.elapsed().as_secs_f64(), merged.as_deref());
-    if stats.unlabelled > 0 {
-        warn_unlabelled(&stats, config);
     }
+    reporter.summary(&summary.totals, summary.seconds, merged.as_deref());
+    if summary.stats.unlabelled > 0 {
+        warn_unlabelled(&summary.stats, &summary.config);
+    }
+    let t = &summary.totals;
     if args.timings {
-        print_timings(&timings, totals.keyframes_written.max(1));
+        print_timings(&timings, t.keyframes_written.max(1));
     }
-    report_failures(&failures, totals.keyframes_written + totals.keyframes_kept)
+    report_failures(&summary.failures, t.keyframes_written + t.keyframes_kept)
 }
 
 fn warn_unlabelled(totals: &KeyframeStats, config: &PipelineConfig) {
@@ -211,16 +176,6 @@ fn warn_unlabelled(totals: &KeyframeStats, config: &PipelineConfig) {
          lidarseg labels, or sweeps far from the labelled keyframes): {fate}",
         thousands(totals.unlabelled as u64)
     );
-}
-
-fn add_stats(total: &mut KeyframeStats, s: &KeyframeStats) {
-    total.points += s.points;
-    total.unlabelled += s.unlabelled;
-    total.labelled_by_rule += s.labelled_by_rule;
-    total.mesh_samples += s.mesh_samples;
-    total.ground_samples += s.ground_samples;
-    total.refined_voxels += s.refined_voxels;
-    total.general_objects += s.general_objects;
 }
 
 fn print_timings(timings: &Timings, keyframes: usize) {

@@ -13,7 +13,7 @@ use crate::pipeline::output::{GenerationRecord, write_index};
 use crate::release::Annotations;
 
 /// What a merge wrote.
-#[derive(Debug)]
+#[derive(Clone, Debug, serde::Serialize)]
 pub struct MergeSummary {
     /// Scenes in the run.
     pub scenes: usize,

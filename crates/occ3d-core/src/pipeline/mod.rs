@@ -103,6 +103,24 @@ pub struct KeyframeStats {
     pub general_objects: usize,
 }
 
+impl KeyframeStats {
+    /// Adds another keyframe's counts (a run's totals).
+    pub fn add(&mut self, s: &KeyframeStats) {
+        self.points += s.points;
+        self.unlabelled += s.unlabelled;
+        self.labelled_by_rule += s.labelled_by_rule;
+        self.registered_sweeps += s.registered_sweeps;
+        self.skipped_sweeps += s.skipped_sweeps;
+        self.tsdf_bricks += s.tsdf_bricks;
+        self.mesh_quads += s.mesh_quads;
+        self.mesh_samples += s.mesh_samples;
+        self.ground_samples += s.ground_samples;
+        self.refined_voxels += s.refined_voxels;
+        self.masked_cameras += s.masked_cameras;
+        self.general_objects += s.general_objects;
+    }
+}
+
 fn is_zero(n: &usize) -> bool {
     *n == 0
 }

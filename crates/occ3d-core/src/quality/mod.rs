@@ -3,6 +3,7 @@
 //! truth needed), and the stage ablation of the paper's Table 2.
 
 pub mod ablation;
+pub mod check;
 pub mod consistency;
 pub mod keyframe;
 pub mod label_free;
