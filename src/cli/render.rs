@@ -11,7 +11,7 @@ use occ3d_core::label::OccLabel;
 use occ3d_core::scene::CameraFrame;
 use occ3d_core::scene::source::open_scenes;
 use occ3d_render::layers::OFFICIAL_UNOBSERVED_FLOOR;
-use occ3d_render::{Frame, Gpu, Layer, LayerOptions, View, VoxelRenderer, display_codes, palette};
+use occ3d_render::{Frame, Gpu, Layer, LayerOptions, View, render_still};
 
 /// Render a label with no window and no display, on any adapter wgpu finds.
 ///
@@ -158,7 +158,6 @@ pub fn run(a: RenderArgs) -> Result<()> {
         options.diff_against = Some(&other.semantics);
     }
     let gpu = Gpu::headless()?;
-    let mut renderer = VoxelRenderer::new(&gpu);
     let overlay = match (&camera, &view) {
         (Some((cam, frame)), View::Camera(_)) => Some(load_rgba(frame, cam.width, cam.height)?),
         _ => None,
@@ -168,39 +167,18 @@ pub fn run(a: RenderArgs) -> Result<()> {
     } else {
         vec![options.layer]
     };
-    let mut panels = Vec::new();
-    for layer in layers {
-        let codes = display_codes(
-            &label,
-            &LayerOptions {
-                layer,
-                ..options.clone()
-            },
-        );
-        renderer.upload(&gpu, &label.grid, &codes, &palette(&label))?;
-        let background = if layer == Layer::Semantics {
-            [255, 255, 255, 255]
-        } else {
-            [0, 0, 0, 255]
-        };
-        let frame = Frame {
-            view: &view,
-            width: w,
-            height: h,
-            background,
-            ego: !a.no_ego && !matches!(view, View::Camera(_)),
-            overlay: overlay.as_deref().map(|o| (o, a.opacity)),
-            ids: false,
-        };
-        panels.push(renderer.render(&gpu, &frame)?);
-    }
-    let out_w = w * panels.len() as u32;
-    let mut out = image::RgbaImage::new(out_w, h);
-    for (i, p) in panels.iter().enumerate() {
-        let img = image::RgbaImage::from_raw(w, h, p.rgba.clone()).expect("size");
-        image::imageops::replace(&mut out, &img, (i as u32 * w) as i64, 0);
-    }
-    occ3d_core::io::png::save_png(&a.out, out_w, h, out.as_raw())?;
+    let frame = Frame {
+        view: &view,
+        width: w,
+        height: h,
+        background: [255; 4],
+        ego: !a.no_ego && !matches!(view, View::Camera(_)),
+        overlay: overlay.as_deref().map(|o| (o, a.opacity)),
+        ids: false,
+    };
+    let image = render_still(&gpu, &label, &options, &layers, &frame)?;
+    let out_w = image.width;
+    occ3d_core::io::png::save_png(&a.out, out_w, h, &image.rgba)?;
     println!(
         "wrote {} ({out_w}x{h}, {} on {:?})",
         a.out.display(),

@@ -14,6 +14,7 @@ pub mod bricks;
 pub mod camera_visibility;
 pub mod gpu;
 pub mod layers;
+pub mod still;
 pub mod view;
 
 pub use camera_visibility::GpuCameraCaster;
@@ -21,4 +22,5 @@ pub use gpu::{Frame, Gpu, Image, VoxelRenderer};
 pub use layers::{
     Layer, LayerOptions, display_codes, muted_palette, palette, update_display_codes,
 };
+pub use still::render_still;
 pub use view::{LensRays, RayBasis, View, pick};
