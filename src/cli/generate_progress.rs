@@ -38,12 +38,7 @@ impl Reporter {
 
     /// Shows one event of the run.
     pub fn on(&self, event: &RunEvent<'_>) {
-        let Reporter::Bars {
-            multi,
-            style,
-            bars,
-        } = self
-        else {
+        let Reporter::Bars { multi, style, bars } = self else {
             match event {
                 RunEvent::Warning { warning: note } | RunEvent::Note { note, .. } => {
                     eprintln!("warning: {note}")
@@ -93,10 +88,7 @@ impl Reporter {
                         bar.set_length(keyframes as u64);
                         bar.set_position(keyframes as u64);
                     }
-                    bar.finish_with_message(format!(
-                        "{status} in {:.1} s",
-                        seconds.unwrap_or(0.0)
-                    ));
+                    bar.finish_with_message(format!("{status} in {:.1} s", seconds.unwrap_or(0.0)));
                 }
             }
             RunEvent::Keyframe { scene, .. } => {

@@ -10,8 +10,7 @@ use occ3d_core::io::point_array::read_point_array;
 use occ3d_core::io::{load_label, save_label};
 use occ3d_core::pipeline::config::SplitConfig;
 use occ3d_core::quality::single_frame_rays;
-use occ3d_core::scene::Sequence;
-use occ3d_core::scene::source::{SceneSource, open_scenes};
+use occ3d_core::scene::source::{find_keyframe, open_scenes};
 use occ3d_core::visibility::CameraVisibilityOptions;
 use occ3d_core::visibility::recompute::{CameraInputs, recompute_masks};
 
@@ -128,18 +127,4 @@ pub fn run(a: VisibilityArgs) -> Result<()> {
         );
     }
     Ok(())
-}
-
-/// The sequence and index of the keyframe whose `sample` token is `token`.
-fn find_keyframe(ds: &dyn SceneSource, token: &str) -> Result<(Sequence, usize)> {
-    for name in ds.scene_names() {
-        let seq = ds.sequence(&name)?;
-        if let Some(kf) = seq.keyframes.iter().position(|k| k.token == token) {
-            return Ok((seq, kf));
-        }
-    }
-    Err(Error::bad_file(
-        ds.root(),
-        format!("no keyframe with sample token {token}"),
-    ))
 }

@@ -1,5 +1,6 @@
 //! The crate boundaries of docs/ARCHITECTURE.md, checked with `cargo tree`: the core library
-//! pulls in no GUI, GPU or command-line crate, and the renderer no UI or command-line crate.
+//! pulls in no GUI, GPU, command-line or Python crate, the renderer no UI, command-line or
+//! Python crate, and the Python package none of the window or the command line.
 
 use std::process::Command;
 
@@ -48,18 +49,33 @@ fn assert_free_of(package: &str, forbidden: &[&str]) {
 /// Window, UI-toolkit and command-line crates: neither library may pull them in.
 const UI_AND_CLI: [&str; 6] = ["egui", "eframe", "rfd", "clap", "indicatif", "winit"];
 
+/// The Python bindings: only the Python package itself may pull them in.
+const PYTHON: [&str; 3] = ["pyo3", "numpy", "occ3d-python"];
+
 #[test]
-fn the_core_library_has_no_gui_gpu_or_cli_dependency() {
+fn the_core_library_has_no_gui_gpu_cli_or_python_dependency() {
     let gpu_and_renderer = ["wgpu", "naga", "occ3d-render"];
-    assert_free_of("occ3d-core", &[&UI_AND_CLI[..], &gpu_and_renderer].concat());
+    assert_free_of(
+        "occ3d-core",
+        &[&UI_AND_CLI[..], &gpu_and_renderer, &PYTHON].concat(),
+    );
 }
 
 #[test]
-fn the_renderer_knows_no_ui_toolkit_or_command_line() {
+fn the_renderer_knows_no_ui_toolkit_command_line_or_python() {
     assert_free_of(
         "occ3d-render",
-        &[&UI_AND_CLI[..], &["occ3d-inspector"]].concat(),
+        &[&UI_AND_CLI[..], &["occ3d-inspector"], &PYTHON].concat(),
     );
     // It does draw with wgpu: the check above looks at a real tree.
     assert!(dependency_names("occ3d-render").iter().any(|n| n == "wgpu"));
+}
+
+#[test]
+fn the_python_package_binds_the_libraries_not_the_window_or_command_line() {
+    assert_free_of(
+        "occ3d-python",
+        &[&UI_AND_CLI[..], &["occ3d-inspector", "occ3d-studio"]].concat(),
+    );
+    assert!(dependency_names("occ3d-python").iter().any(|n| n == "pyo3"));
 }

@@ -12,6 +12,7 @@ mod inspector;
 mod label_files;
 mod numpy_interop;
 mod pipeline;
+mod python_package;
 mod raycast_reference;
 mod rayiou;
 mod real_data;

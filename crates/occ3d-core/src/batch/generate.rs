@@ -222,11 +222,7 @@ pub fn generate(
     for name in mine {
         let outcome = run_one(&settings, name, on_event)?;
         totals.add(&outcome);
-        outcome
-            .record
-            .keyframes
-            .values()
-            .for_each(|s| stats.add(s));
+        outcome.record.keyframes.values().for_each(|s| stats.add(s));
         failures.extend(outcome.record.failures);
     }
     let merged = if shard.is_whole() {

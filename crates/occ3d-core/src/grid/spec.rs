@@ -34,6 +34,14 @@ impl GridSpec {
         dims: [1600, 1600, 64],
     };
 
+    /// The grids of the released files, which carry no grid keys.
+    pub const RELEASE: [GridSpec; 2] = [GridSpec::OCC3D_NUSCENES, GridSpec::OCC3D_WAYMO_FINE];
+
+    /// The release grid of arrays shaped `dims`, if one is.
+    pub fn release_for(dims: [usize; 3]) -> Option<GridSpec> {
+        GridSpec::RELEASE.into_iter().find(|g| g.dims == dims)
+    }
+
     /// A grid from a point-cloud range `[xmin, ymin, zmin, xmax, ymax, zmax]` and a voxel size;
     /// the dimensions are the rounded ratios. Fails when a ratio is not close to an integer.
     pub fn from_range(range: [f64; 6], voxel_size: [f64; 3]) -> Result<GridSpec, String> {

@@ -298,19 +298,16 @@ impl LabelFile {
             }
             return Ok(grid);
         }
-        [GridSpec::OCC3D_NUSCENES, GridSpec::OCC3D_WAYMO_FINE]
-            .into_iter()
-            .find(|g| g.dims == dims)
-            .ok_or_else(|| {
-                Error::bad_file(
-                    &self.path,
-                    format!(
-                        "arrays of shape {} match no release grid (200x200x16 or 1600x1600x64) and \
+        GridSpec::release_for(dims).ok_or_else(|| {
+            Error::bad_file(
+                &self.path,
+                format!(
+                    "arrays of shape {} match no release grid (200x200x16 or 1600x1600x64) and \
                          the file has no 'grid_range'/'voxel_size'",
-                        shape_str(&dims)
-                    ),
-                )
-            })
+                    shape_str(&dims)
+                ),
+            )
+        })
     }
 
     /// Reads every array into an [`OccLabel`].
@@ -578,8 +575,7 @@ pub fn save_label(path: impl AsRef<Path>, label: &OccLabel) -> Result<()> {
             NpyArray::new(DType::U16, dims.clone(), bytes).expect("validated shape"),
         ));
     }
-    let release = [GridSpec::OCC3D_NUSCENES, GridSpec::OCC3D_WAYMO_FINE];
-    if !release.contains(&label.grid) {
+    if !GridSpec::RELEASE.contains(&label.grid) {
         let f64s = |v: &[f64]| {
             NpyArray::new(
                 DType::F64,

@@ -94,3 +94,17 @@ pub fn open_scenes(root: &Path, version: Option<&str>) -> Result<Box<dyn SceneSo
     }
     Ok(Box::new(NuScenes::open(root, version)?))
 }
+
+/// The sequence and index of the keyframe whose `sample` token is `token`.
+pub fn find_keyframe(ds: &dyn SceneSource, token: &str) -> Result<(Sequence, usize)> {
+    for name in ds.scene_names() {
+        let seq = ds.sequence(&name)?;
+        if let Some(kf) = seq.keyframes.iter().position(|k| k.token == token) {
+            return Ok((seq, kf));
+        }
+    }
+    Err(Error::bad_file(
+        ds.root(),
+        format!("no keyframe with sample token {token}"),
+    ))
+}

@@ -7,12 +7,14 @@
 use glam::Vec3;
 
 use super::{
-    CameraCaster, CameraVisibilityOptions, LidarRays, LidarVisibilityOptions, camera_mask,
-    lidar_visibility,
+    CameraCaster, CameraVisibilityOptions, LidarRays, LidarVisibility, LidarVisibilityOptions,
+    camera_mask, lidar_visibility,
 };
 use crate::error::{Error, Result};
 use crate::geometry::PinholeCamera;
+use crate::grid::{Dense3, GridSpec};
 use crate::label::OccLabel;
+use crate::taxonomy::Taxonomy;
 
 /// The cameras of [`recompute_masks`], how their rays are sampled and who casts them.
 #[derive(Clone, Copy)]
@@ -25,14 +27,14 @@ pub struct CameraInputs<'a> {
     pub cast_by: &'a dyn CameraCaster,
 }
 
-/// Replaces `label`'s `mask_lidar` by the voxels the rays `origins[i] -> points[i]` observe and,
-/// with `cameras`, its `mask_camera` by what they see of its occupancy.
-pub fn recompute_masks(
-    label: &mut OccLabel,
+/// What the rays `origins[i] -> points[i]` observe of `grid` (Algorithm 2; the points' classes
+/// play no part in the masks).
+pub fn lidar_of_rays(
+    grid: &GridSpec,
+    taxonomy: &Taxonomy,
     points: &[Vec3],
     origins: &[Vec3],
-    cameras: Option<CameraInputs<'_>>,
-) -> Result<()> {
+) -> Result<LidarVisibility> {
     if points.len() != origins.len() {
         return Err(Error::Invalid(format!(
             "{} points but {} origins: each point needs the position of the sensor that measured it",
@@ -47,21 +49,35 @@ pub fn recompute_masks(
         origins,
         labels: &classes,
     };
+    lidar_visibility(grid, taxonomy, rays, LidarVisibilityOptions::default())
+}
+
+/// The voxels `cameras` observe of the occupancy of `semantics` (Algorithm 3).
+pub fn observed_by_cameras(
+    grid: &GridSpec,
+    taxonomy: &Taxonomy,
+    semantics: &Dense3<u8>,
+    cameras: CameraInputs<'_>,
+) -> Result<Dense3<u8>> {
+    let free = taxonomy.free_id();
+    let occupied = semantics.map(|s| u8::from(s != free));
+    cameras
+        .cast_by
+        .observed(grid, &occupied, cameras.cameras, cameras.options)
+}
+
+/// Replaces `label`'s `mask_lidar` by the voxels the rays `origins[i] -> points[i]` observe and,
+/// with `cameras`, its `mask_camera` by what they see of its occupancy.
+pub fn recompute_masks(
+    label: &mut OccLabel,
+    points: &[Vec3],
+    origins: &[Vec3],
+    cameras: Option<CameraInputs<'_>>,
+) -> Result<()> {
     let taxonomy = label.taxonomy();
-    let lidar = lidar_visibility(
-        &label.grid,
-        taxonomy,
-        rays,
-        LidarVisibilityOptions::default(),
-    )?;
-    let mask_lidar = lidar.mask();
+    let mask_lidar = lidar_of_rays(&label.grid, taxonomy, points, origins)?.mask();
     let observed = match cameras {
-        Some(c) => {
-            let free = taxonomy.free_id();
-            let occupied = label.semantics.map(|s| u8::from(s != free));
-            c.cast_by
-                .observed(&label.grid, &occupied, c.cameras, c.options)?
-        }
+        Some(c) => observed_by_cameras(&label.grid, taxonomy, &label.semantics, c)?,
         None => label.mask_camera.clone(),
     };
     label.mask_camera = camera_mask(&observed, &mask_lidar)?;
