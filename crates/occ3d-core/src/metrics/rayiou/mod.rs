@@ -309,6 +309,23 @@ mod tests {
     }
 
     #[test]
+    fn the_float32_origin_can_start_in_the_next_voxel() {
+        // y = -1e-7 m is voxel 99.99999975 in float64 but exactly 100.0 in float32: the
+        // reference starts in voxel 100 and leaves it at once towards -y; the exact rays start
+        // in voxel 99.
+        let g = GridSpec::OCC3D_NUSCENES;
+        let gt = vec![17u8; g.len()];
+        let mut pred = gt.clone();
+        pred[g.flat([102, 100, 7])] = 4;
+        let o = DVec3::new(0.985793, -1e-7, 1.84019);
+        assert_eq!(((o.y + 40.0) / 0.4) as f32, 100.0);
+        let r = RayCaster::new(g, 18, RayConvention::SparseOcc).cast(&gt, &pred, o, -DVec3::Y);
+        assert_eq!((r.pred_class, r.pred_depth), (4, 0.0));
+        let e = RayCaster::new(g, 18, RayConvention::Exact).cast(&gt, &pred, o, -DVec3::Y);
+        assert_eq!(e.pred_class, 17);
+    }
+
+    #[test]
     fn only_the_reference_counts_the_zero_length_start_voxel() {
         // Occ3D's grid with the nuScenes LiDAR origin, whose y = 0 is a voxel face; the
         // prediction occupies the origin's voxel (102, 100, 7), the ground truth a wall further
