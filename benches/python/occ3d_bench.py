@@ -1,17 +1,20 @@
 """Benchmarks of the occ3d Python package, each against its baseline in the same process:
 
 - `Metric.add_batch` over 600 frames against the official challenge arithmetic in numpy
-  (`Metric_mIoU.add_batch`: boolean masking, then bincount), per mask mode;
+  (`Metric_mIoU.add_batch`: boolean masking, then bincount), per mask mode, on frames hot in
+  the cache (3 distinct frames, as a validation loop hands over each frame it just made) and on
+  cold ones (60 distinct, 115 MB, read from memory each time);
 - RayIoU per frame (`occ3d.rayiou`), with 1 and with 8 origins;
 - the overhead of one small call (`Metric.add_batch` on a 4 x 4 x 4 grid).
 
-Frames are derived from the real sample (60 distinct ones, shifted and relabelled, each added
-10 times). Prints medians over rounds, taken in alternating order.
+Frames are derived from the real sample (shifted, 20 % of the predicted voxels relabelled at
+random). Prints medians over rounds, the two sides taken in alternating order.
 
     pip install numpy ./crates/occ3d-python     # a release build
     python benches/python/occ3d_bench.py [--rounds 5]
 """
 import argparse
+import warnings
 import statistics
 import time
 from pathlib import Path
@@ -40,58 +43,87 @@ def frames(count, seed=0):
 
 
 class Official:
-    """The official Metric_mIoU's add_batch arithmetic (occ_metrics.py), in numpy."""
+    """The official Metric_mIoU's add_batch (occ_metrics.py), step for step: the masked arrays,
+    then compute_mIoU (hist_info's bincount with its correct and labelled counts, the frame's
+    per-class IoU and its rounded mIoU), then the sum."""
 
     def __init__(self, use_lidar_mask, use_image_mask, n=18):
-        self.n, self.lidar, self.image = n, use_lidar_mask, use_image_mask
+        self.num_classes, self.use_lidar_mask, self.use_image_mask = n, use_lidar_mask, use_image_mask
         self.hist = np.zeros((n, n))
+        self.cnt = 0
 
-    def add_batch(self, pred, gt, mask_lidar, mask_camera):
-        if self.image:
-            gt, pred = gt[mask_camera], pred[mask_camera]
-        elif self.lidar:
-            gt, pred = gt[mask_lidar], pred[mask_lidar]
-        pred, gt = pred.flatten(), gt.flatten()
-        k = (gt >= 0) & (gt < self.n)
-        self.hist += np.bincount(self.n * gt[k].astype(int) + pred[k].astype(int),
-                                 minlength=self.n ** 2).reshape(self.n, self.n)
+    def hist_info(self, n_cl, pred, gt):
+        k = (gt >= 0) & (gt < n_cl)
+        labeled = np.sum(k)
+        correct = np.sum((pred[k] == gt[k]))
+        return (np.bincount(n_cl * gt[k].astype(int) + pred[k].astype(int),
+                            minlength=n_cl ** 2).reshape(n_cl, n_cl), correct, labeled)
+
+    def per_class_iu(self, hist):
+        return np.diag(hist) / (hist.sum(1) + hist.sum(0) - np.diag(hist))
+
+    def compute_mIoU(self, pred, label, n_classes):
+        hist = np.zeros((n_classes, n_classes))
+        new_hist, correct, labeled = self.hist_info(n_classes, pred.flatten(), label.flatten())
+        hist += new_hist
+        mIoUs = self.per_class_iu(hist)
+        return round(np.nanmean(mIoUs) * 100, 2), hist
+
+    def add_batch(self, semantics_pred, semantics_gt, mask_lidar, mask_camera):
+        self.cnt += 1
+        if self.use_image_mask:
+            masked_semantics_gt = semantics_gt[mask_camera]
+            masked_semantics_pred = semantics_pred[mask_camera]
+        elif self.use_lidar_mask:
+            masked_semantics_gt = semantics_gt[mask_lidar]
+            masked_semantics_pred = semantics_pred[mask_lidar]
+        else:
+            masked_semantics_gt = semantics_gt
+            masked_semantics_pred = semantics_pred
+        _, _hist = self.compute_mIoU(masked_semantics_pred, masked_semantics_gt, self.num_classes)
+        self.hist += _hist
 
 
-def time_metric(make, data, repeat):
+def time_metric(make, data, calls):
     m = make()
     start = time.perf_counter()
-    for _ in range(repeat):
-        for gt, pred, lidar, camera in data:
-            m.add_batch(pred, gt, lidar, camera)
+    for i in range(calls):
+        gt, pred, lidar, camera = data[i % len(data)]
+        m.add_batch(pred, gt, lidar, camera)
     return time.perf_counter() - start, m
 
 
 def main():
+    # The official module sets np.seterr(divide='ignore', invalid='ignore') on import.
+    np.seterr(divide="ignore", invalid="ignore")
+    warnings.simplefilter("ignore", RuntimeWarning)
     parser = argparse.ArgumentParser()
     parser.add_argument("--rounds", type=int, default=5)
     args = parser.parse_args()
-    data = frames(60)
-    print(f"occ3d {occ3d.__version__}; 600 frames (60 distinct x 10); medians of {args.rounds} rounds")
-    print("Metric.add_batch over 600 frames")
-    for name, mode in (("camera mask", dict(use_image_mask=True)),
-                       ("lidar mask", dict(use_lidar_mask=True)),
-                       ("no mask", dict())):
-        ours_t, official_t = [], []
-        for r in range(args.rounds):
-            runs = [("ours", lambda: occ3d.Metric(**mode)),
-                    ("official", lambda: Official(mode.get("use_lidar_mask", False), mode.get("use_image_mask", False)))]
-            if r % 2:
-                runs.reverse()
-            for who, make in runs:
-                t, m = time_metric(make, data, 10)
-                (ours_t if who == "ours" else official_t).append(t)
-                if who == "ours":
-                    hist = m.hist
-                else:
-                    reference = m.hist
-            assert (hist == reference).all(), "the matrices differ"
-        o, f = statistics.median(ours_t), statistics.median(official_t)
-        print(f"  {name:<12} occ3d {o * 1e3:8.1f} ms   numpy {f * 1e3:8.1f} ms   {f / o:5.1f}x")
+    cold = frames(60)
+    hot = cold[:3]
+    print(f"occ3d {occ3d.__version__}; medians of {args.rounds} rounds")
+    for label, data in (("hot", hot), ("cold", cold)):
+        print(f"Metric.add_batch over 600 frames, {label} ({len(data)} distinct frames)")
+        for name, mode in (("camera mask", dict(use_image_mask=True)),
+                           ("lidar mask", dict(use_lidar_mask=True)),
+                           ("no mask", dict())):
+            ours_t, official_t = [], []
+            for r in range(args.rounds):
+                runs = [("ours", lambda: occ3d.Metric(**mode)),
+                        ("official", lambda: Official(mode.get("use_lidar_mask", False),
+                                                      mode.get("use_image_mask", False)))]
+                if r % 2:
+                    runs.reverse()
+                hists = {}
+                for who, make in runs:
+                    t, m = time_metric(make, data, 600)
+                    (ours_t if who == "ours" else official_t).append(t)
+                    hists[who] = m.hist
+                assert (hists["ours"] == hists["official"]).all(), "the matrices differ"
+            o, f = statistics.median(ours_t), statistics.median(official_t)
+            print(f"  {name:<12} occ3d {o * 1e3:8.1f} ms   numpy {f * 1e3:8.1f} ms   {f / o:5.1f}x")
+    data = cold
     print("RayIoU per frame (SparseOcc's rays, 39 x 360 per origin)")
     gts = [d[0] for d in data[:20]]
     preds = [d[1] for d in data[:20]]

@@ -68,14 +68,16 @@ impl PyConfusion {
             .transpose()?;
         let n = self.inner.num_classes();
         let inner = &mut self.inner;
-        compute(py, || {
-            if let Some(v) = bad_prediction(p, n) {
-                return Err(Error::Invalid(format!(
-                    "semantics_pred holds {v}, not a class id below num_classes = {n}"
-                )));
+        // Counted into a copy, so that a refused frame leaves the matrix as it was.
+        let mut added = ConfusionMatrix::new(n);
+        compute(py, || match added.add(g, p, m) {
+            0 => {
+                inner.merge(&added);
+                Ok(())
             }
-            inner.add(g, p, m);
-            Ok(())
+            bad => Err(Error::Invalid(format!(
+                "semantics_pred holds {bad} values that are no class id below num_classes = {n}"
+            ))),
         })
     }
 
