@@ -37,6 +37,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use glam::{DMat3, DQuat, DVec3, Vec3};
+use occ3d_core::datasets::nuscenes::NuScenes;
 use occ3d_core::edit::{EditCommand, EditSession};
 use occ3d_core::eval::{EvalOptions, MaskKind, evaluate};
 use occ3d_core::geometry::{PinholeCamera, Pose};
@@ -46,7 +47,6 @@ use occ3d_core::io::npz::write_npz;
 use occ3d_core::io::{load_label, save_label};
 use occ3d_core::pipeline::{PipelineConfig, Timings, generate_keyframe, prepare};
 use occ3d_core::rng::Rng;
-use occ3d_core::scene::nuscenes::NuScenes;
 use occ3d_core::synth::{SynthConfig, generate};
 use occ3d_core::taxonomy::OCC3D_NUSCENES;
 use occ3d_core::visibility::{
@@ -530,10 +530,12 @@ fn walk_size(dir: &Path) -> u64 {
 /// poses and four 200 x 600 side LiDARs, both returns each, about 70% of pixels returning;
 /// decoded from its bytes and every range image turned into vehicle-frame points.
 fn bench_waymo_frame() {
-    use occ3d_core::waymo::proto::{
+    use occ3d_core::datasets::waymo::proto::{
         Context, Frame, Laser, LaserCalibration, RangeImage, Transform,
     };
-    use occ3d_core::waymo::range_image::{decode_matrix, encode_matrix, range_image_returns};
+    use occ3d_core::datasets::waymo::range_image::{
+        decode_matrix, encode_matrix, range_image_returns,
+    };
     use prost::Message;
     let mut r = Rng::new(9);
     let identity = Transform {

@@ -3,10 +3,10 @@
 
 use std::path::PathBuf;
 
+use occ3d_core::datasets::nuscenes::NuScenes;
 use occ3d_core::error::{Error, Result};
 use occ3d_core::pipeline::PipelineConfig;
 use occ3d_core::quality::ablation::{ablate, markdown};
-use occ3d_core::scene::nuscenes::NuScenes;
 use occ3d_core::taxonomy::OCC3D_NUSCENES;
 
 /// Ablate the pipeline stages on one scene, like the paper's Table 2.

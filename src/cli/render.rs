@@ -5,11 +5,11 @@ use std::path::PathBuf;
 
 use glam::DVec3;
 
+use occ3d_core::datasets::source::open_scenes;
 use occ3d_core::error::{Error, Result};
 use occ3d_core::io::load_label;
 use occ3d_core::label::OccLabel;
 use occ3d_core::scene::CameraFrame;
-use occ3d_core::scene::source::open_scenes;
 use occ3d_render::layers::OFFICIAL_UNOBSERVED_FLOOR;
 use occ3d_render::{Frame, Gpu, Layer, LayerOptions, View, render_still};
 

@@ -2,13 +2,13 @@
 
 use std::path::PathBuf;
 
+use occ3d_core::datasets::nuscenes::NuScenes;
+use occ3d_core::datasets::nuscenes::describe::describe;
+use occ3d_core::datasets::waymo::describe::{SegmentSummary, describe_segment};
+use occ3d_core::datasets::waymo::segment::WaymoSegment;
+use occ3d_core::datasets::waymo::sequence::segment_files;
 use occ3d_core::error::{Error, Result};
 use occ3d_core::format::thousands;
-use occ3d_core::scene::describe::describe;
-use occ3d_core::scene::nuscenes::NuScenes;
-use occ3d_core::waymo::describe::{SegmentSummary, describe_segment};
-use occ3d_core::waymo::segment::WaymoSegment;
-use occ3d_core::waymo::sequence::segment_files;
 
 /// Describe a nuScenes-layout dataset root, or Waymo Open Dataset segments (a `.tfrecord` file
 /// or a folder of them), before generating from it.

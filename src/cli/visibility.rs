@@ -4,13 +4,13 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+use occ3d_core::datasets::source::{find_keyframe, open_scenes};
 use occ3d_core::error::{Error, Result};
 use occ3d_core::geometry::PinholeCamera;
 use occ3d_core::io::point_array::read_point_array;
 use occ3d_core::io::{load_label, save_label};
 use occ3d_core::pipeline::config::SplitConfig;
 use occ3d_core::quality::single_frame_rays;
-use occ3d_core::scene::source::{find_keyframe, open_scenes};
 use occ3d_core::visibility::CameraVisibilityOptions;
 use occ3d_core::visibility::recompute::{CameraInputs, recompute_masks};
 

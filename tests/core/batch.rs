@@ -6,7 +6,7 @@
 use std::path::Path;
 use std::time::SystemTime;
 
-use occ3d_core::scene::nuscenes::NuScenes;
+use occ3d_core::datasets::nuscenes::NuScenes;
 use occ3d_core::synth::{SynthConfig, generate_scenes};
 use serde_json::Value;
 

@@ -7,10 +7,10 @@
 use std::sync::{Mutex, MutexGuard, OnceLock};
 
 use glam::{DMat3, DQuat, DVec3};
+use occ3d_core::datasets::nuscenes::NuScenes;
 use occ3d_core::geometry::{PinholeCamera, Pose};
 use occ3d_core::io::load_label;
 use occ3d_core::rng::Rng;
-use occ3d_core::scene::nuscenes::NuScenes;
 use occ3d_core::visibility::{CameraCaster, CameraVisibilityOptions, camera_observed};
 use occ3d_core::{Dense3, GridSpec};
 use occ3d_render::GpuCameraCaster;

@@ -283,7 +283,7 @@ fn a_consistency_figure_that_fails_leaves_the_frame_shown() {
     let scene = dir.path().join("scene");
     copy_dir(&bundled_sample().join("../synth-0001"), &scene);
     set_source(&root, &scene);
-    let ds = occ3d_core::scene::nuscenes::NuScenes::open(&scene, None).unwrap();
+    let ds = occ3d_core::datasets::nuscenes::NuScenes::open(&scene, None).unwrap();
     let seq = ds.sequence(ds.scene_names()[0]).unwrap();
     std::fs::write(&seq.sweeps[seq.keyframes[0].lidar].points_path, b"1234567").unwrap();
     let mut h = inspector(root);

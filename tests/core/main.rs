@@ -10,6 +10,7 @@ mod explain;
 mod gpu_visibility;
 mod inspector;
 mod label_files;
+mod module_cycles;
 mod numpy_interop;
 mod pipeline;
 mod python_package;

@@ -4,10 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
+use occ3d_core::datasets::nuscenes::NuScenes;
 use occ3d_core::io::{load_label, save_label};
 use occ3d_core::pipeline::{PipelineConfig, Timings, generate_keyframe, prepare};
 use occ3d_core::quality::truth::TruthQuality;
-use occ3d_core::scene::nuscenes::NuScenes;
 use occ3d_core::visibility::CpuCameraCaster;
 
 use crate::common::{copy_dir, run_python, studio, studio_ok, temp_dir};

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use occ3d_core::scene::nuscenes::NuScenes;
+use occ3d_core::datasets::nuscenes::NuScenes;
 use occ3d_core::synth::generate;
 
 use crate::common::{shared, temp_dir};

@@ -9,10 +9,10 @@ use std::path::{Path, PathBuf};
 use std::sync::{Mutex, OnceLock};
 
 use glam::DVec3;
+use occ3d_core::datasets::nuscenes::NuScenes;
 use occ3d_core::grid::Dense3;
 use occ3d_core::io::load_label;
 use occ3d_core::label::OccLabel;
-use occ3d_core::scene::nuscenes::NuScenes;
 use occ3d_render::layers::OFFICIAL_UNOBSERVED_FLOOR;
 use occ3d_render::{
     Frame, Gpu, Layer, LayerOptions, View, VoxelRenderer, display_codes, palette, pick,

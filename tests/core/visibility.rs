@@ -401,11 +401,11 @@ fn bit_identical_for_1_and_n_threads() {
 /// the generated camera observation within the new LiDAR mask.
 #[test]
 fn the_visibility_subcommand_reproduces_masks_from_the_keyframe_sweep() {
+    use occ3d_core::datasets::nuscenes::NuScenes;
     use occ3d_core::io::load_label;
     use occ3d_core::io::npy::{DType, NpyArray};
     use occ3d_core::pipeline::config::SplitConfig;
     use occ3d_core::quality::single_frame_points;
-    use occ3d_core::scene::nuscenes::NuScenes;
     let sample = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes");
     let scene = sample.join("synth-0001");
     let ds = NuScenes::open(&scene, None).unwrap();

@@ -7,9 +7,9 @@ use std::path::Path;
 
 use serde_json::{Value, json};
 
-use occ3d_core::waymo::proto::{Frame, Transform};
-use occ3d_core::waymo::segment::WaymoSegment;
-use occ3d_core::waymo::tfrecord::{encode_records, index_records, read_record};
+use occ3d_core::datasets::waymo::proto::{Frame, Transform};
+use occ3d_core::datasets::waymo::segment::WaymoSegment;
+use occ3d_core::datasets::waymo::tfrecord::{encode_records, index_records, read_record};
 
 use crate::common::{run_python, shared, studio, temp_dir};
 
@@ -221,9 +221,11 @@ fn damaged_records_are_named_and_the_other_frames_still_read() {
 #[test]
 fn range_image_points_match_an_independent_numpy_reconstruction() {
     use glam::{DMat4, DQuat, DVec3};
+    use occ3d_core::datasets::waymo::proto::{LaserCalibration, RangeImage};
+    use occ3d_core::datasets::waymo::range_image::{
+        decode_matrix, encode_matrix, range_image_returns,
+    };
     use occ3d_core::rng::Rng;
-    use occ3d_core::waymo::proto::{LaserCalibration, RangeImage};
-    use occ3d_core::waymo::range_image::{decode_matrix, encode_matrix, range_image_returns};
     let (h, w) = (8usize, 24usize);
     let mut r = Rng::new(11);
     let mut image = vec![0f32; h * w * 4];
@@ -264,7 +266,7 @@ fn range_image_points_match_an_independent_numpy_reconstruction() {
         beam_inclinations: inclinations.clone(),
         beam_inclination_min: None,
         beam_inclination_max: None,
-        extrinsic: Some(occ3d_core::waymo::proto::Transform {
+        extrinsic: Some(occ3d_core::datasets::waymo::proto::Transform {
             transform: row_major(extrinsic),
         }),
     };
@@ -389,7 +391,9 @@ fn simulated_points(truth: &Path, frame: &Frame) -> Vec<[f32; 3]> {
 
 #[test]
 fn a_synthetic_segment_reads_back_in_python_as_the_simulated_points() {
-    use occ3d_core::waymo::range_image::{decode_int_matrix, decode_matrix, range_image_returns};
+    use occ3d_core::datasets::waymo::range_image::{
+        decode_int_matrix, decode_matrix, range_image_returns,
+    };
     let (dir, path) = synthetic_segment();
     let truth = dir.join("truth/synth-0003");
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/waymo_segment_points.py");
@@ -398,7 +402,7 @@ fn a_synthetic_segment_reads_back_in_python_as_the_simulated_points() {
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
     let segment = WaymoSegment::open(path).unwrap();
-    let seq = occ3d_core::waymo::sequence::read_segment(path).unwrap();
+    let seq = occ3d_core::datasets::waymo::sequence::read_segment(path).unwrap();
     assert_eq!((segment.len(), theirs.len()), (6, 6));
     for (i, t) in theirs.iter().enumerate() {
         // Python: the range image's returns, reconstructed with the pixel poses, are the
@@ -461,9 +465,11 @@ fn a_synthetic_segment_reads_back_in_python_as_the_simulated_points() {
         let ri = laser.ri_return1.as_ref().unwrap();
         let poses =
             decode_matrix(ri.range_image_pose_compressed.as_ref().unwrap(), 6, "pose").unwrap();
-        let frame_pose =
-            occ3d_core::waymo::range_image::transform_matrix(frame.pose.as_ref().unwrap(), "pose")
-                .unwrap();
+        let frame_pose = occ3d_core::datasets::waymo::range_image::transform_matrix(
+            frame.pose.as_ref().unwrap(),
+            "pose",
+        )
+        .unwrap();
         let ours = range_image_returns(
             &context.laser_calibrations[0],
             ri,
@@ -552,7 +558,7 @@ fn second_returns_are_read_with_the_top_lidars_labels_and_the_others_unlabelled(
     use occ3d_core::scene::NO_POINT_LABEL;
     use prost::Message;
     let (_, path) = synthetic_segment();
-    let seq = occ3d_core::waymo::sequence::read_segment(path).unwrap();
+    let seq = occ3d_core::datasets::waymo::sequence::read_segment(path).unwrap();
     let before = seq.sweeps[0].load_sweep_points(true).unwrap();
     // Frame 0 (labelled) gets second returns: the TOP LiDAR's and the FRONT one's, copies of
     // their first returns, as a range image of second returns is laid out.
@@ -571,7 +577,7 @@ fn second_returns_are_read_with_the_top_lidars_labels_and_the_others_unlabelled(
         .join("segment-second_with_camera_labels.tfrecord");
     let record = frame.encode_to_vec();
     std::fs::write(&file, encode_records([record.as_slice()])).unwrap();
-    let seq = occ3d_core::waymo::sequence::read_segment(&file).unwrap();
+    let seq = occ3d_core::datasets::waymo::sequence::read_segment(&file).unwrap();
     assert!(seq.notes.is_empty(), "{:?}", seq.notes);
     let after = seq.sweeps[0].load_sweep_points(true).unwrap();
     let count = |sensor: u8| before.sensors.iter().filter(|&&s| s == sensor).count();
@@ -597,7 +603,7 @@ fn split_other_lidars_off_keeps_the_top_lidars_points_only() {
     use occ3d_core::pipeline::config::SplitConfig;
     use occ3d_core::pipeline::split::split_sequence;
     let (_, path) = synthetic_segment();
-    let mut seq = occ3d_core::waymo::sequence::read_segment(path).unwrap();
+    let mut seq = occ3d_core::datasets::waymo::sequence::read_segment(path).unwrap();
     seq.sweeps.truncate(1);
     seq.keyframes.truncate(1);
     let count = |config: &SplitConfig| {

@@ -5,9 +5,9 @@
 
 use std::path::Path;
 
+use occ3d_core::datasets::waymo::segment::WaymoSegment;
+use occ3d_core::datasets::waymo::tfrecord::index_records;
 use occ3d_core::io::load_label;
-use occ3d_core::waymo::segment::WaymoSegment;
-use occ3d_core::waymo::tfrecord::index_records;
 
 use crate::common::{shared, studio, studio_ok, temp_dir};
 use crate::waymo::{assert_posed_coarse_waymo_label, synthetic_segment};
@@ -148,8 +148,8 @@ fn the_real_frame_without_returns_fails_in_one_line_naming_it() {
 
 #[test]
 fn a_missing_camera_calibration_and_a_corrupt_range_image_are_named_by_record_and_field() {
-    use occ3d_core::waymo::proto::Frame;
-    use occ3d_core::waymo::tfrecord::{encode_records, read_record};
+    use occ3d_core::datasets::waymo::proto::Frame;
+    use occ3d_core::datasets::waymo::tfrecord::{encode_records, read_record};
     use prost::Message;
     let (_, segment) = synthetic_segment();
     let file = WaymoSegment::open(segment).unwrap();

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use std::sync::OnceLock;
 
 use libfuzzer_sys::fuzz_target;
-use occ3d_core::scene::nuscenes::NuScenes;
+use occ3d_core::datasets::nuscenes::NuScenes;
 use occ3d_core::synth::{SynthConfig, generate};
 
 const TABLES: [&str; 14] = [

@@ -2,7 +2,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use occ3d_core::scene::points::parse_points;
+use occ3d_core::datasets::nuscenes::points::parse_points;
 
 fuzz_target!(|data: &[u8]| {
     if let Ok(points) = parse_points(std::path::Path::new("fuzz.pcd.bin"), data) {

@@ -5,10 +5,10 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use occ3d_core::waymo::describe::describe_segment;
-use occ3d_core::waymo::range_image::range_image_returns;
-use occ3d_core::waymo::segment::WaymoSegment;
-use occ3d_core::waymo::sequence::read_segment;
+use occ3d_core::datasets::waymo::describe::describe_segment;
+use occ3d_core::datasets::waymo::range_image::range_image_returns;
+use occ3d_core::datasets::waymo::segment::WaymoSegment;
+use occ3d_core::datasets::waymo::sequence::read_segment;
 
 fuzz_target!(|data: &[u8]| {
     let path = std::env::temp_dir().join(format!("occ3d-fuzz-waymo-{}.tfrecord", std::process::id()));

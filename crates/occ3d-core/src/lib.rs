@@ -7,6 +7,7 @@
 #![forbid(unsafe_code)]
 
 pub mod batch;
+pub mod datasets;
 pub mod edit;
 pub mod error;
 pub mod eval;
@@ -27,7 +28,6 @@ pub mod scene;
 pub mod synth;
 pub mod taxonomy;
 pub mod visibility;
-pub mod waymo;
 
 pub use error::{Error, Result};
 pub use grid::{Dense3, GridSpec};

@@ -11,7 +11,7 @@ use super::loader::Request;
 use occ3d_core::edit::EditCommand;
 use occ3d_core::edit::scene_history::SceneEdit;
 use occ3d_core::error::{Error, Result};
-use occ3d_core::inspect::scene_edit::{EditedKeyframe, scene_keyframe_count};
+use occ3d_core::inspect::scene_edit::EditedKeyframe;
 
 /// Which keyframes an edit is made in.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -52,7 +52,8 @@ impl Inspector {
         let (Some(source), Some(frame)) = (&self.source, &self.frame) else {
             return Err("no frame loaded");
         };
-        scene_keyframe_count(source, &frame.frame.scene)
+        source
+            .scene_keyframe_count(&frame.frame.scene)
             .ok_or("scene edits need every keyframe's ego pose (a root with annotations.json)")
     }
 

@@ -6,8 +6,8 @@ use std::path::PathBuf;
 
 use glam::{DMat3, DQuat, DVec3};
 use numpy::PyReadonlyArrayDyn;
+use occ3d_core::datasets::source::{find_keyframe, open_scenes};
 use occ3d_core::geometry::{Distortion, Lens, PinholeCamera, Pose};
-use occ3d_core::scene::source::{find_keyframe, open_scenes};
 use occ3d_core::visibility::recompute::{CameraInputs, lidar_of_rays, observed_by_cameras};
 use occ3d_core::visibility::{CameraVisibilityOptions, CpuCameraCaster, camera_mask};
 use occ3d_core::{Dense3, Error};

@@ -11,10 +11,10 @@ use super::merge::{MergeSummary, merge};
 use super::run::{Progress, RunSettings, SceneOutcome, run_scene};
 use super::scene_record::Failure;
 use super::shard::Shard;
+use crate::datasets::source::open_scenes;
 use crate::error::{Error, Result};
 use crate::pipeline::output::relative;
 use crate::pipeline::{KeyframeStats, PipelineConfig, Timings};
-use crate::scene::source::open_scenes;
 use crate::visibility::CameraCaster;
 
 /// What to generate.

@@ -11,12 +11,12 @@ use rayon::prelude::*;
 
 use super::fingerprint::scene_fingerprint;
 use super::scene_record::{Failure, SceneRecord};
+use crate::datasets::source::SceneSource;
 use crate::error::{Error, Result};
 use crate::io::save_label;
 use crate::pipeline::output::{label_path, scene_infos};
 use crate::pipeline::{PipelineConfig, Timings, generate_keyframe, prepare};
 use crate::scene::Sequence;
-use crate::scene::source::SceneSource;
 use crate::visibility::CameraCaster;
 
 /// What every scene of a run shares.

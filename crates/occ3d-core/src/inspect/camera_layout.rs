@@ -47,7 +47,7 @@ mod tests {
     #[test]
     fn nuscenes_cameras_sit_as_on_the_car() {
         // The order nuScenes lists its sensors in.
-        let names = crate::scene::nuscenes::CAMERA_CHANNELS;
+        let names = crate::datasets::nuscenes::CAMERA_CHANNELS;
         assert_eq!(strip_rows(&names), vec![vec![5, 0, 1], vec![4, 3, 2]]);
     }
 

@@ -128,12 +128,11 @@ impl Source {
     fn cameras(&self, frame: &FrameRef) -> Result<Vec<CameraImage>> {
         if let Some((seq, kf)) = self.keyframe(frame) {
             let keyframe = &seq.keyframes[kf];
-            let images = crate::scene::decode_images(&keyframe.cameras)?;
             return keyframe
                 .cameras
                 .iter()
-                .zip(images)
-                .map(|(c, image)| {
+                .map(|c| {
+                    let image = c.decode_image()?;
                     let camera = seq.camera_in_keyframe(keyframe, c);
                     let mask = c
                         .semantic_path

@@ -9,58 +9,15 @@
 //!   each keyframe of its track ([`SceneObjects`]).
 //! - Mask edits and splits belong to one keyframe and are refused.
 
-use std::path::PathBuf;
-
 use super::Source;
+use super::source::SceneKeyframe;
 use super::tracks::SceneObjects;
 use crate::edit::carry::StaticChanges;
 use crate::edit::command::EditCommand;
 use crate::edit::scene_history::{SceneEdit, ScenePart};
 use crate::error::{Error, Result};
-use crate::geometry::Pose;
 use crate::io::load_label;
 use crate::label::OccLabel;
-
-/// One keyframe of a scene, with what a scene edit needs of it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SceneKeyframe {
-    /// Its index in `Source::frames`.
-    pub frame: usize,
-    /// Sample token.
-    pub token: String,
-    /// The label file.
-    pub label: PathBuf,
-    /// Ego -> global, from `annotations.json`.
-    pub ego_to_global: Pose,
-}
-
-/// The keyframes of `scene` in order, with their ego poses; `None` when the source has no ego
-/// pose for one of them (a lone label file, a release without `annotations.json`).
-pub fn scene_keyframes(source: &Source, scene: &str) -> Option<Vec<SceneKeyframe>> {
-    let infos = source.annotations.as_ref()?.scene_infos.get(scene)?;
-    source
-        .frames
-        .iter()
-        .enumerate()
-        .filter(|(_, f)| f.scene == scene)
-        .map(|(i, f)| {
-            infos.get(&f.token).map(|record| SceneKeyframe {
-                frame: i,
-                token: f.token.clone(),
-                label: f.label.clone(),
-                ego_to_global: record.ego_pose.pose(),
-            })
-        })
-        .collect()
-}
-
-/// How many keyframes `scene` has when every one has an ego pose (what [`scene_keyframes`]
-/// would list), without building the list: the edit panel asks on every repaint.
-pub fn scene_keyframe_count(source: &Source, scene: &str) -> Option<usize> {
-    let infos = source.annotations.as_ref()?.scene_infos.get(scene)?;
-    let mut frames = source.frames.iter().filter(|f| f.scene == scene);
-    frames.try_fold(0, |n, f| infos.contains_key(&f.token).then_some(n + 1))
-}
 
 /// What a scene edit starts from: the shown keyframe and its label as saved (no unsaved edits),
 /// and the scene's tracked objects once known.
@@ -80,7 +37,7 @@ impl EditedKeyframe<'_> {
     /// scene's other keyframes: the parts that change something, in keyframe order.
     pub fn plan(&self, tool: &str, command: &EditCommand) -> Result<SceneEdit> {
         let scene = &self.source.frames[self.frame].scene;
-        let keyframes = scene_keyframes(self.source, scene).ok_or_else(|| {
+        let keyframes = self.source.scene_keyframes(scene).ok_or_else(|| {
             Error::Invalid(
                 "a scene edit needs every keyframe's ego pose: open a release or generated root with its annotations.json".into(),
             )

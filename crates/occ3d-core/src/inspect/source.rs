@@ -6,11 +6,12 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use crate::datasets::source::open_scenes;
 use crate::error::{Error, Result};
+use crate::geometry::Pose;
 use crate::pipeline::output::GenerationRecord;
 use crate::release::{Annotations, GtFrame, find_gt_frames, index_predictions, truth_label_path};
 use crate::scene::Sequence;
-use crate::scene::source::open_scenes;
 
 /// The share of a keyframe's points labelled by the unlabelled-points rule from which the
 /// inspector says that its static labels come from the rule (a few far sweep points do not).
@@ -61,7 +62,47 @@ pub struct Source {
     pub predictions: BTreeMap<String, PathBuf>,
 }
 
+/// One keyframe of a scene, with what a scene edit needs of it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneKeyframe {
+    /// Its index in `Source::frames`.
+    pub frame: usize,
+    /// Sample token.
+    pub token: String,
+    /// The label file.
+    pub label: PathBuf,
+    /// Ego -> global, from `annotations.json`.
+    pub ego_to_global: Pose,
+}
+
 impl Source {
+    /// The keyframes of `scene` in order, with their ego poses; `None` when the source has no ego
+    /// pose for one of them (a lone label file, a release without `annotations.json`).
+    pub fn scene_keyframes(&self, scene: &str) -> Option<Vec<SceneKeyframe>> {
+        let infos = self.annotations.as_ref()?.scene_infos.get(scene)?;
+        self.frames
+            .iter()
+            .enumerate()
+            .filter(|(_, f)| f.scene == scene)
+            .map(|(i, f)| {
+                infos.get(&f.token).map(|record| SceneKeyframe {
+                    frame: i,
+                    token: f.token.clone(),
+                    label: f.label.clone(),
+                    ego_to_global: record.ego_pose.pose(),
+                })
+            })
+            .collect()
+    }
+
+    /// How many keyframes `scene` has when every one has an ego pose (what [`Source::scene_keyframes`]
+    /// would list), without building the list: the edit panel asks on every repaint.
+    pub fn scene_keyframe_count(&self, scene: &str) -> Option<usize> {
+        let infos = self.annotations.as_ref()?.scene_infos.get(scene)?;
+        let mut frames = self.frames.iter().filter(|f| f.scene == scene);
+        frames.try_fold(0, |n, f| infos.contains_key(&f.token).then_some(n + 1))
+    }
+
     /// Opens `path` (see the module documentation).
     pub fn open(path: &Path) -> Result<Source> {
         if !path.exists() {

@@ -8,7 +8,6 @@ use std::collections::BTreeMap;
 use glam::DVec3;
 
 use super::Source;
-use super::scene_edit::scene_keyframes;
 use super::stats::FrameStats;
 use crate::error::Result;
 use crate::geometry::Pose;
@@ -35,7 +34,7 @@ impl SceneObjects {
     /// pose from the source's `annotations.json`; `None` when the source has no ego pose for
     /// some keyframe of the scene (a lone label file).
     pub fn of_scene(source: &Source, scene: &str) -> Result<Option<SceneObjects>> {
-        let Some(keyframes) = scene_keyframes(source, scene) else {
+        let Some(keyframes) = source.scene_keyframes(scene) else {
             return Ok(None);
         };
         let mut objects = Vec::new();

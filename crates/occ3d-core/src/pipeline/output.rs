@@ -8,12 +8,12 @@ use std::path::{Component, Path, PathBuf};
 
 use super::KeyframeStats;
 use super::config::PipelineConfig;
+use crate::datasets::source::{SceneSource, open_scenes};
 use crate::error::{Error, Result};
 use crate::geometry::Pose;
 use crate::io::npz::write_atomic;
 use crate::release::{Annotations, CameraRecord, FrameRecord, PoseRecord};
 use crate::scene::Sequence;
-use crate::scene::source::{SceneSource, open_scenes};
 
 /// `generation.json`.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]

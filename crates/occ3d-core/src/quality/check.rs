@@ -5,6 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::datasets::source::SceneSource;
 use crate::error::{Error, Result};
 use crate::io::load_label;
 use crate::metrics::ConfusionMatrix;
@@ -15,7 +16,6 @@ use crate::quality::rank::spearman;
 use crate::quality::temporal::{TemporalAgreement, temporal_agreement};
 use crate::quality::truth::TruthQuality;
 use crate::release::truth_label_path;
-use crate::scene::source::SceneSource;
 use crate::taxonomy::{OCC3D_NUSCENES, Taxonomy};
 
 /// The temporal consistency of two consecutive keyframes.

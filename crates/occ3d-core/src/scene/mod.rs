@@ -1,14 +1,9 @@
-//! Driving sequences: keyframes and LiDAR sweeps with poses, calibrations, point labels,
-//! annotated boxes and cameras, as read from the nuScenes v1.0 layout ([`nuscenes`]: 2 Hz
-//! keyframes, 20 Hz sweeps, six cameras) or from Waymo Open Dataset segments
-//! ([`crate::waymo::sequence`]: every 10 Hz frame a keyframe, five cameras). Points load lazily.
-//! [`source`] opens either kind of root as a set of named scenes.
+//! Driving sequences, whatever dataset they come from: keyframes and LiDAR sweeps with poses,
+//! calibrations, point labels, annotated boxes and cameras. The dataset readers
+//! (`crate::datasets`) make them; each sweep's points and each camera's image are read on
+//! demand through the [`SweepReader`] and [`ImageReader`] of the reader that made them.
 
-pub mod describe;
-pub mod nuscenes;
 pub mod points;
-pub mod source;
-pub mod tables;
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -19,32 +14,29 @@ use crate::error::Result;
 use crate::geometry::{PinholeCamera, Pose};
 use crate::label::Flavour;
 use crate::taxonomy::{lidarseg_index_to_occ3d, lidarseg_name_to_occ3d};
-use crate::waymo::segment::WaymoSegment;
 use points::LidarPoint;
 
-/// Where a Waymo sweep's points are: a frame of a segment file.
-#[derive(Clone)]
-pub struct WaymoRecord {
-    /// The open segment (its file is the sweep's `points_path`).
-    pub segment: Arc<WaymoSegment>,
-    /// The frame index.
-    pub frame: usize,
+/// How a sweep's points are read; the dataset reader that made the sweep implements it.
+pub trait SweepReader: Send + Sync {
+    /// The points of `sweep` in its sensor frame, the sensor of each and, when `with_labels`
+    /// and the sweep has labels, their raw labels (see [`Sweep::load_lidarseg`]).
+    fn read(&self, sweep: &Sweep, with_labels: bool) -> Result<SweepPoints>;
+    /// The raw label of each point of `sweep`, for a cloud of `n_points`.
+    fn read_labels(&self, sweep: &Sweep, n_points: usize) -> Result<Vec<u8>>;
+    /// Where the points are, for messages and comparisons (a file, or a file's frame).
+    fn describe(&self, sweep: &Sweep) -> String;
 }
 
-impl PartialEq for WaymoRecord {
-    fn eq(&self, other: &Self) -> bool {
-        self.segment.path() == other.segment.path() && self.frame == other.frame
-    }
-}
-
-impl std::fmt::Debug for WaymoRecord {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{} frame {}", self.segment.path().display(), self.frame)
-    }
+/// How a camera's image is decoded; the dataset reader that made the camera implements it.
+pub trait ImageReader: Send + Sync {
+    /// The image of `camera`.
+    fn decode(&self, camera: &CameraFrame) -> Result<image::DynamicImage>;
+    /// Where the image is, for messages and comparisons.
+    fn describe(&self, camera: &CameraFrame) -> String;
 }
 
 /// One LiDAR sweep: where its points are and how to place them.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone)]
 pub struct Sweep {
     /// `sample_data` token.
     pub token: String,
@@ -57,12 +49,48 @@ pub struct Sweep {
     /// The file holding the point labels, when the sweep has them (a lidarseg `.bin` of a
     /// keyframe, or the Waymo segment of a frame with 3D segmentation).
     pub lidarseg_path: Option<PathBuf>,
-    /// Waymo: which frame of `points_path` holds the sweep.
-    pub record: Option<WaymoRecord>,
+    /// Reads the points.
+    pub reader: Arc<dyn SweepReader>,
     /// Sensor -> ego.
     pub sensor_to_ego: Pose,
     /// Ego -> global at the sweep timestamp.
     pub ego_to_global: Pose,
+}
+
+impl PartialEq for Sweep {
+    fn eq(&self, other: &Self) -> bool {
+        (
+            &self.token,
+            self.timestamp,
+            self.is_key_frame,
+            &self.points_path,
+            &self.lidarseg_path,
+            self.sensor_to_ego,
+            self.ego_to_global,
+        ) == (
+            &other.token,
+            other.timestamp,
+            other.is_key_frame,
+            &other.points_path,
+            &other.lidarseg_path,
+            other.sensor_to_ego,
+            other.ego_to_global,
+        ) && self.reader.describe(self) == other.reader.describe(other)
+    }
+}
+
+impl std::fmt::Debug for Sweep {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Sweep")
+            .field("token", &self.token)
+            .field("timestamp", &self.timestamp)
+            .field("is_key_frame", &self.is_key_frame)
+            .field("points", &self.reader.describe(self))
+            .field("lidarseg_path", &self.lidarseg_path)
+            .field("sensor_to_ego", &self.sensor_to_ego)
+            .field("ego_to_global", &self.ego_to_global)
+            .finish()
+    }
 }
 
 /// A raw point label meaning "this point has none" (a Waymo short-range LiDAR's point in a frame
@@ -108,25 +136,15 @@ impl SweepPoints {
 impl Sweep {
     /// Reads the points (sensor frame): every LiDAR and return of a Waymo frame.
     pub fn load_points(&self) -> Result<Vec<LidarPoint>> {
-        match &self.record {
-            Some(r) => {
-                Ok(crate::waymo::sequence::sweep_points(r, &self.sensor_to_ego, false)?.points)
-            }
-            None => points::read_points(&self.points_path),
-        }
+        Ok(self.reader.read(self, false)?.points)
     }
 
     /// Reads the raw label of each point (a lidarseg class index 0..31, or a Waymo segmentation
     /// type 0..22; [`NO_POINT_LABEL`] for a point without one), for a cloud of `n_points`.
     pub fn load_lidarseg(&self, n_points: usize) -> Result<Option<Vec<u8>>> {
-        let Some(path) = &self.lidarseg_path else {
-            return Ok(None);
-        };
-        match &self.record {
-            Some(r) => {
-                crate::waymo::sequence::sweep_labels(r, &self.sensor_to_ego, n_points).map(Some)
-            }
-            None => points::read_lidarseg(path, n_points).map(Some),
+        match self.lidarseg_path {
+            Some(_) => self.reader.read_labels(self, n_points).map(Some),
+            None => Ok(None),
         }
     }
 
@@ -134,16 +152,8 @@ impl Sweep {
     /// their raw labels (see [`Sweep::load_lidarseg`]); a Waymo frame is read and decoded once
     /// for all.
     pub fn load_sweep_points(&self, with_labels: bool) -> Result<SweepPoints> {
-        let with_labels = with_labels && self.lidarseg_path.is_some();
-        if let Some(r) = &self.record {
-            return crate::waymo::sequence::sweep_points(r, &self.sensor_to_ego, with_labels);
-        }
-        let points = self.load_points()?;
-        let labels = match with_labels {
-            true => self.load_lidarseg(points.len())?,
-            false => None,
-        };
-        Ok(SweepPoints::single_sensor(points, labels))
+        self.reader
+            .read(self, with_labels && self.lidarseg_path.is_some())
     }
 
     /// Sensor -> global.
@@ -187,7 +197,7 @@ impl Box3 {
 }
 
 /// One camera image of a keyframe.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone)]
 pub struct CameraFrame {
     /// `sample_data` token.
     pub token: String,
@@ -199,63 +209,50 @@ pub struct CameraFrame {
     pub ego_to_global: Pose,
     /// The image file (for Waymo, the segment holding it).
     pub image_path: PathBuf,
-    /// Waymo: the frame holding the JPEG, and the camera's `CameraName` value.
-    pub embedded_in: Option<(WaymoRecord, i32)>,
+    /// Decodes the image.
+    pub image: Arc<dyn ImageReader>,
     /// The 2D semantic mask (Occ3D ids, 255 = no label), when present.
     pub semantic_path: Option<PathBuf>,
+}
+
+impl PartialEq for CameraFrame {
+    fn eq(&self, other: &Self) -> bool {
+        (
+            &self.token,
+            self.timestamp,
+            &self.camera,
+            self.ego_to_global,
+            &self.image_path,
+            &self.semantic_path,
+        ) == (
+            &other.token,
+            other.timestamp,
+            &other.camera,
+            other.ego_to_global,
+            &other.image_path,
+            &other.semantic_path,
+        ) && self.image.describe(self) == other.image.describe(other)
+    }
+}
+
+impl std::fmt::Debug for CameraFrame {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CameraFrame")
+            .field("token", &self.token)
+            .field("timestamp", &self.timestamp)
+            .field("camera", &self.camera)
+            .field("ego_to_global", &self.ego_to_global)
+            .field("image", &self.image.describe(self))
+            .field("semantic_path", &self.semantic_path)
+            .finish()
+    }
 }
 
 impl CameraFrame {
     /// Decodes the image, from its file or from the Waymo frame holding it.
     pub fn decode_image(&self) -> Result<image::DynamicImage> {
-        let frame = match &self.embedded_in {
-            Some((record, _)) => Some(record.segment.frame(record.frame)?),
-            None => None,
-        };
-        self.decode_image_in(frame.as_ref())
+        self.image.decode(self)
     }
-
-    /// Decodes the image; `frame` is the decoded Waymo frame holding it, when it is embedded.
-    fn decode_image_in(
-        &self,
-        frame: Option<&crate::waymo::proto::Frame>,
-    ) -> Result<image::DynamicImage> {
-        let (Some((record, camera)), Some(frame)) = (&self.embedded_in, frame) else {
-            return crate::io::image::decode_image(&self.image_path, "camera image");
-        };
-        let origin = format!("{}: record {}", self.image_path.display(), record.frame);
-        let jpeg = frame
-            .images
-            .iter()
-            .find(|im| im.name == Some(*camera))
-            .and_then(|im| im.image.clone())
-            .ok_or_else(|| {
-                crate::error::Error::Invalid(format!(
-                    "{origin}: no image of camera {}",
-                    self.camera.name
-                ))
-            })?;
-        crate::io::image::decode_image_bytes(&jpeg, &origin, "camera image")
-    }
-}
-
-/// Decodes the images of `cameras` (one keyframe's), reading and decoding a Waymo frame that
-/// holds several of them only once.
-pub fn decode_images(cameras: &[CameraFrame]) -> Result<Vec<image::DynamicImage>> {
-    let mut held: Option<((usize, usize), crate::waymo::proto::Frame)> = None;
-    cameras
-        .iter()
-        .map(|c| {
-            let Some((record, _)) = &c.embedded_in else {
-                return c.decode_image_in(None);
-            };
-            let key = (Arc::as_ptr(&record.segment) as usize, record.frame);
-            if held.as_ref().is_none_or(|(k, _)| *k != key) {
-                held = Some((key, record.segment.frame(record.frame)?));
-            }
-            c.decode_image_in(held.as_ref().map(|(_, f)| f))
-        })
-        .collect()
 }
 
 /// A keyframe: the annotated sample.
@@ -279,7 +276,7 @@ impl Sequence {
     pub fn point_class(&self, raw: u8) -> Option<u8> {
         match self.flavour {
             Flavour::Nuscenes => lidarseg_index_to_occ3d(raw),
-            Flavour::Waymo => crate::waymo::classes::segmentation_to_occ3d(raw as i32),
+            Flavour::Waymo => crate::datasets::waymo::classes::segmentation_to_occ3d(raw as i32),
         }
     }
 
@@ -287,7 +284,7 @@ impl Sequence {
     pub fn box_class(&self, category: &str) -> Option<u8> {
         match self.flavour {
             Flavour::Nuscenes => lidarseg_name_to_occ3d(category),
-            Flavour::Waymo => crate::waymo::classes::box_category_to_occ3d(category),
+            Flavour::Waymo => crate::datasets::waymo::classes::box_category_to_occ3d(category),
         }
     }
 

@@ -2,8 +2,8 @@
 
 use std::path::Path;
 
+use crate::datasets::nuscenes::tables::*;
 use crate::error::Result;
-use crate::scene::tables::*;
 
 /// Every table of a v1.0 dataset.
 #[derive(Default)]

@@ -26,6 +26,13 @@ use super::writer::jpeg;
 use super::{
     SimSweep, SynthConfig, camera, lidar, mix, noise_of, street_to_global, sweeps_of, world_of,
 };
+use crate::datasets::waymo::camera::transform_of;
+use crate::datasets::waymo::classes::{box_type, seg, segmentation_to_occ3d};
+use crate::datasets::waymo::proto::{
+    CameraImage, Context, Frame, Label, LabelBox, LabelMetadata, Laser, RangeImage,
+};
+use crate::datasets::waymo::range_image::{encode_int_matrix, encode_matrix};
+use crate::datasets::waymo::tfrecord::encode_records;
 use crate::error::{Error, Result};
 use crate::geometry::{PinholeCamera, Pose};
 use crate::grid::GridSpec;
@@ -34,13 +41,6 @@ use crate::io::npz::write_atomic;
 use crate::io::save_label;
 use crate::label::{Flavour, OccLabel};
 use crate::visibility::field_of_view;
-use crate::waymo::camera::transform_of;
-use crate::waymo::classes::{box_type, seg, segmentation_to_occ3d};
-use crate::waymo::proto::{
-    CameraImage, Context, Frame, Label, LabelBox, LabelMetadata, Laser, RangeImage,
-};
-use crate::waymo::range_image::{encode_int_matrix, encode_matrix};
-use crate::waymo::tfrecord::encode_records;
 
 /// Microseconds of the first frame (a plausible Waymo-era timestamp).
 const T0: i64 = 1_557_855_899_837_000;

@@ -11,10 +11,10 @@ use glam::{DMat4, DQuat, DVec3};
 
 use super::lidar::ScanPattern;
 use super::rig::mounted_camera;
+use crate::datasets::waymo::camera::{calibration_of, transform_of};
+use crate::datasets::waymo::proto::{CameraCalibration, LaserCalibration};
+use crate::datasets::waymo::range_image::{column_azimuth, ray_direction, row_inclinations};
 use crate::geometry::{Distortion, Lens, PinholeCamera, Pose};
-use crate::waymo::camera::{calibration_of, transform_of};
-use crate::waymo::proto::{CameraCalibration, LaserCalibration};
-use crate::waymo::range_image::{column_azimuth, ray_direction, row_inclinations};
 
 /// Range image rows (beams) of the TOP LiDAR.
 pub const ROWS: usize = 64;
@@ -82,7 +82,7 @@ impl RigLidar {
             mount,
             rows,
             columns,
-            yaw: crate::waymo::range_image::extrinsic_yaw(&m),
+            yaw: crate::datasets::waymo::range_image::extrinsic_yaw(&m),
             max_range: if short { SHORT_RANGE_MAX } else { MAX_RANGE },
         }
     }

@@ -9,14 +9,14 @@ use glam::{DQuat, DVec3};
 
 use super::tables_out::Tables;
 use super::{Simulation, SynthConfig, image_time, mix, street_to_global};
+use crate::datasets::nuscenes::LIDAR_CHANNEL;
+use crate::datasets::nuscenes::points::points_bytes;
+use crate::datasets::nuscenes::tables::*;
 use crate::error::{Error, Result};
 use crate::geometry::{PinholeCamera, Pose};
 use crate::io::npz::write_atomic;
 use crate::io::save_label;
 use crate::rng::Rng;
-use crate::scene::nuscenes::LIDAR_CHANNEL;
-use crate::scene::points::points_bytes;
-use crate::scene::tables::*;
 use crate::taxonomy::LIDARSEG_CLASSES;
 
 /// What a generation wrote.

@@ -4,7 +4,7 @@
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use prost::Message;
 
@@ -17,6 +17,9 @@ pub struct WaymoSegment {
     path: PathBuf,
     file: Mutex<File>,
     records: Vec<RecordSpan>,
+    /// The frame [`WaymoSegment::frame_shared`] decoded last: a keyframe's five camera images
+    /// come from one decode.
+    last: Mutex<Option<(usize, Arc<Frame>)>>,
 }
 
 impl WaymoSegment {
@@ -32,6 +35,7 @@ impl WaymoSegment {
             path,
             file: Mutex::new(file),
             records,
+            last: Mutex::new(None),
         })
     }
 
@@ -48,6 +52,20 @@ impl WaymoSegment {
     /// Whether it has no frames (never, once open).
     pub fn is_empty(&self) -> bool {
         self.records.is_empty()
+    }
+
+    /// Frame `index`, decoded once for consecutive asks of the same frame (the last frame
+    /// asked for is kept, no more).
+    pub fn frame_shared(&self, index: usize) -> Result<Arc<Frame>> {
+        let mut last = self.last.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some((i, frame)) = last.as_ref()
+            && *i == index
+        {
+            return Ok(frame.clone());
+        }
+        let frame = Arc::new(self.frame(index)?);
+        *last = Some((index, frame.clone()));
+        Ok(frame)
     }
 
     /// Reads and decodes frame `index`.

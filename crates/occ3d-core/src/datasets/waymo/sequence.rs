@@ -28,11 +28,75 @@ use crate::geometry::Pose;
 use crate::label::Flavour;
 use crate::scene::points::LidarPoint;
 use crate::scene::{
-    Box3, CameraFrame, Keyframe, NO_POINT_LABEL, Sequence, Sweep, SweepPoints, WaymoRecord,
+    Box3, CameraFrame, ImageReader, Keyframe, NO_POINT_LABEL, Sequence, Sweep, SweepPoints,
+    SweepReader,
 };
 
 /// `LaserName.TOP`.
 const TOP: i32 = 1;
+
+/// A frame of a segment file, where a sweep's points (and its cameras' images) are.
+#[derive(Clone)]
+pub struct WaymoRecord {
+    /// The open segment (its file is the sweep's `points_path`).
+    pub segment: Arc<WaymoSegment>,
+    /// The frame index.
+    pub frame: usize,
+}
+
+impl SweepReader for WaymoRecord {
+    fn read(&self, sweep: &Sweep, with_labels: bool) -> Result<SweepPoints> {
+        sweep_points(self, &sweep.sensor_to_ego, with_labels)
+    }
+
+    fn read_labels(&self, sweep: &Sweep, n_points: usize) -> Result<Vec<u8>> {
+        sweep_labels(self, &sweep.sensor_to_ego, n_points)
+    }
+
+    fn describe(&self, _: &Sweep) -> String {
+        format!("{} frame {}", self.segment.path().display(), self.frame)
+    }
+}
+
+/// A camera's JPEG inside a frame: the frame and the camera's `CameraName` value.
+pub struct WaymoImage {
+    /// The frame holding the image.
+    pub record: WaymoRecord,
+    /// `CameraName`, when the image names its camera.
+    pub camera: Option<i32>,
+}
+
+impl ImageReader for WaymoImage {
+    fn decode(&self, camera: &CameraFrame) -> Result<image::DynamicImage> {
+        let origin = format!(
+            "{}: record {}",
+            self.record.segment.path().display(),
+            self.record.frame
+        );
+        let frame = self.record.segment.frame_shared(self.record.frame)?;
+        let jpeg = frame
+            .images
+            .iter()
+            .find(|im| self.camera.is_some() && im.name == self.camera)
+            .and_then(|im| im.image.clone())
+            .ok_or_else(|| {
+                Error::Invalid(format!(
+                    "{origin}: no image of camera {}",
+                    camera.camera.name
+                ))
+            })?;
+        crate::io::image::decode_image_bytes(&jpeg, &origin, "camera image")
+    }
+
+    fn describe(&self, _: &CameraFrame) -> String {
+        format!(
+            "{} frame {} camera {:?}",
+            self.record.segment.path().display(),
+            self.record.frame,
+            self.camera
+        )
+    }
+}
 
 /// The segment files of `root`: the file itself when it is a `.tfrecord`, the `.tfrecord` files
 /// of a folder (sorted), or `None` when there are none.
@@ -201,14 +265,12 @@ fn add_frame(
             camera,
             ego_to_global: image_pose,
             image_path: path.to_path_buf(),
-            embedded_in: image.name.map(|n| {
-                (
-                    WaymoRecord {
-                        segment: segment.clone(),
-                        frame: i,
-                    },
-                    n,
-                )
+            image: Arc::new(WaymoImage {
+                record: WaymoRecord {
+                    segment: segment.clone(),
+                    frame: i,
+                },
+                camera: image.name,
             }),
             semantic_path: None,
         });
@@ -219,7 +281,7 @@ fn add_frame(
         is_key_frame: labelled,
         points_path: path.to_path_buf(),
         lidarseg_path: labelled.then(|| path.to_path_buf()),
-        record: Some(WaymoRecord {
+        reader: Arc::new(WaymoRecord {
             segment: segment.clone(),
             frame: i,
         }),

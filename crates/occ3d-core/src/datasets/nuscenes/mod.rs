@@ -1,15 +1,57 @@
 //! Reader of the nuScenes v1.0 layout (`v1.0-mini`, `v1.0-trainval`, ...): the JSON tables, the
-//! scene list, prev/next chains, and [`Sequence`]s with lazily loaded point files.
+//! scene list, prev/next chains, and [`Sequence`]s with lazily loaded point files; the point
+//! and lidarseg files ([`points`]), the tables ([`tables`]) and what a root holds
+//! ([`describe`]).
+
+pub mod describe;
+pub mod points;
+pub mod tables;
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use glam::DQuat;
 
-use super::tables::*;
-use super::{Box3, CameraFrame, Keyframe, Sequence, Sweep};
 use crate::error::{Error, Result};
 use crate::geometry::{PinholeCamera, Pose};
+use crate::scene::{
+    Box3, CameraFrame, ImageReader, Keyframe, Sequence, Sweep, SweepPoints, SweepReader,
+};
+use tables::*;
+
+/// The layout's own files: a sweep's `.pcd.bin` and lidarseg `.bin`, a camera's JPEG.
+pub struct LayoutFiles;
+
+impl SweepReader for LayoutFiles {
+    fn read(&self, sweep: &Sweep, with_labels: bool) -> Result<SweepPoints> {
+        let points = points::read_points(&sweep.points_path)?;
+        let labels = match with_labels {
+            true => sweep.load_lidarseg(points.len())?,
+            false => None,
+        };
+        Ok(SweepPoints::single_sensor(points, labels))
+    }
+
+    fn read_labels(&self, sweep: &Sweep, n_points: usize) -> Result<Vec<u8>> {
+        let path = sweep.lidarseg_path.as_deref().unwrap_or(&sweep.points_path);
+        points::read_lidarseg(path, n_points)
+    }
+
+    fn describe(&self, sweep: &Sweep) -> String {
+        sweep.points_path.display().to_string()
+    }
+}
+
+impl ImageReader for LayoutFiles {
+    fn decode(&self, camera: &CameraFrame) -> Result<image::DynamicImage> {
+        crate::io::image::decode_image(&camera.image_path, "camera image")
+    }
+
+    fn describe(&self, camera: &CameraFrame) -> String {
+        camera.image_path.display().to_string()
+    }
+}
 
 /// The six camera channels in the order nuScenes lists them.
 pub const CAMERA_CHANNELS: [&str; 6] = [
@@ -205,7 +247,7 @@ impl NuScenes {
             is_key_frame: sd.is_key_frame,
             points_path: self.root.join(&sd.filename),
             lidarseg_path: self.lidarseg.get(&sd.token).map(|f| self.root.join(f)),
-            record: None,
+            reader: Arc::new(LayoutFiles),
             sensor_to_ego: Pose::from_nuscenes(cs.translation, cs.rotation),
             ego_to_global: self.ego_pose(sd)?,
         })
@@ -410,7 +452,7 @@ impl NuScenes {
                 },
                 ego_to_global: self.ego_pose(sd)?,
                 image_path: self.root.join(&sd.filename),
-                embedded_in: None,
+                image: Arc::new(LayoutFiles),
                 semantic_path: semantic.is_file().then_some(semantic),
             });
         }

@@ -3,11 +3,11 @@
 
 use std::path::{Path, PathBuf};
 
-use super::Sequence;
 use super::nuscenes::NuScenes;
+use super::waymo::sequence::{read_segment, scene_name, segment_files};
 use crate::error::{Error, Result};
 use crate::label::Flavour;
-use crate::waymo::sequence::{read_segment, scene_name, segment_files};
+use crate::scene::Sequence;
 
 /// The scenes of a dataset root.
 pub trait SceneSource: Sync {

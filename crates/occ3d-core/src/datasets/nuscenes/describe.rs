@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use super::nuscenes::{LIDAR_CHANNEL, NuScenes};
+use super::{LIDAR_CHANNEL, NuScenes};
 use crate::error::Result;
 
 /// One camera channel of a scene.
