@@ -36,18 +36,17 @@ use rayon::prelude::*;
 use std::path::Path;
 use std::time::Instant;
 
-use glam::{DMat3, DQuat, DVec3, Vec3};
+use glam::{DMat3, DVec3, Vec3};
 use occ3d_core::datasets::nuscenes::NuScenes;
 use occ3d_core::edit::{EditCommand, EditSession};
 use occ3d_core::eval::{EvalOptions, MaskKind, evaluate};
-use occ3d_core::geometry::{PinholeCamera, Pose};
+use occ3d_core::geometry::PinholeCamera;
 use occ3d_core::inspect::Source;
 use occ3d_core::io::npy::{DType, NpyArray};
 use occ3d_core::io::npz::write_npz;
 use occ3d_core::io::{load_label, save_label};
 use occ3d_core::pipeline::{PipelineConfig, Timings, generate_keyframe, prepare};
 use occ3d_core::rng::Rng;
-use occ3d_core::synth::{SynthConfig, generate};
 use occ3d_core::taxonomy::OCC3D_NUSCENES;
 use occ3d_core::visibility::{
     CameraCaster, CameraVisibilityOptions, CpuCameraCaster, LidarRays, camera_observed,
@@ -55,6 +54,7 @@ use occ3d_core::visibility::{
 };
 use occ3d_core::{Dense3, GridSpec, OccLabel};
 use occ3d_render::GpuCameraCaster;
+use occ3d_synth::{SynthConfig, generate};
 
 fn median_ms(runs: usize, mut f: impl FnMut()) -> (f64, f64) {
     let mut t: Vec<f64> = (0..runs)
@@ -265,24 +265,9 @@ fn nuscenes_cameras() -> Vec<PinholeCamera> {
         .iter()
         .zip(yaws)
         .map(|(name, yaw)| {
-            let base = DMat3::from_cols(
-                DVec3::new(0.0, -1.0, 0.0),
-                DVec3::new(0.0, 0.0, -1.0),
-                DVec3::new(1.0, 0.0, 0.0),
-            );
-            let rot = DMat3::from_rotation_z(yaw.to_radians()) * base;
             let at = DMat3::from_rotation_z(yaw.to_radians()) * DVec3::new(1.0, 0.0, 0.0);
-            PinholeCamera {
-                name: name.to_string(),
-                width: 1600,
-                height: 900,
-                intrinsics: [[1266.0, 0.0, 800.0], [0.0, 1266.0, 450.0], [0.0, 0.0, 1.0]],
-                cam_to_ego: Pose {
-                    rotation: DQuat::from_mat3(&rot),
-                    translation: DVec3::new(1.0, 0.0, 1.6) + at * 0.5,
-                },
-                lens: None,
-            }
+            let position = DVec3::new(1.0, 0.0, 1.6) + at * 0.5;
+            PinholeCamera::level(name, [1600, 900], position, yaw, 1266.0)
         })
         .collect()
 }

@@ -50,8 +50,12 @@ def main():
         o = occ3d.cast_rays(gt, pred, np.array(origin), exact=args.exact)
         g = ref.process_one_sample(gt, rays, origin)
         p = ref.process_one_sample(pred, rays, origin)
+        # The reference's depths are float32; the exact rays' are float64, so they agree to
+        # float32 rounding where the ray is the same.
+        tolerance = 1e-4 if args.exact else 0.0
         same = ((o["gt_class"] == g[0]) & (o["pred_class"] == p[0])
-                & (o["gt_depth"].astype(np.float32) == g[1]) & (o["pred_depth"].astype(np.float32) == p[1]))
+                & (np.abs(o["gt_depth"] - g[1]) <= tolerance)
+                & (np.abs(o["pred_depth"] - p[1]) <= tolerance))
         differing += int((~same).sum())
         total += len(same)
         ours_pairs.append(((o["pred_class"], o["pred_depth"].astype(np.float32)),

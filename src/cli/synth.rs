@@ -6,9 +6,9 @@ use std::time::Instant;
 
 use occ3d_core::error::{Error, Result};
 use occ3d_core::format::thousands;
-use occ3d_core::synth::realism::Realism;
-use occ3d_core::synth::waymo::generate_waymo;
-use occ3d_core::synth::{SynthConfig, generate_scenes};
+use occ3d_synth::realism::Realism;
+use occ3d_synth::waymo::generate_waymo;
+use occ3d_synth::{SynthConfig, generate_scenes};
 
 /// Generate a synthetic driving sequence with exact ground truth, in the nuScenes v1.0 layout.
 ///

@@ -1,5 +1,6 @@
 //! The crate boundaries of docs/ARCHITECTURE.md, checked with `cargo tree`: the core library
-//! pulls in no GUI, GPU, command-line or Python crate, the renderer no UI, command-line or
+//! pulls in no GUI, GPU, command-line or Python crate nor the synthetic scenes, the synthetic
+//! scenes only the core, the renderer no UI, command-line or
 //! Python crate, and the Python package none of the window or the command line.
 
 use std::process::Command;
@@ -57,8 +58,17 @@ fn the_core_library_has_no_gui_gpu_cli_or_python_dependency() {
     let gpu_and_renderer = ["wgpu", "naga", "occ3d-render"];
     assert_free_of(
         "occ3d-core",
-        &[&UI_AND_CLI[..], &gpu_and_renderer, &PYTHON].concat(),
+        &[&UI_AND_CLI[..], &gpu_and_renderer, &PYTHON, &["occ3d-synth"]].concat(),
     );
+}
+
+#[test]
+fn the_synthetic_scenes_need_only_the_core_library() {
+    assert_free_of(
+        "occ3d-synth",
+        &[&UI_AND_CLI[..], &["wgpu", "occ3d-render", "occ3d-inspector"], &PYTHON].concat(),
+    );
+    assert!(dependency_names("occ3d-synth").iter().any(|n| n == "occ3d-core"));
 }
 
 #[test]

@@ -7,7 +7,7 @@ use std::path::Path;
 use std::time::SystemTime;
 
 use occ3d_core::datasets::nuscenes::NuScenes;
-use occ3d_core::synth::{SynthConfig, generate_scenes};
+use occ3d_synth::{SynthConfig, generate_scenes};
 use serde_json::Value;
 
 use crate::common::{files_under, studio, studio_ok, temp_dir};

@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use occ3d_core::datasets::nuscenes::NuScenes;
-use occ3d_core::synth::generate;
+use occ3d_synth::generate;
 
 use crate::common::{shared, temp_dir};
 use crate::synth_scenes::small_config;

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 use occ3d_core::datasets::nuscenes::{CAMERA_CHANNELS, NuScenes};
 use occ3d_core::io::load_label;
-use occ3d_core::synth::{SynthConfig, SynthReport, generate};
+use occ3d_synth::{SynthConfig, SynthReport, generate};
 
 use crate::common::{files_under, temp_dir};
 

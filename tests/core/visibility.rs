@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-use glam::{DMat3, DQuat, DVec3, Vec3};
+use glam::{DQuat, DVec3, Vec3};
 use occ3d_core::geometry::{PinholeCamera, Pose};
 use occ3d_core::raycast::VoxelRay;
 use occ3d_core::rng::Rng;
@@ -254,26 +254,14 @@ fn assert_lidar_matches_reference(
 }
 
 fn front_camera(width: u32, height: u32) -> PinholeCamera {
-    let rot = DQuat::from_mat3(&DMat3::from_cols(
-        DVec3::new(0.0, -1.0, 0.0),
-        DVec3::new(0.0, 0.0, -1.0),
-        DVec3::new(1.0, 0.0, 0.0),
-    ));
-    PinholeCamera {
-        name: "CAM_FRONT".into(),
-        width,
-        height,
-        intrinsics: [
-            [width as f64 * 0.8, 0.0, width as f64 / 2.0],
-            [0.0, width as f64 * 0.8, height as f64 / 2.0],
-            [0.0, 0.0, 1.0],
-        ],
-        cam_to_ego: Pose {
-            rotation: rot,
-            translation: DVec3::new(1.5, 0.0, 1.6),
-        },
-        lens: None,
-    }
+    let position = DVec3::new(1.5, 0.0, 1.6);
+    PinholeCamera::level(
+        "CAM_FRONT",
+        [width, height],
+        position,
+        0.0,
+        width as f64 * 0.8,
+    )
 }
 
 #[test]

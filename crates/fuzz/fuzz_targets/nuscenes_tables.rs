@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 
 use libfuzzer_sys::fuzz_target;
 use occ3d_core::datasets::nuscenes::NuScenes;
-use occ3d_core::synth::{SynthConfig, generate};
+use occ3d_synth::{SynthConfig, generate};
 
 const TABLES: [&str; 14] = [
     "attribute",

@@ -41,7 +41,9 @@ fuzz_target!(|data: &[u8]| {
             }
         }
         for keyframe in &seq.keyframes {
-            let _ = occ3d_core::scene::decode_images(&keyframe.cameras);
+            for camera in &keyframe.cameras {
+                let _ = camera.decode_image();
+            }
         }
     }
 });

@@ -102,6 +102,36 @@ pub struct PinholeCamera {
 }
 
 impl PinholeCamera {
+    /// A level camera (no roll, no pitch, no lens) at `position` in the ego frame, turned
+    /// `yaw_deg` from the ego's x axis, with square pixels of focal length `focal_px` and the
+    /// principal point at the image centre: the synthetic rigs' cameras and the tests' fixture.
+    pub fn level(
+        name: &str,
+        [width, height]: [u32; 2],
+        position: DVec3,
+        yaw_deg: f64,
+        focal_px: f64,
+    ) -> PinholeCamera {
+        // Camera axes in the ego frame for yaw 0: x right (-y), y down (-z), z forward (+x).
+        let base = DMat3::from_cols(DVec3::NEG_Y, DVec3::NEG_Z, DVec3::X);
+        let rot = DMat3::from_rotation_z(yaw_deg.to_radians()) * base;
+        PinholeCamera {
+            name: name.to_string(),
+            width,
+            height,
+            intrinsics: [
+                [focal_px, 0.0, width as f64 / 2.0],
+                [0.0, focal_px, height as f64 / 2.0],
+                [0.0, 0.0, 1.0],
+            ],
+            cam_to_ego: Pose {
+                rotation: DQuat::from_mat3(&rot),
+                translation: position,
+            },
+            lens: None,
+        }
+    }
+
     /// Camera centre in the ego frame.
     pub fn center(&self) -> DVec3 {
         self.cam_to_ego.translation

@@ -25,7 +25,6 @@ pub mod release;
 pub mod review;
 pub mod rng;
 pub mod scene;
-pub mod synth;
 pub mod taxonomy;
 pub mod visibility;
 

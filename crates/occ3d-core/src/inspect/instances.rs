@@ -102,7 +102,17 @@ mod tests {
 
     #[test]
     fn the_front_camera_sees_an_object_ahead_and_the_back_one_does_not() {
-        let cameras = crate::synth::rig::cameras(160, 90);
+        let cameras: Vec<PinholeCamera> = [
+            ("CAM_FRONT", 0.0),
+            ("CAM_BACK_RIGHT", -110.0),
+            ("CAM_BACK", 180.0),
+            ("CAM_BACK_LEFT", 110.0),
+        ]
+        .iter()
+        .map(|&(name, yaw)| {
+            PinholeCamera::level(name, [160, 90], DVec3::new(1.0, 0.0, 1.5), yaw, 126.0)
+        })
+        .collect();
         let grid = GridSpec::OCC3D_NUSCENES;
         let mut mask = Dense3::filled(grid.dims, 0u8);
         // A voxel 10 m ahead of the ego at camera height.
@@ -120,7 +130,7 @@ mod tests {
         assert!(seen.iter().any(|s| *s));
         assert_eq!(
             cameras_seeing(&grid, &Dense3::filled(grid.dims, 0), &cameras),
-            vec![false; 6]
+            vec![false; cameras.len()]
         );
     }
 }

@@ -140,28 +140,12 @@ fn point_splat(camera: &PinholeCamera, points: &[Vec3], labels: &[u8], free: u8)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::Pose;
+
     use crate::taxonomy::OCC3D_NUSCENES;
-    use glam::{DMat3, DQuat};
 
     /// A 4x4 camera at the origin looking along +x (image x = -y, image y = -z), 90 degree FOV.
     fn camera() -> PinholeCamera {
-        let rot = DQuat::from_mat3(&DMat3::from_cols(
-            DVec3::new(0.0, -1.0, 0.0),
-            DVec3::new(0.0, 0.0, -1.0),
-            DVec3::new(1.0, 0.0, 0.0),
-        ));
-        PinholeCamera {
-            name: "CAM".into(),
-            width: 4,
-            height: 4,
-            intrinsics: [[2.0, 0.0, 2.0], [0.0, 2.0, 2.0], [0.0, 0.0, 1.0]],
-            cam_to_ego: Pose {
-                rotation: rot,
-                translation: DVec3::ZERO,
-            },
-            lens: None,
-        }
+        PinholeCamera::level("CAM", [4, 4], DVec3::ZERO, 0.0, 2.0)
     }
 
     #[test]

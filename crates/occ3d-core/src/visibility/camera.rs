@@ -327,9 +327,8 @@ pub fn camera_mask(observed: &Dense3<u8>, mask_lidar: &Dense3<u8>) -> Result<Den
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::Pose;
+
     use crate::grid::bits::VoxelBits;
-    use glam::{DMat3, DQuat};
 
     #[test]
     fn bit_and_byte_mark_maps_give_the_same_voxels() {
@@ -338,22 +337,13 @@ mod tests {
         for (f, o) in occ.iter_mut().enumerate() {
             *o = u8::from(f % 16 < 3 || f % 977 == 0);
         }
-        let looking_forward = DMat3::from_cols(
-            DVec3::new(0.0, -1.0, 0.0),
-            DVec3::new(0.0, 0.0, -1.0),
-            DVec3::new(1.0, 0.0, 0.0),
+        let camera = PinholeCamera::level(
+            "CAM_FRONT",
+            [160, 90],
+            DVec3::new(1.5, 0.1, 1.6),
+            0.0,
+            120.0,
         );
-        let camera = PinholeCamera {
-            name: "CAM_FRONT".into(),
-            width: 160,
-            height: 90,
-            intrinsics: [[120.0, 0.0, 80.0], [0.0, 120.0, 45.0], [0.0, 0.0, 1.0]],
-            cam_to_ego: Pose {
-                rotation: DQuat::from_mat3(&looking_forward),
-                translation: DVec3::new(1.5, 0.1, 1.6),
-            },
-            lens: None,
-        };
         let pass = || CameraPass {
             grid: &grid,
             occ: &occ,

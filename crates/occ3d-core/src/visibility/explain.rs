@@ -233,13 +233,13 @@ fn past_voxel(grid: &GridSpec, p: DVec3, direction: DVec3, centre: DVec3) -> Opt
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::Pose;
+
     use crate::rng::Rng;
     use crate::visibility::{
         CameraVisibilityOptions, LidarVisibilityOptions, VoxelState, camera_observed,
         lidar_visibility,
     };
-    use glam::{DMat3, DQuat, Vec3};
+    use glam::Vec3;
 
     fn grid() -> GridSpec {
         GridSpec {
@@ -249,20 +249,8 @@ mod tests {
         }
     }
 
-    fn camera(name: &str, yaw: f64) -> PinholeCamera {
-        let rot =
-            DMat3::from_rotation_z(yaw) * DMat3::from_cols(DVec3::NEG_Y, DVec3::NEG_Z, DVec3::X);
-        PinholeCamera {
-            name: name.into(),
-            width: 64,
-            height: 40,
-            intrinsics: [[40.0, 0.0, 32.0], [0.0, 40.0, 20.0], [0.0, 0.0, 1.0]],
-            cam_to_ego: Pose {
-                rotation: DQuat::from_mat3(&rot),
-                translation: DVec3::new(0.3, 0.1, 0.7),
-            },
-            lens: None,
-        }
+    fn camera(name: &str, yaw_deg: f64) -> PinholeCamera {
+        PinholeCamera::level(name, [64, 40], DVec3::new(0.3, 0.1, 0.7), yaw_deg, 40.0)
     }
 
     #[test]
@@ -271,7 +259,7 @@ mod tests {
         let mut r = Rng::new(4);
         let occ: Vec<u8> = (0..g.len()).map(|_| u8::from(r.f64() < 0.04)).collect();
         let occ = Dense3::from_vec(g.dims, occ).unwrap();
-        let cams = [camera("FRONT", 0.0), camera("LEFT", 1.6)];
+        let cams = [camera("FRONT", 0.0), camera("LEFT", 91.7)];
         for stride in [1, 3] {
             let options = CameraVisibilityOptions {
                 pixel_stride: stride,

@@ -59,8 +59,6 @@ impl Projection {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::Pose;
-    use glam::DQuat;
 
     #[test]
     fn a_forward_camera_sees_the_wedge_ahead_and_nothing_behind() {
@@ -70,18 +68,7 @@ mod tests {
             dims: [20, 20, 2],
         };
         // Looking along +x from the origin, 90 degree horizontal field of view.
-        let rot = DMat3::from_cols(DVec3::NEG_Y, DVec3::NEG_Z, DVec3::X);
-        let cam = PinholeCamera {
-            name: "FRONT".into(),
-            width: 200,
-            height: 200,
-            intrinsics: [[100.0, 0.0, 100.0], [0.0, 100.0, 100.0], [0.0, 0.0, 1.0]],
-            cam_to_ego: Pose {
-                rotation: DQuat::from_mat3(&rot),
-                translation: DVec3::ZERO,
-            },
-            lens: None,
-        };
+        let cam = PinholeCamera::level("FRONT", [200, 200], DVec3::ZERO, 0.0, 100.0);
         let fov = field_of_view(&grid, std::slice::from_ref(&cam)).unwrap();
         for f in 0..grid.len() {
             let c = grid.voxel_center(grid.unflat(f));

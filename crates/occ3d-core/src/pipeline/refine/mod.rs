@@ -208,29 +208,7 @@ mod tests {
 
     /// A one-row camera in voxel 0 looking along +x.
     fn along_x(width: u32) -> PinholeCamera {
-        use crate::geometry::Pose;
-        use glam::DQuat;
-        // Camera z (optical axis) along ego +x, image x along ego -y, image y along ego -z.
-        let rot = DQuat::from_mat3(&glam::DMat3::from_cols(
-            DVec3::new(0.0, -1.0, 0.0),
-            DVec3::new(0.0, 0.0, -1.0),
-            DVec3::new(1.0, 0.0, 0.0),
-        ));
-        PinholeCamera {
-            name: "CAM".into(),
-            width,
-            height: 1,
-            intrinsics: [
-                [1.0, 0.0, width as f64 / 2.0],
-                [0.0, 1.0, 0.5],
-                [0.0, 0.0, 1.0],
-            ],
-            cam_to_ego: Pose {
-                rotation: rot,
-                translation: DVec3::new(0.2, 0.2, 0.2),
-            },
-            lens: None,
-        }
+        PinholeCamera::level("CAM", [width, 1], DVec3::new(0.2, 0.2, 0.2), 0.0, 1.0)
     }
 
     #[test]

@@ -9,15 +9,15 @@ use glam::{DQuat, DVec3};
 
 use super::tables_out::Tables;
 use super::{Simulation, SynthConfig, image_time, mix, street_to_global};
-use crate::datasets::nuscenes::LIDAR_CHANNEL;
-use crate::datasets::nuscenes::points::points_bytes;
-use crate::datasets::nuscenes::tables::*;
-use crate::error::{Error, Result};
-use crate::geometry::{PinholeCamera, Pose};
-use crate::io::npz::write_atomic;
-use crate::io::save_label;
-use crate::rng::Rng;
-use crate::taxonomy::LIDARSEG_CLASSES;
+use occ3d_core::datasets::nuscenes::LIDAR_CHANNEL;
+use occ3d_core::datasets::nuscenes::points::points_bytes;
+use occ3d_core::datasets::nuscenes::tables::*;
+use occ3d_core::error::{Error, Result};
+use occ3d_core::geometry::{PinholeCamera, Pose};
+use occ3d_core::io::npz::write_atomic;
+use occ3d_core::io::save_label;
+use occ3d_core::rng::Rng;
+use occ3d_core::taxonomy::LIDARSEG_CLASSES;
 
 /// What a generation wrote.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -379,7 +379,7 @@ pub(super) fn write(
         if let Some(fine) = &kf.fine_truth {
             save_label(out.join(&truth_dir).join("labels_fine.npz"), fine)?;
         }
-        let free = crate::taxonomy::OCC3D_NUSCENES.free_id();
+        let free = occ3d_core::taxonomy::OCC3D_NUSCENES.free_id();
         reports.push(KeyframeReport {
             token: sample_token(k),
             lidar_token: sweep_token(kf.sweep),

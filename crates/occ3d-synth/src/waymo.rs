@@ -26,21 +26,21 @@ use super::writer::jpeg;
 use super::{
     SimSweep, SynthConfig, camera, lidar, mix, noise_of, street_to_global, sweeps_of, world_of,
 };
-use crate::datasets::waymo::camera::transform_of;
-use crate::datasets::waymo::classes::{box_type, seg, segmentation_to_occ3d};
-use crate::datasets::waymo::proto::{
+use occ3d_core::datasets::waymo::camera::transform_of;
+use occ3d_core::datasets::waymo::classes::{box_type, seg, segmentation_to_occ3d};
+use occ3d_core::datasets::waymo::proto::{
     CameraImage, Context, Frame, Label, LabelBox, LabelMetadata, Laser, RangeImage,
 };
-use crate::datasets::waymo::range_image::{encode_int_matrix, encode_matrix};
-use crate::datasets::waymo::tfrecord::encode_records;
-use crate::error::{Error, Result};
-use crate::geometry::{PinholeCamera, Pose};
-use crate::grid::GridSpec;
-use crate::io::npy::{DType, NpyArray};
-use crate::io::npz::write_atomic;
-use crate::io::save_label;
-use crate::label::{Flavour, OccLabel};
-use crate::visibility::field_of_view;
+use occ3d_core::datasets::waymo::range_image::{encode_int_matrix, encode_matrix};
+use occ3d_core::datasets::waymo::tfrecord::encode_records;
+use occ3d_core::error::{Error, Result};
+use occ3d_core::geometry::{PinholeCamera, Pose};
+use occ3d_core::grid::GridSpec;
+use occ3d_core::io::npy::{DType, NpyArray};
+use occ3d_core::io::npz::write_atomic;
+use occ3d_core::io::save_label;
+use occ3d_core::label::{Flavour, OccLabel};
+use occ3d_core::visibility::field_of_view;
 
 /// Microseconds of the first frame (a plausible Waymo-era timestamp).
 const T0: i64 = 1_557_855_899_837_000;
@@ -219,7 +219,8 @@ fn short_range_scan(
     (i, time): (usize, f64),
 ) -> (Vec<f32>, Vec<Vec3>) {
     let sensor = world.ego.pose(time).compose(&lidar.mount);
-    let mut rng = crate::rng::Rng::new(mix(config.seed, 9, i as u64 * 8 + lidar.name() as u64));
+    let mut rng =
+        occ3d_core::rng::Rng::new(mix(config.seed, 9, i as u64 * 8 + lidar.name() as u64));
     let mut returns = lidar::scan(bvh, lidar, &|_| sensor, Some((noise_of(config), &mut rng)));
     returns.retain(|r| lidar.sees(r.point.xyz));
     let (rows, columns) = lidar.size();

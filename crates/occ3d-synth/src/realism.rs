@@ -14,8 +14,8 @@
 use glam::DVec3;
 
 use super::world::{Object, ROAD_HALF, SIDEWALK, World, bx, car, class, cyclist, cyl, pedestrian};
-use crate::geometry::Pose;
-use crate::rng::Rng;
+use occ3d_core::geometry::Pose;
+use occ3d_core::rng::Rng;
 
 /// The realism knobs of [`super::SynthConfig`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
@@ -166,9 +166,9 @@ fn unboxed_movers(world: &mut World, r: &mut Rng, n: usize, seconds: f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::synth::bvh::{Bvh, Part};
-    use crate::synth::lidar::{DarkNoise, Hdl32, Noise, scan};
-    use crate::synth::solid::Shape;
+    use crate::bvh::{Bvh, Part};
+    use crate::lidar::{DarkNoise, Hdl32, Noise, scan};
+    use crate::solid::Shape;
 
     fn street() -> World {
         World::generate(5, 2.0, 25.0)

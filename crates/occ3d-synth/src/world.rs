@@ -7,8 +7,8 @@ use glam::{DQuat, DVec3};
 
 use super::bvh::Part;
 use super::solid::Shape;
-use crate::geometry::Pose;
-use crate::rng::Rng;
+use occ3d_core::geometry::Pose;
+use occ3d_core::rng::Rng;
 
 /// nuScenes-lidarseg class indices used by the world.
 pub mod class {

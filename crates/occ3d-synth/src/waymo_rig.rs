@@ -11,10 +11,10 @@ use glam::{DMat4, DQuat, DVec3};
 
 use super::lidar::ScanPattern;
 use super::rig::mounted_camera;
-use crate::datasets::waymo::camera::{calibration_of, transform_of};
-use crate::datasets::waymo::proto::{CameraCalibration, LaserCalibration};
-use crate::datasets::waymo::range_image::{column_azimuth, ray_direction, row_inclinations};
-use crate::geometry::{Distortion, Lens, PinholeCamera, Pose};
+use occ3d_core::datasets::waymo::camera::{calibration_of, transform_of};
+use occ3d_core::datasets::waymo::proto::{CameraCalibration, LaserCalibration};
+use occ3d_core::datasets::waymo::range_image::{column_azimuth, ray_direction, row_inclinations};
+use occ3d_core::geometry::{Distortion, Lens, PinholeCamera, Pose};
 
 /// Range image rows (beams) of the TOP LiDAR.
 pub const ROWS: usize = 64;
@@ -82,7 +82,7 @@ impl RigLidar {
             mount,
             rows,
             columns,
-            yaw: crate::datasets::waymo::range_image::extrinsic_yaw(&m),
+            yaw: occ3d_core::datasets::waymo::range_image::extrinsic_yaw(&m),
             max_range: if short { SHORT_RANGE_MAX } else { MAX_RANGE },
         }
     }

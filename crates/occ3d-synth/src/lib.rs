@@ -22,13 +22,13 @@ use std::path::Path;
 use glam::{DQuat, DVec3, Vec3};
 use rayon::prelude::*;
 
-use crate::error::{Error, Result};
-use crate::geometry::{PinholeCamera, Pose};
-use crate::grid::GridSpec;
-use crate::label::{Flavour, OccLabel};
-use crate::rng::Rng;
 use bvh::Bvh;
 use exact_label::{TruthRig, exact_label};
+use occ3d_core::error::{Error, Result};
+use occ3d_core::geometry::{PinholeCamera, Pose};
+use occ3d_core::grid::GridSpec;
+use occ3d_core::label::{Flavour, OccLabel};
+use occ3d_core::rng::Rng;
 use realism::Realism;
 use world::World;
 
@@ -205,7 +205,7 @@ pub fn generate_scenes(config: &SynthConfig, count: u64, out: &Path) -> Result<V
         _ => serde_json::json!({ "config": config, "reports": reports }),
     };
     let text = serde_json::to_string_pretty(&json).expect("json");
-    crate::io::npz::write_atomic(&out.join("synth-report.json"), text.as_bytes())?;
+    occ3d_core::io::npz::write_atomic(&out.join("synth-report.json"), text.as_bytes())?;
     Ok(reports)
 }
 

@@ -6,9 +6,9 @@
 use glam::DVec3;
 
 use super::bvh::Bvh;
-use crate::geometry::Pose;
-use crate::rng::Rng;
-use crate::scene::points::LidarPoint;
+use occ3d_core::geometry::Pose;
+use occ3d_core::rng::Rng;
+use occ3d_core::scene::points::LidarPoint;
 
 /// Beam count.
 pub const BEAMS: usize = 32;

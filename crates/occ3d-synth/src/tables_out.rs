@@ -2,8 +2,8 @@
 
 use std::path::Path;
 
-use crate::datasets::nuscenes::tables::*;
-use crate::error::Result;
+use occ3d_core::datasets::nuscenes::tables::*;
+use occ3d_core::error::Result;
 
 /// Every table of a v1.0 dataset.
 #[derive(Default)]

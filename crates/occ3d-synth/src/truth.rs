@@ -9,8 +9,8 @@
 
 use super::bvh::Part;
 use super::solid::Shape;
-use crate::grid::{Dense3, GridSpec};
-use crate::taxonomy::{OCC3D_NUSCENES, Taxonomy, lidarseg_index_to_occ3d};
+use occ3d_core::grid::{Dense3, GridSpec};
+use occ3d_core::taxonomy::{OCC3D_NUSCENES, Taxonomy, lidarseg_index_to_occ3d};
 
 /// Samples per voxel edge.
 pub const SAMPLES: usize = 12;

@@ -8,11 +8,11 @@ use glam::DVec3;
 use super::bvh::{Bvh, Part};
 use super::truth;
 use super::world::World;
-use crate::error::Result;
-use crate::geometry::{PinholeCamera, Pose};
-use crate::grid::GridSpec;
-use crate::label::{Flavour, OccLabel};
-use crate::visibility::{
+use occ3d_core::error::Result;
+use occ3d_core::geometry::{PinholeCamera, Pose};
+use occ3d_core::grid::GridSpec;
+use occ3d_core::label::{Flavour, OccLabel};
+use occ3d_core::visibility::{
     CameraVisibilityOptions, LidarRays, LidarVisibilityOptions, camera_mask, camera_observed,
     lidar_visibility,
 };

@@ -174,7 +174,7 @@ fn slab(min: DVec3, max: DVec3, o: DVec3, inv: DVec3, limit: f64) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rng::Rng;
+    use occ3d_core::rng::Rng;
 
     #[test]
     fn bvh_equals_brute_force() {

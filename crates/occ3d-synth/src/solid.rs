@@ -49,7 +49,7 @@ pub struct Hit {
 impl Shape {
     /// The shape moved by `pose`. Frusta stay vertical and ellipsoids axis-aligned, so poses
     /// must only yaw them (ellipsoids with equal x and y radii); boxes take any rotation.
-    pub fn transformed(&self, pose: &crate::geometry::Pose) -> Shape {
+    pub fn transformed(&self, pose: &occ3d_core::geometry::Pose) -> Shape {
         match *self {
             Shape::Box {
                 center,
@@ -292,7 +292,7 @@ mod tests {
     /// The analytic hit agrees with marching the ray in small steps and testing containment.
     #[test]
     fn intersection_matches_containment_march() {
-        let mut r = crate::rng::Rng::new(3);
+        let mut r = occ3d_core::rng::Rng::new(3);
         for s in shapes() {
             for _ in 0..400 {
                 let o = DVec3::new(r.range(-4.0, 4.0), r.range(-4.0, 4.0), r.range(-1.0, 4.0));

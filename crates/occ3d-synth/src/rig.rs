@@ -1,9 +1,9 @@
 //! The sensor rig of the synthetic car, laid out like nuScenes': LIDAR_TOP on the roof and six
 //! cameras (front, front-left/right at +-55 degrees, back-left/right at +-110, back).
 
-use glam::{DMat3, DQuat, DVec3};
+use glam::{DQuat, DVec3};
 
-use crate::geometry::{PinholeCamera, Pose};
+use occ3d_core::geometry::{PinholeCamera, Pose};
 
 /// LIDAR_TOP -> ego: on the roof, its x axis pointing to the ego's right (yaw -90 degrees) as in
 /// nuScenes.
@@ -37,28 +37,10 @@ pub fn cameras(width: u32, height: u32) -> Vec<PinholeCamera> {
 /// square pixels, a focal length of `focal` image widths and the principal point at the centre.
 pub fn mounted_camera(
     name: &str,
-    [width, height]: [u32; 2],
+    size: [u32; 2],
     position: [f64; 3],
     yaw_deg: f64,
     focal: f64,
 ) -> PinholeCamera {
-    // Camera axes in the ego frame for yaw 0: x right (-y), y down (-z), z forward (+x).
-    let base = DMat3::from_cols(DVec3::NEG_Y, DVec3::NEG_Z, DVec3::X);
-    let rot = DMat3::from_rotation_z(yaw_deg.to_radians()) * base;
-    let f = focal * width as f64;
-    PinholeCamera {
-        name: name.to_string(),
-        width,
-        height,
-        intrinsics: [
-            [f, 0.0, width as f64 / 2.0],
-            [0.0, f, height as f64 / 2.0],
-            [0.0, 0.0, 1.0],
-        ],
-        cam_to_ego: Pose {
-            rotation: DQuat::from_mat3(&rot),
-            translation: position.into(),
-        },
-        lens: None,
-    }
+    PinholeCamera::level(name, size, position.into(), yaw_deg, focal * size[0] as f64)
 }

@@ -7,8 +7,8 @@ use rayon::prelude::*;
 
 use super::bvh::Bvh;
 use super::world::class;
-use crate::geometry::{PinholeCamera, Pose};
-use crate::taxonomy::{OCC3D_NUSCENES, lidarseg_index_to_occ3d};
+use occ3d_core::geometry::{PinholeCamera, Pose};
+use occ3d_core::taxonomy::{OCC3D_NUSCENES, lidarseg_index_to_occ3d};
 
 /// Mask value of pixels that see no surface (sky).
 pub const NO_LABEL: u8 = 255;
