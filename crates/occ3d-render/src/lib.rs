@@ -11,13 +11,13 @@
 #![forbid(unsafe_code)]
 
 pub mod bricks;
-pub mod camera_visibility;
 pub mod gpu;
 pub mod layers;
 pub mod still;
 pub mod view;
+pub mod visibility;
 
-pub use camera_visibility::GpuCameraCaster;
+pub use visibility::GpuCameraCaster;
 pub use gpu::{Frame, Gpu, Image, VoxelRenderer};
 pub use layers::{
     Layer, LayerOptions, display_codes, muted_palette, palette, update_display_codes,

@@ -10,7 +10,7 @@ use super::{Frame, Gpu, Overlay, Scene, Targets, VoxelRenderer};
 use crate::view::{LensRays, RayBasis};
 use occ3d_core::error::{Error, Result};
 
-/// The uniform block of `shaders/voxels.wgsl`.
+/// The uniform block of `voxels.wgsl`.
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 pub(super) struct Params {

@@ -1,4 +1,4 @@
-//! The ray-marching pipelines of `shaders/voxels.wgsl` and their bind group layout: fragment
+//! The ray-marching pipelines of `voxels.wgsl` (beside this file) and their bind group layout: fragment
 //! passes with and without the voxel-id target, each over the grid's box or, under a camera
 //! image, over the whole screen, with pinhole or lens-bent rays. Each is compiled the first time
 //! a frame needs it (a Waymo lens pipeline is never compiled for nuScenes).
@@ -49,7 +49,7 @@ impl Pipelines {
             .create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("voxels"),
                 source: wgpu::ShaderSource::Wgsl(
-                    include_str!("../../../../shaders/voxels.wgsl").into(),
+                    include_str!("voxels.wgsl").into(),
                 ),
             });
         let stages = wgpu::ShaderStages::VERTEX_FRAGMENT;

@@ -1,7 +1,7 @@
 //! Camera visibility (the paper's Algorithm 3) as a wgpu compute pass, bit-identical to the core's
 //! `camera_observed`. The CPU sets up each pixel ray's traversal with the core's own `VoxelRay`
 //! (one implementation of the pixel rays, the clipping and the EPS nudge); the shader
-//! (`shaders/camera_visibility.wgsl`) runs the steps in f64, comparing and adding only, which
+//! (`camera_visibility.wgsl` beside this file) runs the steps in f64, comparing and adding only, which
 //! IEEE 754 hardware rounds exactly as the CPU does (no multiply, so no fused multiply-add can
 //! creep in), and marks a bit map of the observed voxels up to each ray's first occupied one.
 //! The rays skip the empty space the core's `camera_skip` finds (a 64th of the rays walked on the
@@ -95,7 +95,7 @@ impl GpuCameraCaster {
             .create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("camera visibility"),
                 source: wgpu::ShaderSource::Wgsl(
-                    include_str!("../../../shaders/camera_visibility.wgsl").into(),
+                    include_str!("camera_visibility.wgsl").into(),
                 ),
             });
         let storage = |binding, read_only| wgpu::BindGroupLayoutEntry {
