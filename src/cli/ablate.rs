@@ -49,9 +49,7 @@ pub fn run(args: AblateArgs) -> Result<()> {
             .ok_or_else(|| Error::bad_file(&args.root, "the dataset has no scenes"))?,
     };
     let seq = ds.sequence(&name)?;
-    let truth = ds.root().join("truth");
-    let truth = truth.is_dir().then_some(truth.as_path());
-    let rows = ablate(&seq, &config, &OCC3D_NUSCENES, truth, &|stage| {
+    let rows = ablate(&seq, &config, &OCC3D_NUSCENES, Some(ds.root()), &|stage| {
         eprintln!("running {stage}")
     })?;
     let table = markdown(&rows, &OCC3D_NUSCENES);

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use occ3d_core::batch::merge::merge;
 use occ3d_core::batch::scene_record::Failure;
 use occ3d_core::error::{Error, Result};
+use occ3d_core::release::layout::ReleaseLayout;
 
 /// Merge the shards of a generation run: write `annotations.json` and `generation.json` of the
 /// release root from the scene records under `scenes/` that every `generate --shard` task wrote.
@@ -22,7 +23,7 @@ pub fn run(args: MergeArgs) -> Result<()> {
         "merged {} scenes, {} keyframes into {}",
         m.scenes,
         m.keyframes,
-        args.out.join("annotations.json").display()
+        ReleaseLayout::of(&args.out).annotations().display()
     );
     report_failures(&m.failures, m.keyframes)
 }

@@ -9,6 +9,7 @@ use occ3d_core::datasets::source::open_scenes;
 use occ3d_core::error::{Error, Result};
 use occ3d_core::io::load_label;
 use occ3d_core::label::OccLabel;
+use occ3d_core::release::layout::{LABEL_FILE, truth_dir};
 use occ3d_core::scene::CameraFrame;
 use occ3d_render::layers::OFFICIAL_UNOBSERVED_FLOOR;
 use occ3d_render::{Frame, Gpu, Layer, LayerOptions, View, render_still};
@@ -201,13 +202,10 @@ fn inputs(a: &RenderArgs) -> Result<(OccLabel, CameraChoice)> {
         let Some(kf) = seq.keyframes.iter().find(|k| k.token == token) else {
             continue;
         };
-        let label_path = a.labels.clone().unwrap_or_else(|| {
-            a.input
-                .join("truth")
-                .join(&seq.name)
-                .join(token)
-                .join("labels.npz")
-        });
+        let label_path = a
+            .labels
+            .clone()
+            .unwrap_or_else(|| truth_dir(&a.input, &seq.name, token).join(LABEL_FILE));
         let label = load_label(&label_path)?;
         let camera = match a.view.strip_prefix("camera:") {
             Some(channel) => {

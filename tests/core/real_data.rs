@@ -157,12 +157,8 @@ fn generate_on_the_real_extract_keeps_the_static_world() {
             stats.unlabelled > 0 && stats.labelled_by_rule == stats.unlabelled,
             "{stats:?}"
         );
-        let label = occ3d_core::io::load_label(occ3d_core::pipeline::output::label_path(
-            out.path(),
-            "scene-0523",
-            &kf.token,
-        ))
-        .unwrap();
+        let layout = occ3d_core::release::layout::ReleaseLayout::of(out.path());
+        let label = occ3d_core::io::load_label(layout.label("scene-0523", &kf.token)).unwrap();
         let (own, road) = own_returns_and_road(&seq.sweeps[kf.lidar], &label);
         eprintln!(
             "{}: {:.1}% of own in-grid returns in occupied voxels, {:.1}% of the ego lane's road occupied",

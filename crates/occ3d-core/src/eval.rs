@@ -13,6 +13,7 @@ use crate::io::labels::{LabelFile, Layer, read_prediction};
 use crate::label::Flavour;
 use crate::metrics::rayiou::{self, Origin, RayCaster, RayConvention, origins};
 use crate::metrics::{ConfusionMatrix, RayIouCounts};
+use crate::release::layout::ReleaseLayout;
 use crate::release::{Annotations, GtFrame, find_gt_frames, index_predictions};
 
 /// Which voxels are scored.
@@ -233,7 +234,10 @@ fn match_predictions<'a>(
 }
 
 fn load_annotations(gt: &Path) -> Result<Option<Annotations>> {
-    let candidates = [gt.join("annotations.json"), gt.join("../annotations.json")];
+    let candidates = [
+        ReleaseLayout::of(gt).annotations(),
+        ReleaseLayout::of(&gt.join("..")).annotations(),
+    ];
     match candidates.iter().find(|p| p.is_file()) {
         Some(p) => Annotations::load(p).map(Some),
         None => Ok(None),

@@ -40,6 +40,7 @@ use occ3d_core::io::npy::{DType, NpyArray};
 use occ3d_core::io::npz::write_atomic;
 use occ3d_core::io::save_label;
 use occ3d_core::label::{Flavour, OccLabel};
+use occ3d_core::release::layout::{FINE_TRUTH_FILE, LABEL_FILE, truth_dir};
 use occ3d_core::visibility::field_of_view;
 
 /// Microseconds of the first frame (a plausible Waymo-era timestamp).
@@ -497,14 +498,11 @@ pub fn generate_waymo(
     let bytes = encode_records(frames.iter().map(|f| f.record.as_slice()));
     write_atomic(&out.join(&file), &bytes)?;
     for f in &frames {
-        let dir = out.join(format!(
-            "truth/{}/{}",
-            segment.name, f.report.timestamp_micros
-        ));
+        let dir = truth_dir(out, &segment.name, &f.report.timestamp_micros.to_string());
         mkdir(&dir)?;
-        save_label(dir.join("labels.npz"), &f.truth)?;
+        save_label(dir.join(LABEL_FILE), &f.truth)?;
         if let Some(fine) = &f.fine_truth {
-            save_label(dir.join("labels_fine.npz"), fine)?;
+            save_label(dir.join(FINE_TRUTH_FILE), fine)?;
         }
         let flat: Vec<u8> = f
             .points

@@ -16,6 +16,7 @@ use occ3d_core::error::{Error, Result};
 use occ3d_core::geometry::{PinholeCamera, Pose};
 use occ3d_core::io::npz::write_atomic;
 use occ3d_core::io::save_label;
+use occ3d_core::release::layout::{FINE_TRUTH_FILE, LABEL_FILE, truth_dir};
 use occ3d_core::rng::Rng;
 use occ3d_core::taxonomy::LIDARSEG_CLASSES;
 
@@ -373,11 +374,11 @@ pub(super) fn write(
                 num_radar_pts: 0,
             });
         }
-        let truth_dir = format!("truth/{scene_name}/{}", sample_token(k));
-        mkdir(&out.join(&truth_dir))?;
-        save_label(out.join(&truth_dir).join("labels.npz"), &kf.truth)?;
+        let truth_dir = truth_dir(out, &scene_name, &sample_token(k));
+        mkdir(&truth_dir)?;
+        save_label(truth_dir.join(LABEL_FILE), &kf.truth)?;
         if let Some(fine) = &kf.fine_truth {
-            save_label(out.join(&truth_dir).join("labels_fine.npz"), fine)?;
+            save_label(truth_dir.join(FINE_TRUTH_FILE), fine)?;
         }
         let free = occ3d_core::taxonomy::OCC3D_NUSCENES.free_id();
         reports.push(KeyframeReport {

@@ -7,10 +7,11 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use super::scene_record::{Failure, RECORDS_DIR, SceneRecord, record_path};
+use super::scene_record::{Failure, SceneRecord, record_path};
 use crate::error::{Error, Result};
 use crate::pipeline::output::{GenerationRecord, write_index};
 use crate::release::Annotations;
+use crate::release::layout::ReleaseLayout;
 
 /// What a merge wrote.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -28,7 +29,7 @@ pub fn merge(out: &Path) -> Result<MergeSummary> {
     let records = read_records(out)?;
     let (first_path, first) = records.first().ok_or_else(|| {
         Error::bad_file(
-            out.join(RECORDS_DIR),
+            ReleaseLayout::of(out).scene_records(),
             "no scene records: run `generate` (every shard) into this root first",
         )
     })?;
@@ -91,7 +92,7 @@ pub fn merge(out: &Path) -> Result<MergeSummary> {
 
 /// Every record under `<out>/scenes/`, sorted by file name; each must name its own file.
 fn read_records(out: &Path) -> Result<Vec<(PathBuf, SceneRecord)>> {
-    let dir = out.join(RECORDS_DIR);
+    let dir = ReleaseLayout::of(out).scene_records();
     let entries = match std::fs::read_dir(&dir) {
         Ok(e) => e,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),

@@ -14,8 +14,9 @@ use super::scene_record::{Failure, SceneRecord};
 use crate::datasets::source::SceneSource;
 use crate::error::{Error, Result};
 use crate::io::save_label;
-use crate::pipeline::output::{label_path, scene_infos};
+use crate::pipeline::output::scene_infos;
 use crate::pipeline::{PipelineConfig, Timings, generate_keyframe, prepare};
+use crate::release::layout::ReleaseLayout;
 use crate::scene::Sequence;
 use crate::visibility::CameraCaster;
 
@@ -118,7 +119,7 @@ pub fn run_scene(
 /// Removes what atomic writes of a killed earlier run left in the scene's label folders: files
 /// named `.<file>.tmp-<pid>` (see `io::npz::write_atomic`). Nothing else is touched.
 fn remove_stale_temporaries(out: &Path, scene: &str) -> Result<()> {
-    let dir = out.join("gts").join(scene);
+    let dir = ReleaseLayout::of(out).scene_labels(scene);
     let Ok(keyframes) = std::fs::read_dir(&dir) else {
         return Ok(());
     };
@@ -187,10 +188,10 @@ fn generate_scene(
             let token = &seq.keyframes[kf].token;
             let result = generate_keyframe(&prep, kf, s.config, s.timings, s.cameras_cast_by)
                 .and_then(|r| {
-                    let path = label_path(s.out, name, token);
+                    let path = ReleaseLayout::of(s.out).label(name, token);
                     let dir = path.parent().expect("gts/<scene>/<token>");
                     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-                    s.timings.time("9 write", || save_label(&path, &r.label))?;
+                    s.timings.time("write", || save_label(&path, &r.label))?;
                     Ok(r.stats)
                 });
             progress(Progress::Keyframe {

@@ -10,12 +10,9 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 use crate::io::npz::write_atomic;
-use crate::pipeline::output::label_path;
 use crate::pipeline::{KeyframeStats, PipelineConfig};
 use crate::release::FrameRecord;
-
-/// The folder of scene records under a release root.
-pub const RECORDS_DIR: &str = "scenes";
+use crate::release::layout::ReleaseLayout;
 
 /// One scene's record.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -71,7 +68,9 @@ pub fn record_path(out: &Path, scene: &str) -> Result<PathBuf> {
             "scene name {scene:?} cannot name a folder of the release"
         )));
     }
-    Ok(out.join(RECORDS_DIR).join(format!("{scene}.json")))
+    Ok(ReleaseLayout::of(out)
+        .scene_records()
+        .join(format!("{scene}.json")))
 }
 
 impl SceneRecord {
@@ -117,7 +116,7 @@ impl SceneRecord {
             && self
                 .keyframes
                 .keys()
-                .all(|token| label_path(out, &self.scene, token).is_file())
+                .all(|token| ReleaseLayout::of(out).label(&self.scene, token).is_file())
     }
 }
 
@@ -132,7 +131,7 @@ mod tests {
                 translation: [0.0; 3],
                 rotation: [1.0, 0.0, 0.0, 0.0],
             },
-            gt_path: format!("gts/s/{token}/labels.npz"),
+            gt_path: crate::release::layout::recorded_label_path("s", token),
             prev: String::new(),
             next: String::new(),
             camera_sensor: Default::default(),
@@ -175,7 +174,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let r = record("s", &["a", "b"]);
         let write = |token: &str| {
-            let p = label_path(dir.path(), "s", token);
+            let p = ReleaseLayout::of(dir.path()).label("s", token);
             std::fs::create_dir_all(p.parent().unwrap()).unwrap();
             std::fs::write(p, b"x").unwrap();
         };

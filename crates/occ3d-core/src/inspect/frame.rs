@@ -14,6 +14,7 @@ use crate::pipeline::config::SplitConfig;
 use crate::pipeline::load_mask;
 use crate::quality::consistency::Labels3d;
 use crate::quality::{CameraConsistency, keyframe_consistency, single_frame_points};
+use crate::release::layout::ReleaseLayout;
 
 /// A decoded RGBA image.
 #[derive(Clone, Debug, PartialEq)]
@@ -186,7 +187,7 @@ impl Source {
             };
             camera
                 .validate()
-                .map_err(|e| Error::bad_file(self.root.join("annotations.json"), e))?;
+                .map_err(|e| Error::bad_file(ReleaseLayout::of(&self.root).annotations(), e))?;
             out.push(CameraImage {
                 camera,
                 path,

@@ -10,6 +10,7 @@ use crate::datasets::source::open_scenes;
 use crate::error::{Error, Result};
 use crate::geometry::Pose;
 use crate::pipeline::output::GenerationRecord;
+use crate::release::layout::{LABEL_FILE, ReleaseLayout};
 use crate::release::{Annotations, GtFrame, find_gt_frames, index_predictions, truth_label_path};
 use crate::scene::Sequence;
 
@@ -123,7 +124,7 @@ impl Source {
             .into_iter()
             .map(|f| FrameRef {
                 label: if f.path.is_dir() {
-                    f.path.join("labels.npz")
+                    f.path.join(LABEL_FILE)
                 } else {
                     f.path
                 },
@@ -135,11 +136,11 @@ impl Source {
             return Ok(source);
         }
         source.kind = SourceKind::Release;
-        let ann = path.join("annotations.json");
+        let ann = ReleaseLayout::of(path).annotations();
         if ann.is_file() {
             source.annotations = Some(Annotations::load(&ann)?);
         }
-        if path.join("generation.json").is_file() {
+        if ReleaseLayout::of(path).generation().is_file() {
             let record = GenerationRecord::load(path)?;
             let scene_root = record.source_root(path);
             let ds = open_scenes(&scene_root, record.version.as_deref())?;

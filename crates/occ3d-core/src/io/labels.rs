@@ -12,6 +12,7 @@ use super::npz::{NpzReader, write_npz};
 use crate::error::{Error, Result};
 use crate::grid::{Dense3, GridSpec};
 use crate::label::{Flavour, OccLabel, check_binary, check_class_ids};
+use crate::release::layout::LABEL_FILE;
 use crate::taxonomy::WAYMO_FREE_STORED;
 
 /// The per-voxel arrays of a label file, by meaning.
@@ -72,8 +73,8 @@ impl LabelFile {
     pub fn open(path: impl AsRef<Path>) -> Result<LabelFile> {
         let path = path.as_ref();
         if path.is_dir() {
-            if path.join("labels.npz").is_file() {
-                return LabelFile::open(path.join("labels.npz"));
+            if path.join(LABEL_FILE).is_file() {
+                return LabelFile::open(path.join(LABEL_FILE));
             }
             if SPLIT_FILES.iter().all(|f| path.join(f).is_file()) {
                 return Ok(LabelFile::split(path));

@@ -1,4 +1,4 @@
-//! Writes pipeline results in the Occ3D release layout: `gts/<scene>/<token>/labels.npz`,
+//! Writes pipeline results in the Occ3D release layout (`crate::release::layout`): the labels,
 //! `annotations.json` (ego poses, camera intrinsics/extrinsics, image paths, prev/next) and our
 //! own `generation.json`, which records the source scene root (relative to the output) and the
 //! configuration so that `check` and the inspector find the images, masks and truth.
@@ -12,6 +12,7 @@ use crate::datasets::source::{SceneSource, open_scenes};
 use crate::error::{Error, Result};
 use crate::geometry::Pose;
 use crate::io::npz::write_atomic;
+use crate::release::layout::{ReleaseLayout, recorded_label_path};
 use crate::release::{Annotations, CameraRecord, FrameRecord, PoseRecord};
 use crate::scene::Sequence;
 
@@ -34,7 +35,7 @@ pub struct GenerationRecord {
 impl GenerationRecord {
     /// Reads `<root>/generation.json`.
     pub fn load(root: &Path) -> Result<GenerationRecord> {
-        let path = root.join("generation.json");
+        let path = ReleaseLayout::of(root).generation();
         let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
         serde_json::from_str(&text).map_err(|e| Error::bad_file(&path, e.to_string()))
     }
@@ -58,11 +59,6 @@ pub fn open_source(
     let record = GenerationRecord::load(root)?;
     let source = scene_root.map_or_else(|| record.source_root(root), Path::to_path_buf);
     Ok((open_scenes(&source, record.version.as_deref())?, record))
-}
-
-/// `labels.npz` path of a keyframe under `out`.
-pub fn label_path(out: &Path, scene: &str, token: &str) -> PathBuf {
-    out.join("gts").join(scene).join(token).join("labels.npz")
 }
 
 fn pose_record(p: &Pose) -> PoseRecord {
@@ -100,7 +96,7 @@ pub fn scene_infos(seq: &Sequence, out: &Path) -> BTreeMap<String, FrameRecord> 
             FrameRecord {
                 timestamp: kf.timestamp,
                 ego_pose: pose_record(&seq.sweeps[kf.lidar].ego_to_global),
-                gt_path: format!("gts/{}/{}/labels.npz", seq.name, kf.token),
+                gt_path: recorded_label_path(&seq.name, &kf.token),
                 prev: token(i.checked_sub(1)),
                 next: token((i + 1 < n).then_some(i + 1)),
                 camera_sensor,
@@ -117,12 +113,12 @@ pub fn write_index(out: &Path, annotations: &Annotations, record: &GenerationRec
     let json = |v: serde_json::Result<String>, p: &Path| {
         v.map_err(|e| Error::Invalid(format!("{}: {e}", p.display())))
     };
-    let ann = out.join("annotations.json");
+    let ann = ReleaseLayout::of(out).annotations();
     write_atomic(
         &ann,
         json(serde_json::to_string_pretty(annotations), &ann)?.as_bytes(),
     )?;
-    let generation = out.join("generation.json");
+    let generation = ReleaseLayout::of(out).generation();
     write_atomic(
         &generation,
         json(serde_json::to_string_pretty(record), &generation)?.as_bytes(),

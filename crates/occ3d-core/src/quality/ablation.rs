@@ -12,6 +12,7 @@ use crate::error::Result;
 use crate::io::load_label;
 use crate::metrics::ConfusionMatrix;
 use crate::pipeline::{PipelineConfig, Timings, generate_keyframe, prepare};
+use crate::release::truth_label_path;
 use crate::scene::Sequence;
 use crate::taxonomy::Taxonomy;
 use crate::visibility::CpuCameraCaster;
@@ -51,12 +52,13 @@ fn variants(base: &PipelineConfig) -> Vec<(&'static str, PipelineConfig, bool)> 
     ]
 }
 
-/// Runs every row over every keyframe of `seq`; `truth_root` holds `<scene>/<token>/labels.npz`.
+/// Runs every row over every keyframe of `seq`; the exact truth, when scored, is the one
+/// `synth` wrote beside the scene at `scene_root`.
 pub fn ablate(
     seq: &Sequence,
     base: &PipelineConfig,
     taxonomy: &Taxonomy,
-    truth_root: Option<&Path>,
+    scene_root: Option<&Path>,
     progress: &dyn Fn(&str),
 ) -> Result<Vec<AblationRow>> {
     let n = taxonomy.num_classes();
@@ -88,13 +90,11 @@ pub fn ablate(
             for cam in keyframe_consistency(seq, kf, taxonomy, labels, &single)? {
                 row.consistency.merge(&cam.hist);
             }
-            let truth_path = truth_root
-                .map(|r| {
-                    r.join(&seq.name)
-                        .join(&seq.keyframes[kf].token)
-                        .join("labels.npz")
-                })
-                .filter(|p| p.is_file());
+            let token = &seq.keyframes[kf].token;
+            let truth_path = scene_root
+                .map(|r| truth_label_path(r, &seq.name, token, base.grid.spec()?.dims))
+                .transpose()?
+                .flatten();
             if let (Some(path), false) = (truth_path, as_points) {
                 let truth = load_label(&path)?;
                 row.truth

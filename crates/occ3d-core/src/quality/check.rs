@@ -9,12 +9,13 @@ use crate::datasets::source::SceneSource;
 use crate::error::{Error, Result};
 use crate::io::load_label;
 use crate::metrics::ConfusionMatrix;
-use crate::pipeline::output::{GenerationRecord, label_path, open_source};
+use crate::pipeline::output::{GenerationRecord, open_source};
 use crate::quality::keyframe::KeyframeMeasures;
 use crate::quality::label_free::{LabelFree, SceneEvidence};
 use crate::quality::rank::spearman;
 use crate::quality::temporal::{TemporalAgreement, temporal_agreement};
 use crate::quality::truth::TruthQuality;
+use crate::release::layout::ReleaseLayout;
 use crate::release::truth_label_path;
 use crate::taxonomy::{OCC3D_NUSCENES, Taxonomy};
 
@@ -266,7 +267,7 @@ fn check_root(
         let evidence = SceneEvidence::new(&seq, &record.config)?;
         let mut previous = None;
         for (kf, keyframe) in seq.keyframes.iter().enumerate() {
-            let path = label_path(root, name, &keyframe.token);
+            let path = ReleaseLayout::of(root).label(name, &keyframe.token);
             if !path.is_file() {
                 previous = None;
                 continue;

@@ -20,9 +20,7 @@ use crate::error::{Error, Result};
 use crate::io::load_label;
 use crate::io::npz::write_atomic;
 use crate::release::GtFrame;
-
-/// The cache's file name at a root.
-pub const CACHE_FILE: &str = "review-cache.json";
+use crate::release::layout::{LABEL_FILE, ReleaseLayout};
 
 /// What a keyframe's label holds, for the queue.
 #[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -162,7 +160,7 @@ pub fn sort_queue(rows: &mut [QueueRow], column: Column, descending: bool) {
 /// The label file of a frame found on disk.
 fn label_file(frame: &GtFrame) -> PathBuf {
     if frame.path.is_dir() {
-        frame.path.join("labels.npz")
+        frame.path.join(LABEL_FILE)
     } else {
         frame.path.clone()
     }
@@ -188,7 +186,7 @@ fn measure_all(
     options: QueueOptions<'_>,
     measured: &AtomicUsize,
 ) -> Result<Vec<CachedMeasures>> {
-    let cache_path = root.join(CACHE_FILE);
+    let cache_path = ReleaseLayout::of(root).review_cache();
     // A cache that does not read is rebuilt: it holds nothing that cannot be recomputed.
     let cache: BTreeMap<String, CachedMeasures> = std::fs::read_to_string(&cache_path)
         .ok()

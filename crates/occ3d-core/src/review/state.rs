@@ -10,9 +10,7 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result};
 use crate::io::npz::write_atomic;
 use crate::release::GtFrame;
-
-/// The review file's name at a root.
-pub const REVIEW_FILE: &str = "review.json";
+use crate::release::layout::ReleaseLayout;
 
 /// Where a keyframe stands in review.
 #[derive(
@@ -107,7 +105,7 @@ pub struct Progress {
 impl ReviewFile {
     /// `<root>/review.json`.
     pub fn path(root: &Path) -> PathBuf {
-        root.join(REVIEW_FILE)
+        ReleaseLayout::of(root).review()
     }
 
     /// The reviews of `root`, whose keyframes are `frames`: empty when there is no file yet.

@@ -1,6 +1,8 @@
-//! The Occ3D release layout: `gts/<scene>/<token>/labels.npz` and `annotations.json` (scene
-//! infos with ego poses, camera intrinsics/extrinsics, image paths, prev/next), and the lookup of
-//! prediction files by sample token.
+//! The Occ3D release: its paths ([`layout`]), `annotations.json` (scene infos with ego poses,
+//! camera intrinsics/extrinsics, image paths, prev/next), finding the ground-truth frames of a
+//! root, and the lookup of prediction files by sample token.
+
+pub mod layout;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -8,6 +10,7 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result};
 use crate::geometry::{Distortion, Pose};
 use crate::metrics::rayiou::origins::KeyframeLidar;
+use layout::{LABEL_FILE, ReleaseLayout};
 
 /// A translation + `[w, x, y, z]` rotation as the release writes it.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -128,8 +131,8 @@ pub fn truth_label_path(
     token: &str,
     dims: [usize; 3],
 ) -> Result<Option<PathBuf>> {
-    let dir = scene_root.join("truth").join(scene).join(token);
-    for name in ["labels.npz", "labels_fine.npz"] {
+    let dir = layout::truth_dir(scene_root, scene, token);
+    for name in [LABEL_FILE, layout::FINE_TRUTH_FILE] {
         let path = dir.join(name);
         if path.is_file() && crate::io::labels::LabelFile::open(&path)?.peek_dims()? == dims {
             return Ok(Some(path));
@@ -156,7 +159,7 @@ pub fn find_gt_frames(root: &Path) -> Result<Vec<GtFrame>> {
         let token = root
             .parent()
             .and_then(|p| p.file_name())
-            .filter(|_| root.file_name().is_some_and(|n| n == "labels.npz"))
+            .filter(|_| root.file_name().is_some_and(|n| n == LABEL_FILE))
             .or_else(|| root.file_stem())
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_default();
@@ -166,18 +169,18 @@ pub fn find_gt_frames(root: &Path) -> Result<Vec<GtFrame>> {
             path: root.to_path_buf(),
         }]);
     }
-    if root.join("labels.npz").is_file() {
-        return find_gt_frames(&root.join("labels.npz"));
+    if root.join(LABEL_FILE).is_file() {
+        return find_gt_frames(&root.join(LABEL_FILE));
     }
-    let gts = if root.join("gts").is_dir() {
-        root.join("gts")
+    let gts = if ReleaseLayout::of(root).gts().is_dir() {
+        ReleaseLayout::of(root).gts()
     } else {
         root.to_path_buf()
     };
     let mut frames = Vec::new();
     for scene in sorted_dirs(&gts)? {
         for frame in sorted_dirs(&scene)? {
-            if frame.join("labels.npz").is_file() || frame.join("semantics.npz").is_file() {
+            if frame.join(LABEL_FILE).is_file() || frame.join("semantics.npz").is_file() {
                 frames.push(GtFrame {
                     scene: file_name(&scene),
                     token: file_name(&frame),
@@ -212,7 +215,7 @@ pub fn index_predictions(root: &Path) -> Result<BTreeMap<String, PathBuf>> {
             if path.extension().is_none_or(|e| e != "npz") {
                 continue;
             }
-            let token = if path.file_name().is_some_and(|n| n == "labels.npz") {
+            let token = if path.file_name().is_some_and(|n| n == LABEL_FILE) {
                 file_name(path.parent().unwrap_or(root))
             } else {
                 path.file_stem()
