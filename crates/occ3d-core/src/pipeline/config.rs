@@ -31,11 +31,11 @@ pub struct PipelineConfig {
     pub mesh: MeshConfig,
     /// Stage 4: local surfaces of the ground classes.
     pub ground: GroundConfig,
-    /// Stage 6: visibility masks.
+    /// Stages 6 and 8: LiDAR and camera visibility masks.
     pub visibility: VisibilityConfig,
     /// Stage 7: image-guided refinement.
     pub refine: RefineConfig,
-    /// Stage 8: general-object instances.
+    /// Stage 9: general-object instances.
     pub general_objects: GeneralObjectsConfig,
 }
 
@@ -288,7 +288,7 @@ impl Default for GroundConfig {
     }
 }
 
-/// Stage 6 parameters.
+/// Stage 6 and 8 parameters (LiDAR and camera visibility).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct VisibilityConfig {
@@ -357,7 +357,7 @@ impl Default for RefineConfig {
     }
 }
 
-/// Stage 8 parameters. Instances are 26-connected components (faces, edges and corners touch).
+/// Stage 9 parameters. Instances are 26-connected components (faces, edges and corners touch).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct GeneralObjectsConfig {

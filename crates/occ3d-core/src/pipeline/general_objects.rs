@@ -1,4 +1,4 @@
-//! Stage 8, general objects (paper Appendix "General Objects"): the occupied voxels of the
+//! Stage 9, general objects (paper Appendix "General Objects"): the occupied voxels of the
 //! `others` class are grouped into instances by 3D connected components with 26-connectivity
 //! (voxels touching by a face, an edge or a corner belong together). Components are numbered
 //! 1, 2, ... in the order of their first voxel in C order; 0 means no instance. Components

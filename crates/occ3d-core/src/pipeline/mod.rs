@@ -1,20 +1,26 @@
 //! The label generation pipeline of the paper (Section 3.3 and the Appendix), one module per
-//! stage, all configured by one [`PipelineConfig`]:
+//! stage, all configured by one [`PipelineConfig`]. The stages are numbered in the order they
+//! run; `docs/PIPELINE.md`, the config's fields and `--timings` use the same numbers:
 //!
 //! 1. [`split`]: dynamic/static split by (interpolated, enlarged) boxes, ego points removed;
 //! 2. [`aggregate`]: multi-frame aggregation into one cloud per keyframe, each sweep first
-//!    aligned to the keyframe by [`register`] (ICP in the ground plane);
-//! 3. [`knn`]: KNN label assignment of unlabelled points, then [`unlabelled`]: a height rule
-//!    for the static points no labelled neighbour reaches (no lidarseg, far sweeps);
+//!    aligned to the keyframe by [`register`] (2a, ICP in the ground plane);
+//! 3. [`knn`]: KNN label assignment of unlabelled points, then [`unlabelled`] (3b): a height
+//!    rule for the static points no labelled neighbour reaches (no lidarseg, far sweeps);
 //! 4. [`tsdf`] + [`surface`] (non-ground mesh) and [`ground`] (fitted ground), sampled densely
 //!    and labelled by KNN;
-//! 5. [`voxelize`]: onto the target grid, with the LiDAR visibility of stage 6;
+//! 5. [`voxelize`]: onto the target grid,
+//! 6. with the LiDAR visibility (Algorithm 1) of the same rays;
 //! 7. [`refine`]: image-guided refinement with the 2D semantic masks, weighed by the points'
-//!    [`evidence`], then camera visibility;
-//! 8. [`general_objects`]: connected components of `others`.
+//!    [`evidence`];
+//! 8. camera visibility (Algorithm 3) of the refined occupancy;
+//! 9. [`general_objects`]: connected components of `others`.
 //!
 //! Refinement runs before camera visibility so that `mask_camera` sees the refined geometry
-//! (rays pass where voxels were freed); the paper lists the two the other way round.
+//! (rays pass where voxels were freed); the paper lists the two the other way round. Stage 3
+//! runs inside stage 2's aggregation and stage 6 inside stage 5's voxelisation, so their times
+//! are counted there (`--timings`: "2-3 aggregate and KNN labels", "5-6 voxelize and LiDAR
+//! visibility").
 
 pub mod aggregate;
 pub mod config;
@@ -132,7 +138,7 @@ pub fn prepare<'a>(
     timings: &Timings,
 ) -> Result<PreparedSequence<'a>> {
     let split = timings.time("1 split", || split::split_sequence(seq, &config.split))?;
-    let instances = timings.time("2 aggregate", || {
+    let instances = timings.time("2-3 aggregate and KNN labels", || {
         aggregate::instance_clouds(&split, &config.knn)
     });
     Ok(PreparedSequence {
@@ -167,7 +173,7 @@ pub fn keyframe_cloud(
     let taxonomy = seq.flavour.taxonomy();
     let ground = ground::GroundClasses::of(taxonomy);
     let height_classes = unlabelled::HeightClasses::of(&config.unlabelled, taxonomy)?;
-    let (cloud, report) = timings.time("2 aggregate", || {
+    let (cloud, report) = timings.time("2-3 aggregate and KNN labels", || {
         aggregate::aggregate_keyframe(
             seq,
             &prep.split,
@@ -231,7 +237,7 @@ pub fn generate_keyframe(
         sample_labels,
         mut stats,
     } = keyframe_cloud(prep, kf, config, timings)?;
-    let vis = timings.time("5 voxelize", || {
+    let vis = timings.time("5-6 voxelize and LiDAR visibility", || {
         voxelize::voxelize(&grid, taxonomy, &cloud, (&samples, &sample_labels))
     })?;
     let mask_lidar = vis.mask();
@@ -264,7 +270,7 @@ pub fn generate_keyframe(
         })?;
     }
     let free = taxonomy.free_id();
-    let mask_camera = timings.time("6 camera visibility", || {
+    let mask_camera = timings.time("8 camera visibility", || {
         let occupied = semantics.map(|s| u8::from(s != free));
         let options = CameraVisibilityOptions {
             pixel_stride: config.visibility.camera_pixel_stride,
@@ -282,7 +288,7 @@ pub fn generate_keyframe(
                     config.general_objects.class, taxonomy.name
                 ))
             })?;
-        let ids = timings.time("8 general objects", || {
+        let ids = timings.time("9 general objects", || {
             general_objects::general_objects(&semantics, class, config.general_objects.min_voxels)
         })?;
         stats.general_objects = ids.as_slice().iter().copied().max().unwrap_or(0) as usize;
@@ -292,7 +298,7 @@ pub fn generate_keyframe(
     };
     let waymo = seq.flavour == Flavour::Waymo;
     let infov = match waymo {
-        true => Some(timings.time("6 camera visibility", || field_of_view(&grid, &cameras))?),
+        true => Some(timings.time("8 camera visibility", || field_of_view(&grid, &cameras))?),
         false => None,
     };
     let label = OccLabel {

@@ -1,5 +1,5 @@
-//! Stage 5 with the LiDAR half of stage 6: the labelled points go onto the target grid through
-//! the core library's aggregated LiDAR visibility (Algorithm 2). A voxel holding points takes
+//! Stages 5 and 6, voxelisation with its LiDAR visibility: the labelled points go onto the
+//! target grid through the core library's aggregated LiDAR visibility (Algorithm 2). A voxel holding points takes
 //! their majority class; a voxel only crossed by rays is free; the rest stay unobserved.
 //! Real rays are cast from each point's sensor origin: static points and the keyframe sweep's
 //! own dynamic points. Points moved with their box, and mesh and ground samples, have no real
