@@ -7,7 +7,7 @@ use occ3d_render::Layer;
 
 /// What a shortcut does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Action {
+pub enum Command {
     /// Show the next frame.
     NextFrame,
     /// Show the previous frame.
@@ -75,12 +75,12 @@ const fn ctrl_shift(key: Key) -> Chord {
     }
 }
 
-/// One shortcut: its chords, its action and the overlay's description.
+/// One shortcut: its chords, its command and the overlay's description.
 pub struct Shortcut {
     /// Any of these triggers it.
     pub chords: &'static [Chord],
     /// What it does.
-    pub action: Action,
+    pub command: Command,
     /// The help overlay's text.
     pub help: &'static str,
 }
@@ -89,97 +89,97 @@ pub struct Shortcut {
 pub const SHORTCUTS: &[Shortcut] = &[
     Shortcut {
         chords: &[plain(Key::ArrowLeft), plain(Key::PageUp), plain(Key::P)],
-        action: Action::PreviousFrame,
+        command: Command::PreviousFrame,
         help: "previous frame",
     },
     Shortcut {
         chords: &[plain(Key::ArrowRight), plain(Key::PageDown), plain(Key::N)],
-        action: Action::NextFrame,
+        command: Command::NextFrame,
         help: "next frame",
     },
     Shortcut {
         chords: &[plain(Key::B)],
-        action: Action::ToggleBev,
+        command: Command::ToggleBev,
         help: "bird's-eye view on / off",
     },
     Shortcut {
         chords: &[plain(Key::R)],
-        action: Action::ResetView,
+        command: Command::ResetView,
         help: "reset the view",
     },
     Shortcut {
         chords: &[plain(Key::Num1)],
-        action: Action::Layer(Layer::Semantics),
+        command: Command::Layer(Layer::Semantics),
         help: "semantics",
     },
     Shortcut {
         chords: &[plain(Key::Num2)],
-        action: Action::Layer(Layer::LidarMask),
+        command: Command::Layer(Layer::LidarMask),
         help: "LiDAR mask",
     },
     Shortcut {
         chords: &[plain(Key::Num3)],
-        action: Action::Layer(Layer::CameraMask),
+        command: Command::Layer(Layer::CameraMask),
         help: "camera mask",
     },
     Shortcut {
         chords: &[ctrl_shift(Key::S)],
-        action: Action::Screenshot,
+        command: Command::Screenshot,
         help: "export a screenshot",
     },
     Shortcut {
         chords: &[ctrl(Key::S)],
-        action: Action::Save,
+        command: Command::Save,
         help: "save the edits (keeps labels.orig.npz, writes the journal)",
     },
     Shortcut {
         chords: &[ctrl_shift(Key::Z), ctrl(Key::Y)],
-        action: Action::Redo,
+        command: Command::Redo,
         help: "redo",
     },
     Shortcut {
         chords: &[ctrl(Key::Z)],
-        action: Action::Undo,
+        command: Command::Undo,
         help: "undo",
     },
     Shortcut {
         chords: &[ctrl_shift(Key::O)],
-        action: Action::OpenFolder,
+        command: Command::OpenFolder,
         help: "open a folder",
     },
     Shortcut {
         chords: &[ctrl(Key::O)],
-        action: Action::OpenFile,
+        command: Command::OpenFile,
         help: "open a file",
     },
     Shortcut {
         chords: &[plain(Key::O)],
-        action: Action::Review(Status::Ok),
+        command: Command::Review(Status::Ok),
         help: "review: this frame is ok",
     },
     Shortcut {
         chords: &[plain(Key::F)],
-        action: Action::Review(Status::NeedsFix),
+        command: Command::Review(Status::NeedsFix),
         help: "review: this frame needs a fix",
     },
     Shortcut {
         chords: &[plain(Key::X)],
-        action: Action::Review(Status::Fixed),
+        command: Command::Review(Status::Fixed),
         help: "review: this frame was fixed",
     },
     Shortcut {
         chords: &[plain(Key::U)],
-        action: Action::Review(Status::Unreviewed),
+        command: Command::Review(Status::Unreviewed),
         help: "review: back to unreviewed",
     },
     Shortcut {
         chords: &[plain(Key::J)],
-        action: Action::NextUnreviewed,
+        command: Command::NextUnreviewed,
         help: "jump to the next unreviewed frame",
     },
     Shortcut {
         chords: &[plain(Key::F1), plain(Key::Questionmark)],
-        action: Action::Help,
+        command: Command::Help,
         help: "this help",
     },
 ];
@@ -241,12 +241,12 @@ impl Shortcut {
     }
 }
 
-/// The action of a key press, if any.
-pub fn action_for(key: Key, modifiers: egui::Modifiers) -> Option<Action> {
+/// The command of a key press, if any.
+pub fn command_for(key: Key, modifiers: egui::Modifiers) -> Option<Command> {
     SHORTCUTS
         .iter()
         .find(|s| s.chords.iter().any(|c| c.matches(key, modifiers)))
-        .map(|s| s.action)
+        .map(|s| s.command)
 }
 
 #[cfg(test)]
@@ -261,13 +261,19 @@ mod tests {
             shift,
             ..Default::default()
         };
-        assert_eq!(action_for(Key::S, m(true, true)), Some(Action::Screenshot));
-        assert_eq!(action_for(Key::S, m(true, false)), Some(Action::Save));
-        assert_eq!(action_for(Key::S, m(false, false)), None, "plain S flies");
-        assert_eq!(action_for(Key::Z, m(true, true)), Some(Action::Redo));
-        assert_eq!(action_for(Key::Z, m(true, false)), Some(Action::Undo));
-        assert_eq!(action_for(Key::N, m(false, true)), Some(Action::NextFrame));
-        assert_eq!(action_for(Key::N, m(true, false)), None);
+        assert_eq!(
+            command_for(Key::S, m(true, true)),
+            Some(Command::Screenshot)
+        );
+        assert_eq!(command_for(Key::S, m(true, false)), Some(Command::Save));
+        assert_eq!(command_for(Key::S, m(false, false)), None, "plain S flies");
+        assert_eq!(command_for(Key::Z, m(true, true)), Some(Command::Redo));
+        assert_eq!(command_for(Key::Z, m(true, false)), Some(Command::Undo));
+        assert_eq!(
+            command_for(Key::N, m(false, true)),
+            Some(Command::NextFrame)
+        );
+        assert_eq!(command_for(Key::N, m(true, false)), None);
         assert_eq!(SHORTCUTS[0].keys_text(), "← / PageUp / P");
         assert_eq!(SHORTCUTS[10].keys_text(), "Ctrl+Z");
     }

@@ -6,7 +6,7 @@
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender};
 
-use super::loader::{Reply, Request};
+use super::messages::{Reply, Request};
 use occ3d_core::inspect::Source;
 use occ3d_core::inspect::lidar_probe::{KeyframeLidar, SceneStages};
 

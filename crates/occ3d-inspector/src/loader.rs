@@ -1,64 +1,19 @@
 //! Loading off the UI thread: one worker opens sources and loads frames, another computes
 //! their consistency figures and tracks a scene's general objects, a third rebuilds a generated
 //! keyframe's LiDAR rays to explain the clicked voxel (`lidar_worker`), and all post the results
-//! back; the UI polls them every frame, so it stays responsive while a frame loads. Once the UI has put a frame on screen it asks the worker to
-//! prefetch the frames before and after it, so that stepping through a scene does not wait for
-//! the disk, and the prefetch never competes with the UI for the cores while the frame switch
-//! itself builds and uploads the display (on 2 cores that doubled a 0.1 m Waymo frame switch).
+//! back (`messages`); the UI polls them every frame, so it stays responsive while a frame loads.
+//! Once the UI has put a frame on screen it asks the worker to prefetch the frames before and
+//! after it, so that stepping through a scene does not wait for the disk, and the prefetch never
+//! competes with the UI for the cores while the frame switch itself builds and uploads the display (on 2 cores that doubled a 0.1 m Waymo frame switch).
 
 use std::collections::VecDeque;
-use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender, channel};
 
 use super::lidar_worker::lidar_worker;
-use occ3d_core::inspect::lidar_probe::LidarReport;
+use super::messages::{Reply, Request};
 use occ3d_core::inspect::tracks::SceneObjects;
-use occ3d_core::inspect::{FrameRef, LoadedFrame, Source};
-use occ3d_core::label::OccLabel;
-use occ3d_core::quality::CameraConsistency;
-
-/// Work for the loader.
-pub enum Request {
-    /// Open a source and load its frame `index`.
-    Open(PathBuf, usize),
-    /// Open a prediction folder beside `source`, then reload frame `index`.
-    Predictions(Arc<Source>, PathBuf, usize),
-    /// Load frame `index` of `source`.
-    Frame(Arc<Source>, usize),
-    /// A frame of `source` is on screen: load these frames ahead (the likeliest next first)
-    /// while nothing else waits (no reply).
-    Prefetch(Arc<Source>, Vec<usize>),
-    /// Label files changed on disk (a scene edit): drop the prefetched frames (no reply).
-    Forget,
-    /// Compute the per-camera consistency of this label of frame `index`.
-    Consistency(Arc<Source>, usize, FrameRef, Arc<OccLabel>),
-    /// Track the general objects of this scene across its keyframes (saved labels).
-    Objects(Arc<Source>, String),
-    /// Explain voxel `flat` of frame `index` by the keyframe's LiDAR rays.
-    Lidar(Arc<Source>, usize, usize),
-}
-
-/// What the loader sends back.
-pub enum Reply {
-    /// A source was opened.
-    Opened(Arc<Source>),
-    /// A frame was loaded.
-    Frame(Box<LoadedFrame>),
-    /// Per-camera consistency of frame `index`.
-    Consistency(usize, Vec<CameraConsistency>),
-    /// The consistency of frame `index` could not be computed (the frame itself is fine).
-    ConsistencyFailed(usize, String),
-    /// The tracked general objects of a scene (`None`: the source has no ego poses).
-    Objects(String, Option<Arc<SceneObjects>>),
-    /// The general objects of a scene could not be tracked.
-    ObjectsFailed(String, String),
-    /// What the LiDAR rays of frame `index` make of a voxel (`None`: the frame is not a generated
-    /// keyframe beside its scene), or why they could not be rebuilt.
-    Lidar(usize, std::result::Result<Option<LidarReport>, String>),
-    /// Something failed; the message names the file and the problem.
-    Failed(String),
-}
+use occ3d_core::inspect::{LoadedFrame, Source};
 
 /// The workers and their channels.
 pub struct Loader {

@@ -1,5 +1,5 @@
 //! Settings that persist between runs (through eframe's storage): theme, palette, layer
-//! defaults, camera overlay opacity and the last opened path.
+//! defaults, camera overlay opacity and the last opened path (where file dialogs start).
 
 use std::path::PathBuf;
 
@@ -45,6 +45,24 @@ impl Default for Settings {
             unobserved_floor_only: true,
             overlay_opacity: 0.5,
             last_path: None,
+        }
+    }
+}
+
+impl Settings {
+    /// A native file dialog starting in the folder of the last opened path.
+    pub fn file_dialog(&self) -> rfd::FileDialog {
+        let dialog = rfd::FileDialog::new();
+        let dir = self.last_path.as_ref().map(|p| {
+            if p.is_dir() {
+                p.clone()
+            } else {
+                p.parent().map(PathBuf::from).unwrap_or_default()
+            }
+        });
+        match dir {
+            Some(d) if d.is_dir() => dialog.set_directory(d),
+            _ => dialog,
         }
     }
 }

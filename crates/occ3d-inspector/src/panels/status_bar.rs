@@ -1,14 +1,28 @@
 //! The status bar: file, frame, voxel counts, loading state and the (absence of) unsaved edits.
 
-use super::Inspector;
+use crate::action::Action;
+use crate::panel::Panel;
+use crate::state::State;
 use occ3d_core::format::thousands;
 
-pub fn show(app: &Inspector, ui: &mut egui::Ui) {
+/// The status bar (it keeps no state of its own).
+#[derive(Default)]
+pub struct StatusBar;
+
+impl Panel for StatusBar {
+    fn show(&mut self, ui: &mut egui::Ui, state: &State) -> Vec<Action> {
+        bar(ui, state);
+        Vec::new()
+    }
+}
+
+fn bar(ui: &mut egui::Ui, app: &State) {
+    let loading = app.frames.is_loading();
     egui::Panel::bottom("status").show(ui, |ui| {
         ui.horizontal(|ui| {
-            if app.is_loading() {
+            if loading {
                 ui.spinner();
-                let what = match (app.wanted, &app.source) {
+                let what = match (app.frames.wanted, &app.frames.source) {
                     (Some((i, _)), Some(s)) => {
                         format!("loading frame {} of {}…", i + 1, s.frames.len())
                     }
@@ -17,13 +31,13 @@ pub fn show(app: &Inspector, ui: &mut egui::Ui) {
                 ui.label(what);
                 ui.separator();
             }
-            match &app.frame {
+            match &app.frames.frame {
                 Some(f) => {
                     let cwd = std::env::current_dir().unwrap_or_default();
                     let path = f.frame.label.strip_prefix(&cwd).unwrap_or(&f.frame.label);
                     ui.label(path.display().to_string());
                     ui.separator();
-                    let n = app.source.as_ref().map_or(1, |s| s.frames.len());
+                    let n = app.frames.source.as_ref().map_or(1, |s| s.frames.len());
                     ui.label(format!("frame {}/{n}", f.index + 1));
                     ui.separator();
                     ui.label(format!(
@@ -33,6 +47,7 @@ pub fn show(app: &Inspector, ui: &mut egui::Ui) {
                         thousands(f.stats.camera_observed())
                     ));
                     if let Some(n) = app
+                        .frames
                         .source
                         .as_ref()
                         .and_then(|s| s.labelled_by_rule(&f.frame))
@@ -55,12 +70,12 @@ pub fn show(app: &Inspector, ui: &mut egui::Ui) {
                     } else {
                         ui.label("no unsaved changes");
                     }
-                    if let Some(ms) = app.last_switch_ms {
+                    if let Some(ms) = app.frames.timing.last_switch_ms {
                         ui.separator();
                         ui.label(format!("loaded in {ms:.0} ms"));
                     }
                 }
-                None if !app.is_loading() => {
+                None if !loading => {
                     ui.label("nothing open: File > Open");
                 }
                 None => {}

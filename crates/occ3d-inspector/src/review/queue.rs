@@ -12,7 +12,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::thread::JoinHandle;
 use std::time::Instant;
 
-use super::Inspector;
+use crate::action::Action;
+use crate::panel::Panel;
+use crate::state::State;
 use occ3d_core::error::Result;
 use occ3d_core::inspect::review::ReviewSession;
 use occ3d_core::inspect::{Source, SourceKind};
@@ -176,26 +178,32 @@ fn measure(v: Option<f64>) -> String {
     v.map_or_else(|| "—".into(), |x| format!("{x:.1}"))
 }
 
-/// The window.
-pub fn window(app: &mut Inspector, ctx: &egui::Context) {
-    if !app.queue.open {
-        return;
+impl Panel for QueuePanel {
+    /// The window, when open.
+    fn show(&mut self, ui: &mut egui::Ui, state: &State) -> Vec<Action> {
+        if !self.open {
+            return Vec::new();
+        }
+        let mut actions: Vec<Action> = self.collect().map(Action::Error).into_iter().collect();
+        if self.rows.is_none()
+            && let Some(source) = &state.frames.source
+        {
+            self.fill(source);
+        }
+        actions.extend(window(self, ui.ctx(), state).map(Action::GoTo));
+        actions
     }
-    if let Some(e) = app.queue.collect() {
-        app.error = Some(e);
-    }
-    if app.queue.rows.is_none()
-        && let Some(source) = app.source.clone()
-    {
-        app.queue.fill(&source);
-    }
-    let mut open = app.queue.open;
+}
+
+/// The window; the frame index of a clicked row.
+fn window(q: &mut QueuePanel, ctx: &egui::Context, app: &State) -> Option<usize> {
+    let mut open = q.open;
     let mut go_to = None;
     egui::Window::new("Review queue")
         .open(&mut open)
         .default_size([760.0, 420.0])
         .show(ctx, |ui| {
-            if let Some(f) = &app.queue.filling {
+            if let Some(f) = &q.filling {
                 let measured = f.measured.load(Ordering::Relaxed);
                 ui.horizontal(|ui| {
                     ui.spinner();
@@ -211,18 +219,15 @@ pub fn window(app: &mut Inspector, ctx: &egui::Context) {
                 ui.ctx().request_repaint();
                 return;
             }
-            go_to = table(app, ui);
+            go_to = table(q, app, ui);
         });
-    app.queue.open = open;
-    if let Some(i) = go_to {
-        app.go_to(i);
-    }
+    q.open = open;
+    go_to
 }
 
 /// The filters, the worst-first button and the table; the frame index of a clicked row.
-fn table(app: &mut Inspector, ui: &mut egui::Ui) -> Option<usize> {
-    let source = app.source.clone()?;
-    let q = &mut app.queue;
+fn table(q: &mut QueuePanel, app: &State, ui: &mut egui::Ui) -> Option<usize> {
+    let source = app.frames.source.as_ref()?;
     ui.horizontal(|ui| {
         if ui
             .button("Worst first")

@@ -7,56 +7,14 @@
 use std::path::PathBuf;
 
 use super::Inspector;
-use super::loader::Request;
+use crate::edit::SceneStep;
+use crate::messages::Request;
 use occ3d_core::edit::EditCommand;
 use occ3d_core::edit::scene_history::SceneEdit;
 use occ3d_core::error::{Error, Result};
 use occ3d_core::inspect::scene_edit::EditedKeyframe;
 
-/// Which keyframes an edit is made in.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Scope {
-    /// The shown keyframe only.
-    #[default]
-    Keyframe,
-    /// Every keyframe of the shown one's scene (planned, previewed, then applied).
-    Scene,
-}
-
-/// Which way the scene history moves.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SceneStep {
-    /// Apply the previewed scene edit.
-    Apply,
-    /// Undo the last scene edit in every keyframe it changed.
-    Undo,
-    /// Redo the last undone scene edit.
-    Redo,
-}
-
-impl SceneStep {
-    /// The past tense, for the panel's message.
-    pub fn done(self) -> &'static str {
-        match self {
-            SceneStep::Apply => "applied",
-            SceneStep::Undo => "undid",
-            SceneStep::Redo => "redid",
-        }
-    }
-}
-
 impl Inspector {
-    /// How many keyframes the shown frame's scene has, when a scene edit can be planned there
-    /// (every keyframe's ego pose is known), or why not.
-    pub fn scene_scope(&self) -> std::result::Result<usize, &'static str> {
-        let (Some(source), Some(frame)) = (&self.source, &self.frame) else {
-            return Err("no frame loaded");
-        };
-        source
-            .scene_keyframe_count(&frame.frame.scene)
-            .ok_or("scene edits need every keyframe's ego pose (a root with annotations.json)")
-    }
-
     /// A scene edit saves every keyframe it changes, so the shown keyframe's unsaved edits would
     /// be saved with it: it is refused until they are saved or undone.
     fn refuse_when_dirty(&self) -> Result<()> {
@@ -70,12 +28,13 @@ impl Inspector {
 
     /// Plans `command` of `tool` for the whole scene and keeps it as the preview; returns the
     /// voxels it would change over all keyframes.
-    pub(super) fn plan_scene_edit(&mut self, tool: &str, command: &EditCommand) -> Result<usize> {
+    pub(crate) fn plan_scene_edit(&mut self, tool: &str, command: &EditCommand) -> Result<usize> {
         self.refuse_when_dirty()?;
-        let (Some(source), Some(frame)) = (&self.source, &self.frame) else {
+        let (Some(source), Some(frame)) = (&self.state.frames.source, &self.state.frames.frame)
+        else {
             return Err(Error::Invalid("no frame to edit".into()));
         };
-        let objects = self.editor.scene_objects(&frame.frame.scene);
+        let objects = self.state.editor.scene_objects(&frame.frame.scene);
         let started = std::time::Instant::now();
         let edit = EditedKeyframe {
             source,
@@ -86,23 +45,23 @@ impl Inspector {
         .plan(tool, command)?;
         let n = edit.changes();
         self.log_scene("planned", edit.parts.len(), started);
-        self.editor.scene_plan = Some(edit);
+        self.state.editor.scene_plan = Some(edit);
         Ok(n)
     }
 
     /// The scene edit previewed, if any.
     pub fn scene_plan(&self) -> Option<&SceneEdit> {
-        self.editor.scene_plan.as_ref()
+        self.state.editor.scene_plan.as_ref()
     }
 
     /// Applies the previewed scene edit, undoes the last one or redoes the last undone one;
     /// returns the edit and the voxels it changed.
-    pub(super) fn step_scene(&mut self, step: SceneStep) -> Result<Option<(String, usize)>> {
+    pub(crate) fn step_scene(&mut self, step: SceneStep) -> Result<Option<(String, usize)>> {
         self.refuse_when_dirty()?;
         let started = std::time::Instant::now();
-        let history = &mut self.editor.scene_history;
+        let history = &mut self.state.editor.scene_history;
         let done = match step {
-            SceneStep::Apply => match self.editor.scene_plan.take() {
+            SceneStep::Apply => match self.state.editor.scene_plan.take() {
                 Some(plan) => Some(history.apply(plan)?),
                 None => None,
             },
@@ -119,7 +78,7 @@ impl Inspector {
 
     /// With `OCC3D_STUDIO_TIMINGS`, how long planning or a step of the scene history took.
     fn log_scene(&self, what: &str, parts: usize, started: std::time::Instant) {
-        if self.log_timings {
+        if self.state.frames.timing.log {
             let ms = started.elapsed().as_secs_f64() * 1e3;
             eprintln!("scene edit {what}: {parts} parts, {ms:.0} ms");
         }
@@ -128,17 +87,21 @@ impl Inspector {
     /// Label files changed on disk: prefetched frames are dropped, the scene's objects tracked
     /// again, and the shown frame read again when it is one of them.
     fn scene_files_changed(&mut self, paths: &[PathBuf]) {
-        self.loader.send(Request::Forget);
-        self.editor.retrack();
+        self.state.frames.send(Request::Forget);
+        self.state.editor.retrack();
         let shown = self
+            .state
+            .frames
             .frame
             .as_ref()
             .filter(|f| paths.contains(&f.frame.label))
             .map(|f| f.index);
-        if let (Some(index), Some(source)) = (shown, &self.source) {
-            self.editor.doc = None;
-            self.wanted = Some((index, std::time::Instant::now()));
-            self.loader.send(Request::Frame(source.clone(), index));
+        if let (Some(index), Some(source)) = (shown, &self.state.frames.source) {
+            self.state.editor.doc = None;
+            self.state.frames.wanted = Some((index, std::time::Instant::now()));
+            self.state
+                .frames
+                .send(Request::Frame(source.clone(), index));
         }
     }
 }

@@ -1,7 +1,7 @@
 //! Offscreen renders on the window's device, through the same renderer as headless mode: the
 //! camera strip's reprojections and screenshot exports.
 
-use super::viewport_gpu::{Scene, sync};
+use crate::viewport::gpu::{Scene, sync};
 use occ3d_core::error::Result;
 use occ3d_core::geometry::PinholeCamera;
 use occ3d_core::inspect::Rgba;

@@ -2,21 +2,8 @@
 //! scene, the previewed scene edit (voxels changed in each keyframe, apply or discard), and the
 //! scene history's undo and redo.
 
-use super::edit_panel::EditAction;
-use super::scene_editing::{SceneStep, Scope};
-use occ3d_core::edit::scene_history::{SceneEdit, SceneHistory};
-
-/// What the scene section shows.
-pub struct SceneView<'a> {
-    /// The scene's keyframe count, or why a scene edit cannot be made here.
-    pub keyframes: Result<usize, &'static str>,
-    /// The previewed scene edit.
-    pub plan: Option<&'a SceneEdit>,
-    /// The scene edits of this session.
-    pub history: &'a SceneHistory,
-    /// The shown keyframe's token, marked in the preview.
-    pub shown: &'a str,
-}
+use super::view::{EditAction, SceneView};
+use super::{SceneStep, Scope};
 
 /// Shows the scene section; sets `action` on a click.
 pub fn show(

@@ -1,89 +1,19 @@
 //! The editing panel: history with undo/redo, the paint brush's options, the general-object list
 //! (select, relabel, merge, split by the region box, mark reviewed), the region tool (refine with
 //! preview, apply or discard), the clicked component's relabel, and the scope of all of them
-//! (the shown keyframe or its whole scene: `scene_edit_panel`). The panel owns its own choices
+//! (the shown keyframe or its whole scene: `scene_panel`). The panel owns its own choices
 //! (list order, the classes picked, the instance to merge), reads the frame through an
 //! [`EditView`] and edits only the tool options; every change to the label comes back as an
 //! [`EditAction`] for the app to carry out.
 
-use std::collections::BTreeSet;
-
-use super::editing::{Brush, Tools};
-use super::scene_edit_panel::{self, SceneView};
-use super::scene_editing::SceneStep;
-use occ3d_core::edit::diff::DiffCounts;
-use occ3d_core::edit::{EditCommand, EditSession};
-use occ3d_core::inspect::instances::InstanceInfo;
-use occ3d_core::inspect::tracks::SceneObjects;
-use occ3d_core::label::OccLabel;
+use super::scene_panel;
+use super::view::{EditAction, EditView};
+use super::{Brush, Tools};
+use crate::action::Action;
+use crate::panel::Panel;
+use crate::state::State;
+use occ3d_core::edit::EditCommand;
 use occ3d_core::pipeline::config::UnmatchedRays;
-
-/// What the panel shows, borrowed from the app for one pass.
-pub struct EditView<'a> {
-    /// The shown label.
-    pub label: &'a OccLabel,
-    /// Its general-object instances.
-    pub instances: Vec<InstanceInfo>,
-    /// The edit session, once the frame was edited.
-    pub session: Option<&'a EditSession>,
-    /// Unsaved edits exist.
-    pub dirty: bool,
-    /// Instances marked reviewed.
-    pub reviewed: &'a BTreeSet<u16>,
-    /// The selected instance.
-    pub selected: Option<u16>,
-    /// The previewed region's counts.
-    pub preview: Option<DiffCounts>,
-    /// Whether region refinement can run, or why not.
-    pub refinable: Result<(), &'static str>,
-    /// Flat index of the clicked voxel.
-    pub clicked: Option<usize>,
-    /// The result of the last action.
-    pub message: Option<&'a str>,
-    /// The scene's tracked general objects and the shown frame's index among the source's.
-    pub objects: Option<(&'a SceneObjects, usize)>,
-    /// The scope, the previewed scene edit and the scene history.
-    pub scene: SceneView<'a>,
-}
-
-/// A change the panel asks for.
-#[derive(Clone, Debug, PartialEq)]
-pub enum EditAction {
-    /// Undo the last edit.
-    Undo,
-    /// Redo the last undone edit.
-    Redo,
-    /// Save the frame's edits.
-    Save,
-    /// Apply `command` as `tool`.
-    Edit {
-        /// The tool's name in the history.
-        tool: &'static str,
-        /// The edit.
-        command: EditCommand,
-    },
-    /// Select (highlight and frame) this general object.
-    Select(u16),
-    /// Split off the part of this instance inside the region box.
-    SplitOff(u16),
-    /// Relabel the connected component of this voxel.
-    RelabelComponent {
-        /// Flat index of the clicked voxel.
-        flat: usize,
-        /// The new class.
-        class: u8,
-    },
-    /// Refine the region box as a preview.
-    PreviewRegion,
-    /// Apply the preview.
-    ApplyPreview,
-    /// Drop the preview.
-    DiscardPreview,
-    /// Apply the previewed scene edit, or undo or redo one.
-    Scene(SceneStep),
-    /// Drop the previewed scene edit.
-    DiscardScenePlan,
-}
 
 /// Order of the general-object list.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -120,9 +50,24 @@ fn class_picker(ui: &mut egui::Ui, id: &str, class: &mut u8, names: &[&'static s
         });
 }
 
+impl Panel for EditPanel {
+    /// The panel for the shown frame: the tools' options it changed, then the edit asked for.
+    fn show(&mut self, ui: &mut egui::Ui, state: &State) -> Vec<Action> {
+        let Some(frame) = &state.frames.frame else {
+            return Vec::new();
+        };
+        let clicked = state.probe.selected().map(|s| frame.label.grid.flat(s.ijk));
+        let view = state.editor.view(frame, clicked, state.scene_scope());
+        let mut tools = state.tools.clone();
+        let asked = self.edit(ui, view, &mut tools);
+        let changed = (tools != state.tools).then(|| Action::SetTools(Box::new(tools)));
+        changed.into_iter().chain(asked.map(Action::Edit)).collect()
+    }
+}
+
 impl EditPanel {
     /// Shows the panel; returns the change asked for in this pass, if any.
-    pub fn show(
+    fn edit(
         &mut self,
         ui: &mut egui::Ui,
         mut view: EditView<'_>,
@@ -140,7 +85,7 @@ impl EditPanel {
         let mut action = None;
         ui.heading("Edit");
         history(ui, &view, &mut action);
-        scene_edit_panel::show(ui, &view.scene, &mut tools.scope, &mut action);
+        scene_panel::show(ui, &view.scene, &mut tools.scope, &mut action);
         egui::CollapsingHeader::new("Paint").show(ui, |ui| paint(ui, tools, classes));
         egui::CollapsingHeader::new("General objects").show(ui, |ui| {
             self.general_objects(ui, &mut view, classes, &mut action)

@@ -1,23 +1,27 @@
 //! The modal questions about edits: unsaved edits before switching frame or quitting, and
 //! recovery of an autosaved session. They only ask; the app acts on the answer.
 
-/// The user's answer.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Answer {
-    /// Save the unsaved edits, then go on.
-    Save,
-    /// Drop the unsaved edits, then go on.
-    Discard,
-    /// Stay on the frame.
-    Cancel,
-    /// Recover the autosaved session.
-    Recover,
-    /// Delete the autosaved session.
-    DiscardRecovery,
+use super::Answer;
+use crate::action::Action;
+use crate::panel::Panel;
+use crate::state::State;
+
+/// The questions (they keep no state of their own: the editing state says which is due).
+#[derive(Default)]
+pub struct Dialogs;
+
+impl Panel for Dialogs {
+    fn show(&mut self, ui: &mut egui::Ui, state: &State) -> Vec<Action> {
+        let (unsaved, recovery) = (state.editor.pending.is_some(), state.editor.offer_recovery);
+        ask(ui.ctx(), unsaved, recovery)
+            .map(Action::Answer)
+            .into_iter()
+            .collect()
+    }
 }
 
 /// Shows the question that is due (unsaved edits first); returns the answer once given.
-pub fn show(ctx: &egui::Context, unsaved: bool, recovery: bool) -> Option<Answer> {
+fn ask(ctx: &egui::Context, unsaved: bool, recovery: bool) -> Option<Answer> {
     let mut answer = None;
     let mut button = |ui: &mut egui::Ui, text: &str, a: Answer| {
         if ui.button(text).clicked() {

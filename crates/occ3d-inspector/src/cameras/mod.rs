@@ -3,12 +3,17 @@
 //! consistency where the scene has 2D masks, a frame around the cameras that see the
 //! highlighted general object, the clicked voxel's first seeing pixel and its LiDAR rays, and an
 //! enlarged view of the camera clicked. The strip owns its
-//! state ([`CameraStrip`]); the app lends it the frame, scene and offscreen renderer.
+//! state ([`CameraStrip`]); the app lends it the scene and the offscreen renderer (`offscreen.rs`)
+//! to render the tiles.
 
 use std::collections::VecDeque;
 
-use super::offscreen::Offscreen;
-use super::viewport_gpu::Scene;
+pub mod offscreen;
+
+use crate::action::Action;
+use crate::panel::Panel;
+use crate::state::State;
+use crate::viewport::gpu::Scene;
 use glam::DVec3;
 use occ3d_core::error::Result;
 use occ3d_core::inspect::camera_layout::strip_rows;
@@ -17,6 +22,7 @@ use occ3d_core::inspect::probe::SeenBy;
 use occ3d_core::inspect::{LoadedFrame, Rgba};
 use occ3d_core::quality::CameraConsistency;
 use occ3d_render::Image;
+use offscreen::Offscreen;
 
 /// One camera of the strip.
 struct CameraTile {
@@ -147,26 +153,41 @@ impl CameraStrip {
         &self.sees_highlight
     }
 
-    /// The strip of `frame`, with the overlay opacity slider; on the tiles of the cameras in
-    /// `rays` (those that see the clicked voxel), the first pixel whose ray reaches it is marked,
-    /// and on every tile the `lidar` rays (origin, return) that reach it are drawn.
-    pub fn show(
-        &mut self,
-        ui: &mut egui::Ui,
-        frame: &LoadedFrame,
-        opacity: &mut f32,
-        (rays, lidar): (&[SeenBy], &[(DVec3, DVec3)]),
-    ) {
+    /// Whether the strip has cameras to show (the bottom panel is laid out only then).
+    pub fn wanted(state: &State) -> bool {
+        state
+            .frames
+            .frame
+            .as_ref()
+            .is_some_and(|f| !f.cameras.is_empty())
+    }
+}
+
+impl Panel for CameraStrip {
+    /// The strip of the shown frame, with the overlay opacity slider; on the tiles of the
+    /// cameras that see the clicked voxel, the first pixel whose ray reaches it is marked, and on
+    /// every tile the clicked voxel's LiDAR rays (origin, return) that reach it are drawn.
+    fn show(&mut self, ui: &mut egui::Ui, state: &State) -> Vec<Action> {
+        let Some(frame) = &state.frames.frame else {
+            return Vec::new();
+        };
+        let mut opacity = state.settings.overlay_opacity;
+        let mut actions = Vec::new();
         ui.horizontal(|ui| {
             ui.label("Cameras");
-            let slider = egui::Slider::new(opacity, 0.0..=1.0).text("voxel opacity");
+            let slider = egui::Slider::new(&mut opacity, 0.0..=1.0).text("voxel opacity");
             if ui.add(slider).changed() {
                 self.dirty = true;
+                actions.push(Action::SetOpacity(opacity));
             }
         });
-        self.tiles_grid(ui, frame, (rays, lidar));
+        let lidar = state.probe.lidar().map_or(&[][..], |r| &r.rays);
+        self.tiles_grid(ui, frame, (state.probe.seen_by(), lidar));
+        actions
     }
+}
 
+impl CameraStrip {
     fn tiles_grid(
         &mut self,
         ui: &mut egui::Ui,

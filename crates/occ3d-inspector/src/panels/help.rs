@@ -1,7 +1,10 @@
 //! The help overlay: every shortcut (from the key table of `keys`) and pointer gesture. It owns
 //! whether it is open ([`Help`]).
 
-use super::keys::{GESTURES, SHORTCUTS};
+use crate::action::Action;
+use crate::keys::{GESTURES, SHORTCUTS};
+use crate::panel::Panel;
+use crate::state::State;
 
 /// The help overlay.
 #[derive(Default)]
@@ -16,12 +19,15 @@ impl Help {
     }
 
     /// Opens it (the Help menu).
-    pub fn show(&mut self) {
+    pub fn open(&mut self) {
         self.open = true;
     }
+}
 
+impl Panel for Help {
     /// The window, when open; Escape closes it.
-    pub fn window(&mut self, ctx: &egui::Context) {
+    fn show(&mut self, ui: &mut egui::Ui, _: &State) -> Vec<Action> {
+        let ctx = ui.ctx();
         if ctx.input(|i| i.key_pressed(egui::Key::Escape)) {
             self.open = false;
         }
@@ -43,5 +49,6 @@ impl Help {
                     }
                 });
             });
+        Vec::new()
     }
 }

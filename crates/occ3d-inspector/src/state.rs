@@ -1,0 +1,49 @@
+//! The inspector's model, split by what owns each part: the settings, the frames and their
+//! loading, the display, the probed voxels, the editing state and tools, the review statuses
+//! and the last error. Panels read it (`&State`) and answer with actions; only the app
+//! (`app/`) changes it.
+
+use super::display::Display;
+use super::edit::{Editor, Tools};
+use super::frames::Frames;
+use super::probe::Probe;
+use super::settings::Settings;
+use occ3d_core::inspect::review::ReviewSession;
+
+/// The model the panels read.
+pub struct State {
+    /// Persisted settings.
+    pub settings: Settings,
+    /// The open source, the frame shown and its loading.
+    pub frames: Frames,
+    /// What the viewport and the cameras draw.
+    pub display: Display,
+    /// The voxel under the pointer and the clicked one.
+    pub probe: Probe,
+    /// The editing state of the shown frame and its scene.
+    pub editor: Editor,
+    /// The editing tools' options (the edit panel sets them, the viewport's clicks use them).
+    pub tools: Tools,
+    /// The review statuses of the open root's frames.
+    pub review: Option<ReviewSession>,
+    /// The error shown, if any.
+    pub error: Option<String>,
+}
+
+impl State {
+    /// Whether the shown frame has unsaved edits.
+    pub fn is_dirty(&self) -> bool {
+        self.editor.is_dirty()
+    }
+
+    /// How many keyframes the shown frame's scene has, when a scene edit can be planned there
+    /// (every keyframe's ego pose is known), or why not.
+    pub fn scene_scope(&self) -> std::result::Result<usize, &'static str> {
+        let (Some(source), Some(frame)) = (&self.frames.source, &self.frames.frame) else {
+            return Err("no frame loaded");
+        };
+        source
+            .scene_keyframe_count(&frame.frame.scene)
+            .ok_or("scene edits need every keyframe's ego pose (a root with annotations.json)")
+    }
+}
