@@ -58,7 +58,13 @@ fn the_core_library_has_no_gui_gpu_cli_or_python_dependency() {
     let gpu_and_renderer = ["wgpu", "naga", "occ3d-render"];
     assert_free_of(
         "occ3d-core",
-        &[&UI_AND_CLI[..], &gpu_and_renderer, &PYTHON, &["occ3d-synth"]].concat(),
+        &[
+            &UI_AND_CLI[..],
+            &gpu_and_renderer,
+            &PYTHON,
+            &["occ3d-synth"],
+        ]
+        .concat(),
     );
 }
 
@@ -66,9 +72,18 @@ fn the_core_library_has_no_gui_gpu_cli_or_python_dependency() {
 fn the_synthetic_scenes_need_only_the_core_library() {
     assert_free_of(
         "occ3d-synth",
-        &[&UI_AND_CLI[..], &["wgpu", "occ3d-render", "occ3d-inspector"], &PYTHON].concat(),
+        &[
+            &UI_AND_CLI[..],
+            &["wgpu", "occ3d-render", "occ3d-inspector"],
+            &PYTHON,
+        ]
+        .concat(),
     );
-    assert!(dependency_names("occ3d-synth").iter().any(|n| n == "occ3d-core"));
+    assert!(
+        dependency_names("occ3d-synth")
+            .iter()
+            .any(|n| n == "occ3d-core")
+    );
 }
 
 #[test]

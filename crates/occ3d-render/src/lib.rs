@@ -17,10 +17,10 @@ pub mod still;
 pub mod view;
 pub mod visibility;
 
-pub use visibility::GpuCameraCaster;
 pub use gpu::{Frame, Gpu, Image, VoxelRenderer};
 pub use layers::{
     Layer, LayerOptions, display_codes, muted_palette, palette, update_display_codes,
 };
 pub use still::render_still;
 pub use view::{LensRays, RayBasis, View, pick};
+pub use visibility::GpuCameraCaster;

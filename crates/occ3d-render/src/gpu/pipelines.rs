@@ -48,9 +48,7 @@ impl Pipelines {
             .device
             .create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("voxels"),
-                source: wgpu::ShaderSource::Wgsl(
-                    include_str!("voxels.wgsl").into(),
-                ),
+                source: wgpu::ShaderSource::Wgsl(include_str!("voxels.wgsl").into()),
             });
         let stages = wgpu::ShaderStages::VERTEX_FRAGMENT;
         let texture = |binding, sample_type, view_dimension| wgpu::BindGroupLayoutEntry {

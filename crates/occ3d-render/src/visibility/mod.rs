@@ -94,9 +94,7 @@ impl GpuCameraCaster {
             .device
             .create_shader_module(wgpu::ShaderModuleDescriptor {
                 label: Some("camera visibility"),
-                source: wgpu::ShaderSource::Wgsl(
-                    include_str!("camera_visibility.wgsl").into(),
-                ),
+                source: wgpu::ShaderSource::Wgsl(include_str!("camera_visibility.wgsl").into()),
             });
         let storage = |binding, read_only| wgpu::BindGroupLayoutEntry {
             binding,
