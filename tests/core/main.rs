@@ -1,6 +1,7 @@
 //! Integration tests of the core library and CLI, in one binary so that it links once.
 
 mod architecture;
+mod architecture_map;
 mod batch;
 mod cli;
 mod common;
