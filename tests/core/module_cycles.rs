@@ -7,9 +7,10 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// The crates' source roots, relative to the repository.
-const CRATES: [&str; 5] = [
+const CRATES: [&str; 6] = [
     "src",
     "crates/occ3d-core/src",
+    "crates/occ3d-synth/src",
     "crates/occ3d-render/src",
     "crates/occ3d-inspector/src",
     "crates/occ3d-python/src",
