@@ -1,6 +1,8 @@
 //! Benchmarks of the core library, one file per group (issue targets in brackets):
 //! - LiDAR visibility, 2,000,000 aggregated 32-beam points into 200x200x16 at 0.4 m [<= 100 ms],
 //!   and into the Waymo fine grid 1600x1600x64 at 0.1/0.2 m;
+//! - a user's points through `visibility`: the same 2,000,000 rays grouped by sweep and shuffled
+//!   [within 1.2x], and read from `.npy` files [two 24 MB files <= 30 ms warm];
 //! - camera visibility, 6 cameras at 1600x900, every pixel, 200x200x16 [<= 0.4 s], on the CPU
 //!   and, where an adapter runs f64 shaders, the GPU pass, and on the Waymo fine grid;
 //! - evaluation of 1000 compressed frames against a straightforward numpy implementation run on
@@ -27,8 +29,8 @@
 //!   decoded arrays]).
 //!
 //! `cargo bench --bench core [-- lidar|camera|eval|waymo|scene|render|pipeline|edit|inspector|
-//! scale]`. Medians of repeated runs are printed. Timing helpers are `timing.rs`, shared inputs
-//! `fixtures.rs`, the brute-force visibility references `reference_visibility.rs`.
+//! scale|user_points]`. Medians of repeated runs are printed. Timing helpers are `timing.rs`,
+//! shared inputs `fixtures.rs`, the brute-force visibility references `reference_visibility.rs`.
 
 mod camera;
 mod edit;
@@ -42,6 +44,7 @@ mod render;
 mod scale;
 mod scene;
 mod timing;
+mod user_points;
 mod waymo;
 
 use std::path::Path;
@@ -84,5 +87,8 @@ fn main() {
     }
     if want("scale") {
         scale::run();
+    }
+    if want("user_points") {
+        user_points::run();
     }
 }

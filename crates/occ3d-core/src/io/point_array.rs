@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use glam::Vec3;
+use rayon::prelude::*;
 
 use super::npy::{DType, NpyArray};
 use crate::error::{Error, Result};
@@ -14,7 +15,8 @@ pub fn read_point_array(path: &Path) -> Result<Vec<Vec3>> {
     parse_point_array(path, bytes)
 }
 
-/// [`read_point_array`] of bytes already read (`path` names them in messages).
+/// [`read_point_array`] of bytes already read (`path` names them in messages). The rows are
+/// converted and checked in parallel, straight from the file's bytes.
 pub fn parse_point_array(path: &Path, bytes: Vec<u8>) -> Result<Vec<Vec3>> {
     let array = NpyArray::parse(bytes).map_err(|m| Error::bad_file(path, m))?;
     if !matches!(array.dtype, DType::F32 | DType::F64)
@@ -31,20 +33,27 @@ pub fn parse_point_array(path: &Path, bytes: Vec<u8>) -> Result<Vec<Vec3>> {
         ));
     }
     // As f32, the type the ray casting uses: a float64 beyond its range is as unusable as NaN.
-    let values: Vec<f32> = array.to_f64_vec().iter().map(|&v| v as f32).collect();
-    if let Some(i) = values.iter().position(|v| !v.is_finite()) {
+    let points: Vec<Vec3> = match array.dtype {
+        DType::F32 => rows::<4>(array.data(), |b| f32::from_le_bytes(b.try_into().unwrap())),
+        _ => rows::<8>(array.data(), |b| {
+            f64::from_le_bytes(b.try_into().unwrap()) as f32
+        }),
+    };
+    if let Some(i) = points.par_iter().position_first(|v| !v.is_finite()) {
         return Err(Error::bad_file(
             path,
-            format!(
-                "row {} holds a non-finite coordinate (or one beyond float32)",
-                i / 3
-            ),
+            format!("row {i} holds a non-finite coordinate (or one beyond float32)"),
         ));
     }
-    Ok(values
-        .chunks_exact(3)
-        .map(|c| Vec3::new(c[0], c[1], c[2]))
-        .collect())
+    Ok(points)
+}
+
+/// Rows of three `S`-byte values, each read by `value`, in parallel.
+fn rows<const S: usize>(data: &[u8], value: impl Fn(&[u8]) -> f32 + Sync) -> Vec<Vec3> {
+    data.par_chunks_exact(3 * S)
+        .with_min_len(1 << 14)
+        .map(|r| Vec3::new(value(&r[..S]), value(&r[S..2 * S]), value(&r[2 * S..])))
+        .collect()
 }
 
 #[cfg(test)]
@@ -104,6 +113,23 @@ mod tests {
                 .unwrap_err()
                 .to_string()
                 .contains("row 1")
+        );
+        // float64 rows become float32; one beyond float32's range is as unusable as NaN.
+        let f64s = |v: &[f64]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
+        let wide = f64s(&[0.5, -2.25, 1e3, 1.0, 2.0, 3.0, 4.0, 5.0, 1e300]);
+        let wide = write(&dir, "wide.npy", DType::F64, vec![3, 3], wide);
+        let e = read_point_array(&wide).unwrap_err().to_string();
+        assert!(e.contains("wide.npy") && e.contains("row 2"), "{e}");
+        let ok64 = write(
+            &dir,
+            "ok64.npy",
+            DType::F64,
+            vec![1, 3],
+            f64s(&[0.5, -2.25, 1e3]),
+        );
+        assert_eq!(
+            read_point_array(&ok64).unwrap(),
+            vec![Vec3::new(0.5, -2.25, 1e3)]
         );
     }
 }

@@ -3,8 +3,9 @@
 //! free; every other voxel stays unobserved. A voxel's label is the majority label of the points
 //! in it (ties go to the lowest class id), not the last point written as in the GPU original.
 //!
-//! Files, in the order a pass uses them: [`sweeps`] splits the cloud into runs of points with
-//! one origin; [`cast`] walks their rays in parallel blocks into one [`shared_marks`] map and
+//! Files, in the order a pass uses them: [`grouping`] brings the points of each origin together
+//! when they come interleaved (a user's file may hold them in any order); [`sweeps`] splits the
+//! cloud into runs of points with one origin; [`cast`] walks their rays in parallel blocks into one [`shared_marks`] map and
 //! counts each point in its voxel ([`hits`]); a sweep's [`cover`] leaves out of each walk the
 //! voxels near its origin that the sweeps cast before it marked already. Marks are only ever
 //! set, so what a walk leaves out changes nothing: the traversed voxels, and with them the
@@ -12,6 +13,7 @@
 
 mod cast;
 mod cover;
+mod grouping;
 mod hits;
 mod shared_marks;
 mod sweeps;
@@ -85,6 +87,8 @@ pub fn lidar_visibility(
     options: LidarVisibilityOptions,
 ) -> Result<LidarVisibility> {
     validate(taxonomy, &rays)?;
+    let grouped = grouping::group_by_origin(rays);
+    let rays = grouped.as_ref().map_or(rays, |g| g.rays());
     let (traversed, hits) = with_shared_marks(
         grid.len(),
         LidarPass {

@@ -12,7 +12,7 @@ use crate::grid::GridSpec;
 use crate::raycast::VoxelPoint;
 
 /// Sweeps with fewer rays walk in full: their cover would cost more than it saves.
-const MIN_COVERED_RAYS: usize = 1024;
+pub(super) const MIN_COVERED_RAYS: usize = 1024;
 
 /// One covered sweep, or consecutive points walked in full.
 #[derive(Clone, Debug, PartialEq, Eq)]
