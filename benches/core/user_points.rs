@@ -20,10 +20,7 @@ pub fn run() {
     let (points, origins, labels) = aggregated_cloud(2_000_000);
     let sweeps = 1 + origins.windows(2).filter(|w| w[0] != w[1]).count();
     let mut order: Vec<usize> = (0..points.len()).collect();
-    let mut r = Rng::new(7);
-    for i in (1..order.len()).rev() {
-        order.swap(i, (r.f64() * (i + 1) as f64) as usize % (i + 1));
-    }
+    Rng::new(7).shuffle(&mut order);
     let shuffled = |v: &[Vec3]| order.iter().map(|&i| v[i]).collect::<Vec<_>>();
     let (s_points, s_origins) = (shuffled(&points), shuffled(&origins));
     let s_labels: Vec<u8> = order.iter().map(|&i| labels[i]).collect();

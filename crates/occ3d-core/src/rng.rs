@@ -36,6 +36,13 @@ impl Rng {
         ((self.next_u64() as u128 * n as u128) >> 64) as u64
     }
 
+    /// Shuffles `values` in place (Fisher-Yates), every order equally likely.
+    pub fn shuffle<T>(&mut self, values: &mut [T]) {
+        for i in (1..values.len()).rev() {
+            values.swap(i, self.below(i as u64 + 1) as usize);
+        }
+    }
+
     /// Standard normal (Box-Muller).
     pub fn normal(&mut self) -> f64 {
         let u = 1.0 - self.f64();
@@ -47,6 +54,21 @@ impl Rng {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_shuffle_is_a_permutation_and_moves_most_values() {
+        let mut v: Vec<u32> = (0..1000).collect();
+        Rng::new(3).shuffle(&mut v);
+        let moved = v
+            .iter()
+            .enumerate()
+            .filter(|&(i, &x)| i as u32 != x)
+            .count();
+        assert!(moved > 900, "{moved}");
+        v.sort_unstable();
+        assert!(v.iter().enumerate().all(|(i, &x)| i as u32 == x));
+        Rng::new(3).shuffle(&mut [] as &mut [u32]);
+    }
 
     #[test]
     fn known_stream_and_ranges() {

@@ -212,10 +212,7 @@ mod tests {
         let n = 60_000;
         let c = cloud(n, |i| Vec3::new((i / 6000) as f32 * 0.7 - 3.0, 0.2, 1.8));
         let mut order: Vec<usize> = (0..n).collect();
-        let mut r = Rng::new(11);
-        for i in (1..n).rev() {
-            order.swap(i, (r.f64() * (i + 1) as f64) as usize % (i + 1));
-        }
+        Rng::new(11).shuffle(&mut order);
         let pick = |v: &[Vec3]| order.iter().map(|&i| v[i]).collect::<Vec<_>>();
         let s = (
             pick(&c.0),
