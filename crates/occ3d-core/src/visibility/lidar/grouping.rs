@@ -77,10 +77,14 @@ fn chunk_origins(origins: &[Vec3]) -> Option<ChunkOrigins> {
 }
 
 /// `rays` with the points of each origin together, or `None` where grouping cannot help: the
-/// cloud is grouped already (as many runs of one origin as distinct origins), or its origins
-/// are so many that a group would average fewer rays than a cover needs.
+/// cloud's runs of one origin already average as many rays as a cover needs (a cloud grouped
+/// by sweep, as the pipeline aggregates it, is told by this one cheap scan, before any origin
+/// is hashed), or its origins are so many that a group would average fewer.
 pub(super) fn group_by_origin(rays: LidarRays<'_>) -> Option<GroupedRays> {
     let n = rays.origins.len();
+    if runs(rays.origins) * MIN_COVERED_RAYS <= n {
+        return None;
+    }
     let chunks: Vec<ChunkOrigins> = rays
         .origins
         .par_chunks(SCAN_CHUNK)
@@ -101,7 +105,7 @@ pub(super) fn group_by_origin(rays: LidarRays<'_>) -> Option<GroupedRays> {
         })
         .collect();
     let groups = global.len();
-    if groups * MIN_COVERED_RAYS > n || runs(rays.origins) == groups {
+    if groups * MIN_COVERED_RAYS > n {
         return None;
     }
     // Each chunk's points split by group, then the groups laid end to end, chunk after chunk.
