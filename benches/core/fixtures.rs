@@ -8,6 +8,7 @@ use glam::{DMat3, DVec3, Vec3};
 use occ3d_core::geometry::PinholeCamera;
 use occ3d_core::rng::Rng;
 use occ3d_core::{Dense3, GridSpec, OccLabel};
+use occ3d_render::{Frame, View};
 
 /// Axis-aligned boxes of a simple street: buildings on both sides, parked cars, a ground plane.
 pub struct Street {
@@ -200,4 +201,17 @@ pub fn street_codes(grid: &GridSpec) -> Dense3<u8> {
         }
     }
     codes
+}
+
+/// A 1280x720 frame of `view` on white, with the ego car drawn, as the render benches time.
+pub fn hd_frame(view: &View) -> Frame<'_> {
+    Frame {
+        view,
+        width: 1280,
+        height: 720,
+        background: [255; 4],
+        ego: true,
+        overlay: None,
+        ids: false,
+    }
 }

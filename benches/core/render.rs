@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use crate::fixtures::street_codes;
+use crate::fixtures::{hd_frame, street_codes};
 use crate::timing::median_ms;
 use glam::DVec3;
 use occ3d_core::GridSpec;
@@ -61,15 +61,7 @@ pub fn run(sample: &Path) {
                 .unwrap();
         });
         let stats = stats.unwrap();
-        let frame = Frame {
-            view: &view,
-            width: 1280,
-            height: 720,
-            background: [255; 4],
-            ego: true,
-            overlay: None,
-            ids: false,
-        };
+        let frame = hd_frame(&view);
         renderer.render(&gpu, &frame).unwrap();
         let sky = View::Orbit {
             target: DVec3::new(0.0, 0.0, 500.0),

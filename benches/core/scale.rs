@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use crate::fixtures::street_codes;
+use crate::fixtures::{hd_frame, street_codes};
 use crate::timing::{median_ms, peak_rss_mb};
 use glam::DVec3;
 use occ3d_core::edit::{EditCommand, EditSession};
@@ -21,7 +21,7 @@ pub fn run() {
     use occ3d_core::inspect::stats::FrameStats;
     use occ3d_core::label::Flavour;
     use occ3d_render::update_display_codes;
-    use occ3d_render::{Frame, Gpu, LayerOptions, View, VoxelRenderer, display_codes, palette};
+    use occ3d_render::{Gpu, LayerOptions, View, VoxelRenderer, display_codes, palette};
     let grid = GridSpec::OCC3D_WAYMO_FINE;
     let street = street_codes(&grid);
     let mut label = OccLabel::empty(grid, Flavour::Waymo);
@@ -77,17 +77,6 @@ pub fn run() {
     let gpu = Gpu::headless().ok();
     let mut renderer = gpu.as_ref().map(VoxelRenderer::new);
     let view = View::official_orbit();
-    fn frame_of(view: &View) -> Frame<'_> {
-        Frame {
-            view,
-            width: 1280,
-            height: 720,
-            background: [255; 4],
-            ego: true,
-            overlay: None,
-            ids: false,
-        }
-    }
     if let (Some(gpu), Some(r)) = (&gpu, &mut renderer) {
         let (upload, _) = median_ms(3, || {
             r.upload(gpu, &grid, &codes, &palette(&frame.label))
@@ -103,7 +92,7 @@ pub fn run() {
                 distance: 60.0,
                 fov_y_deg: 60.0,
             };
-            let s = r.draw(gpu, &frame_of(&v)).unwrap();
+            let s = r.draw(gpu, &hd_frame(&v)).unwrap();
             r.wait(gpu, s).unwrap();
         });
         println!(
@@ -148,7 +137,7 @@ pub fn run() {
         screen_ms.push(t.elapsed().as_secs_f64() * 1e3);
         if let (Some(gpu), Some(r)) = (&gpu, &mut renderer) {
             let t = Instant::now();
-            let s = r.draw(gpu, &frame_of(&view)).unwrap();
+            let s = r.draw(gpu, &hd_frame(&view)).unwrap();
             r.wait(gpu, s).unwrap();
             draw_ms.push(t.elapsed().as_secs_f64() * 1e3);
         }
