@@ -23,11 +23,6 @@ impl<'a> ReleaseLayout<'a> {
         ReleaseLayout { root }
     }
 
-    /// The root.
-    pub fn root(&self) -> &'a Path {
-        self.root
-    }
-
     /// `gts/`, every scene's labels.
     pub fn gts(&self) -> PathBuf {
         self.root.join(GTS)

@@ -13,11 +13,6 @@ impl Inspector {
         self.state.review.as_ref()
     }
 
-    /// Opens the review queue window.
-    pub fn open_queue(&mut self) {
-        self.panels.queue.open = true;
-    }
-
     /// The review queue's rows once measured, in the order shown.
     pub fn queue_rows(&self) -> Option<&[QueueRow]> {
         self.panels.queue.rows()
