@@ -18,6 +18,7 @@ pub mod inspect;
 pub mod io;
 pub mod label;
 pub mod metrics;
+mod par_scan;
 pub mod pipeline;
 pub mod quality;
 pub mod raycast;

@@ -19,13 +19,13 @@ mod shared_marks;
 mod sweeps;
 
 use glam::Vec3;
-use rayon::prelude::*;
 
 use self::cast::{SweepRays, cast};
 use self::cover::OriginCover;
 use self::shared_marks::{SharedMarks, SharedMarksPass, with_shared_marks};
 use crate::error::{Error, Result};
 use crate::grid::{Dense3, GridSpec};
+use crate::par_scan::position_first;
 use crate::raycast::VoxelPoint;
 use crate::taxonomy::Taxonomy;
 
@@ -135,18 +135,6 @@ impl SharedMarksPass<(Vec<u8>, Vec<u64>)> for LidarPass<'_> {
     }
 }
 
-/// Points each thread takes at once where a whole cloud is scanned in parallel (the checks of
-/// the input and the search for its sweeps read every point).
-const SCAN_CHUNK: usize = 1 << 16;
-
-/// The index of the first of `values` for which `bad` holds, scanned in parallel chunks.
-fn position_first<T: Sync>(values: &[T], bad: impl Fn(&T) -> bool + Sync) -> Option<usize> {
-    values
-        .par_chunks(SCAN_CHUNK)
-        .enumerate()
-        .find_map_first(|(c, chunk)| Some(c * SCAN_CHUNK + chunk.iter().position(&bad)?))
-}
-
 fn validate(taxonomy: &Taxonomy, rays: &LidarRays<'_>) -> Result<()> {
     let n = rays.points.len();
     if rays.origins.len() != n || rays.labels.len() != n {
@@ -188,20 +176,6 @@ mod tests {
     use super::shared_marks::SharedBits;
     use super::*;
     use crate::rng::Rng;
-
-    #[test]
-    fn the_first_bad_value_is_found_whatever_chunk_holds_it() {
-        let n = 3 * SCAN_CHUNK + 11;
-        let at = |bad: &[usize]| {
-            let values: Vec<bool> = (0..n).map(|i| bad.contains(&i)).collect();
-            position_first(&values, |&b| b)
-        };
-        assert_eq!(at(&[]), None);
-        assert_eq!(at(&[n - 1]), Some(n - 1));
-        assert_eq!(at(&[2 * SCAN_CHUNK + 3, SCAN_CHUNK]), Some(SCAN_CHUNK));
-        assert_eq!(at(&[3 * SCAN_CHUNK, 5, SCAN_CHUNK - 1]), Some(5));
-        assert_eq!(position_first(&[] as &[u8], |_| true), None);
-    }
 
     #[test]
     fn bit_and_byte_mark_maps_give_the_same_voxels() {

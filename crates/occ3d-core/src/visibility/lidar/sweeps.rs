@@ -7,8 +7,8 @@ use std::ops::Range;
 use glam::Vec3;
 use rayon::prelude::*;
 
-use super::SCAN_CHUNK;
 use crate::grid::GridSpec;
+use crate::par_scan::SCAN_CHUNK;
 use crate::raycast::VoxelPoint;
 
 /// Sweeps with fewer rays walk in full: their cover would cost more than it saves.
