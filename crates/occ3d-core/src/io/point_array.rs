@@ -1,18 +1,73 @@
 //! Point sets as numpy `.npy` arrays: N x 3 float32 (or float64) rows of x, y, z, as users
 //! export LiDAR points and their sensor origins for `visibility`.
 
+use std::fs::File;
+use std::io::Read;
 use std::path::Path;
 
 use glam::Vec3;
 use rayon::prelude::*;
 
-use super::npy::{DType, NpyArray};
+use super::npy::{DType, Header, NpyArray};
 use crate::error::{Error, Result};
+use crate::par_scan::position_first;
 
-/// Reads an N x 3 float array of finite coordinates.
+/// Reads an N x 3 float array of finite coordinates. A little-endian float32 file, as numpy
+/// writes one, is read in one call straight into the points' memory; any other file (float64,
+/// big-endian, or one whose size does not match its header) is read whole and converted.
 pub fn read_point_array(path: &Path) -> Result<Vec<Vec3>> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-    parse_point_array(path, bytes)
+    let mut file = File::open(path).map_err(|e| Error::io(path, e))?;
+    let mut head = vec![0; HEAD_BYTES];
+    let got = read_up_to(&mut file, &mut head).map_err(|e| Error::io(path, e))?;
+    head.truncate(got);
+    let file_len = file.metadata().map_err(|e| Error::io(path, e))?.len();
+    let header = Header::parse(&head).ok().flatten();
+    let Some(n) = header.and_then(|h| float32_rows(&h, file_len)) else {
+        let mut bytes = head;
+        file.read_to_end(&mut bytes)
+            .map_err(|e| Error::io(path, e))?;
+        return parse_point_array(path, bytes);
+    };
+    let offset = (file_len as usize) - n * 12;
+    let mut points: Vec<Vec3> = bytemuck::zeroed_vec(n);
+    let dest: &mut [u8] = bytemuck::cast_slice_mut(&mut points);
+    let already = (head.len() - offset).min(dest.len());
+    dest[..already].copy_from_slice(&head[offset..offset + already]);
+    file.read_exact(&mut dest[already..])
+        .map_err(|e| Error::io(path, e))?;
+    if cfg!(target_endian = "big") {
+        points.par_iter_mut().for_each(|v| {
+            *v = Vec3::from_array(
+                v.to_array()
+                    .map(|x| f32::from_bits(x.to_bits().swap_bytes())),
+            )
+        });
+    }
+    check_finite(path, points)
+}
+
+/// Bytes read first: the header of any file numpy writes, and the start of its data.
+const HEAD_BYTES: usize = 1 << 16;
+
+/// The row count of a little-endian float32 N x 3 array whose file is exactly as long as its
+/// header says.
+fn float32_rows(h: &Header, file_len: u64) -> Option<usize> {
+    let rows = matches!(h.shape[..], [_, 3]) && h.dtype == DType::F32 && !h.big_endian;
+    (rows && h.file_len() as u64 == file_len).then(|| h.shape[0])
+}
+
+/// Fills as much of `buf` as the file holds.
+fn read_up_to(file: &mut File, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut got = 0;
+    while got < buf.len() {
+        match file.read(&mut buf[got..]) {
+            Ok(0) => break,
+            Ok(k) => got += k,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(got)
 }
 
 /// [`read_point_array`] of bytes already read (`path` names them in messages). The rows are
@@ -39,7 +94,11 @@ pub fn parse_point_array(path: &Path, bytes: Vec<u8>) -> Result<Vec<Vec3>> {
             f64::from_le_bytes(b.try_into().unwrap()) as f32
         }),
     };
-    if let Some(i) = points.par_iter().position_first(|v| !v.is_finite()) {
+    check_finite(path, points)
+}
+
+fn check_finite(path: &Path, points: Vec<Vec3>) -> Result<Vec<Vec3>> {
+    if let Some(i) = position_first(&points, |v| !v.is_finite()) {
         return Err(Error::bad_file(
             path,
             format!("row {i} holds a non-finite coordinate (or one beyond float32)"),
@@ -131,5 +190,39 @@ mod tests {
             read_point_array(&ok64).unwrap(),
             vec![Vec3::new(0.5, -2.25, 1e3)]
         );
+    }
+
+    #[test]
+    fn large_float32_files_read_in_one_call_match_the_parsed_bytes_and_lying_sizes_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        // 30,000 rows: the data runs far beyond the first read of the header.
+        let rows: Vec<f32> = (0..90_000).map(|i| (i as f32) * 0.25 - 7.0).collect();
+        let bytes: Vec<u8> = rows.iter().flat_map(|x| x.to_le_bytes()).collect();
+        let big = write(&dir, "big.npy", DType::F32, vec![30_000, 3], bytes.clone());
+        let want: Vec<Vec3> = rows.chunks(3).map(Vec3::from_slice).collect();
+        assert_eq!(read_point_array(&big).unwrap(), want);
+        assert_eq!(
+            parse_point_array(&big, std::fs::read(&big).unwrap()).unwrap(),
+            want
+        );
+        // A NaN in the last row, read by the one-call path.
+        let mut late = bytes.clone();
+        late[bytes.len() - 4..].copy_from_slice(&f32::NAN.to_le_bytes());
+        let late = write(&dir, "late.npy", DType::F32, vec![30_000, 3], late);
+        let e = read_point_array(&late).unwrap_err().to_string();
+        assert!(e.contains("late.npy") && e.contains("row 29999"), "{e}");
+        // A file cut short, or with bytes after its data, is refused with its sizes.
+        let whole = std::fs::read(&big).unwrap();
+        for (name, len) in [
+            ("short.npy", whole.len() - 5),
+            ("long.npy", whole.len() + 7),
+        ] {
+            let mut lying = whole.clone();
+            lying.resize(len, 0);
+            let p = dir.path().join(name);
+            std::fs::write(&p, lying).unwrap();
+            let e = read_point_array(&p).unwrap_err().to_string();
+            assert!(e.contains(name) && e.contains("360000 data bytes"), "{e}");
+        }
     }
 }
