@@ -2,16 +2,18 @@
 //! may interleave its sweeps, and only a sweep's rays in one run share the sweep's cover
 //! ([`super::cover`]). A counting sort on the origins' exact bits, stable and by fixed-size
 //! chunks, so that the grouped order (and with it the result) is the same whatever the thread
-//! count; the groups come in the order their origins first appear. Grouping changes nothing
-//! but speed: the traversed voxels and the points' hits are those of every ray, in any order.
-
-use std::collections::HashMap;
+//! count. The groups come in the order of a walk from each origin to the nearest one left, as
+//! the sweeps of a drive come, so that a sweep's cover finds the space near its origin marked
+//! by the sweeps before it. Grouping changes nothing but speed: the traversed voxels and the
+//! points' hits are those of every ray, in any order.
 
 use glam::Vec3;
 use rayon::prelude::*;
+use rustc_hash::FxHashMap;
 
+use super::LidarRays;
 use super::sweeps::MIN_COVERED_RAYS;
-use super::{LidarRays, SCAN_CHUNK};
+use crate::par_scan::SCAN_CHUNK;
 
 /// Distinct origins one chunk may hold before the cloud counts as having too many to group.
 const MAX_CHUNK_ORIGINS: usize = 4096;
@@ -41,14 +43,18 @@ fn key(o: Vec3) -> Key {
     [o.x.to_bits(), o.y.to_bits(), o.z.to_bits()]
 }
 
-/// One chunk's distinct origins in order of first appearance and each point's index among them.
-struct ChunkOrigins {
+/// One chunk's distinct origins in order of first appearance, and its point indices sorted by
+/// origin (stably): the points of origin `l` are `sorted[starts[l]..starts[l + 1]]`.
+struct ChunkGroups {
     keys: Vec<Key>,
-    local: Vec<u16>,
+    starts: Vec<u32>,
+    sorted: Vec<u32>,
 }
 
-fn chunk_origins(origins: &[Vec3]) -> Option<ChunkOrigins> {
-    let mut index: HashMap<Key, u16> = HashMap::new();
+/// The [`ChunkGroups`] of the chunk of `origins` whose first point has index `first`, or `None`
+/// when it holds more than [`MAX_CHUNK_ORIGINS`] origins.
+fn chunk_groups(first: usize, origins: &[Vec3]) -> Option<ChunkGroups> {
+    let mut index: FxHashMap<Key, u16> = FxHashMap::default();
     let mut keys = Vec::new();
     let mut last: Option<(Key, u16)> = None;
     let mut local = Vec::with_capacity(origins.len());
@@ -73,62 +79,139 @@ fn chunk_origins(origins: &[Vec3]) -> Option<ChunkOrigins> {
         };
         local.push(id);
     }
-    Some(ChunkOrigins { keys, local })
+    let mut starts = vec![0u32; keys.len() + 1];
+    for &l in &local {
+        starts[l as usize + 1] += 1;
+    }
+    for g in 1..starts.len() {
+        starts[g] += starts[g - 1];
+    }
+    let mut next = starts.clone();
+    let mut sorted = vec![0u32; local.len()];
+    for (i, &l) in local.iter().enumerate() {
+        sorted[next[l as usize] as usize] = (first + i) as u32;
+        next[l as usize] += 1;
+    }
+    Some(ChunkGroups {
+        keys,
+        starts,
+        sorted,
+    })
 }
 
 /// `rays` with the points of each origin together, or `None` where grouping cannot help: the
 /// cloud's runs of one origin already average as many rays as a cover needs (a cloud grouped
 /// by sweep, as the pipeline aggregates it, is told by this one cheap scan, before any origin
-/// is hashed), or its origins are so many that a group would average fewer.
+/// is hashed), or its origins are so many that a group would average fewer, or it has more
+/// points than 32-bit indices reach.
 pub(super) fn group_by_origin(rays: LidarRays<'_>) -> Option<GroupedRays> {
     let n = rays.origins.len();
-    if runs(rays.origins) * MIN_COVERED_RAYS <= n {
+    if runs(rays.origins) * MIN_COVERED_RAYS <= n || u32::try_from(n).is_err() {
         return None;
     }
-    let chunks: Vec<ChunkOrigins> = rays
+    let chunks: Vec<ChunkGroups> = rays
         .origins
         .par_chunks(SCAN_CHUNK)
-        .map(chunk_origins)
+        .enumerate()
+        .map(|(c, origins)| chunk_groups(c * SCAN_CHUNK, origins))
         .collect::<Option<_>>()?;
-    // Global group ids in order of first appearance, and each chunk's local-to-global map.
-    let mut global: HashMap<Key, u32> = HashMap::new();
-    let to_global: Vec<Vec<u32>> = chunks
-        .iter()
-        .map(|c| {
-            c.keys
-                .iter()
-                .map(|k| {
-                    let next = global.len() as u32;
-                    *global.entry(*k).or_insert(next)
-                })
-                .collect()
-        })
-        .collect();
-    let groups = global.len();
-    if groups * MIN_COVERED_RAYS > n {
+    // Global group ids in order of first appearance, and where each chunk holds each group.
+    let mut keys: Vec<Key> = Vec::new();
+    let mut global: FxHashMap<Key, usize> = FxHashMap::default();
+    let mut in_chunks: Vec<Vec<(usize, usize)>> = Vec::new();
+    for (c, chunk) in chunks.iter().enumerate() {
+        for (l, k) in chunk.keys.iter().enumerate() {
+            let g = *global.entry(*k).or_insert_with(|| {
+                keys.push(*k);
+                in_chunks.push(Vec::new());
+                keys.len() - 1
+            });
+            in_chunks[g].push((c, l));
+        }
+    }
+    if keys.len() * MIN_COVERED_RAYS > n {
         return None;
     }
-    // Each chunk's points split by group, then the groups laid end to end, chunk after chunk.
-    let per_chunk: Vec<Vec<Vec<usize>>> = chunks
-        .par_iter()
-        .zip(&to_global)
-        .enumerate()
-        .map(|(c, (chunk, map))| {
-            let mut by_group: Vec<Vec<usize>> = vec![Vec::new(); groups];
-            for (i, &l) in chunk.local.iter().enumerate() {
-                by_group[map[l as usize] as usize].push(c * SCAN_CHUNK + i);
-            }
-            by_group
+    // The pieces (a group's points in one chunk) in their final order, each with the part of
+    // the output it fills: disjoint slices, so that the pieces are copied in parallel.
+    let (chunks, in_chunks) = (&chunks, &in_chunks);
+    let pieces: Vec<(&[u32], Vec3)> = nearest_neighbour_chain(&keys)
+        .into_iter()
+        .flat_map(|g| {
+            let origin = Vec3::from_array(keys[g].map(f32::from_bits));
+            in_chunks[g].iter().map(move |&(c, l)| {
+                let chunk = &chunks[c];
+                let range = chunk.starts[l] as usize..chunk.starts[l + 1] as usize;
+                (&chunk.sorted[range], origin)
+            })
         })
         .collect();
-    let order: Vec<usize> = (0..groups)
-        .flat_map(|g| per_chunk.iter().flat_map(move |c| c[g].iter().copied()))
+    // Zeroed by the kernel, page by page as the parallel copies first touch them.
+    let mut grouped = GroupedRays {
+        points: bytemuck::zeroed_vec(n),
+        origins: bytemuck::zeroed_vec(n),
+        labels: vec![0; n],
+    };
+    let mut outputs = Vec::with_capacity(pieces.len());
+    let (mut points, mut origins, mut labels) = (
+        &mut grouped.points[..],
+        &mut grouped.origins[..],
+        &mut grouped.labels[..],
+    );
+    for &(indices, _) in &pieces {
+        let k = indices.len();
+        let (p, p_rest) = std::mem::take(&mut points).split_at_mut(k);
+        let (o, o_rest) = std::mem::take(&mut origins).split_at_mut(k);
+        let (l, l_rest) = std::mem::take(&mut labels).split_at_mut(k);
+        outputs.push((p, o, l));
+        (points, origins, labels) = (p_rest, o_rest, l_rest);
+    }
+    pieces
+        .into_par_iter()
+        .zip(outputs)
+        .for_each(|((indices, origin), (p, o, l))| {
+            for (k, &i) in indices.iter().enumerate() {
+                p[k] = rays.points[i as usize];
+                l[k] = rays.labels[i as usize];
+            }
+            o.fill(origin);
+        });
+    Some(grouped)
+}
+
+/// Origins beyond which the groups keep the order their origins first appear in: chaining them
+/// costs the square of their count.
+const MAX_CHAINED: usize = 4096;
+
+/// The groups in the order of a walk from the first origin to the nearest one not yet visited,
+/// and so on (ties to the origin that appeared first): consecutive sweeps then come from nearby
+/// origins, as along a drive, so that a sweep's cover finds the space near its origin marked by
+/// the sweeps cast before it.
+fn nearest_neighbour_chain(keys: &[Key]) -> Vec<usize> {
+    if keys.len() > MAX_CHAINED {
+        return (0..keys.len()).collect();
+    }
+    let at: Vec<Vec3> = keys
+        .iter()
+        .map(|k| Vec3::from_array(k.map(f32::from_bits)))
         .collect();
-    Some(GroupedRays {
-        points: order.par_iter().map(|&i| rays.points[i]).collect(),
-        origins: order.par_iter().map(|&i| rays.origins[i]).collect(),
-        labels: order.par_iter().map(|&i| rays.labels[i]).collect(),
-    })
+    let mut left: Vec<usize> = (1..keys.len()).collect();
+    let mut chain = Vec::with_capacity(keys.len());
+    chain.extend((!keys.is_empty()).then_some(0));
+    let mut here = 0;
+    while !left.is_empty() {
+        let (i, _) = left
+            .iter()
+            .enumerate()
+            .map(|(i, &g)| (i, at[g].distance_squared(at[here])))
+            .fold(
+                (0, f32::INFINITY),
+                |best, c| if c.1 < best.1 { c } else { best },
+            );
+        here = left.remove(i);
+        chain.push(here);
+    }
+    chain
 }
 
 /// Runs of consecutive points with one origin (bit for bit).
@@ -172,8 +255,8 @@ mod tests {
     }
 
     #[test]
-    fn interleaved_origins_are_grouped_stably_in_order_of_first_appearance() {
-        // Three origins in turn over more than two scan chunks; the third first appears last.
+    fn interleaved_origins_are_grouped_stably_nearest_origin_after_nearest() {
+        // Three origins in turn over more than two scan chunks; a fourth, far away, appears last.
         let n = 2 * SCAN_CHUNK + 5000;
         let origin = |i: usize| match i % 3 {
             _ if i == n - 1 => Vec3::new(9.0, 0.0, 1.8),
@@ -183,14 +266,15 @@ mod tests {
         };
         let c = cloud(n, origin);
         let g = group_by_origin(rays(&c)).expect("interleaved origins are grouped");
-        // Brute force: a stable sort on the first appearance of each origin's bits.
-        let mut first: Vec<Key> = Vec::new();
-        for &o in &c.1 {
-            if !first.contains(&key(o)) {
-                first.push(key(o));
-            }
-        }
-        let rank = |o: Vec3| first.iter().position(|&k| k == key(o)).unwrap();
+        // By hand: from the first origin, the nearest is the third (one float step above it),
+        // then the second (3.04 m away), then the last (8 m from the first); within an origin
+        // the points keep their order (a stable sort).
+        let rank = |o: Vec3| match (o.x, o.z) {
+            (1.0, 1.8) => 0,
+            (1.0, _) => 1,
+            (-2.0, _) => 2,
+            _ => 3,
+        };
         let mut order: Vec<usize> = (0..n).collect();
         order.sort_by_key(|&i| rank(c.1[i]));
         let want: Vec<Vec3> = order.iter().map(|&i| c.0[i]).collect();
