@@ -1,11 +1,12 @@
 //! Shared inputs of the benchmarks: a simple street of boxes and the 32-beam LiDAR sweeps taken
 //! along it, the six nuScenes cameras, frames and predictions derived from the real sample, and a
-//! street-like grid of display codes.
+//! street-like grid of display codes; point clouds shuffled and written as `.npy` files.
 
 use std::path::Path;
 
 use glam::{DMat3, DVec3, Vec3};
 use occ3d_core::geometry::PinholeCamera;
+use occ3d_core::io::npy::{DType, NpyArray};
 use occ3d_core::rng::Rng;
 use occ3d_core::{Dense3, GridSpec, OccLabel};
 use occ3d_render::{Frame, View};
@@ -92,6 +93,34 @@ pub fn aggregated_cloud(n: usize) -> (Vec<Vec3>, Vec<Vec3>, Vec<u8>) {
         sweep += 1;
     }
     (points, origins, labels)
+}
+
+/// The cloud `(points, origins, labels)` in a random order (seeded), as a user's file may hold it.
+pub fn shuffled_cloud(
+    cloud: &(Vec<Vec3>, Vec<Vec3>, Vec<u8>),
+    seed: u64,
+) -> (Vec<Vec3>, Vec<Vec3>, Vec<u8>) {
+    let mut order: Vec<usize> = (0..cloud.0.len()).collect();
+    Rng::new(seed).shuffle(&mut order);
+    let pick = |v: &[Vec3]| order.iter().map(|&i| v[i]).collect::<Vec<_>>();
+    (
+        pick(&cloud.0),
+        pick(&cloud.1),
+        order.iter().map(|&i| cloud.2[i]).collect(),
+    )
+}
+
+/// Writes `values` as an N x 3 float32 `.npy` file `dir/name`.
+pub fn write_points(dir: &Path, name: &str, values: &[Vec3]) -> std::path::PathBuf {
+    let bytes: Vec<u8> = values
+        .iter()
+        .flat_map(|v| v.to_array())
+        .flat_map(f32::to_le_bytes)
+        .collect();
+    let array = NpyArray::new(DType::F32, vec![values.len(), 3], bytes).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, array.to_npy_bytes()).unwrap();
+    path
 }
 
 /// The six nuScenes cameras (yaw 0, -55, 55, -110, 110, 180 degrees) at 1600x900.

@@ -2,7 +2,8 @@
 //! - LiDAR visibility, 2,000,000 aggregated 32-beam points into 200x200x16 at 0.4 m [<= 100 ms],
 //!   and into the Waymo fine grid 1600x1600x64 at 0.1/0.2 m;
 //! - a user's points through `visibility`: the same 2,000,000 rays grouped by sweep and shuffled
-//!   [within 1.2x], and read from `.npy` files [two 24 MB files <= 30 ms warm];
+//!   [within 1.2x], and read from `.npy` files [two 24 MB files <= 30 ms warm]; the whole
+//!   `visibility` process on them [<= 150 ms] against OctoMap's `insertPointCloud` [>= 20x];
 //! - camera visibility, 6 cameras at 1600x900, every pixel, 200x200x16 [<= 0.4 s], on the CPU
 //!   and, where an adapter runs f64 shaders, the GPU pass, and on the Waymo fine grid;
 //! - evaluation of 1000 compressed frames against a straightforward numpy implementation run on
@@ -29,7 +30,7 @@
 //!   decoded arrays]).
 //!
 //! `cargo bench --bench core [-- lidar|camera|eval|waymo|scene|render|pipeline|edit|inspector|
-//! scale|user_points]`. Medians of repeated runs are printed. Timing helpers are `timing.rs`,
+//! scale|user_points|visibility_process]`. Medians of repeated runs are printed. Timing helpers are `timing.rs`,
 //! shared inputs `fixtures.rs`, the brute-force visibility references `reference_visibility.rs`.
 
 mod camera;
@@ -45,6 +46,7 @@ mod scale;
 mod scene;
 mod timing;
 mod user_points;
+mod visibility_process;
 mod waymo;
 
 use std::path::Path;
@@ -90,5 +92,8 @@ fn main() {
     }
     if want("user_points") {
         user_points::run();
+    }
+    if want("visibility_process") {
+        visibility_process::run(&sample);
     }
 }

@@ -3,27 +3,20 @@
 //! masks], and reading them from two `.npy` files against reading the files' bytes [<= 30 ms
 //! for two 24 MB float32 files, warm].
 
-use std::path::Path;
-
 use glam::Vec3;
 use occ3d_core::GridSpec;
-use occ3d_core::io::npy::{DType, NpyArray};
 use occ3d_core::io::point_array::read_point_array;
-use occ3d_core::rng::Rng;
 use occ3d_core::taxonomy::OCC3D_NUSCENES;
 use occ3d_core::visibility::{LidarRays, lidar_visibility};
 
-use crate::fixtures::aggregated_cloud;
+use crate::fixtures::{aggregated_cloud, shuffled_cloud, write_points};
 use crate::timing::{interleaved_ms, report_variants};
 
 pub fn run() {
-    let (points, origins, labels) = aggregated_cloud(2_000_000);
+    let cloud = aggregated_cloud(2_000_000);
+    let (s_points, s_origins, s_labels) = shuffled_cloud(&cloud, 7);
+    let (points, origins, labels) = cloud;
     let sweeps = 1 + origins.windows(2).filter(|w| w[0] != w[1]).count();
-    let mut order: Vec<usize> = (0..points.len()).collect();
-    Rng::new(7).shuffle(&mut order);
-    let shuffled = |v: &[Vec3]| order.iter().map(|&i| v[i]).collect::<Vec<_>>();
-    let (s_points, s_origins) = (shuffled(&points), shuffled(&origins));
-    let s_labels: Vec<u8> = order.iter().map(|&i| labels[i]).collect();
     let grid = GridSpec::OCC3D_NUSCENES;
     let cast = |points: &[Vec3], origins: &[Vec3], labels: &[u8]| {
         let rays = LidarRays {
@@ -80,16 +73,4 @@ pub fn run() {
             ("read_point_array", times[1]),
         ],
     );
-}
-
-fn write_points(dir: &Path, name: &str, values: &[Vec3]) -> std::path::PathBuf {
-    let bytes: Vec<u8> = values
-        .iter()
-        .flat_map(|v| v.to_array())
-        .flat_map(f32::to_le_bytes)
-        .collect();
-    let array = NpyArray::new(DType::F32, vec![values.len(), 3], bytes).unwrap();
-    let path = dir.join(name);
-    std::fs::write(&path, array.to_npy_bytes()).unwrap();
-    path
 }
