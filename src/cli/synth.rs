@@ -52,6 +52,10 @@ pub struct SynthArgs {
     /// Sweeps on either side of a keyframe whose ideal rays define the truth LiDAR mask.
     #[arg(long, default_value_t = 10)]
     pub truth_window: usize,
+    /// Write no truth labels (no `truth/`): for large roots that test scale (merge, review),
+    /// where the exact occupancy, most of synth's time, is not needed. nuScenes layout only.
+    #[arg(long, conflicts_with_all = ["fine_truth", "fine_truth_voxel"])]
+    pub no_truth: bool,
     /// Waymo: also write the truth on the 0.1 m Occ3D-Waymo grid (1600x1600x64; slow, large).
     #[arg(long)]
     pub fine_truth: bool,
@@ -129,6 +133,7 @@ pub fn run(a: SynthArgs) -> Result<()> {
             Format::Waymo => 10,
         }),
         truth_window: a.truth_window,
+        truth: !a.no_truth,
         image_size: parse_size(&a.size)?,
         lidar_motion: a.lidar_motion,
         range_noise: a.range_noise,
@@ -172,10 +177,10 @@ pub fn run(a: SynthArgs) -> Result<()> {
 }
 
 fn synth_waymo(a: &SynthArgs, config: &SynthConfig, start: Instant) -> Result<()> {
-    if a.scenes != 1 || a.fine_truth_voxel.is_some() {
+    if a.scenes != 1 || a.fine_truth_voxel.is_some() || a.no_truth {
         return Err(Error::Invalid(
-            "--format waymo writes one segment on the Occ3D-Waymo grids: no --scenes or \
-             --fine-truth-voxel"
+            "--format waymo writes one segment on the Occ3D-Waymo grids: no --scenes, \
+             --fine-truth-voxel or --no-truth"
                 .into(),
         ));
     }

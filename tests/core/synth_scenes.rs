@@ -90,7 +90,7 @@ fn reader_reads_back_what_the_generator_wrote() {
             .iter()
             .filter(|&&s| s != 17)
             .count();
-        assert_eq!(occupied, rep.truth_occupied);
+        assert_eq!(Some(occupied), rep.truth_occupied);
         // Road points of the keyframe sweep lie at the ground: the poses place them right.
         let pose = sweep.sensor_to_global();
         let ego = sweep.ego_to_global.inverse();
@@ -274,4 +274,30 @@ fn a_lagging_camera_changes_the_images_and_nothing_else() {
         changed * 10 >= images * 9,
         "{changed} of {images} images changed"
     );
+}
+
+#[test]
+fn a_scene_without_truth_is_the_same_scene_with_no_truth_folder() {
+    let (with, without) = (temp_dir("synth-truth"), temp_dir("synth-no-truth"));
+    generate(&small_config(4), with.path()).unwrap();
+    let config = SynthConfig {
+        truth: false,
+        ..small_config(4)
+    };
+    let report = generate(&config, without.path()).unwrap();
+    assert!(report.keyframes.iter().all(|k| k.truth_occupied.is_none()));
+    let (a, b) = (files_under(with.path()), files_under(without.path()));
+    let in_truth = |k: &Path| k.starts_with("truth");
+    assert!(a.keys().any(|k| in_truth(k)) && !b.keys().any(|k| in_truth(k)));
+    let rest = |files: &std::collections::BTreeMap<std::path::PathBuf, Vec<u8>>| {
+        files
+            .iter()
+            .filter(|(k, _)| !in_truth(k) && *k != Path::new("synth-report.json"))
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect::<Vec<_>>()
+    };
+    assert!(rest(&a) == rest(&b), "more than the truth differs");
+    let report: serde_json::Value =
+        serde_json::from_slice(&b[Path::new("synth-report.json")]).unwrap();
+    assert_eq!(report["config"]["truth"], false, "{report}");
 }

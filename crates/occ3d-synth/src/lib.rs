@@ -61,6 +61,10 @@ pub struct SynthConfig {
     pub fine_truth_voxel: Option<f64>,
     /// Sweeps on either side of a keyframe whose ideal rays define the truth LiDAR mask.
     pub truth_window: usize,
+    /// Write the truth labels. Off for roots that only test scale: the exact occupancy is most of
+    /// a scene's time. Left out of the report when on, so default scenes keep their bytes.
+    #[serde(skip_serializing_if = "is_true")]
+    pub truth: bool,
     /// Optional realism (dark surfaces, unboxed movers, camera lag, thin structures); left out
     /// of the report when all off, so default scenes keep their bytes.
     #[serde(skip_serializing_if = "Realism::is_off")]
@@ -82,6 +86,7 @@ impl Default for SynthConfig {
             arm_swing_deg: 25.0,
             fine_truth_voxel: None,
             truth_window: 10,
+            truth: true,
             realism: Realism::default(),
         }
     }
@@ -163,8 +168,12 @@ struct SimKeyframe {
     sweep: usize,
     boxes: Vec<SimBox>,
     images: Vec<SimImage>,
-    truth: OccLabel,
+    truth: Option<OccLabel>,
     fine_truth: Option<OccLabel>,
+}
+
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 /// Everything a scene consists of before it is written.
@@ -352,9 +361,19 @@ fn keyframe(
             }
         })
         .collect();
-    let truth = truth_label(config, world, sweeps, cameras, i, GridSpec::OCC3D_NUSCENES)?;
+    let truth = match config.truth {
+        true => Some(truth_label(
+            config,
+            world,
+            sweeps,
+            cameras,
+            i,
+            GridSpec::OCC3D_NUSCENES,
+        )?),
+        false => None,
+    };
     let fine_truth = match config.fine_truth_voxel {
-        Some(v) => Some(truth_label(
+        Some(v) if config.truth => Some(truth_label(
             config,
             world,
             sweeps,
@@ -363,7 +382,7 @@ fn keyframe(
             GridSpec::from_range(GridSpec::OCC3D_NUSCENES.range(), [v; 3])
                 .map_err(Error::Invalid)?,
         )?),
-        None => None,
+        _ => None,
     };
     Ok(SimKeyframe {
         sweep: i,

@@ -46,8 +46,9 @@ pub struct KeyframeReport {
     pub boxes: usize,
     /// Camera sample_data tokens, in rig order.
     pub camera_tokens: Vec<String>,
-    /// Non-free truth voxels.
-    pub truth_occupied: usize,
+    /// Non-free truth voxels (none written with `truth` off).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub truth_occupied: Option<usize>,
 }
 
 /// Microseconds of the first sweep (a plausible nuScenes-era timestamp).
@@ -374,11 +375,13 @@ pub(super) fn write(
                 num_radar_pts: 0,
             });
         }
-        let truth_dir = truth_dir(out, &scene_name, &sample_token(k));
-        mkdir(&truth_dir)?;
-        save_label(truth_dir.join(LABEL_FILE), &kf.truth)?;
-        if let Some(fine) = &kf.fine_truth {
-            save_label(truth_dir.join(FINE_TRUTH_FILE), fine)?;
+        if let Some(truth) = &kf.truth {
+            let truth_dir = truth_dir(out, &scene_name, &sample_token(k));
+            mkdir(&truth_dir)?;
+            save_label(truth_dir.join(LABEL_FILE), truth)?;
+            if let Some(fine) = &kf.fine_truth {
+                save_label(truth_dir.join(FINE_TRUTH_FILE), fine)?;
+            }
         }
         let free = occ3d_core::taxonomy::OCC3D_NUSCENES.free_id();
         reports.push(KeyframeReport {
@@ -387,13 +390,13 @@ pub(super) fn write(
             lidar_points: sim.sweeps[kf.sweep].returns.len(),
             boxes: kf.boxes.len(),
             camera_tokens,
-            truth_occupied: kf
-                .truth
-                .semantics
-                .as_slice()
-                .iter()
-                .filter(|&&s| s != free)
-                .count(),
+            truth_occupied: kf.truth.as_ref().map(|t| {
+                t.semantics
+                    .as_slice()
+                    .iter()
+                    .filter(|&&s| s != free)
+                    .count()
+            }),
         });
     }
     for (o, seen) in &instances {
