@@ -28,6 +28,9 @@ pub struct LabelIndex<'a> {
     order: Vec<u32>,
     /// Cell key -> range in `order`.
     cells: FxHashMap<u64, (u32, u32)>,
+    /// Column key (the cell's x and y, z = 0) -> the lowest and highest z of its non-empty
+    /// cells: a shell's walk looks up only the cells of a column that can hold points.
+    columns: FxHashMap<u64, (i32, i32)>,
     /// Width of the coarse cells: a little over the cap, so that rounding in the cell
     /// arithmetic cannot put a point within the cap two coarse cells away.
     coarse_cell: f32,
@@ -74,10 +77,14 @@ impl<'a> LabelIndex<'a> {
         }
         let mut cells = FxHashMap::default();
         cells.reserve(keyed.len() / 4);
+        let mut columns: FxHashMap<u64, (i32, i32)> = FxHashMap::default();
         let mut start = 0;
         for run in keyed.chunk_by(|a, b| a.0 == b.0) {
             cells.insert(run[0].0, (start, start + run.len() as u32));
             start += run.len() as u32;
+            let c = cell_of(points[run[0].1 as usize], cell);
+            let z = columns.entry(key([c[0], c[1], 0])).or_insert((c[2], c[2]));
+            *z = (z.0.min(c[2]), z.1.max(c[2]));
         }
         LabelIndex {
             points,
@@ -87,6 +94,7 @@ impl<'a> LabelIndex<'a> {
             shells: CELLS_PER_CAP as i32,
             order: keyed.into_iter().map(|(_, i)| i).collect(),
             cells,
+            columns,
             coarse_cell,
             coarse,
         }
@@ -98,15 +106,22 @@ impl<'a> LabelIndex<'a> {
         self.coarse.contains(&key(cell_of(q, self.coarse_cell)))
     }
 
-    /// Visits the points of the cells at Chebyshev distance `r` from cell `c`.
+    /// Visits the points of the cells at Chebyshev distance `r` from cell `c`, column by column
+    /// and upwards in each (the order does not depend on which cells are empty).
     fn shell(&self, c: [i32; 3], r: i32, mut visit: impl FnMut(u32, Vec3)) {
         for dx in -r..=r {
             for dy in -r..=r {
+                let Some(&(lo, hi)) = self.columns.get(&key([c[0] + dx, c[1] + dy, 0])) else {
+                    continue;
+                };
                 let edge = dx.abs() == r || dy.abs() == r;
                 let step = if edge { 1 } else { (2 * r).max(1) };
                 let mut dz = -r;
                 while dz <= r {
-                    if let Some(&(s, e)) = self.cells.get(&key([c[0] + dx, c[1] + dy, c[2] + dz])) {
+                    let z = c[2] + dz;
+                    if (lo..=hi).contains(&z)
+                        && let Some(&(s, e)) = self.cells.get(&key([c[0] + dx, c[1] + dy, z]))
+                    {
                         for &i in &self.order[s as usize..e as usize] {
                             visit(i, self.points[i as usize]);
                         }
@@ -245,15 +260,16 @@ mod tests {
 
     #[test]
     fn votes_match_brute_force() {
-        // Dense, and sparse enough that most queries have no labelled point within the cap.
-        for n in [3000, 150] {
+        // Dense, sparse enough that most queries have no labelled point within the cap, and a
+        // thin slab below z = 0 (as ground points lie) with queries above and below it.
+        for (n, z0, dz) in [(3000, 0.0, 3.0), (150, 0.0, 3.0), (3000, -0.3, 0.2)] {
             let mut r = Rng::new(7);
             let mut points: Vec<Vec3> = (0..n)
                 .map(|_| {
                     Vec3::new(
                         r.f64() as f32 * 20.0 - 10.0,
                         r.f64() as f32 * 20.0 - 10.0,
-                        r.f64() as f32 * 3.0,
+                        r.f64() as f32 * dz + z0,
                     )
                 })
                 .collect();
@@ -268,7 +284,7 @@ mod tests {
                     Vec3::new(
                         r.f64() as f32 * 22.0 - 11.0,
                         r.f64() as f32 * 22.0 - 11.0,
-                        r.f64() as f32 * 3.0,
+                        r.f64() as f32 * (dz + 1.6) + z0 - 0.8,
                     )
                 })
                 .chain([Vec3::new(0.0, 0.0, 0.5), Vec3::new(0.0, 4.04, 0.5)]);
