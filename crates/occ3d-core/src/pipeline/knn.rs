@@ -2,10 +2,11 @@
 //! nearest labelled points within `knn.max_distance` (ties go to the lowest class id). The search
 //! is exact: labelled points are bucketed in a hash grid of cells a quarter of the cap wide, and
 //! shells of cells around the query are visited outwards until the `k`-th neighbour found is
-//! nearer than any unvisited cell can be, or the cap is reached. A query whose 27 surrounding
-//! cells of the cap's width hold no labelled point has none within the cap and is answered
-//! without visiting the fine cells (the common case far from labelled sweeps). Equal distances
-//! are ordered by point index, which makes the answer independent of the thread count.
+//! nearer than any unvisited cell can be, or the cap is reached; in each column of cells only the
+//! z range that holds points is looked up (ground points fill a thin slab). A query whose 27
+//! surrounding cells of the cap's width hold no labelled point has none within the cap and is
+//! answered without visiting the fine cells (the common case far from labelled sweeps). Equal
+//! distances are ordered by point index, which makes the answer independent of the thread count.
 
 use glam::Vec3;
 use rayon::prelude::*;
