@@ -6,7 +6,7 @@ use std::path::Path;
 
 use glam::{DMat3, DVec3, Vec3};
 use occ3d_core::geometry::PinholeCamera;
-use occ3d_core::io::npy::{DType, NpyArray};
+use occ3d_core::io::point_array::point_array_npy;
 use occ3d_core::rng::Rng;
 use occ3d_core::{Dense3, GridSpec, OccLabel};
 use occ3d_render::{Frame, View};
@@ -112,14 +112,8 @@ pub fn shuffled_cloud(
 
 /// Writes `values` as an N x 3 float32 `.npy` file `dir/name`.
 pub fn write_points(dir: &Path, name: &str, values: &[Vec3]) -> std::path::PathBuf {
-    let bytes: Vec<u8> = values
-        .iter()
-        .flat_map(|v| v.to_array())
-        .flat_map(f32::to_le_bytes)
-        .collect();
-    let array = NpyArray::new(DType::F32, vec![values.len(), 3], bytes).unwrap();
     let path = dir.join(name);
-    std::fs::write(&path, array.to_npy_bytes()).unwrap();
+    std::fs::write(&path, point_array_npy(values).to_npy_bytes()).unwrap();
     path
 }
 

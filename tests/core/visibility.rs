@@ -391,7 +391,7 @@ fn bit_identical_for_1_and_n_threads() {
 fn the_visibility_subcommand_reproduces_masks_from_the_keyframe_sweep() {
     use occ3d_core::datasets::nuscenes::NuScenes;
     use occ3d_core::io::load_label;
-    use occ3d_core::io::npy::{DType, NpyArray};
+    use occ3d_core::io::point_array::point_array_npy;
     use occ3d_core::pipeline::config::SplitConfig;
     use occ3d_core::quality::single_frame_points;
     let sample = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("sample-scenes");
@@ -451,14 +451,8 @@ fn the_visibility_subcommand_reproduces_masks_from_the_keyframe_sweep() {
         .translation
         .as_vec3();
     let npy = |name: &str, rows: &[Vec3]| {
-        let bytes = rows
-            .iter()
-            .flat_map(|p| p.to_array())
-            .flat_map(f32::to_le_bytes)
-            .collect();
         let path = dir.path().join(name);
-        let array = NpyArray::new(DType::F32, vec![rows.len(), 3], bytes).unwrap();
-        std::fs::write(&path, array.to_npy_bytes()).unwrap();
+        std::fs::write(&path, point_array_npy(rows).to_npy_bytes()).unwrap();
         path
     };
     let (p, o) = (

@@ -36,8 +36,8 @@ use occ3d_core::datasets::waymo::tfrecord::encode_records;
 use occ3d_core::error::{Error, Result};
 use occ3d_core::geometry::{PinholeCamera, Pose};
 use occ3d_core::grid::GridSpec;
-use occ3d_core::io::npy::{DType, NpyArray};
 use occ3d_core::io::npz::write_atomic;
+use occ3d_core::io::point_array::point_array_npy;
 use occ3d_core::io::save_label;
 use occ3d_core::label::{Flavour, OccLabel};
 use occ3d_core::release::layout::{FINE_TRUTH_FILE, LABEL_FILE, truth_dir};
@@ -504,14 +504,7 @@ pub fn generate_waymo(
         if let Some(fine) = &f.fine_truth {
             save_label(dir.join(FINE_TRUTH_FILE), fine)?;
         }
-        let flat: Vec<u8> = f
-            .points
-            .iter()
-            .flat_map(|p| p.to_array())
-            .flat_map(f32::to_le_bytes)
-            .collect();
-        let npy =
-            NpyArray::new(DType::F32, vec![f.points.len(), 3], flat).map_err(Error::Invalid)?;
+        let npy = point_array_npy(&f.points);
         write_atomic(&dir.join("points.npy"), &npy.to_npy_bytes())?;
     }
     let report = WaymoSynthReport {

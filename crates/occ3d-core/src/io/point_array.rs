@@ -13,61 +13,56 @@ use crate::error::{Error, Result};
 use crate::par_scan::position_first;
 
 /// Reads an N x 3 float array of finite coordinates. A little-endian float32 file, as numpy
-/// writes one, is read in one call straight into the points' memory; any other file (float64,
-/// big-endian, or one whose size does not match its header) is read whole and converted.
+/// writes one, is read in one call straight into the points' memory (on a little-endian host);
+/// any other file (float64, big-endian, or one whose size does not match its header) is read
+/// whole and converted.
 pub fn read_point_array(path: &Path) -> Result<Vec<Vec3>> {
-    let mut file = File::open(path).map_err(|e| Error::io(path, e))?;
-    let mut head = vec![0; HEAD_BYTES];
-    let got = read_up_to(&mut file, &mut head).map_err(|e| Error::io(path, e))?;
-    head.truncate(got);
-    let file_len = file.metadata().map_err(|e| Error::io(path, e))?.len();
-    let header = Header::parse(&head).ok().flatten();
-    let Some(n) = header.and_then(|h| float32_rows(&h, file_len)) else {
-        let mut bytes = head;
-        file.read_to_end(&mut bytes)
-            .map_err(|e| Error::io(path, e))?;
-        return parse_point_array(path, bytes);
+    let io = |e| Error::io(path, e);
+    let mut file = File::open(path).map_err(io)?;
+    let mut head = Vec::with_capacity(HEAD_BYTES);
+    (&mut file)
+        .take(HEAD_BYTES as u64)
+        .read_to_end(&mut head)
+        .map_err(io)?;
+    let file_len = file.metadata().map_err(io)?.len();
+    let Some(header) = Header::parse(&head)
+        .ok()
+        .flatten()
+        .filter(|h| holds_float32_rows(h, file_len))
+    else {
+        file.read_to_end(&mut head).map_err(io)?;
+        return parse_point_array(path, head);
     };
-    let offset = (file_len as usize) - n * 12;
-    let mut points: Vec<Vec3> = bytemuck::zeroed_vec(n);
+    let mut points: Vec<Vec3> = bytemuck::zeroed_vec(header.shape[0]);
     let dest: &mut [u8] = bytemuck::cast_slice_mut(&mut points);
-    let already = (head.len() - offset).min(dest.len());
-    dest[..already].copy_from_slice(&head[offset..offset + already]);
-    file.read_exact(&mut dest[already..])
-        .map_err(|e| Error::io(path, e))?;
-    if cfg!(target_endian = "big") {
-        points.par_iter_mut().for_each(|v| {
-            *v = Vec3::from_array(
-                v.to_array()
-                    .map(|x| f32::from_bits(x.to_bits().swap_bytes())),
-            )
-        });
-    }
+    let start = &head[header.data_offset.min(head.len())..];
+    let already = start.len().min(dest.len());
+    dest[..already].copy_from_slice(&start[..already]);
+    file.read_exact(&mut dest[already..]).map_err(io)?;
     check_finite(path, points)
 }
 
 /// Bytes read first: the header of any file numpy writes, and the start of its data.
 const HEAD_BYTES: usize = 1 << 16;
 
-/// The row count of a little-endian float32 N x 3 array whose file is exactly as long as its
-/// header says.
-fn float32_rows(h: &Header, file_len: u64) -> Option<usize> {
-    let rows = matches!(h.shape[..], [_, 3]) && h.dtype == DType::F32 && !h.big_endian;
-    (rows && h.file_len() as u64 == file_len).then(|| h.shape[0])
+/// Whether `h` is a little-endian float32 N x 3 array, on a little-endian host, whose file is
+/// exactly as long as the header says: its data bytes are the points' memory.
+fn holds_float32_rows(h: &Header, file_len: u64) -> bool {
+    matches!(h.shape[..], [_, 3])
+        && h.dtype == DType::F32
+        && !h.big_endian
+        && cfg!(target_endian = "little")
+        && h.file_len() as u64 == file_len
 }
 
-/// Fills as much of `buf` as the file holds.
-fn read_up_to(file: &mut File, buf: &mut [u8]) -> std::io::Result<usize> {
-    let mut got = 0;
-    while got < buf.len() {
-        match file.read(&mut buf[got..]) {
-            Ok(0) => break,
-            Ok(k) => got += k,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(e) => return Err(e),
-        }
-    }
-    Ok(got)
+/// The float32 N x 3 `.npy` array of `points`, as [`read_point_array`] reads it back.
+pub fn point_array_npy(points: &[Vec3]) -> NpyArray {
+    let bytes = points
+        .iter()
+        .flat_map(|p| p.to_array())
+        .flat_map(f32::to_le_bytes)
+        .collect();
+    NpyArray::new(DType::F32, vec![points.len(), 3], bytes).expect("3 floats a row")
 }
 
 /// [`read_point_array`] of bytes already read (`path` names them in messages). The rows are
