@@ -43,6 +43,11 @@ fn key(o: Vec3) -> Key {
     [o.x.to_bits(), o.y.to_bits(), o.z.to_bits()]
 }
 
+/// The origin whose bits `k` holds.
+fn origin_of(k: Key) -> Vec3 {
+    Vec3::from_array(k.map(f32::from_bits))
+}
+
 /// One chunk's distinct origins in order of first appearance, and its point indices sorted by
 /// origin (stably): the points of origin `l` are `sorted[starts[l]..starts[l + 1]]`.
 struct ChunkGroups {
@@ -138,7 +143,7 @@ pub(super) fn group_by_origin(rays: LidarRays<'_>) -> Option<GroupedRays> {
     let pieces: Vec<(&[u32], Vec3)> = nearest_neighbour_chain(&keys)
         .into_iter()
         .flat_map(|g| {
-            let origin = Vec3::from_array(keys[g].map(f32::from_bits));
+            let origin = origin_of(keys[g]);
             in_chunks[g].iter().map(move |&(c, l)| {
                 let chunk = &chunks[c];
                 let range = chunk.starts[l] as usize..chunk.starts[l + 1] as usize;
@@ -191,10 +196,7 @@ fn nearest_neighbour_chain(keys: &[Key]) -> Vec<usize> {
     if keys.len() > MAX_CHAINED {
         return (0..keys.len()).collect();
     }
-    let at: Vec<Vec3> = keys
-        .iter()
-        .map(|k| Vec3::from_array(k.map(f32::from_bits)))
-        .collect();
+    let at: Vec<Vec3> = keys.iter().map(|&k| origin_of(k)).collect();
     let mut left: Vec<usize> = (1..keys.len()).collect();
     let mut chain = Vec::with_capacity(keys.len());
     chain.extend((!keys.is_empty()).then_some(0));

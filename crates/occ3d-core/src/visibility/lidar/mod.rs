@@ -5,11 +5,12 @@
 //!
 //! Files, in the order a pass uses them: [`grouping`] brings the points of each origin together
 //! when they come interleaved (a user's file may hold them in any order); [`sweeps`] splits the
-//! cloud into runs of points with one origin; [`cast`] walks their rays in parallel blocks into one [`shared_marks`] map and
-//! counts each point in its voxel ([`hits`]); a sweep's [`cover`] leaves out of each walk the
-//! voxels near its origin that the sweeps cast before it marked already. Marks are only ever
-//! set, so what a walk leaves out changes nothing: the traversed voxels, and with them the
-//! result, are those of every ray walked in full, whatever the thread count.
+//! cloud into runs of points with one origin; [`cast`] walks their rays in parallel blocks into
+//! one [`shared_marks`] map and counts each point in its voxel ([`hits`]); a sweep's [`cover`]
+//! leaves out of each walk the voxels near its origin that the sweeps cast before it marked
+//! already. Marks are only ever set, so what a walk leaves out changes nothing: the traversed
+//! voxels, and with them the result, are those of every ray walked in full, whatever the thread
+//! count.
 
 mod cast;
 mod cover;
