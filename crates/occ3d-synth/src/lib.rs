@@ -131,6 +131,9 @@ impl SynthConfig {
         {
             return bad("--fine-truth-voxel must divide 80 m and 6.4 m (e.g. 0.2 or 0.1)");
         }
+        if !self.truth && self.fine_truth_voxel.is_some() {
+            return bad("a fine truth needs the truth: no --fine-truth-voxel with --no-truth");
+        }
         Ok(())
     }
 }
@@ -361,19 +364,12 @@ fn keyframe(
             }
         })
         .collect();
-    let truth = match config.truth {
-        true => Some(truth_label(
-            config,
-            world,
-            sweeps,
-            cameras,
-            i,
-            GridSpec::OCC3D_NUSCENES,
-        )?),
-        false => None,
-    };
+    let truth = config
+        .truth
+        .then(|| truth_label(config, world, sweeps, cameras, i, GridSpec::OCC3D_NUSCENES))
+        .transpose()?;
     let fine_truth = match config.fine_truth_voxel {
-        Some(v) if config.truth => Some(truth_label(
+        Some(v) => Some(truth_label(
             config,
             world,
             sweeps,
@@ -382,7 +378,7 @@ fn keyframe(
             GridSpec::from_range(GridSpec::OCC3D_NUSCENES.range(), [v; 3])
                 .map_err(Error::Invalid)?,
         )?),
-        _ => None,
+        None => None,
     };
     Ok(SimKeyframe {
         sweep: i,
