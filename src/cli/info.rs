@@ -4,13 +4,17 @@ use std::path::PathBuf;
 
 use occ3d_core::error::Result;
 use occ3d_core::format::thousands;
+use occ3d_core::formats::{self, Format};
 use occ3d_core::io::load_label;
+
+use super::info_format;
 
 /// Print the grid, the per-class voxel histogram (with LiDAR- and camera-observed counts) and
 /// the mask statistics of a label file.
 ///
 /// Accepts an Occ3D-nuScenes `labels.npz`, a folder holding one, the older three-file form
-/// (`semantics.npz`, `mask_lidar.npz`, `mask_camera.npz`) or an Occ3D-Waymo npz.
+/// (`semantics.npz`, `mask_lidar.npz`, `mask_camera.npz`) or an Occ3D-Waymo npz, and every
+/// other format of `convert` (detected, or named with `--format`).
 #[derive(clap::Args, Debug)]
 pub struct InfoArgs {
     /// Label file or folder.
@@ -18,9 +22,21 @@ pub struct InfoArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// The file's format, instead of detecting it: occ3d, occ3d-waymo, openocc-v2,
+    /// surroundocc, semantickitti.
+    #[arg(long, value_parser = Format::parse)]
+    pub format: Option<Format>,
 }
 
 pub fn run(args: InfoArgs) -> Result<()> {
+    let format = match args.format {
+        Some(f) => f,
+        None => formats::detect(&args.path)?,
+    };
+    if !matches!(format, Format::Occ3d | Format::Occ3dWaymo) {
+        let label = formats::read(&args.path, Some(format))?;
+        return info_format::print(&args.path, &label, args.json);
+    }
     let label = load_label(&args.path)?;
     let taxonomy = label.taxonomy();
     let hist = label.class_histogram();

@@ -6,10 +6,12 @@ mod apply_edits;
 mod camera_caster;
 mod check;
 mod check_report;
+mod convert;
 mod eval;
 mod generate;
 mod generate_progress;
 mod info;
+mod info_format;
 mod merge;
 mod quality_table;
 mod render;
@@ -46,6 +48,7 @@ enum Command {
     Scene(scene::SceneArgs),
     Visibility(visibility::VisibilityArgs),
     Review(review::ReviewArgs),
+    Convert(convert::ConvertArgs),
 }
 
 /// Parses the arguments and runs the subcommand.
@@ -68,6 +71,7 @@ pub fn run() -> ExitCode {
         Command::Scene(a) => scene::run(a),
         Command::Visibility(a) => visibility::run(a),
         Command::Review(a) => review::run(a),
+        Command::Convert(a) => convert::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -8,6 +8,7 @@ mod common;
 mod editing;
 mod eval;
 mod explain;
+mod formats;
 mod gpu_visibility;
 mod inspector;
 mod label_files;

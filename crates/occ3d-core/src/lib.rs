@@ -12,6 +12,7 @@ pub mod edit;
 pub mod error;
 pub mod eval;
 pub mod format;
+pub mod formats;
 pub mod geometry;
 pub mod grid;
 pub mod inspect;

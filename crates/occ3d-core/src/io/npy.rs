@@ -349,7 +349,8 @@ pub fn element_i64(dtype: DType, b: &[u8]) -> i64 {
     }
 }
 
-fn element_f64(dtype: DType, b: &[u8]) -> f64 {
+/// One little-endian element as `f64` (any numeric dtype).
+pub fn element_f64(dtype: DType, b: &[u8]) -> f64 {
     match dtype {
         DType::F32 => f32::from_le_bytes(b.try_into().unwrap()) as f64,
         DType::F64 => f64::from_le_bytes(b.try_into().unwrap()),

@@ -183,8 +183,12 @@ impl NpzReader {
 
     /// The shape of array `key`, from its header alone.
     pub fn shape(&mut self, key: &str) -> Result<Vec<usize>> {
+        self.header(key).map(|h| h.shape)
+    }
+
+    /// The `.npy` header of array `key` (dtype and shape), without inflating its data.
+    pub fn header(&mut self, key: &str) -> Result<Header> {
         self.npy_header(&format!("{key}.npy"))
-            .map(|h| h.shape)
             .map_err(|e| Error::bad_file(&self.path, format!("array '{key}': {e}")))
     }
 

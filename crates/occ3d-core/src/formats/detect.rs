@@ -1,0 +1,83 @@
+//! Which format a path holds, from its name and, where names are shared (`labels.npz`,
+//! `.npy`), from the arrays' names, dtypes and shapes: read from headers only.
+
+use std::io::Read;
+use std::path::Path;
+
+use super::Format;
+use crate::error::{Error, Result};
+use crate::io::npy::{DType, Header, shape_str};
+use crate::io::npz::NpzReader;
+
+/// The format of `path`: a file, or a folder holding a `labels.npz`.
+pub fn detect(path: &Path) -> Result<Format> {
+    if path.is_dir() {
+        let inner = path.join("labels.npz");
+        return match inner.is_file() {
+            true => detect(&inner),
+            // The older three-file Occ3D form.
+            false => Ok(Format::Occ3d),
+        };
+    }
+    let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    match ext {
+        "bin" | "label" | "invalid" | "occluded" => Ok(Format::SemanticKitti),
+        "npz" => detect_npz(path),
+        "npy" => detect_npy(path, name),
+        _ => Err(Error::bad_file(
+            path,
+            "cannot tell the format from the name (.npz, .npy, or SemanticKITTI's .bin, .label, \
+             .invalid, .occluded); give --format",
+        )),
+    }
+}
+
+/// An npz: Occ3D-Waymo by its `voxel_label`; OpenOcc v2 by its `flow`, or by `semantics`
+/// without masks in a dtype other than uint8; Occ3D otherwise.
+fn detect_npz(path: &Path) -> Result<Format> {
+    let mut npz = NpzReader::open(path)?;
+    if npz.contains("voxel_label") {
+        return Ok(Format::Occ3dWaymo);
+    }
+    if npz.contains("flow") {
+        return Ok(Format::OpenOccV2);
+    }
+    if npz.contains("semantics") && !npz.contains("mask_camera") {
+        let header = npz.header("semantics")?;
+        if header.dtype != DType::U8 {
+            return Ok(Format::OpenOccV2);
+        }
+    }
+    Ok(Format::Occ3d)
+}
+
+/// An npy: SurroundOcc's (N, 4) rows, or SemanticKITTI's MonoScene (256, 256, 32).
+fn detect_npy(path: &Path, name: &str) -> Result<Format> {
+    let header = npy_header(path)?;
+    match header.shape.as_slice() {
+        [_, 4] => Ok(Format::SurroundOcc),
+        [256, 256, 32] => Ok(Format::SemanticKitti),
+        _ => Err(Error::bad_file(
+            path,
+            format!(
+                "{} array of shape {} in {name}: neither SurroundOcc's (N, 4) rows nor a \
+                 SemanticKITTI (256, 256, 32) grid; give --format",
+                header.dtype.numpy_name(),
+                shape_str(&header.shape)
+            ),
+        )),
+    }
+}
+
+/// The header of the `.npy` file at `path`, reading at most its first 64 KiB.
+fn npy_header(path: &Path) -> Result<Header> {
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let mut head = Vec::new();
+    file.take(1 << 16)
+        .read_to_end(&mut head)
+        .map_err(|e| Error::io(path, e))?;
+    Header::parse(&head)
+        .map_err(|m| Error::bad_file(path, m))?
+        .ok_or_else(|| Error::bad_file(path, "truncated .npy header"))
+}

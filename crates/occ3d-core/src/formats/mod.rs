@@ -1,0 +1,154 @@
+//! Occupancy formats of the field beside Occ3D's own: one module per format, each reading and
+//! writing its own files in its own grid, frame and classes, a common label ([`FormatLabel`]),
+//! detection by name and content, and conversion between them through a documented class
+//! mapping and resampling by voxel centre ([`convert`]).
+//!
+//! Formats today: Occ3D-nuScenes and Occ3D-Waymo (through [`crate::io`]), OpenOcc v2 (the CVPR
+//! 2024 occupancy-and-flow set), SurroundOcc and SemanticKITTI SSC. The layouts are those of
+//! each format's own loader, as `reference/OTHER-FORMATS.md` records them.
+
+pub mod convert;
+mod detect;
+pub mod label;
+pub mod mapping;
+pub mod occ3d;
+pub mod openocc_v2;
+pub mod semantickitti;
+pub mod surroundocc;
+
+use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::grid::GridSpec;
+use crate::taxonomy::Taxonomy;
+
+pub use convert::{ConvertReport, LidarExtrinsic, convert};
+pub use detect::detect;
+pub use label::FormatLabel;
+
+/// A file format of occupancy labels (or predictions in the same layout).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Format {
+    /// Occ3D-nuScenes `labels.npz` (and predictions as `semantics`, `arr_0` or `pred`).
+    Occ3d,
+    /// Occ3D-Waymo npz (`voxel_label`, free stored as 23).
+    Occ3dWaymo,
+    /// OpenOcc v2: `semantics` of any integer dtype and `flow` (X, Y, Z, 2), no masks.
+    OpenOccV2,
+    /// SurroundOcc: int64 (N, 4) rows `[x, y, z, class]` of occupied voxels, LiDAR frame.
+    SurroundOcc,
+    /// SemanticKITTI SSC: `.bin` / `.label` / `.invalid` / `.occluded` of one frame, or the
+    /// MonoScene `_1_1.npy` form.
+    SemanticKitti,
+}
+
+/// The frame a format's grid is laid in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub enum Frame {
+    /// The ego (vehicle) frame, as Occ3D.
+    Ego,
+    /// The top LiDAR's frame (SurroundOcc, SemanticKITTI).
+    Lidar,
+}
+
+impl Format {
+    /// Every format, in the order `--format` and `--to` list them.
+    pub const ALL: [Format; 5] = [
+        Format::Occ3d,
+        Format::Occ3dWaymo,
+        Format::OpenOccV2,
+        Format::SurroundOcc,
+        Format::SemanticKitti,
+    ];
+
+    /// The name on the command line (`openocc-v2`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Occ3d => "occ3d",
+            Format::Occ3dWaymo => "occ3d-waymo",
+            Format::OpenOccV2 => "openocc-v2",
+            Format::SurroundOcc => "surroundocc",
+            Format::SemanticKitti => "semantickitti",
+        }
+    }
+
+    /// The format named `name` ([`Format::name`]).
+    pub fn parse(name: &str) -> Result<Format, String> {
+        Format::ALL
+            .into_iter()
+            .find(|f| f.name() == name)
+            .ok_or_else(|| {
+                let names: Vec<_> = Format::ALL.iter().map(|f| f.name()).collect();
+                format!("unknown format '{name}'; formats: {}", names.join(", "))
+            })
+    }
+
+    /// The classes of the format, as they are held in memory (see each module for how they
+    /// relate to the ids in its files).
+    pub fn taxonomy(self) -> &'static Taxonomy {
+        match self {
+            Format::Occ3d => &crate::taxonomy::OCC3D_NUSCENES,
+            Format::Occ3dWaymo => &crate::taxonomy::OCC3D_WAYMO,
+            Format::OpenOccV2 => &openocc_v2::TAXONOMY,
+            Format::SurroundOcc => &surroundocc::TAXONOMY,
+            Format::SemanticKitti => &semantickitti::TAXONOMY,
+        }
+    }
+
+    /// The grid the format's files are laid on.
+    pub fn grid(self) -> GridSpec {
+        match self {
+            Format::Occ3d | Format::Occ3dWaymo | Format::OpenOccV2 => GridSpec::OCC3D_NUSCENES,
+            Format::SurroundOcc => surroundocc::GRID,
+            Format::SemanticKitti => semantickitti::GRID,
+        }
+    }
+
+    /// The frame of the format's grid.
+    pub fn frame(self) -> Frame {
+        match self {
+            Format::Occ3d | Format::Occ3dWaymo | Format::OpenOccV2 => Frame::Ego,
+            Format::SurroundOcc | Format::SemanticKitti => Frame::Lidar,
+        }
+    }
+}
+
+impl serde::Serialize for Format {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.name())
+    }
+}
+
+impl std::fmt::Display for Format {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Reads `path` in `format`, or in the format [`detect`] finds when `None`.
+pub fn read(path: &Path, format: Option<Format>) -> Result<FormatLabel> {
+    let format = match format {
+        Some(f) => f,
+        None => detect(path)?,
+    };
+    match format {
+        Format::Occ3d | Format::Occ3dWaymo => occ3d::read(path, format),
+        Format::OpenOccV2 => openocc_v2::read(path),
+        Format::SurroundOcc => surroundocc::read(path),
+        Format::SemanticKitti => semantickitti::read(path),
+    }
+}
+
+/// Writes `label` at `path` in its own format, atomically. The label must be on its format's
+/// grid ([`convert`] brings it there).
+pub fn write(path: &Path, label: &FormatLabel) -> Result<()> {
+    label
+        .validate()
+        .map_err(|m| Error::Invalid(format!("{}: refusing to write: {m}", path.display())))?;
+    match label.format {
+        Format::Occ3d | Format::Occ3dWaymo => occ3d::write(path, label),
+        Format::OpenOccV2 => openocc_v2::write(path, label),
+        Format::SurroundOcc => surroundocc::write(path, label),
+        Format::SemanticKitti => semantickitti::write(path, label),
+    }
+}

@@ -1,0 +1,154 @@
+//! OpenOcc v2, the CVPR 2024 occupancy-and-flow set: `<scene>/<token>/labels.npz` with
+//! `semantics` (200, 200, 16) of any integer dtype and `flow` (200, 200, 16, 2) float, m/s in the
+//! ego frame, on Occ3D's grid, with no masks. Class ids are the file's: 0 car .. 15 vegetation,
+//! 16 free (a permutation of Occ3D's without `others`). Other arrays (such as `instances`) are
+//! ignored and named.
+
+use std::path::Path;
+
+use super::{Format, FormatLabel};
+use crate::error::{Error, Result};
+use crate::grid::{Dense3, unflat};
+use crate::io::npy::{DType, NpyArray, element_f64, element_i64, shape_str};
+use crate::io::npz::{NpzReader, write_npz};
+use crate::taxonomy::{ClassInfo, Taxonomy};
+
+/// OpenOcc v2's classes, ids as in its files.
+pub const TAXONOMY: Taxonomy = Taxonomy {
+    name: "OpenOcc v2",
+    // No general-object class: `free` stands in, so no voxel is one.
+    general_object: 16,
+    classes: &[
+        class(0, "car", [255, 158, 0]),
+        class(1, "truck", [255, 99, 71]),
+        class(2, "trailer", [255, 140, 0]),
+        class(3, "bus", [255, 127, 80]),
+        class(4, "construction_vehicle", [233, 150, 70]),
+        class(5, "bicycle", [220, 20, 60]),
+        class(6, "motorcycle", [255, 61, 99]),
+        class(7, "pedestrian", [0, 0, 230]),
+        class(8, "traffic_cone", [47, 79, 79]),
+        class(9, "barrier", [112, 128, 144]),
+        class(10, "driveable_surface", [0, 207, 191]),
+        class(11, "other_flat", [175, 0, 75]),
+        class(12, "sidewalk", [75, 0, 75]),
+        class(13, "terrain", [112, 180, 60]),
+        class(14, "manmade", [222, 184, 135]),
+        class(15, "vegetation", [0, 175, 0]),
+        class(16, "free", [255, 255, 255]),
+    ],
+};
+
+const fn class(id: u8, name: &'static str, color: [u8; 3]) -> ClassInfo {
+    ClassInfo { id, name, color }
+}
+
+/// The archive name inside a token folder.
+pub const LABEL_FILE: &str = "labels.npz";
+
+/// Reads an OpenOcc v2 `labels.npz` (or the folder holding one).
+pub fn read(path: &Path) -> Result<FormatLabel> {
+    let file = if path.is_dir() {
+        path.join(LABEL_FILE)
+    } else {
+        path.to_path_buf()
+    };
+    let mut npz = NpzReader::open(&file)?;
+    let mut label = FormatLabel::empty(Format::OpenOccV2);
+    let dims = label.grid.dims;
+    let semantics = npz.read("semantics")?;
+    if !semantics.dtype.is_integer() || semantics.shape != dims {
+        return Err(npz.error(format!(
+            "'semantics' is {} of shape {}, expected an integer array of shape {}",
+            semantics.dtype.numpy_name(),
+            shape_str(&semantics.shape),
+            shape_str(&dims)
+        )));
+    }
+    let free = i64::from(TAXONOMY.free_id());
+    let size = semantics.dtype.size();
+    let ids: Vec<i64> = semantics
+        .data()
+        .chunks_exact(size)
+        .map(|b| element_i64(semantics.dtype, b))
+        .collect();
+    if let Some(pos) = ids.iter().position(|&v| !(0..=free).contains(&v)) {
+        return Err(npz.error(format!(
+            "'semantics' has class id {} at voxel {:?}; OpenOcc v2 ids are 0..{free}",
+            ids[pos],
+            unflat(dims, pos)
+        )));
+    }
+    label.semantics =
+        Dense3::from_vec(dims, ids.iter().map(|&v| v as u8).collect()).expect("checked shape");
+    if npz.contains("flow") {
+        label.flow = Some(read_flow(&mut npz, dims)?);
+    }
+    label.unused_keys = npz
+        .keys()
+        .into_iter()
+        .filter(|k| k != "semantics" && k != "flow")
+        .collect();
+    Ok(label)
+}
+
+/// The `flow` array: float32 or float64 of shape (X, Y, Z, 2), every value finite.
+fn read_flow(npz: &mut NpzReader, dims: [usize; 3]) -> Result<Vec<[f32; 2]>> {
+    let flow = npz.read("flow")?;
+    let want = [dims[0], dims[1], dims[2], 2];
+    if !matches!(flow.dtype, DType::F32 | DType::F64) || flow.shape != want {
+        return Err(npz.error(format!(
+            "'flow' is {} of shape {}, expected float32 or float64 of shape {}",
+            flow.dtype.numpy_name(),
+            shape_str(&flow.shape),
+            shape_str(&want)
+        )));
+    }
+    let size = flow.dtype.size();
+    let values: Vec<[f32; 2]> = flow
+        .data()
+        .chunks_exact(2 * size)
+        .map(|b| [0, 1].map(|k| element_f64(flow.dtype, &b[k * size..(k + 1) * size]) as f32))
+        .collect();
+    if let Some(pos) = values
+        .iter()
+        .position(|v| !v[0].is_finite() || !v[1].is_finite())
+    {
+        return Err(npz.error(format!(
+            "'flow' is not finite at voxel {:?}",
+            unflat(dims, pos)
+        )));
+    }
+    Ok(values)
+}
+
+/// Writes `label` as an OpenOcc v2 `labels.npz`: `semantics` uint8 and `flow` float32 (zero
+/// where the label has none).
+pub fn write(path: &Path, label: &FormatLabel) -> Result<()> {
+    let dims = label.grid.dims;
+    if label.grid != Format::OpenOccV2.grid() {
+        return Err(Error::Invalid(format!(
+            "{}: OpenOcc v2 files are on {}, this label is on {}",
+            path.display(),
+            Format::OpenOccV2.grid(),
+            label.grid
+        )));
+    }
+    let semantics = NpyArray::new(
+        DType::U8,
+        dims.to_vec(),
+        label.semantics.as_slice().to_vec(),
+    )
+    .expect("grid-sized");
+    let flow_bytes: Vec<u8> = match &label.flow {
+        Some(flow) => flow
+            .iter()
+            .flatten()
+            .flat_map(|v| v.to_le_bytes())
+            .collect(),
+        None => vec![0; label.grid.len() * 8],
+    };
+    let flow = NpyArray::new(DType::F32, vec![dims[0], dims[1], dims[2], 2], flow_bytes)
+        .expect("grid-sized");
+    write_npz(path, &[("semantics", &semantics), ("flow", &flow)])
+}

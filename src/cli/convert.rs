@@ -1,0 +1,93 @@
+//! `occ3d-studio convert`: a label from one format to another (classes mapped, grid resampled
+//! by voxel centre through the LiDAR extrinsic), with what the conversion lost.
+
+use std::path::PathBuf;
+
+use occ3d_core::error::{Error, Result};
+use occ3d_core::format::thousands;
+use occ3d_core::formats::{self, Format, LidarExtrinsic};
+
+/// Convert a label file to another format. Lossy where grids or classes differ: each output
+/// voxel takes the class of the input voxel its centre falls in; the report says how many
+/// voxels a round trip back changes.
+#[derive(clap::Args, Debug)]
+pub struct ConvertArgs {
+    /// The input label file (or folder), of any format `info` reads.
+    pub input: PathBuf,
+    /// The output format: occ3d, openocc-v2, surroundocc, semantickitti (occ3d-waymo from
+    /// Waymo only).
+    #[arg(long, value_parser = Format::parse)]
+    pub to: Format,
+    /// The output file (SemanticKITTI: the frame's path without extension, or any of its files).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The input's format, instead of detecting it.
+    #[arg(long, value_parser = Format::parse)]
+    pub format: Option<Format>,
+    /// The top LiDAR's pose in the ego frame, `tx,ty,tz,qw,qx,qy,qz`, for conversions between
+    /// LiDAR-frame formats (SurroundOcc) and ego-frame ones (Occ3D, OpenOcc v2). Without it,
+    /// nuScenes' LIDAR_TOP is assumed, with a warning.
+    #[arg(long, value_parser = LidarExtrinsic::parse)]
+    pub lidar_extrinsic: Option<LidarExtrinsic>,
+}
+
+pub fn run(args: ConvertArgs) -> Result<()> {
+    let input = formats::read(&args.input, args.format)?;
+    if input.format.frame() != args.to.frame() && args.lidar_extrinsic.is_none() {
+        eprintln!(
+            "warning: {} and {} use different frames and no --lidar-extrinsic was given: \
+             assuming nuScenes' LIDAR_TOP (0.94 m forward, 1.84 m up, yaw -90 deg)",
+            input.format, args.to
+        );
+    }
+    let extrinsic = args
+        .lidar_extrinsic
+        .unwrap_or_else(LidarExtrinsic::nuscenes_default);
+    let (out, report) = formats::convert(&input, args.to, &extrinsic)?;
+    if out.format == Format::SemanticKitti
+        && out
+            .semantics
+            .as_slice()
+            .contains(&formats::semantickitti::OCCUPIED)
+    {
+        return Err(Error::Invalid(
+            "the input has occupied voxels without a class: nothing to write as .label".into(),
+        ));
+    }
+    formats::write(&args.out, &out)?;
+    println!(
+        "wrote {} ({}, {} occupied voxels) from {} ({})",
+        args.out.display(),
+        args.to,
+        thousands(out.occupied()),
+        args.input.display(),
+        input.format
+    );
+    if report.outside > 0 {
+        println!(
+            "{} output voxels lie outside the input grid: free, unobserved",
+            thousands(report.outside)
+        );
+    }
+    if report.ignored > 0 {
+        println!(
+            "{} output voxels come from a class {} ignores: free, unobserved",
+            thousands(report.ignored),
+            input.taxonomy().name
+        );
+    }
+    for (class, n) in &report.unmapped {
+        println!(
+            "{} output voxels of class '{class}' have no {} class: written free",
+            thousands(*n),
+            out.taxonomy().name
+        );
+    }
+    println!(
+        "lossy: a round trip back to {} changes the class of {} of {} voxels",
+        input.format,
+        thousands(report.round_trip_changed),
+        thousands(report.round_trip_voxels)
+    );
+    Ok(())
+}

@@ -1,0 +1,255 @@
+//! The other formats (`formats/`): the real SemanticKITTI frame, OpenOcc v2 and SurroundOcc
+//! files built by numpy exactly as their loaders expect, conversions checked voxel by voxel in
+//! numpy, round trips, and bad files refused with one line.
+
+use std::path::Path;
+
+use occ3d_core::formats::{self, Format, FormatLabel, LidarExtrinsic};
+use occ3d_core::rng::Rng;
+use serde_json::Value;
+
+use crate::common::{real_sample, run_python, shared, studio, studio_ok, temp_dir};
+
+fn info_json(path: &Path) -> Value {
+    serde_json::from_str(&studio_ok(&["info", "--json", path.to_str().unwrap()])).unwrap()
+}
+
+#[test]
+fn the_real_semantickitti_bin_reads_as_numpy_unpacks_it() {
+    let Some(bin) = shared("reference/semantickitti-ssc/08_001000.bin") else {
+        return;
+    };
+    let info = info_json(&bin);
+    assert_eq!(info["format"], "semantickitti");
+    assert_eq!(info["occupied"], 16_150);
+    let dir = temp_dir("kitti-real");
+    let script = r#"
+import sys, numpy as np
+for ext in ("bin", "invalid"):
+    bits = np.unpackbits(np.fromfile(sys.argv[1] + "." + ext, dtype=np.uint8))
+    bits.reshape(256, 256, 32).astype(np.uint8).tofile(sys.argv[2] + "/" + ext + ".raw")
+    print(ext, int(bits.sum()))
+"#;
+    let stem = bin.with_extension("");
+    let out = run_python([
+        "-c".as_ref(),
+        script.as_ref(),
+        stem.as_os_str(),
+        dir.path().as_os_str(),
+    ]);
+    assert!(out.contains("bin 16150"), "{out}");
+    let label = formats::read(&bin, None).unwrap();
+    let occupied: Vec<u8> = label
+        .semantics
+        .as_slice()
+        .iter()
+        .map(|&s| u8::from(s == formats::semantickitti::OCCUPIED))
+        .collect();
+    assert!(occupied == std::fs::read(dir.path().join("bin.raw")).unwrap());
+    let ignored = label.ignored.as_ref().unwrap().as_slice();
+    assert!(ignored == std::fs::read(dir.path().join("invalid.raw")).unwrap());
+}
+
+#[test]
+fn an_openocc_v2_file_as_numpy_writes_it_opens_with_flow_and_extra_keys() {
+    let dir = temp_dir("openocc-v2");
+    let path = dir.path().join("labels.npz");
+    let script = r#"
+import sys, numpy as np
+rng = np.random.default_rng(7)
+sem = np.full((200, 200, 16), 16, dtype=np.int32)
+occ = rng.random(sem.shape) < 0.05
+sem[occ] = rng.integers(0, 16, occ.sum())
+flow = np.zeros((200, 200, 16, 2), dtype=np.float32)
+moving = occ & ((sem == 0) | (sem == 7))
+flow[moving] = rng.uniform(-1.3, 1.2, (moving.sum(), 2)).astype(np.float32)
+np.savez_compressed(sys.argv[1], semantics=sem, flow=flow, instances=(sem % 7).astype(np.uint8))
+sem.astype(np.uint8).tofile(sys.argv[1] + ".sem.raw")
+flow.tofile(sys.argv[1] + ".flow.raw")
+print(int(occ.sum()), int((np.hypot(flow[..., 0], flow[..., 1]) > 0).sum()))
+"#;
+    let out = run_python(["-c".as_ref(), script.as_ref(), path.as_os_str()]);
+    let counts: Vec<u64> = out.split_whitespace().map(|v| v.parse().unwrap()).collect();
+    let info = info_json(&path);
+    assert_eq!(info["format"], "openocc-v2");
+    assert_eq!(info["occupied"], counts[0]);
+    assert_eq!(info["flow"]["moving_voxels"], counts[1]);
+    assert_eq!(info["unused_arrays"], serde_json::json!(["instances"]));
+    let label = formats::read(&path, None).unwrap();
+    let raw = |ext: &str| std::fs::read(dir.path().join(format!("labels.npz.{ext}.raw"))).unwrap();
+    assert!(label.semantics.as_slice() == raw("sem"));
+    let flow: Vec<u8> = label
+        .flow
+        .unwrap()
+        .iter()
+        .flatten()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    assert!(flow == raw("flow"));
+}
+
+#[test]
+fn the_real_occ3d_sample_converts_to_surroundocc_with_the_class_at_each_centre() {
+    let dir = temp_dir("to-surroundocc");
+    let out = dir.path().join("sample.pcd.bin.npy");
+    let sample = real_sample();
+    let run = studio(&[
+        "convert",
+        sample.to_str().unwrap(),
+        "--to",
+        "surroundocc",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(run.status.success());
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(stderr.contains("assuming nuScenes' LIDAR_TOP"), "{stderr}");
+    // numpy: every SurroundOcc voxel whose centre (LiDAR frame, taken to the ego frame by the
+    // stated default extrinsic) falls in an occupied Occ3D voxel is a row, with that class.
+    let script = r#"
+import sys, numpy as np
+occ = np.load(sys.argv[1])["semantics"]
+rows = np.load(sys.argv[2])
+assert rows.dtype == np.int64 and rows.ndim == 2 and rows.shape[1] == 4, (rows.dtype, rows.shape)
+idx = np.stack(np.meshgrid(np.arange(200), np.arange(200), np.arange(16), indexing="ij"), -1).reshape(-1, 3)
+lidar = (idx + 0.5) * 0.5 + np.array([-50.0, -50.0, -5.0])
+ego = np.stack([lidar[:, 1], -lidar[:, 0], lidar[:, 2]], -1) + np.array([0.94, 0.0, 1.84])
+v = np.floor((ego - np.array([-40.0, -40.0, -1.0])) / 0.4).astype(np.int64)
+inside = np.all((v >= 0) & (v < np.array([200, 200, 16])), 1)
+cls = np.full(len(idx), 17)
+cls[inside] = occ[v[inside, 0], v[inside, 1], v[inside, 2]]
+want = np.concatenate([idx, cls[:, None]], 1)[cls != 17]
+got = rows[np.lexsort((rows[:, 2], rows[:, 1], rows[:, 0]))]
+assert np.array_equal(got, want), (len(got), len(want))
+print(len(rows))
+"#;
+    let n = run_python([
+        "-c".as_ref(),
+        script.as_ref(),
+        sample.as_os_str(),
+        out.as_os_str(),
+    ]);
+    assert!(n.trim().parse::<u64>().unwrap() > 10_000, "{n}");
+}
+
+/// A random label of `format` on its grid: a twentieth occupied, flow where the format has it.
+fn random_label(format: Format, seed: u64) -> FormatLabel {
+    let mut r = Rng::new(seed);
+    let mut label = FormatLabel::empty(format);
+    let classes = format.taxonomy().num_classes() as u64 - 1;
+    for s in label.semantics.as_mut_slice() {
+        if r.f64() < 0.05 {
+            *s = r.below(classes) as u8;
+        }
+    }
+    if format == Format::OpenOccV2 {
+        let flow = (0..label.grid.len()).map(|_| [r.f64() as f32, -(r.f64() as f32)]);
+        label.flow = Some(flow.collect());
+    }
+    label
+}
+
+#[test]
+fn each_format_round_trips_through_its_files() {
+    let dir = temp_dir("format-round-trip");
+    for (format, name) in [
+        (Format::OpenOccV2, "labels.npz"),
+        (Format::SurroundOcc, "x.pcd.bin.npy"),
+        (Format::Occ3d, "occ3d.npz"),
+    ] {
+        let label = random_label(format, 3);
+        let path = dir.path().join(name);
+        formats::write(&path, &label).unwrap();
+        assert_eq!(formats::detect(&path).unwrap(), format);
+        let back = formats::read(&path, None).unwrap();
+        assert!(back.semantics == label.semantics, "{format}");
+        assert!(back.flow == label.flow, "{format}");
+    }
+    let mut kitti = random_label(Format::SemanticKitti, 4);
+    kitti.semantics.as_mut_slice().iter_mut().for_each(|s| {
+        if *s == formats::semantickitti::OCCUPIED {
+            *s = 3;
+        }
+    });
+    let mut ignored = occ3d_core::Dense3::filled(kitti.grid.dims, 0u8);
+    ignored.as_mut_slice()[..9_000].fill(1);
+    kitti.ignored = Some(ignored);
+    let stem = dir.path().join("000010");
+    formats::write(&stem, &kitti).unwrap();
+    let back = formats::read(&stem.with_extension("label"), None).unwrap();
+    assert!(back.semantics == kitti.semantics);
+    assert!(back.ignored == kitti.ignored);
+}
+
+#[test]
+fn occ3d_to_openocc_v2_permutes_classes_and_drops_only_others() {
+    let label = formats::read(&real_sample(), None).unwrap();
+    let extrinsic = LidarExtrinsic::nuscenes_default();
+    let (openocc, report) = formats::convert(&label, Format::OpenOccV2, &extrinsic).unwrap();
+    let others = label
+        .semantics
+        .as_slice()
+        .iter()
+        .filter(|&&s| s == 0)
+        .count() as u64;
+    assert!(others > 0);
+    assert_eq!(report.unmapped, vec![("others".to_string(), others)]);
+    assert_eq!(
+        report.round_trip_changed, others,
+        "only the others voxels change"
+    );
+    // Same grid and frame: voxel for voxel, the class of the same name.
+    let (occ3d, open) = (Format::Occ3d.taxonomy(), Format::OpenOccV2.taxonomy());
+    for (&a, &b) in label
+        .semantics
+        .as_slice()
+        .iter()
+        .zip(openocc.semantics.as_slice())
+    {
+        let want = if a == 0 { "free" } else { occ3d.name(a) };
+        assert_eq!(open.name(b), want);
+    }
+}
+
+#[test]
+fn bad_files_of_each_format_fail_with_one_line_naming_them() {
+    let dir = temp_dir("format-bad");
+    let short = dir.path().join("000001.bin");
+    std::fs::write(&short, vec![0u8; 1000]).unwrap();
+    let rows = dir.path().join("far.npy");
+    let bad_rows = occ3d_core::io::npy::NpyArray::new(
+        occ3d_core::io::npy::DType::I64,
+        vec![1, 4],
+        [3i64, 250, 2, 4]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect(),
+    )
+    .unwrap();
+    std::fs::write(&rows, bad_rows.to_npy_bytes()).unwrap();
+    let mut open = random_label(Format::OpenOccV2, 5);
+    open.semantics.as_mut_slice()[77] = 16;
+    let bad_id = dir.path().join("labels.npz");
+    formats::write(&bad_id, &open).unwrap();
+    let script = r#"
+import sys, numpy as np
+d = dict(np.load(sys.argv[1]))
+d["semantics"] = d["semantics"].astype(np.int64); d["semantics"][0, 0, 5] = 40
+np.savez_compressed(sys.argv[1], **d)
+"#;
+    run_python(["-c".as_ref(), script.as_ref(), bad_id.as_os_str()]);
+    for (path, says) in [
+        (&short, "1000 bytes, expected 262144"),
+        (&rows, "row 0: voxel [3, 250, 2] is outside"),
+        (&bad_id, "class id 40 at voxel [0, 0, 5]"),
+    ] {
+        let out = studio(&["info", path.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{stderr}");
+        assert!(
+            stderr.contains(path.to_str().unwrap()) && stderr.contains(says),
+            "{stderr}"
+        );
+    }
+}
