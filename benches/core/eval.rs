@@ -40,6 +40,7 @@ pub fn run(sample: &Path) {
         mask: MaskKind::Camera,
         allow_missing: false,
         ray_iou: None,
+        pred_format: None,
     };
     let mut miou = 0.0;
     let (ours, _) = median_ms(5, || {

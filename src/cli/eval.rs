@@ -54,6 +54,10 @@ pub struct EvalArgs {
     /// whose y = 0 is a voxel face, the rays towards -y start in another voxel.
     #[arg(long, verbatim_doc_comment)]
     pub rayiou_exact: bool,
+    /// The predictions' format when it is not the ground truth's (openocc-v2): each is
+    /// converted to the ground truth's grid and classes before scoring.
+    #[arg(long, value_parser = occ3d_core::formats::Format::parse)]
+    pub pred_format: Option<occ3d_core::formats::Format>,
     /// Write the full-precision report (per-class IoU, confusion matrix) as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -73,6 +77,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
             (true, false) => Some(RayConvention::SparseOcc),
             (false, false) => None,
         },
+        pred_format: args.pred_format,
     };
     let report = evaluate(&args.gt, &args.pred, options, &|total| {
         bar.set_length(total as u64);

@@ -78,6 +78,7 @@ fn options(mask: MaskKind) -> EvalOptions {
         mask,
         allow_missing: false,
         ray_iou: None,
+        pred_format: None,
     }
 }
 

@@ -253,3 +253,50 @@ np.savez_compressed(sys.argv[1], **d)
         );
     }
 }
+
+#[test]
+fn eval_scores_openocc_v2_predictions_on_occ3d_ground_truth() {
+    let dir = temp_dir("eval-openocc");
+    let sample = real_sample();
+    let pred = dir.path().join("openocc.npz");
+    studio_ok(&[
+        "convert",
+        sample.to_str().unwrap(),
+        "--to",
+        "openocc-v2",
+        "--out",
+        pred.to_str().unwrap(),
+    ]);
+    let report = |pred: &Path, extra: &[&str]| -> Value {
+        let json = dir.path().join("report.json");
+        let mut args = vec![
+            "eval",
+            "--gt",
+            sample.to_str().unwrap(),
+            "--pred",
+            pred.to_str().unwrap(),
+            "--json",
+            json.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        studio_ok(&args);
+        serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap()
+    };
+    let converted = report(&pred, &["--pred-format", "openocc-v2"]);
+    // The same prediction written in Occ3D's own ids: the sample with `others` made free.
+    let mut label = occ3d_core::io::load_label(&sample).unwrap();
+    for s in label.semantics.as_mut_slice() {
+        if *s == 0 {
+            *s = 17;
+        }
+    }
+    let own = dir.path().join("own.npz");
+    occ3d_core::io::save_label(&own, &label).unwrap();
+    let direct = report(&own, &[]);
+    assert_eq!(converted["confusion_matrix"], direct["confusion_matrix"]);
+    assert_eq!(converted["miou"], direct["miou"]);
+    // By hand: `others` is lost (IoU 0), the nine other classes in the camera mask are exact.
+    assert_eq!(converted["iou_per_class"]["others"], 0.0, "{converted}");
+    assert_eq!(converted["iou_per_class"]["car"], 100.0, "{converted}");
+    assert_eq!(converted["miou"], 90.0, "{converted}");
+}

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
+use crate::formats::{self, Format, LidarExtrinsic};
 use crate::geometry::Pose;
 use crate::io::labels::{LabelFile, Layer, read_prediction};
 use crate::label::Flavour;
@@ -38,6 +39,9 @@ pub struct EvalOptions {
     pub allow_missing: bool,
     /// Also compute RayIoU, with rays cast by this convention.
     pub ray_iou: Option<RayConvention>,
+    /// The predictions' format when it is not the ground truth's own: each prediction is read
+    /// in it and converted to the ground truth's grid and classes ([`formats::convert`]).
+    pub pred_format: Option<Format>,
 }
 
 /// The result of an evaluation.
@@ -263,6 +267,7 @@ pub fn score_alone(gt: &GtFrame, pred: &Path, mask: MaskKind) -> Result<Confusio
             mask,
             allow_missing: false,
             ray_iou: None,
+            pred_format: None,
         },
         annotations: None,
         caster: None,
@@ -313,7 +318,10 @@ fn score_frame(
             Some(m)
         }
     };
-    let pred = read_prediction(&job.pred, ctx.flavour, dims, pred_buf)?;
+    let pred = match ctx.options.pred_format {
+        None => read_prediction(&job.pred, ctx.flavour, dims, pred_buf)?,
+        Some(format) => converted_prediction(&job.pred, format, ctx.flavour, dims)?,
+    };
     cm.add(
         semantics.data(),
         pred.data(),
@@ -343,6 +351,43 @@ fn score_frame(
         pred.into_buffer(),
     ];
     Ok(ray_frame)
+}
+
+/// The prediction at `path`, read in `format` and brought to the ground truth's format (of
+/// `flavour`), as a `uint8` array shaped `dims`.
+fn converted_prediction(
+    path: &Path,
+    format: Format,
+    flavour: Flavour,
+    dims: [usize; 3],
+) -> Result<crate::io::npy::NpyArray> {
+    let to = match flavour {
+        Flavour::Nuscenes => Format::Occ3d,
+        Flavour::Waymo => Format::Occ3dWaymo,
+    };
+    if format.frame() != to.frame() {
+        return Err(Error::Invalid(format!(
+            "predictions in {format} are in the LiDAR frame; convert them first with \
+             `occ3d-studio convert --lidar-extrinsic ...`"
+        )));
+    }
+    let pred = formats::read(path, Some(format))?;
+    let (pred, _) = formats::convert(&pred, to, &LidarExtrinsic::nuscenes_default())
+        .map_err(|e| Error::bad_file(path, e.to_string()))?;
+    if pred.grid.dims != dims {
+        return Err(Error::bad_file(
+            path,
+            format!(
+                "converted to {to} it is {:?}, the ground truth {dims:?}",
+                pred.grid.dims
+            ),
+        ));
+    }
+    let data = pred.semantics.into_vec();
+    Ok(
+        crate::io::npy::NpyArray::new(crate::io::npy::DType::U8, dims.to_vec(), data)
+            .expect("grid-sized"),
+    )
 }
 
 /// RayIoU's origins for frame `token`: up to 8 keyframe LiDARs of its scene from

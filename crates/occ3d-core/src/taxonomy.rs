@@ -89,7 +89,8 @@ impl Taxonomy {
     }
 }
 
-const fn class(id: u8, name: &'static str, color: [u8; 3]) -> ClassInfo {
+/// A class entry of a taxonomy table.
+pub(crate) const fn class(id: u8, name: &'static str, color: [u8; 3]) -> ClassInfo {
     ClassInfo { id, name, color }
 }
 

@@ -11,7 +11,7 @@ use crate::error::{Error, Result};
 use crate::grid::{Dense3, unflat};
 use crate::io::npy::{DType, NpyArray, element_f64, element_i64, shape_str};
 use crate::io::npz::{NpzReader, write_npz};
-use crate::taxonomy::{ClassInfo, Taxonomy};
+use crate::taxonomy::{Taxonomy, class};
 
 /// OpenOcc v2's classes, ids as in its files.
 pub const TAXONOMY: Taxonomy = Taxonomy {
@@ -38,10 +38,6 @@ pub const TAXONOMY: Taxonomy = Taxonomy {
         class(16, "free", [255, 255, 255]),
     ],
 };
-
-const fn class(id: u8, name: &'static str, color: [u8; 3]) -> ClassInfo {
-    ClassInfo { id, name, color }
-}
 
 /// The archive name inside a token folder.
 pub const LABEL_FILE: &str = "labels.npz";

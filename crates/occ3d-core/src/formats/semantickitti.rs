@@ -17,7 +17,7 @@ use crate::error::{Error, Result};
 use crate::grid::{Dense3, GridSpec, unflat};
 use crate::io::npy::{DType, NpyArray, shape_str};
 use crate::io::npz::write_atomic;
-use crate::taxonomy::{ClassInfo, Taxonomy};
+use crate::taxonomy::{Taxonomy, class};
 
 /// The SSC grid (LiDAR frame of the scan).
 pub const GRID: GridSpec = GridSpec {
@@ -60,10 +60,6 @@ pub const TAXONOMY: Taxonomy = Taxonomy {
         class(EMPTY, "empty", [255, 255, 255]),
     ],
 };
-
-const fn class(id: u8, name: &'static str, color: [u8; 3]) -> ClassInfo {
-    ClassInfo { id, name, color }
-}
 
 /// `learning_map` of `semantic-kitti.yaml`: raw label id -> learning id (0 = unlabelled).
 const LEARNING_MAP: [(u16, u8); 34] = [
