@@ -121,6 +121,16 @@ fn print_report(r: &EvalReport) {
         }
         println!("===> RayIoU = {}", percent(rays.ray_iou()));
     }
+    if let Some(flow) = r.flow_scores() {
+        let number = |v: Option<f64>| v.map_or("nan".to_string(), |v| format!("{v:.4}"));
+        for (name, ave) in r.class_names.iter().zip(&flow.ave) {
+            if ave.is_some() {
+                println!("===> {name} - AVE = {} m/s", number(*ave));
+            }
+        }
+        println!("===> mAVE = {} m/s", number(flow.mave));
+        println!("===> Occ score = {}", number(flow.occ_score));
+    }
 }
 
 fn convention_name(r: &EvalReport) -> &'static str {
@@ -157,7 +167,7 @@ fn report_json(r: &EvalReport) -> String {
     let doc = serde_json::json!({
         "frames": r.frames, "mask": r.mask, "missing": r.missing, "miou": r.confusion.miou(),
         "iou_per_class": per_class, "confusion_matrix": r.confusion.rows(), "class_names": r.class_names,
-        "rayiou": rays,
+        "rayiou": rays, "gt_format": r.gt_format, "flow": r.flow_scores(),
     });
     serde_json::to_string_pretty(&doc).expect("json") + "\n"
 }

@@ -8,6 +8,7 @@ mod common;
 mod editing;
 mod eval;
 mod explain;
+mod flow_metric;
 mod formats;
 mod gpu_visibility;
 mod inspector;

@@ -39,6 +39,10 @@ pub const TAXONOMY: Taxonomy = Taxonomy {
     ],
 };
 
+/// The classes whose flow the 2024 challenge scores (mAVE): car, truck, trailer, bus,
+/// construction_vehicle, bicycle, motorcycle, pedestrian.
+pub const FLOW_CLASSES: [u8; 8] = [0, 1, 2, 3, 4, 5, 6, 7];
+
 /// The archive name inside a token folder.
 pub const LABEL_FILE: &str = "labels.npz";
 

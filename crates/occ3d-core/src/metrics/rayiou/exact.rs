@@ -9,9 +9,16 @@ use glam::DVec3;
 use crate::grid::GridSpec;
 use crate::raycast::VoxelRay;
 
-/// Class and depth of one ray: the first non-free voxel and the distance at which the ray leaves
-/// it; with no hit, free and the distance at which the ray leaves the grid (0 if it never enters).
-pub fn cast(grid: &GridSpec, semantics: &[u8], free: u8, origin: DVec3, dir: DVec3) -> (u8, f64) {
+/// Class, depth and voxel of one ray: the first non-free voxel and the distance at which the ray
+/// leaves it; with no hit, free, the distance at which the ray leaves the grid (0 if it never
+/// enters) and no voxel.
+pub fn cast(
+    grid: &GridSpec,
+    semantics: &[u8],
+    free: u8,
+    origin: DVec3,
+    dir: DVec3,
+) -> (u8, f64, Option<usize>) {
     let max = grid.max();
     let reach = (0..3)
         .map(|k| (max[k] - grid.min[k]).powi(2))
@@ -23,10 +30,10 @@ pub fn cast(grid: &GridSpec, semantics: &[u8], free: u8, origin: DVec3, dir: DVe
     for v in VoxelRay::new(grid, origin, origin + dir * reach) {
         exit = v.t_exit * reach;
         if semantics[v.flat] != free {
-            return (semantics[v.flat], exit);
+            return (semantics[v.flat], exit, Some(v.flat));
         }
     }
-    (free, exit)
+    (free, exit, None)
 }
 
 #[cfg(test)]
@@ -46,11 +53,13 @@ mod tests {
         gt[6] = 1;
         let o = DVec3::new(0.5, 0.3, 0.3);
         // The ray leaves voxel 6 at x = 7 * 0.75 = 5.25, 4.75 m from the origin.
-        let (label, depth) = cast(&g, &gt, free, o, DVec3::X);
+        let (label, depth, voxel) = cast(&g, &gt, free, o, DVec3::X);
+        assert_eq!(voxel, Some(6));
         assert_eq!(label, 1);
         assert!((depth - 4.75).abs() < 1e-9, "{depth}");
         // Backwards the ray leaves the grid at x = 0, 0.5 m away, with no hit.
-        let (label, depth) = cast(&g, &gt, free, o, -DVec3::X);
+        let (label, depth, voxel) = cast(&g, &gt, free, o, -DVec3::X);
+        assert_eq!(voxel, None);
         assert_eq!(label, free);
         assert!((depth - 0.5).abs() < 1e-9, "{depth}");
     }

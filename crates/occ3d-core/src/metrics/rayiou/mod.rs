@@ -10,6 +10,7 @@
 //! figures are those papers publish; [`RayConvention::Exact`] casts them exactly ([`exact`]).
 
 pub mod exact;
+pub mod flow;
 pub mod origins;
 pub mod sparseocc;
 
@@ -19,6 +20,7 @@ pub use origins::{NUSCENES_LIDAR_ORIGIN, Origin};
 
 use super::miou::nanmean;
 use crate::grid::GridSpec;
+pub use flow::{FlowErrors, occ_score};
 
 /// Depth thresholds in metres.
 pub const THRESHOLDS: [f64; 3] = [1.0, 2.0, 4.0];
@@ -74,6 +76,11 @@ pub struct RayPair {
     /// Whether the depths agree within each of [`THRESHOLDS`], compared as the convention
     /// compares them.
     pub within: [bool; 3],
+    /// The ground-truth voxel the ray reports (`None`: no hit in the exact convention, or never
+    /// in the grid).
+    pub gt_voxel: Option<usize>,
+    /// The predicted voxel the ray reports.
+    pub pred_voxel: Option<usize>,
 }
 
 /// Casts RayIoU's rays into one grid's ground truth and predictions.
@@ -124,11 +131,14 @@ impl RayCaster {
                     gt_depth: g.depth as f64,
                     pred_depth: p.depth as f64,
                     within: THRESHOLDS.map(|t| sparseocc::within(p.depth, g.depth, t)),
+                    gt_voxel: g.voxel,
+                    pred_voxel: p.voxel,
                 }
             }
             RayConvention::Exact => {
-                let (gt_class, gt_depth) = exact::cast(&self.grid, gt, self.free, origin, dir);
-                let (pred_class, pred_depth) =
+                let (gt_class, gt_depth, gt_voxel) =
+                    exact::cast(&self.grid, gt, self.free, origin, dir);
+                let (pred_class, pred_depth, pred_voxel) =
                     exact::cast(&self.grid, pred, self.free, origin, dir);
                 RayPair {
                     gt_class,
@@ -136,6 +146,8 @@ impl RayCaster {
                     gt_depth,
                     pred_depth,
                     within: THRESHOLDS.map(|t| (pred_depth - gt_depth).abs() < t),
+                    gt_voxel,
+                    pred_voxel,
                 }
             }
         }

@@ -122,6 +122,9 @@ pub struct Stop {
     pub class: u8,
     /// Where the ray leaves that voxel, in metres (float32, as the reference keeps it).
     pub depth: f32,
+    /// That voxel (flat index), where the reference reads other per-voxel values such as flow;
+    /// `None` when the ray never enters the grid.
+    pub voxel: Option<usize>,
 }
 
 /// Casts the ray from `origin` along the unit `dir` into each of `grids` (the same grid's
@@ -170,12 +173,13 @@ pub fn cast<const N: usize>(
     }
     std::array::from_fn(|i| {
         let (flat, depth) = match (hit[i], last) {
-            (Some(h), _) | (None, Some(h)) => (h.0, h.1 as f32),
-            (None, None) => (0, -1.0),
+            (Some(h), _) | (None, Some(h)) => (Some(h.0), h.1 as f32),
+            (None, None) => (None, -1.0),
         };
         Stop {
-            class: grids[i][flat],
+            class: grids[i][flat.unwrap_or(0)],
             depth: depth * ray.scale,
+            voxel: flat,
         }
     })
 }
@@ -213,7 +217,8 @@ mod tests {
             s,
             Stop {
                 class: 4,
-                depth: 0.0
+                depth: 0.0,
+                voxel: Some(g.flat([2, 2, 1])),
             }
         );
         // Towards +y it leaves the same voxel one voxel later, at 0.4 m.

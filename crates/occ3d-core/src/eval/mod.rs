@@ -1,6 +1,9 @@
 //! Dataset evaluation: walks the ground truth, matches each frame's prediction by token, inflates
 //! only the arrays the chosen mask needs, and accumulates one dataset-level confusion matrix
-//! (and optionally RayIoU counts) over both cores.
+//! (and optionally RayIoU counts) over both cores. Occ3D ground truth is read with its masks
+//! here; OpenOcc v2 ground truth, with its flow, in [`openocc`].
+
+mod openocc;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -8,11 +11,11 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::formats::{self, Format, LidarExtrinsic};
+use crate::formats::{self, Format, LidarExtrinsic, openocc_v2};
 use crate::geometry::Pose;
 use crate::io::labels::{LabelFile, Layer, read_prediction};
 use crate::label::Flavour;
-use crate::metrics::rayiou::{self, Origin, RayCaster, RayConvention, origins};
+use crate::metrics::rayiou::{self, FlowErrors, Origin, RayCaster, RayConvention, origins};
 use crate::metrics::{ConfusionMatrix, RayIouCounts};
 use crate::release::layout::ReleaseLayout;
 use crate::release::{Annotations, GtFrame, find_gt_frames, index_predictions};
@@ -63,6 +66,38 @@ pub struct EvalReport {
     pub ray_convention: Option<RayConvention>,
     /// What RayIoU cast per frame, in ground-truth order (empty without RayIoU).
     pub ray_frames: Vec<RayFrame>,
+    /// The ground truth's format.
+    pub gt_format: Format,
+    /// Flow errors of the true-positive rays, with RayIoU on ground truth that carries flow
+    /// (OpenOcc v2).
+    pub flow: Option<FlowErrors>,
+}
+
+/// The flow scores of an OpenOcc v2 evaluation with RayIoU.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct FlowScores {
+    /// AVE per class, m/s (`None`: not a flow class, or no true positive).
+    pub ave: Vec<Option<f64>>,
+    /// mAVE, m/s.
+    pub mave: Option<f64>,
+    /// `0.9 RayIoU + 0.1 max(1 - mAVE, 0)`, RayIoU as a fraction.
+    pub occ_score: Option<f64>,
+}
+
+impl EvalReport {
+    /// The flow scores, where the ground truth carries flow and RayIoU was cast.
+    pub fn flow_scores(&self) -> Option<FlowScores> {
+        let (flow, rays) = (self.flow.as_ref()?, self.ray_iou.as_ref()?);
+        let mave = flow.mave();
+        Some(FlowScores {
+            ave: flow.ave(),
+            mave,
+            occ_score: rays
+                .ray_iou()
+                .zip(mave)
+                .map(|(iou, mave)| rayiou::occ_score(iou / 100.0, mave)),
+        })
+    }
 }
 
 /// The rays RayIoU cast for one frame.
@@ -80,6 +115,7 @@ pub struct RayFrame {
 struct Totals {
     confusion: ConfusionMatrix,
     rays: RayIouCounts,
+    flow: FlowErrors,
     /// `(job index, frame)`.
     ray_frames: Vec<(usize, RayFrame)>,
 }
@@ -89,6 +125,7 @@ impl Totals {
         Totals {
             confusion: ConfusionMatrix::new(n),
             rays: RayIouCounts::new(n),
+            flow: FlowErrors::new(n, &openocc_v2::FLOW_CLASSES),
             ray_frames: Vec::new(),
         }
     }
@@ -96,6 +133,7 @@ impl Totals {
     fn merge(mut self, other: Totals) -> Totals {
         self.confusion.merge(&other.confusion);
         self.rays.merge(&other.rays);
+        self.flow.merge(&other.flow);
         self.ray_frames.extend(other.ray_frames);
         self
     }
@@ -142,10 +180,22 @@ pub fn evaluate(
             "no prediction matches any ground-truth frame",
         ));
     }
-    let flavour = LabelFile::open(&jobs[0].gt.path)?.flavour();
+    let gt_format = formats::detect(&jobs[0].gt.path)?;
+    let flavour = match gt_format {
+        Format::Occ3dWaymo => Flavour::Waymo,
+        _ => Flavour::Nuscenes,
+    };
+    let with_flow = gt_format == Format::OpenOccV2;
+    if with_flow && options.mask != MaskKind::None {
+        return Err(Error::bad_file(
+            &jobs[0].gt.path,
+            "OpenOcc v2 ground truth has no masks: score it with --mask none",
+        ));
+    }
     let annotations = load_annotations(gt)?;
-    let n = flavour.taxonomy().num_classes();
+    let n = gt_format.taxonomy().num_classes();
     let caster = match options.ray_iou {
+        Some(convention) if with_flow => Some(RayCaster::new(gt_format.grid(), n, convention)),
         Some(convention) => {
             let mut first = LabelFile::open(&jobs[0].gt.path)?;
             let dims = first.peek_dims()?;
@@ -165,8 +215,12 @@ pub fn evaluate(
         .try_fold(
             || (Totals::new(n), Buffers::default()),
             |(mut totals, mut buffers), (index, job)| {
-                let counts = (&mut totals.confusion, &mut totals.rays);
-                if let Some(frame) = score_frame(job, &ctx, counts, &mut buffers)? {
+                let counts = (&mut totals.confusion, &mut totals.rays, &mut totals.flow);
+                let frame = match gt_format {
+                    Format::OpenOccV2 => openocc::score_frame(job, &ctx, counts)?,
+                    _ => score_frame(job, &ctx, counts, &mut buffers)?,
+                };
+                if let Some(frame) = frame {
                     totals.ray_frames.push((index, frame));
                 }
                 tick(jobs.len());
@@ -180,7 +234,7 @@ pub fn evaluate(
     Ok(EvalReport {
         frames: jobs.len(),
         missing,
-        class_names: flavour
+        class_names: gt_format
             .taxonomy()
             .classes
             .iter()
@@ -191,6 +245,8 @@ pub fn evaluate(
         ray_iou: options.ray_iou.map(|_| totals.rays),
         ray_convention: options.ray_iou,
         ray_frames: ray_frames.into_iter().map(|(_, f)| f).collect(),
+        gt_format,
+        flow: (with_flow && options.ray_iou.is_some()).then_some(totals.flow),
     })
 }
 
@@ -278,9 +334,18 @@ pub fn score_alone(gt: &GtFrame, pred: &Path, mask: MaskKind) -> Result<Confusio
     };
     let mut cm = ConfusionMatrix::new(n);
     let mut rays = RayIouCounts::new(n);
-    score_frame(&job, &ctx, (&mut cm, &mut rays), &mut Buffers::default())?;
+    let mut flow = FlowErrors::new(n, &[]);
+    let counts = (&mut cm, &mut rays, &mut flow);
+    score_frame(&job, &ctx, counts, &mut Buffers::default())?;
     Ok(cm)
 }
+
+/// What one frame adds to: the confusion matrix, RayIoU's counts and the flow errors.
+type Counts<'a> = (
+    &'a mut ConfusionMatrix,
+    &'a mut RayIouCounts,
+    &'a mut FlowErrors,
+);
 
 /// Inflate buffers reused from frame to frame (semantics, mask, prediction).
 #[derive(Default)]
@@ -291,7 +356,7 @@ struct Buffers([Vec<u8>; 3]);
 fn score_frame(
     job: &Job<'_>,
     ctx: &FrameContext<'_>,
-    (cm, rays): (&mut ConfusionMatrix, &mut RayIouCounts),
+    (cm, rays, _): Counts<'_>,
     buffers: &mut Buffers,
 ) -> Result<Option<RayFrame>> {
     let [sem_buf, mask_buf, pred_buf] = std::mem::take(&mut buffers.0);
@@ -335,16 +400,13 @@ fn score_frame(
             "its grid differs from the first frame's: RayIoU casts one grid",
         ));
     }
-    let ray_frame = ctx.caster.map(|caster| {
-        let origins = frame_origins(ctx.annotations, &job.gt.token, caster.convention());
-        let positions: Vec<_> = origins.iter().map(|o| o.position).collect();
-        let rays_kept = rays.add_frame(caster, semantics.data(), pred.data(), &positions);
-        RayFrame {
-            token: job.gt.token.clone(),
-            origins,
-            rays_kept,
-        }
-    });
+    let ray_frame = cast_rays(
+        ctx,
+        &job.gt.token,
+        (semantics.data(), pred.data()),
+        rays,
+        None,
+    );
     buffers.0 = [
         semantics.into_buffer(),
         mask.map(|m| m.into_buffer()).unwrap_or_default(),
@@ -365,15 +427,7 @@ fn converted_prediction(
         Flavour::Nuscenes => Format::Occ3d,
         Flavour::Waymo => Format::Occ3dWaymo,
     };
-    if format.frame() != to.frame() {
-        return Err(Error::Invalid(format!(
-            "predictions in {format} are in the LiDAR frame; convert them first with \
-             `occ3d-studio convert --lidar-extrinsic ...`"
-        )));
-    }
-    let pred = formats::read(path, Some(format))?;
-    let (pred, _) = formats::convert(&pred, to, &LidarExtrinsic::nuscenes_default())
-        .map_err(|e| Error::bad_file(path, e.to_string()))?;
+    let pred = prediction_as(path, format, to)?;
     if pred.grid.dims != dims {
         return Err(Error::bad_file(
             path,
@@ -388,6 +442,56 @@ fn converted_prediction(
         crate::io::npy::NpyArray::new(crate::io::npy::DType::U8, dims.to_vec(), data)
             .expect("grid-sized"),
     )
+}
+
+/// The prediction at `path`, read in `format` and converted to format `to` (same frame only:
+/// a frame change needs the rig's extrinsic, which `convert` takes).
+fn prediction_as(path: &Path, format: Format, to: Format) -> Result<formats::FormatLabel> {
+    if format.frame() != to.frame() {
+        return Err(Error::Invalid(format!(
+            "predictions in {format} are in the LiDAR frame; convert them first with \
+             `occ3d-studio convert --lidar-extrinsic ...`"
+        )));
+    }
+    let pred = formats::read(path, Some(format))?;
+    if pred.format == to {
+        return Ok(pred);
+    }
+    let (pred, _) = formats::convert(&pred, to, &LidarExtrinsic::nuscenes_default())
+        .map_err(|e| Error::bad_file(path, e.to_string()))?;
+    Ok(pred)
+}
+
+/// The ground truth's and the prediction's flow per voxel, and the errors they add to.
+type FlowInputs<'a> = (&'a [[f32; 2]], &'a [[f32; 2]], &'a mut FlowErrors);
+
+/// Casts RayIoU's rays of frame `token` into `gt` and `pred` when the evaluation asks for
+/// RayIoU, adding to `rays`, and to `flow` the flow errors of its true positives where flows
+/// `(gt, pred, errors)` are given.
+fn cast_rays(
+    ctx: &FrameContext<'_>,
+    token: &str,
+    (gt, pred): (&[u8], &[u8]),
+    rays: &mut RayIouCounts,
+    mut flow: Option<FlowInputs<'_>>,
+) -> Option<RayFrame> {
+    let caster = ctx.caster?;
+    let origins = frame_origins(ctx.annotations, token, caster.convention());
+    let positions: Vec<_> = origins.iter().map(|o| o.position).collect();
+    let mut rays_kept = 0;
+    caster.for_each_ray(gt, pred, &positions, |ray| {
+        if rays.add_ray(&ray) {
+            rays_kept += 1;
+            if let Some((gt_flow, pred_flow, errors)) = &mut flow {
+                errors.add_ray(&ray, gt_flow, pred_flow);
+            }
+        }
+    });
+    Some(RayFrame {
+        token: token.to_string(),
+        origins,
+        rays_kept,
+    })
 }
 
 /// RayIoU's origins for frame `token`: up to 8 keyframe LiDARs of its scene from
