@@ -14,8 +14,8 @@ use occ3d_core::formats::{self, Format, LidarExtrinsic};
 pub struct ConvertArgs {
     /// The input label file (or folder), of any format `info` reads.
     pub input: PathBuf,
-    /// The output format: occ3d, openocc-v2, surroundocc, semantickitti (occ3d-waymo from
-    /// Waymo only).
+    /// The output format: occ3d, openocc-v1, openocc-v2, surroundocc, openoccupancy,
+    /// semantickitti (occ3d-waymo and semantickitti from themselves only).
     #[arg(long, value_parser = Format::parse)]
     pub to: Format,
     /// The output file (SemanticKITTI: the frame's path without extension, or any of its files).

@@ -22,8 +22,8 @@ pub struct InfoArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
-    /// The file's format, instead of detecting it: occ3d, occ3d-waymo, openocc-v2,
-    /// surroundocc, semantickitti.
+    /// The file's format, instead of detecting it: occ3d, occ3d-waymo, openocc-v1,
+    /// openocc-v2, surroundocc, openoccupancy, semantickitti.
     #[arg(long, value_parser = Format::parse)]
     pub format: Option<Format>,
 }

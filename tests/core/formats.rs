@@ -216,7 +216,7 @@ fn bad_files_of_each_format_fail_with_one_line_naming_them() {
     let dir = temp_dir("format-bad");
     let short = dir.path().join("000001.bin");
     std::fs::write(&short, vec![0u8; 1000]).unwrap();
-    let rows = dir.path().join("far.npy");
+    let rows = dir.path().join("far.pcd.bin.npy");
     let bad_rows = occ3d_core::io::npy::NpyArray::new(
         occ3d_core::io::npy::DType::I64,
         vec![1, 4],
@@ -299,4 +299,90 @@ fn eval_scores_openocc_v2_predictions_on_occ3d_ground_truth() {
     assert_eq!(converted["iou_per_class"]["others"], 0.0, "{converted}");
     assert_eq!(converted["iou_per_class"]["car"], 100.0, "{converted}");
     assert_eq!(converted["miou"], 90.0, "{converted}");
+}
+
+#[test]
+fn openoccupancy_and_openocc_v1_files_as_numpy_writes_them_read_voxel_for_voxel() {
+    let dir = temp_dir("sparse-formats");
+    let occupancy = dir.path().join("occupancy");
+    std::fs::create_dir(&occupancy).unwrap();
+    let (ooc, ooc_vel, v1) = (
+        occupancy.join("tok.npy"),
+        dir.path().join("vel.npy"),
+        dir.path().join("001_occ.npy"),
+    );
+    // Each file, and beside it the dense grid numpy expects in [x, y, z] order (free 17 / 16).
+    let script = r#"
+import sys, numpy as np
+ooc, vel, v1 = sys.argv[1:4]
+rng = np.random.default_rng(5)
+xyz = np.stack([rng.integers(0, 512, 3000), rng.integers(0, 512, 3000), rng.integers(0, 40, 3000)], 1)
+cls = rng.integers(0, 17, 3000)
+# A voxel named three times: two rows say 4, one says 9: the vote gives 4.
+xyz[:3] = [7, 8, 9]; cls[:3] = [9, 4, 4]
+rows = np.concatenate([xyz[:, [2, 1, 0]], cls[:, None]], 1).astype(np.int64)
+np.save(ooc, rows)
+dense = np.full((512, 512, 40), 17, dtype=np.uint8)
+for (x, y, z), c in zip(xyz[::-1], cls[::-1]):
+    dense[x, y, z] = c
+dense[7, 8, 9] = 4
+dense.tofile(ooc + ".dense")
+v = rng.normal(0, 1, (3000, 3)).astype(np.float32)
+np.save(vel, np.concatenate([xyz[3:, [2, 1, 0]], v[3:], cls[3:, None]], 1).astype(np.float32))
+flat = rng.choice(200 * 200 * 16, 5000, replace=False)
+c1 = rng.integers(0, 16, 5000)
+np.save(v1, np.stack([flat, c1], 1).astype(np.int64))
+d1 = np.full(200 * 200 * 16, 16, dtype=np.uint8)
+d1[flat] = c1
+d1.reshape(16, 200, 200).transpose(2, 1, 0).copy().tofile(v1 + ".dense")
+"#;
+    run_python([
+        "-c".as_ref(),
+        script.as_ref(),
+        ooc.as_os_str(),
+        ooc_vel.as_os_str(),
+        v1.as_os_str(),
+    ]);
+    let dense = |p: &Path| std::fs::read(format!("{}.dense", p.display())).unwrap();
+    let label = formats::read(&ooc, None).unwrap();
+    assert_eq!(label.format, Format::OpenOccupancy);
+    assert!(label.semantics.as_slice() == dense(&ooc));
+    let with_velocity = formats::read(&ooc_vel, None).unwrap();
+    assert_eq!(with_velocity.format, Format::OpenOccupancy);
+    assert!(
+        with_velocity
+            .flow
+            .as_ref()
+            .unwrap()
+            .iter()
+            .any(|v| v[0] != 0.0)
+    );
+    let v1_label = formats::read(&v1, None).unwrap();
+    assert_eq!(v1_label.format, Format::OpenOccV1);
+    assert!(v1_label.semantics.as_slice() == dense(&v1));
+    // Our writes read back the same (OpenOccupancy's voted voxels are single rows by then).
+    for (label, name) in [(&label, "tok-out.npy"), (&v1_label, "002_occ.npy")] {
+        let path = occupancy.join(name);
+        formats::write(&path, label).unwrap();
+        let back = formats::read(&path, Some(label.format)).unwrap();
+        assert!(back.semantics == label.semantics, "{}", label.format);
+    }
+}
+
+#[test]
+fn surroundocc_and_openoccupancy_convert_through_the_same_lidar_frame() {
+    let label = formats::read(&real_sample(), None).unwrap();
+    let extrinsic = LidarExtrinsic::nuscenes_default();
+    let (surround, _) = formats::convert(&label, Format::SurroundOcc, &extrinsic).unwrap();
+    let (ooc, report) = formats::convert(&surround, Format::OpenOccupancy, &extrinsic).unwrap();
+    assert!(!report.used_extrinsic, "both are in the LiDAR frame");
+    // Each 0.2 m voxel takes the class of the 0.5 m voxel its centre falls in.
+    for (f, &s) in ooc.semantics.as_slice().iter().enumerate() {
+        let centre = ooc.grid.voxel_center(ooc.grid.unflat(f));
+        let want = surround
+            .grid
+            .voxel_of(centre)
+            .map_or(17, |ijk| surround.semantics.get(ijk));
+        assert_eq!(s, want, "voxel {f}");
+    }
 }

@@ -52,19 +52,38 @@ fn detect_npz(path: &Path) -> Result<Format> {
     Ok(Format::Occ3d)
 }
 
-/// An npy: SurroundOcc's (N, 4) rows, or SemanticKITTI's MonoScene (256, 256, 32).
+/// An npy: rows of a sparse format (OpenOcc v1's (n, 2); OpenOccupancy's (N, 7), or (N, 4) in
+/// an `occupancy` folder; SurroundOcc's (N, 4) named `*.pcd.bin.npy`, or metric float rows), or
+/// SemanticKITTI's MonoScene (256, 256, 32).
 fn detect_npy(path: &Path, name: &str) -> Result<Format> {
     let header = npy_header(path)?;
+    let in_occupancy_folder = path
+        .parent()
+        .and_then(|p| p.file_name())
+        .is_some_and(|n| n == "occupancy");
+    let float = !header.dtype.is_integer();
     match header.shape.as_slice() {
-        [_, 4] => Ok(Format::SurroundOcc),
+        [_, 2] => Ok(Format::OpenOccV1),
+        [_, 7] => Ok(Format::OpenOccupancy),
+        [_, 4] if in_occupancy_folder => Ok(Format::OpenOccupancy),
+        [_, 4] if name.ends_with(".pcd.bin.npy") || float || name == "pred.npy" => {
+            Ok(Format::SurroundOcc)
+        }
         [256, 256, 32] => Ok(Format::SemanticKitti),
-        _ => Err(Error::bad_file(
+        shape => Err(Error::bad_file(
             path,
             format!(
-                "{} array of shape {} in {name}: neither SurroundOcc's (N, 4) rows nor a \
-                 SemanticKITTI (256, 256, 32) grid; give --format",
+                "{} array of shape {} in {name}: {}; give --format",
                 header.dtype.numpy_name(),
-                shape_str(&header.shape)
+                shape_str(&header.shape),
+                match shape {
+                    [_, 4] =>
+                        "integer (N, 4) rows are SurroundOcc's (named *.pcd.bin.npy) or \
+                               OpenOccupancy's (in an occupancy folder)",
+                    _ =>
+                        "not the rows of OpenOcc v1, SurroundOcc or OpenOccupancy, nor a \
+                          SemanticKITTI (256, 256, 32) grid",
+                }
             ),
         )),
     }
@@ -77,7 +96,9 @@ fn npy_header(path: &Path) -> Result<Header> {
     file.take(1 << 16)
         .read_to_end(&mut head)
         .map_err(|e| Error::io(path, e))?;
-    Header::parse(&head)
+    // Row files may be stored in Fortran order, which their readers accept.
+    Header::parse_in_any_order(&head)
         .map_err(|m| Error::bad_file(path, m))?
+        .map(|(header, _)| header)
         .ok_or_else(|| Error::bad_file(path, "truncated .npy header"))
 }

@@ -1,7 +1,7 @@
 //! Class mapping between formats, through Occ3D-nuScenes' classes where the sources state one:
-//! - OpenOcc v2's ids are a permutation of Occ3D's without `others`;
-//! - SurroundOcc's ids 1-16 are Occ3D's, its 0 is noise (ignored by its loader), and Occ3D's
-//!   `others` is written as SurroundOcc noise: an occupied voxel its metric ignores;
+//! - OpenOcc's ids (v1 and v2) are a permutation of Occ3D's without `others`;
+//! - SurroundOcc's and OpenOccupancy's ids 1-16 are Occ3D's, their 0 is noise (ignored by their
+//!   loaders), and Occ3D's `others` is written as noise: an occupied voxel their metric ignores;
 //! - Occ3D-Waymo and SemanticKITTI state no mapping to nuScenes classes, so none is guessed:
 //!   they convert only to themselves.
 
@@ -25,15 +25,19 @@ const OPENOCC_V2_TO_OCC3D: [u8; 17] = [4, 10, 9, 3, 5, 2, 6, 7, 8, 1, 11, 12, 13
 pub fn maps_to_occ3d(format: Format) -> bool {
     matches!(
         format,
-        Format::Occ3d | Format::OpenOccV2 | Format::SurroundOcc
+        Format::Occ3d
+            | Format::OpenOccV1
+            | Format::OpenOccV2
+            | Format::SurroundOcc
+            | Format::OpenOccupancy
     )
 }
 
 /// Class `id` of `format` in Occ3D-nuScenes ids; `format` must map ([`maps_to_occ3d`]).
 pub fn to_occ3d(format: Format, id: u8) -> Mapped {
     match format {
-        Format::OpenOccV2 => Mapped::Class(OPENOCC_V2_TO_OCC3D[id as usize]),
-        Format::SurroundOcc if id == 0 => Mapped::Ignored,
+        Format::OpenOccV1 | Format::OpenOccV2 => Mapped::Class(OPENOCC_V2_TO_OCC3D[id as usize]),
+        Format::SurroundOcc | Format::OpenOccupancy if id == 0 => Mapped::Ignored,
         _ => Mapped::Class(id),
     }
 }
@@ -41,7 +45,7 @@ pub fn to_occ3d(format: Format, id: u8) -> Mapped {
 /// Occ3D-nuScenes class `id` in `format`'s ids; `format` must map ([`maps_to_occ3d`]).
 pub fn from_occ3d(format: Format, id: u8) -> Mapped {
     match format {
-        Format::OpenOccV2 => OPENOCC_V2_TO_OCC3D
+        Format::OpenOccV1 | Format::OpenOccV2 => OPENOCC_V2_TO_OCC3D
             .iter()
             .position(|&o| o == id)
             .map_or(Mapped::Unmapped, |p| Mapped::Class(p as u8)),
@@ -49,11 +53,14 @@ pub fn from_occ3d(format: Format, id: u8) -> Mapped {
     }
 }
 
-/// The id of every class of `from` in `to`, for a conversion; `None` when no mapping joins the
-/// two (different formats, one of which does not map to Occ3D-nuScenes).
+/// The id of every class of `from` in `to`, for a conversion: itself between formats of the
+/// same classes; `None` when no mapping joins the two (different classes, one of which does not
+/// map to Occ3D-nuScenes).
 pub fn class_table(from: Format, to: Format) -> Option<Vec<Mapped>> {
     let n = from.taxonomy().num_classes() as u8;
-    if from == to {
+    // The same classes under another layout (SurroundOcc and OpenOccupancy, OpenOcc v1 and v2).
+    let same_classes = from.taxonomy().classes == to.taxonomy().classes;
+    if from == to || same_classes {
         return Some((0..n).map(Mapped::Class).collect());
     }
     if !maps_to_occ3d(from) || !maps_to_occ3d(to) {
@@ -94,7 +101,7 @@ mod tests {
             assert_eq!(to_occ3d(Format::SurroundOcc, id), Mapped::Class(id));
         }
         assert_eq!(to_occ3d(Format::SurroundOcc, 0), Mapped::Ignored);
-        for format in [Format::Occ3d, Format::OpenOccV2, Format::SurroundOcc] {
+        for format in Format::ALL.into_iter().filter(|&f| maps_to_occ3d(f)) {
             let free = format.taxonomy().free_id();
             assert_eq!(to_occ3d(format, free), Mapped::Class(17), "{format}");
         }

@@ -3,8 +3,8 @@
 //! detection by name and content, and conversion between them through a documented class
 //! mapping and resampling by voxel centre ([`convert`]).
 //!
-//! Formats today: Occ3D-nuScenes and Occ3D-Waymo (through [`crate::io`]), OpenOcc v2 (the CVPR
-//! 2024 occupancy-and-flow set), SurroundOcc and SemanticKITTI SSC. The layouts are those of
+//! Formats today: Occ3D-nuScenes and Occ3D-Waymo (through [`crate::io`]), OpenOcc v1 and v2 (the
+//! CVPR 2024 occupancy-and-flow set), SurroundOcc, OpenOccupancy and SemanticKITTI SSC. The layouts are those of
 //! each format's own loader, as `reference/OTHER-FORMATS.md` records them.
 
 pub mod convert;
@@ -12,8 +12,11 @@ mod detect;
 pub mod label;
 pub mod mapping;
 pub mod occ3d;
+pub mod openocc_v1;
 pub mod openocc_v2;
+pub mod openoccupancy;
 pub mod semantickitti;
+mod sparse_rows;
 pub mod surroundocc;
 
 use std::path::Path;
@@ -33,10 +36,14 @@ pub enum Format {
     Occ3d,
     /// Occ3D-Waymo npz (`voxel_label`, free stored as 23).
     Occ3dWaymo,
+    /// OpenOcc v1: (n, 2) rows `[flat index, class]`, LiDAR frame.
+    OpenOccV1,
     /// OpenOcc v2: `semantics` of any integer dtype and `flow` (X, Y, Z, 2), no masks.
     OpenOccV2,
     /// SurroundOcc: int64 (N, 4) rows `[x, y, z, class]` of occupied voxels, LiDAR frame.
     SurroundOcc,
+    /// OpenOccupancy: (N, 4) rows `[z, y, x, class]` (or with velocity), LiDAR frame.
+    OpenOccupancy,
     /// SemanticKITTI SSC: `.bin` / `.label` / `.invalid` / `.occluded` of one frame, or the
     /// MonoScene `_1_1.npy` form.
     SemanticKitti,
@@ -53,11 +60,13 @@ pub enum Frame {
 
 impl Format {
     /// Every format, in the order `--format` and `--to` list them.
-    pub const ALL: [Format; 5] = [
+    pub const ALL: [Format; 7] = [
         Format::Occ3d,
         Format::Occ3dWaymo,
+        Format::OpenOccV1,
         Format::OpenOccV2,
         Format::SurroundOcc,
+        Format::OpenOccupancy,
         Format::SemanticKitti,
     ];
 
@@ -66,8 +75,10 @@ impl Format {
         match self {
             Format::Occ3d => "occ3d",
             Format::Occ3dWaymo => "occ3d-waymo",
+            Format::OpenOccV1 => "openocc-v1",
             Format::OpenOccV2 => "openocc-v2",
             Format::SurroundOcc => "surroundocc",
+            Format::OpenOccupancy => "openoccupancy",
             Format::SemanticKitti => "semantickitti",
         }
     }
@@ -89,8 +100,10 @@ impl Format {
         match self {
             Format::Occ3d => &crate::taxonomy::OCC3D_NUSCENES,
             Format::Occ3dWaymo => &crate::taxonomy::OCC3D_WAYMO,
+            Format::OpenOccV1 => &openocc_v1::TAXONOMY,
             Format::OpenOccV2 => &openocc_v2::TAXONOMY,
             Format::SurroundOcc => &surroundocc::TAXONOMY,
+            Format::OpenOccupancy => &openoccupancy::TAXONOMY,
             Format::SemanticKitti => &semantickitti::TAXONOMY,
         }
     }
@@ -99,7 +112,9 @@ impl Format {
     pub fn grid(self) -> GridSpec {
         match self {
             Format::Occ3d | Format::Occ3dWaymo | Format::OpenOccV2 => GridSpec::OCC3D_NUSCENES,
+            Format::OpenOccV1 => openocc_v1::GRID,
             Format::SurroundOcc => surroundocc::GRID,
+            Format::OpenOccupancy => openoccupancy::GRID,
             Format::SemanticKitti => semantickitti::GRID,
         }
     }
@@ -108,7 +123,10 @@ impl Format {
     pub fn frame(self) -> Frame {
         match self {
             Format::Occ3d | Format::Occ3dWaymo | Format::OpenOccV2 => Frame::Ego,
-            Format::SurroundOcc | Format::SemanticKitti => Frame::Lidar,
+            Format::OpenOccV1
+            | Format::SurroundOcc
+            | Format::OpenOccupancy
+            | Format::SemanticKitti => Frame::Lidar,
         }
     }
 }
@@ -133,8 +151,10 @@ pub fn read(path: &Path, format: Option<Format>) -> Result<FormatLabel> {
     };
     match format {
         Format::Occ3d | Format::Occ3dWaymo => occ3d::read(path, format),
+        Format::OpenOccV1 => openocc_v1::read(path),
         Format::OpenOccV2 => openocc_v2::read(path),
         Format::SurroundOcc => surroundocc::read(path),
+        Format::OpenOccupancy => openoccupancy::read(path),
         Format::SemanticKitti => semantickitti::read(path),
     }
 }
@@ -147,8 +167,10 @@ pub fn write(path: &Path, label: &FormatLabel) -> Result<()> {
         .map_err(|m| Error::Invalid(format!("{}: refusing to write: {m}", path.display())))?;
     match label.format {
         Format::Occ3d | Format::Occ3dWaymo => occ3d::write(path, label),
+        Format::OpenOccV1 => openocc_v1::write(path, label),
         Format::OpenOccV2 => openocc_v2::write(path, label),
         Format::SurroundOcc => surroundocc::write(path, label),
+        Format::OpenOccupancy => openoccupancy::write(path, label),
         Format::SemanticKitti => semantickitti::write(path, label),
     }
 }

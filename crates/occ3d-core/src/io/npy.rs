@@ -123,6 +123,20 @@ impl Header {
     /// `Ok(None)` when the prefix ends inside the header. Rejects bad magic, unknown versions
     /// and dtypes, Fortran order and shapes whose size overflows.
     pub fn parse(raw: &[u8]) -> Result<Option<Header>, String> {
+        match Header::parse_in_any_order(raw)? {
+            Some((header, false)) => Ok(Some(header)),
+            Some((header, true)) => Err(format!(
+                "array of shape {} is stored in Fortran order; Occ3D files are C order \
+                 (save with np.ascontiguousarray)",
+                shape_str(&header.shape)
+            )),
+            None => Ok(None),
+        }
+    }
+
+    /// [`Header::parse`] that also accepts Fortran order, and says whether the array is stored
+    /// in it.
+    pub fn parse_in_any_order(raw: &[u8]) -> Result<Option<(Header, bool)>, String> {
         if raw.len() >= 6 && raw[..6] != MAGIC[..] {
             return Err("not a .npy array (bad magic)".into());
         }
@@ -149,13 +163,6 @@ impl Header {
         let text = std::str::from_utf8(&raw[start..end])
             .map_err(|_| "the .npy header is not text".to_string())?;
         let dict = HeaderDict::parse(text)?;
-        if dict.fortran_order {
-            return Err(format!(
-                "array of shape {} is stored in Fortran order; Occ3D files are C order \
-                 (save with np.ascontiguousarray)",
-                shape_str(&dict.shape)
-            ));
-        }
         let (dtype, big_endian) = DType::parse(&dict.descr)?;
         let data_bytes = dict
             .shape
@@ -163,13 +170,16 @@ impl Header {
             .try_fold(dtype.size(), |a, &d| a.checked_mul(d))
             .filter(|&b| b.checked_add(end).is_some())
             .ok_or("array shape overflows")?;
-        Ok(Some(Header {
-            dtype,
-            big_endian,
-            shape: dict.shape,
-            data_offset: end,
-            data_bytes,
-        }))
+        Ok(Some((
+            Header {
+                dtype,
+                big_endian,
+                shape: dict.shape,
+                data_offset: end,
+                data_bytes,
+            },
+            dict.fortran_order,
+        )))
     }
 
     /// The whole file's length: header and data.
@@ -218,8 +228,37 @@ impl NpyArray {
     }
 
     /// Parses a whole `.npy` file. Rejects Fortran order, unknown dtypes and size mismatches.
-    pub fn parse(mut raw: Vec<u8>) -> Result<NpyArray, String> {
+    pub fn parse(raw: Vec<u8>) -> Result<NpyArray, String> {
         let header = Header::parse(&raw)?.ok_or("truncated .npy header")?;
+        NpyArray::with_header(raw, header)
+    }
+
+    /// [`NpyArray::parse`] of a 1-D or 2-D array that may be stored in Fortran order (numpy
+    /// writes one when the array was built by stacking columns), brought to C order.
+    pub fn parse_rows(raw: Vec<u8>) -> Result<NpyArray, String> {
+        let (header, fortran) = Header::parse_in_any_order(&raw)?.ok_or("truncated .npy header")?;
+        let mut array = NpyArray::with_header(raw, header)?;
+        if let (true, &[rows, columns]) = (fortran, &array.shape[..]) {
+            let size = array.dtype.size();
+            let stored = array.data().to_vec();
+            let data = array.data_mut();
+            for r in 0..rows {
+                for c in 0..columns {
+                    let (to, from) = ((r * columns + c) * size, (c * rows + r) * size);
+                    data[to..to + size].copy_from_slice(&stored[from..from + size]);
+                }
+            }
+        } else if fortran && array.shape.len() > 2 {
+            return Err(format!(
+                "array of shape {} is stored in Fortran order; save it with np.ascontiguousarray",
+                shape_str(&array.shape)
+            ));
+        }
+        Ok(array)
+    }
+
+    /// The array of a whole file `raw` whose header is `header`.
+    fn with_header(mut raw: Vec<u8>, header: Header) -> Result<NpyArray, String> {
         let (dtype, big_endian, end) = (header.dtype, header.big_endian, header.data_offset);
         if raw.len() - end != header.data_bytes {
             return Err(format!(
