@@ -41,6 +41,7 @@ pub fn run(sample: &Path) {
         allow_missing: false,
         ray_iou: None,
         pred_format: None,
+        fscore: false,
     };
     let mut miou = 0.0;
     let (ours, _) = median_ms(5, || {

@@ -58,6 +58,10 @@ pub struct EvalArgs {
     /// converted to the ground truth's grid and classes before scoring.
     #[arg(long, value_parser = occ3d_core::formats::Format::parse)]
     pub pred_format: Option<occ3d_core::formats::Format>,
+    /// Also compute the CVPR 2023 challenge's F-score of occupied voxels (precision and recall
+    /// of voxel centres within 0.4 m, in the chosen mask), the mean over frames.
+    #[arg(long)]
+    pub fscore: bool,
     /// Write the full-precision report (per-class IoU, confusion matrix) as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -78,6 +82,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
             (false, false) => None,
         },
         pred_format: args.pred_format,
+        fscore: args.fscore,
     };
     let report = evaluate(&args.gt, &args.pred, options, &|total| {
         bar.set_length(total as u64);
@@ -120,6 +125,9 @@ fn print_report(r: &EvalReport) {
             println!("===> RayIoU@{t} = {}", percent(*v));
         }
         println!("===> RayIoU = {}", percent(rays.ray_iou()));
+    }
+    if let Some((accuracy, completeness, f)) = r.fscore.as_ref().and_then(|s| s.means()) {
+        println!("===> F-score = {f:.4} (accuracy {accuracy:.4}, completeness {completeness:.4})");
     }
     if let Some(flow) = r.flow_scores() {
         let number = |v: Option<f64>| v.map_or("nan".to_string(), |v| format!("{v:.4}"));
@@ -168,6 +176,10 @@ fn report_json(r: &EvalReport) -> String {
         "frames": r.frames, "mask": r.mask, "missing": r.missing, "miou": r.confusion.miou(),
         "iou_per_class": per_class, "confusion_matrix": r.confusion.rows(), "class_names": r.class_names,
         "rayiou": rays, "gt_format": r.gt_format, "flow": r.flow_scores(),
+        "fscore": r.fscore.as_ref().map(|s| {
+            let (accuracy, completeness, f_score) = s.means().unwrap_or((f64::NAN, f64::NAN, f64::NAN));
+            serde_json::json!({"f_score": f_score, "accuracy": accuracy, "completeness": completeness, "sums": s})
+        }),
     });
     serde_json::to_string_pretty(&doc).expect("json") + "\n"
 }

@@ -79,6 +79,7 @@ fn options(mask: MaskKind) -> EvalOptions {
         allow_missing: false,
         ray_iou: None,
         pred_format: None,
+        fscore: false,
     }
 }
 

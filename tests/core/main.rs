@@ -10,6 +10,7 @@ mod eval;
 mod explain;
 mod flow_metric;
 mod formats;
+mod fscore;
 mod gpu_visibility;
 mod inspector;
 mod label_files;

@@ -15,6 +15,7 @@ use crate::formats::{self, Format, LidarExtrinsic, openocc_v2};
 use crate::geometry::Pose;
 use crate::io::labels::{LabelFile, Layer, read_prediction};
 use crate::label::Flavour;
+use crate::metrics::fscore::FScoreSums;
 use crate::metrics::rayiou::{self, FlowErrors, Origin, RayCaster, RayConvention, origins};
 use crate::metrics::{ConfusionMatrix, RayIouCounts};
 use crate::release::layout::ReleaseLayout;
@@ -45,6 +46,8 @@ pub struct EvalOptions {
     /// The predictions' format when it is not the ground truth's own: each prediction is read
     /// in it and converted to the ground truth's grid and classes ([`formats::convert`]).
     pub pred_format: Option<Format>,
+    /// Also compute the 2023 challenge's F-score.
+    pub fscore: bool,
 }
 
 /// The result of an evaluation.
@@ -71,6 +74,8 @@ pub struct EvalReport {
     /// Flow errors of the true-positive rays, with RayIoU on ground truth that carries flow
     /// (OpenOcc v2).
     pub flow: Option<FlowErrors>,
+    /// The F-score's sums, when requested.
+    pub fscore: Option<FScoreSums>,
 }
 
 /// The flow scores of an OpenOcc v2 evaluation with RayIoU.
@@ -116,6 +121,7 @@ struct Totals {
     confusion: ConfusionMatrix,
     rays: RayIouCounts,
     flow: FlowErrors,
+    fscore: FScoreSums,
     /// `(job index, frame)`.
     ray_frames: Vec<(usize, RayFrame)>,
 }
@@ -126,6 +132,7 @@ impl Totals {
             confusion: ConfusionMatrix::new(n),
             rays: RayIouCounts::new(n),
             flow: FlowErrors::new(n, &openocc_v2::FLOW_CLASSES),
+            fscore: FScoreSums::new(),
             ray_frames: Vec::new(),
         }
     }
@@ -134,6 +141,7 @@ impl Totals {
         self.confusion.merge(&other.confusion);
         self.rays.merge(&other.rays);
         self.flow.merge(&other.flow);
+        self.fscore.merge(&other.fscore);
         self.ray_frames.extend(other.ray_frames);
         self
     }
@@ -215,10 +223,9 @@ pub fn evaluate(
         .try_fold(
             || (Totals::new(n), Buffers::default()),
             |(mut totals, mut buffers), (index, job)| {
-                let counts = (&mut totals.confusion, &mut totals.rays, &mut totals.flow);
                 let frame = match gt_format {
-                    Format::OpenOccV2 => openocc::score_frame(job, &ctx, counts)?,
-                    _ => score_frame(job, &ctx, counts, &mut buffers)?,
+                    Format::OpenOccV2 => openocc::score_frame(job, &ctx, &mut totals)?,
+                    _ => score_frame(job, &ctx, &mut totals, &mut buffers)?,
                 };
                 if let Some(frame) = frame {
                     totals.ray_frames.push((index, frame));
@@ -247,6 +254,7 @@ pub fn evaluate(
         ray_frames: ray_frames.into_iter().map(|(_, f)| f).collect(),
         gt_format,
         flow: (with_flow && options.ray_iou.is_some()).then_some(totals.flow),
+        fscore: options.fscore.then_some(totals.fscore),
     })
 }
 
@@ -324,6 +332,7 @@ pub fn score_alone(gt: &GtFrame, pred: &Path, mask: MaskKind) -> Result<Confusio
             allow_missing: false,
             ray_iou: None,
             pred_format: None,
+            fscore: false,
         },
         annotations: None,
         caster: None,
@@ -332,20 +341,10 @@ pub fn score_alone(gt: &GtFrame, pred: &Path, mask: MaskKind) -> Result<Confusio
         gt,
         pred: pred.to_path_buf(),
     };
-    let mut cm = ConfusionMatrix::new(n);
-    let mut rays = RayIouCounts::new(n);
-    let mut flow = FlowErrors::new(n, &[]);
-    let counts = (&mut cm, &mut rays, &mut flow);
-    score_frame(&job, &ctx, counts, &mut Buffers::default())?;
-    Ok(cm)
+    let mut totals = Totals::new(n);
+    score_frame(&job, &ctx, &mut totals, &mut Buffers::default())?;
+    Ok(totals.confusion)
 }
-
-/// What one frame adds to: the confusion matrix, RayIoU's counts and the flow errors.
-type Counts<'a> = (
-    &'a mut ConfusionMatrix,
-    &'a mut RayIouCounts,
-    &'a mut FlowErrors,
-);
 
 /// Inflate buffers reused from frame to frame (semantics, mask, prediction).
 #[derive(Default)]
@@ -356,7 +355,7 @@ struct Buffers([Vec<u8>; 3]);
 fn score_frame(
     job: &Job<'_>,
     ctx: &FrameContext<'_>,
-    (cm, rays, _): Counts<'_>,
+    totals: &mut Totals,
     buffers: &mut Buffers,
 ) -> Result<Option<RayFrame>> {
     let [sem_buf, mask_buf, pred_buf] = std::mem::take(&mut buffers.0);
@@ -387,11 +386,17 @@ fn score_frame(
         None => read_prediction(&job.pred, ctx.flavour, dims, pred_buf)?,
         Some(format) => converted_prediction(&job.pred, format, ctx.flavour, dims)?,
     };
-    cm.add(
-        semantics.data(),
-        pred.data(),
-        mask.as_ref().map(|m| m.data()),
-    );
+    let mask_data = mask.as_ref().map(|m| m.data());
+    totals
+        .confusion
+        .add(semantics.data(), pred.data(), mask_data);
+    if ctx.options.fscore {
+        let free = ctx.flavour.taxonomy().free_id();
+        let grid = file.grid(dims)?;
+        totals
+            .fscore
+            .add_frame(&grid, semantics.data(), pred.data(), mask_data, free);
+    }
     if let Some(caster) = ctx.caster
         && file.grid(dims)? != *caster.grid()
     {
@@ -404,7 +409,7 @@ fn score_frame(
         ctx,
         &job.gt.token,
         (semantics.data(), pred.data()),
-        rays,
+        &mut totals.rays,
         None,
     );
     buffers.0 = [

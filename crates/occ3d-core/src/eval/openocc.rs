@@ -2,30 +2,36 @@
 //! prediction in another format converted first), every voxel scored (the format has no
 //! masks), and RayIoU's true positives scored for flow.
 
-use super::{Counts, FrameContext, Job, RayFrame, cast_rays, prediction_as};
+use super::{FrameContext, Job, RayFrame, Totals, cast_rays, prediction_as};
 use crate::error::Result;
 use crate::formats::{self, Format};
 
-/// Adds frame `job` to `counts`.
+/// Adds frame `job` to `totals`.
 pub(super) fn score_frame(
     job: &Job<'_>,
     ctx: &FrameContext<'_>,
-    (cm, rays, flow): Counts<'_>,
+    totals: &mut Totals,
 ) -> Result<Option<RayFrame>> {
     let gt = formats::read(&job.gt.path, Some(Format::OpenOccV2))?;
     let format = ctx.options.pred_format.unwrap_or(Format::OpenOccV2);
     let pred = prediction_as(&job.pred, format, Format::OpenOccV2)?;
-    cm.add(gt.semantics.as_slice(), pred.semantics.as_slice(), None);
+    let semantics = (gt.semantics.as_slice(), pred.semantics.as_slice());
+    totals.confusion.add(semantics.0, semantics.1, None);
+    if ctx.options.fscore {
+        let free = gt.taxonomy().free_id();
+        totals
+            .fscore
+            .add_frame(&gt.grid, semantics.0, semantics.1, None, free);
+    }
     // A file without flow holds zeros, as the challenge's loader falls back to.
     let zeros = vec![[0.0f32; 2]; gt.grid.len()];
     let gt_flow = gt.flow.as_deref().unwrap_or(&zeros);
     let pred_flow = pred.flow.as_deref().unwrap_or(&zeros);
-    let semantics = (gt.semantics.as_slice(), pred.semantics.as_slice());
     Ok(cast_rays(
         ctx,
         &job.gt.token,
         semantics,
-        rays,
-        Some((gt_flow, pred_flow, flow)),
+        &mut totals.rays,
+        Some((gt_flow, pred_flow, &mut totals.flow)),
     ))
 }
