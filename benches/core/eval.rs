@@ -42,6 +42,7 @@ pub fn run(sample: &Path) {
         ray_iou: None,
         pred_format: None,
         fscore: false,
+        by_distance: false,
     };
     let mut miou = 0.0;
     let (ours, _) = median_ms(5, || {

@@ -8,6 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use occ3d_core::error::Result;
 use occ3d_core::eval::{EvalOptions, EvalReport, MaskKind, evaluate};
 use occ3d_core::format::percent;
+use occ3d_core::metrics::distance_bands::BANDS;
 use occ3d_core::metrics::rayiou::{RayConvention, THRESHOLDS};
 
 /// Score predictions against Occ3D ground truth with the official challenge metric.
@@ -62,6 +63,10 @@ pub struct EvalArgs {
     /// of voxel centres within 0.4 m, in the chosen mask), the mean over frames.
     #[arg(long)]
     pub fscore: bool,
+    /// Also report mIoU by horizontal distance of the voxel from the ego vehicle: 0-20, 20-30,
+    /// 30-40 m and the grid's corners beyond.
+    #[arg(long)]
+    pub by_distance: bool,
     /// Write the full-precision report (per-class IoU, confusion matrix) as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -83,6 +88,7 @@ pub fn run(args: EvalArgs) -> Result<()> {
         },
         pred_format: args.pred_format,
         fscore: args.fscore,
+        by_distance: args.by_distance,
     };
     let report = evaluate(&args.gt, &args.pred, options, &|total| {
         bar.set_length(total as u64);
@@ -126,6 +132,11 @@ fn print_report(r: &EvalReport) {
         }
         println!("===> RayIoU = {}", percent(rays.ray_iou()));
     }
+    if let Some(bands) = &r.by_distance {
+        for (&(lo, hi), cm) in BANDS.iter().zip(&bands.confusion) {
+            println!("===> mIoU {} m: {}", band_name(lo, hi), percent(cm.miou()));
+        }
+    }
     if let Some((accuracy, completeness, f)) = r.fscore.as_ref().and_then(|s| s.means()) {
         println!("===> F-score = {f:.4} (accuracy {accuracy:.4}, completeness {completeness:.4})");
     }
@@ -138,6 +149,14 @@ fn print_report(r: &EvalReport) {
         }
         println!("===> mAVE = {} m/s", number(flow.mave));
         println!("===> Occ score = {}", number(flow.occ_score));
+    }
+}
+
+/// `0-20`, or `40+` for the open band.
+fn band_name(lo: f64, hi: f64) -> String {
+    match hi.is_finite() {
+        true => format!("{lo}-{hi}"),
+        false => format!("{lo}+"),
     }
 }
 
@@ -176,6 +195,13 @@ fn report_json(r: &EvalReport) -> String {
         "frames": r.frames, "mask": r.mask, "missing": r.missing, "miou": r.confusion.miou(),
         "iou_per_class": per_class, "confusion_matrix": r.confusion.rows(), "class_names": r.class_names,
         "rayiou": rays, "gt_format": r.gt_format, "flow": r.flow_scores(),
+        "by_distance": r.by_distance.as_ref().map(|b| {
+            BANDS.iter().zip(&b.confusion).map(|(&(lo, hi), cm)| serde_json::json!({
+                "band_m": band_name(lo, hi), "min_m": lo, "max_m": hi.is_finite().then_some(hi),
+                "miou": cm.miou(), "iou_per_class": cm.iou().iter().take(r.class_names.len() - 1)
+                    .map(|v| v.map(|v| v * 100.0)).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>()
+        }),
         "fscore": r.fscore.as_ref().map(|s| {
             let (accuracy, completeness, f_score) = s.means().unwrap_or((f64::NAN, f64::NAN, f64::NAN));
             serde_json::json!({"f_score": f_score, "accuracy": accuracy, "completeness": completeness, "sums": s})

@@ -80,6 +80,7 @@ fn options(mask: MaskKind) -> EvalOptions {
         ray_iou: None,
         pred_format: None,
         fscore: false,
+        by_distance: false,
     }
 }
 

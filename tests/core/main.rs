@@ -5,6 +5,7 @@ mod architecture_map;
 mod batch;
 mod cli;
 mod common;
+mod distance_bands;
 mod editing;
 mod eval;
 mod explain;

@@ -15,6 +15,7 @@ use crate::formats::{self, Format, LidarExtrinsic, openocc_v2};
 use crate::geometry::Pose;
 use crate::io::labels::{LabelFile, Layer, read_prediction};
 use crate::label::Flavour;
+use crate::metrics::distance_bands::BandedConfusion;
 use crate::metrics::fscore::FScoreSums;
 use crate::metrics::rayiou::{self, FlowErrors, Origin, RayCaster, RayConvention, origins};
 use crate::metrics::{ConfusionMatrix, RayIouCounts};
@@ -48,6 +49,8 @@ pub struct EvalOptions {
     pub pred_format: Option<Format>,
     /// Also compute the 2023 challenge's F-score.
     pub fscore: bool,
+    /// Also score each band of distance from the ego vehicle.
+    pub by_distance: bool,
 }
 
 /// The result of an evaluation.
@@ -76,6 +79,8 @@ pub struct EvalReport {
     pub flow: Option<FlowErrors>,
     /// The F-score's sums, when requested.
     pub fscore: Option<FScoreSums>,
+    /// The confusion matrix of each distance band, when requested.
+    pub by_distance: Option<BandedConfusion>,
 }
 
 /// The flow scores of an OpenOcc v2 evaluation with RayIoU.
@@ -122,6 +127,7 @@ struct Totals {
     rays: RayIouCounts,
     flow: FlowErrors,
     fscore: FScoreSums,
+    bands: BandedConfusion,
     /// `(job index, frame)`.
     ray_frames: Vec<(usize, RayFrame)>,
 }
@@ -133,6 +139,7 @@ impl Totals {
             rays: RayIouCounts::new(n),
             flow: FlowErrors::new(n, &openocc_v2::FLOW_CLASSES),
             fscore: FScoreSums::new(),
+            bands: BandedConfusion::new(n),
             ray_frames: Vec::new(),
         }
     }
@@ -142,6 +149,7 @@ impl Totals {
         self.rays.merge(&other.rays);
         self.flow.merge(&other.flow);
         self.fscore.merge(&other.fscore);
+        self.bands.merge(&other.bands);
         self.ray_frames.extend(other.ray_frames);
         self
     }
@@ -255,6 +263,7 @@ pub fn evaluate(
         gt_format,
         flow: (with_flow && options.ray_iou.is_some()).then_some(totals.flow),
         fscore: options.fscore.then_some(totals.fscore),
+        by_distance: options.by_distance.then_some(totals.bands),
     })
 }
 
@@ -333,6 +342,7 @@ pub fn score_alone(gt: &GtFrame, pred: &Path, mask: MaskKind) -> Result<Confusio
             ray_iou: None,
             pred_format: None,
             fscore: false,
+            by_distance: false,
         },
         annotations: None,
         caster: None,
@@ -390,12 +400,15 @@ fn score_frame(
     totals
         .confusion
         .add(semantics.data(), pred.data(), mask_data);
-    if ctx.options.fscore {
-        let free = ctx.flavour.taxonomy().free_id();
+    if ctx.options.fscore || ctx.options.by_distance {
         let grid = file.grid(dims)?;
-        totals
-            .fscore
-            .add_frame(&grid, semantics.data(), pred.data(), mask_data, free);
+        add_geometric(
+            ctx,
+            totals,
+            &grid,
+            (semantics.data(), pred.data()),
+            mask_data,
+        );
     }
     if let Some(caster) = ctx.caster
         && file.grid(dims)? != *caster.grid()
@@ -465,6 +478,23 @@ fn prediction_as(path: &Path, format: Format, to: Format) -> Result<formats::For
     let (pred, _) = formats::convert(&pred, to, &LidarExtrinsic::nuscenes_default())
         .map_err(|e| Error::bad_file(path, e.to_string()))?;
     Ok(pred)
+}
+
+/// Adds one frame to the F-score and the distance bands, where the evaluation asks for them.
+fn add_geometric(
+    ctx: &FrameContext<'_>,
+    totals: &mut Totals,
+    grid: &crate::grid::GridSpec,
+    (gt, pred): (&[u8], &[u8]),
+    mask: Option<&[u8]>,
+) {
+    if ctx.options.fscore {
+        let free = (totals.confusion.num_classes() - 1) as u8;
+        totals.fscore.add_frame(grid, gt, pred, mask, free);
+    }
+    if ctx.options.by_distance {
+        totals.bands.add_frame(grid, gt, pred, mask);
+    }
 }
 
 /// The ground truth's and the prediction's flow per voxel, and the errors they add to.

@@ -2,7 +2,7 @@
 //! prediction in another format converted first), every voxel scored (the format has no
 //! masks), and RayIoU's true positives scored for flow.
 
-use super::{FrameContext, Job, RayFrame, Totals, cast_rays, prediction_as};
+use super::{FrameContext, Job, RayFrame, Totals, add_geometric, cast_rays, prediction_as};
 use crate::error::Result;
 use crate::formats::{self, Format};
 
@@ -17,12 +17,7 @@ pub(super) fn score_frame(
     let pred = prediction_as(&job.pred, format, Format::OpenOccV2)?;
     let semantics = (gt.semantics.as_slice(), pred.semantics.as_slice());
     totals.confusion.add(semantics.0, semantics.1, None);
-    if ctx.options.fscore {
-        let free = gt.taxonomy().free_id();
-        totals
-            .fscore
-            .add_frame(&gt.grid, semantics.0, semantics.1, None, free);
-    }
+    add_geometric(ctx, totals, &gt.grid, semantics, None);
     // A file without flow holds zeros, as the challenge's loader falls back to.
     let zeros = vec![[0.0f32; 2]; gt.grid.len()];
     let gt_flow = gt.flow.as_deref().unwrap_or(&zeros);
