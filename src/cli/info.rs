@@ -23,7 +23,7 @@ pub struct InfoArgs {
     #[arg(long)]
     pub json: bool,
     /// The file's format, instead of detecting it: occ3d, occ3d-waymo, openocc-v1,
-    /// openocc-v2, surroundocc, openoccupancy, semantickitti.
+    /// openocc-v2, surroundocc, openoccupancy, semantickitti, uniocc.
     #[arg(long, value_parser = Format::parse)]
     pub format: Option<Format>,
 }

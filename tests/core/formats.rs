@@ -386,3 +386,46 @@ fn surroundocc_and_openoccupancy_convert_through_the_same_lidar_frame() {
         assert_eq!(s, want, "voxel {f}");
     }
 }
+
+#[test]
+fn a_uniocc_frame_as_numpy_writes_it_opens_and_converts_to_nothing_guessed() {
+    let dir = temp_dir("uniocc");
+    let path = dir.path().join("000.npz");
+    let script = r#"
+import sys, numpy as np
+rng = np.random.default_rng(2)
+occ = np.full((200, 200, 16), 10, dtype=np.int64)
+solid = rng.random(occ.shape) < 0.04
+occ[solid] = rng.integers(0, 10, solid.sum())
+cam = (rng.random(occ.shape) < 0.3).astype(np.bool_)
+np.savez_compressed(sys.argv[1], occ_label=occ, occ_mask_camera=cam,
+    occ_flow_forward=np.zeros((200, 200, 16, 3), np.float32), ego_to_world_transformation=np.eye(4))
+occ.astype(np.uint8).tofile(sys.argv[1] + ".raw")
+print(int(solid.sum()), int(cam.sum()))
+"#;
+    let out = run_python(["-c".as_ref(), script.as_ref(), path.as_os_str()]);
+    let counts: Vec<u64> = out.split_whitespace().map(|v| v.parse().unwrap()).collect();
+    let info = info_json(&path);
+    assert_eq!(info["format"], "uniocc");
+    assert_eq!(info["occupied"], counts[0]);
+    assert_eq!(info["mask_camera"], counts[1]);
+    let label = formats::read(&path, None).unwrap();
+    let raw = std::fs::read(dir.path().join("000.npz.raw")).unwrap();
+    assert!(label.semantics.as_slice() == raw);
+    let out_path = dir.path().join("out.npz");
+    let run = studio(&[
+        "convert",
+        path.to_str().unwrap(),
+        "--to",
+        "occ3d",
+        "--out",
+        out_path.to_str().unwrap(),
+    ]);
+    assert_eq!(run.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        stderr.contains("no class mapping joins UniOcc and Occ3D-nuScenes"),
+        "{stderr}"
+    );
+    assert!(!out_path.exists());
+}

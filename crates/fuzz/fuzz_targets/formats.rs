@@ -1,5 +1,5 @@
 //! Any bytes as a file of each other format (`formats/`): a SurroundOcc, OpenOccupancy or
-//! OpenOcc v1 `.npy`, an OpenOcc v2 `labels.npz`, a MonoScene `_1_1.npy` and each file of a
+//! OpenOcc v1 `.npy`, an OpenOcc v2 `labels.npz`, a UniOcc npz, a MonoScene `_1_1.npy` and each file of a
 //! SemanticKITTI frame, chosen by the first byte. A read either fails with an error or gives a label that validates on its grid.
 #![no_main]
 
@@ -19,11 +19,12 @@ fn scratch() -> &'static PathBuf {
     })
 }
 
-const TARGETS: [(&str, Format); 8] = [
+const TARGETS: [(&str, Format); 9] = [
     ("rows.pcd.bin.npy", Format::SurroundOcc),
     ("rows.npy", Format::OpenOccupancy),
     ("000_occ.npy", Format::OpenOccV1),
     ("labels.npz", Format::OpenOccV2),
+    ("000.npz", Format::UniOcc),
     ("000000_1_1.npy", Format::SemanticKitti),
     ("000001.bin", Format::SemanticKitti),
     ("000002.label", Format::SemanticKitti),

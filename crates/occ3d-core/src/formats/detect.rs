@@ -33,12 +33,15 @@ pub fn detect(path: &Path) -> Result<Format> {
     }
 }
 
-/// An npz: Occ3D-Waymo by its `voxel_label`; OpenOcc v2 by its `flow`, or by `semantics`
+/// An npz: Occ3D-Waymo by its `voxel_label`; UniOcc by its `occ_label`; OpenOcc v2 by its `flow`, or by `semantics`
 /// without masks in a dtype other than uint8; Occ3D otherwise.
 fn detect_npz(path: &Path) -> Result<Format> {
     let mut npz = NpzReader::open(path)?;
     if npz.contains("voxel_label") {
         return Ok(Format::Occ3dWaymo);
+    }
+    if npz.contains("occ_label") {
+        return Ok(Format::UniOcc);
     }
     if npz.contains("flow") {
         return Ok(Format::OpenOccV2);

@@ -2,8 +2,8 @@
 //! - OpenOcc's ids (v1 and v2) are a permutation of Occ3D's without `others`;
 //! - SurroundOcc's and OpenOccupancy's ids 1-16 are Occ3D's, their 0 is noise (ignored by their
 //!   loaders), and Occ3D's `others` is written as noise: an occupied voxel their metric ignores;
-//! - Occ3D-Waymo and SemanticKITTI state no mapping to nuScenes classes, so none is guessed:
-//!   they convert only to themselves.
+//! - Occ3D-Waymo, SemanticKITTI and UniOcc state no mapping to nuScenes classes, so none is
+//!   guessed: they convert only to themselves.
 
 use super::Format;
 

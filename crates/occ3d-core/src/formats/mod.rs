@@ -4,9 +4,11 @@
 //! mapping and resampling by voxel centre ([`convert`]).
 //!
 //! Formats today: Occ3D-nuScenes and Occ3D-Waymo (through [`crate::io`]), OpenOcc v1 and v2 (the
-//! CVPR 2024 occupancy-and-flow set), SurroundOcc, OpenOccupancy and SemanticKITTI SSC. The layouts are those of
+//! CVPR 2024 occupancy-and-flow set), SurroundOcc, OpenOccupancy, SemanticKITTI SSC and UniOcc
+//! (read only). The layouts are those of
 //! each format's own loader, as `reference/OTHER-FORMATS.md` records them.
 
+mod class_array;
 pub mod convert;
 mod detect;
 pub mod label;
@@ -18,6 +20,7 @@ pub mod openoccupancy;
 pub mod semantickitti;
 mod sparse_rows;
 pub mod surroundocc;
+pub mod uniocc;
 
 use std::path::Path;
 
@@ -47,6 +50,8 @@ pub enum Format {
     /// SemanticKITTI SSC: `.bin` / `.label` / `.invalid` / `.occluded` of one frame, or the
     /// MonoScene `_1_1.npy` form.
     SemanticKitti,
+    /// UniOcc's npz (`occ_label`, `occ_mask_camera`), read only.
+    UniOcc,
 }
 
 /// The frame a format's grid is laid in.
@@ -60,7 +65,7 @@ pub enum Frame {
 
 impl Format {
     /// Every format, in the order `--format` and `--to` list them.
-    pub const ALL: [Format; 7] = [
+    pub const ALL: [Format; 8] = [
         Format::Occ3d,
         Format::Occ3dWaymo,
         Format::OpenOccV1,
@@ -68,6 +73,7 @@ impl Format {
         Format::SurroundOcc,
         Format::OpenOccupancy,
         Format::SemanticKitti,
+        Format::UniOcc,
     ];
 
     /// The name on the command line (`openocc-v2`).
@@ -80,6 +86,7 @@ impl Format {
             Format::SurroundOcc => "surroundocc",
             Format::OpenOccupancy => "openoccupancy",
             Format::SemanticKitti => "semantickitti",
+            Format::UniOcc => "uniocc",
         }
     }
 
@@ -105,13 +112,16 @@ impl Format {
             Format::SurroundOcc => &surroundocc::TAXONOMY,
             Format::OpenOccupancy => &openoccupancy::TAXONOMY,
             Format::SemanticKitti => &semantickitti::TAXONOMY,
+            Format::UniOcc => &uniocc::TAXONOMY,
         }
     }
 
     /// The grid the format's files are laid on.
     pub fn grid(self) -> GridSpec {
         match self {
-            Format::Occ3d | Format::Occ3dWaymo | Format::OpenOccV2 => GridSpec::OCC3D_NUSCENES,
+            Format::Occ3d | Format::Occ3dWaymo | Format::OpenOccV2 | Format::UniOcc => {
+                GridSpec::OCC3D_NUSCENES
+            }
             Format::OpenOccV1 => openocc_v1::GRID,
             Format::SurroundOcc => surroundocc::GRID,
             Format::OpenOccupancy => openoccupancy::GRID,
@@ -122,7 +132,7 @@ impl Format {
     /// The frame of the format's grid.
     pub fn frame(self) -> Frame {
         match self {
-            Format::Occ3d | Format::Occ3dWaymo | Format::OpenOccV2 => Frame::Ego,
+            Format::Occ3d | Format::Occ3dWaymo | Format::OpenOccV2 | Format::UniOcc => Frame::Ego,
             Format::OpenOccV1
             | Format::SurroundOcc
             | Format::OpenOccupancy
@@ -156,6 +166,7 @@ pub fn read(path: &Path, format: Option<Format>) -> Result<FormatLabel> {
         Format::SurroundOcc => surroundocc::read(path),
         Format::OpenOccupancy => openoccupancy::read(path),
         Format::SemanticKitti => semantickitti::read(path),
+        Format::UniOcc => uniocc::read(path),
     }
 }
 
@@ -172,5 +183,6 @@ pub fn write(path: &Path, label: &FormatLabel) -> Result<()> {
         Format::SurroundOcc => surroundocc::write(path, label),
         Format::OpenOccupancy => openoccupancy::write(path, label),
         Format::SemanticKitti => semantickitti::write(path, label),
+        Format::UniOcc => uniocc::write(path, label),
     }
 }

@@ -6,10 +6,10 @@
 
 use std::path::Path;
 
-use super::{Format, FormatLabel};
+use super::{Format, FormatLabel, class_array};
 use crate::error::{Error, Result};
-use crate::grid::{Dense3, unflat};
-use crate::io::npy::{DType, NpyArray, element_f64, element_i64, shape_str};
+use crate::grid::unflat;
+use crate::io::npy::{DType, NpyArray, element_f64, shape_str};
 use crate::io::npz::{NpzReader, write_npz};
 use crate::taxonomy::{Taxonomy, class};
 
@@ -56,31 +56,7 @@ pub fn read(path: &Path) -> Result<FormatLabel> {
     let mut npz = NpzReader::open(&file)?;
     let mut label = FormatLabel::empty(Format::OpenOccV2);
     let dims = label.grid.dims;
-    let semantics = npz.read("semantics")?;
-    if !semantics.dtype.is_integer() || semantics.shape != dims {
-        return Err(npz.error(format!(
-            "'semantics' is {} of shape {}, expected an integer array of shape {}",
-            semantics.dtype.numpy_name(),
-            shape_str(&semantics.shape),
-            shape_str(&dims)
-        )));
-    }
-    let free = i64::from(TAXONOMY.free_id());
-    let size = semantics.dtype.size();
-    let ids: Vec<i64> = semantics
-        .data()
-        .chunks_exact(size)
-        .map(|b| element_i64(semantics.dtype, b))
-        .collect();
-    if let Some(pos) = ids.iter().position(|&v| !(0..=free).contains(&v)) {
-        return Err(npz.error(format!(
-            "'semantics' has class id {} at voxel {:?}; OpenOcc v2 ids are 0..{free}",
-            ids[pos],
-            unflat(dims, pos)
-        )));
-    }
-    label.semantics =
-        Dense3::from_vec(dims, ids.iter().map(|&v| v as u8).collect()).expect("checked shape");
+    label.semantics = class_array::read(&mut npz, "semantics", dims, &TAXONOMY)?;
     if npz.contains("flow") {
         label.flow = Some(read_flow(&mut npz, dims)?);
     }
