@@ -429,3 +429,53 @@ print(int(solid.sum()), int(cam.sum()))
     );
     assert!(!out_path.exists());
 }
+
+#[test]
+fn an_sscbench_frame_with_an_unpacked_invalid_reads_as_its_loader_reads_it() {
+    let dir = temp_dir("sscbench");
+    let stem = dir.path().join("000125");
+    // Raw SemanticKITTI-style ids in .label; .invalid one uint8 per voxel.
+    let script = r#"
+import sys, numpy as np
+stem = sys.argv[1]
+rng = np.random.default_rng(8)
+raw = np.zeros(256 * 256 * 32, dtype=np.uint16)
+at = rng.choice(raw.size, 20000, replace=False)
+raw[at] = rng.choice([10, 40, 50, 70, 252, 52], 20000)
+raw.tofile(stem + ".label")
+invalid = (rng.random(raw.size) < 0.1).astype(np.uint8)
+invalid.tofile(stem + ".invalid")
+lut = {0: 0, 10: 1, 40: 9, 50: 13, 70: 15, 252: 1, 52: 0}
+learn = np.array([lut[v] for v in raw], dtype=np.int64)
+ignored = (invalid == 1) | ((learn == 0) & (raw != 0))
+print(int(((learn > 0) & ~((learn == 0) & (raw != 0))).sum()), int(ignored.sum()))
+"#;
+    let out = run_python(["-c".as_ref(), script.as_ref(), stem.as_os_str()]);
+    let counts: Vec<u64> = out.split_whitespace().map(|v| v.parse().unwrap()).collect();
+    let label = formats::read(&stem.with_extension("label"), None).unwrap();
+    assert_eq!(label.occupied(), counts[0]);
+    assert_eq!(
+        label.ignored.as_ref().unwrap().count_nonzero() as u64,
+        counts[1]
+    );
+}
+
+#[test]
+fn an_occ3d_label_with_a_flow_array_is_still_occ3d() {
+    let dir = temp_dir("occ3d-flow");
+    let path = dir.path().join("labels.npz");
+    let script = r#"
+import sys, numpy as np
+d = dict(np.load(sys.argv[1]))
+d["flow"] = np.zeros((200, 200, 16, 2), np.float32)
+np.savez_compressed(sys.argv[2], **d)
+"#;
+    let sample = real_sample();
+    run_python([
+        "-c".as_ref(),
+        script.as_ref(),
+        sample.as_os_str(),
+        path.as_os_str(),
+    ]);
+    assert_eq!(formats::detect(&path).unwrap(), Format::Occ3d);
+}

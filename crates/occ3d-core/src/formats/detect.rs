@@ -33,8 +33,9 @@ pub fn detect(path: &Path) -> Result<Format> {
     }
 }
 
-/// An npz: Occ3D-Waymo by its `voxel_label`; UniOcc by its `occ_label`; OpenOcc v2 by its `flow`, or by `semantics`
-/// without masks in a dtype other than uint8; Occ3D otherwise.
+/// An npz: Occ3D-Waymo by its `voxel_label`; UniOcc by its `occ_label`; OpenOcc v2 by `flow`
+/// or `semantics` in a dtype other than uint8, without masks; Occ3D otherwise (an Occ3D label
+/// with a `flow` array too stays Occ3D).
 fn detect_npz(path: &Path) -> Result<Format> {
     let mut npz = NpzReader::open(path)?;
     if npz.contains("voxel_label") {
@@ -43,10 +44,11 @@ fn detect_npz(path: &Path) -> Result<Format> {
     if npz.contains("occ_label") {
         return Ok(Format::UniOcc);
     }
-    if npz.contains("flow") {
+    let has_masks = npz.contains("mask_camera");
+    if npz.contains("flow") && !has_masks {
         return Ok(Format::OpenOccV2);
     }
-    if npz.contains("semantics") && !npz.contains("mask_camera") {
+    if npz.contains("semantics") && !has_masks {
         let header = npz.header("semantics")?;
         if header.dtype != DType::U8 {
             return Ok(Format::OpenOccV2);

@@ -3,7 +3,9 @@
 //! `.occluded`, on 256 x 256 x 32 voxels of 0.2 m over x [0, 51.2], y [-25.6, 25.6],
 //! z [-2, 4.4] m in the scan's LiDAR frame, C order [x, y, z]. `.bin`, `.invalid` and
 //! `.occluded` are bit-packed, most significant bit first (numpy's `unpackbits`). The MonoScene
-//! form `NNNNNN_1_1.npy` is uint8 learning ids with 255 for invalid.
+//! form `NNNNNN_1_1.npy` is uint8 learning ids with 255 for invalid. SSCBench-KITTI-360's
+//! `.invalid` may be one byte per voxel, unpacked, as its loader reads it; its `.label` ids go
+//! through SemanticKITTI's `learning_map` here, not KITTI-360's own 19-class map.
 //!
 //! In memory the 19 learning classes (`learning_map` of `semantic-kitti.yaml`: 1 car .. 19
 //! traffic-sign) are ids 0-18, `occupied` (19) holds the voxels of a `.bin` read without a
@@ -143,7 +145,7 @@ pub fn read(path: &Path) -> Result<FormatLabel> {
     let mut label = FormatLabel::empty(Format::SemanticKitti);
     let (label_file, bin_file) = (files.file("label"), files.file("bin"));
     let mut ignored = match existing(&files.file("invalid")) {
-        Some(f) => unpack(&f)?,
+        Some(f) => read_invalid(&f)?,
         None => vec![0; GRID.len()],
     };
     if let Some(f) = existing(&label_file) {
@@ -174,6 +176,29 @@ pub fn read(path: &Path) -> Result<FormatLabel> {
 
 fn existing(path: &Path) -> Option<PathBuf> {
     path.is_file().then(|| path.to_path_buf())
+}
+
+/// An `.invalid` file: bit-packed (SemanticKITTI), or one byte per voxel (SSCBench-KITTI-360's
+/// loader reads it so), 0 or 1.
+fn read_invalid(path: &Path) -> Result<Vec<u8>> {
+    let len = std::fs::metadata(path)
+        .map_err(|e| Error::io(path, e))?
+        .len();
+    if len != GRID.len() as u64 {
+        return unpack(path);
+    }
+    let bytes = read_exact_size(path, GRID.len(), "one byte per voxel of 256 x 256 x 32")?;
+    if let Some(pos) = bytes.iter().position(|&b| b > 1) {
+        return Err(Error::bad_file(
+            path,
+            format!(
+                "holds {} at voxel {:?}; an unpacked .invalid holds 0 or 1",
+                bytes[pos],
+                unflat(GRID.dims, pos)
+            ),
+        ));
+    }
+    Ok(bytes)
 }
 
 /// The bits of a bit-packed voxel file, one byte (0 or 1) per voxel.
