@@ -26,23 +26,19 @@ pub struct ConvertArgs {
     pub format: Option<Format>,
     /// The top LiDAR's pose in the ego frame, `tx,ty,tz,qw,qx,qy,qz`, for conversions between
     /// LiDAR-frame formats (SurroundOcc) and ego-frame ones (Occ3D, OpenOcc v2). Without it,
-    /// nuScenes' LIDAR_TOP is assumed, with a warning.
+    /// the keyframe's LiDAR recorded in the root's annotations.json, else nuScenes' LIDAR_TOP
+    /// with a warning.
     #[arg(long, value_parser = LidarExtrinsic::parse)]
     pub lidar_extrinsic: Option<LidarExtrinsic>,
 }
 
 pub fn run(args: ConvertArgs) -> Result<()> {
     let input = formats::read(&args.input, args.format)?;
-    if input.format.frame() != args.to.frame() && args.lidar_extrinsic.is_none() {
-        eprintln!(
-            "warning: {} and {} use different frames and no --lidar-extrinsic was given: \
-             assuming nuScenes' LIDAR_TOP (0.94 m forward, 1.84 m up, yaw -90 deg)",
-            input.format, args.to
-        );
-    }
-    let extrinsic = args
-        .lidar_extrinsic
-        .unwrap_or_else(LidarExtrinsic::nuscenes_default);
+    let extrinsic = match args.lidar_extrinsic {
+        Some(given) => given,
+        None if input.format.frame() != args.to.frame() => recorded_or_default(&args, &input)?,
+        None => LidarExtrinsic::nuscenes_default(),
+    };
     let (out, report) = formats::convert(&input, args.to, &extrinsic)?;
     if out.format == Format::SemanticKitti
         && out
@@ -90,4 +86,20 @@ pub fn run(args: ConvertArgs) -> Result<()> {
         thousands(report.round_trip_voxels)
     );
     Ok(())
+}
+
+/// The LiDAR extrinsic of the input's keyframe from its root's `annotations.json`, or nuScenes'
+/// default with a warning.
+fn recorded_or_default(args: &ConvertArgs, input: &formats::FormatLabel) -> Result<LidarExtrinsic> {
+    if let Some((extrinsic, path)) = LidarExtrinsic::from_annotations(&args.input)? {
+        println!("LiDAR extrinsic of this keyframe from {}", path.display());
+        return Ok(extrinsic);
+    }
+    eprintln!(
+        "warning: {} and {} use different frames, no --lidar-extrinsic was given and no \
+         annotations.json above the input records this keyframe's LiDAR: assuming nuScenes' \
+         LIDAR_TOP (0.94 m forward, 1.84 m up, yaw -90 deg)",
+        input.format, args.to
+    );
+    Ok(LidarExtrinsic::nuscenes_default())
 }

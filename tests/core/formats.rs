@@ -479,3 +479,43 @@ np.savez_compressed(sys.argv[2], **d)
     ]);
     assert_eq!(formats::detect(&path).unwrap(), Format::Occ3d);
 }
+
+#[test]
+fn convert_takes_the_lidar_extrinsic_a_root_records_for_the_keyframe() {
+    let dir = temp_dir("recorded-extrinsic");
+    let label = Path::new(env!("CARGO_MANIFEST_DIR")).join(
+        "sample-scenes/synth-0001-occ3d/gts/synth-0001/1b5536184950e8794be68f713a0b587e/labels.npz",
+    );
+    let (recorded, given) = (
+        dir.path().join("a.pcd.bin.npy"),
+        dir.path().join("b.pcd.bin.npy"),
+    );
+    let convert = |out: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "convert",
+            label.to_str().unwrap(),
+            "--to",
+            "surroundocc",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let run = studio(&args);
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        (
+            String::from_utf8(run.stdout).unwrap(),
+            String::from_utf8(run.stderr).unwrap(),
+        )
+    };
+    let (stdout, stderr) = convert(&recorded, &[]);
+    assert!(stdout.contains("annotations.json"), "{stdout}");
+    assert!(!stderr.contains("assuming"), "{stderr}");
+    // The pose annotations.json records for this keyframe, given by hand: the same file.
+    let pose = "0.943713,0.0,1.84023,0.7071067811865476,0.0,0.0,-0.7071067811865475";
+    convert(&given, &["--lidar-extrinsic", pose]);
+    assert!(std::fs::read(&recorded).unwrap() == std::fs::read(&given).unwrap());
+}

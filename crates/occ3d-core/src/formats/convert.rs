@@ -1,7 +1,9 @@
 //! Conversion between formats: classes through [`super::mapping`], grids resampled by voxel
 //! centre (each output voxel takes the class of the input voxel its centre falls in, through
-//! the LiDAR extrinsic where the frames differ), which is lossy; the report counts what a round
-//! trip back changes.
+//! the LiDAR extrinsic where the frames differ: given, recorded in the root's `annotations.json`,
+//! or nuScenes' default), which is lossy; the report counts what a round trip back changes.
+
+use std::path::{Path, PathBuf};
 
 use glam::{DQuat, DVec3};
 use rayon::prelude::*;
@@ -10,6 +12,7 @@ use super::mapping::{Mapped, class_table};
 use super::{Format, FormatLabel, Frame};
 use crate::error::{Error, Result};
 use crate::grid::Dense3;
+use crate::release::Annotations;
 
 /// The top LiDAR's pose in the ego frame (`ego_from_lidar`), as nuScenes' `calibrated_sensor`
 /// gives it.
@@ -30,6 +33,48 @@ impl LidarExtrinsic {
             translation: DVec3::new(0.94, 0.0, 1.84),
             rotation: DQuat::from_rotation_z(-std::f64::consts::FRAC_PI_2),
         }
+    }
+
+    /// The LiDAR extrinsic that a release root records for the keyframe of `label` (a
+    /// `<token>/labels.npz`, or `<token>.npz`): the keyframe's `lidar_extrinsic` in the
+    /// `annotations.json` of the nearest folder above it that has one. `None` when no such file
+    /// is found or it does not record this keyframe's LiDAR; the path of the file otherwise.
+    pub fn from_annotations(label: &Path) -> Result<Option<(LidarExtrinsic, PathBuf)>> {
+        let file = if label.is_dir() {
+            label.join("labels.npz")
+        } else {
+            label.to_path_buf()
+        };
+        let token = match file.file_name().is_some_and(|n| n == "labels.npz") {
+            true => file.parent().and_then(|p| p.file_name()),
+            false => file.file_stem(),
+        };
+        let Some(token) = token.and_then(|t| t.to_str()) else {
+            return Ok(None);
+        };
+        let Some(path) = file
+            .ancestors()
+            .skip(1)
+            .take(6)
+            .map(|dir| dir.join("annotations.json"))
+            .find(|p| p.is_file())
+        else {
+            return Ok(None);
+        };
+        let annotations = Annotations::load(&path)?;
+        let recorded = annotations
+            .scene_infos
+            .values()
+            .find_map(|frames| frames.get(token))
+            .and_then(|frame| frame.lidar_extrinsic);
+        Ok(recorded.map(|r| {
+            let pose = r.pose();
+            let extrinsic = LidarExtrinsic {
+                translation: pose.translation,
+                rotation: pose.rotation,
+            };
+            (extrinsic, path)
+        }))
     }
 
     /// Parses `tx,ty,tz,qw,qx,qy,qz` (nuScenes' translation and rotation order).
