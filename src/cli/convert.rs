@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use occ3d_core::error::{Error, Result};
+use occ3d_core::error::Result;
 use occ3d_core::format::thousands;
 use occ3d_core::formats::{self, Format, LidarExtrinsic};
 
@@ -40,16 +40,6 @@ pub fn run(args: ConvertArgs) -> Result<()> {
         None => LidarExtrinsic::nuscenes_default(),
     };
     let (out, report) = formats::convert(&input, args.to, &extrinsic)?;
-    if out.format == Format::SemanticKitti
-        && out
-            .semantics
-            .as_slice()
-            .contains(&formats::semantickitti::OCCUPIED)
-    {
-        return Err(Error::Invalid(
-            "the input has occupied voxels without a class: nothing to write as .label".into(),
-        ));
-    }
     formats::write(&args.out, &out)?;
     println!(
         "wrote {} ({}, {} occupied voxels) from {} ({})",
@@ -59,20 +49,20 @@ pub fn run(args: ConvertArgs) -> Result<()> {
         args.input.display(),
         input.format
     );
-    if report.outside > 0 {
+    if report.losses.outside > 0 {
         println!(
             "{} output voxels lie outside the input grid: free, unobserved",
-            thousands(report.outside)
+            thousands(report.losses.outside)
         );
     }
-    if report.ignored > 0 {
+    if report.losses.ignored > 0 {
         println!(
             "{} output voxels come from a class {} ignores: free, unobserved",
-            thousands(report.ignored),
+            thousands(report.losses.ignored),
             input.taxonomy().name
         );
     }
-    for (class, n) in &report.unmapped {
+    for (class, n) in &report.losses.unmapped {
         println!(
             "{} output voxels of class '{class}' have no {} class: written free",
             thousands(*n),

@@ -193,7 +193,7 @@ fn occ3d_to_openocc_v2_permutes_classes_and_drops_only_others() {
         .filter(|&&s| s == 0)
         .count() as u64;
     assert!(others > 0);
-    assert_eq!(report.unmapped, vec![("others".to_string(), others)]);
+    assert_eq!(report.losses.unmapped, vec![("others".to_string(), others)]);
     assert_eq!(
         report.round_trip_changed, others,
         "only the others voxels change"

@@ -121,6 +121,17 @@ impl LidarExtrinsic {
     }
 }
 
+/// What resampling lost, in output voxels.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Losses {
+    /// Output voxels whose centre lies outside the input grid (free and unobserved).
+    pub outside: u64,
+    /// Output voxels from an input class the source's benchmark ignores (free, unobserved).
+    pub ignored: u64,
+    /// Output voxels per input class with no counterpart in the target (written free).
+    pub unmapped: Vec<(String, u64)>,
+}
+
 /// What a conversion did.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct ConvertReport {
@@ -130,26 +141,22 @@ pub struct ConvertReport {
     pub to: Format,
     /// Whether the frames differ, so the extrinsic was used.
     pub used_extrinsic: bool,
-    /// Output voxels whose centre lies outside the input grid (free and unobserved).
-    pub outside: u64,
-    /// Output voxels from an input class the source's benchmark ignores (free, unobserved).
-    pub ignored: u64,
-    /// Output voxels per input class with no counterpart in the target (written free).
-    pub unmapped: Vec<(String, u64)>,
+    /// What resampling lost.
+    pub losses: Losses,
     /// Voxels of the input whose class differs after converting the output back.
     pub round_trip_changed: u64,
     /// Voxels of the input.
     pub round_trip_voxels: u64,
 }
 
-/// `label` in format `to`, on its grid: see the module documentation. Fails when no class
-/// mapping joins the two formats.
+/// `label` in format `to`, on its grid ([`resample`]), with what a round trip back changes.
+/// Fails when no class mapping joins the two formats.
 pub fn convert(
     label: &FormatLabel,
     to: Format,
     extrinsic: &LidarExtrinsic,
 ) -> Result<(FormatLabel, ConvertReport)> {
-    let (out, counts) = resample(label, to, extrinsic)?;
+    let (out, losses) = resample(label, to, extrinsic)?;
     let (back, _) = resample(&out, label.format, extrinsic)?;
     let changed = back
         .semantics
@@ -162,9 +169,9 @@ pub fn convert(
         from: label.format,
         to,
         used_extrinsic: label.format.frame() != to.frame(),
+        losses,
         round_trip_changed: changed,
         round_trip_voxels: label.grid.len() as u64,
-        ..counts
     };
     Ok((out, report))
 }
@@ -181,12 +188,13 @@ struct Sample {
     source: Option<usize>,
 }
 
-/// One direction of [`convert`], with its counts (round trip left at 0).
-fn resample(
+/// `label` in format `to`, on its grid: classes mapped, each output voxel taking the input
+/// voxel its centre falls in (see the module documentation), and what that lost.
+pub fn resample(
     label: &FormatLabel,
     to: Format,
     extrinsic: &LidarExtrinsic,
-) -> Result<(FormatLabel, ConvertReport)> {
+) -> Result<(FormatLabel, Losses)> {
     let table = class_table(label.format, to).ok_or_else(|| {
         Error::Invalid(format!(
             "no class mapping joins {} and {}: neither source states one, and none is guessed",
@@ -238,30 +246,21 @@ fn resample(
             }
         })
         .collect();
-    let mut counts = ConvertReport {
-        from: label.format,
-        to,
-        used_extrinsic: false,
-        outside: 0,
-        ignored: 0,
-        unmapped: Vec::new(),
-        round_trip_changed: 0,
-        round_trip_voxels: 0,
-    };
+    let mut losses = Losses::default();
     let mut unmapped = vec![0u64; table.len()];
     for sample in &samples {
         let Some(s) = sample.source else {
-            counts.outside += 1;
+            losses.outside += 1;
             continue;
         };
         let class = label.semantics.as_slice()[s] as usize;
         match table[class] {
-            Mapped::Ignored => counts.ignored += 1,
+            Mapped::Ignored => losses.ignored += 1,
             Mapped::Unmapped => unmapped[class] += 1,
             Mapped::Class(_) => {}
         }
     }
-    counts.unmapped = unmapped
+    losses.unmapped = unmapped
         .iter()
         .enumerate()
         .filter(|(_, n)| **n > 0)
@@ -282,5 +281,5 @@ fn resample(
             .then(|| samples.iter().map(|s| s.flow).collect()),
         unused_keys: Vec::new(),
     };
-    Ok((out, counts))
+    Ok((out, losses))
 }

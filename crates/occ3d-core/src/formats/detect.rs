@@ -1,5 +1,6 @@
 //! Which format a path holds, from its name and, where names are shared (`labels.npz`,
-//! `.npy`), from the arrays' names, dtypes and shapes: read from headers only.
+//! `.npy`), from the arrays' names, dtypes and shapes: an npz's entries are not inflated beyond
+//! their headers, an npy is read no further than its header.
 
 use std::io::Read;
 use std::path::Path;

@@ -26,9 +26,10 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::grid::GridSpec;
+use crate::label::Flavour;
 use crate::taxonomy::Taxonomy;
 
-pub use convert::{ConvertReport, LidarExtrinsic, convert};
+pub use convert::{ConvertReport, LidarExtrinsic, Losses, convert, resample};
 pub use detect::detect;
 pub use label::FormatLabel;
 
@@ -129,6 +130,23 @@ impl Format {
         }
     }
 
+    /// The Occ3D release flavour of an Occ3D format, `None` for the others.
+    pub fn flavour(self) -> Option<Flavour> {
+        match self {
+            Format::Occ3d => Some(Flavour::Nuscenes),
+            Format::Occ3dWaymo => Some(Flavour::Waymo),
+            _ => None,
+        }
+    }
+
+    /// The Occ3D format of release flavour `flavour`.
+    pub fn of_flavour(flavour: Flavour) -> Format {
+        match flavour {
+            Flavour::Nuscenes => Format::Occ3d,
+            Flavour::Waymo => Format::Occ3dWaymo,
+        }
+    }
+
     /// The frame of the format's grid.
     pub fn frame(self) -> Frame {
         match self {
@@ -171,11 +189,20 @@ pub fn read(path: &Path, format: Option<Format>) -> Result<FormatLabel> {
 }
 
 /// Writes `label` at `path` in its own format, atomically. The label must be on its format's
-/// grid ([`convert`] brings it there).
+/// grid ([`convert`] brings it there); Occ3D's files also carry other grids.
 pub fn write(path: &Path, label: &FormatLabel) -> Result<()> {
     label
         .validate()
         .map_err(|m| Error::Invalid(format!("{}: refusing to write: {m}", path.display())))?;
+    if label.format.flavour().is_none() && label.grid != label.format.grid() {
+        return Err(Error::Invalid(format!(
+            "{}: {} files are on {}, this label is on {}",
+            path.display(),
+            label.taxonomy().name,
+            label.format.grid(),
+            label.grid
+        )));
+    }
     match label.format {
         Format::Occ3d | Format::Occ3dWaymo => occ3d::write(path, label),
         Format::OpenOccV1 => openocc_v1::write(path, label),

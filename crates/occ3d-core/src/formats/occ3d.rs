@@ -7,23 +7,31 @@ use std::path::Path;
 use super::{Format, FormatLabel};
 use crate::error::{Error, Result};
 use crate::grid::{Dense3, GridSpec};
-use crate::io::labels::{PREDICTION_KEYS, load_prediction};
+use crate::io::labels::{LabelFile, PREDICTION_KEYS, read_prediction_from};
 use crate::io::npz::NpzReader;
 use crate::io::{load_label, save_label};
-use crate::label::{Flavour, OccLabel};
+use crate::label::OccLabel;
 
-/// Reads an Occ3D label (masks included) or prediction (semantics only) at `path`.
+/// Reads an Occ3D label (masks included) or prediction (semantics only) at `path`; the archive
+/// is read once.
 pub fn read(path: &Path, format: Format) -> Result<FormatLabel> {
-    let flavour = flavour_of(format);
-    if path.is_file() && is_prediction(path)? {
-        let grid = GridSpec::OCC3D_NUSCENES;
-        let semantics = load_prediction(path, flavour, grid.dims)?;
-        return Ok(FormatLabel {
-            semantics,
-            ..FormatLabel::empty(format)
-        });
-    }
-    let label = load_label(path)?;
+    let flavour = format.flavour().expect("an Occ3D format");
+    let label = match path.is_file() {
+        true => {
+            let mut npz = NpzReader::open(path)?;
+            if is_prediction(&npz) {
+                let dims = GridSpec::OCC3D_NUSCENES.dims;
+                let array = read_prediction_from(&mut npz, flavour, dims, Vec::new())?;
+                let semantics = Dense3::from_vec(dims, array.into_data()).expect("validated");
+                return Ok(FormatLabel {
+                    semantics,
+                    ..FormatLabel::empty(format)
+                });
+            }
+            LabelFile::from_npz(path, npz)?.load()?
+        }
+        false => load_label(path)?,
+    };
     if label.flavour != flavour {
         return Err(Error::bad_file(
             path,
@@ -33,13 +41,12 @@ pub fn read(path: &Path, format: Format) -> Result<FormatLabel> {
     Ok(from_occ_label(format, label))
 }
 
-/// Whether the archive at `path` holds a prediction's array and no masks.
-fn is_prediction(path: &Path) -> Result<bool> {
-    let npz = NpzReader::open(path)?;
+/// Whether the archive holds a prediction's array and no masks.
+fn is_prediction(npz: &NpzReader) -> bool {
     let has_masks = ["mask_camera", "mask_lidar", "origin_voxel_state"]
         .iter()
         .any(|k| npz.contains(k));
-    Ok(!has_masks && PREDICTION_KEYS.iter().any(|k| npz.contains(k)))
+    !has_masks && PREDICTION_KEYS.iter().any(|k| npz.contains(k))
 }
 
 /// The common label of an Occ3D label.
@@ -50,7 +57,9 @@ pub fn from_occ_label(format: Format, label: OccLabel) -> FormatLabel {
         semantics: label.semantics,
         mask_lidar: Some(label.mask_lidar),
         mask_camera: Some(label.mask_camera),
-        ..FormatLabel::empty(format)
+        ignored: None,
+        flow: None,
+        unused_keys: Vec::new(),
     }
 }
 
@@ -63,7 +72,7 @@ pub fn write(path: &Path, label: &FormatLabel) -> Result<()> {
     };
     let occ = OccLabel {
         grid: label.grid,
-        flavour: flavour_of(label.format),
+        flavour: label.format.flavour().expect("an Occ3D format"),
         semantics: label.semantics.clone(),
         mask_lidar: label.mask_lidar.clone().unwrap_or_else(observed),
         mask_camera: label.mask_camera.clone().unwrap_or_else(observed),
@@ -72,11 +81,4 @@ pub fn write(path: &Path, label: &FormatLabel) -> Result<()> {
         go_instances: None,
     };
     save_label(path, &occ)
-}
-
-fn flavour_of(format: Format) -> Flavour {
-    match format {
-        Format::Occ3dWaymo => Flavour::Waymo,
-        _ => Flavour::Nuscenes,
-    }
 }

@@ -39,13 +39,13 @@ pub fn read(path: &Path) -> Result<FormatLabel> {
     for r in 0..rows.len() {
         let index = rows.int(r, 0)?;
         let class = rows.class(r, 1, free)?;
-        let ijk = [index % nx, (index / nx) % ny, index / (nx * ny)];
         if !(0..nx * ny * nz).contains(&index) {
             return Err(rows.error(format!(
                 "row {r}: flat index {index} is outside the {:?} grid",
                 GRID.dims
             )));
         }
+        let ijk = [index % nx, (index / nx) % ny, index / (nx * ny)];
         semantics[GRID.flat(ijk.map(|i| i as usize))] = class;
     }
     Ok(label)
@@ -54,15 +54,8 @@ pub fn read(path: &Path) -> Result<FormatLabel> {
 /// Writes `label` as OpenOcc v1's int64 (n, 2) rows, one per voxel that is not free, in the
 /// release's flat order.
 pub fn write(path: &Path, label: &FormatLabel) -> Result<()> {
-    sparse_rows::check_grid(path, label, &GRID, "OpenOcc v1")?;
-    let free = TAXONOMY.free_id();
-    let mut rows: Vec<(usize, u8)> = label
-        .semantics
-        .as_slice()
-        .iter()
-        .enumerate()
-        .filter(|&(_, &s)| s != free)
-        .map(|(f, &s)| (release_flat(GRID.unflat(f)), s))
+    let mut rows: Vec<(usize, u8)> = sparse_rows::occupied(label)
+        .map(|(ijk, s)| (release_flat(ijk), s))
         .collect();
     rows.sort_unstable();
     let values: Vec<i64> = rows

@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use super::{Format, FormatLabel, class_array};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::grid::unflat;
 use crate::io::npy::{DType, NpyArray, element_f64, shape_str};
 use crate::io::npz::{NpzReader, write_npz};
@@ -102,14 +102,6 @@ fn read_flow(npz: &mut NpzReader, dims: [usize; 3]) -> Result<Vec<[f32; 2]>> {
 /// where the label has none).
 pub fn write(path: &Path, label: &FormatLabel) -> Result<()> {
     let dims = label.grid.dims;
-    if label.grid != Format::OpenOccV2.grid() {
-        return Err(Error::Invalid(format!(
-            "{}: OpenOcc v2 files are on {}, this label is on {}",
-            path.display(),
-            Format::OpenOccV2.grid(),
-            label.grid
-        )));
-    }
     let semantics = NpyArray::new(
         DType::U8,
         dims.to_vec(),

@@ -60,14 +60,8 @@ pub fn read(path: &Path) -> Result<FormatLabel> {
 /// is not free, in C order of the voxels. Flow is not written: the loader states neither the
 /// frame nor the units of the velocity variant.
 pub fn write(path: &Path, label: &FormatLabel) -> Result<()> {
-    sparse_rows::check_grid(path, label, &GRID, "OpenOccupancy")?;
-    let free = TAXONOMY.free_id();
-    let mut values = Vec::new();
-    for (f, &s) in label.semantics.as_slice().iter().enumerate() {
-        if s != free {
-            let [x, y, z] = GRID.unflat(f);
-            values.extend([z as i64, y as i64, x as i64, s as i64]);
-        }
-    }
+    let values: Vec<i64> = sparse_rows::occupied(label)
+        .flat_map(|([x, y, z], s)| [z as i64, y as i64, x as i64, s as i64])
+        .collect();
     sparse_rows::write(path, &values, 4)
 }

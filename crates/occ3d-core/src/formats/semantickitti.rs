@@ -101,6 +101,20 @@ const LEARNING_MAP: [(u16, u8); 34] = [
     (259, 5),
 ];
 
+/// [`LEARNING_MAP`] indexed by raw id, [`NOT_A_RAW_ID`] for ids the table does not have.
+const LEARNING_OF_RAW: [u8; 260] = {
+    let mut lut = [NOT_A_RAW_ID; 260];
+    let mut i = 0;
+    while i < LEARNING_MAP.len() {
+        lut[LEARNING_MAP[i].0 as usize] = LEARNING_MAP[i].1;
+        i += 1;
+    }
+    lut
+};
+
+/// The mark of [`LEARNING_OF_RAW`] for a raw id outside SemanticKITTI's label table.
+const NOT_A_RAW_ID: u8 = u8::MAX;
+
 /// `learning_map_inv`: the raw id written for learning ids 1-19.
 const LEARNING_MAP_INV: [u16; 19] = [
     10, 11, 15, 18, 20, 30, 31, 32, 40, 44, 48, 49, 50, 51, 70, 71, 72, 80, 81,
@@ -234,10 +248,10 @@ fn read_raw_labels(path: &Path, ignored: &mut [u8]) -> Result<Dense3<u8>> {
     let mut semantics = vec![EMPTY; GRID.len()];
     for (f, raw) in bytes.chunks_exact(2).enumerate() {
         let raw = u16::from_le_bytes([raw[0], raw[1]]);
-        let learning = LEARNING_MAP
-            .iter()
-            .find(|(r, _)| *r == raw)
-            .map(|&(_, l)| l)
+        let learning = LEARNING_OF_RAW
+            .get(raw as usize)
+            .copied()
+            .filter(|&l| l != NOT_A_RAW_ID)
             .ok_or_else(|| {
                 Error::bad_file(
                     path,
@@ -302,18 +316,17 @@ fn read_monoscene(path: &Path) -> Result<FormatLabel> {
 }
 
 /// Writes `label` as a frame at `path`'s stem: `.bin` (the voxels that are not empty),
-/// `.invalid` (the ignored voxels) and, when every occupied voxel has a class, `.label` (raw
-/// ids through `learning_map_inv`); a `.bin` read without its `.label` has no classes to write.
+/// `.invalid` (the ignored voxels) and `.label` (raw ids through `learning_map_inv`). A `.bin`
+/// read without its `.label` has no classes to write, and is refused before anything is written.
 pub fn write(path: &Path, label: &FormatLabel) -> Result<()> {
-    if label.grid != GRID {
+    let semantics = label.semantics.as_slice();
+    if semantics.contains(&OCCUPIED) {
         return Err(Error::Invalid(format!(
-            "{}: SemanticKITTI files are on {GRID}, this label is on {}",
-            path.display(),
-            label.grid
+            "{}: the input has occupied voxels without a class: nothing to write as .label",
+            path.display()
         )));
     }
     let files = FrameFiles::of(path);
-    let semantics = label.semantics.as_slice();
     write_atomic(
         &files.file("bin"),
         &pack(semantics.iter().map(|&s| s != EMPTY)),
@@ -321,9 +334,6 @@ pub fn write(path: &Path, label: &FormatLabel) -> Result<()> {
     let ignored = label.ignored.as_ref().map(|i| i.as_slice());
     let invalid = (0..GRID.len()).map(|f| ignored.is_some_and(|i| i[f] != 0));
     write_atomic(&files.file("invalid"), &pack(invalid))?;
-    if semantics.contains(&OCCUPIED) {
-        return Ok(());
-    }
     let raw: Vec<u8> = semantics
         .iter()
         .flat_map(|&s| {

@@ -105,16 +105,14 @@ impl Rows {
     }
 }
 
-/// Refuses to write `label` unless it is on `grid`, the grid of format `name`'s files.
-pub fn check_grid(path: &Path, label: &FormatLabel, grid: &GridSpec, name: &str) -> Result<()> {
-    if label.grid == *grid {
-        return Ok(());
-    }
-    Err(Error::Invalid(format!(
-        "{}: {name} files are on {grid}, this label is on {}",
-        path.display(),
-        label.grid
-    )))
+/// The voxels of `label` that are not free, `([x, y, z], class)` in C order: the rows a sparse
+/// format writes.
+pub fn occupied(label: &FormatLabel) -> impl Iterator<Item = ([usize; 3], u8)> + '_ {
+    let free = label.taxonomy().free_id();
+    let semantics = label.semantics.as_slice();
+    (0..semantics.len())
+        .filter(move |&f| semantics[f] != free)
+        .map(|f| (label.grid.unflat(f), semantics[f]))
 }
 
 /// Writes `values` as an int64 array of rows of `columns`, atomically.

@@ -68,13 +68,8 @@ pub fn read(path: &Path) -> Result<FormatLabel> {
 /// Writes `label` as SurroundOcc's int64 (N, 4) rows, one per voxel that is not free, in C
 /// order of the voxels.
 pub fn write(path: &Path, label: &FormatLabel) -> Result<()> {
-    sparse_rows::check_grid(path, label, &GRID, "SurroundOcc")?;
-    let mut values = Vec::new();
-    for (f, &s) in label.semantics.as_slice().iter().enumerate() {
-        if s != FREE {
-            let [x, y, z] = GRID.unflat(f);
-            values.extend([x as i64, y as i64, z as i64, s as i64]);
-        }
-    }
+    let values: Vec<i64> = sparse_rows::occupied(label)
+        .flat_map(|([x, y, z], s)| [x as i64, y as i64, z as i64, s as i64])
+        .collect();
     sparse_rows::write(path, &values, 4)
 }

@@ -466,8 +466,16 @@ pub fn read_prediction(
     dims: [usize; 3],
     buffer: Vec<u8>,
 ) -> Result<NpyArray> {
-    let path = path.as_ref();
-    let mut npz = NpzReader::open(path)?;
+    read_prediction_from(&mut NpzReader::open(path)?, flavour, dims, buffer)
+}
+
+/// [`read_prediction`] of an archive already open.
+pub fn read_prediction_from(
+    npz: &mut NpzReader,
+    flavour: Flavour,
+    dims: [usize; 3],
+    buffer: Vec<u8>,
+) -> Result<NpyArray> {
     let key = PREDICTION_KEYS
         .into_iter()
         .find(|k| npz.contains(k))
