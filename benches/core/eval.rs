@@ -36,14 +36,7 @@ pub fn run(sample: &Path) {
         s.elapsed().as_secs_f64(),
         bytes as f64 / 1e6
     );
-    let opts = EvalOptions {
-        mask: MaskKind::Camera,
-        allow_missing: false,
-        ray_iou: None,
-        pred_format: None,
-        fscore: false,
-        by_distance: false,
-    };
+    let opts = EvalOptions::new(MaskKind::Camera);
     let mut miou = 0.0;
     let (ours, _) = median_ms(5, || {
         miou = evaluate(&dir, &dir.join("pred"), opts, &|_| {})

@@ -73,17 +73,6 @@ fn reference_miou(labels: &[OccLabel], preds: &[Dense3<u8>], mask: MaskKind) -> 
     ious.iter().sum::<f64>() / ious.len() as f64 * 100.0
 }
 
-fn options(mask: MaskKind) -> EvalOptions {
-    EvalOptions {
-        mask,
-        allow_missing: false,
-        ray_iou: None,
-        pred_format: None,
-        fscore: false,
-        by_distance: false,
-    }
-}
-
 #[test]
 fn miou_matches_independent_counts_for_every_mask() {
     let d = dataset(4);
@@ -91,7 +80,7 @@ fn miou_matches_independent_counts_for_every_mask() {
         let r = evaluate(
             d.dir.path(),
             &d.dir.path().join("pred"),
-            options(mask),
+            EvalOptions::new(mask),
             &|_| {},
         )
         .unwrap();
@@ -119,7 +108,7 @@ fn miou_matches_the_official_numpy_formula() {
     let r = evaluate(
         d.dir.path(),
         &d.dir.path().join("pred"),
-        options(MaskKind::Camera),
+        EvalOptions::new(MaskKind::Camera),
         &|_| {},
     )
     .unwrap();
@@ -139,13 +128,19 @@ fn perfect_prediction_scores_100_and_missing_ones_are_listed() {
         std::fs::create_dir_all(&dir).unwrap();
         save_label(dir.join("labels.npz"), l).unwrap();
     }
-    let r = evaluate(d.dir.path(), &perfect, options(MaskKind::Camera), &|_| {}).unwrap();
+    let r = evaluate(
+        d.dir.path(),
+        &perfect,
+        EvalOptions::new(MaskKind::Camera),
+        &|_| {},
+    )
+    .unwrap();
     assert_eq!(r.confusion.miou(), Some(100.0));
     std::fs::remove_file(d.dir.path().join("pred/tok001.npz")).unwrap();
     let e = evaluate(
         d.dir.path(),
         &d.dir.path().join("pred"),
-        options(MaskKind::Camera),
+        EvalOptions::new(MaskKind::Camera),
         &|_| {},
     )
     .unwrap_err();
@@ -153,7 +148,7 @@ fn perfect_prediction_scores_100_and_missing_ones_are_listed() {
         e.to_string().contains("tok001") && e.to_string().contains("--allow-missing"),
         "{e}"
     );
-    let mut o = options(MaskKind::Camera);
+    let mut o = EvalOptions::new(MaskKind::Camera);
     o.allow_missing = true;
     let r = evaluate(d.dir.path(), &d.dir.path().join("pred"), o, &|_| {}).unwrap();
     assert_eq!(
@@ -166,7 +161,7 @@ fn perfect_prediction_scores_100_and_missing_ones_are_listed() {
 fn rayiou_of_a_perfect_prediction_is_100() {
     let d = dataset(1);
     let gt = d.dir.path().join("gts/scene-0000/tok000/labels.npz");
-    let mut o = options(MaskKind::Camera);
+    let mut o = EvalOptions::new(MaskKind::Camera);
     o.ray_iou = Some(RayConvention::SparseOcc);
     let r = evaluate(&gt, &gt, o, &|_| {}).unwrap();
     let rays = r.ray_iou.unwrap();

@@ -45,12 +45,27 @@ pub struct EvalOptions {
     /// Also compute RayIoU, with rays cast by this convention.
     pub ray_iou: Option<RayConvention>,
     /// The predictions' format when it is not the ground truth's own: each prediction is read
-    /// in it and converted to the ground truth's grid and classes ([`formats::convert`]).
+    /// in it and converted to the ground truth's grid and classes ([`formats::resample`]).
     pub pred_format: Option<Format>,
     /// Also compute the 2023 challenge's F-score.
     pub fscore: bool,
     /// Also score each band of distance from the ego vehicle.
     pub by_distance: bool,
+}
+
+impl EvalOptions {
+    /// The official metric alone under `mask`: every prediction required, in the ground
+    /// truth's format, and nothing else computed.
+    pub fn new(mask: MaskKind) -> EvalOptions {
+        EvalOptions {
+            mask,
+            allow_missing: false,
+            ray_iou: None,
+            pred_format: None,
+            fscore: false,
+            by_distance: false,
+        }
+    }
 }
 
 /// The result of an evaluation.
@@ -197,10 +212,7 @@ pub fn evaluate(
         ));
     }
     let gt_format = formats::detect(&jobs[0].gt.path)?;
-    let flavour = match gt_format {
-        Format::Occ3dWaymo => Flavour::Waymo,
-        _ => Flavour::Nuscenes,
-    };
+    let flavour = gt_format.flavour().unwrap_or(Flavour::Nuscenes);
     let with_flow = gt_format == Format::OpenOccV2;
     if with_flow && options.mask != MaskKind::None {
         return Err(Error::bad_file(
@@ -336,14 +348,7 @@ pub fn score_alone(gt: &GtFrame, pred: &Path, mask: MaskKind) -> Result<Confusio
     let n = flavour.taxonomy().num_classes();
     let ctx = FrameContext {
         flavour,
-        options: EvalOptions {
-            mask,
-            allow_missing: false,
-            ray_iou: None,
-            pred_format: None,
-            fscore: false,
-            by_distance: false,
-        },
+        options: EvalOptions::new(mask),
         annotations: None,
         caster: None,
     };
@@ -400,18 +405,24 @@ fn score_frame(
     totals
         .confusion
         .add(semantics.data(), pred.data(), mask_data);
-    if ctx.options.fscore || ctx.options.by_distance {
-        let grid = file.grid(dims)?;
+    let geometric = ctx.options.fscore || ctx.options.by_distance;
+    let grid = match geometric || ctx.caster.is_some() {
+        true => Some(file.grid(dims)?),
+        false => None,
+    };
+    if let Some(grid) = &grid
+        && geometric
+    {
         add_geometric(
             ctx,
             totals,
-            &grid,
+            grid,
             (semantics.data(), pred.data()),
             mask_data,
         );
     }
     if let Some(caster) = ctx.caster
-        && file.grid(dims)? != *caster.grid()
+        && grid.as_ref() != Some(caster.grid())
     {
         return Err(Error::bad_file(
             file.path(),
@@ -441,10 +452,7 @@ fn converted_prediction(
     flavour: Flavour,
     dims: [usize; 3],
 ) -> Result<crate::io::npy::NpyArray> {
-    let to = match flavour {
-        Flavour::Nuscenes => Format::Occ3d,
-        Flavour::Waymo => Format::Occ3dWaymo,
-    };
+    let to = Format::of_flavour(flavour);
     let pred = prediction_as(path, format, to)?;
     if pred.grid.dims != dims {
         return Err(Error::bad_file(
@@ -475,7 +483,8 @@ fn prediction_as(path: &Path, format: Format, to: Format) -> Result<formats::For
     if pred.format == to {
         return Ok(pred);
     }
-    let (pred, _) = formats::convert(&pred, to, &LidarExtrinsic::nuscenes_default())
+    // Same frame: the extrinsic is not used.
+    let (pred, _) = formats::resample(&pred, to, &LidarExtrinsic::nuscenes_default())
         .map_err(|e| Error::bad_file(path, e.to_string()))?;
     Ok(pred)
 }
@@ -513,13 +522,9 @@ fn cast_rays(
     let caster = ctx.caster?;
     let origins = frame_origins(ctx.annotations, token, caster.convention());
     let positions: Vec<_> = origins.iter().map(|o| o.position).collect();
-    let mut rays_kept = 0;
-    caster.for_each_ray(gt, pred, &positions, |ray| {
-        if rays.add_ray(&ray) {
-            rays_kept += 1;
-            if let Some((gt_flow, pred_flow, errors)) = &mut flow {
-                errors.add_ray(&ray, gt_flow, pred_flow);
-            }
+    let rays_kept = rays.add_frame_with(caster, gt, pred, &positions, |ray| {
+        if let Some((gt_flow, pred_flow, errors)) = &mut flow {
+            errors.add_ray(ray, gt_flow, pred_flow);
         }
     });
     Some(RayFrame {

@@ -19,7 +19,10 @@ pub(super) fn score_frame(
     totals.confusion.add(semantics.0, semantics.1, None);
     add_geometric(ctx, totals, &gt.grid, semantics, None);
     // A file without flow holds zeros, as the challenge's loader falls back to.
-    let zeros = vec![[0.0f32; 2]; gt.grid.len()];
+    let zeros = match gt.flow.is_none() || pred.flow.is_none() {
+        true => vec![[0.0f32; 2]; gt.grid.len()],
+        false => Vec::new(),
+    };
     let gt_flow = gt.flow.as_deref().unwrap_or(&zeros);
     let pred_flow = pred.flow.as_deref().unwrap_or(&zeros);
     Ok(cast_rays(

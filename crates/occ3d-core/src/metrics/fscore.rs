@@ -112,41 +112,33 @@ fn share_near(grid: &GridSpec, from: &[usize], to: &[usize], threshold: f64) -> 
     for &f in to {
         targets.set(f);
     }
+    // Every offset that can hold a centre nearer than the threshold, with a voxel to spare.
     let reach = grid.voxel_size.map(|s| (threshold / s).floor() as i64 + 1);
+    let span = |k: usize| -reach[k]..=reach[k];
+    let offsets: Vec<[i64; 3]> = span(0)
+        .flat_map(|dx| span(1).flat_map(move |dy| span(2).map(move |dz| [dx, dy, dz])))
+        .collect();
     let centre =
         |i: i64, k: usize| i as f64 * grid.voxel_size[k] + grid.voxel_size[k] / 2.0 + grid.min[k];
     let dims = grid.dims.map(|n| n as i64);
-    let near = from
-        .iter()
-        .filter(|&&f| {
-            let q = grid.unflat(f).map(|i| i as i64);
-            let qc = [0, 1, 2].map(|k| centre(q[k], k));
-            let mut found = false;
-            'search: for dx in -reach[0]..=reach[0] {
-                for dy in -reach[1]..=reach[1] {
-                    for dz in -reach[2]..=reach[2] {
-                        let v = [q[0] + dx, q[1] + dy, q[2] + dz];
-                        if (0..3).any(|k| v[k] < 0 || v[k] >= dims[k]) {
-                            continue;
-                        }
-                        if !targets.contains(grid.flat(v.map(|i| i as usize))) {
-                            continue;
-                        }
-                        let d2 = (0..3).fold(0.0, |s, k| {
-                            let d = qc[k] - centre(v[k], k);
-                            s + d * d
-                        });
-                        if d2.sqrt() < threshold {
-                            found = true;
-                            break 'search;
-                        }
-                    }
-                }
+    let near = |f: usize| {
+        let q = grid.unflat(f).map(|i| i as i64);
+        offsets.iter().any(|d| {
+            let v = [0, 1, 2].map(|k| q[k] + d[k]);
+            if (0..3).any(|k| v[k] < 0 || v[k] >= dims[k])
+                || !targets.contains(grid.flat(v.map(|i| i as usize)))
+            {
+                return false;
             }
-            found
+            // Summed axis by axis, as the reference's Euclidean norm is.
+            let d2 = (0..3).fold(0.0, |s, k| {
+                let d = centre(q[k], k) - centre(v[k], k);
+                s + d * d
+            });
+            d2.sqrt() < threshold
         })
-        .count();
-    near as f64 / from.len() as f64
+    };
+    from.iter().filter(|&&f| near(f)).count() as f64 / from.len() as f64
 }
 
 #[cfg(test)]

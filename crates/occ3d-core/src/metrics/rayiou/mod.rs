@@ -220,11 +220,26 @@ impl RayIouCounts {
         pred: &[u8],
         origins: &[DVec3],
     ) -> u64 {
-        let mut kept = 0;
+        self.add_frame_with(caster, gt, pred, origins, |_| {})
+    }
+
+    /// [`RayIouCounts::add_frame`], calling `kept(ray)` on every ray that is counted.
+    pub fn add_frame_with(
+        &mut self,
+        caster: &RayCaster,
+        gt: &[u8],
+        pred: &[u8],
+        origins: &[DVec3],
+        mut kept: impl FnMut(&RayPair),
+    ) -> u64 {
+        let mut count = 0;
         caster.for_each_ray(gt, pred, origins, |ray| {
-            kept += u64::from(self.add_ray(&ray));
+            if self.add_ray(&ray) {
+                count += 1;
+                kept(&ray);
+            }
         });
-        kept
+        count
     }
 
     /// Adds another frame's or thread's counts.
