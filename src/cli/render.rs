@@ -7,6 +7,7 @@ use glam::DVec3;
 
 use occ3d_core::datasets::source::open_scenes;
 use occ3d_core::error::{Error, Result};
+use occ3d_core::formats::read_shown;
 use occ3d_core::io::load_label;
 use occ3d_core::label::OccLabel;
 use occ3d_core::release::layout::{LABEL_FILE, truth_dir};
@@ -16,7 +17,8 @@ use occ3d_render::{Frame, Gpu, Layer, LayerOptions, View, render_still};
 
 /// Render a label with no window and no display, on any adapter wgpu finds.
 ///
-/// The input is a label file (`labels.npz`, the three-file form, Waymo npz) or a nuScenes-layout
+/// The input is a label file of any format `convert` knows, in its own classes and palette
+/// (`labels.npz`, the three-file form, Waymo npz, OpenOcc, SurroundOcc, ...) or a nuScenes-layout
 /// root with `--token`: then the label is `truth/<scene>/<token>/labels.npz` (or `--labels`) and
 /// camera views composite the voxels over that keyframe's image. Colours are the taxonomy's
 /// palette; voxels are shaded per face with thin dark edges; x points up the bird's-eye image and
@@ -35,7 +37,8 @@ pub struct RenderArgs {
     /// View: persp (orbit camera), bev (orthographic top-down) or camera:CAM_FRONT (any channel).
     #[arg(long, default_value = "persp")]
     pub view: String,
-    /// Layer: semantics, lidar-mask (unobserved grey) or camera-mask (LiDAR-only white).
+    /// Layer: semantics, lidar-mask (unobserved grey), camera-mask (LiDAR-only white) or flow
+    /// (hue by direction, brighter faster; still voxels grey).
     #[arg(long, value_enum, default_value_t = Layer::Semantics)]
     pub layer: Layer,
     /// The three official panels side by side (semantics | LiDAR mask | camera mask).
@@ -131,6 +134,7 @@ pub fn run(a: RenderArgs) -> Result<()> {
     let mut options = LayerOptions {
         layer: a.layer,
         unobserved_free_layers: Some(OFFICIAL_UNOBSERVED_FLOOR),
+        flow: label.flow.as_deref(),
         ..Default::default()
     };
     for name in &a.hide {
@@ -193,7 +197,7 @@ type CameraChoice = Option<(occ3d_core::geometry::PinholeCamera, CameraFrame)>;
 
 fn inputs(a: &RenderArgs) -> Result<(OccLabel, CameraChoice)> {
     if a.input.is_file() || a.token.is_none() {
-        return Ok((load_label(&a.input)?, None));
+        return Ok((read_shown(&a.input, None)?.label, None));
     }
     let token = a.token.as_deref().expect("checked");
     let ds = open_scenes(&a.input, None)?;

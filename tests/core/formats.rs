@@ -50,10 +50,10 @@ for ext in ("bin", "invalid"):
     assert!(ignored == std::fs::read(dir.path().join("invalid.raw")).unwrap());
 }
 
-#[test]
-fn an_openocc_v2_file_as_numpy_writes_it_opens_with_flow_and_extra_keys() {
-    let dir = temp_dir("openocc-v2");
-    let path = dir.path().join("labels.npz");
+/// Writes an OpenOcc v2 `labels.npz` at `path` as numpy does: int32 `semantics`, float32 `flow`
+/// on the car and pedestrian voxels, and an `instances` array no reader uses; beside it the
+/// semantics and flow as raw bytes. Returns the numbers of occupied and moving voxels.
+pub fn write_openocc_v2_with_numpy(path: &Path) -> Vec<u64> {
     let script = r#"
 import sys, numpy as np
 rng = np.random.default_rng(7)
@@ -69,7 +69,14 @@ flow.tofile(sys.argv[1] + ".flow.raw")
 print(int(occ.sum()), int((np.hypot(flow[..., 0], flow[..., 1]) > 0).sum()))
 "#;
     let out = run_python(["-c".as_ref(), script.as_ref(), path.as_os_str()]);
-    let counts: Vec<u64> = out.split_whitespace().map(|v| v.parse().unwrap()).collect();
+    out.split_whitespace().map(|v| v.parse().unwrap()).collect()
+}
+
+#[test]
+fn an_openocc_v2_file_as_numpy_writes_it_opens_with_flow_and_extra_keys() {
+    let dir = temp_dir("openocc-v2");
+    let path = dir.path().join("labels.npz");
+    let counts = write_openocc_v2_with_numpy(&path);
     let info = info_json(&path);
     assert_eq!(info["format"], "openocc-v2");
     assert_eq!(info["occupied"], counts[0]);

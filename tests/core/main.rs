@@ -14,6 +14,7 @@ mod formats;
 mod fscore;
 mod gpu_visibility;
 mod inspector;
+mod inspector_formats;
 mod label_files;
 mod module_cycles;
 mod numpy_interop;

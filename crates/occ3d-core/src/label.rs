@@ -28,8 +28,12 @@ impl Flavour {
 pub struct OccLabel {
     /// Metric grid the arrays live on.
     pub grid: GridSpec,
-    /// Release flavour (class ids, file keys).
+    /// Release flavour (file keys, and the classes when the label was read from Occ3D).
     pub flavour: Flavour,
+    /// The classes `semantics` holds: the flavour's, or those of the format the label was read
+    /// from (`formats::FormatLabel::to_occ_label`), which the inspector shows but Occ3D files
+    /// cannot hold.
+    pub taxonomy: &'static Taxonomy,
     /// Class id per voxel; `taxonomy().free_id()` marks free space.
     pub semantics: Dense3<u8>,
     /// 1 where the aggregated LiDAR observed the voxel (hit or traversed).
@@ -42,6 +46,9 @@ pub struct OccLabel {
     pub ego2global: Option<[[f64; 4]; 4]>,
     /// General-object instance id per voxel (0 = none), when computed.
     pub go_instances: Option<Dense3<u16>>,
+    /// Per-voxel flow `[vx, vy]` (m/s, the label's frame, C order), when the label has flow
+    /// (`generate --flow`, OpenOcc v2); written as `flow` (`io::flow`).
+    pub flow: Option<Vec<[f32; 2]>>,
 }
 
 impl OccLabel {
@@ -64,18 +71,25 @@ impl OccLabel {
         OccLabel {
             grid,
             flavour,
+            taxonomy: flavour.taxonomy(),
             semantics: Dense3::filled(grid.dims, free),
             mask_lidar: Dense3::filled(grid.dims, 0),
             mask_camera: Dense3::filled(grid.dims, 0),
             infov: None,
             ego2global: None,
             go_instances: None,
+            flow: None,
         }
     }
 
     /// The class set.
     pub fn taxonomy(&self) -> &'static Taxonomy {
-        self.flavour.taxonomy()
+        self.taxonomy
+    }
+
+    /// Whether the classes are the flavour's own, so that an Occ3D file can hold the label.
+    pub fn has_release_classes(&self) -> bool {
+        self.taxonomy == self.flavour.taxonomy()
     }
 
     /// Voxel count per class id.
@@ -143,7 +157,29 @@ impl OccLabel {
                 go.dims()
             ));
         }
+        if let Some(flow) = &self.flow {
+            check_flow(flow, dims)?;
+        }
         Ok(())
+    }
+}
+
+/// Fails when `flow` is not one finite `[vx, vy]` per voxel of a grid of `dims`, naming the
+/// first voxel that is not finite.
+pub fn check_flow(flow: &[[f32; 2]], dims: [usize; 3]) -> Result<(), String> {
+    let n: usize = dims.iter().product();
+    if flow.len() != n {
+        return Err(format!("flow holds {} voxels, the grid {n}", flow.len()));
+    }
+    match flow
+        .iter()
+        .position(|v| !v[0].is_finite() || !v[1].is_finite())
+    {
+        Some(pos) => Err(format!(
+            "flow is not finite at voxel {:?}",
+            unflat(dims, pos)
+        )),
+        None => Ok(()),
     }
 }
 

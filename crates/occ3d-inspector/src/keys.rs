@@ -123,6 +123,11 @@ pub const SHORTCUTS: &[Shortcut] = &[
         help: "camera mask",
     },
     Shortcut {
+        chords: &[plain(Key::Num4)],
+        command: Command::Layer(Layer::Flow),
+        help: "flow (colour by direction and speed)",
+    },
+    Shortcut {
         chords: &[ctrl_shift(Key::S)],
         command: Command::Screenshot,
         help: "export a screenshot",

@@ -21,7 +21,7 @@ pub enum DiffMode {
 /// The viewport's display state (kept across frame switches).
 #[derive(Clone, Debug, PartialEq)]
 pub struct LayerState {
-    /// Semantics, LiDAR mask or camera mask.
+    /// Semantics, LiDAR mask, camera mask or flow.
     pub layer: Layer,
     /// Hidden classes by id.
     pub hidden: [bool; 32],
@@ -76,6 +76,7 @@ impl LayerState {
             z_range: Some(self.z_range),
             highlight: self.highlight.as_ref(),
             diff_against,
+            flow: frame.label.flow.as_deref(),
             unobserved_free_layers: self.floor_only.then_some(OFFICIAL_UNOBSERVED_FLOOR),
         }
     }

@@ -103,9 +103,11 @@ pub fn save_file(
     let dense = |a: &PyReadonlyArrayDyn<'_, u8>, name: &str| -> PyResult<Dense3<u8>> {
         Ok(Dense3::from_vec(dims, slice(a, name, &dims)?.to_vec()).expect("shape checked"))
     };
+    let flavour = flavour(flavour_name)?;
     let label = OccLabel {
         grid,
-        flavour: flavour(flavour_name)?,
+        flavour,
+        taxonomy: flavour.taxonomy(),
         semantics: dense(&semantics, "semantics")?,
         mask_lidar: dense(&mask_lidar, "mask_lidar")?,
         mask_camera: dense(&mask_camera, "mask_camera")?,
@@ -118,6 +120,7 @@ pub fn save_file(
                 Ok::<_, PyErr>(Dense3::from_vec(dims, v).expect("shape checked"))
             })
             .transpose()?,
+        flow: None,
     };
     compute(py, || save_label(&path, &label))
 }

@@ -1,6 +1,6 @@
-//! What each voxel looks like: the layer options (semantics, LiDAR mask, camera mask, class
-//! filter, z-slice, highlight set, diff between two grids) turn a label into one display code
-//! per voxel, and a palette gives each code its colour. Code 0 is empty (not drawn).
+//! What each voxel looks like: the layer options (semantics, LiDAR mask, camera mask, flow,
+//! class filter, z-slice, highlight set, diff between two grids) turn a label into one display
+//! code per voxel, and a palette gives each code its colour. Code 0 is empty (not drawn).
 
 use rayon::prelude::*;
 
@@ -21,6 +21,10 @@ pub enum Layer {
     /// As the official right panel: unobserved grey, occupied voxels seen by the LiDAR but not by
     /// the cameras white.
     CameraMask,
+    /// Occupied voxels coloured by their flow: hue by direction in the label's x-y plane, darker
+    /// to brighter by speed ([`flow_code`]); still voxels (and every voxel of a label without
+    /// flow) grey.
+    Flow,
 }
 
 /// Display codes. Class `c` is drawn with code `c + 1`; codes at and above [`HIGHLIGHT`] are the
@@ -38,8 +42,56 @@ pub mod code {
     pub const REMOVED: u8 = 43;
     /// Diff: occupied in both with different classes.
     pub const RELABELLED: u8 = 44;
+    /// Flow: occupied and slower than [`super::FLOW_STILL_BELOW`].
+    pub const STILL: u8 = 45;
+    /// Flow: the first of [`super::FLOW_SECTORS`] x [`super::FLOW_SPEEDS`] codes, direction
+    /// sector major.
+    pub const FLOW_FIRST: u8 = 48;
     /// Offset of highlighted codes.
     pub const HIGHLIGHT: u8 = 128;
+}
+
+/// Flow below this speed (m/s) is drawn as still.
+pub const FLOW_STILL_BELOW: f32 = 0.2;
+/// Direction sectors of the flow layer, the first centred on +x, counter-clockwise.
+pub const FLOW_SECTORS: u8 = 16;
+/// Upper bounds (m/s) of the flow layer's speed bins but the last, which is open.
+pub const FLOW_SPEED_BOUNDS: [f32; 3] = [1.0, 3.0, 8.0];
+/// Speed bins of the flow layer.
+pub const FLOW_SPEEDS: u8 = FLOW_SPEED_BOUNDS.len() as u8 + 1;
+
+// The flow codes stay below the highlighted ones.
+const _: () = assert!(
+    code::FLOW_FIRST as usize + (FLOW_SECTORS * FLOW_SPEEDS) as usize <= code::HIGHLIGHT as usize
+);
+
+/// The display code of flow `[vx, vy]` (m/s) on an occupied voxel.
+pub fn flow_code([vx, vy]: [f32; 2]) -> u8 {
+    let speed = vx.hypot(vy);
+    if speed.is_nan() || speed < FLOW_STILL_BELOW {
+        return code::STILL;
+    }
+    let turn = vy.atan2(vx) / std::f32::consts::TAU + 0.5 / FLOW_SECTORS as f32;
+    let sector = (turn.rem_euclid(1.0) * FLOW_SECTORS as f32) as u8 % FLOW_SECTORS;
+    let bin = FLOW_SPEED_BOUNDS.iter().filter(|&&b| speed >= b).count() as u8;
+    code::FLOW_FIRST + sector * FLOW_SPEEDS + bin
+}
+
+/// The colour of flow direction `sector` at speed bin `bin`: the hue turns with the direction
+/// (red along +x, then yellow, green, cyan, blue, magenta), and faster is brighter.
+pub fn flow_colour(sector: u8, bin: u8) -> [u8; 3] {
+    let hue = sector as f32 / FLOW_SECTORS as f32 * 6.0;
+    let value = 0.45 + 0.55 * bin as f32 / (FLOW_SPEEDS - 1) as f32;
+    let x = 1.0 - ((hue % 2.0) - 1.0).abs();
+    let (r, g, b) = match hue as u8 {
+        0 => (1.0, x, 0.0),
+        1 => (x, 1.0, 0.0),
+        2 => (0.0, 1.0, x),
+        3 => (0.0, x, 1.0),
+        4 => (x, 0.0, 1.0),
+        _ => (1.0, 0.0, x),
+    };
+    [r, g, b].map(|c: f32| (c * value * 255.0).round() as u8)
 }
 
 /// Everything that decides which voxels are drawn and how. The grids it refers to (a
@@ -57,6 +109,8 @@ pub struct LayerOptions<'a> {
     /// Draw the difference against these semantics instead of the layer: added, removed and
     /// relabelled voxels in three colours, unchanged voxels hidden.
     pub diff_against: Option<&'a Dense3<u8>>,
+    /// The flow layer's velocity per voxel (C order, m/s), when the label has flow.
+    pub flow: Option<&'a [[f32; 2]]>,
     /// Mask panels: free unobserved voxels are drawn grey only in this many bottom layers of the
     /// grid, so that the unobserved air does not cover the scene; occupied unobserved voxels are
     /// always grey. `None` draws every unobserved voxel.
@@ -79,6 +133,7 @@ struct Coder<'a> {
     free_grey_k: usize,
     diff: Option<&'a [u8]>,
     highlight: Option<&'a [u8]>,
+    flow: Option<&'a [[f32; 2]]>,
 }
 
 impl<'a> Coder<'a> {
@@ -99,6 +154,7 @@ impl<'a> Coder<'a> {
             free_grey_k: options.unobserved_free_layers.unwrap_or(nz),
             diff: options.diff_against.as_ref().map(|d| d.as_slice()),
             highlight: options.highlight.as_ref().map(|h| h.as_slice()),
+            flow: options.flow,
         }
     }
 
@@ -126,6 +182,8 @@ impl<'a> Coder<'a> {
             match self.options.layer {
                 Layer::Semantics if s == free => code::EMPTY,
                 Layer::Semantics => s + 1,
+                Layer::Flow if s == free => code::EMPTY,
+                Layer::Flow => self.flow.map_or(code::STILL, |f| flow_code(f[i])),
                 _ if self.lidar[i] == 0 && (s != free || k < self.free_grey_k) => code::UNOBSERVED,
                 _ if self.lidar[i] == 0 => code::EMPTY,
                 _ if s == free => code::EMPTY,
@@ -189,6 +247,13 @@ pub fn palette(label: &OccLabel) -> [[u8; 4]; 256] {
     p[code::ADDED as usize] = [40, 200, 60, 255];
     p[code::REMOVED as usize] = [220, 40, 40, 255];
     p[code::RELABELLED as usize] = [250, 200, 20, 255];
+    p[code::STILL as usize] = [150, 150, 160, 255];
+    for sector in 0..FLOW_SECTORS {
+        for bin in 0..FLOW_SPEEDS {
+            let [r, g, b] = flow_colour(sector, bin);
+            p[(code::FLOW_FIRST + sector * FLOW_SPEEDS + bin) as usize] = [r, g, b, 255];
+        }
+    }
     for i in 0..code::HIGHLIGHT as usize {
         let [r, g, b, a] = p[i];
         let mix = |v: u8, t: u8| ((v as u16 + t as u16) / 2) as u8;
@@ -301,6 +366,55 @@ mod tests {
             update_display_codes(&mut codes, &edited, &o, &changed);
             assert_eq!(codes, display_codes(&edited, &o), "{layer:?}");
         }
+    }
+
+    #[test]
+    fn flow_codes_follow_direction_and_speed() {
+        // Hand-placed: +x slow, +y fast, -x just past a speed bound, a sector boundary.
+        let code = |sector: u8, bin: u8| code::FLOW_FIRST + sector * FLOW_SPEEDS + bin;
+        assert_eq!(flow_code([0.1, 0.1]), code::STILL);
+        assert_eq!(flow_code([0.5, 0.0]), code(0, 0));
+        assert_eq!(flow_code([0.0, 10.0]), code(4, 3));
+        assert_eq!(flow_code([-3.0, 0.0]), code(8, 2));
+        assert_eq!(flow_code([0.0, -2.0]), code(12, 1));
+        // 11.25 degrees is the edge between sectors 0 and 1; just under stays in 0.
+        let a = 11.0f32.to_radians();
+        assert_eq!(flow_code([a.cos() * 2.0, a.sin() * 2.0]), code(0, 1));
+        let a = 11.5f32.to_radians();
+        assert_eq!(flow_code([a.cos() * 2.0, a.sin() * 2.0]), code(1, 1));
+        assert_eq!(
+            flow_code([0.5, -0.01]),
+            code(0, 0),
+            "just below +x is still sector 0"
+        );
+        assert_eq!(
+            code(FLOW_SECTORS - 1, FLOW_SPEEDS - 1),
+            code::FLOW_FIRST + 63
+        );
+        assert_eq!(flow_colour(0, FLOW_SPEEDS - 1), [255, 0, 0]);
+        assert_eq!(flow_colour(8, FLOW_SPEEDS - 1), [0, 255, 255]);
+
+        let mut l = label();
+        l.semantics = Dense3::from_vec([1, 1, 5], vec![4, 4, 17, 17, 11]).unwrap();
+        let flow = [[5.0, 0.0], [0.0, 0.0], [9.0, 9.0], [0.0, 0.0], [0.0, 0.0]];
+        let o = LayerOptions {
+            layer: Layer::Flow,
+            flow: Some(&flow),
+            ..Default::default()
+        };
+        // Free voxels stay empty whatever their flow.
+        assert_eq!(
+            display_codes(&l, &o).into_vec(),
+            vec![code(0, 2), code::STILL, 0, 0, code::STILL]
+        );
+        let no_flow = LayerOptions {
+            layer: Layer::Flow,
+            ..Default::default()
+        };
+        assert_eq!(
+            display_codes(&l, &no_flow).into_vec(),
+            vec![code::STILL, code::STILL, 0, 0, code::STILL]
+        );
     }
 
     #[test]

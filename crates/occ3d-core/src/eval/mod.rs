@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::formats::{self, Format, LidarExtrinsic, openocc_v2};
+use crate::formats::{self, Format, openocc_v2};
 use crate::geometry::Pose;
 use crate::io::labels::{LabelFile, Layer, read_prediction};
 use crate::label::Flavour;
@@ -473,20 +473,7 @@ fn converted_prediction(
 /// The prediction at `path`, read in `format` and converted to format `to` (same frame only:
 /// a frame change needs the rig's extrinsic, which `convert` takes).
 fn prediction_as(path: &Path, format: Format, to: Format) -> Result<formats::FormatLabel> {
-    if format.frame() != to.frame() {
-        return Err(Error::Invalid(format!(
-            "predictions in {format} are in the LiDAR frame; convert them first with \
-             `occ3d-studio convert --lidar-extrinsic ...`"
-        )));
-    }
-    let pred = formats::read(path, Some(format))?;
-    if pred.format == to {
-        return Ok(pred);
-    }
-    // Same frame: the extrinsic is not used.
-    let (pred, _) = formats::resample(&pred, to, &LidarExtrinsic::nuscenes_default())
-        .map_err(|e| Error::bad_file(path, e.to_string()))?;
-    Ok(pred)
+    formats::read_as(path, Some(format), to, None)
 }
 
 /// Adds one frame to the F-score and the distance bands, where the evaluation asks for them.

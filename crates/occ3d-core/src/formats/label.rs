@@ -3,7 +3,7 @@
 
 use super::Format;
 use crate::grid::{Dense3, GridSpec};
-use crate::label::{check_binary, check_class_ids, histogram};
+use crate::label::{Flavour, OccLabel, check_binary, check_class_ids, check_flow, histogram};
 use crate::taxonomy::Taxonomy;
 
 /// One frame of occupancy as a format holds it. Class ids are the format's in-memory ids
@@ -42,6 +42,29 @@ impl FormatLabel {
             ignored: None,
             flow: None,
             unused_keys: Vec::new(),
+        }
+    }
+
+    /// The label as an [`OccLabel`] in the format's own classes, for what shows or scores any
+    /// label (the inspector, the renderer). Masks the format lacks are every voxel that is not
+    /// ignored, i.e. observed; the flavour is the format's, or nuScenes' for the field's other
+    /// formats, whose classes an Occ3D file cannot hold ([`OccLabel::has_release_classes`]).
+    pub fn to_occ_label(&self) -> OccLabel {
+        let observed = || match &self.ignored {
+            Some(ignored) => ignored.map(|i| u8::from(i == 0)),
+            None => Dense3::filled(self.grid.dims, 1),
+        };
+        OccLabel {
+            grid: self.grid,
+            flavour: self.format.flavour().unwrap_or(Flavour::Nuscenes),
+            taxonomy: self.taxonomy(),
+            semantics: self.semantics.clone(),
+            mask_lidar: self.mask_lidar.clone().unwrap_or_else(observed),
+            mask_camera: self.mask_camera.clone().unwrap_or_else(observed),
+            infov: None,
+            ego2global: None,
+            go_instances: None,
+            flow: self.flow.clone(),
         }
     }
 
@@ -97,22 +120,7 @@ impl FormatLabel {
             }
         }
         if let Some(flow) = &self.flow {
-            if flow.len() != self.grid.len() {
-                return Err(format!(
-                    "flow holds {} voxels, the grid {}",
-                    flow.len(),
-                    self.grid.len()
-                ));
-            }
-            if let Some(pos) = flow
-                .iter()
-                .position(|v| !v[0].is_finite() || !v[1].is_finite())
-            {
-                return Err(format!(
-                    "flow is not finite at voxel {:?}",
-                    crate::grid::unflat(dims, pos)
-                ));
-            }
+            check_flow(flow, dims)?;
         }
         Ok(())
     }

@@ -11,6 +11,7 @@
 mod class_array;
 pub mod convert;
 mod detect;
+pub mod folder;
 pub mod label;
 pub mod mapping;
 pub mod occ3d;
@@ -26,7 +27,7 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::grid::GridSpec;
-use crate::label::Flavour;
+use crate::label::{Flavour, OccLabel};
 use crate::taxonomy::Taxonomy;
 
 pub use convert::{ConvertReport, LidarExtrinsic, Losses, convert, resample};
@@ -186,6 +187,79 @@ pub fn read(path: &Path, format: Option<Format>) -> Result<FormatLabel> {
         Format::SemanticKitti => semantickitti::read(path),
         Format::UniOcc => uniocc::read(path),
     }
+}
+
+/// Reads `path` (in `format`, or the detected one) and brings it to format `to`: its grid and
+/// classes ([`resample`]). A change of frame needs the rig's LiDAR `extrinsic`; without one,
+/// only formats in the same frame convert.
+pub fn read_as(
+    path: &Path,
+    format: Option<Format>,
+    to: Format,
+    extrinsic: Option<&LidarExtrinsic>,
+) -> Result<FormatLabel> {
+    let label = read(path, format)?;
+    if label.format == to {
+        return Ok(label);
+    }
+    let extrinsic = match extrinsic {
+        Some(e) => e,
+        None if label.format.frame() == to.frame() => &LidarExtrinsic::nuscenes_default(),
+        None => {
+            return Err(Error::bad_file(
+                path,
+                format!(
+                    "{} files are in the {:?} frame and {to} in the {:?} frame; convert it first \
+                     with `occ3d-studio convert --lidar-extrinsic ...`",
+                    label.format,
+                    label.format.frame(),
+                    to.frame()
+                ),
+            ));
+        }
+    };
+    let (label, _) =
+        resample(&label, to, extrinsic).map_err(|e| Error::bad_file(path, e.to_string()))?;
+    Ok(label)
+}
+
+/// A label file of any format as the inspector and `render` show it.
+pub struct ShownLabel {
+    /// The file's format.
+    pub format: Format,
+    /// The label in the format's own classes: Occ3D whole through the release reader (general
+    /// objects, pose, flow), the others through [`FormatLabel::to_occ_label`].
+    pub label: OccLabel,
+    /// Whether the masks are the file's, rather than every voxel that is not ignored.
+    pub masks_from_file: bool,
+}
+
+/// Reads `path` in `format`, or in the detected one, for showing ([`ShownLabel`]).
+pub fn read_shown(path: &Path, format: Option<Format>) -> Result<ShownLabel> {
+    let format = match format {
+        Some(f) => f,
+        None => detect(path)?,
+    };
+    if format.flavour().is_some() {
+        let label = crate::io::load_label(path)?;
+        if Some(label.flavour) != format.flavour() {
+            return Err(Error::bad_file(
+                path,
+                format!("an {} file, not {format}", label.taxonomy().name),
+            ));
+        }
+        return Ok(ShownLabel {
+            format,
+            label,
+            masks_from_file: true,
+        });
+    }
+    let read = read(path, Some(format))?;
+    Ok(ShownLabel {
+        format,
+        masks_from_file: read.mask_camera.is_some(),
+        label: read.to_occ_label(),
+    })
 }
 
 /// Writes `label` at `path` in its own format, atomically. The label must be on its format's

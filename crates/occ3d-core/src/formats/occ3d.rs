@@ -58,7 +58,7 @@ pub fn from_occ_label(format: Format, label: OccLabel) -> FormatLabel {
         mask_lidar: Some(label.mask_lidar),
         mask_camera: Some(label.mask_camera),
         ignored: None,
-        flow: None,
+        flow: label.flow,
         unused_keys: Vec::new(),
     }
 }
@@ -66,19 +66,5 @@ pub fn from_occ_label(format: Format, label: OccLabel) -> FormatLabel {
 /// Writes `label` as an Occ3D `labels.npz`. Without masks, every voxel that is not ignored is
 /// written as observed.
 pub fn write(path: &Path, label: &FormatLabel) -> Result<()> {
-    let observed = || match &label.ignored {
-        Some(ignored) => ignored.map(|i| u8::from(i == 0)),
-        None => Dense3::filled(label.grid.dims, 1),
-    };
-    let occ = OccLabel {
-        grid: label.grid,
-        flavour: label.format.flavour().expect("an Occ3D format"),
-        semantics: label.semantics.clone(),
-        mask_lidar: label.mask_lidar.clone().unwrap_or_else(observed),
-        mask_camera: label.mask_camera.clone().unwrap_or_else(observed),
-        infov: None,
-        ego2global: None,
-        go_instances: None,
-    };
-    save_label(path, &occ)
+    save_label(path, &label.to_occ_label())
 }

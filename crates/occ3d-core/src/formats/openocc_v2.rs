@@ -8,8 +8,8 @@ use std::path::Path;
 
 use super::{Format, FormatLabel, class_array};
 use crate::error::Result;
-use crate::grid::unflat;
-use crate::io::npy::{DType, NpyArray, element_f64, shape_str};
+use crate::io::flow::{FLOW_KEY, flow_array, read_flow};
+use crate::io::npy::{DType, NpyArray};
 use crate::io::npz::{NpzReader, write_npz};
 use crate::taxonomy::{Taxonomy, class};
 
@@ -57,45 +57,15 @@ pub fn read(path: &Path) -> Result<FormatLabel> {
     let mut label = FormatLabel::empty(Format::OpenOccV2);
     let dims = label.grid.dims;
     label.semantics = class_array::read(&mut npz, "semantics", dims, &TAXONOMY)?;
-    if npz.contains("flow") {
+    if npz.contains(FLOW_KEY) {
         label.flow = Some(read_flow(&mut npz, dims)?);
     }
     label.unused_keys = npz
         .keys()
         .into_iter()
-        .filter(|k| k != "semantics" && k != "flow")
+        .filter(|k| k != "semantics" && k != FLOW_KEY)
         .collect();
     Ok(label)
-}
-
-/// The `flow` array: float32 or float64 of shape (X, Y, Z, 2), every value finite.
-fn read_flow(npz: &mut NpzReader, dims: [usize; 3]) -> Result<Vec<[f32; 2]>> {
-    let flow = npz.read("flow")?;
-    let want = [dims[0], dims[1], dims[2], 2];
-    if !matches!(flow.dtype, DType::F32 | DType::F64) || flow.shape != want {
-        return Err(npz.error(format!(
-            "'flow' is {} of shape {}, expected float32 or float64 of shape {}",
-            flow.dtype.numpy_name(),
-            shape_str(&flow.shape),
-            shape_str(&want)
-        )));
-    }
-    let size = flow.dtype.size();
-    let values: Vec<[f32; 2]> = flow
-        .data()
-        .chunks_exact(2 * size)
-        .map(|b| [0, 1].map(|k| element_f64(flow.dtype, &b[k * size..(k + 1) * size]) as f32))
-        .collect();
-    if let Some(pos) = values
-        .iter()
-        .position(|v| !v[0].is_finite() || !v[1].is_finite())
-    {
-        return Err(npz.error(format!(
-            "'flow' is not finite at voxel {:?}",
-            unflat(dims, pos)
-        )));
-    }
-    Ok(values)
 }
 
 /// Writes `label` as an OpenOcc v2 `labels.npz`: `semantics` uint8 and `flow` float32 (zero
@@ -108,15 +78,6 @@ pub fn write(path: &Path, label: &FormatLabel) -> Result<()> {
         label.semantics.as_slice().to_vec(),
     )
     .expect("grid-sized");
-    let flow_bytes: Vec<u8> = match &label.flow {
-        Some(flow) => flow
-            .iter()
-            .flatten()
-            .flat_map(|v| v.to_le_bytes())
-            .collect(),
-        None => vec![0; label.grid.len() * 8],
-    };
-    let flow = NpyArray::new(DType::F32, vec![dims[0], dims[1], dims[2], 2], flow_bytes)
-        .expect("grid-sized");
-    write_npz(path, &[("semantics", &semantics), ("flow", &flow)])
+    let flow = flow_array(dims, label.flow.as_deref());
+    write_npz(path, &[("semantics", &semantics), (FLOW_KEY, &flow)])
 }

@@ -121,7 +121,7 @@ const LEARNING_MAP_INV: [u16; 19] = [
 ];
 
 /// Bytes of one bit-packed voxel file.
-const PACKED_BYTES: usize = 256 * 256 * 32 / 8;
+pub(super) const PACKED_BYTES: usize = 256 * 256 * 32 / 8;
 
 /// The files of one frame, from any of them (or their common stem).
 #[derive(Clone, Debug, PartialEq)]

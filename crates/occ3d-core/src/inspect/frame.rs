@@ -1,10 +1,12 @@
-//! Loading one frame for the inspector: its label, the truth and a prediction when available, the
-//! camera images with their 2D masks, and the per-camera 3D-2D consistency.
+//! Loading one frame for the inspector: its label in any format, the truth and a prediction
+//! (in any format, brought to the label's) when available, the camera images with their 2D
+//! masks, and the per-camera 3D-2D consistency.
 
 use std::path::{Path, PathBuf};
 
 use super::source::{FrameRef, Source};
 use crate::error::{Error, Result};
+use crate::formats::{Format, LidarExtrinsic, ShownLabel, detect, read_as, read_shown};
 use crate::geometry::{Lens, PinholeCamera};
 use crate::grid::Dense3;
 use crate::io::{load_label, load_prediction};
@@ -51,8 +53,13 @@ pub struct LoadedFrame {
     pub index: usize,
     /// The frame.
     pub frame: FrameRef,
-    /// The label.
+    /// The label file's format.
+    pub format: Format,
+    /// The label, in the format's own classes.
     pub label: OccLabel,
+    /// Whether the label's masks are the file's; formats without masks show every voxel that is
+    /// not ignored as observed.
+    pub masks_from_file: bool,
     /// Its statistics (class histogram, counts, GO instances), kept up to date through edits.
     pub stats: super::stats::FrameStats,
     /// Exact truth (synthetic scenes).
@@ -104,7 +111,11 @@ impl Source {
             .get(index)
             .ok_or_else(|| Error::Invalid(format!("no frame {index}")))?
             .clone();
-        let label = load_label(&frame.label)?;
+        let ShownLabel {
+            format,
+            label,
+            masks_from_file,
+        } = read_shown(&frame.label, None)?;
         let truth = self
             .truth_path(&frame, label.grid.dims)?
             .map(load_label)
@@ -112,12 +123,14 @@ impl Source {
         let prediction = self
             .predictions
             .get(&frame.token)
-            .map(|p| load_prediction(p, label.flavour, label.grid.dims))
+            .map(|p| prediction_for(p, format, &frame.label, &label))
             .transpose()?;
         let cameras = self.cameras(&frame)?;
         Ok(LoadedFrame {
             index,
             frame,
+            format,
+            masks_from_file,
             stats: super::stats::FrameStats::of(&label),
             label,
             truth,
@@ -125,7 +138,37 @@ impl Source {
             cameras,
         })
     }
+}
 
+/// The prediction at `path` on the grid and in the classes of `label` (of `format`, read from
+/// `label_path`): Occ3D predictions as `eval` reads them, other formats converted, through the
+/// LiDAR extrinsic the root's `annotations.json` records when the frames differ.
+fn prediction_for(
+    path: &Path,
+    format: Format,
+    label_path: &Path,
+    label: &OccLabel,
+) -> Result<Dense3<u8>> {
+    let dims = label.grid.dims;
+    let pred_format = detect(path)?;
+    if format.flavour().is_some() && pred_format.flavour().is_some() {
+        return load_prediction(path, label.flavour, dims);
+    }
+    let extrinsic = LidarExtrinsic::from_annotations(label_path)?.map(|(e, _)| e);
+    let pred = read_as(path, Some(pred_format), format, extrinsic.as_ref())?;
+    if pred.grid.dims != dims {
+        return Err(Error::bad_file(
+            path,
+            format!(
+                "in {format} it is {:?} voxels, the label {dims:?}",
+                pred.grid.dims
+            ),
+        ));
+    }
+    Ok(pred.semantics)
+}
+
+impl Source {
     fn cameras(&self, frame: &FrameRef) -> Result<Vec<CameraImage>> {
         if let Some((seq, kf)) = self.keyframe(frame) {
             let keyframe = &seq.keyframes[kf];

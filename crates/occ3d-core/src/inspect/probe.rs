@@ -97,6 +97,8 @@ pub struct VoxelFacts {
     pub truth: Option<&'static str>,
     /// Prediction class name, when a prediction is loaded.
     pub prediction: Option<&'static str>,
+    /// Flow `[vx, vy]` (m/s), when the label has flow.
+    pub flow: Option<[f32; 2]>,
 }
 
 impl VoxelFacts {
@@ -120,11 +122,12 @@ impl VoxelFacts {
                 .prediction
                 .as_ref()
                 .map(|p| tax.name(p.as_slice()[flat])),
+            flow: label.flow.as_ref().map(|f| f[flat]),
         }
     }
 
     /// The most lines [`VoxelFacts::lines`] gives, so that a panel can keep their room.
-    pub const MAX_LINES: usize = 7;
+    pub const MAX_LINES: usize = 8;
 
     /// Lines of text for the inspector panel.
     pub fn lines(&self) -> Vec<String> {
@@ -151,6 +154,13 @@ impl VoxelFacts {
         if let Some(p) = self.prediction {
             out.push(format!("prediction {p}"));
         }
+        if let Some([vx, vy]) = self.flow {
+            let heading = vy.atan2(vx).to_degrees();
+            out.push(format!(
+                "flow {:.2} m/s toward {heading:.0}° (vx {vx:.2}, vy {vy:.2})",
+                vx.hypot(vy)
+            ));
+        }
         out
     }
 }
@@ -170,14 +180,20 @@ mod tests {
             go_instance: Some(2),
             truth: Some("car"),
             prediction: Some("truck"),
+            flow: Some([0.0, -2.0]),
         };
         assert_eq!(facts.lines().len(), VoxelFacts::MAX_LINES);
         let fewer = VoxelFacts {
             go_instance: None,
             truth: None,
             prediction: None,
+            flow: None,
             ..facts
         };
-        assert_eq!(fewer.lines().len(), VoxelFacts::MAX_LINES - 3);
+        assert_eq!(fewer.lines().len(), VoxelFacts::MAX_LINES - 4);
+        assert_eq!(
+            facts.lines().last().unwrap(),
+            "flow 2.00 m/s toward -90° (vx 0.00, vy -2.00)"
+        );
     }
 }

@@ -1,5 +1,6 @@
-//! What the inspector can open, found from one path: a single label file, an Occ3D release root
-//! (`gts/` + `annotations.json`, images under the root), or a root written by `generate` whose
+//! What the inspector can open, found from one path: a single label file of any format, an
+//! Occ3D release root (`gts/` + `annotations.json`, images under the root), a folder of another
+//! format's files (`formats::folder`), or a root written by `generate` whose
 //! `generation.json` points at its nuScenes-layout scene (then camera images, 2D masks, truth
 //! and single-frame LiDAR for the consistency figures are available).
 
@@ -8,6 +9,7 @@ use std::path::{Path, PathBuf};
 
 use crate::datasets::source::open_scenes;
 use crate::error::{Error, Result};
+use crate::formats::folder::folder_frames;
 use crate::geometry::Pose;
 use crate::pipeline::output::GenerationRecord;
 use crate::release::layout::{LABEL_FILE, ReleaseLayout};
@@ -21,9 +23,10 @@ pub const RULE_LABELLED_NOTICE: f64 = 0.1;
 /// What kind of thing was opened.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SourceKind {
-    /// One `labels.npz` (or a folder holding one).
+    /// One label file of any format (or a folder holding one `labels.npz`).
     LabelFile,
-    /// A release root: `gts/` and, when present, `annotations.json`.
+    /// A release root: `gts/` and, when present, `annotations.json`; or a folder of label files
+    /// in another format.
     Release,
     /// A `generate` output beside its nuScenes-layout scene.
     Generated,
@@ -119,7 +122,24 @@ impl Source {
             generation: None,
             predictions: BTreeMap::new(),
         };
-        let gt = find_gt_frames(path)?;
+        let gt = match find_gt_frames(path) {
+            Ok(gt) => gt,
+            Err(e) if path.is_dir() => {
+                let other = folder_frames(path)?;
+                if other.is_empty() {
+                    return Err(e);
+                }
+                other
+                    .into_iter()
+                    .map(|f| GtFrame {
+                        scene: f.scene,
+                        token: f.token,
+                        path: f.path,
+                    })
+                    .collect()
+            }
+            Err(e) => return Err(e),
+        };
         source.frames = gt
             .into_iter()
             .map(|f| FrameRef {

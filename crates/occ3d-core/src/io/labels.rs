@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
+use super::flow::{FLOW_KEY, flow_array, read_flow};
 use super::npy::{DType, NpyArray, element_i64, shape_str};
 use super::npz::{NpzReader, write_npz};
 use crate::error::{Error, Result};
@@ -347,19 +348,28 @@ impl LabelFile {
         let mask_camera = self.matching(Layer::MaskCamera, mask_camera)?;
         let infov = infov.transpose()?;
         let grid = self.grid(semantics.dims())?;
-        let (ego2global, go_instances) = match &mut self.source {
-            Source::Npz(npz) => (read_pose(npz)?, go_ids(npz, go?, semantics.dims())?),
-            Source::Split(_) => (None, None),
+        let (ego2global, go_instances, flow) = match &mut self.source {
+            Source::Npz(npz) => (
+                read_pose(npz)?,
+                go_ids(npz, go?, semantics.dims())?,
+                match npz.contains(FLOW_KEY) {
+                    true => Some(read_flow(npz, semantics.dims())?),
+                    false => None,
+                },
+            ),
+            Source::Split(_) => (None, None, None),
         };
         Ok(OccLabel {
             grid,
             flavour: self.flavour,
+            taxonomy: self.flavour.taxonomy(),
             semantics,
             mask_lidar,
             mask_camera,
             infov,
             ego2global,
             go_instances,
+            flow,
         })
     }
 }
@@ -537,6 +547,15 @@ pub fn save_label(path: impl AsRef<Path>, label: &OccLabel) -> Result<()> {
     label
         .validate()
         .map_err(|m| Error::Invalid(format!("{}: refusing to write: {m}", path.display())))?;
+    if !label.has_release_classes() {
+        return Err(Error::Invalid(format!(
+            "{}: refusing to write: the label holds {} classes, which an {} file cannot; \
+             write it in its own format with `occ3d-studio convert`",
+            path.display(),
+            label.taxonomy().name,
+            label.flavour.taxonomy().name
+        )));
+    }
     let dims = label.grid.dims.to_vec();
     let u8_array = |d: &Dense3<u8>| {
         NpyArray::new(DType::U8, dims.clone(), d.as_slice().to_vec()).expect("validated shape")
@@ -583,6 +602,9 @@ pub fn save_label(path: impl AsRef<Path>, label: &OccLabel) -> Result<()> {
             GO_KEY,
             NpyArray::new(DType::U16, dims.clone(), bytes).expect("validated shape"),
         ));
+    }
+    if let Some(flow) = &label.flow {
+        arrays.push((FLOW_KEY, flow_array(label.grid.dims, Some(flow))));
     }
     if !GridSpec::RELEASE.contains(&label.grid) {
         let f64s = |v: &[f64]| {

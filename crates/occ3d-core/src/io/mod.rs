@@ -1,6 +1,8 @@
-//! File formats: `.npy` arrays, `.npz` archives and the Occ3D label files built on them, and
+//! File formats: `.npy` arrays, `.npz` archives and the Occ3D label files built on them (with
+//! the flow array they may carry), and
 //! bounded decoding of camera images and masks.
 
+pub mod flow;
 pub mod image;
 pub mod labels;
 pub mod npy;

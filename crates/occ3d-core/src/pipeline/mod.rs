@@ -304,6 +304,7 @@ pub fn generate_keyframe(
     let label = OccLabel {
         grid,
         flavour: seq.flavour,
+        taxonomy: seq.flavour.taxonomy(),
         semantics,
         mask_lidar,
         mask_camera,
@@ -314,6 +315,7 @@ pub fn generate_keyframe(
                 .to_matrix()
         }),
         go_instances,
+        flow: None,
     };
     Ok(KeyframeResult {
         label,

@@ -51,6 +51,14 @@ impl Inspector {
             .frame
             .as_mut()
             .ok_or_else(|| Error::Invalid("no frame to edit".into()))?;
+        if !frame.label.has_release_classes() {
+            return Err(Error::Invalid(format!(
+                "{} files open read-only: edit an Occ3D copy (`occ3d-studio convert {} --to occ3d \
+                 --out labels.npz`)",
+                frame.format,
+                frame.frame.label.display()
+            )));
+        }
         if self.state.editor.doc.is_none() {
             self.state.editor.doc = Some(Document::for_file(&frame.frame.label)?);
         }

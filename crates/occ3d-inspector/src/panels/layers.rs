@@ -1,4 +1,4 @@
-//! The layers panel: semantics / LiDAR mask / camera mask, free-unobserved display, the
+//! The layers panel: semantics / LiDAR mask / camera mask / flow, free-unobserved display, the
 //! z-slice, and the truth and prediction diffs when their data is loaded.
 
 use super::legend::changed;
@@ -18,6 +18,7 @@ impl Panel for LayersPanel {
         let frame = app.frames.frame.as_ref();
         let has_truth = frame.is_some_and(|f| f.truth.is_some());
         let has_prediction = frame.is_some_and(|f| f.prediction.is_some());
+        let has_flow = frame.is_some_and(|f| f.label.flow.is_some());
         let Some(before) = &app.display.layers else {
             ui.label("no frame loaded");
             return Vec::new();
@@ -26,6 +27,16 @@ impl Panel for LayersPanel {
         ui.radio_value(&mut state.layer, Layer::Semantics, "Semantics  1");
         ui.radio_value(&mut state.layer, Layer::LidarMask, "LiDAR mask  2");
         ui.radio_value(&mut state.layer, Layer::CameraMask, "Camera mask  3");
+        ui.add_enabled_ui(has_flow, |ui| {
+            ui.radio_value(&mut state.layer, Layer::Flow, "Flow  4")
+                .on_disabled_hover_text("this label has no flow");
+        });
+        if let Some(f) = frame.filter(|f| !f.masks_from_file) {
+            ui.label(format!(
+                "{} files have no visibility masks: every voxel not ignored is shown observed",
+                f.format
+            ));
+        }
         ui.checkbox(&mut state.floor_only, "Free unobserved as floor only");
         let nz = frame.map_or(1, |f| f.label.grid.dims[2]);
         let (mut lo, mut hi) = state.z_range;

@@ -1,9 +1,12 @@
-//! The class legend: colour, name and voxel count in this frame, show/hide and solo per class.
+//! The class legend: colour, name and voxel count in this frame, show/hide and solo per class;
+//! with the flow layer on, the flow key above them.
 
+use super::flow_key::flow_key;
 use crate::action::Action;
 use crate::panel::Panel;
 use crate::state::State;
 use occ3d_core::format::thousands;
+use occ3d_render::Layer;
 
 /// The legend (it keeps no state of its own).
 #[derive(Default)]
@@ -19,6 +22,10 @@ impl Panel for Legend {
         let tax = frame.label.taxonomy();
         let counts = frame.stats.class_counts(tax.num_classes());
         let palette = state.palette(frame);
+        if state.layer == Layer::Flow {
+            flow_key(ui, &palette, frame.label.flow.is_some());
+            ui.separator();
+        }
         egui::Grid::new("legend")
             .num_columns(4)
             .striped(true)

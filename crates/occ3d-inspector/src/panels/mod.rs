@@ -4,6 +4,7 @@
 //! and the review queue (in their own folders), [`Panels`] holds every panel's own state.
 
 pub mod export;
+pub mod flow_key;
 pub mod help;
 pub mod layers;
 pub mod legend;

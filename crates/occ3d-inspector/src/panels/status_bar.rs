@@ -1,4 +1,4 @@
-//! The status bar: file, frame, voxel counts, loading state and the (absence of) unsaved edits.
+//! The status bar: file, its format's classes, frame, voxel counts, loading state and the (absence of) unsaved edits.
 
 use crate::action::Action;
 use crate::panel::Panel;
@@ -36,6 +36,9 @@ fn bar(ui: &mut egui::Ui, app: &State) {
                     let cwd = std::env::current_dir().unwrap_or_default();
                     let path = f.frame.label.strip_prefix(&cwd).unwrap_or(&f.frame.label);
                     ui.label(path.display().to_string());
+                    ui.separator();
+                    ui.label(f.label.taxonomy().name)
+                        .on_hover_text(format!("format {}", f.format));
                     ui.separator();
                     let n = app.frames.source.as_ref().map_or(1, |s| s.frames.len());
                     ui.label(format!("frame {}/{n}", f.index + 1));
