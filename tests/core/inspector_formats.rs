@@ -182,3 +182,58 @@ fn the_real_semantickitti_frame_opens_from_a_folder_of_the_dataset_layout() {
     );
     assert!(unobserved > 0);
 }
+
+/// An OpenOcc v2 frame of a road, a wall, three cars driving in different directions at
+/// different speeds and a walking pedestrian.
+fn street_with_movers() -> formats::FormatLabel {
+    let mut label = formats::FormatLabel::empty(Format::OpenOccV2);
+    let dims = label.grid.dims;
+    let mut flow = vec![[0.0f32; 2]; label.grid.len()];
+    let mut fill = |x: std::ops::Range<usize>,
+                    y: std::ops::Range<usize>,
+                    z: std::ops::Range<usize>,
+                    class: u8,
+                    v: [f32; 2]| {
+        for i in x.clone() {
+            for j in y.clone() {
+                for k in z.clone() {
+                    let f = (i * dims[1] + j) * dims[2] + k;
+                    label.semantics.as_mut_slice()[f] = class;
+                    flow[f] = v;
+                }
+            }
+        }
+    };
+    fill(0..200, 0..200, 0..1, 10, [0.0; 2]);
+    fill(0..200, 80..90, 0..1, 12, [0.0; 2]);
+    fill(20..180, 120..125, 1..8, 14, [0.0; 2]);
+    fill(110..120, 102..107, 1..5, 0, [8.0, 0.0]);
+    fill(70..80, 95..100, 1..5, 0, [-5.0, 0.5]);
+    fill(130..140, 92..97, 1..5, 0, [2.0, 2.0]);
+    fill(100..102, 84..86, 1..5, 7, [0.0, 1.4]);
+    label.flow = Some(flow);
+    label
+}
+
+#[test]
+fn the_flow_layer_snapshot() {
+    let dir = temp_dir("inspect-flow-snapshot");
+    let file = dir.path().join("scene-0001/tok-1/labels.npz");
+    std::fs::create_dir_all(file.parent().unwrap()).unwrap();
+    formats::write(&file, &street_with_movers()).unwrap();
+    let mut h = inspector(dir.path().to_path_buf());
+    wait_for(&mut h, "the frame", loaded(0));
+    h.key_press(egui::Key::Num4);
+    h.run_steps(3);
+    assert_eq!(h.state().layers().unwrap().layer, Layer::Flow);
+    let timing = h.get_by_label_contains("loaded in").rect();
+    h.mask(timing);
+    // The temporary folder's name differs from run to run.
+    let path = h.get_by_label_contains("tok-1/labels.npz").rect();
+    h.mask(path);
+    // As the bundled sample's window snapshot: small colour noise between Mesa versions.
+    let options = egui_kittest::SnapshotOptions::new()
+        .threshold(2.0)
+        .max_failed_pixels(6300);
+    h.snapshot_options("inspector_openocc_v2_flow", &options);
+}

@@ -1,7 +1,8 @@
 //! The editing panel: history with undo/redo, the paint brush's options, the general-object list
 //! (select, relabel, merge, split by the region box, mark reviewed), the region tool (refine with
 //! preview, apply or discard), the clicked component's relabel, and the scope of all of them
-//! (the shown keyframe or its whole scene: `scene_panel`). The panel owns its own choices
+//! (the shown keyframe or its whole scene: `scene_panel`); a label in another format's classes
+//! is read-only. The panel owns its own choices
 //! (list order, the classes picked, the instance to merge), reads the frame through an
 //! [`EditView`] and edits only the tool options; every change to the label comes back as an
 //! [`EditAction`] for the app to carry out.
@@ -74,6 +75,15 @@ impl EditPanel {
         tools: &mut Tools,
     ) -> Option<EditAction> {
         let tax = view.label.taxonomy();
+        if !view.label.has_release_classes() {
+            ui.heading("Edit");
+            ui.label(format!(
+                "read-only: a label in {} classes. Edit an Occ3D copy, made with \
+                 `occ3d-studio convert FILE --to occ3d --out labels.npz`.",
+                tax.name
+            ));
+            return None;
+        }
         if self.made_for != Some(tax.name) {
             self.made_for = Some(tax.name);
             self.relabel_class = tax.general_object;

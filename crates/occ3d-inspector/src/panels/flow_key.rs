@@ -15,7 +15,7 @@ pub fn flow_key(ui: &mut egui::Ui, palette: &[[u8; 4]; 256], has_flow: bool) {
     };
     let radius = 46.0;
     let (rect, _) = ui.allocate_exact_size(
-        egui::vec2(2.0 * radius + 40.0, 2.0 * radius + 24.0),
+        egui::vec2(2.0 * radius + 40.0, 2.0 * radius + 34.0),
         egui::Sense::hover(),
     );
     let centre = rect.center();
@@ -41,7 +41,7 @@ pub fn flow_key(ui: &mut egui::Ui, palette: &[[u8; 4]; 256], has_flow: bool) {
         text,
     );
     painter.text(
-        centre - egui::vec2(0.0, radius + 4.0),
+        centre - egui::vec2(0.0, radius + 7.0),
         egui::Align2::CENTER_BOTTOM,
         "+y",
         font,
