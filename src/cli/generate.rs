@@ -63,6 +63,11 @@ pub struct GenerateArgs {
     /// Regenerate scenes even when their record says the labels are current.
     #[arg(long)]
     pub force: bool,
+    /// Also write flow labels: each voxel of an annotated object gets its box's velocity (m/s,
+    /// ego frame, `[vx, vy]`), written as `flow` beside `semantics` as OpenOcc v2 lays it out
+    /// (`flow.enabled` in the configuration).
+    #[arg(long)]
+    pub flow: bool,
     /// Progress as JSON lines on stdout instead of progress bars.
     #[arg(long)]
     pub json: bool,
@@ -122,6 +127,7 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path) -> Result<()> {
         scenes: args.scenes.clone(),
         shard: this_shard(args.shard.as_deref())?,
         force: args.force,
+        flow: args.flow,
         cameras_cast_by: cameras_cast_by.as_ref(),
         timings: &timings,
     };

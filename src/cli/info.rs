@@ -57,6 +57,7 @@ pub fn run(args: InfoArgs) -> Result<()> {
         .go_instances
         .as_ref()
         .map(|g| g.as_slice().iter().copied().max().unwrap_or(0));
+    let flow = label.flow.as_deref().map(info_format::flow_stats);
     if args.json {
         let classes: Vec<_> = taxonomy
             .classes
@@ -74,7 +75,7 @@ pub fn run(args: InfoArgs) -> Result<()> {
             "mask_lidar": n_lidar, "mask_camera": n_camera,
             "mask_camera_outside_lidar": camera_outside_lidar,
             "occupied_unobserved_by_lidar": occupied_unobserved,
-            "go_instances": go_instances, "classes": classes,
+            "go_instances": go_instances, "flow": flow, "classes": classes,
         });
         println!("{}", serde_json::to_string_pretty(&doc).expect("json"));
         return Ok(());
@@ -130,6 +131,9 @@ pub fn run(args: InfoArgs) -> Result<()> {
     );
     if let Some(n) = go_instances {
         println!("general-object instances: {n}");
+    }
+    if let Some(f) = &flow {
+        info_format::print_flow(f);
     }
     Ok(())
 }

@@ -9,13 +9,13 @@ use occ3d_core::formats::FormatLabel;
 
 /// Flow statistics of a label: voxels that move, and their speeds (m/s).
 #[derive(Debug, serde::Serialize)]
-struct FlowStats {
+pub struct FlowStats {
     moving_voxels: u64,
     mean_speed: f64,
     max_speed: f64,
 }
 
-fn flow_stats(flow: &[[f32; 2]]) -> FlowStats {
+pub fn flow_stats(flow: &[[f32; 2]]) -> FlowStats {
     let speeds: Vec<f64> = flow
         .iter()
         .map(|v| (v[0] as f64).hypot(v[1] as f64))
@@ -26,6 +26,16 @@ fn flow_stats(flow: &[[f32; 2]]) -> FlowStats {
         mean_speed: speeds.iter().sum::<f64>() / speeds.len().max(1) as f64,
         max_speed: speeds.iter().copied().fold(0.0, f64::max),
     }
+}
+
+/// The line of a label's flow statistics.
+pub fn print_flow(f: &FlowStats) {
+    println!(
+        "flow: {} moving voxels, mean speed {:.2} m/s, max {:.2} m/s",
+        thousands(f.moving_voxels),
+        f.mean_speed,
+        f.max_speed
+    );
 }
 
 /// Prints `label` (read from `path`) as a table, or as JSON.
@@ -80,12 +90,7 @@ pub fn print(path: &Path, label: &FormatLabel, json: bool) -> Result<()> {
         println!("masks: none in this format");
     }
     if let Some(f) = flow {
-        println!(
-            "flow: {} moving voxels, mean speed {:.2} m/s, max {:.2} m/s",
-            thousands(f.moving_voxels),
-            f.mean_speed,
-            f.max_speed
-        );
+        print_flow(&f);
     }
     if !label.unused_keys.is_empty() {
         println!("not read: {}", label.unused_keys.join(", "));

@@ -9,6 +9,7 @@ mod distance_bands;
 mod editing;
 mod eval;
 mod explain;
+mod flow_labels;
 mod flow_metric;
 mod formats;
 mod fscore;

@@ -55,6 +55,7 @@ pub fn generate(
             scenes,
             shard,
             force,
+            flow: false,
             cameras_cast_by: &CpuCameraCaster,
             timings: &timings,
         };

@@ -1,7 +1,8 @@
 //! The exact label of a keyframe: semantics from the true geometry ([`super::truth`]), and masks
 //! from the true lines of sight: the ideal (noise-free) rays of the sweeps around the keyframe,
 //! cast from their sensor origins into the keyframe's geometry, and the cameras' pixel rays.
-//! The nuScenes and Waymo scenes differ only in their rig, taxonomy and class mapping.
+//! The nuScenes and Waymo scenes differ only in their rig, taxonomy and class mapping. The exact
+//! flow of a keyframe ([`exact_flow`]) is each annotated object's own velocity on its voxels.
 
 use glam::DVec3;
 
@@ -97,4 +98,48 @@ pub(super) fn exact_label(
         semantics,
         ..OccLabel::empty(grid, rig.flavour)
     })
+}
+
+/// The exact flow of `label` (of `world` at `time`): every occupied voxel of a box-annotated
+/// class whose centre lies in an annotated object's box at `time`, grown by half a voxel (the
+/// first such object), gets that object's velocity, which is constant and without rotation;
+/// `[vx, vy]` in m/s in the ego frame, C order. Other voxels get zero.
+pub(super) fn exact_flow(world: &World, time: f64, label: &OccLabel) -> Vec<[f32; 2]> {
+    let grid = &label.grid;
+    let ego = world.ego.pose(time);
+    let street_to_ego = ego.inverse();
+    let boxes: Vec<_> = world
+        .objects
+        .iter()
+        .filter_map(|o| {
+            let (annotation, pose) = o.box_at(time)?;
+            Some((
+                annotation,
+                pose.inverse(),
+                street_to_ego.transform_vector(o.velocity),
+            ))
+        })
+        .collect();
+    let margin = grid.voxel_size.iter().copied().fold(0.0, f64::max) / 2.0;
+    let grown = |size: [f64; 3]| size.map(|s| s + 2.0 * margin);
+    let tax = label.taxonomy();
+    let mut flow = vec![[0.0f32; 2]; grid.len()];
+    for (f, &class) in label.semantics.as_slice().iter().enumerate() {
+        if tax.is_unboxed_static(class) {
+            continue;
+        }
+        let p = ego.transform_point(grid.voxel_center(grid.unflat(f)));
+        let inside = boxes.iter().find(|(a, to_box, _)| {
+            let local = to_box.transform_point(p);
+            super::world::Annotation {
+                size: grown(a.size),
+                ..*a
+            }
+            .contains_local(local)
+        });
+        if let Some((_, _, v)) = inside {
+            flow[f] = [v.x as f32, v.y as f32];
+        }
+    }
+    flow
 }

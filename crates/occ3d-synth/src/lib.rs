@@ -23,7 +23,7 @@ use glam::{DQuat, DVec3, Vec3};
 use rayon::prelude::*;
 
 use bvh::Bvh;
-use exact_label::{TruthRig, exact_label};
+use exact_label::{TruthRig, exact_flow, exact_label};
 use occ3d_core::error::{Error, Result};
 use occ3d_core::geometry::{PinholeCamera, Pose};
 use occ3d_core::grid::GridSpec;
@@ -366,7 +366,12 @@ fn keyframe(
         .collect();
     let truth = config
         .truth
-        .then(|| truth_label(config, world, sweeps, cameras, i, GridSpec::OCC3D_NUSCENES))
+        .then(|| {
+            let mut label =
+                truth_label(config, world, sweeps, cameras, i, GridSpec::OCC3D_NUSCENES)?;
+            label.flow = Some(exact_flow(world, time, &label));
+            Ok::<_, Error>(label)
+        })
         .transpose()?;
     let fine_truth = match config.fine_truth_voxel {
         Some(v) => Some(truth_label(

@@ -34,6 +34,8 @@ pub struct GenerateRequest<'a> {
     pub shard: (Shard, &'static str),
     /// Regenerate scenes whose record says their labels are current.
     pub force: bool,
+    /// Write flow labels whatever the configuration says (`flow.enabled`).
+    pub flow: bool,
     /// Who casts the camera rays.
     pub cameras_cast_by: &'a dyn CameraCaster,
     /// Per-stage timings, summed.
@@ -178,10 +180,11 @@ pub fn generate(
     for warning in ds.warnings() {
         on_event(&RunEvent::Warning { warning: &warning });
     }
-    let config = match &request.config {
+    let mut config = match &request.config {
         Some((name, text)) => PipelineConfig::parse_for(name, text, ds.flavour())?,
         None => PipelineConfig::for_flavour(ds.flavour()),
     };
+    config.flow.enabled |= request.flow;
     config.validate()?;
     let known = ds.scene_names();
     let plan: Vec<String> = if request.scenes.is_empty() {

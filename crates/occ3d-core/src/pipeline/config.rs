@@ -37,6 +37,8 @@ pub struct PipelineConfig {
     pub refine: RefineConfig,
     /// Stage 9: general-object instances.
     pub general_objects: GeneralObjectsConfig,
+    /// Stage 10: flow labels of the annotated objects (off unless asked for).
+    pub flow: FlowConfig,
 }
 
 /// The target grid: metric range `[xmin, ymin, zmin, xmax, ymax, zmax]` and voxel size.
@@ -379,6 +381,28 @@ impl Default for GeneralObjectsConfig {
     }
 }
 
+/// Stage 10 parameters: each voxel of an annotated object gets its box's rigid-body velocity
+/// (`pipeline/flow.rs`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FlowConfig {
+    /// Off: no `flow` array is written.
+    pub enabled: bool,
+    /// Seconds between an instance's neighbouring annotations beyond which no velocity is taken
+    /// from them, doubled for a central difference, as the nuScenes devkit's `box_velocity`
+    /// (1.5 s); such an object's voxels get zero.
+    pub max_time_diff_s: f64,
+}
+
+impl Default for FlowConfig {
+    fn default() -> Self {
+        FlowConfig {
+            enabled: false,
+            max_time_diff_s: 1.5,
+        }
+    }
+}
+
 impl PipelineConfig {
     /// The defaults for labels of `flavour`: the same parameters, with the class names of its
     /// taxonomy (Occ3D-Waymo: unlabelled points become `road` or `building`, general objects are
@@ -459,6 +483,7 @@ impl PipelineConfig {
                 self.register.max_correspondence,
             ),
             ("register.voxel_size", self.register.voxel_size),
+            ("flow.max_time_diff_s", self.flow.max_time_diff_s),
         ];
         for (name, v) in positive {
             if !(v.is_finite() && v > 0.0) {

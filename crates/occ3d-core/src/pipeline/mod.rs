@@ -14,7 +14,9 @@
 //! 7. [`refine`]: image-guided refinement with the 2D semantic masks, weighed by the points'
 //!    [`evidence`];
 //! 8. camera visibility (Algorithm 3) of the refined occupancy;
-//! 9. [`general_objects`]: connected components of `others`.
+//! 9. [`general_objects`]: connected components of `others`;
+//! 10. [`flow`] (off unless `flow.enabled`, `generate --flow`): each annotated object's voxels
+//!     get its box's velocity.
 //!
 //! Refinement runs before camera visibility so that `mask_camera` sees the refined geometry
 //! (rays pass where voxels were freed); the paper lists the two the other way round. Stage 3
@@ -25,6 +27,7 @@
 pub mod aggregate;
 pub mod config;
 pub mod evidence;
+pub mod flow;
 pub mod general_objects;
 pub mod ground;
 pub mod knn;
@@ -296,6 +299,20 @@ pub fn generate_keyframe(
     } else {
         None
     };
+    let flow = config.flow.enabled.then(|| {
+        let keyframe = &seq.keyframes[kf];
+        let ego_to_global = &seq.sweeps[keyframe.lidar].ego_to_global;
+        timings.time("10 flow", || {
+            flow::box_flow(
+                &grid,
+                taxonomy,
+                &semantics,
+                &prep.split.instances,
+                (keyframe.timestamp, ego_to_global),
+                &config.flow,
+            )
+        })
+    });
     let waymo = seq.flavour == Flavour::Waymo;
     let infov = match waymo {
         true => Some(timings.time("8 camera visibility", || field_of_view(&grid, &cameras))?),
@@ -315,7 +332,7 @@ pub fn generate_keyframe(
                 .to_matrix()
         }),
         go_instances,
-        flow: None,
+        flow,
     };
     Ok(KeyframeResult {
         label,
