@@ -70,6 +70,11 @@ pub struct EvalArgs {
     /// Write the full-precision report (per-class IoU, confusion matrix) as JSON here.
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// Draw the confusion matrix (rows ground truth, columns prediction, shaded by share of
+    /// the row) as DIR/confusion.png, and with --by-distance one per band
+    /// (DIR/confusion_0-20m.png, ...).
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<PathBuf>,
 }
 
 pub fn run(args: EvalArgs) -> Result<()> {
@@ -100,6 +105,41 @@ pub fn run(args: EvalArgs) -> Result<()> {
     if let Some(path) = &args.json {
         let json = report_json(&report);
         occ3d_core::io::npz::write_atomic(path, json.as_bytes())?;
+    }
+    if let Some(dir) = &args.plot {
+        write_plots(dir, &report)?;
+    }
+    Ok(())
+}
+
+/// The confusion matrices of `r` as PNGs in `dir`.
+fn write_plots(dir: &std::path::Path, r: &EvalReport) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| occ3d_core::error::Error::io(dir, e))?;
+    let colours: Vec<[u8; 3]> = r
+        .gt_format
+        .taxonomy()
+        .classes
+        .iter()
+        .map(|c| c.color)
+        .collect();
+    let mut plots = vec![(
+        "confusion.png".to_string(),
+        format!("{} frames, {} mask", r.frames, mask_name(r.mask)),
+        &r.confusion,
+    )];
+    if let Some(bands) = &r.by_distance {
+        for (&(lo, hi), cm) in BANDS.iter().zip(&bands.confusion) {
+            let band = band_name(lo, hi);
+            plots.push((format!("confusion_{band}m.png"), format!("{band} m"), cm));
+        }
+    }
+    for (file, what, cm) in plots {
+        let title = format!("Rows: ground truth, columns: prediction, % of each row. {what}");
+        let (w, h, rgba) =
+            occ3d_core::eval::plot::confusion_png(cm, &r.class_names, &colours, &title);
+        let path = dir.join(&file);
+        occ3d_core::io::png::save_png(&path, w, h, &rgba)?;
+        println!("wrote {}", path.display());
     }
     Ok(())
 }

@@ -169,3 +169,59 @@ fn rayiou_of_a_perfect_prediction_is_100() {
     // Random occupancy stops most rays within the grid: many rays are scored.
     assert!(rays.gt.iter().sum::<u64>() > 10_000);
 }
+
+#[test]
+fn the_confusion_plot_shades_each_cell_by_its_share_of_the_row() {
+    use occ3d_core::eval::plot::{Layout, shade};
+    // Two frames whose hand-counted confusion is known: of the car voxels, 3 predicted car and
+    // 1 truck; every other voxel right.
+    let dir = temp_dir("eval-plot");
+    let grid = occ3d_core::GridSpec::OCC3D_NUSCENES;
+    let (gt_dir, pred_dir) = (dir.path().join("gt/s/tok"), dir.path().join("pred"));
+    std::fs::create_dir_all(&gt_dir).unwrap();
+    std::fs::create_dir_all(&pred_dir).unwrap();
+    let mut gt = OccLabel::empty(grid, occ3d_core::Flavour::Nuscenes);
+    gt.mask_camera = Dense3::filled(grid.dims, 1);
+    gt.mask_lidar = Dense3::filled(grid.dims, 1);
+    let sem = gt.semantics.as_mut_slice();
+    sem[..4].fill(4);
+    sem[4..10].fill(11);
+    let mut pred = gt.semantics.clone().into_vec();
+    pred[3] = 10;
+    save_label(gt_dir.join("labels.npz"), &gt).unwrap();
+    let array = NpyArray::new(DType::U8, vec![200, 200, 16], pred).unwrap();
+    write_npz(pred_dir.join("tok.npz"), &[("semantics", &array)]).unwrap();
+    let plots = dir.path().join("plots");
+    crate::common::studio_ok(&[
+        "eval",
+        "--gt",
+        dir.path().join("gt").to_str().unwrap(),
+        "--pred",
+        pred_dir.to_str().unwrap(),
+        "--plot",
+        plots.to_str().unwrap(),
+    ]);
+    let image = occ3d_core::io::image::decode_image(&plots.join("confusion.png"), "plot")
+        .unwrap()
+        .to_rgb8();
+    let names: Vec<String> = occ3d_core::taxonomy::OCC3D_NUSCENES
+        .classes
+        .iter()
+        .map(|c| c.name.to_string())
+        .collect();
+    let layout = Layout::of(&names);
+    assert_eq!(
+        (image.width(), image.height()),
+        (layout.width, layout.height)
+    );
+    // A cell's colour, read just inside its corner (away from the grid lines and the text).
+    let cell = |gt: usize, pred: usize| {
+        let (x, y) = layout.cell_origin(gt, pred);
+        image.get_pixel(x + 3, y + 3).0
+    };
+    assert_eq!(cell(4, 4), shade(0.75), "car as car");
+    assert_eq!(cell(4, 10), shade(0.25), "car as truck");
+    assert_eq!(cell(11, 11), shade(1.0), "driveable surface");
+    assert_eq!(cell(10, 4), shade(0.0), "no truck in the ground truth");
+    assert_eq!(cell(17, 17), shade(1.0), "free");
+}

@@ -4,6 +4,7 @@
 //! here; OpenOcc v2 ground truth, with its flow, in [`openocc`].
 
 mod openocc;
+pub mod plot;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
