@@ -454,17 +454,7 @@ fn converted_prediction(
     dims: [usize; 3],
 ) -> Result<crate::io::npy::NpyArray> {
     let to = Format::of_flavour(flavour);
-    let pred = prediction_as(path, format, to)?;
-    if pred.grid.dims != dims {
-        return Err(Error::bad_file(
-            path,
-            format!(
-                "converted to {to} it is {:?}, the ground truth {dims:?}",
-                pred.grid.dims
-            ),
-        ));
-    }
-    let data = pred.semantics.into_vec();
+    let data = formats::read_semantics_as(path, Some(format), to, None, dims)?.into_vec();
     Ok(
         crate::io::npy::NpyArray::new(crate::io::npy::DType::U8, dims.to_vec(), data)
             .expect("grid-sized"),

@@ -223,6 +223,27 @@ pub fn read_as(
     Ok(label)
 }
 
+/// The semantics of [`read_as`], which must be shaped `dims` (the labels they go with).
+pub fn read_semantics_as(
+    path: &Path,
+    format: Option<Format>,
+    to: Format,
+    extrinsic: Option<&LidarExtrinsic>,
+    dims: [usize; 3],
+) -> Result<crate::grid::Dense3<u8>> {
+    let label = read_as(path, format, to, extrinsic)?;
+    if label.grid.dims != dims {
+        return Err(Error::bad_file(
+            path,
+            format!(
+                "in {to} it is {:?} voxels, the labels {dims:?}",
+                label.grid.dims
+            ),
+        ));
+    }
+    Ok(label.semantics)
+}
+
 /// A label file of any format as the inspector and `render` show it.
 pub struct ShownLabel {
     /// The file's format.

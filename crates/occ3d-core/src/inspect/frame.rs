@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use super::source::{FrameRef, Source};
 use crate::error::{Error, Result};
-use crate::formats::{Format, LidarExtrinsic, ShownLabel, detect, read_as, read_shown};
+use crate::formats::{Format, LidarExtrinsic, ShownLabel, detect, read_semantics_as, read_shown};
 use crate::geometry::{Lens, PinholeCamera};
 use crate::grid::Dense3;
 use crate::io::{load_label, load_prediction};
@@ -155,17 +155,7 @@ fn prediction_for(
         return load_prediction(path, label.flavour, dims);
     }
     let extrinsic = LidarExtrinsic::from_annotations(label_path)?.map(|(e, _)| e);
-    let pred = read_as(path, Some(pred_format), format, extrinsic.as_ref())?;
-    if pred.grid.dims != dims {
-        return Err(Error::bad_file(
-            path,
-            format!(
-                "in {format} it is {:?} voxels, the label {dims:?}",
-                pred.grid.dims
-            ),
-        ));
-    }
-    Ok(pred.semantics)
+    read_semantics_as(path, Some(pred_format), format, extrinsic.as_ref(), dims)
 }
 
 impl Source {
