@@ -280,7 +280,8 @@ mod tests {
         );
         assert_eq!(command_for(Key::N, m(true, false)), None);
         assert_eq!(SHORTCUTS[0].keys_text(), "← / PageUp / P");
-        assert_eq!(SHORTCUTS[10].keys_text(), "Ctrl+Z");
+        let undo = SHORTCUTS.iter().find(|s| s.command == Command::Undo);
+        assert_eq!(undo.unwrap().keys_text(), "Ctrl+Z");
     }
 
     #[test]
