@@ -129,6 +129,15 @@ fn a_prediction_in_occ3d_classes_is_shown_against_openocc_v2_ground_truth() {
     let frame = source.load(0).unwrap();
     assert_eq!(frame.format, Format::OpenOccV2);
     assert!(frame.prediction.as_ref() == Some(&gt.semantics));
+
+    // The prediction file opened alone: an Occ3D label without masks.
+    let alone = Source::open(&preds.join("tok-1.npz"))
+        .unwrap()
+        .load(0)
+        .unwrap();
+    assert_eq!(alone.format, Format::Occ3d);
+    assert!(!alone.masks_from_file);
+    assert_eq!(alone.label.semantics.as_slice(), array.data());
 }
 
 #[test]

@@ -262,7 +262,20 @@ pub fn read_shown(path: &Path, format: Option<Format>) -> Result<ShownLabel> {
         None => detect(path)?,
     };
     if format.flavour().is_some() {
-        let label = crate::io::load_label(path)?;
+        let label = match crate::io::load_label(path) {
+            Ok(label) => label,
+            // An Occ3D prediction (`semantics` alone) is shown as a label without masks.
+            Err(e) => match read(path, Some(format)) {
+                Ok(prediction) if prediction.mask_camera.is_none() => {
+                    return Ok(ShownLabel {
+                        format,
+                        masks_from_file: false,
+                        label: prediction.to_occ_label(),
+                    });
+                }
+                _ => return Err(e),
+            },
+        };
         if Some(label.flavour) != format.flavour() {
             return Err(Error::bad_file(
                 path,
