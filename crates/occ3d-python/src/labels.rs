@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use numpy::PyReadonlyArrayDyn;
+use numpy::{IntoPyArray, PyArrayMethods, PyReadonlyArrayDyn};
 use occ3d_core::io::{load_label, save_label};
 use occ3d_core::{Dense3, Flavour, GridSpec, OccLabel};
 use pyo3::prelude::*;
@@ -78,12 +78,20 @@ pub fn load_file<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyD
         Some(go) => out.set_item("go_instances", to_numpy(py, go)?)?,
         None => out.set_item("go_instances", py.None())?,
     }
+    match label.flow {
+        Some(flow) => {
+            let [x, y, z] = label.grid.dims;
+            let values: Vec<f32> = flow.into_iter().flatten().collect();
+            out.set_item("flow", values.into_pyarray(py).reshape([x, y, z, 2])?)?
+        }
+        None => out.set_item("flow", py.None())?,
+    }
     Ok(out)
 }
 
 /// Writes a label atomically (temporary file, fsync, rename), with the keys of its flavour.
 #[pyfunction]
-#[pyo3(signature = (path, semantics, mask_lidar, mask_camera, flavour_name, grid_range=None, voxel_size=None, go_instances=None, infov=None, ego2global=None))]
+#[pyo3(signature = (path, semantics, mask_lidar, mask_camera, flavour_name, grid_range=None, voxel_size=None, go_instances=None, infov=None, ego2global=None, flow=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn save_file(
     py: Python<'_>,
@@ -97,6 +105,7 @@ pub fn save_file(
     go_instances: Option<PyReadonlyArrayDyn<'_, u16>>,
     infov: Option<PyReadonlyArrayDyn<'_, u8>>,
     ego2global: Option<[[f64; 4]; 4]>,
+    flow: Option<PyReadonlyArrayDyn<'_, f32>>,
 ) -> PyResult<()> {
     let dims = dims_of(&semantics, "semantics")?;
     let grid = grid(dims, grid_range, voxel_size)?;
@@ -120,7 +129,13 @@ pub fn save_file(
                 Ok::<_, PyErr>(Dense3::from_vec(dims, v).expect("shape checked"))
             })
             .transpose()?,
-        flow: None,
+        flow: flow
+            .as_ref()
+            .map(|a| {
+                let v = slice(a, "flow", &[dims[0], dims[1], dims[2], 2])?;
+                Ok::<_, PyErr>(v.chunks_exact(2).map(|p| [p[0], p[1]]).collect())
+            })
+            .transpose()?,
     };
     compute(py, || save_label(&path, &label))
 }

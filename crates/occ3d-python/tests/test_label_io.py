@@ -75,3 +75,27 @@ def test_the_real_extract_root_is_not_a_label(tmp_path):
     root = shared("reference/nuscenes-real/scene-0523")
     with pytest.raises((ValueError, FileNotFoundError)):
         occ3d.load(root)
+
+
+def test_flow_labels_load_and_survive_a_round_trip(tmp_path):
+    out = tmp_path / "flow"
+    studio("generate", SYNTH, "--out", out, "--flow")
+    path = next(out.glob("gts/*/*/labels.npz"))
+    label = occ3d.load(path)
+    want = np.load(path)["flow"]
+    assert label.flow.dtype == np.float32 and label.flow.shape == (200, 200, 16, 2)
+    np.testing.assert_array_equal(label.flow, want)
+    assert np.abs(want).max() > 1.0, "something moves in the bundled scene"
+    back = occ3d.load(occ3d.save(tmp_path / "again.npz", label))
+    np.testing.assert_array_equal(back.flow, want)
+    # A label without flow has none; bad flow is refused naming it.
+    assert occ3d.load(SAMPLE).flow is None
+    with pytest.raises(ValueError, match="flow"):
+        occ3d.save(tmp_path / "bad.npz", semantics=label.semantics, mask_lidar=label.mask_lidar,
+                   mask_camera=label.mask_camera, flow=np.zeros((200, 200, 16, 3), np.float32))
+    nan = want.copy()
+    nan[0, 0, 0, 0] = np.nan
+    with pytest.raises(ValueError, match="flow is not finite"):
+        occ3d.save(tmp_path / "nan.npz", semantics=label.semantics, mask_lidar=label.mask_lidar,
+                   mask_camera=label.mask_camera, flow=nan)
+    assert not (tmp_path / "nan.npz").exists()

@@ -60,7 +60,8 @@ class Label:
     `semantics` holds class ids (free is the last class: 17 for nuScenes, 15 for Waymo),
     `mask_lidar` and `mask_camera` are uint8 0/1, `go_instances` (uint16, 0 = none) the
     general-object instances when the file has them; Waymo labels also carry `infov` and
-    `ego2global`.
+    `ego2global`. `flow` (float32, X x Y x Z x 2: `[vx, vy]` in m/s in the ego frame, as OpenOcc
+    v2 lays it out) is there when the file has it (`generate --flow`).
     """
 
     semantics: np.ndarray
@@ -72,6 +73,7 @@ class Label:
     go_instances: Optional[np.ndarray] = None
     infov: Optional[np.ndarray] = None
     ego2global: Optional[np.ndarray] = None
+    flow: Optional[np.ndarray] = None
 
     @property
     def free_id(self) -> int:
@@ -96,6 +98,7 @@ def load(path: "os.PathLike[str] | str") -> Label:
         go_instances=d["go_instances"],
         infov=d["infov"],
         ego2global=None if ego is None else np.asarray(ego, dtype=np.float64),
+        flow=d["flow"],
     )
 
 
@@ -107,6 +110,7 @@ def save(
     mask_lidar: Any = None,
     mask_camera: Any = None,
     go_instances: Any = None,
+    flow: Any = None,
     flavour: str = "nuscenes",
     grid: Any = None,
     scene: Optional[str] = None,
@@ -121,7 +125,7 @@ def save(
         semantics = label.semantics
         mask_lidar, mask_camera = label.mask_lidar, label.mask_camera
         go_instances, flavour, grid = label.go_instances, label.flavour, label.grid
-        infov, ego2global = label.infov, label.ego2global
+        infov, ego2global, flow = label.infov, label.ego2global, label.flow
     else:
         infov, ego2global = None, None
     n = num_classes(flavour)
@@ -137,6 +141,11 @@ def save(
             raise ValueError("go_instances must be integers in 0..65535")
         go = np.ascontiguousarray(go, dtype=np.uint16)
     fov = None if infov is None else _arrays.mask(infov, "infov", sem.shape)
+    if flow is not None:
+        flow = _arrays.as_array(flow, "flow")
+        if flow.shape != sem.shape + (2,) or not np.issubdtype(flow.dtype, np.floating):
+            raise ValueError(f"flow must be floats of shape {sem.shape + (2,)}, not {flow.dtype} {flow.shape}")
+        flow = np.ascontiguousarray(flow, dtype=np.float32)
     target = os.fspath(path)
     if (scene is None) != (token is None):
         raise ValueError("give both scene and token (the release layout), or neither")
@@ -145,5 +154,5 @@ def save(
         os.makedirs(os.path.dirname(target), exist_ok=True)
     ego = None if ego2global is None else np.asarray(ego2global, dtype=np.float64).tolist()
     _occ3d.save_file(target, sem, lidar, camera, flavour, go_instances=go, infov=fov,
-                     ego2global=ego, **grid_args(Grid.of(grid)))
+                     ego2global=ego, flow=flow, **grid_args(Grid.of(grid)))
     return target

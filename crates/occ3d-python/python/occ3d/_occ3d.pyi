@@ -18,6 +18,7 @@ def save_file(
     go_instances: Optional[npt.NDArray[np.uint16]] = ...,
     infov: Optional[npt.NDArray[np.uint8]] = ...,
     ego2global: Optional[Sequence[Sequence[float]]] = ...,
+    flow: Optional[npt.NDArray[np.float32]] = ...,
 ) -> None: ...
 
 class ConfusionMatrix:
