@@ -32,9 +32,59 @@ pub(crate) fn generated_root() -> &'static std::path::PathBuf {
             segment.to_str().unwrap(),
             "--out",
             out.to_str().unwrap(),
+            "--flow",
         ]);
         out
     })
+}
+
+#[test]
+fn waymo_flow_labels_are_the_exact_motion_of_the_objects() {
+    let (dir, segment) = synthetic_segment();
+    let out = generated_root();
+    let frames = WaymoSegment::open(segment).unwrap();
+    let tax = occ3d_core::label::Flavour::Waymo.taxonomy();
+    // A voxel centre on the edge of a grown box can fall either side of it, the annotation's
+    // box having been through the record's floats: such voxels move in one and not the other.
+    let (mut moving, mut on_edge) = (0, 0);
+    for i in 0..frames.len() {
+        let token = frames
+            .frame(i)
+            .unwrap()
+            .timestamp_micros
+            .unwrap()
+            .to_string();
+        let label = load_label(out.join("gts/synth-0003").join(&token).join("labels.npz")).unwrap();
+        let truth =
+            load_label(dir.join("truth/synth-0003").join(&token).join("labels.npz")).unwrap();
+        let (flow, exact) = (label.flow.unwrap(), truth.flow.unwrap());
+        let (sem, exact_sem) = (label.semantics.as_slice(), truth.semantics.as_slice());
+        for f in 0..sem.len() {
+            if tax.is_unboxed_static(sem[f]) {
+                assert_eq!(flow[f], [0.0, 0.0], "frame {i}: static voxel {f} moves");
+            } else if sem[f] == exact_sem[f] {
+                // Parked vehicles: their boxes' rounding leaves some 1e-12 m/s.
+                let still = |v: [f32; 2]| v[0].hypot(v[1]) < 1e-3;
+                if still(flow[f]) != still(exact[f]) {
+                    on_edge += 1;
+                    continue;
+                }
+                let error = (flow[f][0] - exact[f][0]).hypot(flow[f][1] - exact[f][1]);
+                assert!(
+                    error < 1e-3,
+                    "frame {i} voxel {f}: {:?} against {:?}",
+                    flow[f],
+                    exact[f]
+                );
+                moving += usize::from(exact[f][0].hypot(exact[f][1]) > 0.5);
+            }
+        }
+    }
+    assert!(moving > 1000, "{moving} moving voxels compared");
+    assert!(
+        on_edge * 500 < moving,
+        "{on_edge} voxels move in one only, of {moving}"
+    );
 }
 
 #[test]

@@ -18,7 +18,7 @@ use prost::Message;
 use rayon::prelude::*;
 
 use super::bvh::{Bvh, Part};
-use super::exact_label::{TruthRig, exact_label};
+use super::exact_label::{TruthRig, exact_flow, exact_label};
 use super::lidar::{Return, ScanPattern};
 use super::waymo_rig::{self, COLUMNS, ROWS, RigLidar};
 use super::world::{World, class};
@@ -388,7 +388,8 @@ impl Segment<'_> {
             lasers,
             laser_labels,
         };
-        let truth = self.truth(i, GridSpec::OCC3D_WAYMO_COARSE)?;
+        let mut truth = self.truth(i, GridSpec::OCC3D_WAYMO_COARSE)?;
+        truth.flow = Some(exact_flow(&self.world, sweep.time, &truth));
         let fine_truth = match self.fine_truth {
             true => Some(self.truth(i, GridSpec::OCC3D_WAYMO_FINE)?),
             false => None,
