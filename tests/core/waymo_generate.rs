@@ -10,6 +10,7 @@ use occ3d_core::datasets::waymo::tfrecord::index_records;
 use occ3d_core::io::load_label;
 
 use crate::common::{shared, studio, studio_ok, temp_dir};
+use crate::flow_labels::FlowAgreement;
 use crate::waymo::{assert_posed_coarse_waymo_label, synthetic_segment};
 
 fn miou_of(eval_output: &str) -> f64 {
@@ -43,10 +44,7 @@ fn waymo_flow_labels_are_the_exact_motion_of_the_objects() {
     let (dir, segment) = synthetic_segment();
     let out = generated_root();
     let frames = WaymoSegment::open(segment).unwrap();
-    let tax = occ3d_core::label::Flavour::Waymo.taxonomy();
-    // A voxel centre on the edge of a grown box can fall either side of it, the annotation's
-    // box having been through the record's floats: such voxels move in one and not the other.
-    let (mut moving, mut on_edge) = (0, 0);
+    let mut agreement = FlowAgreement::default();
     for i in 0..frames.len() {
         let token = frames
             .frame(i)
@@ -57,34 +55,11 @@ fn waymo_flow_labels_are_the_exact_motion_of_the_objects() {
         let label = load_label(out.join("gts/synth-0003").join(&token).join("labels.npz")).unwrap();
         let truth =
             load_label(dir.join("truth/synth-0003").join(&token).join("labels.npz")).unwrap();
-        let (flow, exact) = (label.flow.unwrap(), truth.flow.unwrap());
-        let (sem, exact_sem) = (label.semantics.as_slice(), truth.semantics.as_slice());
-        for f in 0..sem.len() {
-            if tax.is_unboxed_static(sem[f]) {
-                assert_eq!(flow[f], [0.0, 0.0], "frame {i}: static voxel {f} moves");
-            } else if sem[f] == exact_sem[f] {
-                // Parked vehicles: their boxes' rounding leaves some 1e-12 m/s.
-                let still = |v: [f32; 2]| v[0].hypot(v[1]) < 1e-3;
-                if still(flow[f]) != still(exact[f]) {
-                    on_edge += 1;
-                    continue;
-                }
-                let error = (flow[f][0] - exact[f][0]).hypot(flow[f][1] - exact[f][1]);
-                assert!(
-                    error < 1e-3,
-                    "frame {i} voxel {f}: {:?} against {:?}",
-                    flow[f],
-                    exact[f]
-                );
-                moving += usize::from(exact[f][0].hypot(exact[f][1]) > 0.5);
-            }
-        }
+        agreement.add(&label, &truth);
     }
-    assert!(moving > 1000, "{moving} moving voxels compared");
-    assert!(
-        on_edge * 500 < moving,
-        "{on_edge} voxels move in one only, of {moving}"
-    );
+    // The boxes went through the record's floats: a few voxel centres sit on a grown edge.
+    assert!(agreement.moving > 1000, "{agreement:?}");
+    assert!(agreement.on_edge * 500 < agreement.moving, "{agreement:?}");
 }
 
 #[test]
