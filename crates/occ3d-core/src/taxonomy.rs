@@ -83,6 +83,12 @@ impl Taxonomy {
         id == self.free_id() || id == self.general_object || STATIC_CLASSES.contains(&self.name(id))
     }
 
+    /// [`Taxonomy::is_unboxed_static`] of every id, for loops over voxels (the test compares
+    /// names).
+    pub fn unboxed_static_table(&self) -> [bool; 256] {
+        std::array::from_fn(|id| self.is_unboxed_static(id as u8))
+    }
+
     /// Number of classes that count in the mIoU mean (all but free).
     pub fn num_scored(&self) -> usize {
         self.classes.len() - 1

@@ -122,10 +122,10 @@ pub(super) fn exact_flow(world: &World, time: f64, label: &OccLabel) -> Vec<[f32
         .collect();
     let margin = grid.voxel_size.iter().copied().fold(0.0, f64::max) / 2.0;
     let grown = |size: [f64; 3]| size.map(|s| s + 2.0 * margin);
-    let tax = label.taxonomy();
+    let unboxed_static = label.taxonomy().unboxed_static_table();
     let mut flow = vec![[0.0f32; 2]; grid.len()];
     for (f, &class) in label.semantics.as_slice().iter().enumerate() {
-        if tax.is_unboxed_static(class) {
+        if unboxed_static[class as usize] {
             continue;
         }
         let p = ego.transform_point(grid.voxel_center(grid.unflat(f)));

@@ -4,29 +4,21 @@
 //! alone: each file's format is told when it is read. Occ3D's own `gts/<scene>/<token>/` tree is
 //! `release::find_gt_frames`'s.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use super::semantickitti::PACKED_BYTES;
 use crate::error::{Error, Result};
+use crate::release::GtFrame;
 
 /// Folders below the opened one that are searched at most.
 const MAX_DEPTH: usize = 6;
 /// Label files listed at most, so that opening the wrong folder (a whole disk) stays bounded.
 pub const MAX_FILES: usize = 200_000;
 
-/// One label file of a folder.
-#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub struct FolderFrame {
-    /// Its folder relative to the opened one (`08/voxels`; "" for the folder itself).
-    pub scene: String,
-    /// Its name without the extensions (`000000`, a sample token).
-    pub token: String,
-    /// The file.
-    pub path: PathBuf,
-}
-
-/// The label files under `root`, sorted by folder and name.
-pub fn folder_frames(root: &Path) -> Result<Vec<FolderFrame>> {
+/// The label files under `root`, sorted by folder and name: each frame's scene is its folder
+/// relative to `root` (`08/voxels`; "" for `root` itself), its token the name without its
+/// extensions (`000000`, a sample token).
+pub fn folder_frames(root: &Path) -> Result<Vec<GtFrame>> {
     let mut out = Vec::new();
     let mut stack = vec![(root.to_path_buf(), 0)];
     while let Some((dir, depth)) = stack.pop() {
@@ -53,7 +45,7 @@ pub fn folder_frames(root: &Path) -> Result<Vec<FolderFrame>> {
                 .unwrap_or(&dir)
                 .to_string_lossy()
                 .into_owned();
-            out.push(FolderFrame {
+            out.push(GtFrame {
                 scene,
                 token: token_of(&path),
                 path,

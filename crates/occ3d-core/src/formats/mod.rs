@@ -262,30 +262,18 @@ pub fn read_shown(path: &Path, format: Option<Format>) -> Result<ShownLabel> {
         None => detect(path)?,
     };
     if format.flavour().is_some() {
-        let label = match crate::io::load_label(path) {
-            Ok(label) => label,
-            // An Occ3D prediction (`semantics` alone) is shown as a label without masks.
-            Err(e) => match read(path, Some(format)) {
-                Ok(prediction) if prediction.mask_camera.is_none() => {
-                    return Ok(ShownLabel {
-                        format,
-                        masks_from_file: false,
-                        label: prediction.to_occ_label(),
-                    });
-                }
-                _ => return Err(e),
+        return Ok(match occ3d::read_file(path, format)? {
+            occ3d::Occ3dFile::Label(label) => ShownLabel {
+                format,
+                label,
+                masks_from_file: true,
             },
-        };
-        if Some(label.flavour) != format.flavour() {
-            return Err(Error::bad_file(
-                path,
-                format!("an {} file, not {format}", label.taxonomy().name),
-            ));
-        }
-        return Ok(ShownLabel {
-            format,
-            label,
-            masks_from_file: true,
+            // A prediction (`semantics` alone) is shown as a label without masks.
+            occ3d::Occ3dFile::Prediction(prediction) => ShownLabel {
+                format,
+                label: prediction.to_occ_label(),
+                masks_from_file: false,
+            },
         });
     }
     let read = read(path, Some(format))?;

@@ -12,9 +12,18 @@ use crate::io::npz::NpzReader;
 use crate::io::{load_label, save_label};
 use crate::label::OccLabel;
 
-/// Reads an Occ3D label (masks included) or prediction (semantics only) at `path`; the archive
-/// is read once.
-pub fn read(path: &Path, format: Format) -> Result<FormatLabel> {
+/// An Occ3D file as read: a whole label (masks, general objects, pose, flow) or a prediction
+/// (semantics alone, no masks).
+pub enum Occ3dFile {
+    /// A label, through the release reader.
+    Label(OccLabel),
+    /// A prediction's semantics, on the release grid.
+    Prediction(FormatLabel),
+}
+
+/// Reads an Occ3D label or prediction at `path` in `format` (Occ3D-nuScenes or -Waymo); the
+/// archive is opened once, and a file of the other flavour is refused.
+pub fn read_file(path: &Path, format: Format) -> Result<Occ3dFile> {
     let flavour = format.flavour().expect("an Occ3D format");
     let label = match path.is_file() {
         true => {
@@ -23,10 +32,10 @@ pub fn read(path: &Path, format: Format) -> Result<FormatLabel> {
                 let dims = GridSpec::OCC3D_NUSCENES.dims;
                 let array = read_prediction_from(&mut npz, flavour, dims, Vec::new())?;
                 let semantics = Dense3::from_vec(dims, array.into_data()).expect("validated");
-                return Ok(FormatLabel {
+                return Ok(Occ3dFile::Prediction(FormatLabel {
                     semantics,
                     ..FormatLabel::empty(format)
-                });
+                }));
             }
             LabelFile::from_npz(path, npz)?.load()?
         }
@@ -38,7 +47,16 @@ pub fn read(path: &Path, format: Format) -> Result<FormatLabel> {
             format!("an {} file, not {format}", label.taxonomy().name),
         ));
     }
-    Ok(from_occ_label(format, label))
+    Ok(Occ3dFile::Label(label))
+}
+
+/// Reads an Occ3D label (masks included) or prediction (semantics only) at `path` as the
+/// common label.
+pub fn read(path: &Path, format: Format) -> Result<FormatLabel> {
+    Ok(match read_file(path, format)? {
+        Occ3dFile::Label(label) => from_occ_label(format, label),
+        Occ3dFile::Prediction(prediction) => prediction,
+    })
 }
 
 /// Whether the archive holds a prediction's array and no masks.

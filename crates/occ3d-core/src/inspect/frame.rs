@@ -138,27 +138,7 @@ impl Source {
             cameras,
         })
     }
-}
 
-/// The prediction at `path` on the grid and in the classes of `label` (of `format`, read from
-/// `label_path`): Occ3D predictions as `eval` reads them, other formats converted, through the
-/// LiDAR extrinsic the root's `annotations.json` records when the frames differ.
-fn prediction_for(
-    path: &Path,
-    format: Format,
-    label_path: &Path,
-    label: &OccLabel,
-) -> Result<Dense3<u8>> {
-    let dims = label.grid.dims;
-    let pred_format = detect(path)?;
-    if format.flavour().is_some() && pred_format.flavour().is_some() {
-        return load_prediction(path, label.flavour, dims);
-    }
-    let extrinsic = LidarExtrinsic::from_annotations(label_path)?.map(|(e, _)| e);
-    read_semantics_as(path, Some(pred_format), format, extrinsic.as_ref(), dims)
-}
-
-impl Source {
     fn cameras(&self, frame: &FrameRef) -> Result<Vec<CameraImage>> {
         if let Some((seq, kf)) = self.keyframe(frame) {
             let keyframe = &seq.keyframes[kf];
@@ -256,4 +236,22 @@ impl Source {
         };
         keyframe_consistency(seq, kf, label.taxonomy(), labels, &single)
     }
+}
+
+/// The prediction at `path` on the grid and in the classes of `label` (of `format`, read from
+/// `label_path`): Occ3D predictions as `eval` reads them, other formats converted, through the
+/// LiDAR extrinsic the root's `annotations.json` records when the frames differ.
+fn prediction_for(
+    path: &Path,
+    format: Format,
+    label_path: &Path,
+    label: &OccLabel,
+) -> Result<Dense3<u8>> {
+    let dims = label.grid.dims;
+    let pred_format = detect(path)?;
+    if format.flavour().is_some() && pred_format.flavour().is_some() {
+        return load_prediction(path, label.flavour, dims);
+    }
+    let extrinsic = LidarExtrinsic::from_annotations(label_path)?.map(|(e, _)| e);
+    read_semantics_as(path, Some(pred_format), format, extrinsic.as_ref(), dims)
 }

@@ -130,13 +130,6 @@ impl Source {
                     return Err(e);
                 }
                 other
-                    .into_iter()
-                    .map(|f| GtFrame {
-                        scene: f.scene,
-                        token: f.token,
-                        path: f.path,
-                    })
-                    .collect()
             }
             Err(e) => return Err(e),
         };

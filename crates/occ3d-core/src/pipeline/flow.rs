@@ -70,9 +70,10 @@ pub fn box_flow(
         .collect();
     let margin = grid.voxel_size.iter().copied().fold(0.0, f64::max) / 2.0;
     let global_to_ego = ego_to_global.inverse();
+    let unboxed_static = taxonomy.unboxed_static_table();
     let mut flow = vec![[0.0f32; 2]; grid.len()];
     for (f, &class) in semantics.as_slice().iter().enumerate() {
-        if taxonomy.is_unboxed_static(class) {
+        if unboxed_static[class as usize] {
             continue;
         }
         let p = ego_to_global.transform_point(grid.voxel_center(grid.unflat(f)));
