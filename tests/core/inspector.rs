@@ -431,7 +431,7 @@ fn refine_region_previews_the_library_result_and_applies_it() {
     h.state_mut().tools_mut().refine.min_free_fraction = 0.0;
     h.get_by_label("Region").click();
     h.run_steps(2);
-    h.get_by_label("Refine region").click();
+    click_in_panel(&mut h, "Refine region");
     h.run_steps(2);
     let counts = h
         .state()
@@ -475,7 +475,7 @@ fn refine_region_previews_the_library_result_and_applies_it() {
     h.get_by_label(&format!(
         "preview: 0 added · {removed} removed · 0 relabelled"
     ));
-    h.get_by_label("Apply").click();
+    click_in_panel(&mut h, "Apply");
     h.run_steps(2);
     assert!(h.state().frame().unwrap().label == want);
     assert!(h.state().is_dirty());

@@ -28,6 +28,7 @@ mod refinement;
 mod render;
 mod review;
 mod scene_edits;
+mod selection_tools;
 mod slurm;
 mod synth_scenes;
 mod visibility;

@@ -22,7 +22,7 @@ use crate::inspector::{click_in_panel, inspector, loaded, wait_for, writable_sam
 
 /// Ego -> global of each keyframe, read from `annotations.json` by hand (not through the
 /// library's pose type): `(rotation, translation)` by token.
-fn ego_poses(root: &Path) -> BTreeMap<String, (DQuat, DVec3)> {
+pub fn ego_poses(root: &Path) -> BTreeMap<String, (DQuat, DVec3)> {
     let text = std::fs::read_to_string(root.join("annotations.json")).unwrap();
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
     let mut out = BTreeMap::new();
@@ -54,7 +54,7 @@ fn global_instances(label: &OccLabel, pose: (DQuat, DVec3)) -> BTreeMap<u16, (Ve
     out
 }
 
-fn frames_of(root: &Path) -> Vec<(String, PathBuf)> {
+pub fn frames_of(root: &Path) -> Vec<(String, PathBuf)> {
     let source = Source::open(root).unwrap();
     source
         .frames
@@ -65,7 +65,7 @@ fn frames_of(root: &Path) -> Vec<(String, PathBuf)> {
 
 /// Replays each file's journal on its original with `apply-edits`: the result must be the saved
 /// file, byte for byte.
-fn replays_alone(dir: &Path, paths: &[&PathBuf]) {
+pub fn replays_alone(dir: &Path, paths: &[&PathBuf]) {
     for (n, path) in paths.iter().enumerate() {
         let out = dir.join(format!("replayed-{n}.npz"));
         let run = studio(&[

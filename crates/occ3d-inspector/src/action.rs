@@ -7,6 +7,7 @@ use super::edit::view::EditAction;
 use super::edit::{Answer, Tools};
 use super::keys::Command;
 use super::layer_state::LayerState;
+use super::select::SelectAction;
 use super::settings::Theme;
 use super::viewport::orbit::Orbit;
 use occ3d_core::inspect::probe::VoxelFacts;
@@ -55,6 +56,8 @@ pub enum Action {
     SetTools(Box<Tools>),
     /// What the edit panel asks for.
     Edit(EditAction),
+    /// What the selection panel or a selection tool asks for.
+    Select(SelectAction),
     /// The answer to a question about unsaved edits or an autosave.
     Answer(Answer),
     /// Write a screenshot of `target` (`size` for the viewport) to `path`.

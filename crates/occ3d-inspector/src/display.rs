@@ -104,6 +104,22 @@ impl Display {
         true
     }
 
+    /// Highlights the voxels `voxels` (flat) of `frame`: a selection (none when empty).
+    pub fn highlight_voxels(&mut self, frame: &LoadedFrame, voxels: &[u32]) {
+        let Some(state) = self.layers.as_mut() else {
+            return;
+        };
+        state.highlight = (!voxels.is_empty()).then(|| {
+            let mut mask = Dense3::filled(frame.label.grid.dims, 0u8);
+            let m = mask.as_mut_slice();
+            for &v in voxels {
+                m[v as usize] = 1;
+            }
+            mask
+        });
+        self.dirty = true;
+    }
+
     /// Highlights general object `id` of `frame` (none for `None` or 0); the mask drawn.
     pub fn highlight(&mut self, frame: &LoadedFrame, id: Option<u16>) -> Option<&Dense3<u8>> {
         let state = self.layers.as_mut()?;

@@ -5,6 +5,8 @@ use egui::Key;
 use occ3d_core::review::state::Status;
 use occ3d_render::Layer;
 
+use super::select::SelectTool;
+
 /// What a shortcut does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Command {
@@ -36,6 +38,10 @@ pub enum Command {
     Review(Status),
     /// Show the next unreviewed frame.
     NextUnreviewed,
+    /// Draw with this selection tool (or stop, when it is the one in use).
+    SelectTool(SelectTool),
+    /// Select nothing.
+    ClearSelection,
 }
 
 /// A key with the modifiers it needs. Without Ctrl the chord matches only while no Ctrl (or
@@ -183,6 +189,21 @@ pub const SHORTCUTS: &[Shortcut] = &[
         help: "jump to the next unreviewed frame",
     },
     Shortcut {
+        chords: &[plain(Key::M)],
+        command: Command::SelectTool(SelectTool::Box),
+        help: "select with a box (bird's-eye view) / stop",
+    },
+    Shortcut {
+        chords: &[plain(Key::L)],
+        command: Command::SelectTool(SelectTool::Lasso),
+        help: "select with a lasso (bird's-eye view) / stop",
+    },
+    Shortcut {
+        chords: &[ctrl(Key::D)],
+        command: Command::ClearSelection,
+        help: "select nothing",
+    },
+    Shortcut {
         chords: &[plain(Key::F1), plain(Key::Questionmark)],
         command: Command::Help,
         help: "this help",
@@ -208,6 +229,18 @@ pub const GESTURES: &[(&str, &str)] = &[
     (
         "Ctrl + drag in bird's-eye view",
         "draw the region tool's box",
+    ),
+    (
+        "Drag (box tool, bird's-eye view)",
+        "select a box between the z-slice's heights",
+    ),
+    (
+        "Click / double click (lasso)",
+        "place a corner / close the lasso (Enter closes, Esc drops)",
+    ),
+    (
+        "Shift / Ctrl + box or lasso",
+        "add to / subtract from the selection",
     ),
     ("Legend: checkbox / solo", "hide a class / show only it"),
     ("Esc", "close this help"),

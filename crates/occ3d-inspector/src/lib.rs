@@ -1,8 +1,8 @@
 //! The inspector: a native eframe/egui application to audit labels, masks and camera
 //! reprojections, and to edit them. The model the panels read is [`State`] (frames and loading,
-//! display, probe, editing, review); every panel owns its own state and answers with
+//! display, probe, editing, selection, review); every panel owns its own state and answers with
 //! [`Action`]s, which the app (`app/`) alone carries out. Folders hold the parts: `viewport/`,
-//! `cameras/`, `edit/`, `review/` and `panels/`; `messages` is what the UI and the loader's
+//! `cameras/`, `edit/`, `select/`, `review/` and `panels/`; `messages` is what the UI and the loader's
 //! threads send each other. Every algorithm lives in the libraries (`occ3d_core::inspect`,
 //! `occ3d_core::edit`, `occ3d_render`).
 
@@ -23,6 +23,7 @@ mod panel;
 mod panels;
 mod probe;
 mod review;
+mod select;
 mod settings;
 mod state;
 mod viewport;
@@ -36,6 +37,8 @@ pub use edit::panel::EditPanel;
 pub use edit::{Brush, Editor, Pending, SceneStep, Scope, Tools};
 pub use keys::Command;
 pub use layer_state::{DiffMode, LayerState};
+pub use select::panel::SelectionPanel;
+pub use select::{SelectAction, SelectTool, Selecting};
 pub use settings::{Settings, Theme};
 pub use state::State;
 pub use viewport::orbit::Orbit;

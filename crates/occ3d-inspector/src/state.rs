@@ -1,5 +1,5 @@
 //! The inspector's model, split by what owns each part: the settings, the frames and their
-//! loading, the display, the probed voxels, the editing state and tools, the review statuses
+//! loading, the display, the probed voxels, the editing state and tools, the selection, the review statuses
 //! and the last error. Panels read it (`&State`) and answer with actions; only the app
 //! (`app/`) changes it.
 
@@ -7,6 +7,7 @@ use super::display::Display;
 use super::edit::{Editor, Tools};
 use super::frames::Frames;
 use super::probe::Probe;
+use super::select::Selecting;
 use super::settings::Settings;
 use occ3d_core::inspect::review::ReviewSession;
 
@@ -24,6 +25,8 @@ pub struct State {
     pub editor: Editor,
     /// The editing tools' options (the edit panel sets them, the viewport's clicks use them).
     pub tools: Tools,
+    /// The selection tool, the drawn selection and its voxels on the shown keyframe.
+    pub selecting: Selecting,
     /// The review statuses of the open root's frames.
     pub review: Option<ReviewSession>,
     /// The error shown, if any.

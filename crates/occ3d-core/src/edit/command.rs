@@ -80,6 +80,13 @@ pub enum EditCommand {
         /// Flat indices of the voxels that form the new instance.
         voxels: Vec<u32>,
     },
+    /// Make the occupied ones of these voxels one new general object: they take the
+    /// general-object class and the next free instance id, leaving any instance they were in (a
+    /// selection over several objects merges them into one).
+    MakeGeneralObject {
+        /// Flat voxel indices.
+        voxels: Vec<u32>,
+    },
     /// Mark instance `instance` as reviewed (or not); changes no voxel, lives in the journal.
     MarkReviewed {
         /// Instance id.
@@ -117,6 +124,9 @@ impl EditCommand {
             EditCommand::MergeInstances { keep, merge } => format!("merge GO {merge} into {keep}"),
             EditCommand::SplitInstance { instance, voxels } => {
                 format!("split {} voxels off GO {instance}", voxels.len())
+            }
+            EditCommand::MakeGeneralObject { voxels } => {
+                format!("make {} voxels a general object", voxels.len())
             }
             EditCommand::MarkReviewed { instance, reviewed } => {
                 format!(
@@ -201,6 +211,17 @@ impl EditCommand {
                     }
                 }
             }
+            EditCommand::MakeGeneralObject { voxels } => {
+                let (next, free) = (next_instance(label)?, label.taxonomy().free_id());
+                let general = label.taxonomy().general_object;
+                for &v in voxels {
+                    let f = v as usize;
+                    if label.semantics.as_slice()[f] != free {
+                        d.set(label, Field::Semantics, f, general as u16);
+                        d.set(label, Field::GoInstances, f, next);
+                    }
+                }
+            }
             EditCommand::MarkReviewed { .. } => {}
         }
         Ok(d)
@@ -260,7 +281,9 @@ impl EditCommand {
                 }
                 classes.iter().try_for_each(|&c| check_class(c))
             }
-            EditCommand::SetMask { voxels, .. } => check_voxels(voxels),
+            EditCommand::SetMask { voxels, .. } | EditCommand::MakeGeneralObject { voxels } => {
+                check_voxels(voxels)
+            }
             EditCommand::ReplaceRegion {
                 min,
                 max,

@@ -7,6 +7,8 @@
 //!   ([`StaticChanges`]).
 //! - General-object edits (relabel, merge, mark reviewed) apply to the object's instance in
 //!   each keyframe of its track ([`SceneObjects`]).
+//! - Operations on a drawn selection are made in each keyframe on the selection evaluated there:
+//!   its shapes are anchored to the global frame.
 //! - Mask edits and splits belong to one keyframe and are refused.
 
 use super::Source;
@@ -15,6 +17,8 @@ use super::tracks::SceneObjects;
 use crate::edit::carry::StaticChanges;
 use crate::edit::command::EditCommand;
 use crate::edit::scene_history::{SceneEdit, ScenePart};
+use crate::edit::selection::Selection;
+use crate::edit::selection_op::SelectionOp;
 use crate::error::{Error, Result};
 use crate::io::load_label;
 use crate::label::OccLabel;
@@ -36,12 +40,7 @@ impl EditedKeyframe<'_> {
     /// The scene edit that makes `command` of `tool` in this keyframe and carries it to the
     /// scene's other keyframes: the parts that change something, in keyframe order.
     pub fn plan(&self, tool: &str, command: &EditCommand) -> Result<SceneEdit> {
-        let scene = &self.source.frames[self.frame].scene;
-        let keyframes = self.source.scene_keyframes(scene).ok_or_else(|| {
-            Error::Invalid(
-                "a scene edit needs every keyframe's ego pose: open a release or generated root with its annotations.json".into(),
-            )
-        })?;
+        let (scene, keyframes) = self.scene_keyframes()?;
         let tool = format!("scene:{tool}");
         let parts = match command {
             EditCommand::SetClass { .. }
@@ -50,9 +49,13 @@ impl EditedKeyframe<'_> {
             EditCommand::RelabelInstance { .. }
             | EditCommand::MergeInstances { .. }
             | EditCommand::MarkReviewed { .. } => self.per_track(&keyframes, &tool, command)?,
-            EditCommand::SetMask { .. } | EditCommand::SplitInstance { .. } => {
+            EditCommand::SetMask { .. }
+            | EditCommand::SplitInstance { .. }
+            | EditCommand::MakeGeneralObject { .. } => {
                 return Err(Error::Invalid(format!(
-                    "{} is an edit of one keyframe: masks and splits are not carried to the scene",
+                    "{} is an edit of one keyframe: masks, splits and voxel lists made a general \
+                     object are not carried to the scene (select the object's voxels with a \
+                     shape instead)",
                     command.name()
                 )));
             }
@@ -66,6 +69,58 @@ impl EditedKeyframe<'_> {
             ),
             parts,
         })
+    }
+
+    /// The scene edit that does `op` to `selection` in every keyframe of the scene: the selection
+    /// is evaluated in each keyframe through its ego pose, so a shape drawn around an object
+    /// takes the object's voxels wherever the keyframe sees them. The parts that change
+    /// something, in keyframe order.
+    pub fn plan_selection(&self, op: SelectionOp, selection: &Selection) -> Result<SceneEdit> {
+        let (scene, keyframes) = self.scene_keyframes()?;
+        let tool = format!("scene:{}", op.tool());
+        let mut parts = Vec::new();
+        let mut name = None;
+        for k in &keyframes {
+            let mut label = if k.frame == self.frame {
+                self.label.clone()
+            } else {
+                load_label(&k.label)?
+            };
+            let voxels = selection.voxels(&label, &k.ego_to_global);
+            let command = op.command(&label, &voxels)?;
+            if k.frame == self.frame {
+                name = Some(command.name());
+            }
+            let changes = command.apply(&mut label)?.voxels();
+            if changes > 0 {
+                parts.push(part(k, &tool, command, changes));
+            }
+        }
+        let what = match op {
+            SelectionOp::Relabel(c) | SelectionOp::FillFree(c) => {
+                format!(" ({})", self.label.taxonomy().name(c))
+            }
+            _ => String::new(),
+        };
+        Ok(SceneEdit {
+            name: format!(
+                "{}{what} on the selection in {} keyframes of {scene}",
+                name.unwrap_or_else(|| op.tool().to_string()),
+                parts.len()
+            ),
+            parts,
+        })
+    }
+
+    /// The shown keyframe's scene and its keyframes, with their ego poses.
+    fn scene_keyframes(&self) -> Result<(&str, Vec<SceneKeyframe>)> {
+        let scene = &self.source.frames[self.frame].scene;
+        let keyframes = self.source.scene_keyframes(scene).ok_or_else(|| {
+            Error::Invalid(
+                "a scene edit needs every keyframe's ego pose: open a release or generated root with its annotations.json".into(),
+            )
+        })?;
+        Ok((scene, keyframes))
     }
 
     /// ` (name)` of the class a command sets, for the history list; empty for commands that set

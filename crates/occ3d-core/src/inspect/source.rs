@@ -99,6 +99,12 @@ impl Source {
             .collect()
     }
 
+    /// The ego -> global pose of `frame`, when the source's `annotations.json` has it.
+    pub fn ego_to_global(&self, frame: &FrameRef) -> Option<Pose> {
+        let infos = self.annotations.as_ref()?.scene_infos.get(&frame.scene)?;
+        infos.get(&frame.token).map(|record| record.ego_pose.pose())
+    }
+
     /// How many keyframes `scene` has when every one has an ego pose (what [`Source::scene_keyframes`]
     /// would list), without building the list: the edit panel asks on every repaint.
     pub fn scene_keyframe_count(&self, scene: &str) -> Option<usize> {

@@ -74,6 +74,7 @@ impl Inspector {
             Action::SetRegion(min, max) => s.tools.region = (min, max),
             Action::SetTools(tools) => s.tools = *tools,
             Action::Edit(edit) => self.perform_edit(edit),
+            Action::Select(select) => self.perform_select(select),
             Action::Answer(answer) => self.answer(ctx, answer),
             Action::Export { target, size, path } => {
                 let message = match self.export_png(&path, target, size) {
@@ -109,6 +110,8 @@ impl Inspector {
                 }
             }
             Command::Screenshot => self.panels.export.open = true,
+            Command::SelectTool(tool) => self.toggle_tool(tool),
+            Command::ClearSelection => self.clear_selection(),
             Command::Review(status) => self.set_review_status(status),
             Command::NextUnreviewed => self.next_unreviewed(),
             Command::Undo => {

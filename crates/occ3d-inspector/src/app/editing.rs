@@ -17,8 +17,11 @@ use occ3d_core::edit::region::refine_region;
 use occ3d_core::edit::voxel_box::VoxelBox;
 use occ3d_core::edit::{Document, EditCommand};
 use occ3d_core::error::{Error, Result};
+use occ3d_core::geometry::PinholeCamera;
 use occ3d_core::inspect::LoadedFrame;
 use occ3d_core::inspect::stats::FrameStats;
+use occ3d_core::label::OccLabel;
+use occ3d_core::pipeline::config::RefineConfig;
 use occ3d_core::pipeline::refine::MaskedCamera;
 
 impl Inspector {
@@ -127,6 +130,10 @@ impl Inspector {
         match changed {
             Some(voxels) if !had_preview => self.scene_follow_edit(voxels),
             _ => self.state.display.dirty = true,
+        }
+        // The filter may hold other voxels of the edited label.
+        if !self.state.selecting.selection.is_empty() {
+            self.reselect();
         }
     }
 
@@ -264,6 +271,23 @@ impl Inspector {
 
     /// Computes the refined region as a preview (not applied).
     pub fn preview_region(&mut self) -> Result<DiffCounts> {
+        let (min, max) = self.state.tools.region;
+        self.preview_refined(|label, masked, cameras, config| {
+            refine_region(label, masked, cameras, config, min, max)
+        })
+    }
+
+    /// Computes the command `refine` makes of the shown label with its masked cameras, its
+    /// cameras and the region tool's parameters, and keeps it as the preview (not applied).
+    pub(crate) fn preview_refined(
+        &mut self,
+        refine: impl FnOnce(
+            &OccLabel,
+            &[MaskedCamera],
+            &[PinholeCamera],
+            &RefineConfig,
+        ) -> Result<EditCommand>,
+    ) -> Result<DiffCounts> {
         self.region_refinable()
             .map_err(|e| Error::Invalid(e.into()))?;
         let frame = self.state.frames.frame.as_ref().expect("checked");
@@ -278,15 +302,7 @@ impl Inspector {
             })
             .collect();
         let cameras: Vec<_> = frame.cameras.iter().map(|c| c.camera.clone()).collect();
-        let (min, max) = self.state.tools.region;
-        let command = refine_region(
-            &frame.label,
-            &masked,
-            &cameras,
-            &self.state.tools.refine,
-            min,
-            max,
-        )?;
+        let command = refine(&frame.label, &masked, &cameras, &self.state.tools.refine)?;
         let mut label = frame.label.clone();
         command.apply(&mut label)?;
         let counts = DiffCounts::between(

@@ -49,6 +49,8 @@ impl Inspector {
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     actions.extend(p.probe.show(ui, state));
                     ui.separator();
+                    actions.extend(p.selection.show(ui, state));
+                    ui.separator();
                     actions.extend(p.edit.show(ui, state));
                     probe::error(ui, state);
                 });

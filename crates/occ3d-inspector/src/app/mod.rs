@@ -11,6 +11,7 @@ mod replies;
 mod reviewing;
 mod scene;
 mod scene_editing;
+mod selecting;
 mod switch;
 
 use std::path::PathBuf;
@@ -58,6 +59,7 @@ impl Inspector {
             probe: Default::default(),
             editor: Default::default(),
             tools: Tools::default(),
+            selecting: Default::default(),
             review: None,
             error: None,
         };

@@ -29,7 +29,8 @@ impl Inspector {
     pub(crate) fn highlight_instance(&mut self, id: Option<u16>) {
         let s = &mut self.state;
         let Some(frame) = &s.frames.frame else { return };
-        if s.display.layers.is_none() {
+        // A selection's highlight stays until it is cleared.
+        if s.display.layers.is_none() || !s.selecting.is_empty() {
             return;
         }
         let cameras: Vec<_> = frame.cameras.iter().map(|c| c.camera.clone()).collect();

@@ -11,6 +11,8 @@ use crate::edit::SceneStep;
 use crate::messages::Request;
 use occ3d_core::edit::EditCommand;
 use occ3d_core::edit::scene_history::SceneEdit;
+use occ3d_core::edit::selection::Selection;
+use occ3d_core::edit::selection_op::SelectionOp;
 use occ3d_core::error::{Error, Result};
 use occ3d_core::inspect::scene_edit::EditedKeyframe;
 
@@ -29,6 +31,22 @@ impl Inspector {
     /// Plans `command` of `tool` for the whole scene and keeps it as the preview; returns the
     /// voxels it would change over all keyframes.
     pub(crate) fn plan_scene_edit(&mut self, tool: &str, command: &EditCommand) -> Result<usize> {
+        self.plan_scene(|edited| edited.plan(tool, command))
+    }
+
+    /// Plans `op` on `selection` in every keyframe of the scene, as [`Self::plan_scene_edit`].
+    pub(crate) fn plan_scene_selection(
+        &mut self,
+        op: SelectionOp,
+        selection: &Selection,
+    ) -> Result<usize> {
+        self.plan_scene(|edited| edited.plan_selection(op, selection))
+    }
+
+    fn plan_scene(
+        &mut self,
+        plan: impl FnOnce(&EditedKeyframe) -> Result<SceneEdit>,
+    ) -> Result<usize> {
         self.refuse_when_dirty()?;
         let (Some(source), Some(frame)) = (&self.state.frames.source, &self.state.frames.frame)
         else {
@@ -36,13 +54,12 @@ impl Inspector {
         };
         let objects = self.state.editor.scene_objects(&frame.frame.scene);
         let started = std::time::Instant::now();
-        let edit = EditedKeyframe {
+        let edit = plan(&EditedKeyframe {
             source,
             frame: frame.index,
             label: &frame.label,
             objects,
-        }
-        .plan(tool, command)?;
+        })?;
         let n = edit.changes();
         self.log_scene("planned", edit.parts.len(), started);
         self.state.editor.scene_plan = Some(edit);

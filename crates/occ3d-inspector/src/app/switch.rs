@@ -63,6 +63,7 @@ impl Inspector {
         s.probe.clear();
         s.frames.frame = Some(frame);
         self.editor_frame_changed();
+        self.selection_frame_changed();
     }
 
     /// Asks the LiDAR worker what the shown keyframe's rays make of voxel `flat`, when the

@@ -41,14 +41,21 @@ pub struct EditPanel {
     made_for: Option<&'static str>,
 }
 
-fn class_picker(ui: &mut egui::Ui, id: &str, class: &mut u8, names: &[&'static str]) {
+/// A combo box of `names` choosing `class`; its response, for a label to name it.
+pub(crate) fn class_picker(
+    ui: &mut egui::Ui,
+    id: &str,
+    class: &mut u8,
+    names: &[&'static str],
+) -> egui::Response {
     egui::ComboBox::from_id_salt(id)
         .selected_text(names.get(*class as usize).copied().unwrap_or("?"))
         .show_ui(ui, |ui| {
             for (i, n) in names.iter().enumerate() {
                 ui.selectable_value(class, i as u8, *n);
             }
-        });
+        })
+        .response
 }
 
 impl Panel for EditPanel {

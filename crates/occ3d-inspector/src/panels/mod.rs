@@ -1,7 +1,8 @@
 //! The panels around the viewport, each a [`crate::panel::Panel`] in a file of its own: the menu
 //! bar, the status bar, the navigator, the layers and the legend on the left, the probe on the
-//! right, and the help and export windows. With the camera strip, the edit panel, the dialogs
-//! and the review queue (in their own folders), [`Panels`] holds every panel's own state.
+//! right, and the help and export windows. With the camera strip, the selection and edit panels,
+//! the dialogs and the review queue (in their own folders), [`Panels`] holds every panel's own
+//! state.
 
 pub mod export;
 pub mod flow_key;
@@ -17,6 +18,7 @@ use crate::cameras::CameraStrip;
 use crate::edit::dialogs::Dialogs;
 use crate::edit::panel::EditPanel;
 use crate::review::queue::QueuePanel;
+use crate::select::panel::SelectionPanel;
 
 /// Every panel, by where it sits.
 #[derive(Default)]
@@ -33,6 +35,8 @@ pub struct Panels {
     pub legend: legend::Legend,
     /// Right: the probed voxels.
     pub probe: probe::ProbePanel,
+    /// Right: the selection tools.
+    pub selection: SelectionPanel,
     /// Right: the editing tools.
     pub edit: EditPanel,
     /// Bottom: the camera strip.

@@ -1,5 +1,6 @@
 //! The central 3D viewport: pointer and wheel control the orbit (drag rotates, right/middle or
-//! Shift-drag pans, wheel zooms), the renderer draws through an egui-wgpu callback (with fewer
+//! Shift-drag pans, wheel zooms; in bird's-eye view the selection tools take the primary drag
+//! and clicks: `select_tools.rs`), the renderer draws through an egui-wgpu callback (with fewer
 //! pixels while the view moves, when full frames are slow: `resolution.rs`), the voxel
 //! under the pointer is found by the same ray the GPU casts for that pixel, and the clicked
 //! voxel's camera rays are drawn over the view.
@@ -7,11 +8,13 @@
 pub mod gpu;
 pub mod orbit;
 mod resolution;
+mod select_tools;
 
 use crate::action::Action;
 use crate::cameras::{LIDAR_RAY_COLOUR, draw_lidar_ray, ray_colour};
 use crate::edit::Brush;
 use crate::panel::Panel;
+use crate::select::SelectTool;
 use crate::state::State;
 use gpu::{DrawTime, ViewportCallback, ViewportResources};
 use occ3d_core::inspect::probe::VoxelFacts;
@@ -60,11 +63,16 @@ impl Panel for Viewport {
         let shift = ui.input(|i| i.modifiers.shift);
         let drag = response.drag_delta();
         let command = ui.input(|i| i.modifiers.command);
-        if orbit.bev && command && response.dragged_by(egui::PointerButton::Primary) {
-            actions.extend(region_drag(state, ui, &response, rect));
-        } else if response.dragged_by(egui::PointerButton::Primary) && !shift {
+        // In bird's-eye view a primary drag draws with the selection tool (or, Ctrl held, the
+        // region box) instead of orbiting.
+        let tool_drag = orbit.bev && (state.selecting.tool != SelectTool::Off || command);
+        let primary = response.dragged_by(egui::PointerButton::Primary);
+        if orbit.bev {
+            actions.extend(select_tools::bev_tool(state, ui, &response, rect));
+        }
+        if primary && !shift && !tool_drag {
             orbit.rotate(drag.x as f64, drag.y as f64);
-        } else if response.dragged() {
+        } else if response.dragged() && !(primary && tool_drag) {
             orbit.pan(drag.x as f64, drag.y as f64, rect.height() as f64);
         }
         if response.hovered() {
@@ -152,7 +160,9 @@ impl Viewport {
             )?;
             Some(VoxelFacts::of(frame, frame.label.grid.flat(ijk)))
         });
-        let clicked = response.clicked().then(|| {
+        // A lasso's clicks place its corners instead of probing.
+        let lasso = app.display.orbit.bev && app.selecting.tool == SelectTool::Lasso;
+        let clicked = (response.clicked() && !lasso).then(|| {
             let frame = app.frames.frame.as_ref();
             hovered
                 .as_ref()
@@ -162,6 +172,7 @@ impl Viewport {
         actions.push(Action::Hover(hovered));
         actions.extend(clicked.map(Action::Click));
         let overlay = Overlay::new(ui, rect, view, size);
+        select_tools::draw_outlines(app, ui, &overlay);
         draw_camera_rays(app, ui, &overlay);
         draw_lidar_rays(app, ui, &overlay);
         if app.tools.brush != Brush::Off
@@ -198,51 +209,6 @@ impl Viewport {
         }
         actions
     }
-}
-
-/// Ctrl-drag in the bird's-eye view draws the region tool's box (its z range is kept).
-fn region_drag(
-    app: &State,
-    ui: &egui::Ui,
-    response: &egui::Response,
-    rect: egui::Rect,
-) -> Option<Action> {
-    let (Some(origin), Some(now), Some(frame)) = (
-        ui.input(|i| i.pointer.press_origin()),
-        response.interact_pointer_pos(),
-        &app.frames.frame,
-    ) else {
-        return None;
-    };
-    let ppp = ui.ctx().pixels_per_point();
-    let size = [
-        (rect.width() * ppp).round() as u32,
-        (rect.height() * ppp).round() as u32,
-    ];
-    let basis = app.display.orbit.view().rays(size[0], size[1]);
-    let grid = &frame.label.grid;
-    let cell = |p: egui::Pos2| {
-        let local = (p - rect.min) * ppp;
-        let (o, _) = basis.ray(local.x as f64, local.y as f64);
-        let c = ((o - glam::DVec3::from(grid.min)) / glam::DVec3::from(grid.voxel_size)).floor();
-        [
-            c.x.clamp(0.0, grid.dims[0] as f64 - 1.0) as usize,
-            c.y.clamp(0.0, grid.dims[1] as f64 - 1.0) as usize,
-        ]
-    };
-    let (a, b) = (cell(origin), cell(now));
-    let (mut min, mut max) = app.tools.region;
-    for axis in 0..2 {
-        min[axis] = a[axis].min(b[axis]);
-        max[axis] = a[axis].max(b[axis]);
-    }
-    ui.painter().rect_stroke(
-        egui::Rect::from_two_pos(origin, now),
-        0.0,
-        egui::Stroke::new(2.0, egui::Color32::from_rgb(220, 40, 200)),
-        egui::StrokeKind::Middle,
-    );
-    Some(Action::SetRegion(min, max))
 }
 
 /// Segments of the 3D view drawn over the viewport: projected by the view's pixel rays (cut just

@@ -1,0 +1,218 @@
+//! The selection carried out: shapes drawn in the viewport join the selection anchored to the
+//! shown keyframe's pose, the selection is evaluated on the shown keyframe (its voxels drawn
+//! highlighted, counted by class) after every shape, filter change, edit and frame switch, and
+//! operations on it become edits of the keyframe or, with the scene scope, of every keyframe
+//! of its scene, each on the selection evaluated there.
+
+use super::Inspector;
+use crate::edit::Scope;
+use crate::select::{SelectAction, SelectTool, Selecting};
+use occ3d_core::edit::region::refine_selection;
+use occ3d_core::edit::selection::{Combine, Region, Shape};
+use occ3d_core::edit::selection_op::SelectionOp;
+use occ3d_core::edit::voxel_box::VoxelBox;
+use occ3d_core::error::{Error, Result};
+use occ3d_core::geometry::Pose;
+
+impl Inspector {
+    /// The selection state.
+    pub fn selecting(&self) -> &Selecting {
+        &self.state.selecting
+    }
+
+    /// The selection panel's state.
+    pub fn selection_panel_mut(&mut self) -> &mut crate::select::panel::SelectionPanel {
+        &mut self.panels.selection
+    }
+
+    /// Carries out a selection action; an error goes to the edit panel's message line.
+    pub(crate) fn perform_select(&mut self, action: SelectAction) {
+        let s = &mut self.state.selecting;
+        let result = match action {
+            SelectAction::Tool(tool) => {
+                s.tool = tool;
+                s.lasso.clear();
+                Ok(None)
+            }
+            SelectAction::Draw(region, combine) => {
+                self.add_shape(*region, combine);
+                Ok(None)
+            }
+            SelectAction::LassoCorner(c) => {
+                s.lasso.push(c);
+                Ok(None)
+            }
+            SelectAction::LassoClose(combine) => {
+                let mut polygon = std::mem::take(&mut s.lasso);
+                polygon.dedup();
+                if polygon.len() >= 3 {
+                    let z = self.slice_heights();
+                    self.add_shape(Region::Prism { polygon, z }, combine);
+                }
+                Ok(None)
+            }
+            SelectAction::LassoCancel => {
+                s.lasso.clear();
+                Ok(None)
+            }
+            SelectAction::SelectRegionBox(combine) => self.select_region_box(combine).map(|_| None),
+            SelectAction::Filter(filter) => {
+                s.selection.filter = filter;
+                self.reselect();
+                Ok(None)
+            }
+            SelectAction::Clear => {
+                self.clear_selection();
+                Ok(None)
+            }
+            SelectAction::Operate(op) => self.operate(op).map(Some),
+            SelectAction::Refine => {
+                let voxels = self.state.selecting.voxels.clone();
+                self.preview_refined(|label, masked, cameras, config| {
+                    refine_selection(label, masked, cameras, config, &voxels)
+                })
+                .map(|c| Some(format!("{} voxels changed in the preview", c.total())))
+            }
+        };
+        match result {
+            Ok(Some(m)) => self.state.editor.message = Some(m),
+            Ok(None) => {}
+            Err(e) => self.state.editor.message = Some(format!("error: {e}")),
+        }
+    }
+
+    /// The z-slice's heights in metres (the grid's whole height without a frame's layers).
+    fn slice_heights(&self) -> [f64; 2] {
+        let Some(frame) = &self.state.frames.frame else {
+            return [0.0, 0.0];
+        };
+        let g = &frame.label.grid;
+        let (lo, hi) = self
+            .state
+            .display
+            .layers
+            .as_ref()
+            .map_or((0, g.dims[2] - 1), |l| l.z_range);
+        [
+            g.min[2] + lo as f64 * g.voxel_size[2],
+            g.min[2] + (hi + 1) as f64 * g.voxel_size[2],
+        ]
+    }
+
+    /// Adds a shape drawn in the shown keyframe.
+    pub fn add_shape(&mut self, region: Region, combine: Combine) {
+        let s = &mut self.state.selecting;
+        s.selection.push(Shape {
+            region,
+            ego_to_global: s.pose,
+            combine,
+        });
+        s.scene = self
+            .state
+            .frames
+            .frame
+            .as_ref()
+            .map(|f| f.frame.scene.clone());
+        self.reselect();
+    }
+
+    /// Selects the region tool's box (its voxels' outer faces as the prism).
+    fn select_region_box(&mut self, combine: Combine) -> Result<()> {
+        let frame = self.state.frames.frame.as_ref().ok_or_else(no_frame)?;
+        let g = &frame.label.grid;
+        let (min, max) = self.state.tools.region;
+        if !(VoxelBox { min, max }).fits(g.dims) {
+            return Err(Error::Invalid(format!(
+                "the region box {min:?}..{max:?} is not inside the grid {:?}",
+                g.dims
+            )));
+        }
+        let edge = |a: usize, i: usize| g.min[a] + i as f64 * g.voxel_size[a];
+        let (x0, x1) = (edge(0, min[0]), edge(0, max[0] + 1));
+        let (y0, y1) = (edge(1, min[1]), edge(1, max[1] + 1));
+        let region = Region::Prism {
+            polygon: vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]],
+            z: [edge(2, min[2]), edge(2, max[2] + 1)],
+        };
+        self.add_shape(region, combine);
+        Ok(())
+    }
+
+    /// Selects nothing.
+    pub fn clear_selection(&mut self) {
+        let s = &mut self.state.selecting;
+        s.selection.shapes.clear();
+        s.lasso.clear();
+        self.reselect();
+    }
+
+    /// Evaluates the selection on the shown keyframe and draws its voxels highlighted.
+    pub(crate) fn reselect(&mut self) {
+        let s = &mut self.state.selecting;
+        let had = !s.voxels.is_empty();
+        let Some(frame) = &self.state.frames.frame else {
+            s.voxels = Default::default();
+            s.counts.clear();
+            return;
+        };
+        let started = std::time::Instant::now();
+        let voxels = s.selection.voxels(&frame.label, &s.pose);
+        s.counts = occ3d_core::edit::selection::counts_by_class(&frame.label, &voxels);
+        s.took_ms = started.elapsed().as_secs_f64() * 1e3;
+        s.voxels = std::sync::Arc::new(voxels);
+        if had || !s.voxels.is_empty() {
+            self.state.display.highlight_voxels(frame, &s.voxels);
+        }
+    }
+
+    /// A new frame is shown: the selection stays when the scope is the scene and the frame is
+    /// of the scene it was drawn in (its shapes are anchored to the global frame), and is
+    /// dropped otherwise.
+    pub(crate) fn selection_frame_changed(&mut self) {
+        let (frame, source) = (&self.state.frames.frame, &self.state.frames.source);
+        let s = &mut self.state.selecting;
+        s.pose = frame
+            .as_ref()
+            .zip(source.as_ref())
+            .and_then(|(f, src)| src.ego_to_global(&f.frame))
+            .unwrap_or(Pose::IDENTITY);
+        s.lasso.clear();
+        let same_scene = frame.as_ref().map(|f| &f.frame.scene) == s.scene.as_ref();
+        if !(self.state.tools.scope == Scope::Scene && same_scene) {
+            s.selection.shapes.clear();
+        }
+        s.voxels = Default::default();
+        self.reselect();
+    }
+
+    /// Does `op` to the selection, in the shown keyframe or, with the scene scope, planned for
+    /// every keyframe of its scene (previewed first); the outcome for the panel.
+    pub fn operate(&mut self, op: SelectionOp) -> Result<String> {
+        if self.state.selecting.selection.is_empty() {
+            return Err(Error::Invalid("nothing is selected".into()));
+        }
+        if self.state.tools.scope == Scope::Scene {
+            let selection = self.state.selecting.selection.clone();
+            let n = self.plan_scene_selection(op, &selection)?;
+            return Ok(format!(
+                "scene edit previewed: {n} voxels in the keyframes listed, not applied yet"
+            ));
+        }
+        let frame = self.state.frames.frame.as_ref().ok_or_else(no_frame)?;
+        let command = op.command(&frame.label, &self.state.selecting.voxels)?;
+        let n = self.apply_edit(op.tool(), command)?;
+        self.reselect();
+        Ok(format!("{n} voxels changed"))
+    }
+
+    /// The tool shortcuts: the tool, or off when it is on already.
+    pub(crate) fn toggle_tool(&mut self, tool: SelectTool) {
+        let now = self.state.selecting.tool;
+        let tool = if now == tool { SelectTool::Off } else { tool };
+        self.perform_select(SelectAction::Tool(tool));
+    }
+}
+
+fn no_frame() -> Error {
+    Error::Invalid("no frame loaded".into())
+}

@@ -1,0 +1,198 @@
+//! The selection tools in the viewport. In bird's-eye view a primary drag draws a box between the
+//! z-slice's heights (the region tool's box follows it), and with the lasso, clicks place corners
+//! that a double click or Enter closes (Esc drops them); Shift adds to the selection, Ctrl
+//! subtracts. Without a tool, Ctrl-drag draws the region tool's box alone. Over any view, the
+//! drawn prisms' outlines and the open lasso are drawn.
+
+use glam::{DVec2, DVec3};
+
+use super::Overlay;
+use crate::action::Action;
+use crate::select::{SelectAction, SelectTool, combine_of};
+use crate::state::State;
+use occ3d_core::edit::selection::Region;
+use occ3d_core::grid::GridSpec;
+
+/// The selection's colour over the view.
+const SELECTION: egui::Color32 = egui::Color32::from_rgb(220, 40, 200);
+
+/// The ego-frame x-y under pointer position `p` of the bird's-eye view in `rect`.
+fn ground_point(state: &State, ui: &egui::Ui, rect: egui::Rect, p: egui::Pos2) -> DVec2 {
+    let ppp = ui.ctx().pixels_per_point();
+    let size = [
+        (rect.width() * ppp).round().max(1.0) as u32,
+        (rect.height() * ppp).round().max(1.0) as u32,
+    ];
+    let basis = state.display.orbit.view().rays(size[0], size[1]);
+    let local = (p - rect.min) * ppp;
+    basis.ray(local.x as f64, local.y as f64).0.truncate()
+}
+
+/// The z-slice's heights (metres, the bottom of its lowest voxel to the top of its highest).
+fn slice_heights(state: &State, grid: &GridSpec) -> [f64; 2] {
+    let (lo, hi) = state
+        .display
+        .layers
+        .as_ref()
+        .map_or((0, grid.dims[2] - 1), |l| l.z_range);
+    let z = |k: usize| grid.min[2] + k as f64 * grid.voxel_size[2];
+    [z(lo), z(hi + 1)]
+}
+
+/// The box tool, the lasso or the region drag, in bird's-eye view: what the pointer asked for.
+pub(super) fn bev_tool(
+    state: &State,
+    ui: &egui::Ui,
+    response: &egui::Response,
+    rect: egui::Rect,
+) -> Vec<Action> {
+    let Some(frame) = &state.frames.frame else {
+        return Vec::new();
+    };
+    let grid = &frame.label.grid;
+    let modifiers = ui.input(|i| i.modifiers);
+    let select = Action::Select;
+    let mut actions = Vec::new();
+    match state.selecting.tool {
+        SelectTool::Off => {
+            if modifiers.command && response.dragged_by(egui::PointerButton::Primary) {
+                actions.extend(region_drag(state, ui, response, rect, grid));
+            }
+        }
+        SelectTool::Box => {
+            let dragging = response.dragged_by(egui::PointerButton::Primary);
+            let done = response.drag_stopped_by(egui::PointerButton::Primary);
+            if dragging || done {
+                actions.extend(region_drag(state, ui, response, rect, grid));
+            }
+            if done
+                && let (Some(a), Some(b)) = (
+                    ui.input(|i| i.pointer.press_origin()),
+                    response.interact_pointer_pos(),
+                )
+            {
+                let (a, b) = (
+                    ground_point(state, ui, rect, a),
+                    ground_point(state, ui, rect, b),
+                );
+                let (lo, hi) = (a.min(b), a.max(b));
+                let region = Region::Prism {
+                    polygon: vec![[lo.x, lo.y], [hi.x, lo.y], [hi.x, hi.y], [lo.x, hi.y]],
+                    z: slice_heights(state, grid),
+                };
+                actions.push(select(SelectAction::Draw(
+                    Box::new(region),
+                    combine_of(modifiers),
+                )));
+            }
+        }
+        SelectTool::Lasso => {
+            if response.double_clicked() {
+                actions.push(select(SelectAction::LassoClose(combine_of(modifiers))));
+            } else if response.clicked()
+                && let Some(p) = response.interact_pointer_pos()
+            {
+                let g = ground_point(state, ui, rect, p);
+                actions.push(select(SelectAction::LassoCorner([g.x, g.y])));
+            }
+            if !state.selecting.lasso.is_empty() {
+                if ui.input(|i| i.key_pressed(egui::Key::Enter)) {
+                    actions.push(select(SelectAction::LassoClose(combine_of(modifiers))));
+                }
+                if ui.input(|i| i.key_pressed(egui::Key::Escape)) {
+                    actions.push(select(SelectAction::LassoCancel));
+                }
+            }
+        }
+    }
+    actions
+}
+
+/// The box under a primary drag: drawn, and set as the region tool's box (columns from the drag,
+/// heights from the z-slice).
+fn region_drag(
+    state: &State,
+    ui: &egui::Ui,
+    response: &egui::Response,
+    rect: egui::Rect,
+    grid: &GridSpec,
+) -> Option<Action> {
+    let (origin, now) = (
+        ui.input(|i| i.pointer.press_origin())?,
+        response.interact_pointer_pos()?,
+    );
+    let cell = |p: egui::Pos2| {
+        let g = ground_point(state, ui, rect, p);
+        let c = |a: usize| {
+            ((g[a] - grid.min[a]) / grid.voxel_size[a])
+                .floor()
+                .clamp(0.0, grid.dims[a] as f64 - 1.0) as usize
+        };
+        [c(0), c(1)]
+    };
+    let (a, b) = (cell(origin), cell(now));
+    let (mut min, mut max) = state.tools.region;
+    for axis in 0..2 {
+        min[axis] = a[axis].min(b[axis]);
+        max[axis] = a[axis].max(b[axis]);
+    }
+    if let Some(l) = &state.display.layers {
+        (min[2], max[2]) = l.z_range;
+    }
+    ui.painter().rect_stroke(
+        egui::Rect::from_two_pos(origin, now),
+        0.0,
+        egui::Stroke::new(2.0, SELECTION),
+        egui::StrokeKind::Middle,
+    );
+    Some(Action::SetRegion(min, max))
+}
+
+/// The drawn prisms' outlines (top and bottom rings and the vertical edges), carried into the
+/// shown keyframe's frame, and the open lasso with a line to the pointer.
+pub(super) fn draw_outlines(state: &State, ui: &egui::Ui, overlay: &Overlay) {
+    let painter = ui.painter_at(overlay.rect);
+    let s = &state.selecting;
+    let to_here = s.pose.inverse();
+    for shape in &s.selection.shapes {
+        let Region::Prism { polygon, z } = &shape.region else {
+            continue;
+        };
+        let carry = to_here.compose(&shape.ego_to_global);
+        let corner = |c: &[f64; 2], h: f64| carry.transform_point(DVec3::new(c[0], c[1], h));
+        let stroke = egui::Stroke::new(1.5, SELECTION);
+        let ring = polygon.iter().zip(polygon.iter().cycle().skip(1));
+        for (a, b) in ring {
+            for h in *z {
+                if let Some((p, q)) = overlay.segment(corner(a, h), corner(b, h)) {
+                    painter.line_segment([p, q], stroke);
+                }
+            }
+            if let Some((p, q)) = overlay.segment(corner(a, z[0]), corner(a, z[1])) {
+                painter.line_segment([p, q], stroke);
+            }
+        }
+    }
+    let Some(frame) = &state.frames.frame else {
+        return;
+    };
+    let h = slice_heights(state, &frame.label.grid)[1];
+    let lasso: Vec<DVec3> = s.lasso.iter().map(|c| DVec3::new(c[0], c[1], h)).collect();
+    let stroke = egui::Stroke::new(2.0, SELECTION);
+    for pair in lasso.windows(2) {
+        if let Some((p, q)) = overlay.segment(pair[0], pair[1]) {
+            painter.line_segment([p, q], stroke);
+        }
+    }
+    for &c in &lasso {
+        if let Some((p, _)) = overlay.segment(c, c) {
+            painter.circle_filled(p, 3.0, SELECTION);
+        }
+    }
+    if let (Some(&last), Some(pointer)) = (lasso.last(), ui.input(|i| i.pointer.hover_pos()))
+        && let Some((p, _)) = overlay.segment(last, last)
+        && overlay.rect.contains(pointer)
+    {
+        painter.line_segment([p, pointer], egui::Stroke::new(1.0, SELECTION));
+    }
+}
