@@ -14,7 +14,7 @@ use occ3d_render::{Frame, Gpu, Layer, View, display_codes, pick};
 use crate::common::{copy_dir, set_source, temp_dir};
 
 /// The bundled sample of this checkout.
-fn bundled_sample() -> PathBuf {
+pub fn bundled_sample() -> PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(BUNDLED_SAMPLE)
 }
 

@@ -2,7 +2,8 @@
 //! software adapter): a lasso drawn with pointer clicks in bird's-eye view, a class filter, and
 //! a relabel for the whole scene, checked keyframe by keyframe against a global-frame
 //! computation by hand; a box drag with Shift and Ctrl, against the same computation, with the
-//! region tool's box following the drag.
+//! region tool's box following the drag; picking through a camera tile, and a box on the enlarged
+//! camera image against the renderer's own picking of its pixels.
 
 use std::collections::BTreeMap;
 
@@ -12,6 +13,7 @@ use glam::{DQuat, DVec3};
 use occ3d_core::io::load_label;
 use occ3d_core::label::OccLabel;
 use occ3d_inspector::Inspector;
+use occ3d_render::camera_pick::{first_hits, pick_camera};
 
 use crate::common::temp_dir;
 use crate::inspector::{click_in_panel, inspector, loaded, wait_for, writable_sample};
@@ -93,6 +95,28 @@ fn click_right_of_viewport(h: &mut Harness<'_, Inspector>, label: &str) {
     h.run_steps(20);
     let n = pick(h);
     h.get_all_by_label(label).nth(n).unwrap().click();
+}
+
+/// A primary-button drag from `a` to `b` in six moves, with `modifiers` held throughout.
+fn drag(h: &mut Harness<'_, Inspector>, a: egui::Pos2, b: egui::Pos2, modifiers: egui::Modifiers) {
+    h.event(egui::Event::ModifiersChanged(modifiers));
+    h.hover_at(a);
+    h.run_steps(1);
+    let button = |pos, pressed| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers,
+    };
+    h.event(button(a, true));
+    for n in 1..=6 {
+        h.hover_at(a + (b - a) * n as f32 / 6.0);
+        h.run_steps(1);
+    }
+    h.event(button(b, false));
+    h.run_steps(1);
+    h.event(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
+    h.run_steps(1);
 }
 
 #[test]
@@ -219,4 +243,192 @@ fn a_lasso_with_a_class_filter_relabels_the_object_in_every_keyframe_of_the_scen
     );
     drop(h);
     replays_alone(dir.path(), &changed_files.iter().collect::<Vec<_>>());
+}
+
+/// A point of camera `camera`'s tile whose pixel shows a voxel of `class`, with that voxel, by
+/// picking through the image on a grid of tile points.
+fn tile_point_showing(
+    h: &Harness<'_, Inspector>,
+    camera: usize,
+    class: u8,
+) -> Option<(egui::Pos2, usize)> {
+    let app = h.state();
+    let (frame, codes) = (app.frame()?, app.scene_codes()?);
+    let rect = app.camera_strip().tile_rect(camera)?;
+    let cam = &frame.cameras[camera].camera;
+    let scale = rect.width() / cam.width as f32;
+    let grid = &frame.label.grid;
+    for y in (2..rect.height() as i32 - 2).step_by(3) {
+        for x in (2..rect.width() as i32 - 2).step_by(3) {
+            let at = rect.min + egui::vec2(x as f32 + 0.25, y as f32 + 0.25);
+            let local = (at - rect.min) / scale;
+            let hit = pick_camera(grid, codes, cam, local.x as f64, local.y as f64);
+            if let Some(ijk) = hit
+                && frame.label.semantics.get(ijk) == class
+            {
+                return Some((at, grid.flat(ijk)));
+            }
+        }
+    }
+    None
+}
+
+#[test]
+fn clicking_a_car_in_a_camera_tile_highlights_its_voxels_and_a_camera_box_selects_what_it_covers() {
+    let mut h = crate::inspector::inspector(crate::inspector::bundled_sample());
+    wait_for(&mut h, "the first frame", loaded(0));
+    wait_for(&mut h, "the camera tiles", |s| s.cameras_ready());
+    let car = 4;
+    let (camera, (at, flat)) = (0..6)
+        .find_map(|c| tile_point_showing(&h, c, car).map(|p| (c, p)))
+        .expect("a car in some camera");
+    h.hover_at(at);
+    h.run_steps(2);
+    let ijk = h.state().frame().unwrap().label.grid.unflat(flat);
+    assert_eq!(
+        h.state().probes().0.map(|f| f.ijk),
+        Some(ijk),
+        "the hover is the pixel's voxel"
+    );
+    h.get_by_label(&format!("voxel [{}, {}, {}]", ijk[0], ijk[1], ijk[2]));
+    click(&mut h, at, egui::Modifiers::NONE);
+    h.run_steps(2);
+    // The car's voxels: the 26-connected voxels of its class, by the brute-force growth of
+    // the component test (here the library's flood fill, itself checked against it).
+    let label = &h.state().frame().unwrap().label;
+    let component = occ3d_core::edit::component::connected_component(&label.semantics, flat);
+    let highlight = h
+        .state()
+        .layers()
+        .unwrap()
+        .highlight
+        .clone()
+        .expect("a highlight");
+    let lit: Vec<u32> = (0..label.grid.len())
+        .filter(|&v| highlight.as_slice()[v] != 0)
+        .map(|v| v as u32)
+        .collect();
+    assert_eq!(lit, component);
+    assert!(component.len() > 5, "a whole car, not a voxel");
+    assert_eq!(
+        h.state().probes().1.map(|f| f.ijk),
+        Some(ijk),
+        "the click pins the voxel"
+    );
+
+    // The click enlarged the camera: a box dragged there selects the voxels its pixels show.
+    wait_for(&mut h, "the enlarged camera", |s| {
+        s.camera_strip().enlarged_rect().is_some()
+    });
+    h.key_press(egui::Key::M);
+    h.run_steps(2);
+    let (shown, rect) = h.state().camera_strip().enlarged_rect().unwrap();
+    assert_eq!(shown, camera);
+    let (a, b) = (rect.min + rect.size() * 0.3, rect.min + rect.size() * 0.6);
+    drag(&mut h, a, b, egui::Modifiers::NONE);
+    let app = h.state();
+    let frame = app.frame().unwrap();
+    let cam = &frame.cameras[camera].camera;
+    let scale = rect.width() / cam.width as f32;
+    let px = |p: egui::Pos2| {
+        let l = (p - rect.min) / scale;
+        [l.x as f64, l.y as f64]
+    };
+    let ([x0, y0], [x1, y1]) = (px(a), px(b));
+    let polygon = [[x0, y0], [x1, y0], [x1, y1], [x0, y1]];
+    let want = first_hits(&frame.label.grid, app.scene_codes().unwrap(), cam, &polygon);
+    // (Highlighting the selection changes no voxel's being drawn, so the codes now serve.)
+    assert!(!want.is_empty());
+    assert_eq!(app.selecting().voxels.as_slice(), &want[..]);
+}
+
+#[test]
+fn boxes_dragged_with_shift_and_ctrl_add_and_subtract_and_the_region_box_follows() {
+    let mut h = crate::inspector::inspector(crate::inspector::bundled_sample());
+    wait_for(&mut h, "the first frame", loaded(0));
+    h.key_press(egui::Key::B);
+    h.key_press(egui::Key::M);
+    h.run_steps(2);
+    let rect = h.state().viewport_rect().unwrap();
+    let c = rect.center();
+    let boxes = [
+        (
+            c + egui::vec2(-120.0, -80.0),
+            c + egui::vec2(10.0, 30.0),
+            egui::Modifiers::NONE,
+        ),
+        (
+            c + egui::vec2(40.0, -60.0),
+            c + egui::vec2(140.0, 90.0),
+            egui::Modifiers::SHIFT,
+        ),
+        (
+            c + egui::vec2(-60.0, -20.0),
+            c + egui::vec2(80.0, 10.0),
+            egui::Modifiers::COMMAND,
+        ),
+    ];
+    let mut drawn = Vec::new();
+    for (a, b, m) in boxes {
+        drag(&mut h, a, b, m);
+        let (ga, gb) = (ground(&h, a), ground(&h, b));
+        drawn.push((
+            [ga[0].min(gb[0]), ga[1].min(gb[1])],
+            [ga[0].max(gb[0]), ga[1].max(gb[1])],
+            m,
+        ));
+        // The region tool's box follows the drag: the columns under its corners, every height.
+        let label = &h.state().frame().unwrap().label;
+        let g = &label.grid;
+        let cell = |p: [f64; 2], a: usize| ((p[a] - g.min[a]) / g.voxel_size[a]).floor() as usize;
+        let want = (
+            [
+                cell(ga, 0).min(cell(gb, 0)),
+                cell(ga, 1).min(cell(gb, 1)),
+                0,
+            ],
+            [
+                cell(ga, 0).max(cell(gb, 0)),
+                cell(ga, 1).max(cell(gb, 1)),
+                g.dims[2] - 1,
+            ],
+        );
+        assert_eq!(h.state().state().tools.region, want);
+    }
+    assert_eq!(h.state().selecting().selection.shapes.len(), 3);
+    let label = h.state().frame().unwrap().label.clone();
+    let inside = |p: [f64; 2], (lo, hi): ([f64; 2], [f64; 2])| {
+        (lo[0]..=hi[0]).contains(&p[0]) && (lo[1]..=hi[1]).contains(&p[1])
+    };
+    let want: Vec<u32> = (0..label.grid.len())
+        .filter(|&f| {
+            let c = label.grid.voxel_center(label.grid.unflat(f));
+            let p = [c.x, c.y];
+            let (one, two, three) = (
+                inside(p, (drawn[0].0, drawn[0].1)),
+                inside(p, (drawn[1].0, drawn[1].1)),
+                inside(p, (drawn[2].0, drawn[2].1)),
+            );
+            (one || two) && !three
+        })
+        .map(|f| f as u32)
+        .collect();
+    assert!(!want.is_empty());
+    assert_eq!(h.state().selecting().voxels.as_slice(), &want[..]);
+    let mut counts = BTreeMap::<u8, usize>::new();
+    for &v in &want {
+        *counts
+            .entry(label.semantics.as_slice()[v as usize])
+            .or_default() += 1;
+    }
+    assert_eq!(
+        h.state().selecting().counts,
+        counts.into_iter().collect::<Vec<_>>()
+    );
+    h.get_by_label_contains(&format!("{} voxels selected", want.len()));
+    // Ctrl+D selects nothing.
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::D);
+    h.run_steps(2);
+    assert!(h.state().selecting().voxels.is_empty());
+    assert!(h.state().layers().unwrap().highlight.is_none());
 }

@@ -33,6 +33,7 @@ use std::time::Instant;
 
 pub use action::{Action, ExportTarget};
 pub use app::Inspector;
+pub use cameras::CameraStrip;
 pub use edit::panel::EditPanel;
 pub use edit::{Brush, Editor, Pending, SceneStep, Scope, Tools};
 pub use keys::Command;

@@ -11,6 +11,7 @@
 #![forbid(unsafe_code)]
 
 pub mod bricks;
+pub mod camera_pick;
 pub mod gpu;
 pub mod layers;
 pub mod still;
@@ -22,5 +23,5 @@ pub use layers::{
     Layer, LayerOptions, display_codes, muted_palette, palette, update_display_codes,
 };
 pub use still::render_still;
-pub use view::{LensRays, RayBasis, View, pick};
+pub use view::{LensRays, RayBasis, View, pick, pick_ray};
 pub use visibility::GpuCameraCaster;

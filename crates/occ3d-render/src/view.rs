@@ -269,8 +269,19 @@ pub fn pick(
     y: u32,
 ) -> Option<[usize; 3]> {
     let (o, d) = basis.ray(x as f64 + 0.5, y as f64 + 0.5);
+    pick_ray(grid, codes, o, d)
+}
+
+/// The first voxel whose display code is not empty on the ray from `origin` along `direction`
+/// (any length), within [`PICK_REACH`] metres.
+pub fn pick_ray(
+    grid: &GridSpec,
+    codes: &Dense3<u8>,
+    origin: DVec3,
+    direction: DVec3,
+) -> Option<[usize; 3]> {
     let c = codes.as_slice();
-    VoxelRay::new(grid, o, o + d.normalize() * PICK_REACH)
+    VoxelRay::new(grid, origin, origin + direction.normalize() * PICK_REACH)
         .find(|v| c[v.flat] != 0)
         .map(|v| v.ijk)
 }

@@ -1,7 +1,8 @@
 //! A voxel selection as the annotator draws it: shapes combined in order (replace, add to,
 //! subtract from) and a filter (only some classes, camera-visible only, occupied only). A shape
 //! is a prism over a polygon of the bird's-eye view (a dragged box or a lasso, between two
-//! heights) or the frustum of a polygon on a camera image. Each shape lives in the ego frame of
+//! heights), the frustum of a polygon on a camera image, or the voxels such a polygon covers
+//! first. Each shape lives in the ego frame of
 //! the keyframe it was drawn in, anchored to the global frame by that keyframe's pose, so one
 //! selection is evaluated on every keyframe of a scene: a voxel belongs when its centre, carried
 //! into the drawing keyframe's frame, is inside.
@@ -43,6 +44,14 @@ pub enum Region {
         camera: PinholeCamera,
         /// Corners on the image, pixels.
         polygon: Vec<[f64; 2]>,
+    },
+    /// Points inside these voxels of `grid` (the drawing keyframe's): what a polygon on a camera
+    /// image covers first ("first hit only"), found by picking through its pixels.
+    Voxels {
+        /// The drawing keyframe's grid.
+        grid: GridSpec,
+        /// Flat indices, ascending.
+        voxels: Vec<u32>,
     },
 }
 
@@ -181,21 +190,22 @@ impl<'a> ShapeTest<'a> {
         let full = grid.dims.map(|n| (0, n.saturating_sub(1)));
         let (range, to_camera) = match &shape.region {
             Region::Prism { polygon, z } => {
-                let back = to_draw.inverse();
-                let corners = bounds(polygon).map_or(Vec::new(), |(lo, hi)| {
-                    let mut c = Vec::with_capacity(8);
-                    for x in [lo[0], hi[0]] {
-                        for y in [lo[1], hi[1]] {
-                            for &h in z {
-                                c.push(back.transform_point(DVec3::new(x, y, h)));
-                            }
-                        }
-                    }
-                    c
+                let box_ = bounds(polygon).map(|(lo, hi)| {
+                    (
+                        DVec3::new(lo[0], lo[1], z[0]),
+                        DVec3::new(hi[0], hi[1], z[1]),
+                    )
                 });
-                (index_range(grid, &corners), None)
+                (index_range(grid, &box_corners(box_, &to_draw)), None)
             }
             Region::Frustum { camera, .. } => (full, Some(camera.cam_to_ego.inverse())),
+            Region::Voxels {
+                grid: drawn,
+                voxels,
+            } => {
+                let box_ = voxel_bounds(drawn, voxels);
+                (index_range(grid, &box_corners(box_, &to_draw)), None)
+            }
         };
         ShapeTest {
             shape,
@@ -239,8 +249,47 @@ impl<'a> ShapeTest<'a> {
                 let uv = camera.project(p);
                 in_polygon(polygon, [uv.x, uv.y])
             }
+            Region::Voxels { grid, voxels } => grid
+                .voxel_of(p)
+                .is_some_and(|ijk| voxels.binary_search(&(grid.flat(ijk) as u32)).is_ok()),
         }
     }
+}
+
+/// The eight corners of the box `lo..hi` (drawing frame), carried into the evaluated keyframe's
+/// frame (`to_draw` takes points the other way); none for no box.
+fn box_corners(box_: Option<(DVec3, DVec3)>, to_draw: &Pose) -> Vec<DVec3> {
+    let Some((lo, hi)) = box_ else {
+        return Vec::new();
+    };
+    let back = to_draw.inverse();
+    (0..8)
+        .map(|n| {
+            let pick = |bit: usize, a: f64, b: f64| if n >> bit & 1 == 0 { a } else { b };
+            back.transform_point(DVec3::new(
+                pick(0, lo.x, hi.x),
+                pick(1, lo.y, hi.y),
+                pick(2, lo.z, hi.z),
+            ))
+        })
+        .collect()
+}
+
+/// The metric box around `voxels` of `grid`; `None` when there are none.
+fn voxel_bounds(grid: &GridSpec, voxels: &[u32]) -> Option<(DVec3, DVec3)> {
+    let first = grid.unflat(*voxels.first()? as usize);
+    let (mut lo, mut hi) = (first, first);
+    for &v in voxels {
+        let ijk = grid.unflat(v as usize);
+        lo = std::array::from_fn(|a| lo[a].min(ijk[a]));
+        hi = std::array::from_fn(|a| hi[a].max(ijk[a]));
+    }
+    let corner = |ijk: [usize; 3], plus: usize| {
+        DVec3::from(std::array::from_fn::<f64, 3, _>(|a| {
+            grid.min[a] + (ijk[a] + plus) as f64 * grid.voxel_size[a]
+        }))
+    };
+    Some((corner(lo, 0), corner(hi, 1)))
 }
 
 /// Lower and upper corners of `polygon`; `None` when it has fewer than three corners.
@@ -357,6 +406,9 @@ mod tests {
                             let uv = camera.project(p);
                             uv.z > 0.0 && in_polygon(polygon, [uv.x, uv.y])
                         }
+                        Region::Voxels { grid, voxels } => grid
+                            .voxel_of(p)
+                            .is_some_and(|ijk| voxels.contains(&(grid.flat(ijk) as u32))),
                     };
                     match s.combine {
                         Combine::Replace | Combine::Add => member |= inside,
@@ -405,7 +457,17 @@ mod tests {
             let mut sel = Selection::default();
             for n in 0..3 {
                 let combine = [Combine::Replace, Combine::Add, Combine::Subtract][n];
-                let region = if (round + n as u64).is_multiple_of(3) {
+                let region = if (round + n as u64) % 4 == 1 {
+                    let mut voxels: Vec<u32> = (0..60)
+                        .map(|_| (r.f64() * l.grid.len() as f64) as u32)
+                        .collect();
+                    voxels.sort_unstable();
+                    voxels.dedup();
+                    Region::Voxels {
+                        grid: l.grid,
+                        voxels,
+                    }
+                } else if (round + n as u64).is_multiple_of(3) {
                     Region::Frustum {
                         camera: camera.clone(),
                         polygon: (0..5).map(|_| [r.f64() * 64.0, r.f64() * 48.0]).collect(),

@@ -139,8 +139,8 @@ impl Inspector {
         }
     }
 
-    /// A click in the viewport on voxel `flat` (or on nothing): with the brush off it probes the
-    /// voxel (what the cameras and the LiDAR make of it) and highlights its general object; with
+    /// A click in the viewport or a camera on voxel `flat` (or on nothing): with the brush off it
+    /// probes the voxel (what the cameras and the LiDAR make of it) and highlights its object; with
     /// the brush on it paints or erases there.
     fn click(&mut self, flat: Option<usize>) {
         let s = &self.state;
@@ -157,8 +157,7 @@ impl Inspector {
                     .unwrap_or_default();
                 let lidar = flat.filter(|&f| self.ask_lidar(f));
                 self.state.probe.click(cameras, lidar);
-                let id = self.state.probe.selected().and_then(|f| f.go_instance);
-                self.highlight_instance(id);
+                self.highlight_object(flat);
             }
             (_, Some(flat)) => {
                 if let Err(e) = self.paint_at(flat) {

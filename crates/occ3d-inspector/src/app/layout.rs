@@ -69,9 +69,9 @@ impl Inspector {
             .inner;
         self.apply_all(&ctx, actions);
         self.refresh_scene();
-        self.camera_renders(&ctx);
+        let mut actions = self.camera_renders(&ctx);
         let (state, p) = (&self.state, &mut self.panels);
-        let mut actions = p.export.show(ui, state);
+        actions.extend(p.export.show(ui, state));
         actions.extend(p.queue.show(ui, state));
         actions.extend(p.help.show(ui, state));
         actions.extend(p.dialogs.show(ui, state));

@@ -153,6 +153,11 @@ impl Inspector {
         self.viewport.rect()
     }
 
+    /// The camera strip (its tiles' and the enlarged image's rectangles).
+    pub fn camera_strip(&self) -> &crate::cameras::CameraStrip {
+        &self.panels.cameras
+    }
+
     /// Whether the camera strip has rendered every camera of the frame.
     pub fn cameras_ready(&self) -> bool {
         self.panels.cameras.ready()

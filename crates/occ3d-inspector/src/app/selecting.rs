@@ -13,6 +13,7 @@ use occ3d_core::edit::selection_op::SelectionOp;
 use occ3d_core::edit::voxel_box::VoxelBox;
 use occ3d_core::error::{Error, Result};
 use occ3d_core::geometry::Pose;
+use occ3d_render::camera_pick::first_hits;
 
 impl Inspector {
     /// The selection state.
@@ -55,6 +56,15 @@ impl Inspector {
                 s.lasso.clear();
                 Ok(None)
             }
+            SelectAction::Through(through) => {
+                s.through = through;
+                Ok(None)
+            }
+            SelectAction::DrawOnCamera {
+                camera,
+                polygon,
+                combine,
+            } => self.draw_on_camera(camera, polygon, combine).map(|_| None),
             SelectAction::SelectRegionBox(combine) => self.select_region_box(combine).map(|_| None),
             SelectAction::Filter(filter) => {
                 s.selection.filter = filter;
@@ -114,6 +124,38 @@ impl Inspector {
             .as_ref()
             .map(|f| f.frame.scene.clone());
         self.reselect();
+    }
+
+    /// Adds the shape of `polygon` (pixels) drawn on camera `camera`'s image: its frustum, or
+    /// the voxels drawn first under it.
+    fn draw_on_camera(
+        &mut self,
+        camera: usize,
+        polygon: Vec<[f64; 2]>,
+        combine: Combine,
+    ) -> Result<()> {
+        let (frame, scene) = (&self.state.frames.frame, &self.state.display.scene);
+        let (Some(frame), Some(scene)) = (frame, scene) else {
+            return Err(no_frame());
+        };
+        let cam = &frame
+            .cameras
+            .get(camera)
+            .ok_or_else(|| Error::Invalid(format!("no camera {camera} in this frame")))?
+            .camera;
+        let region = if self.state.selecting.through {
+            Region::Frustum {
+                camera: cam.clone(),
+                polygon,
+            }
+        } else {
+            Region::Voxels {
+                grid: frame.label.grid,
+                voxels: first_hits(&scene.grid, &scene.codes, cam, &polygon),
+            }
+        };
+        self.add_shape(region, combine);
+        Ok(())
     }
 
     /// Selects the region tool's box (its voxels' outer faces as the prism).

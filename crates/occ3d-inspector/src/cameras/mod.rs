@@ -2,16 +2,20 @@
 //! three) with the voxel semantics reprojected over them (opacity slider), per-camera 3D-2D
 //! consistency where the scene has 2D masks, a frame around the cameras that see the
 //! highlighted general object, the clicked voxel's first seeing pixel and its LiDAR rays, and an
-//! enlarged view of the camera clicked. The strip owns its
+//! enlarged view of the camera clicked. Hovering or clicking a pixel of a tile or of the enlarged
+//! view probes the voxel its ray meets, and the selection tools draw on the enlarged view
+//! (`pointer.rs`). The strip owns its
 //! state ([`CameraStrip`]); the app lends it the scene and the offscreen renderer (`offscreen.rs`)
 //! to render the tiles.
 
 use std::collections::VecDeque;
 
 pub mod offscreen;
+mod pointer;
 
 use crate::action::Action;
 use crate::panel::Panel;
+use crate::select::drag::DragRect;
 use crate::state::State;
 use crate::viewport::gpu::Scene;
 use glam::DVec3;
@@ -54,6 +58,13 @@ pub struct CameraStrip {
     sees_highlight: Vec<bool>,
     /// Scroll to the first camera that sees the highlight in the next pass.
     scroll_to_highlight: bool,
+    /// The pointer was over a tile, over the enlarged image, in the last pass (leaving clears
+    /// the hover).
+    hovering: (bool, bool),
+    /// The box being dragged and the open lasso (pixels) on the enlarged image.
+    tools: (DragRect, Vec<[f64; 2]>),
+    /// Where each tile's image and the enlarged image lay in the last pass (points).
+    rects: (Vec<Option<egui::Rect>>, Option<egui::Rect>),
 }
 
 /// Tallest camera tile, points: two rows of them and the 3D view fit a 900-point window.
@@ -82,6 +93,13 @@ pub fn ray_colour(i: usize) -> egui::Color32 {
         egui::Color32::from_rgb(240, 50, 230),
     ];
     COLOURS[i % COLOURS.len()]
+}
+
+/// The hover cleared when the pointer left an image in this pass (`was`: it was over it).
+fn left(was: &mut bool, hovered: bool) -> Option<Action> {
+    let leaving = *was && !hovered;
+    *was = hovered;
+    leaving.then_some(Action::Hover(None))
 }
 
 fn texture(ctx: &egui::Context, name: &str, image: &Image) -> egui::TextureHandle {
@@ -153,6 +171,16 @@ impl CameraStrip {
         &self.sees_highlight
     }
 
+    /// Where camera `i`'s tile image lay in the last pass (points).
+    pub fn tile_rect(&self, i: usize) -> Option<egui::Rect> {
+        self.rects.0.get(i).copied().flatten()
+    }
+
+    /// Where the enlarged image lay in the last pass, and whose camera it is.
+    pub fn enlarged_rect(&self) -> Option<(usize, egui::Rect)> {
+        self.enlarged.as_ref().map(|e| e.0).zip(self.rects.1)
+    }
+
     /// Whether the strip has cameras to show (the bottom panel is laid out only then).
     pub fn wanted(state: &State) -> bool {
         state
@@ -181,19 +209,17 @@ impl Panel for CameraStrip {
                 actions.push(Action::SetOpacity(opacity));
             }
         });
-        let lidar = state.probe.lidar().map_or(&[][..], |r| &r.rays);
-        self.tiles_grid(ui, frame, (state.probe.seen_by(), lidar));
+        actions.extend(self.tiles_grid(ui, state, frame));
         actions
     }
 }
 
 impl CameraStrip {
-    fn tiles_grid(
-        &mut self,
-        ui: &mut egui::Ui,
-        frame: &LoadedFrame,
-        (rays, lidar): (&[SeenBy], &[(DVec3, DVec3)]),
-    ) {
+    fn tiles_grid(&mut self, ui: &mut egui::Ui, state: &State, frame: &LoadedFrame) -> Vec<Action> {
+        let rays: &[SeenBy] = state.probe.seen_by();
+        let lidar: &[(DVec3, DVec3)] = state.probe.lidar().map_or(&[][..], |r| &r.rays);
+        let mut actions = Vec::new();
+        let mut hovered = false;
         let names: Vec<&str> = frame
             .cameras
             .iter()
@@ -269,6 +295,15 @@ impl CameraStrip {
                             if response.clicked() {
                                 clicked = Some(i);
                             }
+                            if self.rects.0.len() <= i {
+                                self.rects.0.resize(i + 1, None);
+                            }
+                            self.rects.0[i] = Some(response.rect);
+                            if response.hovered() {
+                                hovered = true;
+                                let scale = size.x / cam.camera.width.max(1) as f32;
+                                actions.extend(pointer::probe(state, i, &response, scale));
+                            }
                             let consistency = match (&tile.consistency, &cam.mask) {
                                 (_, None) => String::new(),
                                 (Consistency::Miou(m), _) => format!(
@@ -296,6 +331,8 @@ impl CameraStrip {
         if let Some(i) = clicked {
             self.enlarged = Some((i, None));
         }
+        actions.extend(left(&mut self.hovering.0, hovered));
+        actions
     }
 
     /// Re-renders the thumbnails after the scene or the opacity changed: one camera per UI
@@ -331,19 +368,25 @@ impl CameraStrip {
         Ok(())
     }
 
-    /// The enlarged camera, rendered at the image's full resolution.
+    /// The enlarged camera, rendered at the image's full resolution; the pointer over it probes
+    /// and selects (what it asked for is returned).
     pub fn enlarged_window(
         &mut self,
         ctx: &egui::Context,
-        (frame, scene, off): (&LoadedFrame, &Scene, &mut Offscreen),
-        opacity: f32,
-    ) -> Result<()> {
-        let Some((index, texture_slot)) = &mut self.enlarged else {
-            return Ok(());
+        state: &State,
+        (scene, off): (&Scene, &mut Offscreen),
+    ) -> Result<Vec<Action>> {
+        let Some(frame) = &state.frames.frame else {
+            return Ok(Vec::new());
         };
-        let Some(cam) = frame.cameras.get(*index) else {
+        let opacity = state.settings.overlay_opacity;
+        let Some((index, texture_slot)) = &mut self.enlarged else {
+            return Ok(Vec::new());
+        };
+        let index = *index;
+        let Some(cam) = frame.cameras.get(index) else {
             self.enlarged = None;
-            return Ok(());
+            return Ok(Vec::new());
         };
         if texture_slot.is_none() {
             match off.camera(scene, &cam.camera, &cam.image, opacity) {
@@ -358,21 +401,42 @@ impl CameraStrip {
         let image: &Rgba = &cam.image;
         let size = egui::vec2(image.width as f32, image.height as f32);
         let id = texture_slot.as_ref().map(|t| t.id());
+        let width = cam.camera.width.max(1) as f32;
+        let mut actions = Vec::new();
+        let mut hovered = false;
+        let mut enlarged_rect = None;
+        let tools = &mut self.tools;
         egui::Window::new(cam.camera.name.clone())
             .open(&mut open)
             .resizable(true)
             .show(ctx, |ui| {
-                if let Some(id) = id {
-                    let avail = ui.available_width().min(size.x);
-                    ui.add(
-                        egui::Image::new((id, size))
-                            .fit_to_exact_size(egui::vec2(avail, avail * size.y / size.x)),
-                    );
+                let Some(id) = id else { return };
+                let avail = ui.available_width().min(size.x);
+                let response = ui.add(
+                    egui::Image::new((id, size))
+                        .fit_to_exact_size(egui::vec2(avail, avail * size.y / size.x))
+                        .sense(egui::Sense::click_and_drag()),
+                );
+                let scale = response.rect.width() / width;
+                enlarged_rect = Some(response.rect);
+                hovered = response.hovered();
+                if hovered && state.selecting.tool == crate::select::SelectTool::Off {
+                    actions.extend(pointer::probe(state, index, &response, scale));
                 }
+                let (drag, lasso) = (&mut tools.0, &mut tools.1);
+                actions.extend(pointer::select(
+                    state,
+                    ui,
+                    index,
+                    (&response, scale),
+                    (drag, lasso),
+                ));
             });
         if !open {
             self.enlarged = None;
         }
-        Ok(())
+        self.rects.1 = enlarged_rect;
+        actions.extend(left(&mut self.hovering.1, hovered));
+        Ok(actions)
     }
 }

@@ -1,10 +1,11 @@
 //! The selection tools' state: which tool the viewport's pointer draws with (box, lasso), the
 //! lasso's corners so far, the drawn selection (the library's [`Selection`], anchored to the
 //! global frame) and what it holds on the shown keyframe: its voxels and their count by class.
-//! The selection panel (`panel.rs`) sets the filter and asks for operations, the viewport's
+//! A dragged rectangle is followed by `drag.rs`. The selection panel (`panel.rs`) sets the filter and asks for operations, the viewport's
 //! tools (`viewport/select_tools.rs`) draw the shapes; the app carries both out
 //! (`app/selecting.rs`).
 
+pub mod drag;
 pub mod panel;
 
 use std::sync::Arc;
@@ -46,6 +47,9 @@ pub struct Selecting {
     pub pose: Pose,
     /// How long evaluating the selection on the shown keyframe took, milliseconds.
     pub took_ms: f64,
+    /// Shapes drawn on a camera image take every voxel their rays pass ("through"), not only
+    /// the first one each ray meets among those drawn.
+    pub through: bool,
 }
 
 impl Default for Selecting {
@@ -59,6 +63,7 @@ impl Default for Selecting {
             scene: None,
             pose: Pose::IDENTITY,
             took_ms: 0.0,
+            through: false,
         }
     }
 }
@@ -83,8 +88,20 @@ pub enum SelectAction {
     LassoClose(Combine),
     /// Drop the open lasso.
     LassoCancel,
+    /// A polygon drawn on camera `camera`'s enlarged image (pixels): its frustum, or the voxels
+    /// it covers first, as `Selecting::through` says.
+    DrawOnCamera {
+        /// The camera's index in the frame.
+        camera: usize,
+        /// Corners, image pixels.
+        polygon: Vec<[f64; 2]>,
+        /// How it joins the selection.
+        combine: Combine,
+    },
     /// Select the region tool's box.
     SelectRegionBox(Combine),
+    /// Camera shapes select through (or first hits only).
+    Through(bool),
     /// The filter changed.
     Filter(SelectFilter),
     /// Select nothing.

@@ -74,6 +74,14 @@ impl SelectionPanel {
             ui.weak("draw in bird's-eye view (B)");
         }
         ui.weak("Shift adds, Ctrl subtracts; heights from the z-slice");
+        let mut through = s.through;
+        ui.checkbox(
+            &mut through,
+            "on a camera image: through (every depth), not first hits",
+        );
+        if through != s.through {
+            asked.push(SelectAction::Through(through));
+        }
         let mut filter = s.selection.filter.clone();
         let mut only = filter.classes.is_some();
         ui.checkbox(&mut only, "only these classes:");

@@ -15,6 +15,7 @@ use crate::cameras::{LIDAR_RAY_COLOUR, draw_lidar_ray, ray_colour};
 use crate::edit::Brush;
 use crate::panel::Panel;
 use crate::select::SelectTool;
+use crate::select::drag::DragRect;
 use crate::state::State;
 use gpu::{DrawTime, ViewportCallback, ViewportResources};
 use occ3d_core::inspect::probe::VoxelFacts;
@@ -31,6 +32,10 @@ pub struct Viewport {
     rect: Option<egui::Rect>,
     resolution: AdaptiveResolution,
     draw_time: Option<DrawTime>,
+    /// The pointer was over the viewport in the last pass.
+    hovering: bool,
+    /// The box being dragged in bird's-eye view.
+    drag: DragRect,
 }
 
 impl Viewport {
@@ -68,7 +73,12 @@ impl Panel for Viewport {
         let tool_drag = orbit.bev && (state.selecting.tool != SelectTool::Off || command);
         let primary = response.dragged_by(egui::PointerButton::Primary);
         if orbit.bev {
-            actions.extend(select_tools::bev_tool(state, ui, &response, rect));
+            actions.extend(select_tools::bev_tool(
+                state,
+                ui,
+                (&response, rect),
+                &mut self.drag,
+            ));
         }
         if primary && !shift && !tool_drag {
             orbit.rotate(drag.x as f64, drag.y as f64);
@@ -169,7 +179,11 @@ impl Viewport {
                 .zip(frame)
                 .map(|(h, f)| f.label.grid.flat(h.ijk))
         });
-        actions.push(Action::Hover(hovered));
+        // Only while the pointer is here, and once as it leaves: the cameras probe too.
+        if response.hovered() || self.hovering {
+            actions.push(Action::Hover(hovered));
+        }
+        self.hovering = response.hovered();
         actions.extend(clicked.map(Action::Click));
         let overlay = Overlay::new(ui, rect, view, size);
         select_tools::draw_outlines(app, ui, &overlay);

@@ -8,6 +8,7 @@ use glam::{DVec2, DVec3};
 
 use super::Overlay;
 use crate::action::Action;
+use crate::select::drag::{DragRect, Dragged};
 use crate::select::{SelectAction, SelectTool, combine_of};
 use crate::state::State;
 use occ3d_core::edit::selection::Region;
@@ -43,8 +44,8 @@ fn slice_heights(state: &State, grid: &GridSpec) -> [f64; 2] {
 pub(super) fn bev_tool(
     state: &State,
     ui: &egui::Ui,
-    response: &egui::Response,
-    rect: egui::Rect,
+    (response, rect): (&egui::Response, egui::Rect),
+    drag: &mut DragRect,
 ) -> Vec<Action> {
     let Some(frame) = &state.frames.frame else {
         return Vec::new();
@@ -53,39 +54,32 @@ pub(super) fn bev_tool(
     let modifiers = ui.input(|i| i.modifiers);
     let select = Action::Select;
     let mut actions = Vec::new();
-    match state.selecting.tool {
-        SelectTool::Off => {
-            if modifiers.command && response.dragged_by(egui::PointerButton::Primary) {
-                actions.extend(region_drag(state, ui, response, rect, grid));
-            }
+    let tool = state.selecting.tool;
+    if tool == SelectTool::Box || (tool == SelectTool::Off && modifiers.command) {
+        let (a, b, done) = match drag.follow(ui, response) {
+            Dragged::None => return actions,
+            Dragged::Moving(a, b) => (a, b, false),
+            Dragged::Done(a, b) => (a, b, true),
+        };
+        actions.push(region_box(state, ui, rect, grid, (a, b)));
+        if done && tool == SelectTool::Box {
+            let (a, b) = (
+                ground_point(state, ui, rect, a),
+                ground_point(state, ui, rect, b),
+            );
+            let (lo, hi) = (a.min(b), a.max(b));
+            let region = Region::Prism {
+                polygon: vec![[lo.x, lo.y], [hi.x, lo.y], [hi.x, hi.y], [lo.x, hi.y]],
+                z: slice_heights(state, grid),
+            };
+            actions.push(select(SelectAction::Draw(
+                Box::new(region),
+                combine_of(modifiers),
+            )));
         }
-        SelectTool::Box => {
-            let dragging = response.dragged_by(egui::PointerButton::Primary);
-            let done = response.drag_stopped_by(egui::PointerButton::Primary);
-            if dragging || done {
-                actions.extend(region_drag(state, ui, response, rect, grid));
-            }
-            if done
-                && let (Some(a), Some(b)) = (
-                    ui.input(|i| i.pointer.press_origin()),
-                    response.interact_pointer_pos(),
-                )
-            {
-                let (a, b) = (
-                    ground_point(state, ui, rect, a),
-                    ground_point(state, ui, rect, b),
-                );
-                let (lo, hi) = (a.min(b), a.max(b));
-                let region = Region::Prism {
-                    polygon: vec![[lo.x, lo.y], [hi.x, lo.y], [hi.x, hi.y], [lo.x, hi.y]],
-                    z: slice_heights(state, grid),
-                };
-                actions.push(select(SelectAction::Draw(
-                    Box::new(region),
-                    combine_of(modifiers),
-                )));
-            }
-        }
+    }
+    match tool {
+        SelectTool::Off | SelectTool::Box => {}
         SelectTool::Lasso => {
             if response.double_clicked() {
                 actions.push(select(SelectAction::LassoClose(combine_of(modifiers))));
@@ -108,19 +102,15 @@ pub(super) fn bev_tool(
     actions
 }
 
-/// The box under a primary drag: drawn, and set as the region tool's box (columns from the drag,
+/// The dragged box `a..b`: drawn, and set as the region tool's box (columns from the drag,
 /// heights from the z-slice).
-fn region_drag(
+fn region_box(
     state: &State,
     ui: &egui::Ui,
-    response: &egui::Response,
     rect: egui::Rect,
     grid: &GridSpec,
-) -> Option<Action> {
-    let (origin, now) = (
-        ui.input(|i| i.pointer.press_origin())?,
-        response.interact_pointer_pos()?,
-    );
+    (a, b): (egui::Pos2, egui::Pos2),
+) -> Action {
     let cell = |p: egui::Pos2| {
         let g = ground_point(state, ui, rect, p);
         let c = |a: usize| {
@@ -130,22 +120,22 @@ fn region_drag(
         };
         [c(0), c(1)]
     };
-    let (a, b) = (cell(origin), cell(now));
+    let (ca, cb) = (cell(a), cell(b));
     let (mut min, mut max) = state.tools.region;
     for axis in 0..2 {
-        min[axis] = a[axis].min(b[axis]);
-        max[axis] = a[axis].max(b[axis]);
+        min[axis] = ca[axis].min(cb[axis]);
+        max[axis] = ca[axis].max(cb[axis]);
     }
     if let Some(l) = &state.display.layers {
         (min[2], max[2]) = l.z_range;
     }
     ui.painter().rect_stroke(
-        egui::Rect::from_two_pos(origin, now),
+        egui::Rect::from_two_pos(a, b),
         0.0,
         egui::Stroke::new(2.0, SELECTION),
         egui::StrokeKind::Middle,
     );
-    Some(Action::SetRegion(min, max))
+    Action::SetRegion(min, max)
 }
 
 /// The drawn prisms' outlines (top and bottom rings and the vertical edges), carried into the
