@@ -5,6 +5,7 @@ mod architecture_map;
 mod batch;
 mod cli;
 mod common;
+mod compare_view;
 mod distance_bands;
 mod editing;
 mod eval;

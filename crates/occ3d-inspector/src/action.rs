@@ -56,6 +56,8 @@ pub enum Action {
     SetTools(Box<Tools>),
     /// What the edit panel asks for.
     Edit(EditAction),
+    /// Compare the shown labels with another label set, or stop.
+    Compare(CompareAction),
     /// What the selection panel or a selection tool asks for.
     Select(SelectAction),
     /// The answer to a question about unsaved edits or an autosave.
@@ -73,6 +75,23 @@ pub enum Action {
     FirstDrawSubmitted,
     /// Show this error.
     Error(String),
+}
+
+/// What the compare panel and the flicker key ask for.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CompareAction {
+    /// B: each label's original (`labels.orig.npz`, or the file itself until the first save).
+    Originals,
+    /// B: a root or folder picked in a file dialog.
+    Pick,
+    /// B: the root or folder at this path.
+    Open(PathBuf),
+    /// No B.
+    Stop,
+    /// Draw B instead of A, or A again.
+    Flicker,
+    /// Draw B beside A.
+    SideBySide(bool),
 }
 
 /// What a screenshot shows.

@@ -1,10 +1,11 @@
 //! What the viewport and the cameras draw: the orbit, the layer state, and the scene (the grid
 //! of display codes and the palette) rebuilt from the shown frame when either changes, or
-//! patched voxel by voxel after an edit.
+//! patched voxel by voxel after an edit; the compared label set B drawn instead (the flicker) or
+//! beside (its own scene, drawn from the same orbit).
 
 use std::sync::Arc;
 
-use super::layer_state::LayerState;
+use super::layer_state::{DiffMode, LayerState};
 use super::settings::Settings;
 use super::viewport::gpu::{Scene, SceneEdit};
 use super::viewport::orbit::Orbit;
@@ -27,6 +28,12 @@ pub struct Display {
     version: u64,
     /// The frame or the layers changed: the scene is rebuilt before the next draw.
     pub dirty: bool,
+    /// The label set compared with (B) is drawn instead of the shown labels (A): the flicker.
+    pub show_b: bool,
+    /// B is drawn beside A, from the same orbit.
+    pub side_by_side: bool,
+    /// B's scene, for the side-by-side view.
+    pub b_scene: Option<Scene>,
 }
 
 impl Display {
@@ -63,20 +70,41 @@ impl Display {
             return false;
         };
         self.version += 1;
-        let codes = match preview {
-            Some(label) => {
+        let b = frame.compare.as_ref().ok().and_then(|b| b.as_ref());
+        let codes = match (preview, b.filter(|_| self.show_b)) {
+            (Some(label), _) => {
                 let mut options = layers.options(frame);
                 options.diff_against = Some(&frame.label.semantics);
                 display_codes(label, &options)
             }
-            None => display_codes(&frame.label, &layers.options(frame)),
+            (None, Some(b)) => {
+                let mut options = layers.options(frame);
+                if layers.diff == DiffMode::AgainstB {
+                    options.diff_against = Some(&frame.label.semantics);
+                }
+                display_codes(b, &options)
+            }
+            (None, None) => display_codes(&frame.label, &layers.options(frame)),
         };
+        let palette = Arc::new(layers.palette(frame));
         self.scene = Some(Scene {
             version: self.version,
             grid: frame.label.grid,
             codes: Arc::new(codes),
-            palette: Arc::new(layers.palette(frame)),
+            palette: palette.clone(),
             edit: None,
+        });
+        self.b_scene = b.filter(|_| self.side_by_side).map(|b| {
+            let mut options = layers.options(frame);
+            options.diff_against =
+                (layers.diff == DiffMode::AgainstB).then_some(&frame.label.semantics);
+            Scene {
+                version: self.version,
+                grid: b.grid,
+                codes: Arc::new(display_codes(b, &options)),
+                palette,
+                edit: None,
+            }
         });
         true
     }
@@ -90,7 +118,9 @@ impl Display {
             self.dirty = true;
             return false;
         };
-        if self.dirty {
+        // B drawn, or drawn beside: its codes come from its own label, rebuild them all.
+        if self.dirty || self.show_b || self.b_scene.is_some() {
+            self.dirty = true;
             return false;
         }
         let codes = Arc::make_mut(&mut scene.codes);

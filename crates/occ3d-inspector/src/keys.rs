@@ -42,6 +42,8 @@ pub enum Command {
     SelectTool(SelectTool),
     /// Select nothing.
     ClearSelection,
+    /// Draw the compared label set B instead of the shown labels, or back.
+    FlickerAB,
 }
 
 /// A key with the modifiers it needs. Without Ctrl the chord matches only while no Ctrl (or
@@ -202,6 +204,11 @@ pub const SHORTCUTS: &[Shortcut] = &[
         chords: &[ctrl(Key::D)],
         command: Command::ClearSelection,
         help: "select nothing",
+    },
+    Shortcut {
+        chords: &[plain(Key::V)],
+        command: Command::FlickerAB,
+        help: "compare: show B instead of A / A again",
     },
     Shortcut {
         chords: &[plain(Key::F1), plain(Key::Questionmark)],

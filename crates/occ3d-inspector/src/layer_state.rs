@@ -16,6 +16,9 @@ pub enum DiffMode {
     TruthVsLabels,
     /// A prediction against the ground truth.
     PredictionVsGt,
+    /// The shown labels (A) against the label set they are compared with (B): A only, B only,
+    /// class changed.
+    AgainstB,
 }
 
 /// The viewport's display state (kept across frame switches).
@@ -69,6 +72,12 @@ impl LayerState {
             DiffMode::Off => None,
             DiffMode::TruthVsLabels => frame.truth.as_ref().map(|t| &t.semantics),
             DiffMode::PredictionVsGt => frame.prediction.as_ref(),
+            DiffMode::AgainstB => frame
+                .compare
+                .as_ref()
+                .ok()
+                .and_then(|b| b.as_ref())
+                .map(|b| &b.semantics),
         };
         LayerOptions {
             layer: self.layer,

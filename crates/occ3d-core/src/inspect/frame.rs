@@ -66,6 +66,9 @@ pub struct LoadedFrame {
     pub truth: Option<OccLabel>,
     /// A prediction's semantics (when a prediction folder is open and has this token).
     pub prediction: Option<Dense3<u8>>,
+    /// The label it is compared with ("B", when one is chosen and has this frame), or why it
+    /// could not be read.
+    pub compare: std::result::Result<Option<OccLabel>, String>,
     /// Cameras with images.
     pub cameras: Vec<CameraImage>,
 }
@@ -125,6 +128,7 @@ impl Source {
             .get(&frame.token)
             .map(|p| prediction_for(p, format, &frame.label, &label))
             .transpose()?;
+        let compare = self.compare_of(&frame, &label);
         let cameras = self.cameras(&frame)?;
         Ok(LoadedFrame {
             index,
@@ -135,8 +139,21 @@ impl Source {
             label,
             truth,
             prediction,
+            compare,
             cameras,
         })
+    }
+
+    /// The B label of `frame` (whose label is `label`) as [`LoadedFrame::compare`] holds it.
+    pub fn compare_of(
+        &self,
+        frame: &FrameRef,
+        label: &OccLabel,
+    ) -> std::result::Result<Option<OccLabel>, String> {
+        match &self.compare {
+            Some(c) => c.load(frame, label).map_err(|e| e.to_string()),
+            None => Ok(None),
+        }
     }
 
     fn cameras(&self, frame: &FrameRef) -> Result<Vec<CameraImage>> {

@@ -1,9 +1,11 @@
 //! The inspector's data model, free of any UI: what can be opened ([`Source`]), what one frame
 //! holds ([`LoadedFrame`]), its statistics kept up to date through edits ([`stats::FrameStats`]),
-//! voxel queries for the hover inspector, and general objects tracked across a scene
+//! voxel queries for the hover inspector, the second label set it is compared with
+//! ([`compare::CompareWith`]), and general objects tracked across a scene
 //! ([`tracks::SceneObjects`]).
 
 pub mod camera_layout;
+pub mod compare;
 pub mod frame;
 pub mod instances;
 pub mod lidar_probe;

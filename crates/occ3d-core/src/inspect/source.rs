@@ -64,6 +64,8 @@ pub struct Source {
     pub generation: Option<GenerationRecord>,
     /// Prediction files by token, once a prediction folder is opened.
     pub predictions: BTreeMap<String, PathBuf>,
+    /// The label set each frame is compared with ("B"), once one is chosen.
+    pub compare: Option<super::compare::CompareWith>,
 }
 
 /// One keyframe of a scene, with what a scene edit needs of it.
@@ -127,6 +129,7 @@ impl Source {
             scene_root: None,
             generation: None,
             predictions: BTreeMap::new(),
+            compare: None,
         };
         let gt = match find_gt_frames(path) {
             Ok(gt) => gt,

@@ -75,6 +75,7 @@ impl Inspector {
             Action::SetTools(tools) => s.tools = *tools,
             Action::Edit(edit) => self.perform_edit(edit),
             Action::Select(select) => self.perform_select(select),
+            Action::Compare(compare) => self.compare(compare),
             Action::Answer(answer) => self.answer(ctx, answer),
             Action::Export { target, size, path } => {
                 let message = match self.export_png(&path, target, size) {
@@ -112,6 +113,7 @@ impl Inspector {
             Command::Screenshot => self.panels.export.open = true,
             Command::SelectTool(tool) => self.toggle_tool(tool),
             Command::ClearSelection => self.clear_selection(),
+            Command::FlickerAB => self.compare(crate::action::CompareAction::Flicker),
             Command::Review(status) => self.set_review_status(status),
             Command::NextUnreviewed => self.next_unreviewed(),
             Command::Undo => {

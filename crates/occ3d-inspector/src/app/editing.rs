@@ -145,6 +145,8 @@ impl Inspector {
         };
         doc.save(&frame.label)?;
         self.state.editor.message = Some(format!("saved {}", doc.path.display()));
+        // The first save keeps the original: B, when B is the originals.
+        self.reload_b();
         // The tracks follow the saved labels: ask again.
         self.state.editor.retrack();
         Ok(())

@@ -40,6 +40,8 @@ impl Inspector {
                     actions.extend(p.layers.show(ui, state));
                     ui.separator();
                     actions.extend(p.legend.show(ui, state));
+                    ui.separator();
+                    actions.extend(p.compare.show(ui, state));
                 });
             });
         egui::Panel::right("inspector")

@@ -4,6 +4,7 @@
 //! review and export operations beside it, and `replies.rs` takes the loader's replies.
 
 mod apply;
+mod comparing;
 mod editing;
 mod export;
 mod layout;

@@ -18,6 +18,7 @@ impl Panel for LayersPanel {
         let frame = app.frames.frame.as_ref();
         let has_truth = frame.is_some_and(|f| f.truth.is_some());
         let has_prediction = frame.is_some_and(|f| f.prediction.is_some());
+        let has_b = frame.is_some_and(|f| matches!(f.compare, Ok(Some(_))));
         let has_flow = frame.is_some_and(|f| f.label.flow.is_some());
         let Some(before) = &app.display.layers else {
             ui.label("no frame loaded");
@@ -57,8 +58,18 @@ impl Panel for LayersPanel {
             )
             .on_disabled_hover_text("File > Open predictions folder");
         });
-        if state.diff != DiffMode::Off {
-            ui.label("green added · red removed · yellow relabelled");
+        ui.add_enabled_ui(has_b, |ui| {
+            ui.radio_value(&mut state.diff, DiffMode::AgainstB, "A vs B")
+                .on_disabled_hover_text("Compare: choose a label set B");
+        });
+        match state.diff {
+            DiffMode::Off => {}
+            DiffMode::AgainstB => {
+                ui.label("green A only · red B only · yellow class changed");
+            }
+            _ => {
+                ui.label("green added · red removed · yellow relabelled");
+            }
         }
         changed(before, state)
     }

@@ -1,9 +1,10 @@
 //! The panels around the viewport, each a [`crate::panel::Panel`] in a file of its own: the menu
-//! bar, the status bar, the navigator, the layers and the legend on the left, the probe on the
+//! bar, the status bar, the navigator, the layers, the legend and the comparison on the left, the probe on the
 //! right, and the help and export windows. With the camera strip, the selection and edit panels,
 //! the dialogs and the review queue (in their own folders), [`Panels`] holds every panel's own
 //! state.
 
+pub mod compare;
 pub mod export;
 pub mod flow_key;
 pub mod help;
@@ -33,6 +34,8 @@ pub struct Panels {
     pub layers: layers::LayersPanel,
     /// Left: the classes.
     pub legend: legend::Legend,
+    /// Left: the label set compared with.
+    pub compare: compare::ComparePanel,
     /// Right: the probed voxels.
     pub probe: probe::ProbePanel,
     /// Right: the selection tools.

@@ -70,21 +70,29 @@ struct DrawnFrame {
     ego: bool,
 }
 
-/// GPU state kept by egui-wgpu between frames.
-pub struct ViewportResources {
-    gpu: Gpu,
+/// The panes the viewport can draw: A, and B beside it when two label sets are compared.
+pub const PANES: usize = 2;
+
+/// One pane's renderer and what it holds.
+struct Pane {
     renderer: VoxelRenderer,
     uploaded: Option<u64>,
     /// What the colour target holds: a repaint that would draw the same (hover, a spinner
     /// elsewhere) only blits it.
     drawn: Option<DrawnFrame>,
+    bind: Option<(wgpu::Extent3d, wgpu::BindGroup)>,
+    /// The last draw failed with this message.
+    error: Option<String>,
+}
+
+/// GPU state kept by egui-wgpu between frames.
+pub struct ViewportResources {
+    gpu: Gpu,
+    panes: Vec<Pane>,
     blit: wgpu::RenderPipeline,
     layout: wgpu::BindGroupLayout,
     params: wgpu::Buffer,
-    bind: Option<(wgpu::Extent3d, wgpu::BindGroup)>,
-    /// The last draw failed with this message.
-    pub error: Option<String>,
-    /// How long the last voxel draw took.
+    /// How long the last voxel draw of the first pane took.
     draw_time: DrawTime,
 }
 
@@ -113,7 +121,15 @@ impl ViewportResources {
             queue: state.queue.clone(),
             info: state.adapter.get_info(),
         };
-        let renderer = VoxelRenderer::new(&gpu);
+        let panes = (0..PANES)
+            .map(|_| Pane {
+                renderer: VoxelRenderer::new(&gpu),
+                uploaded: None,
+                drawn: None,
+                bind: None,
+                error: None,
+            })
+            .collect();
         let device = &gpu.device;
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("blit"),
@@ -181,14 +197,10 @@ impl ViewportResources {
         );
         let resources = ViewportResources {
             gpu,
-            renderer,
-            uploaded: None,
-            drawn: None,
+            panes,
             blit,
             layout,
             params,
-            bind: None,
-            error: None,
             draw_time: DrawTime::default(),
         };
         let draw_time = resources.draw_time.clone();
@@ -196,8 +208,14 @@ impl ViewportResources {
         draw_time
     }
 
-    fn prepare(&mut self, scene: &Scene, frame: &Frame<'_>) -> occ3d_core::error::Result<()> {
-        sync(&mut self.renderer, &self.gpu, &mut self.uploaded, scene)?;
+    fn prepare(
+        &mut self,
+        pane: usize,
+        scene: &Scene,
+        frame: &Frame<'_>,
+    ) -> occ3d_core::error::Result<()> {
+        let p = &mut self.panes[pane];
+        sync(&mut p.renderer, &self.gpu, &mut p.uploaded, scene)?;
         let this = DrawnFrame {
             version: scene.version,
             view: frame.view.clone(),
@@ -205,23 +223,25 @@ impl ViewportResources {
             background: frame.background,
             ego: frame.ego,
         };
-        if self.drawn.as_ref() != Some(&this) {
-            self.drawn = None;
+        if p.drawn.as_ref() != Some(&this) {
+            p.drawn = None;
             // Waited for, so that the time is the draw's own: the window would wait for it
             // before presenting anyway.
             let started = Instant::now();
-            let submitted = self.renderer.draw(&self.gpu, frame)?;
-            self.renderer.wait(&self.gpu, submitted)?;
-            self.draw_time.set(started.elapsed().as_secs_f32() * 1e3);
-            self.drawn = Some(this);
+            let submitted = p.renderer.draw(&self.gpu, frame)?;
+            p.renderer.wait(&self.gpu, submitted)?;
+            if pane == 0 {
+                self.draw_time.set(started.elapsed().as_secs_f32() * 1e3);
+            }
+            p.drawn = Some(this);
         }
         let size = wgpu::Extent3d {
             width: frame.width,
             height: frame.height,
             depth_or_array_layers: 1,
         };
-        if self.bind.as_ref().is_none_or(|(s, _)| *s != size) {
-            let view = self.renderer.color_view().expect("just drawn");
+        if p.bind.as_ref().is_none_or(|(s, _)| *s != size) {
+            let view = p.renderer.color_view().expect("just drawn");
             let bind = self
                 .gpu
                 .device
@@ -239,14 +259,16 @@ impl ViewportResources {
                         },
                     ],
                 });
-            self.bind = Some((size, bind));
+            p.bind = Some((size, bind));
         }
         Ok(())
     }
 }
 
-/// One frame of the viewport.
+/// One frame of a viewport pane.
 pub struct ViewportCallback {
+    /// Which pane (0: A; 1: B beside it).
+    pub pane: usize,
     /// What to draw.
     pub scene: Scene,
     /// From where.
@@ -280,10 +302,12 @@ impl CallbackTrait for ViewportCallback {
             overlay: None,
             ids: false,
         };
-        res.error = res
-            .prepare(&self.scene, &frame)
+        let pane = self.pane.min(PANES - 1);
+        let error = res
+            .prepare(pane, &self.scene, &frame)
             .err()
             .map(|e| e.to_string());
+        res.panes[pane].error = error;
         Vec::new()
     }
 
@@ -296,7 +320,10 @@ impl CallbackTrait for ViewportCallback {
         let Some(res) = resources.get::<ViewportResources>() else {
             return;
         };
-        if let (Some((_, bind)), None) = (&res.bind, &res.error) {
+        let Some(p) = res.panes.get(self.pane) else {
+            return;
+        };
+        if let (Some((_, bind)), None) = (&p.bind, &p.error) {
             pass.set_pipeline(&res.blit);
             pass.set_bind_group(0, bind, &[]);
             pass.draw(0..3, 0..1);

@@ -36,6 +36,8 @@ pub struct Viewport {
     hovering: bool,
     /// The box being dragged in bird's-eye view.
     drag: DragRect,
+    /// Where B is drawn beside A (comparing side by side).
+    beside: Option<egui::Rect>,
 }
 
 impl Viewport {
@@ -61,8 +63,19 @@ impl Viewport {
 impl Panel for Viewport {
     fn show(&mut self, ui: &mut egui::Ui, state: &State) -> Vec<Action> {
         let mut actions = Vec::new();
-        let rect = ui.available_rect_before_wrap();
+        let full = ui.available_rect_before_wrap();
+        // Comparing side by side: A on the left, B on the right, from the same orbit.
+        let (rect, beside) = match &state.display.b_scene {
+            Some(_) => {
+                let mid = full.center().x;
+                let left = egui::Rect::from_min_max(full.min, egui::pos2(mid - 2.0, full.max.y));
+                let right = egui::Rect::from_min_max(egui::pos2(mid + 2.0, full.min.y), full.max);
+                (left, Some(right))
+            }
+            None => (full, None),
+        };
         self.rect = Some(rect);
+        self.beside = beside;
         let response = ui.allocate_rect(rect, egui::Sense::click_and_drag());
         let mut orbit = state.display.orbit;
         let shift = ui.input(|i| i.modifiers.shift);
@@ -100,6 +113,48 @@ impl Panel for Viewport {
 }
 
 impl Viewport {
+    /// Draws B's scene `b` in `rect` from the same `view` (at 1/`divisor` of its pixels while
+    /// the view moves), labelled, as A's is labelled.
+    fn draw_beside(
+        &self,
+        ui: &egui::Ui,
+        b: &gpu::Scene,
+        rect: egui::Rect,
+        view: &occ3d_render::View,
+        divisor: u32,
+    ) {
+        let ppp = ui.ctx().pixels_per_point();
+        let size = [
+            (rect.width() * ppp).round().max(1.0) as u32,
+            (rect.height() * ppp).round().max(1.0) as u32,
+        ];
+        ui.painter()
+            .add(eframe::egui_wgpu::Callback::new_paint_callback(
+                rect,
+                ViewportCallback {
+                    pane: 1,
+                    scene: b.clone(),
+                    view: view.clone(),
+                    size: size.map(|n| n.div_ceil(divisor)),
+                    background: BACKGROUND,
+                    ego: true,
+                },
+            ));
+        let label = |r: egui::Rect, text: &str| {
+            ui.painter().text(
+                r.min + egui::vec2(8.0, 6.0),
+                egui::Align2::LEFT_TOP,
+                text,
+                egui::FontId::proportional(16.0),
+                egui::Color32::from_rgb(60, 60, 60),
+            );
+        };
+        label(rect, "B");
+        if let Some(a) = self.rect {
+            label(a, "A");
+        }
+    }
+
     /// Draws the scene from `view` with the overlays; the hover, the click and the first draw
     /// of a frame switched to.
     fn draw(
@@ -133,6 +188,7 @@ impl Viewport {
                 .add(eframe::egui_wgpu::Callback::new_paint_callback(
                     rect,
                     ViewportCallback {
+                        pane: 0,
                         scene: scene.clone(),
                         view: view.clone(),
                         size: size.map(|n| n.div_ceil(divisor)),
@@ -140,6 +196,9 @@ impl Viewport {
                         ego: true,
                     },
                 ));
+            if let (Some(b), Some(beside)) = (&app.display.b_scene, self.beside) {
+                self.draw_beside(ui, b, beside, view, divisor);
+            }
             let frames = &app.frames;
             if frames
                 .wanted
