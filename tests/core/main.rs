@@ -18,6 +18,7 @@ mod gpu_visibility;
 mod inspector;
 mod inspector_formats;
 mod label_files;
+mod measure_tool;
 mod module_cycles;
 mod numpy_interop;
 mod pipeline;

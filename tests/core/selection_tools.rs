@@ -202,12 +202,18 @@ fn a_lasso_with_a_class_filter_relabels_the_object_in_every_keyframe_of_the_scen
     assert_eq!(h.state().selecting().voxels.len(), want0.len());
     h.get_by_label_contains(&format!("{} voxels selected", want0.len()));
 
+    h.get_by_label_contains("the whole scene (4 kf)").scroll_to_me();
+    h.run_steps(20);
     h.get_by_label_contains("the whole scene (4 kf)").click();
     h.run_steps(2);
     h.state_mut().selection_panel_mut().relabel_class = target;
     click_in_panel(&mut h, "Relabel");
     h.run_steps(2);
-    assert!(h.state().scene_plan().is_some(), "a scene edit preview");
+    assert!(
+        h.state().scene_plan().is_some(),
+        "a scene edit preview: {:?}",
+        h.state().editor().message
+    );
     click_in_panel(&mut h, "Apply to the scene");
     h.run_steps(2);
     wait_for(&mut h, "the shown frame read again", loaded(0));

@@ -1,6 +1,6 @@
 //! The inspector's data model, free of any UI: what can be opened ([`Source`]), what one frame
 //! holds ([`LoadedFrame`]), its statistics kept up to date through edits ([`stats::FrameStats`]),
-//! voxel queries for the hover inspector, the second label set it is compared with
+//! voxel queries for the hover inspector, measures (distance, height above ground), the second label set it is compared with
 //! ([`compare::CompareWith`]), and general objects tracked across a scene
 //! ([`tracks::SceneObjects`]).
 
@@ -9,6 +9,7 @@ pub mod compare;
 pub mod frame;
 pub mod instances;
 pub mod lidar_probe;
+pub mod measure;
 pub mod probe;
 pub mod review;
 pub mod scene_edit;

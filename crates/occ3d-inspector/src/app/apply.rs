@@ -8,6 +8,7 @@ use crate::edit::Brush;
 use crate::keys::Command;
 use crate::messages::Request;
 use crate::viewport::orbit::Orbit;
+use occ3d_core::inspect::measure::height_above_ground;
 use occ3d_core::inspect::probe::camera_report;
 
 impl Inspector {
@@ -158,7 +159,12 @@ impl Inspector {
                     .map(|(flat, frame)| camera_report(frame, flat, stride))
                     .unwrap_or_default();
                 let lidar = flat.filter(|&f| self.ask_lidar(f));
-                self.state.probe.click(cameras, lidar);
+                let height = flat
+                    .zip(self.state.frames.frame.as_ref())
+                    .and_then(|(f, frame)| {
+                        height_above_ground(&frame.label, frame.label.grid.unflat(f))
+                    });
+                self.state.probe.click(cameras, lidar, height);
                 self.highlight_object(flat);
             }
             (_, Some(flat)) => {

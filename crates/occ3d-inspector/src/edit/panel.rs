@@ -109,7 +109,8 @@ impl EditPanel {
         });
         egui::CollapsingHeader::new("Region").show(ui, |ui| region(ui, &view, tools, &mut action));
         if let Some(flat) = view.clicked {
-            ui.horizontal(|ui| {
+            // Wrapped: a row wider than the panel would widen it after the first click.
+            ui.horizontal_wrapped(|ui| {
                 ui.label("clicked component as");
                 class_picker(ui, "component-class", &mut self.relabel_class, classes);
                 if ui.button("Relabel component").clicked() {

@@ -248,6 +248,7 @@ impl Viewport {
         select_tools::draw_outlines(app, ui, &overlay);
         draw_camera_rays(app, ui, &overlay);
         draw_lidar_rays(app, ui, &overlay);
+        draw_measure(app, ui, &overlay);
         if app.tools.brush != Brush::Off
             && let Some(p) = response.hover_pos()
         {
@@ -342,6 +343,28 @@ fn draw_camera_rays(app: &State, ui: &egui::Ui, overlay: &Overlay) {
             colour,
         );
     }
+}
+
+/// The line from the voxel clicked before to the clicked one, with its length.
+fn draw_measure(app: &State, ui: &egui::Ui, overlay: &Overlay) {
+    let Some((d, a, b)) = app.probe.measured() else {
+        return;
+    };
+    let Some((from, to)) = overlay.segment(a.center, b.center) else {
+        return;
+    };
+    let painter = ui.painter_at(overlay.rect);
+    let colour = egui::Color32::from_rgb(20, 20, 20);
+    painter.line_segment([from, to], egui::Stroke::new(2.0, colour));
+    painter.circle_filled(from, 3.5, colour);
+    painter.circle_filled(to, 3.5, colour);
+    painter.text(
+        from + (to - from) * 0.5 + egui::vec2(6.0, -6.0),
+        egui::Align2::LEFT_BOTTOM,
+        format!("{:.2} m", d.total),
+        egui::FontId::proportional(14.0),
+        colour,
+    );
 }
 
 /// For the clicked voxel, some of the LiDAR rays that end in it or cross it, from their sensor
