@@ -20,6 +20,7 @@ mod inspector_formats;
 mod label_files;
 mod measure_tool;
 mod module_cycles;
+mod monkey;
 mod numpy_interop;
 mod pipeline;
 mod python_package;

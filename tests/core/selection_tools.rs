@@ -202,7 +202,8 @@ fn a_lasso_with_a_class_filter_relabels_the_object_in_every_keyframe_of_the_scen
     assert_eq!(h.state().selecting().voxels.len(), want0.len());
     h.get_by_label_contains(&format!("{} voxels selected", want0.len()));
 
-    h.get_by_label_contains("the whole scene (4 kf)").scroll_to_me();
+    h.get_by_label_contains("the whole scene (4 kf)")
+        .scroll_to_me();
     h.run_steps(20);
     h.get_by_label_contains("the whole scene (4 kf)").click();
     h.run_steps(2);

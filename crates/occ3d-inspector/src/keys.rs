@@ -229,9 +229,12 @@ pub const GESTURES: &[(&str, &str)] = &[
     ("Q / E", "fly down / up"),
     (
         "Click a voxel",
-        "pin it in the inspector, highlight its general object",
+        "pin it (height above ground, distance from the last click), highlight its object",
     ),
-    ("Click a camera", "enlarge it"),
+    (
+        "Hover / click a camera pixel",
+        "probe / pin the voxel its ray meets; a click enlarges the camera",
+    ),
     ("Click (paint / erase on)", "paint or erase with the brush"),
     (
         "Ctrl + drag in bird's-eye view",
