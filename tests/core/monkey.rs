@@ -124,10 +124,11 @@ fn event(h: &mut Harness<'_, Inspector>, r: &mut Rng, window: egui::Vec2) {
                     (!off_limits(&label)).then(|| (label, n.rect()))
                 })
                 .collect();
-            if let Some((label, _)) = widgets.get(r.below(widgets.len().max(1) as u64) as usize) {
-                if let Some(node) = h.query_all_by_label(label).next() {
-                    node.click();
-                }
+            let pick = r.below(widgets.len().max(1) as u64) as usize;
+            if let Some((label, _)) = widgets.get(pick)
+                && let Some(node) = h.query_all_by_label(label).next()
+            {
+                node.click();
             }
         }
         4..=5 => {
