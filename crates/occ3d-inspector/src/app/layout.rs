@@ -48,9 +48,6 @@ impl Inspector {
             .resizable(true)
             .default_size(300.0)
             .show(ui, |ui| {
-                // Long lines (a probe's measures, a saved path) wrap: the panel keeps the width
-                // it has, so the view beside it does not move when a click changes the text.
-                ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Wrap);
                 egui::ScrollArea::vertical().show(ui, |ui| {
                     actions.extend(p.probe.show(ui, state));
                     ui.separator();

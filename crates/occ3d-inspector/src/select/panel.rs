@@ -169,11 +169,8 @@ fn counts(ui: &mut egui::Ui, state: &State, names: &[&'static str]) {
         s.voxels.len(),
         s.took_ms
     ));
-    egui::Grid::new("selection-counts").show(ui, |ui| {
-        for &(class, n) in &s.counts {
-            ui.label(names.get(class as usize).copied().unwrap_or("?"));
-            ui.label(n.to_string());
-            ui.end_row();
-        }
-    });
+    for &(class, n) in &s.counts {
+        let name = names.get(class as usize).copied().unwrap_or("?");
+        ui.label(format!("{name}: {n}"));
+    }
 }
