@@ -194,6 +194,33 @@ pub fn walk_size(dir: &Path) -> u64 {
         .sum()
 }
 
+/// An Occ3D-Waymo fine label (1600x1600x64) of the street-like grid: ground as road, blocks as
+/// vehicles, buildings and vegetation; observed where occupied and in the air of the lower half.
+pub fn waymo_fine_street_label() -> OccLabel {
+    let grid = GridSpec::OCC3D_WAYMO_FINE;
+    let street = street_codes(&grid);
+    let mut label = OccLabel::empty(grid, occ3d_core::label::Flavour::Waymo);
+    // Street codes to Waymo classes: ground -> road, blocks -> vehicle, building, vegetation.
+    let class_of = |c: u8| match c {
+        14 => Some(13u8),
+        2 => Some(1),
+        11 => Some(10),
+        12 => Some(11),
+        _ => None,
+    };
+    let nz = grid.dims[2];
+    for (i, &c) in street.as_slice().iter().enumerate() {
+        if let Some(class) = class_of(c) {
+            label.semantics.as_mut_slice()[i] = class;
+        }
+        // Observed: the occupied voxels and the air of the lower half.
+        let observed = u8::from(class_of(c).is_some() || i % nz < nz / 2);
+        label.mask_lidar.as_mut_slice()[i] = observed;
+        label.mask_camera.as_mut_slice()[i] = observed;
+    }
+    label
+}
+
 /// Display codes of a dense street-like grid: ground everywhere, blocks of buildings and cars
 /// (as many per square metre as on the 1600 grid).
 pub fn street_codes(grid: &GridSpec) -> Dense3<u8> {

@@ -25,12 +25,15 @@
 //! - the inspector's data side: opening the bundled generated root and loading one frame (label,
 //!   truth, 6 camera images and masks, thumbnails), the work behind a frame switch.
 //!
+//! - selections: a lasso with a class filter evaluated and relabelled, in its keyframe and from
+//!   another, on 200x200x16 [<= 50 ms each] and 1600x1600x64 [<= 500 ms each].
+//!
 //! - scale: the inspector's work on a 1600x1600x64 label (open and load, display codes, upload,
 //!   orbit frames, a 100,000-voxel brush edit to the screen [<= 50 ms], peak RSS [<= 4x the
 //!   decoded arrays]).
 //!
 //! `cargo bench --bench core [-- lidar|camera|eval|waymo|scene|render|pipeline|edit|inspector|
-//! scale|user_points|visibility_process]`. Medians of repeated runs are printed. Timing helpers are `timing.rs`,
+//! scale|selection|user_points|visibility_process]`. Medians of repeated runs are printed. Timing helpers are `timing.rs`,
 //! shared inputs `fixtures.rs`, the brute-force visibility references `reference_visibility.rs`.
 
 mod camera;
@@ -44,6 +47,7 @@ mod reference_visibility;
 mod render;
 mod scale;
 mod scene;
+mod selection;
 mod timing;
 mod user_points;
 mod visibility_process;
@@ -89,6 +93,9 @@ fn main() {
     }
     if want("scale") {
         scale::run();
+    }
+    if want("selection") {
+        selection::run(&sample);
     }
     if want("user_points") {
         user_points::run();

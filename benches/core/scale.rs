@@ -5,13 +5,12 @@
 use std::path::Path;
 use std::time::Instant;
 
-use crate::fixtures::{hd_frame, street_codes};
+use crate::fixtures::{hd_frame, waymo_fine_street_label};
 use crate::timing::{median_ms, peak_rss_mb};
 use glam::DVec3;
 use occ3d_core::edit::{EditCommand, EditSession};
 use occ3d_core::inspect::Source;
 use occ3d_core::io::save_label;
-use occ3d_core::{GridSpec, OccLabel};
 
 /// The inspector's work on an Occ3D-Waymo fine label (1600x1600x64, 164 M voxels): open and
 /// load (what a frame switch costs before drawing), display codes, upload, orbit frames, and a
@@ -19,30 +18,10 @@ use occ3d_core::{GridSpec, OccLabel};
 pub fn run() {
     use occ3d_core::edit::brush::BrushShape;
     use occ3d_core::inspect::stats::FrameStats;
-    use occ3d_core::label::Flavour;
     use occ3d_render::update_display_codes;
     use occ3d_render::{Gpu, LayerOptions, View, VoxelRenderer, display_codes, palette};
-    let grid = GridSpec::OCC3D_WAYMO_FINE;
-    let street = street_codes(&grid);
-    let mut label = OccLabel::empty(grid, Flavour::Waymo);
-    // Street codes to Waymo classes: ground -> road, blocks -> vehicle, building, vegetation.
-    let class_of = |c: u8| match c {
-        14 => Some(13u8),
-        2 => Some(1),
-        11 => Some(10),
-        12 => Some(11),
-        _ => None,
-    };
-    let nz = grid.dims[2];
-    for (i, &c) in street.as_slice().iter().enumerate() {
-        if let Some(class) = class_of(c) {
-            label.semantics.as_mut_slice()[i] = class;
-        }
-        // Observed: the occupied voxels and the air of the lower half.
-        let observed = u8::from(class_of(c).is_some() || i % nz < nz / 2);
-        label.mask_lidar.as_mut_slice()[i] = observed;
-        label.mask_camera.as_mut_slice()[i] = observed;
-    }
+    let label = waymo_fine_street_label();
+    let grid = label.grid;
     let arrays_mb = 3.0 * grid.len() as f64 / 1e6;
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/bench-scale");
     std::fs::create_dir_all(&dir).unwrap();

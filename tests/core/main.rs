@@ -30,6 +30,7 @@ mod real_data;
 mod refinement;
 mod render;
 mod review;
+mod save_failures;
 mod scene_edits;
 mod selection_tools;
 mod slurm;

@@ -60,6 +60,24 @@ pub fn autosave_path(label: &Path) -> PathBuf {
     sibling(label, "autosave.jsonl")
 }
 
+/// Where the autosave of `label` goes when its folder cannot be written (a read-only root, a full
+/// disk): `$OCC3D_STUDIO_AUTOSAVE_DIR`, else `$XDG_STATE_HOME/occ3d-studio/autosave`, else
+/// `~/.local/state/occ3d-studio/autosave`, named by a hash of the label's absolute path; `None`
+/// without any of those variables.
+pub fn fallback_autosave_path(label: &Path) -> Option<PathBuf> {
+    let env = |k: &str| {
+        std::env::var_os(k)
+            .filter(|v| !v.is_empty())
+            .map(PathBuf::from)
+    };
+    let dir = env("OCC3D_STUDIO_AUTOSAVE_DIR")
+        .or_else(|| env("XDG_STATE_HOME").map(|d| d.join("occ3d-studio/autosave")))
+        .or_else(|| env("HOME").map(|d| d.join(".local/state/occ3d-studio/autosave")))?;
+    let absolute = std::path::absolute(label).unwrap_or_else(|_| label.to_path_buf());
+    let key = blake3::hash(absolute.to_string_lossy().as_bytes()).to_hex();
+    Some(dir.join(format!("{}.autosave.jsonl", &key[..16])))
+}
+
 /// `labels.npz` -> `labels.orig.npz`.
 pub fn original_path(label: &Path) -> PathBuf {
     sibling(label, "orig.npz")
@@ -90,6 +108,7 @@ pub fn write_journal<'a>(path: &Path, entries: impl IntoIterator<Item = &'a Entr
 /// Appends `entries` to the journal at `path` and flushes them to disk: the autosave after an
 /// edit costs that edit's lines, not the whole session's.
 pub fn append_journal<'a>(path: &Path, entries: impl IntoIterator<Item = &'a Entry>) -> Result<()> {
+    crate::io::write_faults::check(path).map_err(|e| Error::io(path, e))?;
     let mut file = std::fs::OpenOptions::new()
         .append(true)
         .open(path)

@@ -101,37 +101,63 @@ impl Selection {
     }
 
     /// Flat indices, ascending, of the selected voxels of `label`, whose ego -> global pose is
-    /// `ego_to_global`.
+    /// `ego_to_global`. Only the box of voxels the adding shapes can reach is visited; a prism
+    /// whose axis stays vertical in this keyframe tests its polygon once per column.
     pub fn voxels(&self, label: &OccLabel, ego_to_global: &Pose) -> Vec<u32> {
         let grid = &label.grid;
-        let [_, ny, nz] = grid.dims;
-        let plane = ny * nz;
-        if self.shapes.is_empty() || plane == 0 {
-            return Vec::new();
+        let tests: Vec<ShapeTest> = self
+            .shapes
+            .iter()
+            .map(|s| ShapeTest::new(s, grid, ego_to_global))
+            .collect();
+        let adding = tests
+            .iter()
+            .filter(|t| t.shape.combine != Combine::Subtract);
+        let mut range = [(usize::MAX, 0usize); 3];
+        for t in adding {
+            for (r, &(lo, hi)) in range.iter_mut().zip(&t.range) {
+                if lo <= hi {
+                    *r = (r.0.min(lo), r.1.max(hi));
+                }
+            }
         }
-        let mut member = vec![false; grid.len()];
-        for shape in &self.shapes {
-            let test = ShapeTest::new(shape, grid, ego_to_global);
-            let set = shape.combine != Combine::Subtract;
-            member
-                .par_chunks_mut(plane)
-                .enumerate()
-                .for_each(|(i, slab)| test.mark(i, slab, set));
+        let [(i0, i1), (j0, j1), (k0, k1)] = range;
+        if i0 > i1 || j0 > j1 || k0 > k1 {
+            return Vec::new();
         }
         let keep = self.filter.table(label);
         let sem = label.semantics.as_slice();
         let camera = label.mask_camera.as_slice();
         let camera_only = self.filter.camera_visible_only;
-        member
-            .par_chunks(plane)
-            .enumerate()
-            .flat_map_iter(|(i, slab)| {
-                let first = i * plane;
-                slab.iter().enumerate().filter_map(move |(o, &m)| {
-                    let f = first + o;
-                    (m && keep[sem[f] as usize] && (!camera_only || camera[f] != 0))
-                        .then_some(f as u32)
-                })
+        (i0..=i1)
+            .into_par_iter()
+            .flat_map_iter(|i| {
+                let mut out = Vec::new();
+                let mut columns = Vec::with_capacity(tests.len());
+                for j in j0..=j1 {
+                    columns.clear();
+                    columns.extend(tests.iter().map(|t| t.column(i, j)));
+                    let first = grid.flat([i, j, 0]);
+                    for k in k0..=k1 {
+                        let f = first + k;
+                        if !keep[sem[f] as usize] || (camera_only && camera[f] == 0) {
+                            continue;
+                        }
+                        let mut member = false;
+                        for (t, c) in tests.iter().zip(&columns) {
+                            match t.shape.combine {
+                                Combine::Subtract if member => member = !t.inside_at(c, k),
+                                Combine::Subtract => {}
+                                _ if !member => member = t.inside_at(c, k),
+                                _ => {}
+                            }
+                        }
+                        if member {
+                            out.push(f as u32);
+                        }
+                    }
+                }
+                out
             })
             .collect()
     }
@@ -173,9 +199,21 @@ struct ShapeTest<'a> {
     step: [DVec3; 3],
     /// Index ranges that can hold inside voxels (inclusive), per axis.
     range: [(usize, usize); 3],
-    nz: usize,
     /// Frustum: camera <- drawing frame.
     to_camera: Option<Pose>,
+    /// The grid's z axis stays the drawing frame's z axis (the keyframes differ by a turn about
+    /// z at most): a prism's polygon test holds for a whole column.
+    vertical: bool,
+}
+
+/// One shape's view of one column of voxels.
+struct Column {
+    /// The column lies in the shape's index range.
+    reach: bool,
+    /// The centre of the column's voxel 0, in the drawing frame.
+    base: DVec3,
+    /// For a vertical prism, whether the column is inside the polygon.
+    in_polygon: Option<bool>,
 }
 
 impl<'a> ShapeTest<'a> {
@@ -207,31 +245,46 @@ impl<'a> ShapeTest<'a> {
                 (index_range(grid, &box_corners(box_, &to_draw)), None)
             }
         };
+        let vertical = step[2].x.abs() < 1e-12 && step[2].y.abs() < 1e-12;
         ShapeTest {
             shape,
             origin,
             step,
             range,
-            nz: grid.dims[2],
             to_camera,
+            vertical,
         }
     }
 
-    /// Sets (or clears, `set` false) the inside voxels of slab `i` (its voxels in C order).
-    fn mark(&self, i: usize, slab: &mut [bool], set: bool) {
-        let [(i0, i1), (j0, j1), (k0, k1)] = self.range;
-        if i < i0 || i > i1 || j0 > j1 || k0 > k1 {
-            return;
-        }
-        let row = self.origin + self.step[0] * i as f64;
-        for j in j0..=j1 {
-            let column = row + self.step[1] * j as f64;
-            for k in k0..=k1 {
-                let p = column + self.step[2] * k as f64;
-                if self.inside(p) {
-                    slab[j * self.nz + k] = set;
-                }
+    /// What this shape knows of column `(i, j)`: its base point in the drawing frame and, for a
+    /// prism whose axis stays vertical, whether the column is inside the polygon.
+    fn column(&self, i: usize, j: usize) -> Column {
+        let [(i0, i1), (j0, j1), _] = self.range;
+        let reach = (i0..=i1).contains(&i) && (j0..=j1).contains(&j);
+        let base = self.origin + self.step[0] * i as f64 + self.step[1] * j as f64;
+        let in_polygon = match &self.shape.region {
+            Region::Prism { polygon, .. } if reach && self.vertical => {
+                Some(in_polygon(polygon, [base.x, base.y]))
             }
+            _ => None,
+        };
+        Column {
+            reach,
+            base,
+            in_polygon,
+        }
+    }
+
+    /// Whether voxel `k` of column `c` is inside.
+    fn inside_at(&self, c: &Column, k: usize) -> bool {
+        let (k0, k1) = self.range[2];
+        if !c.reach || k < k0 || k > k1 {
+            return false;
+        }
+        let p = c.base + self.step[2] * k as f64;
+        match (&self.shape.region, c.in_polygon) {
+            (Region::Prism { z, .. }, Some(inside)) => inside && p.z >= z[0] && p.z <= z[1],
+            _ => self.inside(p),
         }
     }
 
@@ -450,10 +503,19 @@ mod tests {
     fn shapes_and_filters_agree_with_the_brute_force_reference_on_another_keyframe() {
         let mut r = Rng::new(7);
         let camera = PinholeCamera::level("CAM", [64, 48], DVec3::new(0.5, 0.0, 0.8), 10.0, 30.0);
+        let mut selected = [0usize; 2];
         for round in 0..24 {
             let l = label(round);
             let drawn_in = pose(30.0, [10.0, -5.0, 0.3]);
-            let here = pose(35.0 + round as f64, [10.5, -4.0, 0.2]);
+            // Odd rounds: the keyframes differ by a turn about z alone (the column path).
+            let here = if round % 2 == 1 {
+                drawn_in.compose(&Pose {
+                    rotation: DQuat::from_rotation_z((round as f64).to_radians()),
+                    translation: DVec3::new(0.7, -0.3, 0.1),
+                })
+            } else {
+                pose(35.0 + round as f64, [10.5, -4.0, 0.2])
+            };
             let mut sel = Selection::default();
             for n in 0..3 {
                 let combine = [Combine::Replace, Combine::Add, Combine::Subtract][n];
@@ -493,10 +555,12 @@ mod tests {
             };
             let got = sel.voxels(&l, &here);
             assert_eq!(got, brute_force(&sel, &l, &here), "round {round}");
-            if round == 0 {
-                assert!(!got.is_empty(), "the test must select something");
-            }
+            selected[round as usize % 2] += got.len();
         }
+        assert!(
+            selected.iter().all(|&n| n > 100),
+            "both paths select: {selected:?}"
+        );
     }
 
     #[test]

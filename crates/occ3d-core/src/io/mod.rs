@@ -9,5 +9,6 @@ pub mod npy;
 pub mod npz;
 pub mod png;
 pub mod point_array;
+pub mod write_faults;
 
 pub use labels::{load_label, load_prediction, save_label};

@@ -143,7 +143,17 @@ impl Inspector {
         else {
             return Ok(());
         };
-        doc.save(&frame.label)?;
+        if let Err(e) = doc.save(&frame.label) {
+            let kept = doc.autosave_location().map_or_else(
+                || "not autosaved either".to_string(),
+                |p| format!("autosaved to {}", p.display()),
+            );
+            return Err(Error::Invalid(format!(
+                "not saved: {e}. {} and its journal are unchanged; the edits stay in this window \
+                 ({kept})",
+                doc.path.display()
+            )));
+        }
         self.state.editor.message = Some(format!("saved {}", doc.path.display()));
         // The first save keeps the original: B, when B is the originals.
         self.reload_b();

@@ -1,0 +1,107 @@
+//! Saves that fail, driven through the window: a full disk and a read-only root, injected on
+//! the UI thread for the root's folder only (`io::write_faults`). The window says what
+//! happened, the label file and its journal stay byte for byte as they were, the edits stay in
+//! the window and in an autosave (outside the root when the root cannot take it), from which
+//! they are recovered; once the fault is gone the same save succeeds and replays.
+
+use std::path::{Path, PathBuf};
+
+use occ3d_core::edit::journal::{autosave_path, fallback_autosave_path, original_path};
+use occ3d_core::edit::{Document, EditCommand};
+use occ3d_core::io::load_label;
+use occ3d_core::io::write_faults::fail_writes_under;
+use occ3d_inspector::Inspector;
+
+use crate::common::temp_dir;
+use crate::inspector::{inspector, loaded, wait_for, writable_sample};
+use crate::scene_edits::replays_alone;
+
+/// Every file under `dir` with its bytes.
+fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                out.push((p.clone(), std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+fn edit(h: &mut egui_kittest::Harness<'_, Inspector>) {
+    let label = &h.state().frame().unwrap().label;
+    let voxels: Vec<u32> = (0..label.grid.len() as u32)
+        .step_by(997)
+        .take(200)
+        .collect();
+    let command = EditCommand::SetClass { voxels, class: 16 };
+    h.state_mut().apply_edit("paint", command).unwrap();
+    h.run_steps(1);
+}
+
+fn save(h: &mut egui_kittest::Harness<'_, Inspector>) {
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::S);
+    h.run_steps(2);
+}
+
+#[test]
+fn a_save_on_a_full_disk_or_a_read_only_root_changes_nothing_and_keeps_the_edits() {
+    for (errno, what) in [
+        (28, "No space left on device"),
+        (30, "Read-only file system"),
+    ] {
+        let dir = temp_dir("save-failure");
+        let root = writable_sample(&dir);
+        let gts = root.join("gts");
+        let mut h = inspector(root.clone());
+        wait_for(&mut h, "the first frame", loaded(0));
+        let path = h.state().frame().unwrap().frame.label.clone();
+        let before = snapshot(&gts);
+        // The root's folder refuses writes from the first edit on: its autosave too.
+        fail_writes_under(Some((&gts, errno)));
+        edit(&mut h);
+        assert!(h.state().error().is_none(), "{:?}", h.state().error());
+        let fallback = fallback_autosave_path(&path).expect("HOME is set");
+        assert!(!autosave_path(&path).exists() && fallback.is_file());
+        save(&mut h);
+        let error = h
+            .state()
+            .error()
+            .expect("the window says the save failed")
+            .to_string();
+        assert!(error.starts_with("not saved: "), "{error}");
+        assert!(error.contains(what), "{error}");
+        assert!(error.contains(&fallback.display().to_string()), "{error}");
+        assert!(h.state().is_dirty(), "the edits stay in the window");
+        assert_eq!(
+            snapshot(&gts),
+            before,
+            "{what}: nothing under the root changed"
+        );
+        assert!(!original_path(&path).exists());
+        // The autosave outside the root recovers the edits.
+        let edited = h.state().frame().unwrap().label.clone();
+        let (_, recovered) = Document::recover(&path).unwrap();
+        assert!(
+            recovered == edited,
+            "the autosave replays to the edited label"
+        );
+        // The fault gone, the same save goes through and replays from its journal.
+        fail_writes_under(None);
+        save(&mut h);
+        assert!(!h.state().is_dirty(), "{:?}", h.state().error());
+        assert!(load_label(&path).unwrap() == edited);
+        assert!(
+            !fallback.exists(),
+            "the save drops the autosave outside the root too"
+        );
+        drop(h);
+        replays_alone(dir.path(), &[&path]);
+    }
+}
