@@ -2,7 +2,9 @@
 //! the UI thread for the root's folder only (`io::write_faults`). The window says what
 //! happened, the label file and its journal stay byte for byte as they were, the edits stay in
 //! the window and in an autosave (outside the root when the root cannot take it), from which
-//! they are recovered; once the fault is gone the same save succeeds and replays.
+//! they are recovered; once the fault is gone the same save succeeds and replays. And a root
+//! open in another inspector (its lock file held by a live process) opens read-only, while a
+//! stale lock is taken over.
 
 use std::path::{Path, PathBuf};
 
@@ -104,4 +106,51 @@ fn a_save_on_a_full_disk_or_a_read_only_root_changes_nothing_and_keeps_the_edits
         drop(h);
         replays_alone(dir.path(), &[&path]);
     }
+}
+
+#[test]
+fn a_root_open_in_another_inspector_opens_read_only_and_a_stale_lock_is_taken_over() {
+    use occ3d_core::inspect::root_lock::{Holder, LOCK_FILE};
+    let dir = temp_dir("root-lock");
+    let root = writable_sample(&dir);
+    let lock = root.join(LOCK_FILE);
+    // Pid 1 always runs on this host: a live inspector elsewhere.
+    let live = Holder {
+        pid: 1,
+        ..Holder::this_process()
+    };
+    std::fs::write(&lock, serde_json::to_string(&live).unwrap()).unwrap();
+    let before = snapshot(&root.join("gts"));
+    let mut h = inspector(root.clone());
+    wait_for(&mut h, "the first frame", loaded(0));
+    let error = h.state().error().expect("a warning").to_string();
+    assert!(
+        error.contains("open in another inspector") && error.contains("pid 1)"),
+        "{error}"
+    );
+    let command = EditCommand::SetClass {
+        voxels: vec![0],
+        class: 16,
+    };
+    let refused = h.state_mut().apply_edit("paint", command.clone());
+    assert!(refused.unwrap_err().to_string().starts_with("read-only"));
+    assert!(!h.state().is_dirty());
+    drop(h);
+    assert_eq!(snapshot(&root.join("gts")), before, "nothing written");
+    assert!(lock.is_file(), "the other inspector's lock is left alone");
+
+    // A lock whose process is gone is stale: taken over, and removed on closing.
+    let dead = Holder {
+        pid: u32::MAX - 7,
+        ..Holder::this_process()
+    };
+    std::fs::write(&lock, serde_json::to_string(&dead).unwrap()).unwrap();
+    let mut h = inspector(root.clone());
+    wait_for(&mut h, "the first frame", loaded(0));
+    assert!(h.state().error().is_none(), "{:?}", h.state().error());
+    let holder: Holder = serde_json::from_str(&std::fs::read_to_string(&lock).unwrap()).unwrap();
+    assert_eq!(holder.pid, std::process::id());
+    assert_eq!(h.state_mut().apply_edit("paint", command).unwrap(), 1);
+    drop(h);
+    assert!(!lock.exists(), "closing lets the lock go");
 }

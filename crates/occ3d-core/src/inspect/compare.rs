@@ -6,8 +6,6 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use super::Source;
-use super::source::FrameRef;
 use crate::edit::journal::original_path;
 use crate::error::{Error, Result};
 use crate::formats::read_shown;
@@ -29,24 +27,6 @@ pub enum CompareWith {
 }
 
 impl CompareWith {
-    /// B as the labels of the root or folder at `path`: an error when it holds none of `a`'s
-    /// frames.
-    pub fn open(path: &Path, a: &Source) -> Result<CompareWith> {
-        let b = Source::open(path)?;
-        let by_token: BTreeMap<String, PathBuf> =
-            b.frames.into_iter().map(|f| (f.token, f.label)).collect();
-        if !a.frames.iter().any(|f| by_token.contains_key(&f.token)) {
-            return Err(Error::bad_file(
-                path,
-                "none of its frames' tokens is among the open labels' frames",
-            ));
-        }
-        Ok(CompareWith::Labels {
-            root: path.to_path_buf(),
-            by_token,
-        })
-    }
-
     /// A short name for the window: `originals (labels.orig.npz)` or the root's path.
     pub fn name(&self) -> String {
         match self {
@@ -55,25 +35,26 @@ impl CompareWith {
         }
     }
 
-    /// The B file of `frame`, when B has one.
-    pub fn path_of(&self, frame: &FrameRef) -> Option<PathBuf> {
+    /// The B file of the frame `token` whose label file is `label`, when B has one.
+    pub fn path_of(&self, token: &str, label: &Path) -> Option<PathBuf> {
         match self {
             CompareWith::Originals => {
-                let original = original_path(&frame.label);
+                let original = original_path(label);
                 Some(if original.is_file() {
                     original
                 } else {
-                    frame.label.clone()
+                    label.to_path_buf()
                 })
             }
-            CompareWith::Labels { by_token, .. } => by_token.get(&frame.token).cloned(),
+            CompareWith::Labels { by_token, .. } => by_token.get(token).cloned(),
         }
     }
 
-    /// B of `frame`, whose label (A) is `a`: `None` when B has no file for it; an error when the
-    /// file cannot be read or lies on another grid or in other classes.
-    pub fn load(&self, frame: &FrameRef, a: &OccLabel) -> Result<Option<OccLabel>> {
-        let Some(path) = self.path_of(frame) else {
+    /// B of the frame `token` (label file `label`), whose label (A) is `a`: `None` when B has no
+    /// file for it; an error when the file cannot be read or lies on another grid or in other
+    /// classes.
+    pub fn load(&self, token: &str, label: &Path, a: &OccLabel) -> Result<Option<OccLabel>> {
+        let Some(path) = self.path_of(token, label) else {
             return Ok(None);
         };
         let b = read_shown(&path, None)?.label;

@@ -151,7 +151,9 @@ impl Source {
         label: &OccLabel,
     ) -> std::result::Result<Option<OccLabel>, String> {
         match &self.compare {
-            Some(c) => c.load(frame, label).map_err(|e| e.to_string()),
+            Some(c) => c
+                .load(&frame.token, &frame.label, label)
+                .map_err(|e| e.to_string()),
             None => Ok(None),
         }
     }

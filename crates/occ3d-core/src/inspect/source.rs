@@ -7,6 +7,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use super::compare::CompareWith;
 use crate::datasets::source::open_scenes;
 use crate::error::{Error, Result};
 use crate::formats::folder::folder_frames;
@@ -65,7 +66,7 @@ pub struct Source {
     /// Prediction files by token, once a prediction folder is opened.
     pub predictions: BTreeMap<String, PathBuf>,
     /// The label set each frame is compared with ("B"), once one is chosen.
-    pub compare: Option<super::compare::CompareWith>,
+    pub compare: Option<CompareWith>,
 }
 
 /// One keyframe of a scene, with what a scene edit needs of it.
@@ -99,6 +100,24 @@ impl Source {
                 })
             })
             .collect()
+    }
+
+    /// B as the labels of the root or folder at `path`, matched to these frames by token: an
+    /// error when it holds none of them.
+    pub fn comparison(&self, path: &Path) -> Result<CompareWith> {
+        let b = Source::open(path)?;
+        let by_token: BTreeMap<String, PathBuf> =
+            b.frames.into_iter().map(|f| (f.token, f.label)).collect();
+        if !self.frames.iter().any(|f| by_token.contains_key(&f.token)) {
+            return Err(Error::bad_file(
+                path,
+                "none of its frames' tokens is among the open labels' frames",
+            ));
+        }
+        Ok(CompareWith::Labels {
+            root: path.to_path_buf(),
+            by_token,
+        })
     }
 
     /// The ego -> global pose of `frame`, when the source's `annotations.json` has it.

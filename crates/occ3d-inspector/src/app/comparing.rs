@@ -45,7 +45,7 @@ impl Inspector {
         let source = self.state.frames.source.as_ref().ok_or_else(|| {
             occ3d_core::error::Error::Invalid("open labels first, then compare them".into())
         })?;
-        CompareWith::open(path, source)
+        source.comparison(path)
     }
 
     /// Compares with `with` (none: stops comparing): the source carries it from now on, the

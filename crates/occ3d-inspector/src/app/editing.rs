@@ -48,6 +48,7 @@ impl Inspector {
     /// The shown frame and its document (opened on the first edit). The frame owns the one copy
     /// of the label; the document's session edits it in place.
     fn frame_and_document(&mut self) -> Result<(&mut LoadedFrame, &mut Document)> {
+        self.refuse_read_only()?;
         let frame = self
             .state
             .frames
@@ -66,6 +67,14 @@ impl Inspector {
             self.state.editor.doc = Some(Document::for_file(&frame.frame.label)?);
         }
         Ok((frame, self.state.editor.doc.as_mut().expect("just made")))
+    }
+
+    /// An error when another inspector holds the open root.
+    pub(crate) fn refuse_read_only(&self) -> Result<()> {
+        match self.state.editor.root.refusal() {
+            Some(why) => Err(Error::Invalid(why)),
+            None => Ok(()),
+        }
     }
 
     /// Applies `command` from `tool`; returns the voxels changed. With the scope set to the

@@ -8,6 +8,7 @@ mod comparing;
 mod editing;
 mod export;
 mod layout;
+mod locking;
 mod replies;
 mod reviewing;
 mod scene;

@@ -33,7 +33,8 @@ impl Inspector {
                         s.error = Some(e.to_string());
                         None
                     });
-                    s.frames.source = Some(source);
+                    self.lock_root(&source);
+                    self.state.frames.source = Some(source);
                     self.panels.queue.clear();
                 }
                 Reply::Frame(frame) => self.show_frame(*frame),

@@ -20,6 +20,7 @@ impl Inspector {
     /// A scene edit saves every keyframe it changes, so the shown keyframe's unsaved edits would
     /// be saved with it: it is refused until they are saved or undone.
     fn refuse_when_dirty(&self) -> Result<()> {
+        self.refuse_read_only()?;
         if self.is_dirty() {
             return Err(Error::Invalid(
                 "save or undo this keyframe's edits first: a scene edit saves every keyframe it changes".into(),

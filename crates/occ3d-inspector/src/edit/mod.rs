@@ -1,6 +1,6 @@
 //! The inspector's editing state: the document of the shown frame, the region preview, the
 //! question waiting about unsaved edits, the scene's tracked objects, the planned scene edit
-//! and the scene history, and the tools' options. The edit panel (`panel.rs`, with its scene
+//! and the scene history, the open root's lock, and the tools' options. The edit panel (`panel.rs`, with its scene
 //! section) shows it through an [`EditView`] and asks for [`view::EditAction`]s; the dialogs
 //! (`dialogs.rs`) ask about unsaved edits; the app carries both out (`app/editing.rs`).
 
@@ -14,6 +14,7 @@ use occ3d_core::edit::diff::DiffCounts;
 use occ3d_core::edit::scene_history::{SceneEdit, SceneHistory};
 use occ3d_core::edit::{Document, EditCommand};
 use occ3d_core::inspect::LoadedFrame;
+use occ3d_core::inspect::root_lock::{Holder, RootLock};
 use occ3d_core::inspect::tracks::SceneObjects;
 use occ3d_core::label::OccLabel;
 use occ3d_core::pipeline::config::RefineConfig;
@@ -106,6 +107,34 @@ pub struct Editor {
     pub scene_plan: Option<SceneEdit>,
     /// The scene edits applied in this session, undone and redone whole.
     pub scene_history: SceneHistory,
+    /// The open root's lock: held, or held by another inspector (the root is read-only here).
+    pub root: RootAccess,
+}
+
+/// Whether this window may edit the open root.
+#[derive(Debug, Default)]
+pub enum RootAccess {
+    /// No lock (a lone file, or a root whose folder takes no lock file).
+    #[default]
+    Unlocked,
+    /// This window holds the root's lock.
+    Held(RootLock),
+    /// Another inspector holds it: nothing is edited here.
+    ReadOnly(Holder),
+}
+
+impl RootAccess {
+    /// Why edits are refused, if they are.
+    pub fn refusal(&self) -> Option<String> {
+        match self {
+            RootAccess::ReadOnly(h) => Some(format!(
+                "read-only: the root is open in another inspector (host {}, pid {}); close it \
+                 there to edit here",
+                h.host, h.pid
+            )),
+            _ => None,
+        }
+    }
 }
 
 impl Editor {
