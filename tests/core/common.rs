@@ -128,6 +128,9 @@ pub fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
     std::fs::create_dir_all(to).unwrap();
     for entry in std::fs::read_dir(from).unwrap() {
         let path = entry.unwrap().path();
+        if is_lock(&path) {
+            continue;
+        }
         let target = to.join(path.file_name().unwrap());
         if path.is_dir() {
             copy_dir(&path, &target);
@@ -137,6 +140,13 @@ pub fn copy_dir(from: &std::path::Path, to: &std::path::Path) {
     }
 }
 
+/// Whether `path` is an inspector's root lock, which comes and goes while other tests have the
+/// bundled sample open: copies and listings of a root leave it out.
+fn is_lock(path: &Path) -> bool {
+    path.file_name()
+        .is_some_and(|n| n == occ3d_core::inspect::root_lock::LOCK_FILE)
+}
+
 /// Every file under `root` by its path relative to `root`, with its bytes.
 pub fn files_under(root: &Path) -> std::collections::BTreeMap<PathBuf, Vec<u8>> {
     let mut out = std::collections::BTreeMap::new();
@@ -144,6 +154,9 @@ pub fn files_under(root: &Path) -> std::collections::BTreeMap<PathBuf, Vec<u8>> 
     while let Some(d) = stack.pop() {
         for e in std::fs::read_dir(&d).unwrap() {
             let p = e.unwrap().path();
+            if is_lock(&p) {
+                continue;
+            }
             if p.is_dir() {
                 stack.push(p);
             } else {

@@ -47,6 +47,33 @@ pub fn click_in_panel(h: &mut Harness<'_, Inspector>, label: &str) {
     h.get_by_label(label).click();
 }
 
+/// A primary click at window point `at` with `modifiers` held: the pointer moves there, then
+/// the button is pressed and released.
+pub fn click_at(h: &mut Harness<'_, Inspector>, at: egui::Pos2, modifiers: egui::Modifiers) {
+    h.hover_at(at);
+    h.run_steps(1);
+    for pressed in [true, false] {
+        h.event(egui::Event::PointerButton {
+            pos: at,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers,
+        });
+        h.run_steps(1);
+    }
+}
+
+/// The viewport's size in pixels (as it draws) and window point `p` in its pixels.
+pub fn viewport_pixel(h: &Harness<'_, Inspector>, p: egui::Pos2) -> ([u32; 2], egui::Vec2) {
+    let rect = h.state().viewport_rect().unwrap();
+    let ppp = h.ctx.pixels_per_point();
+    let size = [
+        (rect.width() * ppp).round() as u32,
+        (rect.height() * ppp).round() as u32,
+    ];
+    (size, (p - rect.min) * ppp)
+}
+
 pub fn loaded(index: usize) -> impl Fn(&Inspector) -> bool {
     move |s: &Inspector| !s.is_loading() && s.frame().is_some_and(|f| f.index == index)
 }
@@ -126,15 +153,7 @@ fn open_toggle_layers_step_and_pick_on_the_bundled_sample() {
 
     // Click it: each camera's line says why it sees the voxel or not, as the library's camera
     // visibility rays say, and a camera the mask says sees it is among those that do.
-    for pressed in [true, false] {
-        h.event(egui::Event::PointerButton {
-            pos: at,
-            button: egui::PointerButton::Primary,
-            pressed,
-            modifiers: egui::Modifiers::NONE,
-        });
-        h.run_steps(1);
-    }
+    click_at(&mut h, at, egui::Modifiers::NONE);
     h.run_steps(1);
     let frame = h.state().frame().unwrap();
     let flat = frame.label.grid.flat(want);

@@ -6,17 +6,11 @@ use egui_kittest::kittest::Queryable;
 use occ3d_inspector::Inspector;
 use occ3d_render::pick;
 
-use crate::inspector::{bundled_sample, inspector, loaded, wait_for};
+use crate::inspector::{bundled_sample, click_at, inspector, loaded, viewport_pixel, wait_for};
 
 /// The voxel the viewport shows at `at`, by the renderer's picking.
 fn voxel_at(h: &egui_kittest::Harness<'_, Inspector>, at: egui::Pos2) -> [usize; 3] {
-    let rect = h.state().viewport_rect().unwrap();
-    let ppp = h.ctx.pixels_per_point();
-    let size = [
-        (rect.width() * ppp).round() as u32,
-        (rect.height() * ppp).round() as u32,
-    ];
-    let local = (at - rect.min) * ppp;
+    let (size, local) = viewport_pixel(h, at);
     let label = &h.state().frame().unwrap().label;
     let basis = h.state().orbit().view().rays(size[0], size[1]);
     pick(
@@ -29,21 +23,6 @@ fn voxel_at(h: &egui_kittest::Harness<'_, Inspector>, at: egui::Pos2) -> [usize;
     .expect("a voxel there")
 }
 
-fn click(h: &mut egui_kittest::Harness<'_, Inspector>, at: egui::Pos2) {
-    h.hover_at(at);
-    h.run_steps(1);
-    for pressed in [true, false] {
-        h.event(egui::Event::PointerButton {
-            pos: at,
-            button: egui::PointerButton::Primary,
-            pressed,
-            modifiers: egui::Modifiers::NONE,
-        });
-        h.run_steps(1);
-    }
-    h.run_steps(1);
-}
-
 #[test]
 fn two_clicks_measure_the_distance_and_the_height_above_ground() {
     let mut h = inspector(bundled_sample());
@@ -54,10 +33,12 @@ fn two_clicks_measure_the_distance_and_the_height_above_ground() {
         rect.center() + egui::vec2(70.0, -40.0),
     );
     let (a, b) = (voxel_at(&h, p), voxel_at(&h, q));
-    click(&mut h, p);
+    click_at(&mut h, p, egui::Modifiers::NONE);
+    h.run_steps(1);
     h.get_by_label("click another voxel to measure");
-    click(&mut h, q);
-    // The probe's longer lines wrap: the panels keep their widths, and the view its picks.
+    click_at(&mut h, q, egui::Modifiers::NONE);
+    h.run_steps(1);
+    // The panels keep their widths as the probe's text grows, and the view its picks.
     assert_eq!(
         h.state().viewport_rect().unwrap(),
         rect,

@@ -6,35 +6,15 @@
 //! open in another inspector (its lock file held by a live process) opens read-only, while a
 //! stale lock is taken over.
 
-use std::path::{Path, PathBuf};
-
 use occ3d_core::edit::journal::{autosave_path, fallback_autosave_path, original_path};
 use occ3d_core::edit::{Document, EditCommand};
 use occ3d_core::io::load_label;
 use occ3d_core::io::write_faults::fail_writes_under;
 use occ3d_inspector::Inspector;
 
-use crate::common::temp_dir;
+use crate::common::{files_under, temp_dir};
 use crate::inspector::{inspector, loaded, wait_for, writable_sample};
 use crate::scene_edits::replays_alone;
-
-/// Every file under `dir` with its bytes.
-fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                out.push((p.clone(), std::fs::read(&p).unwrap()));
-            }
-        }
-    }
-    out.sort();
-    out
-}
 
 fn edit(h: &mut egui_kittest::Harness<'_, Inspector>) {
     let label = &h.state().frame().unwrap().label;
@@ -64,7 +44,7 @@ fn a_save_on_a_full_disk_or_a_read_only_root_changes_nothing_and_keeps_the_edits
         let mut h = inspector(root.clone());
         wait_for(&mut h, "the first frame", loaded(0));
         let path = h.state().frame().unwrap().frame.label.clone();
-        let before = snapshot(&gts);
+        let before = files_under(&gts);
         // The root's folder refuses writes from the first edit on: its autosave too.
         fail_writes_under(Some((&gts, errno)));
         edit(&mut h);
@@ -82,7 +62,7 @@ fn a_save_on_a_full_disk_or_a_read_only_root_changes_nothing_and_keeps_the_edits
         assert!(error.contains(&fallback.display().to_string()), "{error}");
         assert!(h.state().is_dirty(), "the edits stay in the window");
         assert_eq!(
-            snapshot(&gts),
+            files_under(&gts),
             before,
             "{what}: nothing under the root changed"
         );
@@ -120,7 +100,7 @@ fn a_root_open_in_another_inspector_opens_read_only_and_a_stale_lock_is_taken_ov
         ..Holder::this_process()
     };
     std::fs::write(&lock, serde_json::to_string(&live).unwrap()).unwrap();
-    let before = snapshot(&root.join("gts"));
+    let before = files_under(&root.join("gts"));
     let mut h = inspector(root.clone());
     wait_for(&mut h, "the first frame", loaded(0));
     let error = h.state().error().expect("a warning").to_string();
@@ -136,7 +116,7 @@ fn a_root_open_in_another_inspector_opens_read_only_and_a_stale_lock_is_taken_ov
     assert!(refused.unwrap_err().to_string().starts_with("read-only"));
     assert!(!h.state().is_dirty());
     drop(h);
-    assert_eq!(snapshot(&root.join("gts")), before, "nothing written");
+    assert_eq!(files_under(&root.join("gts")), before, "nothing written");
     assert!(lock.is_file(), "the other inspector's lock is left alone");
 
     // A lock whose process is gone is stale: taken over, and removed on closing.

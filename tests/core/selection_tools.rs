@@ -16,18 +16,14 @@ use occ3d_inspector::Inspector;
 use occ3d_render::camera_pick::{first_hits, pick_camera};
 
 use crate::common::temp_dir;
-use crate::inspector::{click_in_panel, inspector, loaded, wait_for, writable_sample};
+use crate::inspector::{
+    click_at, click_in_panel, inspector, loaded, viewport_pixel, wait_for, writable_sample,
+};
 use crate::scene_edits::{ego_poses, frames_of, replays_alone};
 
 /// The ego-frame x-y under viewport point `p`, from the view's own pixel rays.
 fn ground(h: &Harness<'_, Inspector>, p: egui::Pos2) -> [f64; 2] {
-    let rect = h.state().viewport_rect().unwrap();
-    let ppp = h.ctx.pixels_per_point();
-    let size = [
-        (rect.width() * ppp).round() as u32,
-        (rect.height() * ppp).round() as u32,
-    ];
-    let local = (p - rect.min) * ppp;
+    let (size, local) = viewport_pixel(h, p);
     let (o, _) = h
         .state()
         .orbit()
@@ -65,20 +61,6 @@ fn expected(
             class_ok(label.semantics.as_slice()[f]) && inside([p.x, p.y])
         })
         .collect()
-}
-
-fn click(h: &mut Harness<'_, Inspector>, at: egui::Pos2, modifiers: egui::Modifiers) {
-    h.hover_at(at);
-    h.run_steps(1);
-    for pressed in [true, false] {
-        h.event(egui::Event::PointerButton {
-            pos: at,
-            button: egui::PointerButton::Primary,
-            pressed,
-            modifiers,
-        });
-        h.run_steps(1);
-    }
 }
 
 /// Clicks the widget labelled `label` right of the viewport (the legend on the left has the
@@ -142,7 +124,7 @@ fn a_lasso_with_a_class_filter_relabels_the_object_in_every_keyframe_of_the_scen
         })
         .collect();
     for &c in &corners {
-        click(&mut h, c, egui::Modifiers::NONE);
+        click_at(&mut h, c, egui::Modifiers::NONE);
     }
     assert_eq!(h.state().selecting().lasso.len(), 5);
     h.key_press(egui::Key::Enter);
@@ -298,7 +280,7 @@ fn clicking_a_car_in_a_camera_tile_highlights_its_voxels_and_a_camera_box_select
         "the hover is the pixel's voxel"
     );
     h.get_by_label(&format!("voxel [{}, {}, {}]", ijk[0], ijk[1], ijk[2]));
-    click(&mut h, at, egui::Modifiers::NONE);
+    click_at(&mut h, at, egui::Modifiers::NONE);
     h.run_steps(2);
     // The car's voxels: the 26-connected voxels of its class, by the brute-force growth of
     // the component test (here the library's flood fill, itself checked against it).
