@@ -39,6 +39,19 @@ impl State {
         self.editor.is_dirty()
     }
 
+    /// The z-slice's heights on the shown frame's grid, metres: from the bottom of its lowest
+    /// voxel to the top of its highest (the whole grid before the layers are set).
+    pub fn slice_heights(&self) -> Option<[f64; 2]> {
+        let g = &self.frames.frame.as_ref()?.label.grid;
+        let (lo, hi) = self
+            .display
+            .layers
+            .as_ref()
+            .map_or((0, g.dims[2] - 1), |l| l.z_range);
+        let z = |k: usize| g.min[2] + k as f64 * g.voxel_size[2];
+        Some([z(lo), z(hi + 1)])
+    }
+
     /// How many keyframes the shown frame's scene has, when a scene edit can be planned there
     /// (every keyframe's ego pose is known), or why not.
     pub fn scene_scope(&self) -> std::result::Result<usize, &'static str> {

@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 
 use crate::view::pick_ray;
-use occ3d_core::edit::selection::in_polygon;
+use occ3d_core::edit::selection::{in_polygon, polygon_bounds};
 use occ3d_core::geometry::PinholeCamera;
 use occ3d_core::grid::{Dense3, GridSpec};
 
@@ -29,17 +29,10 @@ pub fn first_hits(
     camera: &PinholeCamera,
     polygon: &[[f64; 2]],
 ) -> Vec<u32> {
-    if polygon.len() < 3 {
+    let Some((lo, hi)) = polygon_bounds(polygon) else {
         return Vec::new();
-    }
+    };
     let clamp = |x: f64, n: u32| (x.max(0.0) as u32).min(n);
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in polygon {
-        for a in 0..2 {
-            lo[a] = lo[a].min(p[a]);
-            hi[a] = hi[a].max(p[a]);
-        }
-    }
     let (u0, u1) = (
         clamp(lo[0].floor(), camera.width),
         clamp(hi[0].ceil(), camera.width),

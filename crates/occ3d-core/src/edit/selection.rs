@@ -228,7 +228,7 @@ impl<'a> ShapeTest<'a> {
         let full = grid.dims.map(|n| (0, n.saturating_sub(1)));
         let (range, to_camera) = match &shape.region {
             Region::Prism { polygon, z } => {
-                let box_ = bounds(polygon).map(|(lo, hi)| {
+                let box_ = polygon_bounds(polygon).map(|(lo, hi)| {
                     (
                         DVec3::new(lo[0], lo[1], z[0]),
                         DVec3::new(hi[0], hi[1], z[1]),
@@ -346,7 +346,7 @@ fn voxel_bounds(grid: &GridSpec, voxels: &[u32]) -> Option<(DVec3, DVec3)> {
 }
 
 /// Lower and upper corners of `polygon`; `None` when it has fewer than three corners.
-fn bounds(polygon: &[[f64; 2]]) -> Option<([f64; 2], [f64; 2])> {
+pub fn polygon_bounds(polygon: &[[f64; 2]]) -> Option<([f64; 2], [f64; 2])> {
     if polygon.len() < 3 {
         return None;
     }

@@ -46,8 +46,7 @@ impl Inspector {
             SelectAction::LassoClose(combine) => {
                 let mut polygon = std::mem::take(&mut s.lasso);
                 polygon.dedup();
-                if polygon.len() >= 3 {
-                    let z = self.slice_heights();
+                if let (true, Some(z)) = (polygon.len() >= 3, self.state.slice_heights()) {
                     self.add_shape(Region::Prism { polygon, z }, combine);
                 }
                 Ok(None)
@@ -89,24 +88,6 @@ impl Inspector {
             Ok(None) => {}
             Err(e) => self.state.editor.message = Some(format!("error: {e}")),
         }
-    }
-
-    /// The z-slice's heights in metres (the grid's whole height without a frame's layers).
-    fn slice_heights(&self) -> [f64; 2] {
-        let Some(frame) = &self.state.frames.frame else {
-            return [0.0, 0.0];
-        };
-        let g = &frame.label.grid;
-        let (lo, hi) = self
-            .state
-            .display
-            .layers
-            .as_ref()
-            .map_or((0, g.dims[2] - 1), |l| l.z_range);
-        [
-            g.min[2] + lo as f64 * g.voxel_size[2],
-            g.min[2] + (hi + 1) as f64 * g.voxel_size[2],
-        ]
     }
 
     /// Adds a shape drawn in the shown keyframe.

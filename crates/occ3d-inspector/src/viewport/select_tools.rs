@@ -29,17 +29,6 @@ fn ground_point(state: &State, ui: &egui::Ui, rect: egui::Rect, p: egui::Pos2) -
     basis.ray(local.x as f64, local.y as f64).0.truncate()
 }
 
-/// The z-slice's heights (metres, the bottom of its lowest voxel to the top of its highest).
-fn slice_heights(state: &State, grid: &GridSpec) -> [f64; 2] {
-    let (lo, hi) = state
-        .display
-        .layers
-        .as_ref()
-        .map_or((0, grid.dims[2] - 1), |l| l.z_range);
-    let z = |k: usize| grid.min[2] + k as f64 * grid.voxel_size[2];
-    [z(lo), z(hi + 1)]
-}
-
 /// The box tool, the lasso or the region drag, in bird's-eye view: what the pointer asked for.
 pub(super) fn bev_tool(
     state: &State,
@@ -70,7 +59,7 @@ pub(super) fn bev_tool(
             let (lo, hi) = (a.min(b), a.max(b));
             let region = Region::Prism {
                 polygon: vec![[lo.x, lo.y], [hi.x, lo.y], [hi.x, hi.y], [lo.x, hi.y]],
-                z: slice_heights(state, grid),
+                z: state.slice_heights().expect("a frame is shown"),
             };
             actions.push(select(SelectAction::Draw(
                 Box::new(region),
@@ -163,10 +152,9 @@ pub(super) fn draw_outlines(state: &State, ui: &egui::Ui, overlay: &Overlay) {
             }
         }
     }
-    let Some(frame) = &state.frames.frame else {
+    let Some([_, h]) = state.slice_heights() else {
         return;
     };
-    let h = slice_heights(state, &frame.label.grid)[1];
     let lasso: Vec<DVec3> = s.lasso.iter().map(|c| DVec3::new(c[0], c[1], h)).collect();
     let stroke = egui::Stroke::new(2.0, SELECTION);
     for pair in lasso.windows(2) {
