@@ -3,6 +3,7 @@
 mod architecture;
 mod architecture_map;
 mod batch;
+mod box_gizmo;
 mod cli;
 mod common;
 mod compare_view;

@@ -50,6 +50,7 @@ const KEYS: &[egui::Key] = &[
     egui::Key::Num4,
     egui::Key::M,
     egui::Key::L,
+    egui::Key::G,
     egui::Key::V,
     egui::Key::O,
     egui::Key::F,

@@ -201,6 +201,11 @@ pub const SHORTCUTS: &[Shortcut] = &[
         help: "select with a lasso (bird's-eye view) / stop",
     },
     Shortcut {
+        chords: &[plain(Key::G)],
+        command: Command::SelectTool(SelectTool::Gizmo),
+        help: "select with the region box's 3D gizmo / stop",
+    },
+    Shortcut {
         chords: &[ctrl(Key::D)],
         command: Command::ClearSelection,
         help: "select nothing",
@@ -247,6 +252,10 @@ pub const GESTURES: &[(&str, &str)] = &[
     (
         "Click / double click (lasso)",
         "place a corner / close the lasso (Enter closes, Esc drops)",
+    ),
+    (
+        "Drag a gizmo handle (gizmo tool)",
+        "a face's: resize along its axis (Shift: move along it); the centre's: move over the ground",
     ),
     (
         "Shift / Ctrl + box or lasso",

@@ -64,7 +64,11 @@ impl Inspector {
                 polygon,
                 combine,
             } => self.draw_on_camera(camera, polygon, combine).map(|_| None),
-            SelectAction::SelectRegionBox(combine) => self.select_region_box(combine).map(|_| None),
+            SelectAction::SelectRegionBox(combine) => self
+                .region_box_prism()
+                .map(|region| self.add_shape(region, combine))
+                .map(|_| None),
+            SelectAction::GizmoBox => self.gizmo_box().map(|_| None),
             SelectAction::Filter(filter) => {
                 s.selection.filter = filter;
                 self.reselect();
@@ -93,6 +97,9 @@ impl Inspector {
     /// Adds a shape drawn in the shown keyframe.
     pub fn add_shape(&mut self, region: Region, combine: Combine) {
         let s = &mut self.state.selecting;
+        if combine == Combine::Replace {
+            s.gizmo_shape = None;
+        }
         s.selection.push(Shape {
             region,
             ego_to_global: s.pose,
@@ -139,8 +146,8 @@ impl Inspector {
         Ok(())
     }
 
-    /// Selects the region tool's box (its voxels' outer faces as the prism).
-    fn select_region_box(&mut self, combine: Combine) -> Result<()> {
+    /// The region tool's box as a prism (its voxels' outer faces).
+    fn region_box_prism(&self) -> Result<Region> {
         let frame = self.state.frames.frame.as_ref().ok_or_else(no_frame)?;
         let g = &frame.label.grid;
         let (min, max) = self.state.tools.region;
@@ -153,11 +160,30 @@ impl Inspector {
         let edge = |a: usize, i: usize| g.min[a] + i as f64 * g.voxel_size[a];
         let (x0, x1) = (edge(0, min[0]), edge(0, max[0] + 1));
         let (y0, y1) = (edge(1, min[1]), edge(1, max[1] + 1));
-        let region = Region::Prism {
+        Ok(Region::Prism {
             polygon: vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]],
             z: [edge(2, min[2]), edge(2, max[2] + 1)],
-        };
-        self.add_shape(region, combine);
+        })
+    }
+
+    /// The gizmo's box, released: its shape in the selection takes the region tool's box (drawn
+    /// in the shown keyframe), or the box joins the selection as a new shape that adds.
+    fn gizmo_box(&mut self) -> Result<()> {
+        let region = self.region_box_prism()?;
+        let s = &mut self.state.selecting;
+        match s.gizmo_shape.filter(|&i| i < s.selection.shapes.len()) {
+            Some(i) => {
+                let shape = &mut s.selection.shapes[i];
+                shape.region = region;
+                shape.ego_to_global = s.pose;
+                self.reselect();
+            }
+            None => {
+                self.add_shape(region, Combine::Add);
+                let s = &mut self.state.selecting;
+                s.gizmo_shape = Some(s.selection.shapes.len() - 1);
+            }
+        }
         Ok(())
     }
 
@@ -165,6 +191,7 @@ impl Inspector {
     pub fn clear_selection(&mut self) {
         let s = &mut self.state.selecting;
         s.selection.shapes.clear();
+        s.gizmo_shape = None;
         s.lasso.clear();
         self.reselect();
     }
@@ -203,6 +230,7 @@ impl Inspector {
         let same_scene = frame.as_ref().map(|f| &f.frame.scene) == s.scene.as_ref();
         if !(self.state.tools.scope == Scope::Scene && same_scene) {
             s.selection.shapes.clear();
+            s.gizmo_shape = None;
         }
         s.voxels = Default::default();
         self.reselect();

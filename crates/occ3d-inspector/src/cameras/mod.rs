@@ -420,7 +420,7 @@ impl CameraStrip {
                 let scale = response.rect.width() / width;
                 enlarged_rect = Some(response.rect);
                 hovered = response.hovered();
-                if hovered && state.selecting.tool == crate::select::SelectTool::Off {
+                if hovered && !state.selecting.tool.draws_outlines() {
                     actions.extend(pointer::probe(state, index, &response, scale));
                 }
                 let (drag, lasso) = (&mut tools.0, &mut tools.1);

@@ -68,7 +68,7 @@ pub(super) fn select(
     let painter = ui.painter_at(rect);
     let mut actions = Vec::new();
     match state.selecting.tool {
-        SelectTool::Off => lasso.clear(),
+        SelectTool::Off | SelectTool::Gizmo => lasso.clear(),
         SelectTool::Box => {
             let (a, b, done) = match drag.follow(ui, response) {
                 Dragged::None => return actions,

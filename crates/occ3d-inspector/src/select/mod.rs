@@ -1,4 +1,5 @@
-//! The selection tools' state: which tool the viewport's pointer draws with (box, lasso), the
+//! The selection tools' state: which tool the viewport's pointer draws with (box, lasso, the
+//! region box's 3D gizmo), the
 //! lasso's corners so far, the drawn selection (the library's [`Selection`], anchored to the
 //! global frame) and what it holds on the shown keyframe: its voxels and their count by class.
 //! A dragged rectangle is followed by `drag.rs`. The selection panel (`panel.rs`) sets the filter and asks for operations, the viewport's
@@ -24,6 +25,17 @@ pub enum SelectTool {
     Box,
     /// Clicks place corners; a double click (or Enter) closes the polygon.
     Lasso,
+    /// The region tool's box drawn in 3D with handles that move and resize it; on release it
+    /// is the selection's gizmo shape (`viewport/gizmo.rs`).
+    Gizmo,
+}
+
+impl SelectTool {
+    /// Whether it draws shapes with the pointer (in bird's-eye view and on the enlarged camera),
+    /// so that clicks there do not probe.
+    pub fn draws_outlines(self) -> bool {
+        matches!(self, SelectTool::Box | SelectTool::Lasso)
+    }
 }
 
 /// The selection state of the shown keyframe.
@@ -50,6 +62,9 @@ pub struct Selecting {
     /// Shapes drawn on a camera image take every voxel their rays pass ("through"), not only
     /// the first one each ray meets among those drawn.
     pub through: bool,
+    /// Which of the selection's shapes the gizmo's box is: its releases edit that shape in
+    /// place. None until the gizmo is first released, or once that shape was dropped.
+    pub gizmo_shape: Option<usize>,
 }
 
 impl Default for Selecting {
@@ -64,6 +79,7 @@ impl Default for Selecting {
             pose: Pose::IDENTITY,
             took_ms: 0.0,
             through: false,
+            gizmo_shape: None,
         }
     }
 }
@@ -100,6 +116,9 @@ pub enum SelectAction {
     },
     /// Select the region tool's box.
     SelectRegionBox(Combine),
+    /// The gizmo was released: the region tool's box becomes the gizmo's shape (the first time
+    /// added to the selection, then edited in place).
+    GizmoBox,
     /// Camera shapes select through (or first hits only).
     Through(bool),
     /// The filter changed.

@@ -1,4 +1,4 @@
-//! The selection panel: the tool (box, lasso), the filter (only some classes, camera-visible
+//! The selection panel: the tool (box, lasso, gizmo), the filter (only some classes, camera-visible
 //! only, occupied only), what the selection holds on the shown keyframe by class, and the
 //! operations on it (relabel, erase, fill free voxels, refine inside, make one general object),
 //! each one undoable edit in the shown keyframe or, with the scene scope, the whole scene.
@@ -66,11 +66,14 @@ impl SelectionPanel {
             ui.radio_value(&mut tool, SelectTool::Off, "off");
             ui.radio_value(&mut tool, SelectTool::Box, "box  M");
             ui.radio_value(&mut tool, SelectTool::Lasso, "lasso  L");
+            ui.radio_value(&mut tool, SelectTool::Gizmo, "gizmo  G");
         });
         if tool != s.tool {
             asked.push(SelectAction::Tool(tool));
         }
-        if tool != SelectTool::Off && !state.display.orbit.bev {
+        if tool == SelectTool::Gizmo {
+            ui.weak("drag the region box's handles: faces resize (Shift moves), the centre moves");
+        } else if tool != SelectTool::Off && !state.display.orbit.bev {
             ui.weak("draw in bird's-eye view (B)");
         }
         ui.weak("Shift adds, Ctrl subtracts; heights from the z-slice");

@@ -1,10 +1,12 @@
 //! The central 3D viewport: pointer and wheel control the orbit (drag rotates, right/middle or
 //! Shift-drag pans, wheel zooms; in bird's-eye view the selection tools take the primary drag
-//! and clicks: `select_tools.rs`), the renderer draws through an egui-wgpu callback (with fewer
+//! and clicks: `select_tools.rs`; with the gizmo tool a drag on one of the region box's handles
+//! moves or resizes it: `gizmo.rs`), the renderer draws through an egui-wgpu callback (with fewer
 //! pixels while the view moves, when full frames are slow: `resolution.rs`), the voxel
 //! under the pointer is found by the same ray the GPU casts for that pixel, and the clicked
 //! voxel's camera rays are drawn over the view.
 
+mod gizmo;
 pub mod gpu;
 pub mod orbit;
 mod resolution;
@@ -38,6 +40,8 @@ pub struct Viewport {
     drag: DragRect,
     /// Where B is drawn beside A (comparing side by side).
     beside: Option<egui::Rect>,
+    /// The region box's gizmo.
+    gizmo: gizmo::Gizmo,
 }
 
 impl Viewport {
@@ -83,13 +87,18 @@ impl Panel for Viewport {
         let command = ui.input(|i| i.modifiers.command);
         // In bird's-eye view a primary drag draws with the selection tool (or, Ctrl held, the
         // region box) instead of orbiting.
-        let tool_drag = orbit.bev && (state.selecting.tool != SelectTool::Off || command);
+        let tool = state.selecting.tool;
+        let overlay = Overlay::new(ui, rect, &orbit.view());
+        if tool == SelectTool::Gizmo {
+            actions.extend(self.gizmo.follow(state, ui, &response, &overlay));
+        }
+        let tool_drag = orbit.bev && (tool.draws_outlines() || command) || self.gizmo.holding();
         let primary = response.dragged_by(egui::PointerButton::Primary);
         if orbit.bev {
             actions.extend(select_tools::bev_tool(
                 state,
                 ui,
-                (&response, rect),
+                (&response, &overlay),
                 &mut self.drag,
             ));
         }
@@ -123,11 +132,7 @@ impl Viewport {
         view: &occ3d_render::View,
         divisor: u32,
     ) {
-        let ppp = ui.ctx().pixels_per_point();
-        let size = [
-            (rect.width() * ppp).round().max(1.0) as u32,
-            (rect.height() * ppp).round().max(1.0) as u32,
-        ];
+        let size = pixel_size(ui, rect);
         ui.painter()
             .add(eframe::egui_wgpu::Callback::new_paint_callback(
                 rect,
@@ -167,10 +172,7 @@ impl Viewport {
         let mut actions = Vec::new();
         let rect = response.rect;
         let ppp = ui.ctx().pixels_per_point();
-        let size = [
-            (rect.width() * ppp).round().max(1.0) as u32,
-            (rect.height() * ppp).round().max(1.0) as u32,
-        ];
+        let size = pixel_size(ui, rect);
         let last_ms = self.draw_time.as_ref().map_or(0.0, DrawTime::ms);
         let divisor = self.resolution.divisor(view, last_ms);
         if app.frames.timing.log && self.resolution.moving() {
@@ -231,6 +233,7 @@ impl Viewport {
         });
         // A lasso's clicks place its corners instead of probing.
         let lasso = app.display.orbit.bev && app.selecting.tool == SelectTool::Lasso;
+        let gizmo = app.selecting.tool == SelectTool::Gizmo;
         let clicked = (response.clicked() && !lasso).then(|| {
             let frame = app.frames.frame.as_ref();
             hovered
@@ -244,8 +247,11 @@ impl Viewport {
         }
         self.hovering = response.hovered();
         actions.extend(clicked.map(Action::Click));
-        let overlay = Overlay::new(ui, rect, view, size);
+        let overlay = Overlay::new(ui, rect, view);
         select_tools::draw_outlines(app, ui, &overlay);
+        if gizmo {
+            self.gizmo.draw(app, ui, &overlay);
+        }
         draw_camera_rays(app, ui, &overlay);
         draw_lidar_rays(app, ui, &overlay);
         draw_measure(app, ui, &overlay);
@@ -294,8 +300,18 @@ struct Overlay {
     size: [u32; 2],
 }
 
+/// The size in pixels the view drawn in `rect` has.
+fn pixel_size(ui: &egui::Ui, rect: egui::Rect) -> [u32; 2] {
+    let ppp = ui.ctx().pixels_per_point();
+    [
+        (rect.width() * ppp).round().max(1.0) as u32,
+        (rect.height() * ppp).round().max(1.0) as u32,
+    ]
+}
+
 impl Overlay {
-    fn new(ui: &egui::Ui, rect: egui::Rect, view: &occ3d_render::View, size: [u32; 2]) -> Self {
+    fn new(ui: &egui::Ui, rect: egui::Rect, view: &occ3d_render::View) -> Self {
+        let size = pixel_size(ui, rect);
         Overlay {
             basis: view.rays(size[0], size[1]),
             rect,
@@ -314,6 +330,17 @@ impl Overlay {
             self.rect.min + egui::vec2(p.x as f32, p.y as f32) / self.pixels_per_point
         };
         Some((to_points(from), to_points(to)))
+    }
+
+    /// Point `p` (metres) on screen, if it is in front of the eye.
+    fn point(&self, p: glam::DVec3) -> Option<egui::Pos2> {
+        self.segment(p, p).map(|(at, _)| at)
+    }
+
+    /// The view's ray through screen position `p`: origin and direction (metres).
+    fn ray(&self, p: egui::Pos2) -> (glam::DVec3, glam::DVec3) {
+        let local = (p - self.rect.min) * self.pixels_per_point;
+        self.basis.ray(local.x as f64, local.y as f64)
     }
 }
 

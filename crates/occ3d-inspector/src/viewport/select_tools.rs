@@ -17,23 +17,16 @@ use occ3d_core::grid::GridSpec;
 /// The selection's colour over the view.
 const SELECTION: egui::Color32 = egui::Color32::from_rgb(220, 40, 200);
 
-/// The ego-frame x-y under pointer position `p` of the bird's-eye view in `rect`.
-fn ground_point(state: &State, ui: &egui::Ui, rect: egui::Rect, p: egui::Pos2) -> DVec2 {
-    let ppp = ui.ctx().pixels_per_point();
-    let size = [
-        (rect.width() * ppp).round().max(1.0) as u32,
-        (rect.height() * ppp).round().max(1.0) as u32,
-    ];
-    let basis = state.display.orbit.view().rays(size[0], size[1]);
-    let local = (p - rect.min) * ppp;
-    basis.ray(local.x as f64, local.y as f64).0.truncate()
+/// The ego-frame x-y under pointer position `p` of the bird's-eye view `overlay` shows.
+fn ground_point(overlay: &Overlay, p: egui::Pos2) -> DVec2 {
+    overlay.ray(p).0.truncate()
 }
 
 /// The box tool, the lasso or the region drag, in bird's-eye view: what the pointer asked for.
 pub(super) fn bev_tool(
     state: &State,
     ui: &egui::Ui,
-    (response, rect): (&egui::Response, egui::Rect),
+    (response, overlay): (&egui::Response, &Overlay),
     drag: &mut DragRect,
 ) -> Vec<Action> {
     let Some(frame) = &state.frames.frame else {
@@ -50,12 +43,9 @@ pub(super) fn bev_tool(
             Dragged::Moving(a, b) => (a, b, false),
             Dragged::Done(a, b) => (a, b, true),
         };
-        actions.push(region_box(state, ui, rect, grid, (a, b)));
+        actions.push(region_box(state, ui, overlay, grid, (a, b)));
         if done && tool == SelectTool::Box {
-            let (a, b) = (
-                ground_point(state, ui, rect, a),
-                ground_point(state, ui, rect, b),
-            );
+            let (a, b) = (ground_point(overlay, a), ground_point(overlay, b));
             let (lo, hi) = (a.min(b), a.max(b));
             let region = Region::Prism {
                 polygon: vec![[lo.x, lo.y], [hi.x, lo.y], [hi.x, hi.y], [lo.x, hi.y]],
@@ -68,14 +58,14 @@ pub(super) fn bev_tool(
         }
     }
     match tool {
-        SelectTool::Off | SelectTool::Box => {}
+        SelectTool::Off | SelectTool::Box | SelectTool::Gizmo => {}
         SelectTool::Lasso => {
             if response.double_clicked() {
                 actions.push(select(SelectAction::LassoClose(combine_of(modifiers))));
             } else if response.clicked()
                 && let Some(p) = response.interact_pointer_pos()
             {
-                let g = ground_point(state, ui, rect, p);
+                let g = ground_point(overlay, p);
                 actions.push(select(SelectAction::LassoCorner([g.x, g.y])));
             }
             if !state.selecting.lasso.is_empty() {
@@ -96,12 +86,12 @@ pub(super) fn bev_tool(
 fn region_box(
     state: &State,
     ui: &egui::Ui,
-    rect: egui::Rect,
+    overlay: &Overlay,
     grid: &GridSpec,
     (a, b): (egui::Pos2, egui::Pos2),
 ) -> Action {
     let cell = |p: egui::Pos2| {
-        let g = ground_point(state, ui, rect, p);
+        let g = ground_point(overlay, p);
         let c = |a: usize| {
             ((g[a] - grid.min[a]) / grid.voxel_size[a])
                 .floor()
