@@ -64,6 +64,35 @@ const KEYS: &[egui::Key] = &[
     egui::Key::A,
 ];
 
+/// The widgets that open the tools' sections, choose a tool or scope, or edit: the monkey
+/// favours them now and then, since among every panel's widgets (a 41-frame root's queue has a
+/// row per frame) it would seldom reach one, and edits are what saves check.
+const TOOL_WIDGETS: &[&str] = &[
+    "Select",
+    "Paint",
+    "General objects",
+    "Region",
+    "History",
+    "paint",
+    "erase",
+    "box  M",
+    "lasso  L",
+    "gizmo  G",
+    "this keyframe",
+    "the whole scene",
+    "Select the region box",
+    "Relabel",
+    "Relabel component",
+    "Fill free voxels",
+    "Erase",
+    "Make one general object",
+    "Merge into selected",
+    "Split off the part inside the region box",
+    "Refine inside (region parameters)",
+    "Apply",
+    "Apply to the scene",
+];
+
 /// Chords with Ctrl: save, undo, redo, select nothing (not open: a file dialog).
 const CTRL_KEYS: &[egui::Key] = &[egui::Key::S, egui::Key::Z, egui::Key::Y, egui::Key::D];
 
@@ -97,6 +126,29 @@ fn point(r: &mut Rng, window: egui::Vec2) -> egui::Pos2 {
     )
 }
 
+/// Clicks a widget picked at random among the enabled buttons, checkboxes, radio buttons and
+/// combo boxes whose label `wanted` accepts (none off limits).
+fn click_widget(h: &mut Harness<'_, Inspector>, r: &mut Rng, wanted: impl Fn(&str) -> bool) {
+    let widgets: Vec<String> = h
+        .query_all_by(|n| {
+            matches!(
+                n.role(),
+                Role::Button | Role::CheckBox | Role::RadioButton | Role::ComboBox
+            ) && !n.is_disabled()
+        })
+        .filter_map(|n| {
+            let label = n.accesskit_node().label().unwrap_or_default();
+            (!off_limits(&label) && wanted(&label)).then_some(label)
+        })
+        .collect();
+    let pick = r.below(widgets.len().max(1) as u64) as usize;
+    if let Some(label) = widgets.get(pick)
+        && let Some(node) = h.query_all_by_label(label).next()
+    {
+        node.click();
+    }
+}
+
 /// One random event.
 fn event(h: &mut Harness<'_, Inspector>, r: &mut Rng, window: egui::Vec2) {
     let modifiers = match r.below(6) {
@@ -110,29 +162,15 @@ fn event(h: &mut Harness<'_, Inspector>, r: &mut Rng, window: egui::Vec2) {
         pressed,
         modifiers,
     };
-    match r.below(10) {
-        0..=3 => {
-            // A widget of some panel.
-            let widgets: Vec<(String, egui::Rect)> = h
-                .query_all_by(|n| {
-                    matches!(
-                        n.role(),
-                        Role::Button | Role::CheckBox | Role::RadioButton | Role::ComboBox
-                    ) && !n.is_disabled()
-                })
-                .filter_map(|n| {
-                    let label = n.accesskit_node().label().unwrap_or_default();
-                    (!off_limits(&label)).then(|| (label, n.rect()))
-                })
-                .collect();
-            let pick = r.below(widgets.len().max(1) as u64) as usize;
-            if let Some((label, _)) = widgets.get(pick)
-                && let Some(node) = h.query_all_by_label(label).next()
-            {
-                node.click();
-            }
-        }
-        4..=5 => {
+    match r.below(12) {
+        0..=3 => click_widget(h, r, |_| true),
+        4 => click_widget(h, r, |label| {
+            TOOL_WIDGETS
+                .iter()
+                .any(|w| label == *w || label.starts_with(&format!("{w} (")))
+        }),
+        5 => h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::S),
+        6..=7 => {
             let at = point(r, window);
             h.event(egui::Event::ModifiersChanged(modifiers));
             h.hover_at(at);
@@ -141,7 +179,7 @@ fn event(h: &mut Harness<'_, Inspector>, r: &mut Rng, window: egui::Vec2) {
             h.event(button(at, false));
             h.event(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
         }
-        6 => {
+        8 => {
             let (a, b) = (point(r, window), point(r, window));
             h.event(egui::Event::ModifiersChanged(modifiers));
             h.hover_at(a);
@@ -154,7 +192,7 @@ fn event(h: &mut Harness<'_, Inspector>, r: &mut Rng, window: egui::Vec2) {
             h.event(button(b, false));
             h.event(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
         }
-        7 => {
+        9 => {
             h.hover_at(point(r, window));
             h.event(egui::Event::MouseWheel {
                 unit: egui::MouseWheelUnit::Point,
@@ -164,7 +202,7 @@ fn event(h: &mut Harness<'_, Inspector>, r: &mut Rng, window: egui::Vec2) {
                 modifiers: egui::Modifiers::NONE,
             });
         }
-        8 => {
+        10 => {
             let key = CTRL_KEYS[r.below(CTRL_KEYS.len() as u64) as usize];
             h.key_press_modifiers(egui::Modifiers::COMMAND, key);
         }
