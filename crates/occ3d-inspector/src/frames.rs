@@ -36,6 +36,9 @@ pub struct SwitchTiming {
     pub last_switch_ms: Option<f64>,
     /// Milliseconds from the last frame request to its data arriving.
     pub arrived_ms: Option<f64>,
+    /// Milliseconds from the last frame request to its first draw's submission: the window's
+    /// own work on the switch, before the viewport's draw, egui's paint and the present.
+    pub submitted_ms: Option<f64>,
     /// `OCC3D_STUDIO_TIMINGS` is set: print start-up and frame-switch times to stderr.
     pub log: bool,
 }
@@ -54,6 +57,7 @@ impl Frames {
                 started: Instant::now(),
                 last_switch_ms: None,
                 arrived_ms: None,
+                submitted_ms: None,
                 log: std::env::var_os("OCC3D_STUDIO_TIMINGS").is_some(),
             },
         }
@@ -125,6 +129,7 @@ impl Frames {
     pub fn first_draw_submitted(&mut self) {
         let shown = self.shown();
         if let Some(drawn) = self.wanted.take_if(|(i, _)| shown == Some(*i)) {
+            self.timing.submitted_ms = Some(drawn.1.elapsed().as_secs_f64() * 1e3);
             self.drawn = Some(drawn);
         }
     }
@@ -144,8 +149,9 @@ impl Frames {
     }
 
     /// The frame switch whose first draw was presented: records how long it took (from request
-    /// to presented frame) and returns its frame index.
-    pub fn finish_switch(&mut self) -> Option<usize> {
+    /// to presented frame) and returns its frame index. `draw_ms` is how long the viewport's
+    /// draw of it took, for the log.
+    pub fn finish_switch(&mut self, draw_ms: Option<f32>) -> Option<usize> {
         let (index, started) = self.drawn.take()?;
         let ms = started.elapsed().as_secs_f64() * 1e3;
         let t = &mut self.timing;
@@ -154,8 +160,15 @@ impl Frames {
             let arrived = t.arrived_ms.map_or(String::new(), |a| {
                 format!(", its data arrived after {a:.0} ms")
             });
+            let parts = match (t.submitted_ms, draw_ms) {
+                (Some(s), Some(d)) => format!(
+                    "; its first draw was submitted after {s:.0} ms and took {d:.0} ms, \
+                     the rest is egui's paint of the window and the present"
+                ),
+                _ => String::new(),
+            };
             eprintln!(
-                "frame {} shown {ms:.0} ms after its request{arrived} ({since_start:.0} ms after start)",
+                "frame {} shown {ms:.0} ms after its request{arrived}{parts} ({since_start:.0} ms after start)",
                 index + 1
             );
         }

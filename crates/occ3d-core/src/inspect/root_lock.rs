@@ -4,13 +4,31 @@
 //! such process) is stale and taken over, and one of this very process (a second window, as the
 //! tests open) is shared. The file is removed when the holder that wrote it lets it go.
 
-use std::io::Write;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 
 /// The lock file's name in a root.
 pub const LOCK_FILE: &str = ".occ3d-studio.lock";
+
+/// The most a lock file is read of: a holder's JSON is about a hundred bytes, and a longer file
+/// is not one of ours (read whole, a huge file put there would take the memory).
+const MAX_LOCK_BYTES: u64 = 4096;
+
+/// The holder that the lock file at `path` names, if it is a lock file at all.
+fn read_holder(path: &Path) -> Option<Holder> {
+    let mut text = String::new();
+    std::fs::File::open(path)
+        .ok()?
+        .take(MAX_LOCK_BYTES + 1)
+        .read_to_string(&mut text)
+        .ok()?;
+    if text.len() as u64 > MAX_LOCK_BYTES {
+        return None;
+    }
+    serde_json::from_str(&text).ok()
+}
 
 /// Who holds a root.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -97,9 +115,7 @@ impl RootLock {
                     });
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                    let holder = std::fs::read_to_string(&path)
-                        .ok()
-                        .and_then(|t| serde_json::from_str::<Holder>(&t).ok());
+                    let holder = read_holder(&path);
                     let me = Holder::this_process();
                     match holder {
                         // Another window of this process (the tests open one root in several).
@@ -190,5 +206,36 @@ mod tests {
             RootLock::take(dir2.path()).unwrap(),
             Taken::Elsewhere(h) if h == other
         ));
+    }
+
+    #[test]
+    fn a_file_that_is_no_lock_is_taken_over_without_reading_all_of_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let root = dir.path();
+        // A holder padded past the bound: valid JSON, but not read whole, so not believed.
+        let padded = format!(
+            "{}{}",
+            serde_json::to_string(&Holder {
+                pid: 1,
+                ..Holder::this_process()
+            })
+            .unwrap(),
+            " ".repeat(MAX_LOCK_BYTES as usize)
+        );
+        for text in [padded.as_str(), "not json", ""] {
+            std::fs::write(root.join(LOCK_FILE), text).unwrap();
+            let Taken::Held { lock, stale: None } = RootLock::take(root).unwrap() else {
+                panic!("{text:.20?} is no lock: taken over");
+            };
+            assert_eq!(
+                read_holder(&root.join(LOCK_FILE)),
+                Some(Holder {
+                    since: read_holder(&root.join(LOCK_FILE)).unwrap().since,
+                    ..Holder::this_process()
+                }),
+                "the lock is this process's now"
+            );
+            drop(lock);
+        }
     }
 }

@@ -14,7 +14,8 @@ impl Inspector {
     /// that the switch is done, the frame the next-unreviewed key would show and the presented
     /// frame's neighbours.
     pub(crate) fn finish_switch(&mut self) {
-        let Some(index) = self.state.frames.finish_switch() else {
+        let draw_ms = self.viewport.last_draw_ms();
+        let Some(index) = self.state.frames.finish_switch(draw_ms) else {
             return;
         };
         let Some(source) = self.state.frames.source.clone() else {

@@ -58,6 +58,11 @@ impl Viewport {
         self.draw_time.is_some()
     }
 
+    /// How long its last voxel draw took, milliseconds (none without a wgpu device).
+    pub fn last_draw_ms(&self) -> Option<f32> {
+        self.draw_time.as_ref().map(DrawTime::ms)
+    }
+
     /// Its rectangle in the last pass (points).
     pub fn rect(&self) -> Option<egui::Rect> {
         self.rect
