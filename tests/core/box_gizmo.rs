@@ -8,7 +8,7 @@ use egui_kittest::Harness;
 use glam::DVec3;
 use occ3d_inspector::{Inspector, SelectTool};
 
-use crate::inspector::{bundled_sample, inspector, loaded, viewport_pixel, wait_for};
+use crate::inspector::{bundled_sample, drag, inspector, loaded, viewport_pixel, wait_for};
 
 /// Where point `p` (metres) is drawn in the window, from the view's own projection.
 fn screen(h: &Harness<'_, Inspector>, p: DVec3) -> egui::Pos2 {
@@ -37,38 +37,24 @@ fn faces(h: &Harness<'_, Inspector>) -> (DVec3, DVec3) {
     (lo, hi)
 }
 
-/// A primary drag from `a` to `b` in eight moves with `modifiers` held.
-fn drag(h: &mut Harness<'_, Inspector>, a: egui::Pos2, b: egui::Pos2, modifiers: egui::Modifiers) {
-    h.event(egui::Event::ModifiersChanged(modifiers));
-    h.hover_at(a);
-    h.run_steps(1);
-    let button = |pos, pressed| egui::Event::PointerButton {
-        pos,
-        button: egui::PointerButton::Primary,
-        pressed,
-        modifiers,
-    };
-    h.event(button(a, true));
-    for n in 1..=8 {
-        h.hover_at(a + (b - a) * n as f32 / 8.0);
-        h.run_steps(1);
-    }
-    h.event(button(b, false));
-    h.run_steps(1);
-    h.event(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
-    h.run_steps(1);
+/// The centre of the region box's face at the low or `high` end of `axis`, metres.
+fn face(h: &Harness<'_, Inspector>, axis: usize, high: bool) -> DVec3 {
+    let (lo, hi) = faces(h);
+    let mut at = (lo + hi) / 2.0;
+    at[axis] = if high { hi[axis] } else { lo[axis] };
+    at
 }
 
-/// Drags the handle at `handle` (metres) by `k` voxels along `axis` on screen: by `k` times the
-/// screen vector of one voxel's step there.
+/// Drags the handle of the face at the low or `high` end of `axis` by `k` voxels along the
+/// axis on screen: by `k` times the screen vector of one voxel's step there.
 fn drag_face(
     h: &mut Harness<'_, Inspector>,
-    handle: DVec3,
-    axis: usize,
+    (axis, high): (usize, bool),
     k: f32,
     modifiers: egui::Modifiers,
 ) {
     let g = h.state().frame().unwrap().label.grid;
+    let handle = face(h, axis, high);
     let mut step = handle;
     step[axis] += g.voxel_size[axis];
     let (a, b) = (screen(h, handle), screen(h, step));
@@ -106,53 +92,42 @@ fn gizmo_handles_resize_and_move_the_region_box_and_select_it() {
     h.run_steps(2);
     let orbit = *h.state().orbit();
 
-    // The +x face, 6 voxels further along x.
-    let (lo, hi) = faces(&h);
-    let c = (lo + hi) / 2.0;
-    drag_face(
-        &mut h,
-        DVec3::new(hi.x, c.y, c.z),
-        0,
-        6.0,
-        egui::Modifiers::NONE,
-    );
-    assert_eq!(h.state().state().tools.region, ([80, 80, 2], [125, 119, 9]));
-    selects_the_box(&h, "the +x face");
-
-    // The -y face, 4 voxels back along y (the box grows towards -y).
-    let (lo, hi) = faces(&h);
-    let c = (lo + hi) / 2.0;
-    drag_face(
-        &mut h,
-        DVec3::new(c.x, lo.y, c.z),
-        1,
-        -4.0,
-        egui::Modifiers::NONE,
-    );
-    assert_eq!(h.state().state().tools.region, ([80, 76, 2], [125, 119, 9]));
-    selects_the_box(&h, "the -y face");
-
-    // Shift and the top face: the whole box 2 voxels up, its size kept.
-    let (lo, hi) = faces(&h);
-    let c = (lo + hi) / 2.0;
-    drag_face(
-        &mut h,
-        DVec3::new(c.x, c.y, hi.z),
-        2,
-        2.0,
-        egui::Modifiers::SHIFT,
-    );
-    assert_eq!(
-        h.state().state().tools.region,
-        ([80, 76, 4], [125, 119, 11])
-    );
-    selects_the_box(&h, "Shift and the top face");
+    // Each face drag with the box it should leave: (axis, high end), voxels, Shift.
+    let none = egui::Modifiers::NONE;
+    let steps = [
+        (
+            "the +x face, 6 further",
+            (0, true),
+            6.0,
+            none,
+            ([80, 80, 2], [125, 119, 9]),
+        ),
+        (
+            "the -y face, 4 back",
+            (1, false),
+            -4.0,
+            none,
+            ([80, 76, 2], [125, 119, 9]),
+        ),
+        (
+            "Shift and the top face: the whole box 2 up",
+            (2, true),
+            2.0,
+            egui::Modifiers::SHIFT,
+            ([80, 76, 4], [125, 119, 11]),
+        ),
+    ];
+    for (what, end, k, modifiers, want) in steps {
+        drag_face(&mut h, end, k, modifiers);
+        assert_eq!(h.state().state().tools.region, want, "{what}");
+        selects_the_box(&h, what);
+    }
 
     // The centre, over the ground: 2.0 m along x and -1.2 m along y are 5 and -3 voxels.
     let (lo, hi) = faces(&h);
     let c = (lo + hi) / 2.0;
     let (a, b) = (screen(&h, c), screen(&h, c + DVec3::new(2.0, -1.2, 0.0)));
-    drag(&mut h, a, b, egui::Modifiers::NONE);
+    drag(&mut h, a, b, none);
     assert_eq!(
         h.state().state().tools.region,
         ([85, 73, 4], [130, 116, 11])
@@ -160,19 +135,9 @@ fn gizmo_handles_resize_and_move_the_region_box_and_select_it() {
     selects_the_box(&h, "the centre");
 
     // The bottom face dragged past the top one stops there: one layer of voxels is left.
-    let (lo, hi) = faces(&h);
-    let c = (lo + hi) / 2.0;
-    drag_face(
-        &mut h,
-        DVec3::new(c.x, c.y, lo.z),
-        2,
-        10.0,
-        egui::Modifiers::NONE,
-    );
-    assert_eq!(
-        h.state().state().tools.region,
-        ([85, 73, 11], [130, 116, 11])
-    );
+    drag_face(&mut h, (2, false), 10.0, none);
+    let flat = ([85, 73, 11], [130, 116, 11]);
+    assert_eq!(h.state().state().tools.region, flat);
     selects_the_box(&h, "the bottom face past the top");
     assert_eq!(*h.state().orbit(), orbit, "handle drags do not orbit");
 
@@ -186,10 +151,7 @@ fn gizmo_handles_resize_and_move_the_region_box_and_select_it() {
         egui::Modifiers::NONE,
     );
     assert_ne!(h.state().orbit().yaw, orbit.yaw, "the drag orbits");
-    assert_eq!(
-        h.state().state().tools.region,
-        ([85, 73, 11], [130, 116, 11])
-    );
+    assert_eq!(h.state().state().tools.region, flat);
 
     // Selecting nothing drops the gizmo's shape; the next release adds a new one, from the
     // orbit the drag left.
@@ -197,15 +159,7 @@ fn gizmo_handles_resize_and_move_the_region_box_and_select_it() {
     h.run_steps(2);
     assert!(h.state().selecting().selection.shapes.is_empty());
     assert_eq!(h.state().selecting().gizmo_shape, None);
-    let (lo, hi) = faces(&h);
-    let c = (lo + hi) / 2.0;
-    drag_face(
-        &mut h,
-        DVec3::new(hi.x, c.y, c.z),
-        0,
-        -3.0,
-        egui::Modifiers::NONE,
-    );
+    drag_face(&mut h, (0, true), -3.0, none);
     assert_eq!(
         h.state().state().tools.region,
         ([85, 73, 11], [127, 116, 11])

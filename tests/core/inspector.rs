@@ -63,6 +63,33 @@ pub fn click_at(h: &mut Harness<'_, Inspector>, at: egui::Pos2, modifiers: egui:
     }
 }
 
+/// A primary-button drag from `a` to `b` in six moves, with `modifiers` held throughout.
+pub fn drag(
+    h: &mut Harness<'_, Inspector>,
+    a: egui::Pos2,
+    b: egui::Pos2,
+    modifiers: egui::Modifiers,
+) {
+    h.event(egui::Event::ModifiersChanged(modifiers));
+    h.hover_at(a);
+    h.run_steps(1);
+    let button = |pos, pressed| egui::Event::PointerButton {
+        pos,
+        button: egui::PointerButton::Primary,
+        pressed,
+        modifiers,
+    };
+    h.event(button(a, true));
+    for n in 1..=6 {
+        h.hover_at(a + (b - a) * n as f32 / 6.0);
+        h.run_steps(1);
+    }
+    h.event(button(b, false));
+    h.run_steps(1);
+    h.event(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
+    h.run_steps(1);
+}
+
 /// The viewport's size in pixels (as it draws) and window point `p` in its pixels.
 pub fn viewport_pixel(h: &Harness<'_, Inspector>, p: egui::Pos2) -> ([u32; 2], egui::Vec2) {
     let rect = h.state().viewport_rect().unwrap();

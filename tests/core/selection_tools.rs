@@ -17,7 +17,7 @@ use occ3d_render::camera_pick::{first_hits, pick_camera};
 
 use crate::common::temp_dir;
 use crate::inspector::{
-    click_at, click_in_panel, inspector, loaded, viewport_pixel, wait_for, writable_sample,
+    click_at, click_in_panel, drag, inspector, loaded, viewport_pixel, wait_for, writable_sample,
 };
 use crate::scene_edits::{ego_poses, frames_of, replays_alone};
 
@@ -77,28 +77,6 @@ fn click_right_of_viewport(h: &mut Harness<'_, Inspector>, label: &str) {
     h.run_steps(20);
     let n = pick(h);
     h.get_all_by_label(label).nth(n).unwrap().click();
-}
-
-/// A primary-button drag from `a` to `b` in six moves, with `modifiers` held throughout.
-fn drag(h: &mut Harness<'_, Inspector>, a: egui::Pos2, b: egui::Pos2, modifiers: egui::Modifiers) {
-    h.event(egui::Event::ModifiersChanged(modifiers));
-    h.hover_at(a);
-    h.run_steps(1);
-    let button = |pos, pressed| egui::Event::PointerButton {
-        pos,
-        button: egui::PointerButton::Primary,
-        pressed,
-        modifiers,
-    };
-    h.event(button(a, true));
-    for n in 1..=6 {
-        h.hover_at(a + (b - a) * n as f32 / 6.0);
-        h.run_steps(1);
-    }
-    h.event(button(b, false));
-    h.run_steps(1);
-    h.event(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
-    h.run_steps(1);
 }
 
 #[test]
