@@ -11,7 +11,7 @@
 //! issue's long runs are `OCC3D_MONKEY_EVENTS=10000` over the bundled sample, a 40-keyframe
 //! synthetic root and the real extract's generated root.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, VecDeque};
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
@@ -19,7 +19,7 @@ use egui::accesskit::Role;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
 use occ3d_core::edit::EditSession;
-use occ3d_core::edit::journal::{journal_path, original_path, read_journal};
+use occ3d_core::edit::journal::{Op, journal_path, original_path, read_journal};
 use occ3d_core::inspect::Source;
 use occ3d_core::io::load_label;
 use occ3d_core::rng::Rng;
@@ -107,16 +107,36 @@ fn stamps(files: &[PathBuf]) -> BTreeMap<PathBuf, (SystemTime, u64)> {
         .collect()
 }
 
-/// The saved file `path` is its original with its journal replayed.
-fn replays(path: &Path, event: usize) {
+/// The saved file `path` is its original with its journal replayed; `trail` is what the last
+/// events were, for the message.
+fn replays(path: &Path, event: usize, trail: &VecDeque<String>) {
     let entries = read_journal(&journal_path(path)).unwrap();
     let mut label = load_label(original_path(path)).unwrap();
     EditSession::replay(&mut label, &entries).unwrap();
-    assert!(
-        label == load_label(path).unwrap(),
-        "event {event}: {} does not replay from its journal",
-        path.display()
-    );
+    let saved = load_label(path).unwrap();
+    if label != saved {
+        let differ = (0..saved.grid.len())
+            .filter(|&f| {
+                label.semantics.as_slice()[f] != saved.semantics.as_slice()[f]
+                    || label.mask_camera.as_slice()[f] != saved.mask_camera.as_slice()[f]
+                    || label.mask_lidar.as_slice()[f] != saved.mask_lidar.as_slice()[f]
+            })
+            .count();
+        let tools: Vec<&str> = entries
+            .iter()
+            .map(|e| match &e.op {
+                Op::Apply(a) => a.tool.as_str(),
+                Op::Undo => "undo",
+                Op::Redo => "redo",
+            })
+            .collect();
+        panic!(
+            "event {event}: {} does not replay from its journal ({differ} voxels differ; the \
+             journal's tools {tools:?}); the last events:\n{}",
+            path.display(),
+            Vec::from(trail.clone()).join("\n")
+        );
+    }
 }
 
 fn point(r: &mut Rng, window: egui::Vec2) -> egui::Pos2 {
@@ -128,7 +148,11 @@ fn point(r: &mut Rng, window: egui::Vec2) -> egui::Pos2 {
 
 /// Clicks a widget picked at random among the enabled buttons, checkboxes, radio buttons and
 /// combo boxes whose label `wanted` accepts (none off limits).
-fn click_widget(h: &mut Harness<'_, Inspector>, r: &mut Rng, wanted: impl Fn(&str) -> bool) {
+fn click_widget(
+    h: &mut Harness<'_, Inspector>,
+    r: &mut Rng,
+    wanted: impl Fn(&str) -> bool,
+) -> String {
     let widgets: Vec<String> = h
         .query_all_by(|n| {
             matches!(
@@ -142,15 +166,19 @@ fn click_widget(h: &mut Harness<'_, Inspector>, r: &mut Rng, wanted: impl Fn(&st
         })
         .collect();
     let pick = r.below(widgets.len().max(1) as u64) as usize;
-    if let Some(label) = widgets.get(pick)
-        && let Some(node) = h.query_all_by_label(label).next()
-    {
-        node.click();
+    match widgets.get(pick) {
+        Some(label) => {
+            if let Some(node) = h.query_all_by_label(label).next() {
+                node.click();
+            }
+            format!("click {label:?}")
+        }
+        None => "no widget to click".into(),
     }
 }
 
-/// One random event.
-fn event(h: &mut Harness<'_, Inspector>, r: &mut Rng, window: egui::Vec2) {
+/// One random event; what it was.
+fn event(h: &mut Harness<'_, Inspector>, r: &mut Rng, window: egui::Vec2) -> String {
     let modifiers = match r.below(6) {
         0 => egui::Modifiers::SHIFT,
         1 => egui::Modifiers::COMMAND,
@@ -162,14 +190,17 @@ fn event(h: &mut Harness<'_, Inspector>, r: &mut Rng, window: egui::Vec2) {
         pressed,
         modifiers,
     };
-    match r.below(12) {
+    let what = match r.below(12) {
         0..=3 => click_widget(h, r, |_| true),
         4 => click_widget(h, r, |label| {
             TOOL_WIDGETS
                 .iter()
                 .any(|w| label == *w || label.starts_with(&format!("{w} (")))
         }),
-        5 => h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::S),
+        5 => {
+            h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::S);
+            "Ctrl+S".into()
+        }
         6..=7 => {
             let at = point(r, window);
             h.event(egui::Event::ModifiersChanged(modifiers));
@@ -178,6 +209,7 @@ fn event(h: &mut Harness<'_, Inspector>, r: &mut Rng, window: egui::Vec2) {
             h.event(button(at, true));
             h.event(button(at, false));
             h.event(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
+            format!("click at {at:?} {modifiers:?}")
         }
         8 => {
             let (a, b) = (point(r, window), point(r, window));
@@ -191,24 +223,34 @@ fn event(h: &mut Harness<'_, Inspector>, r: &mut Rng, window: egui::Vec2) {
             }
             h.event(button(b, false));
             h.event(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
+            format!("drag {a:?} -> {b:?} {modifiers:?}")
         }
         9 => {
-            h.hover_at(point(r, window));
+            let at = point(r, window);
+            let delta = r.range(-120.0, 120.0) as f32;
+            h.hover_at(at);
             h.event(egui::Event::MouseWheel {
                 unit: egui::MouseWheelUnit::Point,
-                delta: egui::vec2(0.0, r.range(-120.0, 120.0) as f32),
+                delta: egui::vec2(0.0, delta),
                 phase: egui::TouchPhase::Move,
                 source: egui::MouseWheelSource::Wheel,
                 modifiers: egui::Modifiers::NONE,
             });
+            format!("wheel {delta:.0} at {at:?}")
         }
         10 => {
             let key = CTRL_KEYS[r.below(CTRL_KEYS.len() as u64) as usize];
             h.key_press_modifiers(egui::Modifiers::COMMAND, key);
+            format!("Ctrl+{key:?}")
         }
-        _ => h.key_press(KEYS[r.below(KEYS.len() as u64) as usize]),
-    }
+        _ => {
+            let key = KEYS[r.below(KEYS.len() as u64) as usize];
+            h.key_press(key);
+            format!("key {key:?}")
+        }
+    };
     h.run_steps(2);
+    what
 }
 
 #[test]
@@ -237,12 +279,16 @@ fn the_monkey_finds_no_panic_and_every_save_replays_from_its_journal() {
     let mut seen = stamps(&files);
     let mut saves = 0;
     let started = std::time::Instant::now();
+    let mut trail = VecDeque::new();
     for n in 0..events {
-        event(&mut h, &mut r, window);
+        trail.push_back(format!("{n}: {}", event(&mut h, &mut r, window)));
+        if trail.len() > 60 {
+            trail.pop_front();
+        }
         let now = stamps(&files);
         for (path, stamp) in &now {
             if seen.get(path) != Some(stamp) {
-                replays(path, n);
+                replays(path, n, &trail);
                 saves += 1;
             }
         }

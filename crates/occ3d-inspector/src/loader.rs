@@ -5,6 +5,7 @@
 //! Once the UI has put a frame on screen it asks the worker to prefetch the frames before and
 //! after it, so that stepping through a scene does not wait for the disk, and the prefetch never
 //! competes with the UI for the cores while the frame switch itself builds and uploads the display (on 2 cores that doubled a 0.1 m Waymo frame switch).
+//! A prefetched frame whose label file was written since it was read is read again.
 
 use std::collections::VecDeque;
 use std::sync::Arc;
@@ -144,11 +145,20 @@ fn frame_worker(
 }
 
 /// Frames loaded ahead of time, for one source (the one held, compared by allocation: holding
-/// it keeps another source from reusing its address).
+/// it keeps another source from reusing its address), each with the stamp its label file had
+/// when it was read.
 #[derive(Default)]
 struct Prefetch {
     current: Option<Arc<Source>>,
-    frames: Vec<LoadedFrame>,
+    frames: Vec<(LoadedFrame, Option<Stamp>)>,
+}
+
+/// A file's modification time and length.
+type Stamp = (std::time::SystemTime, u64);
+
+fn stamp(path: &std::path::Path) -> Option<Stamp> {
+    let m = std::fs::metadata(path).ok()?;
+    Some((m.modified().ok()?, m.len()))
 }
 
 impl Prefetch {
@@ -168,23 +178,29 @@ impl Prefetch {
 
     fn fill(&mut self, source: &Arc<Source>, index: usize) {
         self.source(source);
-        if self.frames.iter().any(|f| f.index == index) {
+        if self.frames.iter().any(|(f, _)| f.index == index) {
             return;
         }
+        // Stamped before reading, so that a save during the read makes the copy stale.
+        let before = source.frames.get(index).and_then(|f| stamp(&f.label));
         if let Ok(frame) = source.load(index) {
-            self.frames.push(frame);
+            self.frames.push((frame, before));
             if self.frames.len() > 4 {
                 self.frames.remove(0);
             }
         }
     }
 
+    /// Frame `index` as prefetched, unless its label file was written since it was read (a save
+    /// of this window, a scene edit, another program): then it is read again.
     fn take(&mut self, source: &Arc<Source>, index: usize) -> Option<LoadedFrame> {
         if !self.holds(source) {
             return None;
         }
-        let at = self.frames.iter().position(|f| f.index == index)?;
-        Some(self.frames.remove(at))
+        let at = self.frames.iter().position(|(f, _)| f.index == index)?;
+        let (frame, read) = self.frames.remove(at);
+        let now = stamp(&frame.frame.label);
+        (read.is_some() && read == now).then_some(frame)
     }
 }
 

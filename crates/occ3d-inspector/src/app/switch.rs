@@ -23,8 +23,10 @@ impl Inspector {
         };
         let neighbours = [index + 1, index.wrapping_sub(1)];
         let mut wanted: Vec<usize> = Vec::new();
+        // Not the shown frame itself (the next unreviewed frame can be it): its copy would go
+        // stale with the first save.
         for i in self.unreviewed_after(index).into_iter().chain(neighbours) {
-            if !wanted.contains(&i) {
+            if i != index && !wanted.contains(&i) {
                 wanted.push(i);
             }
         }

@@ -1,0 +1,89 @@
+//! A frame the loader read ahead of time is shown as its file is now, not as it was read: after
+//! this window saved it (the next-unreviewed frame, which is prefetched, can be the shown frame
+//! itself) and after another program wrote it. The monkey found the first case: the stale copy
+//! was shown and edited, and the next save wrote a label that its journal did not replay to.
+
+use std::time::{Duration, Instant};
+
+use egui_kittest::Harness;
+use occ3d_core::io::{load_label, save_label};
+use occ3d_inspector::Inspector;
+
+use crate::common::temp_dir;
+use crate::inspector::{inspector, loaded, wait_for, writable_sample};
+use crate::scene_edits::replays_alone;
+
+/// Shows frame `index` and lets the loader prefetch after it (the sample's frames take tens of
+/// milliseconds each).
+fn show(h: &mut Harness<'_, Inspector>, index: usize) {
+    h.state_mut().go_to(index);
+    wait_for(h, "the frame", loaded(index));
+    let started = Instant::now();
+    while started.elapsed() < Duration::from_secs(2) {
+        h.run_steps(1);
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// An occupied voxel of the shown frame, and a class it does not have.
+fn target(h: &Harness<'_, Inspector>, nth: usize) -> (usize, u8) {
+    let label = &h.state().frame().unwrap().label;
+    let free = label.taxonomy().free_id();
+    let flat = (0..label.grid.len())
+        .filter(|&f| label.semantics.as_slice()[f] != free)
+        .nth(nth)
+        .expect("occupied voxels");
+    let class = (label.semantics.as_slice()[flat] + 1) % free;
+    (flat, class)
+}
+
+#[test]
+fn a_prefetched_frame_whose_file_changed_since_is_read_again() {
+    let dir = temp_dir("stale-prefetch");
+    let root = writable_sample(&dir);
+    let mut h = inspector(root);
+    wait_for(&mut h, "the first frame", loaded(0));
+    // Frames 2 to 4 reviewed: after frame 1, the next unreviewed frame is frame 1 itself.
+    for i in 1..4 {
+        show(&mut h, i);
+        h.key_press(egui::Key::O);
+    }
+    show(&mut h, 0);
+
+    // An edit of frame 1, saved; away to frame 2 and back: frame 1 as saved.
+    let path = h.state().frame().unwrap().frame.label.clone();
+    let (flat, class) = target(&h, 0);
+    h.state_mut().tools_mut().class = class;
+    assert!(h.state_mut().paint_at(flat).unwrap() > 0);
+    h.state_mut().save().unwrap();
+    show(&mut h, 1);
+    show(&mut h, 0);
+    assert!(
+        h.state().frame().unwrap().label == load_label(&path).unwrap(),
+        "frame 1 is shown as saved"
+    );
+    // Another edit and save: the journal replays to the saved file.
+    let (flat, class) = target(&h, 5000);
+    h.state_mut().tools_mut().class = class;
+    assert!(h.state_mut().paint_at(flat).unwrap() > 0);
+    h.state_mut().save().unwrap();
+    replays_alone(dir.path(), &[&path]);
+
+    // Another program rewrites frame 2 while frame 1 is shown and frame 2 is prefetched.
+    let other = h.state().source().unwrap().frames[1].label.clone();
+    let mut written = load_label(&other).unwrap();
+    let free = written.taxonomy().free_id();
+    let changed: Vec<usize> = (0..written.grid.len())
+        .filter(|&f| written.semantics.as_slice()[f] != free)
+        .take(100)
+        .collect();
+    for &f in &changed {
+        written.semantics.as_mut_slice()[f] = free;
+    }
+    save_label(&other, &written).unwrap();
+    show(&mut h, 1);
+    assert!(
+        h.state().frame().unwrap().label.semantics == written.semantics,
+        "frame 2 is shown as the other program wrote it"
+    );
+}
