@@ -35,7 +35,7 @@ mod save_failures;
 mod scene_edits;
 mod selection_tools;
 mod slurm;
-mod stale_prefetch;
+mod stale_labels;
 mod synth_scenes;
 mod visibility;
 mod waymo;

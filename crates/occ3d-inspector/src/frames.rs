@@ -18,6 +18,10 @@ pub struct Frames {
     pub frame: Option<LoadedFrame>,
     /// The frame being loaded, with when the request was made.
     pub wanted: Option<(usize, Instant)>,
+    /// The shown frame's file was written by a scene edit and is being read again: until it
+    /// arrives, the label in memory is the one from before, and edits wait (made on it, they
+    /// would be saved over the scene edit that their journal holds).
+    pub rereading: bool,
     /// A frame whose first draw was submitted in the previous UI pass, with its request time:
     /// the next pass starts once that draw was presented.
     pub drawn: Option<(usize, Instant)>,
@@ -51,6 +55,7 @@ impl Frames {
             source: None,
             frame: None,
             wanted: None,
+            rereading: false,
             drawn: None,
             consistency_due: None,
             timing: SwitchTiming {

@@ -35,6 +35,7 @@ pub use action::{Action, ExportTarget};
 pub use app::Inspector;
 pub use cameras::CameraStrip;
 pub use edit::panel::EditPanel;
+pub use edit::view::EditAction;
 pub use edit::{Brush, Editor, Pending, SceneStep, Scope, Tools};
 pub use keys::Command;
 pub use layer_state::{DiffMode, LayerState};

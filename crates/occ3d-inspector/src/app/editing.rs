@@ -49,6 +49,7 @@ impl Inspector {
     /// of the label; the document's session edits it in place.
     fn frame_and_document(&mut self) -> Result<(&mut LoadedFrame, &mut Document)> {
         self.refuse_read_only()?;
+        self.refuse_while_rereading()?;
         let frame = self
             .state
             .frames
@@ -75,6 +76,16 @@ impl Inspector {
             Some(why) => Err(Error::Invalid(why)),
             None => Ok(()),
         }
+    }
+
+    /// An error while the shown frame is read again after a scene edit wrote its file.
+    pub(crate) fn refuse_while_rereading(&self) -> Result<()> {
+        if self.state.frames.rereading {
+            return Err(Error::Invalid(
+                "the scene edit's keyframe is being read again; edit it once it is shown".into(),
+            ));
+        }
+        Ok(())
     }
 
     /// Applies `command` from `tool`; returns the voxels changed. With the scope set to the

@@ -21,6 +21,7 @@ impl Inspector {
     /// be saved with it: it is refused until they are saved or undone.
     fn refuse_when_dirty(&self) -> Result<()> {
         self.refuse_read_only()?;
+        self.refuse_while_rereading()?;
         if self.is_dirty() {
             return Err(Error::Invalid(
                 "save or undo this keyframe's edits first: a scene edit saves every keyframe it changes".into(),
@@ -116,6 +117,7 @@ impl Inspector {
             .map(|f| f.index);
         if let (Some(index), Some(source)) = (shown, &self.state.frames.source) {
             self.state.editor.doc = None;
+            self.state.frames.rereading = true;
             self.state.frames.wanted = Some((index, std::time::Instant::now()));
             self.state
                 .frames

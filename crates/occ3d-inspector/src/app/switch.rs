@@ -51,6 +51,7 @@ impl Inspector {
             return;
         }
         let s = &mut self.state;
+        s.frames.rereading = false;
         s.display
             .frame_changed(s.frames.frame.as_ref(), &frame, &s.settings);
         self.panels.cameras.reset(frame.cameras.len());

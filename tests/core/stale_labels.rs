@@ -1,13 +1,14 @@
-//! A frame the loader read ahead of time is shown as its file is now, not as it was read: after
-//! this window saved it (the next-unreviewed frame, which is prefetched, can be the shown frame
-//! itself) and after another program wrote it. The monkey found the first case: the stale copy
-//! was shown and edited, and the next save wrote a label that its journal did not replay to.
+//! Edits never go on a stale copy of a label. A frame the loader read ahead of time is shown as
+//! its file is now, not as it was read: after this window saved it (the next-unreviewed frame,
+//! which is prefetched, can be the shown frame itself) and after another program wrote it. And
+//! while a scene edit's keyframe is read again, edits wait for it. Made on the copy from before,
+//! they were saved as a label that the file's journal does not replay to, which the monkey found.
 
 use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
 use occ3d_core::io::{load_label, save_label};
-use occ3d_inspector::Inspector;
+use occ3d_inspector::{Action, EditAction, Inspector, SceneStep, Scope};
 
 use crate::common::temp_dir;
 use crate::inspector::{inspector, loaded, wait_for, writable_sample};
@@ -86,4 +87,45 @@ fn a_prefetched_frame_whose_file_changed_since_is_read_again() {
         h.state().frame().unwrap().label.semantics == written.semantics,
         "frame 2 is shown as the other program wrote it"
     );
+}
+
+#[test]
+fn edits_wait_while_a_scene_edit_reads_the_shown_frame_again() {
+    let dir = temp_dir("scene-reread");
+    let root = writable_sample(&dir);
+    let mut h = inspector(root);
+    wait_for(&mut h, "the first frame", loaded(0));
+    let path = h.state().frame().unwrap().frame.label.clone();
+    // A scene edit planned from a manmade voxel (a static class, carried to every keyframe).
+    let label = &h.state().frame().unwrap().label;
+    let manmade = label.taxonomy().id_of("manmade").unwrap();
+    let vegetation = label.taxonomy().id_of("vegetation").unwrap();
+    let flat = (0..label.grid.len())
+        .find(|&f| label.semantics.as_slice()[f] == manmade)
+        .unwrap();
+    h.state_mut().tools_mut().scope = Scope::Scene;
+    h.state_mut().tools_mut().class = vegetation;
+    assert!(h.state_mut().paint_at(flat).unwrap() > 0, "planned");
+    let ctx = h.ctx.clone();
+    h.state_mut()
+        .apply(&ctx, Action::Edit(EditAction::Scene(SceneStep::Apply)));
+    assert!(h.state().state().frames.rereading);
+
+    // Before the shown frame is read again, a keyframe edit is refused: it would be made on the
+    // label from before the scene edit.
+    h.state_mut().tools_mut().scope = Scope::Keyframe;
+    let (other, class) = target(&h, 3000);
+    h.state_mut().tools_mut().class = class;
+    let refused = h.state_mut().paint_at(other).unwrap_err().to_string();
+    assert!(refused.contains("being read again"), "{refused}");
+    assert!(!h.state().is_dirty());
+
+    // Once it is shown again, the edit goes on the label as saved, and the save replays.
+    wait_for(&mut h, "the frame read again", |s| {
+        !s.state().frames.rereading
+    });
+    assert!(h.state().frame().unwrap().label == load_label(&path).unwrap());
+    assert!(h.state_mut().paint_at(other).unwrap() > 0);
+    h.state_mut().save().unwrap();
+    replays_alone(dir.path(), &[&path]);
 }
