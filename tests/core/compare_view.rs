@@ -13,15 +13,11 @@ use occ3d_inspector::DiffMode;
 use occ3d_render::display_codes;
 use occ3d_render::layers::code;
 
-use crate::common::temp_dir;
-use crate::inspector::{click_in_panel, inspector, loaded, wait_for, writable_sample};
+use crate::inspector::{click_in_panel, opened_copy, wait_for};
 
 #[test]
 fn the_edited_labels_against_their_originals_as_diff_flicker_and_side_by_side() {
-    let dir = temp_dir("compare-originals");
-    let root = writable_sample(&dir);
-    let mut h = inspector(root);
-    wait_for(&mut h, "the first frame", loaded(0));
+    let (dir, mut h) = opened_copy("compare-originals");
     let path = h.state().frame().unwrap().frame.label.clone();
     let before = load_label(&path).unwrap();
     // Relabel the first 300 occupied voxels to vegetation, and save: the original is kept.

@@ -356,15 +356,21 @@ pub fn writable_sample(dir: &tempfile::TempDir) -> PathBuf {
     root
 }
 
+/// A window on a writable copy of the bundled sample (in a temporary folder named by `name`),
+/// its first frame shown.
+pub fn opened_copy(name: &str) -> (tempfile::TempDir, Harness<'static, Inspector>) {
+    let dir = temp_dir(name);
+    let mut h = inspector(writable_sample(&dir));
+    wait_for(&mut h, "the first frame", loaded(0));
+    (dir, h)
+}
+
 /// Points the generated root `root` at the scene `scene` (its generation.json's source).
 
 #[test]
 fn relabel_a_general_object_undo_redo_save_and_reopen() {
     use occ3d_core::edit::journal::{journal_path, original_path};
-    let dir = temp_dir("inspector-edit");
-    let root = writable_sample(&dir);
-    let mut h = inspector(root);
-    wait_for(&mut h, "the first frame", loaded(0));
+    let (_dir, mut h) = opened_copy("inspector-edit");
     let path = h.state().frame().unwrap().frame.label.clone();
     let before = load_label(&path).unwrap();
     let members = occ3d_core::edit::command::instance_voxels(&before, 1);

@@ -10,8 +10,7 @@ use egui_kittest::Harness;
 use occ3d_core::io::{load_label, save_label};
 use occ3d_inspector::{Action, EditAction, Inspector, SceneStep, Scope};
 
-use crate::common::temp_dir;
-use crate::inspector::{inspector, loaded, wait_for, writable_sample};
+use crate::inspector::{loaded, opened_copy, wait_for};
 use crate::scene_edits::replays_alone;
 
 /// Shows frame `index` and lets the loader prefetch after it (the sample's frames take tens of
@@ -40,10 +39,7 @@ fn target(h: &Harness<'_, Inspector>, nth: usize) -> (usize, u8) {
 
 #[test]
 fn a_prefetched_frame_whose_file_changed_since_is_read_again() {
-    let dir = temp_dir("stale-prefetch");
-    let root = writable_sample(&dir);
-    let mut h = inspector(root);
-    wait_for(&mut h, "the first frame", loaded(0));
+    let (dir, mut h) = opened_copy("stale-prefetch");
     // Frames 2 to 4 reviewed: after frame 1, the next unreviewed frame is frame 1 itself.
     for i in 1..4 {
         show(&mut h, i);
@@ -91,10 +87,7 @@ fn a_prefetched_frame_whose_file_changed_since_is_read_again() {
 
 #[test]
 fn edits_wait_while_a_scene_edit_reads_the_shown_frame_again() {
-    let dir = temp_dir("scene-reread");
-    let root = writable_sample(&dir);
-    let mut h = inspector(root);
-    wait_for(&mut h, "the first frame", loaded(0));
+    let (dir, mut h) = opened_copy("scene-reread");
     let path = h.state().frame().unwrap().frame.label.clone();
     // A scene edit planned from a manmade voxel (a static class, carried to every keyframe).
     let label = &h.state().frame().unwrap().label;
