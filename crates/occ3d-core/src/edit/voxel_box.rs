@@ -18,6 +18,15 @@ impl VoxelBox {
         (0..3).all(|a| self.min[a] <= self.max[a] && self.max[a] < dims[a])
     }
 
+    /// Its voxels' outer faces on `grid`, metres: the low corner and the high one.
+    pub fn faces(&self, grid: &GridSpec) -> (glam::DVec3, glam::DVec3) {
+        let edge = |a: usize, i: usize| grid.min[a] + i as f64 * grid.voxel_size[a];
+        (
+            glam::DVec3::from_array(std::array::from_fn(|a| edge(a, self.min[a]))),
+            glam::DVec3::from_array(std::array::from_fn(|a| edge(a, self.max[a] + 1))),
+        )
+    }
+
     /// Whether voxel `ijk` is inside.
     pub fn contains(&self, ijk: [usize; 3]) -> bool {
         (0..3).all(|a| (self.min[a]..=self.max[a]).contains(&ijk[a]))

@@ -151,18 +151,17 @@ impl Inspector {
         let frame = self.state.frames.frame.as_ref().ok_or_else(no_frame)?;
         let g = &frame.label.grid;
         let (min, max) = self.state.tools.region;
-        if !(VoxelBox { min, max }).fits(g.dims) {
+        let voxels = VoxelBox { min, max };
+        if !voxels.fits(g.dims) {
             return Err(Error::Invalid(format!(
                 "the region box {min:?}..{max:?} is not inside the grid {:?}",
                 g.dims
             )));
         }
-        let edge = |a: usize, i: usize| g.min[a] + i as f64 * g.voxel_size[a];
-        let (x0, x1) = (edge(0, min[0]), edge(0, max[0] + 1));
-        let (y0, y1) = (edge(1, min[1]), edge(1, max[1] + 1));
+        let (lo, hi) = voxels.faces(g);
         Ok(Region::Prism {
-            polygon: vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]],
-            z: [edge(2, min[2]), edge(2, max[2] + 1)],
+            polygon: vec![[lo.x, lo.y], [hi.x, lo.y], [hi.x, hi.y], [lo.x, hi.y]],
+            z: [lo.z, hi.z],
         })
     }
 

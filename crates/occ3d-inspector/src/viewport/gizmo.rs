@@ -12,6 +12,7 @@ use super::Overlay;
 use crate::action::Action;
 use crate::select::SelectAction;
 use crate::state::State;
+use occ3d_core::edit::voxel_box::VoxelBox;
 use occ3d_core::grid::GridSpec;
 
 /// A box of voxel indices, both ends inclusive (the region tool's).
@@ -148,16 +149,12 @@ impl Gizmo {
 
 /// Whether box `b` lies inside the grid.
 fn fits(grid: &GridSpec, (min, max): IndexBox) -> bool {
-    (0..3).all(|a| min[a] <= max[a] && max[a] < grid.dims[a])
+    VoxelBox { min, max }.fits(grid.dims)
 }
 
 /// The box's low and high corners, metres: its voxels' outer faces.
 fn corners(grid: &GridSpec, (min, max): IndexBox) -> (DVec3, DVec3) {
-    let edge = |a: usize, i: usize| grid.min[a] + i as f64 * grid.voxel_size[a];
-    (
-        DVec3::from_array(std::array::from_fn(|a| edge(a, min[a]))),
-        DVec3::from_array(std::array::from_fn(|a| edge(a, max[a] + 1))),
-    )
+    VoxelBox { min, max }.faces(grid)
 }
 
 /// Each handle and where it lies, metres.
