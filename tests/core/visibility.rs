@@ -640,6 +640,71 @@ fn camera_observed_with_skipping_equals_every_ray_in_full() {
     assert!(want.iter().filter(|&&o| o != 0).count() > 50_000);
 }
 
+#[test]
+fn rays_left_out_would_observe_nothing_new_and_cast_rays_skip_only_safe_voxels() {
+    // Each pixel ray walked in full: where its small tile is settled it may reach only voxels
+    // the sparse pass observed; where it is cast, the voxels before its start are observed and
+    // free. Enough tiles settle, and some cast rays do observe what the sparse pass missed.
+    let g = GridSpec::OCC3D_NUSCENES;
+    let occ = street_occupancy(&g);
+    let cams = awkward_cameras_and_a_lens();
+    let skip: CameraSkip<Vec<u8>> = camera_skip(&g, occ.as_slice(), &cams, 1);
+    let seen = |f: usize| skip.sparse.is_marked(f);
+    let (mut left_out, mut finding_new, mut rays) = (0usize, 0usize, 0usize);
+    for (c, cam) in cams.iter().enumerate() {
+        for v in 0..cam.height {
+            for u in 0..cam.width {
+                rays += 1;
+                let dir = cam.pixel_ray(u as f64 + 0.5, v as f64 + 0.5);
+                let start = skip.depths[c].cast(u, v);
+                let mut new = false;
+                for vox in pixel_traversal(&g, cam.center(), dir) {
+                    if let Some(t) = start.filter(|&t| vox.t_exit < t) {
+                        let safe = seen(vox.flat) && occ.as_slice()[vox.flat] == 0;
+                        assert!(
+                            safe,
+                            "{} pixel ({u}, {v}) skips {:?} before {t}",
+                            cam.name, vox.ijk
+                        );
+                    }
+                    new |= !seen(vox.flat);
+                    if occ.as_slice()[vox.flat] != 0 {
+                        break;
+                    }
+                }
+                match start {
+                    None => {
+                        left_out += 1;
+                        assert!(
+                            !new,
+                            "{} pixel ({u}, {v}) is left out but observes a new voxel",
+                            cam.name
+                        );
+                    }
+                    Some(_) => finding_new += usize::from(new),
+                }
+            }
+        }
+    }
+    // The coarse tiles alone leave out only the rays of tiles safe to their end.
+    let coarse = safe_depths(&g, &cams, &|f| seen(f) && occ.as_slice()[f] == 0);
+    let coarse_left_out: usize = (cams.iter().zip(&coarse))
+        .map(|(cam, d)| {
+            (0..cam.width * cam.height)
+                .filter(|p| d.cast(p % cam.width, p / cam.width).is_none())
+                .count()
+        })
+        .sum();
+    assert!(
+        left_out > 2 * coarse_left_out,
+        "{left_out} of {rays} rays left out, {coarse_left_out} by the coarse tiles alone"
+    );
+    assert!(
+        finding_new > 100,
+        "only {finding_new} cast rays observe a new voxel"
+    );
+}
+
 /// Voxels, gathered by `|=` (the union of [`beyond_safe_depths`], duplicates and all).
 #[derive(Default)]
 struct Voxels(Option<usize>, Vec<usize>);

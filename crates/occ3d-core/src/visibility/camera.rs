@@ -8,14 +8,16 @@
 //! voxels 0, 1 and 2 (the car stops it); 3 and 4 are hidden. `mask_camera` = observed AND LiDAR =
 //! `[1, 1, 1, 0, 0]`: the wall is LiDAR-observed but occluded from this camera.
 //!
-//! The pass gives exactly that union while walking a sixth of the voxels: a first pass of every
-//! eighth ray each way observes the space near the cameras, and every ray then skips the free,
-//! already observed space its image tile can only pass through ([`camera_skip`]).
+//! The pass gives exactly that union while casting a small part of the rays: a first pass of
+//! every eighth ray each way observes the space near the cameras; the rays of a small image tile
+//! that can only pass through voxels it marked are then left out, and every other ray skips the
+//! free, already observed space its tile can only pass through ([`camera_skip`]).
 
 use glam::DVec3;
 
 use super::{
-    MarksPass, RayMarks, SafeDepths, VoxelMarks, blocks_with_marks, safe_depths, with_voxel_marks,
+    MarksPass, RayMarks, SafeDepths, VoxelMarks, blocks_with_marks, safe_depths, settled_depths,
+    with_voxel_marks,
 };
 use crate::error::{Error, Result};
 use crate::geometry::PinholeCamera;
@@ -166,15 +168,17 @@ fn observe<M: VoxelMarks>(
 }
 
 /// Empty-space skipping for a camera pass: what every `SPARSE_STRIDE`-th ray observes when
-/// walked in full, and the tile depths up to which every voxel a ray can pass through is
-/// observed by those rays and free ([`safe_depths`]). A pass whose rays skip the voxels before
-/// their depth ([`VoxelRay::skip_before`]) and that adds `sparse` to what they mark gives the
-/// observed set of every ray walked in full: the skipped voxels are in `sparse`, and a ray
-/// cannot stop in a free voxel.
+/// walked in full, and per small image tile the depth up to which every voxel a ray can pass
+/// through is observed by those rays and free ([`safe_depths`]), or infinity where every voxel
+/// its rays can reach before they stop is observed by those rays ([`settled_depths`]). A pass
+/// that casts the rays of finite depth, skipping the voxels before it
+/// ([`VoxelRay::skip_before`]), and adds `sparse` to what they mark gives the observed set of
+/// every ray walked in full: the skipped voxels and those of the rays left out are in `sparse`,
+/// and a ray cannot stop in a free voxel.
 pub struct CameraSkip<M> {
     /// The voxels the sparse rays observe.
     pub sparse: M,
-    /// Per camera, the safe depth of each image tile.
+    /// Per camera, where each small tile's rays are cast from ([`SafeDepths::cast`]).
     pub depths: Vec<SafeDepths>,
 }
 
@@ -193,7 +197,10 @@ pub fn camera_skip<M: VoxelMarks>(
         stride.saturating_mul(SPARSE_STRIDE),
         None,
     );
-    let depths = safe_depths(grid, cameras, &|f| sparse.is_marked(f) && occ[f] == 0);
+    let coarse = safe_depths(grid, cameras, &|f| sparse.is_marked(f) && occ[f] == 0);
+    let depths = settled_depths(grid, cameras, &coarse, &|f| sparse.is_marked(f), &|f| {
+        occ[f] != 0
+    });
     CameraSkip { sparse, depths }
 }
 

@@ -11,6 +11,7 @@ mod field_of_view;
 mod lidar;
 pub mod recompute;
 mod safe_depth;
+mod settled;
 
 pub use camera::{
     CameraCaster, CameraSkip, CameraVisibilityOptions, CpuCameraCaster, DEPTH_MAX, PixelRay,
@@ -20,6 +21,7 @@ pub use camera::{
 pub use field_of_view::field_of_view;
 pub use lidar::{LidarRays, LidarVisibility, LidarVisibilityOptions, VoxelState, lidar_visibility};
 pub use safe_depth::{PerTile, SafeDepths, beyond_safe_depths, safe_depths};
+pub use settled::settled_depths;
 
 use rayon::prelude::*;
 use std::ops::Range;

@@ -23,7 +23,7 @@ use crate::grid::GridSpec;
 use crate::raycast::{VoxelPoint, whole_floor};
 
 /// Edge of an image tile, pixels.
-const TILE: u32 = 32;
+pub(super) const TILE: u32 = 32;
 
 /// Widening of each slab's box, voxels: a pixel ray's traversal strays from the exact segment
 /// by rounding (about 1e-12 voxels) and the start nudge (1e-9 voxels).
@@ -33,7 +33,7 @@ pub(super) const MARGIN: f64 = 1e-6;
 #[derive(Clone, Debug, PartialEq)]
 pub struct SafeDepths {
     /// Safe depth per tile, metres along the optical axis (infinite: the whole ray).
-    depth: PerTile<f64>,
+    pub(super) depth: PerTile<f64>,
 }
 
 impl SafeDepths {
@@ -66,28 +66,18 @@ pub fn safe_depths(
     cameras
         .iter()
         .map(|camera| {
-            let across = camera.width.div_ceil(TILE);
-            let down = camera.height.div_ceil(TILE);
             let march = camera.lens.is_none().then(|| March::of(grid, camera));
-            let depth = (0..across * down)
-                .into_par_iter()
-                .map(|t| match &march {
-                    Some(march) => march.tile_depth(grid, camera, (t % across, t / across), safe),
-                    None => 0.0,
-                })
-                .collect();
-            SafeDepths {
-                depth: PerTile {
-                    tiles_across: across,
-                    values: depth,
-                },
-            }
+            let depth = PerTile::of_camera(camera, TILE, |tile| match &march {
+                Some(march) => march.tile_depth(grid, camera, tile, safe),
+                None => 0.0,
+            });
+            SafeDepths { depth }
         })
         .collect()
 }
 
 /// What every tile's march of one camera shares.
-struct March {
+pub(super) struct March {
     /// `PinholeCamera::pixel_to_ray_matrix`.
     pixel_to_ray: DMat3,
     /// The camera centre, voxel units.
@@ -104,7 +94,7 @@ struct March {
 }
 
 impl March {
-    fn of(grid: &GridSpec, camera: &PinholeCamera) -> March {
+    pub(super) fn of(grid: &GridSpec, camera: &PinholeCamera) -> March {
         let centre = camera.center();
         let origin = DVec3::from_array(VoxelPoint::of(grid, centre).coords());
         let dims = grid.dims.map(|n| n as f64);
@@ -127,6 +117,14 @@ impl March {
         }
     }
 
+    /// This march with slabs `parts` times thinner.
+    pub(super) fn finer(self, parts: u32) -> March {
+        March {
+            step: self.step / parts as f64,
+            ..self
+        }
+    }
+
     /// The safe depth of tile `(tx, ty)`: slabs are checked from the camera centre outwards
     /// until one meets a voxel that is not safe (the depth is that slab's near end) or no later
     /// slab can meet the grid (infinite).
@@ -137,26 +135,27 @@ impl March {
         tile: (u32, u32),
         safe: &impl Fn(usize) -> bool,
     ) -> f64 {
-        self.slabs(grid, camera, tile, None, |range| {
+        self.slabs(grid, camera, TILE, tile, None, |_, range| {
             all_runs_in(grid, range, |mut run| run.all(safe))
         })
         .unwrap_or(f64::INFINITY)
     }
 
-    /// Calls `visit` with the voxels that the box of each slab of tile `tile` meets, slab by
-    /// slab outwards from depth `from` (from the camera centre, or from where the tile can
-    /// first meet the grid, when `None`), until `visit` returns `false`, which gives that
-    /// slab's near depth, or no later slab can meet the grid (`None`).
-    fn slabs(
+    /// Calls `visit` with the near depth of each slab of tile `tile` (of `edge` pixels) and
+    /// the voxels that the slab's box meets, slab by slab outwards from depth `from` (from the camera centre, or from
+    /// where the tile can first meet the grid, when `None`), until `visit` returns `false`,
+    /// which gives that slab's near depth, or no later slab can meet the grid (`None`).
+    pub(super) fn slabs(
         &self,
         grid: &GridSpec,
         camera: &PinholeCamera,
+        edge: u32,
         (tx, ty): (u32, u32),
         from: Option<f64>,
-        mut visit: impl FnMut([(usize, usize); 3]) -> bool,
+        mut visit: impl FnMut(f64, [(usize, usize); 3]) -> bool,
     ) -> Option<f64> {
-        let first = |t: u32| (t * TILE) as f64 + 0.5;
-        let last = |t: u32, n: u32| ((t + 1) * TILE).min(n) as f64 - 0.5;
+        let first = |t: u32| (t * edge) as f64 + 0.5;
+        let last = |t: u32, n: u32| ((t + 1) * edge).min(n) as f64 - 0.5;
         let (u0, u1) = (first(tx), last(tx, camera.width));
         let (v0, v1) = (first(ty), last(ty, camera.height));
         let rays = [(u0, v0), (u1, v0), (u0, v1), (u1, v1)]
@@ -185,7 +184,7 @@ impl March {
                 }
             }
             match voxel_range(lo, hi, dims) {
-                Some(range) if !visit(range) => return Some(near),
+                Some(range) if !visit(near, range) => return Some(near),
                 Some(_) => {}
                 // From a centre inside the grid the pyramid meets the grid at every depth up to
                 // the one where it leaves for good.
@@ -217,43 +216,64 @@ where
         .zip(depths)
         .map(|(camera, depths)| {
             let march = camera.lens.is_none().then(|| March::of(grid, camera))?;
-            let across = depths.depth.tiles_across;
-            let values = (0..depths.depth.values.len() as u32)
-                .into_par_iter()
-                .map(|t| {
-                    let mut union = T::default();
-                    let from = depths.depth.values[t as usize];
-                    if from.is_finite() {
-                        let tile = (t % across, t / across);
-                        march.slabs(grid, camera, tile, Some(from), |range| {
-                            all_runs_in(grid, range, |run| {
-                                run.for_each(|f| union |= of(f));
-                                true
-                            })
-                        });
-                    }
-                    union
-                })
-                .collect();
-            Some(PerTile {
-                tiles_across: across,
-                values,
-            })
+            let edge = depths.depth.edge;
+            Some(PerTile::of_camera(camera, edge, |tile| {
+                let mut union = T::default();
+                let from = *depths.depth.of_tile(tile);
+                if from.is_finite() {
+                    march.slabs(grid, camera, edge, tile, Some(from), |_, range| {
+                        all_runs_in(grid, range, |run| {
+                            run.for_each(|f| union |= of(f));
+                            true
+                        })
+                    });
+                }
+                union
+            }))
         })
         .collect()
 }
 
-/// A value per image tile of a camera ([`beyond_safe_depths`]).
+/// A value per square image tile of a camera ([`beyond_safe_depths`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PerTile<T> {
+    /// Edge of a tile, pixels.
+    edge: u32,
     tiles_across: u32,
     values: Vec<T>,
+}
+
+impl<T: Send> PerTile<T> {
+    /// `value(tile)` for every tile `(column, row)` of `edge` pixels of `camera`'s image,
+    /// computed in parallel (the result does not depend on the thread count).
+    pub(super) fn of_camera(
+        camera: &PinholeCamera,
+        edge: u32,
+        value: impl Fn((u32, u32)) -> T + Sync,
+    ) -> PerTile<T> {
+        let tiles_across = camera.width.div_ceil(edge);
+        let down = camera.height.div_ceil(edge);
+        let values = (0..tiles_across * down)
+            .into_par_iter()
+            .map(|t| value((t % tiles_across, t / tiles_across)))
+            .collect();
+        PerTile {
+            edge,
+            tiles_across,
+            values,
+        }
+    }
 }
 
 impl<T> PerTile<T> {
     /// The value of the tile holding pixel `(u, v)`.
     pub fn at(&self, u: u32, v: u32) -> &T {
-        &self.values[((v / TILE) * self.tiles_across + u / TILE) as usize]
+        self.of_tile((u / self.edge, v / self.edge))
+    }
+
+    /// The value of tile `(column, row)`.
+    pub(super) fn of_tile(&self, (tx, ty): (u32, u32)) -> &T {
+        &self.values[(ty * self.tiles_across + tx) as usize]
     }
 }
 

@@ -5,7 +5,8 @@
 //! IEEE 754 hardware rounds exactly as the CPU does (no multiply, so no fused multiply-add can
 //! creep in), and marks a bit map of the observed voxels up to each ray's first occupied one.
 //! The rays skip the empty space the core's `camera_skip` finds (a 64th of the rays walked on the
-//! CPU first), as the CPU pass does, and the result is the union with what those rays observed.
+//! CPU first), and those of its settled tiles are left out, as the CPU pass does; the result is
+//! the union with what those rays observed.
 //! A driver's f64 is its own implementation, so bit-identity is tested on lavapipe and must be
 //! checked once on any other driver (README: `visibility` with and without
 //! `--gpu` writes the same file). Rays go up in bounded chunks, at most two in flight, so memory
