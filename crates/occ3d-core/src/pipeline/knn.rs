@@ -2,7 +2,8 @@
 //! nearest labelled points within `knn.max_distance` (ties go to the lowest class id). The search
 //! is exact: labelled points are bucketed in a hash grid of cells a quarter of the cap wide, and
 //! shells of cells around the query are visited outwards until the `k`-th neighbour found is
-//! nearer than any unvisited cell can be, or the cap is reached; in each column of cells only the
+//! nearer than any unvisited cell can be (than the faces of the block of cells visited, from
+//! the query's place in its own cell), or the cap is reached; in each column of cells only the
 //! z range that holds points is looked up (ground points fill a thin slab). A query whose 27
 //! surrounding cells of the cap's width hold no labelled point has none within the cap and is
 //! answered without visiting the fine cells (the common case far from labelled sweeps). Equal
@@ -158,6 +159,7 @@ impl<'a> LabelIndex<'a> {
             return;
         }
         let c = cell_of(q, self.cell);
+        let to_faces = self.distance_to_cell_faces(q, c);
         for r in 0..=self.shells {
             self.shell(c, r, |i, p| {
                 let d2 = p.distance_squared(q);
@@ -174,12 +176,26 @@ impl<'a> LabelIndex<'a> {
                 }
                 out.insert(at, cand);
             });
-            // Cells of shell r + 1 are at least r cells from the query's own cell.
-            let reach = r as f32 * self.cell;
+            // A point of a later shell lies outside the block of cells visited so far, which
+            // holds the query `to_faces` inside its own cell's faces and r cells more.
+            let reach = r as f32 * self.cell + to_faces;
             if out.len() == k && out[k - 1].0 < reach * reach {
                 return;
             }
         }
+    }
+
+    /// How far `q` lies inside the faces of its cell `c`, less a slack far above the rounding
+    /// of `cell_of` (a point that it puts in another cell may lie a few ulps inside this one).
+    fn distance_to_cell_faces(&self, q: Vec3, c: [i32; 3]) -> f32 {
+        let slack = 1e-3 * self.cell;
+        let inside = (0..3)
+            .map(|k| {
+                let lo = c[k] as f32 * self.cell;
+                (q[k] - lo).min(lo + self.cell - q[k])
+            })
+            .fold(f32::INFINITY, f32::min);
+        (inside - slack).max(0.0)
     }
 
     /// The majority label of the `k` nearest points of `q`, or [`UNLABELLED`] when none is
