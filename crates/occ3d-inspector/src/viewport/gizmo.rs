@@ -15,9 +15,6 @@ use crate::state::State;
 use occ3d_core::edit::voxel_box::VoxelBox;
 use occ3d_core::grid::GridSpec;
 
-/// A box of voxel indices, both ends inclusive (the region tool's).
-type IndexBox = ([usize; 3], [usize; 3]);
-
 /// How near the pointer must be to a handle to grab it, points.
 const GRAB: f32 = 12.0;
 
@@ -42,7 +39,7 @@ enum Handle {
 #[derive(Clone, Copy, Debug)]
 struct Held {
     handle: Handle,
-    start: IndexBox,
+    start: VoxelBox,
     press: egui::Pos2,
 }
 
@@ -78,7 +75,7 @@ impl Gizmo {
         if response.drag_started_by(primary)
             && let Some(press) = ui.input(|i| i.pointer.press_origin())
         {
-            let start = state.tools.region;
+            let start = region(state);
             self.held = nearest(overlay, grid, start, press).map(|handle| Held {
                 handle,
                 start,
@@ -91,8 +88,8 @@ impl Gizmo {
         if let Some(now) = response.interact_pointer_pos() {
             let shift = ui.input(|i| i.modifiers.shift);
             let moved = dragged(overlay, grid, held, now, shift);
-            if moved != state.tools.region {
-                actions.push(Action::SetRegion(moved.0, moved.1));
+            if moved != region(state) {
+                actions.push(Action::SetRegion(moved.min, moved.max));
             }
         }
         if response.drag_stopped_by(primary) || !response.dragged_by(primary) {
@@ -109,12 +106,12 @@ impl Gizmo {
             return;
         };
         let grid = &frame.label.grid;
-        let b = state.tools.region;
-        if !fits(grid, b) {
+        let b = region(state);
+        if !b.fits(grid.dims) {
             return;
         }
         let painter = ui.painter_at(overlay.rect);
-        let (lo, hi) = corners(grid, b);
+        let (lo, hi) = b.faces(grid);
         let stroke = egui::Stroke::new(2.0, EDGE);
         for axis in 0..3 {
             let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
@@ -147,19 +144,15 @@ impl Gizmo {
     }
 }
 
-/// Whether box `b` lies inside the grid.
-fn fits(grid: &GridSpec, (min, max): IndexBox) -> bool {
-    VoxelBox { min, max }.fits(grid.dims)
-}
-
-/// The box's low and high corners, metres: its voxels' outer faces.
-fn corners(grid: &GridSpec, (min, max): IndexBox) -> (DVec3, DVec3) {
-    VoxelBox { min, max }.faces(grid)
+/// The region tool's box.
+fn region(state: &State) -> VoxelBox {
+    let (min, max) = state.tools.region;
+    VoxelBox { min, max }
 }
 
 /// Each handle and where it lies, metres.
-fn handles(grid: &GridSpec, b: IndexBox) -> Vec<(Handle, DVec3)> {
-    let (lo, hi) = corners(grid, b);
+fn handles(grid: &GridSpec, b: VoxelBox) -> Vec<(Handle, DVec3)> {
+    let (lo, hi) = b.faces(grid);
     let centre = (lo + hi) / 2.0;
     let mut all = vec![(Handle::Centre, centre)];
     for axis in 0..3 {
@@ -173,8 +166,8 @@ fn handles(grid: &GridSpec, b: IndexBox) -> Vec<(Handle, DVec3)> {
 }
 
 /// The handle nearest pointer position `p` on screen, within [`GRAB`].
-fn nearest(overlay: &Overlay, grid: &GridSpec, b: IndexBox, p: egui::Pos2) -> Option<Handle> {
-    if !fits(grid, b) {
+fn nearest(overlay: &Overlay, grid: &GridSpec, b: VoxelBox, p: egui::Pos2) -> Option<Handle> {
+    if !b.fits(grid.dims) {
         return None;
     }
     handles(grid, b)
@@ -192,8 +185,8 @@ fn dragged(
     held: Held,
     now: egui::Pos2,
     shift: bool,
-) -> IndexBox {
-    let (mut min, mut max) = held.start;
+) -> VoxelBox {
+    let VoxelBox { mut min, mut max } = held.start;
     let handles = handles(grid, held.start);
     let at = |h: Handle| handles.iter().find(|(k, _)| *k == h).map(|(_, p)| *p);
     match held.handle {
@@ -231,7 +224,7 @@ fn dragged(
             }
         }
     }
-    (min, max)
+    VoxelBox { min, max }
 }
 
 /// How many voxels pointer motion `moved` covers along the on-screen direction of the segment
