@@ -15,10 +15,8 @@
 
 use glam::DVec3;
 
-use super::{
-    MarksPass, RayMarks, SafeDepths, VoxelMarks, blocks_with_marks, safe_depths, settled_depths,
-    with_voxel_marks,
-};
+use super::settled::settled_depths;
+use super::{MarksPass, RayMarks, SafeDepths, VoxelMarks, blocks_with_marks, with_voxel_marks};
 use crate::error::{Error, Result};
 use crate::geometry::PinholeCamera;
 use crate::grid::{Dense3, GridSpec};
@@ -169,8 +167,9 @@ fn observe<M: VoxelMarks>(
 
 /// Empty-space skipping for a camera pass: what every `SPARSE_STRIDE`-th ray observes when
 /// walked in full, and per small image tile the depth up to which every voxel a ray can pass
-/// through is observed by those rays and free ([`safe_depths`]), or infinity where every voxel
-/// its rays can reach before they stop is observed by those rays ([`settled_depths`]). A pass
+/// through is observed by those rays and free ([`safe_depths`](super::safe_depths)), or
+/// infinity where every voxel its rays can reach before they stop is observed by those rays
+/// (the settled tiles of `visibility/settled.rs`). A pass
 /// that casts the rays of finite depth, skipping the voxels before it
 /// ([`VoxelRay::skip_before`]), and adds `sparse` to what they mark gives the observed set of
 /// every ray walked in full: the skipped voxels and those of the rays left out are in `sparse`,
@@ -197,10 +196,7 @@ pub fn camera_skip<M: VoxelMarks>(
         stride.saturating_mul(SPARSE_STRIDE),
         None,
     );
-    let coarse = safe_depths(grid, cameras, &|f| sparse.is_marked(f) && occ[f] == 0);
-    let depths = settled_depths(grid, cameras, &coarse, &|f| sparse.is_marked(f), &|f| {
-        occ[f] != 0
-    });
+    let depths = settled_depths(grid, cameras, &|f| sparse.is_marked(f), &|f| occ[f] != 0);
     CameraSkip { sparse, depths }
 }
 

@@ -21,7 +21,6 @@ pub use camera::{
 pub use field_of_view::field_of_view;
 pub use lidar::{LidarRays, LidarVisibility, LidarVisibilityOptions, VoxelState, lidar_visibility};
 pub use safe_depth::{PerTile, SafeDepths, beyond_safe_depths, safe_depths};
-pub use settled::settled_depths;
 
 use rayon::prelude::*;
 use std::ops::Range;

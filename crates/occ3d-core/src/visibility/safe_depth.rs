@@ -142,9 +142,10 @@ impl March {
     }
 
     /// Calls `visit` with the near depth of each slab of tile `tile` (of `edge` pixels) and
-    /// the voxels that the slab's box meets, slab by slab outwards from depth `from` (from the camera centre, or from
-    /// where the tile can first meet the grid, when `None`), until `visit` returns `false`,
-    /// which gives that slab's near depth, or no later slab can meet the grid (`None`).
+    /// the voxels that the slab's box meets, slab by slab outwards from depth `from` (from the
+    /// camera centre, or from where the tile can first meet the grid, when `None`), until
+    /// `visit` returns `false`, which gives that slab's near depth, or no later slab can meet
+    /// the grid (`None`).
     pub(super) fn slabs(
         &self,
         grid: &GridSpec,
@@ -272,7 +273,7 @@ impl<T> PerTile<T> {
     }
 
     /// The value of tile `(column, row)`.
-    pub(super) fn of_tile(&self, (tx, ty): (u32, u32)) -> &T {
+    fn of_tile(&self, (tx, ty): (u32, u32)) -> &T {
         &self.values[(ty * self.tiles_across + tx) as usize]
     }
 }

@@ -14,10 +14,10 @@
 //! those voxels there, and a camera ray stops at the first occupied voxel. So does leaving the
 //! grid. A tile whose march ends either way before any unmarked voxel is settled: none of its
 //! rays is cast. Cameras with a lens get no bound and cast every ray from the camera centre, as
-//! for [`safe_depths`](super::safe_depths).
+//! for [`safe_depths`].
 
-use super::SafeDepths;
 use super::safe_depth::{March, PerTile, TILE, all_runs_in};
+use super::{SafeDepths, safe_depths};
 use crate::geometry::PinholeCamera;
 use crate::grid::GridSpec;
 
@@ -32,19 +32,18 @@ const SLAB_PARTS: u32 = 2;
 
 /// Per camera, per tile of [`EDGE`] pixels, where the camera pass casts its rays from: the
 /// tile's own safe depth, or infinity where no ray of the tile can change what the pass
-/// observes (as [`SafeDepths::cast`] reads it). `coarse` are the safe depths of the same pass
-/// ([`safe_depths`](super::safe_depths) with `marked(f) && !occupied(f)`), which every tile
-/// starts from.
-pub fn settled_depths(
+/// observes (as [`SafeDepths::cast`] reads it). Every tile starts from the safe depth of its
+/// coarse tile ([`safe_depths`] of the marked free voxels).
+pub(super) fn settled_depths(
     grid: &GridSpec,
     cameras: &[PinholeCamera],
-    coarse: &[SafeDepths],
     marked: &(impl Fn(usize) -> bool + Sync),
     occupied: &(impl Fn(usize) -> bool + Sync),
 ) -> Vec<SafeDepths> {
+    let coarse = safe_depths(grid, cameras, &|f| marked(f) && !occupied(f));
     cameras
         .iter()
-        .zip(coarse)
+        .zip(&coarse)
         .map(|(camera, coarse)| {
             let march = camera
                 .lens
