@@ -8,7 +8,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use occ3d_core::error::Result;
 use occ3d_core::eval::{EvalOptions, EvalReport, MaskKind, evaluate};
 use occ3d_core::format::percent;
-use occ3d_core::metrics::distance_bands::BANDS;
+use occ3d_core::metrics::distance_bands::{BANDS, band_name};
 use occ3d_core::metrics::rayiou::{RayConvention, THRESHOLDS};
 
 /// Score predictions against Occ3D ground truth with the official challenge metric.
@@ -129,7 +129,7 @@ fn write_plots(dir: &std::path::Path, r: &EvalReport) -> Result<()> {
     )];
     if let Some(bands) = &r.by_distance {
         for (&(lo, hi), cm) in BANDS.iter().zip(&bands.confusion) {
-            let band = band_name(lo, hi);
+            let band = band_name((lo, hi));
             plots.push((format!("confusion_{band}m.png"), format!("{band} m"), cm));
         }
     }
@@ -174,7 +174,11 @@ fn print_report(r: &EvalReport) {
     }
     if let Some(bands) = &r.by_distance {
         for (&(lo, hi), cm) in BANDS.iter().zip(&bands.confusion) {
-            println!("===> mIoU {} m: {}", band_name(lo, hi), percent(cm.miou()));
+            println!(
+                "===> mIoU {} m: {}",
+                band_name((lo, hi)),
+                percent(cm.miou())
+            );
         }
     }
     if let Some((accuracy, completeness, f)) = r.fscore.as_ref().and_then(|s| s.means()) {
@@ -189,14 +193,6 @@ fn print_report(r: &EvalReport) {
         }
         println!("===> mAVE = {} m/s", number(flow.mave));
         println!("===> Occ score = {}", number(flow.occ_score));
-    }
-}
-
-/// `0-20`, or `40+` for the open band.
-fn band_name(lo: f64, hi: f64) -> String {
-    match hi.is_finite() {
-        true => format!("{lo}-{hi}"),
-        false => format!("{lo}+"),
     }
 }
 
@@ -237,7 +233,7 @@ fn report_json(r: &EvalReport) -> String {
         "rayiou": rays, "gt_format": r.gt_format, "flow": r.flow_scores(),
         "by_distance": r.by_distance.as_ref().map(|b| {
             BANDS.iter().zip(&b.confusion).map(|(&(lo, hi), cm)| serde_json::json!({
-                "band_m": band_name(lo, hi), "min_m": lo, "max_m": hi.is_finite().then_some(hi),
+                "band_m": band_name((lo, hi)), "min_m": lo, "max_m": hi.is_finite().then_some(hi),
                 "miou": cm.miou(), "iou_per_class": cm.iou().iter().take(r.class_names.len() - 1)
                     .map(|v| v.map(|v| v * 100.0)).collect::<Vec<_>>(),
             })).collect::<Vec<_>>()

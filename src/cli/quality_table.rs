@@ -2,6 +2,7 @@
 
 use occ3d_core::format::percent;
 use occ3d_core::metrics::ConfusionMatrix;
+use occ3d_core::metrics::distance_bands::{BANDS, band_name};
 use occ3d_core::quality::truth::TruthQuality;
 use occ3d_core::taxonomy::Taxonomy;
 
@@ -31,7 +32,8 @@ pub fn print_consistency(h: &ConfusionMatrix, taxonomy: &Taxonomy) {
     println!("  mIoU {}", percent(h.miou()));
 }
 
-/// Truth quality: per-class IoU in the camera mask and overall, mIoUs, geometric IoU.
+/// Truth quality: per-class IoU in the camera mask and overall, mIoUs, geometric IoU, and the
+/// camera-mask mIoU per distance band.
 pub fn print_truth(t: &TruthQuality, taxonomy: &Taxonomy) {
     println!("against truth");
     let (masked, all) = (t.in_camera_mask.iou(), t.overall.iou());
@@ -55,4 +57,10 @@ pub fn print_truth(t: &TruthQuality, taxonomy: &Taxonomy) {
         pct(geo_masked),
         pct(geo_all)
     );
+    let bands: Vec<String> = BANDS
+        .iter()
+        .zip(&t.by_distance_in_camera_mask.confusion)
+        .map(|(b, m)| format!("{} m {}", band_name(*b), percent(m.miou())))
+        .collect();
+    println!("  mIoU by distance (camera mask): {}", bands.join(", "));
 }

@@ -14,11 +14,45 @@ pub const BANDS: [(f64, f64); 4] = [
     (40.0, f64::INFINITY),
 ];
 
+/// A band's name in metres without the unit: `0-20`, or `40+` for the open band.
+pub fn band_name((lo, hi): (f64, f64)) -> String {
+    match hi.is_finite() {
+        true => format!("{lo}-{hi}"),
+        false => format!("{lo}+"),
+    }
+}
+
 /// One confusion matrix per band of [`BANDS`].
-#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+/// Read back from JSON only with one matrix per band, all of one size.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "BandsAsWritten")]
 pub struct BandedConfusion {
     /// Per band, in [`BANDS`] order.
     pub confusion: Vec<ConfusionMatrix>,
+}
+
+/// The bands as a file holds them, before their count is checked.
+#[derive(serde::Deserialize)]
+struct BandsAsWritten {
+    confusion: Vec<ConfusionMatrix>,
+}
+
+impl TryFrom<BandsAsWritten> for BandedConfusion {
+    type Error = String;
+
+    fn try_from(b: BandsAsWritten) -> Result<BandedConfusion, String> {
+        let sizes = b.confusion.iter().map(ConfusionMatrix::num_classes);
+        if b.confusion.len() != BANDS.len() || sizes.clone().min() != sizes.max() {
+            return Err(format!(
+                "{} distance bands of confusion matrices (expected {} of one size)",
+                b.confusion.len(),
+                BANDS.len()
+            ));
+        }
+        Ok(BandedConfusion {
+            confusion: b.confusion,
+        })
+    }
 }
 
 impl BandedConfusion {

@@ -6,11 +6,39 @@
 /// Largest class count [`ConfusionMatrix::add`] handles (Occ3D has 18 and 16).
 pub const MAX_CLASSES: usize = 32;
 
-/// A square confusion matrix `counts[gt * n + pred]`.
-#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+/// A square confusion matrix `counts[gt * n + pred]`. Read back from JSON (the quality suite's
+/// scene records) only when the counts make an `n x n` matrix of at most [`MAX_CLASSES`].
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(try_from = "CountsAsWritten")]
 pub struct ConfusionMatrix {
     n: usize,
     counts: Vec<u64>,
+}
+
+/// A matrix's fields as a file holds them, before their shapes are checked.
+#[derive(serde::Deserialize)]
+struct CountsAsWritten {
+    n: usize,
+    counts: Vec<u64>,
+}
+
+impl TryFrom<CountsAsWritten> for ConfusionMatrix {
+    type Error = String;
+
+    fn try_from(m: CountsAsWritten) -> Result<ConfusionMatrix, String> {
+        if m.n == 0 || m.n > MAX_CLASSES || m.counts.len() != m.n * m.n {
+            return Err(format!(
+                "a confusion matrix of {} classes with {} counts (expected 1..={MAX_CLASSES} \
+                 classes and their square)",
+                m.n,
+                m.counts.len()
+            ));
+        }
+        Ok(ConfusionMatrix {
+            n: m.n,
+            counts: m.counts,
+        })
+    }
 }
 
 impl ConfusionMatrix {

@@ -1,16 +1,20 @@
 //! Label quality against exact truth (synthetic scenes): the official confusion matrix of the
 //! generated semantics against `truth/<scene>/<token>/labels.npz`, inside the truth's camera mask
-//! and over the whole grid, plus the geometric IoU of occupied versus free.
+//! and over the whole grid and per distance band inside the camera mask, plus the geometric IoU
+//! of occupied versus free.
 
 use crate::error::{Error, Result};
 use crate::label::OccLabel;
 use crate::metrics::ConfusionMatrix;
+use crate::metrics::distance_bands::BandedConfusion;
 
 /// Truth comparison of one or more frames (sums of counts).
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TruthQuality {
     /// Inside the truth's `mask_camera` (the benchmark's evaluation region).
     pub in_camera_mask: ConfusionMatrix,
+    /// The same per band of distance from the ego (`metrics::distance_bands::BANDS`).
+    pub by_distance_in_camera_mask: BandedConfusion,
     /// Every voxel.
     pub overall: ConfusionMatrix,
     /// Occupied-vs-free counts over every voxel: `[both occupied, only generated, only truth]`.
@@ -24,6 +28,7 @@ impl TruthQuality {
     pub fn new(n: usize) -> TruthQuality {
         TruthQuality {
             in_camera_mask: ConfusionMatrix::new(n),
+            by_distance_in_camera_mask: BandedConfusion::new(n),
             overall: ConfusionMatrix::new(n),
             geometry: [0; 3],
             geometry_in_camera_mask: [0; 3],
@@ -39,11 +44,12 @@ impl TruthQuality {
             )));
         }
         let (g, t) = (generated.semantics.as_slice(), truth.semantics.as_slice());
-        self.in_camera_mask
-            .add(t, g, Some(truth.mask_camera.as_slice()));
+        let mask = truth.mask_camera.as_slice();
+        self.in_camera_mask.add(t, g, Some(mask));
+        self.by_distance_in_camera_mask
+            .add_frame(&truth.grid, t, g, Some(mask));
         self.overall.add(t, g, None);
         let free = truth.taxonomy().free_id();
-        let mask = truth.mask_camera.as_slice();
         for ((&a, &b), &m) in g.iter().zip(t).zip(mask) {
             let slot = match (a != free, b != free) {
                 (true, true) => 0,
@@ -62,6 +68,8 @@ impl TruthQuality {
     /// Adds the counts of another comparison.
     pub fn merge(&mut self, o: &TruthQuality) {
         self.in_camera_mask.merge(&o.in_camera_mask);
+        self.by_distance_in_camera_mask
+            .merge(&o.by_distance_in_camera_mask);
         self.overall.merge(&o.overall);
         for k in 0..3 {
             self.geometry[k] += o.geometry[k];
