@@ -102,7 +102,7 @@ pub fn run(args: GenerateArgs) -> Result<()> {
 }
 
 /// The shard of `--shard`, else the scheduler's, else the whole run; with where it came from.
-fn this_shard(flag: Option<&str>) -> Result<(Shard, &'static str)> {
+pub fn this_shard(flag: Option<&str>) -> Result<(Shard, &'static str)> {
     if let Some(text) = flag {
         return Ok((Shard::parse(text)?, "--shard"));
     }

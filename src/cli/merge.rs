@@ -5,19 +5,28 @@ use std::path::PathBuf;
 use occ3d_core::batch::merge::merge;
 use occ3d_core::batch::scene_record::Failure;
 use occ3d_core::error::{Error, Result};
+use occ3d_core::quality::suite::run::RunLayout;
 use occ3d_core::release::layout::ReleaseLayout;
+
+use super::quality::print_merged;
 
 /// Merge the shards of a generation run: write `annotations.json` and `generation.json` of the
 /// release root from the scene records under `scenes/` that every `generate --shard` task wrote.
 /// Refuses records made by another run (configuration, scene list, dataroot) and a run with
 /// scenes not yet generated, naming them.
+///
+/// Given the folder of a sharded `quality` run (it holds `suite.json`), writes the suite's report
+/// from the scene records instead.
 #[derive(clap::Args, Debug)]
 pub struct MergeArgs {
-    /// The release root every shard wrote into (`generate --out`).
+    /// The release root every shard wrote into (`generate --out`), or a `quality --out` folder.
     pub out: PathBuf,
 }
 
 pub fn run(args: MergeArgs) -> Result<()> {
+    if RunLayout(&args.out).description().is_file() {
+        return print_merged(&args.out);
+    }
     let m = merge(&args.out)?;
     println!(
         "merged {} scenes, {} keyframes into {}",

@@ -13,6 +13,7 @@ mod generate_progress;
 mod info;
 mod info_format;
 mod merge;
+mod quality;
 mod quality_table;
 mod render;
 mod review;
@@ -43,6 +44,7 @@ enum Command {
     Merge(merge::MergeArgs),
     Check(check::CheckArgs),
     Ablate(ablate::AblateArgs),
+    Quality(quality::QualityArgs),
     View(view::ViewArgs),
     ApplyEdits(apply_edits::ApplyEditsArgs),
     Scene(scene::SceneArgs),
@@ -66,6 +68,7 @@ pub fn run() -> ExitCode {
         Command::Merge(a) => merge::run(a),
         Command::Check(a) => check::run(a),
         Command::Ablate(a) => ablate::run(a),
+        Command::Quality(a) => quality::run(a),
         Command::View(a) => view::run(a),
         Command::ApplyEdits(a) => apply_edits::run(a),
         Command::Scene(a) => scene::run(a),

@@ -125,6 +125,58 @@ fn parse_size(s: &str) -> Result<[u32; 2]> {
 }
 
 pub fn run(a: SynthArgs) -> Result<()> {
+    let start = Instant::now();
+    for line in write(&a)? {
+        println!("{line}");
+    }
+    println!("done in {:.1} s", start.elapsed().as_secs_f64());
+    Ok(())
+}
+
+/// `synth`'s options as a command line gives them, for the quality suite's scenes.
+#[derive(clap::Parser, Debug)]
+#[command(name = "synth", no_binary_name = true)]
+struct SynthCommandLine {
+    #[command(flatten)]
+    args: SynthArgs,
+}
+
+/// `synth` with `options` (no `--out`) writing into `out`, or the first line of why not.
+fn parse_options(
+    options: &[String],
+    out: &std::path::Path,
+) -> std::result::Result<SynthArgs, String> {
+    use clap::Parser;
+    let mut line = vec!["--out".to_string(), out.display().to_string()];
+    line.extend(options.iter().cloned());
+    SynthCommandLine::try_parse_from(&line)
+        .map(|c| c.args)
+        .map_err(|e| {
+            let text = e.to_string();
+            let first = text.lines().next().unwrap_or_default();
+            format!(
+                "synth {}: {}",
+                options.join(" "),
+                first.trim_start_matches("error: ")
+            )
+        })
+}
+
+/// Whether `synth` takes `options` (no `--out`); the first line of why not.
+pub fn check_options(options: &[String]) -> std::result::Result<(), String> {
+    let args = parse_options(options, std::path::Path::new("."))?;
+    parse_size(&args.size).map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// Writes the scene that `synth` with `options` (no `--out`) writes, into `out`, quietly.
+pub fn write_with_options(options: &[String], out: &std::path::Path) -> Result<()> {
+    let args = parse_options(options, out).map_err(Error::Invalid)?;
+    write(&args).map(|_| ())
+}
+
+/// Writes the scene or segment; returns what was written, a line per scene.
+fn write(a: &SynthArgs) -> Result<Vec<String>> {
     let config = SynthConfig {
         seed: a.seed,
         seconds: a.seconds,
@@ -150,33 +202,34 @@ pub fn run(a: SynthArgs) -> Result<()> {
             thin_structures: a.thin_structures,
         },
     };
-    let start = Instant::now();
     if a.format == Format::Waymo {
-        return synth_waymo(&a, &config, start);
+        return synth_waymo(a, &config).map(|line| vec![line]);
     }
     if a.fine_truth {
         return Err(Error::Invalid(
             "--fine-truth is for --format waymo; nuScenes scenes take --fine-truth-voxel".into(),
         ));
     }
-    for report in generate_scenes(&config, a.scenes, &a.out)? {
-        let points: usize = report.keyframes.iter().map(|k| k.lidar_points).sum();
-        println!(
-            "wrote scene {} to {}: {} sweeps, {} keyframes ({} keyframe points, {} boxes), {:.1} MB",
-            report.scene,
-            a.out.display(),
-            report.sweeps,
-            report.keyframes.len(),
-            thousands(points as u64),
-            report.keyframes.iter().map(|k| k.boxes).sum::<usize>(),
-            report.bytes as f64 / 1e6,
-        );
-    }
-    println!("done in {:.1} s", start.elapsed().as_secs_f64());
-    Ok(())
+    let reports = generate_scenes(&config, a.scenes, &a.out)?;
+    Ok(reports
+        .iter()
+        .map(|report| {
+            let points: usize = report.keyframes.iter().map(|k| k.lidar_points).sum();
+            format!(
+                "wrote scene {} to {}: {} sweeps, {} keyframes ({} keyframe points, {} boxes), {:.1} MB",
+                report.scene,
+                a.out.display(),
+                report.sweeps,
+                report.keyframes.len(),
+                thousands(points as u64),
+                report.keyframes.iter().map(|k| k.boxes).sum::<usize>(),
+                report.bytes as f64 / 1e6,
+            )
+        })
+        .collect())
 }
 
-fn synth_waymo(a: &SynthArgs, config: &SynthConfig, start: Instant) -> Result<()> {
+fn synth_waymo(a: &SynthArgs, config: &SynthConfig) -> Result<String> {
     if a.scenes != 1 || a.fine_truth_voxel.is_some() || a.no_truth {
         return Err(Error::Invalid(
             "--format waymo writes one segment on the Occ3D-Waymo grids: no --scenes, \
@@ -185,7 +238,7 @@ fn synth_waymo(a: &SynthArgs, config: &SynthConfig, start: Instant) -> Result<()
         ));
     }
     let report = generate_waymo(config, a.fine_truth, &a.out)?;
-    println!(
+    Ok(format!(
         "wrote segment {} to {}: {} frames ({} points, {} boxes, {} with 3D segmentation), {:.1} MB",
         report.segment,
         a.out.join(&report.file).display(),
@@ -194,7 +247,5 @@ fn synth_waymo(a: &SynthArgs, config: &SynthConfig, start: Instant) -> Result<()
         report.frames.iter().map(|f| f.boxes).sum::<usize>(),
         report.frames.iter().filter(|f| f.segmentation).count(),
         report.bytes as f64 / 1e6,
-    );
-    println!("done in {:.1} s", start.elapsed().as_secs_f64());
-    Ok(())
+    ))
 }

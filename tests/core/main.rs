@@ -25,6 +25,7 @@ mod monkey;
 mod numpy_interop;
 mod pipeline;
 mod python_package;
+mod quality_suite;
 mod raycast_reference;
 mod rayiou;
 mod real_data;

@@ -99,9 +99,10 @@ pub struct CheckReport {
 }
 
 /// A label-free measure of a row, oriented so that higher is better.
-type Measure = (&'static str, fn(&KeyframeRow) -> Option<f64>);
+pub type Measure = (&'static str, fn(&KeyframeRow) -> Option<f64>);
 
-const MEASURES: [Measure; 6] = [
+/// Every measure the report ranks against the truth, by name.
+pub const MEASURES: [Measure; 6] = [
     ("3D-2D consistency mIoU", |r| r.consistency_miou),
     ("held-out depth within 1 m", |r| {
         r.label_free.held_out.depth_agreement(0)

@@ -1,6 +1,7 @@
 //! Quality checks of generated labels: 3D-2D consistency against the 2D semantic masks (paper
 //! Section 4.1), quality against exact truth, temporal consistency of the static world (no
-//! truth needed), and the stage ablation of the paper's Table 2.
+//! truth needed), the stage ablation of the paper's Table 2, and the quality suite over many
+//! synthetic scenes.
 
 pub mod ablation;
 pub mod check;
@@ -9,6 +10,7 @@ pub mod keyframe;
 pub mod label_free;
 pub mod lidar_agreement;
 pub mod rank;
+pub mod suite;
 pub mod temporal;
 pub mod trails;
 pub mod truth;
