@@ -32,8 +32,8 @@ const BUILT_IN_SUITE: &str = include_str!("../../assets/quality-suite.toml");
 #[derive(clap::Args, Debug)]
 pub struct QualityArgs {
     /// The run folder: suite.json, scenes/<name>/ (record.json, the generated labels), report.
-    #[arg(long)]
-    pub out: PathBuf,
+    #[arg(long, required_unless_present = "list")]
+    pub out: Option<PathBuf>,
     /// The suite file (TOML: [[condition]] with name, synth options, tune and test seeds;
     /// default: the built-in suite, assets/quality-suite.toml).
     #[arg(long)]
@@ -86,6 +86,11 @@ pub fn run(args: QualityArgs) -> Result<()> {
         }
         return Ok(());
     }
+    let Some(out) = args.out else {
+        return Err(Error::Invalid(
+            "quality: --out is needed to run the suite".into(),
+        ));
+    };
     let config = match &args.config {
         Some(p) => Some((
             p.display().to_string(),
@@ -116,7 +121,7 @@ pub fn run(args: QualityArgs) -> Result<()> {
         eprintln!("scene {}: truth mIoU {miou}, {how}", scene.name);
     };
     run.run(&RunOptions {
-        out: &args.out,
+        out: &out,
         shard,
         force: args.force,
         keep_data: args.keep_data,
@@ -127,11 +132,11 @@ pub fn run(args: QualityArgs) -> Result<()> {
     if !shard.is_whole() {
         eprintln!(
             "shard {shard} done; once every shard has finished, run: occ3d-studio merge {}",
-            args.out.display()
+            out.display()
         );
         return Ok(());
     }
-    print_merged(&args.out)
+    print_merged(&out)
 }
 
 /// Merges a suite run folder's records and prints the report.

@@ -190,3 +190,25 @@ pub fn waymo_like_lens() -> Option<occ3d_core::geometry::Lens> {
         k3: 0.0,
     })
 }
+
+/// The mIoU (percent) of a confusion matrix as the JSON reports write it (`{"n", "counts"}`,
+/// `counts[gt * n + pred]`, free last), by the official rule computed here: classes with an
+/// empty union left out, free not scored.
+pub fn miou_of_confusion_json(m: &serde_json::Value) -> f64 {
+    let n = m["n"].as_u64().unwrap() as usize;
+    let c: Vec<u64> = m["counts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_u64().unwrap())
+        .collect();
+    let ious: Vec<f64> = (0..n - 1)
+        .filter_map(|k| {
+            let tp = c[k * n + k];
+            let row: u64 = (0..n).map(|p| c[k * n + p]).sum();
+            let col: u64 = (0..n).map(|g| c[g * n + k]).sum();
+            (row + col > tp).then(|| tp as f64 / (row + col - tp) as f64)
+        })
+        .collect();
+    ious.iter().sum::<f64>() / ious.len() as f64 * 100.0
+}

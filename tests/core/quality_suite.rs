@@ -11,7 +11,7 @@ use occ3d_core::quality::suite::spec::{Split, SuiteScene, SuiteSpec};
 use occ3d_core::quality::truth::TruthQuality;
 use serde_json::Value;
 
-use crate::common::{studio, studio_ok, temp_dir};
+use crate::common::{miou_of_confusion_json, studio, studio_ok, temp_dir};
 
 fn stderr_of(args: &[&str]) -> (i32, String) {
     let out = studio(args);
@@ -51,6 +51,11 @@ fn a_suite_file_that_tests_on_a_tuned_street_or_sets_the_seed_is_refused_in_one_
             "unknown field",
         ),
         ("condition = 3\n", "not a quality suite"),
+        // An option synth does not know is found before any scene runs.
+        (
+            "[[condition]]\nname = \"a\"\nsynth = \"--sekonds 2\"\ntest = [4]\n",
+            "scene a-4: synth --seed 4 --sekonds 2: unexpected argument '--sekonds'",
+        ),
     ];
     for (i, (text, expected)) in cases.iter().enumerate() {
         let path = dir.path().join(format!("bad{i}.toml"));
@@ -72,28 +77,11 @@ fn a_suite_file_that_tests_on_a_tuned_street_or_sets_the_seed_is_refused_in_one_
         assert!(err.contains(expected), "case {i}: {err}");
         assert!(!out.exists(), "case {i}: nothing written");
     }
-    // A synth option synth does not know is found before any scene runs.
-    let path = dir.path().join("unknown-option.toml");
-    std::fs::write(
-        &path,
-        "[[condition]]\nname = \"a\"\nsynth = \"--sekonds 2\"\ntest = [4]\n",
-    )
-    .unwrap();
-    let out = dir.path().join("out-unknown");
-    let (code, err) = stderr_of(&[
-        "quality",
-        "--suite",
-        path.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    assert_eq!(code, 2, "{err}");
-    assert!(err.contains("--sekonds"), "{err}");
 }
 
 #[test]
 fn the_built_in_suite_spans_the_conditions_with_unseen_test_streets() {
-    let list = studio_ok(&["quality", "--out", "/nonexistent", "--list"]);
+    let list = studio_ok(&["quality", "--list"]);
     let rows: Vec<(String, String, String)> = list
         .lines()
         .map(|l| {
@@ -276,28 +264,6 @@ const REGRESSION: [(&str, f64); 3] = [
 /// of the pipeline, not noise.
 const TOLERANCE: f64 = 0.5;
 
-/// mIoU of a record's camera-mask counts, computed here from the JSON: the official rule.
-fn miou_of_counts(record: &Value) -> f64 {
-    let m = &record["truth"]["in_camera_mask"];
-    let n = m["n"].as_u64().unwrap() as usize;
-    let c: Vec<u64> = m["counts"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_u64().unwrap())
-        .collect();
-    let mut ious = Vec::new();
-    for k in 0..n - 1 {
-        let tp = c[k * n + k];
-        let row: u64 = (0..n).map(|p| c[k * n + p]).sum();
-        let col: u64 = (0..n).map(|g| c[g * n + k]).sum();
-        if row + col - tp > 0 {
-            ious.push(tp as f64 / (row + col - tp) as f64);
-        }
-    }
-    ious.iter().sum::<f64>() / ious.len() as f64 * 100.0
-}
-
 #[test]
 fn three_suite_scenes_as_two_shards_merge_into_the_figures_of_the_defaults() {
     let dir = temp_dir("suite-ci");
@@ -329,7 +295,7 @@ fn three_suite_scenes_as_two_shards_merge_into_the_figures_of_the_defaults() {
             &std::fs::read(out.join("scenes").join(name).join("record.json")).unwrap(),
         )
         .unwrap();
-        let miou = miou_of_counts(&record);
+        let miou = miou_of_confusion_json(&record["truth"]["in_camera_mask"]);
         let line = report["scenes"]
             .as_array()
             .unwrap()
