@@ -169,17 +169,36 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path) -> Result<()> {
 }
 
 fn warn_unlabelled(totals: &KeyframeStats, config: &PipelineConfig) {
-    let fate = match config.unlabelled.rule {
-        UnlabelledRule::HeightSplit => format!(
-            "labelled {} / {} by height above the local ground (unlabelled.rule; per \
-             keyframe in generation.json)",
-            config.unlabelled.ground_class, config.unlabelled.other_class
-        ),
+    let u = &config.unlabelled;
+    let by_height = totals.labelled_by_rule - totals.painted;
+    let height = format!(
+        "{} labelled {} / {} by height above the local ground",
+        thousands(by_height as u64),
+        u.ground_class,
+        u.other_class
+    );
+    let fate = match u.rule {
         UnlabelledRule::Drop => "dropped (unlabelled.rule = \"drop\")".to_string(),
+        _ if totals.painted > 0 => format!(
+            "{} painted from the 2D masks (unlabelled.rule = {}), {height} where no camera saw them",
+            thousands(totals.painted as u64),
+            if u.rule == UnlabelledRule::Auto {
+                "auto: scenes with masks and no lidarseg"
+            } else {
+                "paint"
+            }
+        ),
+        UnlabelledRule::Paint => format!("no camera saw them, so {height}"),
+        UnlabelledRule::Auto => format!(
+            "{height} (unlabelled.rule = auto paints from 2D masks only on scenes with masks and \
+             no lidarseg)"
+        ),
+        UnlabelledRule::HeightSplit => format!("{height} (unlabelled.rule = height_split)"),
     };
     eprintln!(
         "warning: {} static points had no labelled neighbour within knn.max_distance (no \
-         lidarseg labels, or sweeps far from the labelled keyframes): {fate}",
+         lidarseg labels, or sweeps far from the labelled keyframes): {fate}; per keyframe in \
+         generation.json",
         thousands(totals.unlabelled as u64)
     );
 }

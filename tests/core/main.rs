@@ -23,6 +23,7 @@ mod measure_tool;
 mod module_cycles;
 mod monkey;
 mod numpy_interop;
+mod paint_rule;
 mod pipeline;
 mod python_package;
 mod quality_suite;

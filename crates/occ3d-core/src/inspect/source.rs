@@ -12,6 +12,7 @@ use crate::datasets::source::open_scenes;
 use crate::error::{Error, Result};
 use crate::formats::folder::folder_frames;
 use crate::geometry::Pose;
+use crate::pipeline::KeyframeStats;
 use crate::pipeline::output::GenerationRecord;
 use crate::release::layout::{LABEL_FILE, ReleaseLayout};
 use crate::release::{Annotations, GtFrame, find_gt_frames, index_predictions, truth_label_path};
@@ -224,14 +225,14 @@ impl Source {
         self.frames = keyed.into_iter().map(|(_, _, f)| f).collect();
     }
 
-    /// The share of `frame`'s aggregated points that had no labelled neighbour and got their
-    /// class from the pipeline's unlabelled-points rule, when it is at least
-    /// [`RULE_LABELLED_NOTICE`] (a generated root records the counts per keyframe). On data
-    /// without lidarseg it is most of the static world.
-    pub fn labelled_by_rule(&self, frame: &FrameRef) -> Option<f64> {
+    /// The counts of `frame`'s stages when at least [`RULE_LABELLED_NOTICE`] of its aggregated
+    /// points had no labelled neighbour and got their class from the pipeline's
+    /// unlabelled-points rule, painted from 2D masks or by height (a generated root records the
+    /// counts per keyframe). On data without lidarseg it is most of the static world.
+    pub fn labelled_by_rule(&self, frame: &FrameRef) -> Option<&KeyframeStats> {
         let stats = self.generation.as_ref()?.keyframes.get(&frame.token)?;
         let share = stats.labelled_by_rule as f64 / stats.points.max(1) as f64;
-        Some(share).filter(|&s| s >= RULE_LABELLED_NOTICE)
+        (share >= RULE_LABELLED_NOTICE).then_some(stats)
     }
 
     /// Scene names in frame order.

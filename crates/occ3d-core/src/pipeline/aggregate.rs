@@ -11,6 +11,8 @@ use rayon::prelude::*;
 
 use super::config::{KnnConfig, PipelineConfig, RegisterConfig};
 use super::knn::assign_labels;
+use super::paint::paint_unlabelled;
+use super::refine::MaskedCamera;
 use super::register::{PlanarCorrection, RegistrationTarget};
 use super::split::{SplitScene, SplitSweep, UNLABELLED};
 use super::unlabelled::{HeightClasses, label_unlabelled};
@@ -135,6 +137,8 @@ pub struct AggregationReport {
     pub knn_missed: usize,
     /// Of those, labelled by the `unlabelled` rule (the rest were dropped).
     pub by_rule: usize,
+    /// Of those, painted from a 2D mask.
+    pub painted: usize,
     /// Sweeps of the window (the keyframe's own excluded) whose pose registration corrected.
     pub registered_sweeps: usize,
     /// Sweeps of the window left out because they could not be read (each fails its own
@@ -179,7 +183,7 @@ pub fn aggregate_keyframe(
     instances: &InstanceClouds,
     kf: usize,
     pipeline: &PipelineConfig,
-    height_classes: HeightClasses,
+    (height_classes, painters): (HeightClasses, &[MaskedCamera]),
 ) -> Result<(Cloud, AggregationReport)> {
     let (config, knn) = (&pipeline.aggregation, &pipeline.knn);
     let keyframe = &seq.keyframes[kf];
@@ -245,12 +249,7 @@ pub fn aggregate_keyframe(
     }
     let registered = corrections.iter().filter(|c| c.is_some()).count();
     let knn_missed = assign_labels(&cloud.points, &mut cloud.labels, knn.k, knn.max_distance);
-    let by_rule = label_unlabelled(
-        &cloud.points,
-        &mut cloud.labels,
-        &pipeline.unlabelled,
-        height_classes,
-    );
+    let statics = cloud.len();
     let ego_inv = seq.sweeps[own].ego_to_global.inverse();
     for b in &keyframe.boxes {
         let Some(i) = scene
@@ -284,6 +283,21 @@ pub fn aggregate_keyframe(
             );
         }
     }
+    // Painted where a camera sees them past every point of the keyframe, movers included; the
+    // height rule's ground comes from the static points alone.
+    let painted = paint_unlabelled(
+        &cloud.points,
+        &mut cloud.labels[..statics],
+        painters,
+        seq.flavour.taxonomy().num_classes(),
+    );
+    let by_rule = painted
+        + label_unlabelled(
+            &cloud.points[..statics],
+            &mut cloud.labels[..statics],
+            &pipeline.unlabelled,
+            height_classes,
+        );
     if by_rule < knn_missed {
         let labels = cloud.labels.clone();
         cloud.retain(|i| labels[i] != UNLABELLED);
@@ -293,6 +307,7 @@ pub fn aggregate_keyframe(
         AggregationReport {
             knn_missed,
             by_rule,
+            painted,
             registered_sweeps: registered,
             skipped_sweeps,
         },

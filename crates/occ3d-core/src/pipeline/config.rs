@@ -189,10 +189,37 @@ impl Default for KnnConfig {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum UnlabelledRule {
+    /// `paint` for a scene with 2D masks and no lidarseg, else `height_split`.
+    Auto,
     /// Label them by their height above the local ground.
     HeightSplit,
+    /// The class of the 2D mask pixel they project to in the keyframe camera that sees them
+    /// from nearest (`pipeline/paint.rs`); the height rule where no camera does.
+    Paint,
     /// Drop them (their count is still reported).
     Drop,
+}
+
+impl UnlabelledRule {
+    /// The rule a scene gets, and why: `auto` paints when some keyframe camera has a 2D mask
+    /// and no sweep has lidarseg labels.
+    pub fn for_scene(self, has_masks: bool, has_lidarseg: bool) -> (UnlabelledRule, &'static str) {
+        match self {
+            UnlabelledRule::Auto if has_masks && !has_lidarseg => (
+                UnlabelledRule::Paint,
+                "unlabelled.rule = auto: the scene has 2D masks and no lidarseg",
+            ),
+            UnlabelledRule::Auto if has_lidarseg => (
+                UnlabelledRule::HeightSplit,
+                "unlabelled.rule = auto: the scene has lidarseg (points beyond its reach go by height)",
+            ),
+            UnlabelledRule::Auto => (
+                UnlabelledRule::HeightSplit,
+                "unlabelled.rule = auto: the scene has neither lidarseg nor 2D masks",
+            ),
+            other => (other, "unlabelled.rule as configured"),
+        }
+    }
 }
 
 /// Stage 3b parameters (see `pipeline/unlabelled.rs`).
@@ -216,7 +243,7 @@ pub struct UnlabelledConfig {
 impl Default for UnlabelledConfig {
     fn default() -> Self {
         UnlabelledConfig {
-            rule: UnlabelledRule::HeightSplit,
+            rule: UnlabelledRule::Auto,
             ground_class: "driveable_surface".into(),
             other_class: "manmade".into(),
             cell_size: 2.0,

@@ -5,8 +5,9 @@
 //! 1. [`split`]: dynamic/static split by (interpolated, enlarged) boxes, ego points removed;
 //! 2. [`aggregate`]: multi-frame aggregation into one cloud per keyframe, each sweep first
 //!    aligned to the keyframe by [`register`] (2a, ICP in the ground plane);
-//! 3. [`knn`]: KNN label assignment of unlabelled points, then [`unlabelled`] (3b): a height
-//!    rule for the static points no labelled neighbour reaches (no lidarseg, far sweeps);
+//! 3. [`knn`]: KNN label assignment of unlabelled points, then [`unlabelled`] (3b): for the
+//!    static points no labelled neighbour reaches (no lidarseg, far sweeps), the 2D masks'
+//!    classes where a camera sees them ([`paint`]) and a height rule;
 //! 4. [`tsdf`] + [`surface`] (non-ground mesh) and [`ground`] (fitted ground), sampled densely
 //!    and labelled by KNN;
 //! 5. [`voxelize`]: onto the target grid,
@@ -32,6 +33,7 @@ pub mod general_objects;
 pub mod ground;
 pub mod knn;
 pub mod output;
+pub mod paint;
 pub mod refine;
 pub mod register;
 pub mod split;
@@ -55,6 +57,7 @@ use crate::label::{Flavour, OccLabel};
 use crate::scene::Sequence;
 use crate::visibility::{CameraCaster, CameraVisibilityOptions, camera_mask, field_of_view};
 use aggregate::{Cloud, InstanceClouds, Source};
+use config::UnlabelledRule;
 use evidence::{EvidencePoint, VoxelEvidence};
 use knn::LabelIndex;
 use refine::MaskedCamera;
@@ -88,8 +91,13 @@ pub struct KeyframeStats {
     pub points: usize,
     /// Static points KNN could not label.
     pub unlabelled: usize,
-    /// Of those, labelled by the `unlabelled` height rule (the others were dropped).
+    /// Of those, labelled by the `unlabelled` rule, painted or by height (the others were
+    /// dropped).
     pub labelled_by_rule: usize,
+    /// Of those, painted from a 2D mask (`unlabelled.rule` `paint`, or `auto` on a scene with
+    /// masks and no lidarseg).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub painted: usize,
     /// Sweeps whose pose stage 2a corrected.
     #[serde(default)]
     pub registered_sweeps: usize,
@@ -118,6 +126,7 @@ impl KeyframeStats {
         self.points += s.points;
         self.unlabelled += s.unlabelled;
         self.labelled_by_rule += s.labelled_by_rule;
+        self.painted += s.painted;
         self.registered_sweeps += s.registered_sweeps;
         self.skipped_sweeps += s.skipped_sweeps;
         self.tsdf_bricks += s.tsdf_bricks;
@@ -176,6 +185,12 @@ pub fn keyframe_cloud(
     let taxonomy = seq.flavour.taxonomy();
     let ground = ground::GroundClasses::of(taxonomy);
     let height_classes = unlabelled::HeightClasses::of(&config.unlabelled, taxonomy)?;
+    let painters = match unlabelled_rule(seq, config).0 {
+        UnlabelledRule::Paint => timings.time("2-3 aggregate and KNN labels", || {
+            masked_cameras(seq, kf, &keyframe_cameras(seq, kf))
+        })?,
+        _ => Vec::new(),
+    };
     let (cloud, report) = timings.time("2-3 aggregate and KNN labels", || {
         aggregate::aggregate_keyframe(
             seq,
@@ -183,7 +198,7 @@ pub fn keyframe_cloud(
             &prep.instances,
             kf,
             config,
-            height_classes,
+            (height_classes, &painters),
         )
     })?;
     if cloud.is_empty() {
@@ -196,6 +211,7 @@ pub fn keyframe_cloud(
         points: cloud.len(),
         unlabelled: report.knn_missed,
         labelled_by_rule: report.by_rule,
+        painted: report.painted,
         registered_sweeps: report.registered_sweeps,
         skipped_sweeps: report.skipped_sweeps,
         ..KeyframeStats::default()
@@ -245,11 +261,7 @@ pub fn generate_keyframe(
     })?;
     let mask_lidar = vis.mask();
     let mut semantics = vis.label;
-    let cameras: Vec<PinholeCamera> = seq.keyframes[kf]
-        .cameras
-        .iter()
-        .map(|c| seq.camera_in_keyframe(&seq.keyframes[kf], c))
-        .collect();
+    let cameras = keyframe_cameras(seq, kf);
     if config.refine.enabled {
         let masked = timings.time("7 refine", || masked_cameras(seq, kf, &cameras))?;
         stats.masked_cameras = masked.len();
@@ -456,6 +468,26 @@ pub fn masked_cameras(
         });
     }
     Ok(out)
+}
+
+/// Keyframe `kf`'s cameras in its ego frame.
+fn keyframe_cameras(seq: &Sequence, kf: usize) -> Vec<PinholeCamera> {
+    let keyframe = &seq.keyframes[kf];
+    keyframe
+        .cameras
+        .iter()
+        .map(|c| seq.camera_in_keyframe(keyframe, c))
+        .collect()
+}
+
+/// The `unlabelled` rule `seq` gets under `config` (`auto` resolved), and why.
+pub fn unlabelled_rule(seq: &Sequence, config: &PipelineConfig) -> (UnlabelledRule, &'static str) {
+    let has_masks = seq
+        .keyframes
+        .iter()
+        .any(|k| k.cameras.iter().any(|c| c.semantic_path.is_some()));
+    let has_lidarseg = seq.sweeps.iter().any(|s| s.lidarseg_path.is_some());
+    config.unlabelled.rule.for_scene(has_masks, has_lidarseg)
 }
 
 /// Reads a 2D semantic mask PNG (8-bit grey, Occ3D ids, 255 = no label) of `camera`'s size.

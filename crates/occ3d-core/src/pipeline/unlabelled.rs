@@ -4,7 +4,8 @@
 //! within `unlabelled.ground_height` metres above the local ground are `unlabelled.ground_class`,
 //! the rest `unlabelled.other_class`. The local ground of a `unlabelled.cell_size` square of the
 //! ego-frame xy plane is the `unlabelled.ground_quantile` quantile of the heights of every static
-//! point in it, labelled or not. `unlabelled.rule = "drop"` drops the points instead.
+//! point in it, labelled or not. `unlabelled.rule = "drop"` drops the points instead; `paint`
+//! (`paint.rs`) first gives them the class of a 2D mask pixel where a camera sees them.
 
 use glam::Vec3;
 use rustc_hash::FxHashMap;

@@ -49,7 +49,7 @@ fn bar(ui: &mut egui::Ui, app: &State) {
                         thousands(f.stats.lidar_observed()),
                         thousands(f.stats.camera_observed())
                     ));
-                    if let Some(n) = app
+                    if let Some(stats) = app
                         .frames
                         .source
                         .as_ref()
@@ -61,10 +61,13 @@ fn bar(ui: &mut egui::Ui, app: &State) {
                             "static labels by rule",
                         )
                         .on_hover_text(format!(
-                            "{} static points had no labelled neighbour (no lidarseg, or far \
-                                 sweeps) and were labelled by height above the ground \
-                                 (generation.json, unlabelled.rule)",
-                            thousands(n as u64)
+                            "{} of {} aggregated points had no labelled neighbour (no lidarseg, \
+                             or far sweeps): {} painted from the 2D masks, {} labelled by height \
+                             above the ground (generation.json, unlabelled.rule)",
+                            thousands(stats.labelled_by_rule as u64),
+                            thousands(stats.points as u64),
+                            thousands(stats.painted as u64),
+                            thousands((stats.labelled_by_rule - stats.painted) as u64)
                         ));
                     }
                     ui.separator();

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 
 use super::{LIDAR_CHANNEL, NuScenes};
 use crate::error::Result;
+use crate::pipeline::config::UnlabelledRule;
 
 /// One camera channel of a scene.
 #[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
@@ -133,15 +134,25 @@ fn plan(ds: &NuScenes, scenes: &[SceneSummary]) -> Vec<String> {
         .iter()
         .map(|t| format!("{t}.json missing: not needed for labels, ignored"))
         .collect();
-    if !ds.has_lidarseg() {
-        plan.push(
-            "no lidarseg labels: KNN has nothing to label points from, so static points are \
-             labelled by unlabelled.rule (default: height above the local ground -> \
-             driveable_surface / manmade)"
-                .into(),
-        );
-    }
     for s in scenes {
+        let has_masks = s.cameras.iter().any(|c| c.masks > 0);
+        if s.keyframes_with_lidarseg == 0 {
+            let how = match UnlabelledRule::Auto.for_scene(has_masks, false).0 {
+                UnlabelledRule::Paint => {
+                    "painted with the class of the 2D mask pixel they project to (by height \
+                     where no camera sees them)"
+                }
+                _ => {
+                    "labelled by their height above the local ground (driveable_surface / manmade)"
+                }
+            };
+            plan.push(format!(
+                "{}: no lidarseg labels{}: KNN has nothing to label points from, so with the \
+                 default unlabelled.rule (auto) static points are {how}",
+                s.name,
+                if has_masks { ", 2D masks" } else { "" }
+            ));
+        }
         if s.lidar_files_present < s.lidar_rows_listed {
             let mode = if s.lidar_files_present == s.keyframes {
                 "keyframe-only aggregation (2 Hz)"
