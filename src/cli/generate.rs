@@ -101,14 +101,6 @@ pub fn run(args: GenerateArgs) -> Result<()> {
     pool.install(|| generate(&args, root, out))
 }
 
-/// The shard of `--shard`, else the scheduler's, else the whole run; with where it came from.
-pub fn this_shard(flag: Option<&str>) -> Result<(Shard, &'static str)> {
-    if let Some(text) = flag {
-        return Ok((Shard::parse(text)?, "--shard"));
-    }
-    Ok(Shard::from_env(|k| std::env::var(k).ok())?.unwrap_or((Shard::WHOLE, "no shard given")))
-}
-
 fn generate(args: &GenerateArgs, root: &Path, out: &Path) -> Result<()> {
     let config = match &args.config {
         Some(p) => Some((
@@ -125,7 +117,7 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path) -> Result<()> {
         version: args.version.clone(),
         config,
         scenes: args.scenes.clone(),
-        shard: this_shard(args.shard.as_deref())?,
+        shard: Shard::of_task(args.shard.as_deref(), |k| std::env::var(k).ok())?,
         force: args.force,
         flow: args.flow,
         cameras_cast_by: cameras_cast_by.as_ref(),

@@ -5,10 +5,9 @@ use std::path::PathBuf;
 use occ3d_core::batch::merge::merge;
 use occ3d_core::batch::scene_record::Failure;
 use occ3d_core::error::{Error, Result};
+use occ3d_core::quality::suite::report::SuiteReport;
 use occ3d_core::quality::suite::run::RunLayout;
 use occ3d_core::release::layout::ReleaseLayout;
-
-use super::quality::print_merged;
 
 /// Merge the shards of a generation run: write `annotations.json` and `generation.json` of the
 /// release root from the scene records under `scenes/` that every `generate --shard` task wrote.
@@ -25,7 +24,7 @@ pub struct MergeArgs {
 
 pub fn run(args: MergeArgs) -> Result<()> {
     if RunLayout(&args.out).description().is_file() {
-        return print_merged(&args.out);
+        return print_suite_report(&args.out);
     }
     let m = merge(&args.out)?;
     println!(
@@ -35,6 +34,15 @@ pub fn run(args: MergeArgs) -> Result<()> {
         ReleaseLayout::of(&args.out).annotations().display()
     );
     report_failures(&m.failures, m.keyframes)
+}
+
+/// Merges a `quality` run folder's scene records into its report, prints it and says where it
+/// was written.
+pub fn print_suite_report(out: &std::path::Path) -> Result<()> {
+    let report = SuiteReport::merge(out)?;
+    print!("{}", report.markdown());
+    eprintln!("wrote {}", RunLayout(out).report("md").display());
+    Ok(())
 }
 
 /// Prints each failure and fails when there are any; `written` keyframes did not fail.

@@ -5,11 +5,11 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::camera_caster::camera_caster;
-use super::generate::this_shard;
+use super::merge::print_suite_report;
 use super::synth::{check_options, write_with_options};
+use occ3d_core::batch::shard::Shard;
 use occ3d_core::error::{Error, Result};
-use occ3d_core::quality::suite::report::SuiteReport;
-use occ3d_core::quality::suite::run::{RunLayout, RunOptions, SceneEvent, SuiteRun};
+use occ3d_core::quality::suite::run::{RunOptions, SceneEvent, SuiteRun};
 use occ3d_core::quality::suite::spec::{Split, SuiteScene, SuiteSpec};
 
 /// The suite `quality` runs when given none.
@@ -103,7 +103,7 @@ pub fn run(args: QualityArgs) -> Result<()> {
         scenes,
         config,
     };
-    let (shard, _) = this_shard(args.shard.as_deref())?;
+    let (shard, _) = Shard::of_task(args.shard.as_deref(), |k| std::env::var(k).ok())?;
     let caster = camera_caster(false)?;
     let mine = shard.take(&run.scenes).len();
     let done = AtomicUsize::new(0);
@@ -136,13 +136,5 @@ pub fn run(args: QualityArgs) -> Result<()> {
         );
         return Ok(());
     }
-    print_merged(&out)
-}
-
-/// Merges a suite run folder's records and prints the report.
-pub fn print_merged(out: &std::path::Path) -> Result<()> {
-    let report = SuiteReport::merge(out)?;
-    print!("{}", report.markdown());
-    eprintln!("wrote {}", RunLayout(out).report("md").display());
-    Ok(())
+    print_suite_report(&out)
 }

@@ -30,6 +30,18 @@ impl Shard {
         (index < count).then_some(Shard { index, count })
     }
 
+    /// This task's shard: `--shard`'s text when given, else the scheduler's (through `var`, the
+    /// environment in production), else the whole run; with where it came from.
+    pub fn of_task(
+        flag: Option<&str>,
+        var: impl Fn(&str) -> Option<String>,
+    ) -> Result<(Shard, &'static str)> {
+        if let Some(text) = flag {
+            return Ok((Shard::parse(text)?, "--shard"));
+        }
+        Ok(Shard::from_env(var)?.unwrap_or((Shard::WHOLE, "no shard given")))
+    }
+
     /// The shard a scheduler gave this process, read through `var` (the environment in
     /// production), with the name of its source; `None` outside an array job.
     pub fn from_env(var: impl Fn(&str) -> Option<String>) -> Result<Option<(Shard, &'static str)>> {
