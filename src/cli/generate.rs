@@ -102,13 +102,11 @@ pub fn run(args: GenerateArgs) -> Result<()> {
 }
 
 fn generate(args: &GenerateArgs, root: &Path, out: &Path) -> Result<()> {
-    let config = match &args.config {
-        Some(p) => Some((
-            p.clone(),
-            std::fs::read_to_string(p).map_err(|e| Error::io(p, e))?,
-        )),
-        None => None,
-    };
+    let config = args
+        .config
+        .as_deref()
+        .map(PipelineConfig::read_text)
+        .transpose()?;
     let timings = Timings::default();
     let cameras_cast_by = camera_caster(args.gpu)?;
     let request = GenerateRequest {

@@ -9,6 +9,7 @@ use super::merge::print_suite_report;
 use super::synth::{check_options, write_with_options};
 use occ3d_core::batch::shard::Shard;
 use occ3d_core::error::{Error, Result};
+use occ3d_core::pipeline::PipelineConfig;
 use occ3d_core::quality::suite::run::{RunOptions, SceneEvent, SuiteRun};
 use occ3d_core::quality::suite::spec::{Split, SuiteScene, SuiteSpec};
 
@@ -91,13 +92,11 @@ pub fn run(args: QualityArgs) -> Result<()> {
             "quality: --out is needed to run the suite".into(),
         ));
     };
-    let config = match &args.config {
-        Some(p) => Some((
-            p.display().to_string(),
-            std::fs::read_to_string(p).map_err(|e| Error::io(p, e))?,
-        )),
-        None => None,
-    };
+    let config = args
+        .config
+        .as_deref()
+        .map(PipelineConfig::read_text)
+        .transpose()?;
     let run = SuiteRun {
         spec,
         scenes,

@@ -3,7 +3,7 @@
 //! 0.4 m Occ3D-nuScenes grid) it is the default; every other default is ours and documented here
 //! and in `docs/PIPELINE.md`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
@@ -201,23 +201,13 @@ pub enum UnlabelledRule {
 }
 
 impl UnlabelledRule {
-    /// The rule a scene gets, and why: `auto` paints when some keyframe camera has a 2D mask
-    /// and no sweep has lidarseg labels.
-    pub fn for_scene(self, has_masks: bool, has_lidarseg: bool) -> (UnlabelledRule, &'static str) {
+    /// The rule a scene gets: `auto` paints when some keyframe camera has a 2D mask and no
+    /// sweep has lidarseg labels, and goes by height otherwise.
+    pub fn for_scene(self, has_masks: bool, has_lidarseg: bool) -> UnlabelledRule {
         match self {
-            UnlabelledRule::Auto if has_masks && !has_lidarseg => (
-                UnlabelledRule::Paint,
-                "unlabelled.rule = auto: the scene has 2D masks and no lidarseg",
-            ),
-            UnlabelledRule::Auto if has_lidarseg => (
-                UnlabelledRule::HeightSplit,
-                "unlabelled.rule = auto: the scene has lidarseg (points beyond its reach go by height)",
-            ),
-            UnlabelledRule::Auto => (
-                UnlabelledRule::HeightSplit,
-                "unlabelled.rule = auto: the scene has neither lidarseg nor 2D masks",
-            ),
-            other => (other, "unlabelled.rule as configured"),
+            UnlabelledRule::Auto if has_masks && !has_lidarseg => UnlabelledRule::Paint,
+            UnlabelledRule::Auto => UnlabelledRule::HeightSplit,
+            other => other,
         }
     }
 }
@@ -454,8 +444,15 @@ impl PipelineConfig {
     /// As [`PipelineConfig::load`], with the defaults of labels of `flavour` for the keys the
     /// file leaves out (see [`PipelineConfig::for_flavour`]).
     pub fn load_for(path: &Path, flavour: Flavour) -> Result<PipelineConfig> {
+        let (path, text) = PipelineConfig::read_text(path)?;
+        PipelineConfig::parse_for(&path, &text, flavour)
+    }
+
+    /// A configuration file's path and text, for parsing later with the defaults of the
+    /// dataset it is used on (`generate`, the quality suite).
+    pub fn read_text(path: &Path) -> Result<(PathBuf, String)> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        PipelineConfig::parse_for(path, &text, flavour)
+        Ok((path.to_path_buf(), text))
     }
 
     /// Parses configuration text, TOML when `path` ends in `.toml`, JSON otherwise (`path`

@@ -171,6 +171,9 @@ pub struct KeyframeCloud {
     pub sample_labels: Vec<u8>,
     /// What the stages did so far.
     pub stats: KeyframeStats,
+    /// The keyframe's masked cameras, when stage 3b read them to paint (refinement takes them
+    /// instead of reading the masks again).
+    pub masked_cameras: Option<Vec<MaskedCamera>>,
 }
 
 /// Runs stages 2 to 4 for keyframe `kf`: aggregation, KNN labels, mesh and ground samples.
@@ -185,11 +188,11 @@ pub fn keyframe_cloud(
     let taxonomy = seq.flavour.taxonomy();
     let ground = ground::GroundClasses::of(taxonomy);
     let height_classes = unlabelled::HeightClasses::of(&config.unlabelled, taxonomy)?;
-    let painters = match unlabelled_rule(seq, config).0 {
-        UnlabelledRule::Paint => timings.time("2-3 aggregate and KNN labels", || {
+    let painters = match unlabelled_rule(seq, config) {
+        UnlabelledRule::Paint => Some(timings.time("2-3 aggregate and KNN labels", || {
             masked_cameras(seq, kf, &keyframe_cameras(seq, kf))
-        })?,
-        _ => Vec::new(),
+        })?),
+        _ => None,
     };
     let (cloud, report) = timings.time("2-3 aggregate and KNN labels", || {
         aggregate::aggregate_keyframe(
@@ -198,7 +201,7 @@ pub fn keyframe_cloud(
             &prep.instances,
             kf,
             config,
-            (height_classes, &painters),
+            (height_classes, painters.as_deref().unwrap_or_default()),
         )
     })?;
     if cloud.is_empty() {
@@ -236,6 +239,7 @@ pub fn keyframe_cloud(
         samples,
         sample_labels,
         stats,
+        masked_cameras: painters,
     })
 }
 
@@ -255,6 +259,7 @@ pub fn generate_keyframe(
         samples,
         sample_labels,
         mut stats,
+        masked_cameras: painted_with,
     } = keyframe_cloud(prep, kf, config, timings)?;
     let vis = timings.time("5-6 voxelize and LiDAR visibility", || {
         voxelize::voxelize(&grid, taxonomy, &cloud, (&samples, &sample_labels))
@@ -263,7 +268,10 @@ pub fn generate_keyframe(
     let mut semantics = vis.label;
     let cameras = keyframe_cameras(seq, kf);
     if config.refine.enabled {
-        let masked = timings.time("7 refine", || masked_cameras(seq, kf, &cameras))?;
+        let masked = match painted_with {
+            Some(masked) => masked,
+            None => timings.time("7 refine", || masked_cameras(seq, kf, &cameras))?,
+        };
         stats.masked_cameras = masked.len();
         let r = &config.refine;
         // Without a 2D mask nothing is freed, so the points' evidence is not needed.
@@ -480,8 +488,8 @@ fn keyframe_cameras(seq: &Sequence, kf: usize) -> Vec<PinholeCamera> {
         .collect()
 }
 
-/// The `unlabelled` rule `seq` gets under `config` (`auto` resolved), and why.
-pub fn unlabelled_rule(seq: &Sequence, config: &PipelineConfig) -> (UnlabelledRule, &'static str) {
+/// The `unlabelled` rule `seq` gets under `config` (`auto` resolved).
+pub fn unlabelled_rule(seq: &Sequence, config: &PipelineConfig) -> UnlabelledRule {
     let has_masks = seq
         .keyframes
         .iter()

@@ -137,7 +137,7 @@ fn plan(ds: &NuScenes, scenes: &[SceneSummary]) -> Vec<String> {
     for s in scenes {
         let has_masks = s.cameras.iter().any(|c| c.masks > 0);
         if s.keyframes_with_lidarseg == 0 {
-            let how = match UnlabelledRule::Auto.for_scene(has_masks, false).0 {
+            let how = match UnlabelledRule::Auto.for_scene(has_masks, false) {
                 UnlabelledRule::Paint => {
                     "painted with the class of the 2D mask pixel they project to (by height \
                      where no camera sees them)"

@@ -179,11 +179,9 @@ impl SuiteReport {
         let mut results = Vec::new();
         let mut missing = Vec::new();
         for scene in &run.scenes {
-            match SceneResult::read(&layout.record(&scene.name))? {
-                Some(r) if r.fingerprint == run.fingerprint(scene) && r.scene == *scene => {
-                    results.push(r)
-                }
-                _ => missing.push(scene.name.as_str()),
+            match run.current_record(&layout, scene)? {
+                Some(r) => results.push(r),
+                None => missing.push(scene.name.as_str()),
             }
         }
         if !missing.is_empty() {

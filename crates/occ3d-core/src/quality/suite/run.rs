@@ -26,8 +26,8 @@ pub struct SuiteRun {
     pub spec: SuiteSpec,
     /// The scenes this run scores, in suite order.
     pub scenes: Vec<SuiteScene>,
-    /// The configuration every scene is generated with.
-    pub config: Option<(String, String)>,
+    /// The configuration every scene is generated with: its file and text.
+    pub config: Option<(PathBuf, String)>,
 }
 
 /// The folders and files of a run folder.
@@ -103,6 +103,17 @@ impl SuiteRun {
         h.finalize().to_hex().to_string()
     }
 
+    /// The record of `scene` in the run folder when it was scored for this run (its scene and
+    /// fingerprint match); `None` when there is none, or it is stale.
+    pub fn current_record(
+        &self,
+        layout: &RunLayout<'_>,
+        scene: &SuiteScene,
+    ) -> Result<Option<SceneResult>> {
+        let record = SceneResult::read(&layout.record(&scene.name))?;
+        Ok(record.filter(|r| r.fingerprint == self.fingerprint(scene) && r.scene == *scene))
+    }
+
     /// Writes `suite.json` into `out`, or checks that the one there describes this run.
     pub fn claim(&self, out: &Path) -> Result<()> {
         let path = RunLayout(out).description();
@@ -135,19 +146,16 @@ impl SuiteRun {
         let layout = RunLayout(o.out);
         let mut results = Vec::new();
         for scene in o.shard.take(&self.scenes) {
-            let fingerprint = self.fingerprint(scene);
-            let path = layout.record(&scene.name);
             if !o.force
-                && let Some(kept) =
-                    SceneResult::read(&path)?.filter(|r| r.fingerprint == fingerprint)
+                && let Some(kept) = self.current_record(&layout, scene)?
             {
                 (o.on_scene)(scene, SceneEvent::Kept(&kept));
                 results.push(kept);
                 continue;
             }
             (o.on_scene)(scene, SceneEvent::Started);
-            let result = self.score(scene, fingerprint, o)?;
-            result.write(&path)?;
+            let result = self.score(scene, self.fingerprint(scene), o)?;
+            result.write(&layout.record(&scene.name))?;
             if !o.keep_data {
                 let data = layout.data(&scene.name);
                 std::fs::remove_dir_all(&data).map_err(|e| Error::io(&data, e))?;
@@ -166,7 +174,6 @@ impl SuiteRun {
     ) -> Result<SceneResult> {
         let layout = RunLayout(o.out);
         let dir = layout.scene(&scene.name);
-        let _ = std::fs::remove_file(layout.record(&scene.name));
         if dir.exists() {
             std::fs::remove_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
         }
@@ -181,10 +188,7 @@ impl SuiteRun {
             root: &data,
             out: &labels,
             version: None,
-            config: self
-                .config
-                .as_ref()
-                .map(|(n, t)| (PathBuf::from(n), t.clone())),
+            config: self.config.clone(),
             scenes: Vec::new(),
             shard: (Shard::WHOLE, "the suite scene"),
             force: true,
