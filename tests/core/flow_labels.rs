@@ -24,7 +24,8 @@ pub struct FlowAgreement {
     /// Voxels of the same object class in both, moving faster than 0.5 m/s in the truth.
     pub moving: usize,
     /// Voxels of the same object class still in one and moving in the other: centres on the
-    /// edge of a grown box, which the annotation's rounding puts either side.
+    /// edge of a grown box, which the annotation's rounding or the anchored pose's residual
+    /// puts either side.
     pub on_edge: usize,
 }
 
@@ -87,10 +88,10 @@ fn generated_flow_is_the_exact_motion_of_the_synthetic_objects() {
         assert_eq!(header.shape, vec![200, 200, 16, 2]);
     }
     assert!(agreement.moving > 2000, "{agreement:?}");
-    assert_eq!(
-        agreement.on_edge, 0,
-        "the scene's boxes are exact: no voxel on an edge"
-    );
+    // The scene's boxes are exact, but the boxes are placed with the keyframe's anchored pose
+    // (stage 2a), which registration's residual puts millimetres off the true one: a few voxel
+    // centres on a box's grown edge fall the other side.
+    assert!(agreement.on_edge * 500 < agreement.moving, "{agreement:?}");
 
     // Conversion to OpenOcc v2 keeps the flow of every voxel it keeps.
     let first = frames[0].path.join("labels.npz");

@@ -170,7 +170,7 @@ fn generate_scene(
             return;
         }
     };
-    for (sweep, e) in seq.sweeps.iter().zip(&prep.split.sweeps) {
+    for (sweep, e) in seq.sweeps.iter().zip(&prep.stages.split.sweeps) {
         if let Err(e) = e {
             let note = format!(
                 "sweep {}: {e}; left out of every aggregation window",

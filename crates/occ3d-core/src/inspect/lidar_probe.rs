@@ -11,11 +11,9 @@ use glam::{DVec3, Vec3};
 use super::Source;
 use crate::error::{Error, Result};
 use crate::grid::GridSpec;
-use crate::pipeline::aggregate::InstanceClouds;
-use crate::pipeline::split::SplitScene;
 use crate::pipeline::timings::Timings;
 use crate::pipeline::voxelize::{OPTIONS, ray_origins};
-use crate::pipeline::{PreparedSequence, keyframe_cloud, prepare};
+use crate::pipeline::{PreparedSequence, SequenceStages, keyframe_cloud, prepare};
 use crate::visibility::LidarRays;
 use crate::visibility::explain::explain_lidar;
 
@@ -80,11 +78,11 @@ impl LidarReport {
     }
 }
 
-/// The per-sequence stages (split, instance clouds) of one scene of a generated root, kept to
+/// The per-sequence stages (split, registration, instance clouds) of one scene of a generated root, kept to
 /// rebuild the rays of its keyframes.
 #[derive(Default)]
 pub struct SceneStages {
-    kept: Option<(String, SplitScene, InstanceClouds)>,
+    kept: Option<(String, SequenceStages)>,
 }
 
 impl KeyframeLidar {
@@ -111,15 +109,11 @@ impl KeyframeLidar {
         let config = &generation.config;
         let timings = Timings::default();
         let prep = match stages.kept.take() {
-            Some((scene, split, instances)) if scene == f.scene => PreparedSequence {
-                seq,
-                split,
-                instances,
-            },
+            Some((scene, stages)) if scene == f.scene => PreparedSequence { seq, stages },
             _ => prepare(seq, config, &timings)?,
         };
         let made = keyframe_cloud(&prep, kf, config, &timings);
-        stages.kept = Some((f.scene.clone(), prep.split, prep.instances));
+        stages.kept = Some((f.scene.clone(), prep.stages));
         let made = made?;
         Ok(Some(KeyframeLidar {
             grid: config.grid.spec()?,

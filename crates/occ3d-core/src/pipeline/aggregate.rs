@@ -9,7 +9,8 @@
 use glam::Vec3;
 use rayon::prelude::*;
 
-use super::config::{KnnConfig, PipelineConfig, RegisterConfig};
+use super::anchor::KeyframeRegistration;
+use super::config::{AggregationConfig, KnnConfig, PipelineConfig, RegisterConfig};
 use super::knn::assign_labels;
 use super::paint::paint_unlabelled;
 use super::refine::MaskedCamera;
@@ -146,88 +147,119 @@ pub struct AggregationReport {
     pub skipped_sweeps: usize,
 }
 
-/// Stage 2a for one window: the correction of every sweep (`None`: recorded pose kept, always
-/// for the sweep `anchor` the others are registered to).
-fn register_window(
-    sweeps: &[(usize, &SplitSweep)],
-    in_ego: &[(Vec<Vec3>, Vec<Vec3>)],
-    anchor: usize,
-    config: &RegisterConfig,
-) -> Vec<Option<PlanarCorrection>> {
-    let anchor_points = sweeps.iter().position(|(s, _)| *s == anchor);
-    let target = match anchor_points {
-        Some(i) if config.enabled && sweeps.len() > 1 => {
-            RegistrationTarget::new(&in_ego[i].1, config)
+/// A keyframe's aggregation window: the sweeps that could be read, their sensor origins and
+/// static points in the keyframe's recorded ego frame, and the sweep the others register to.
+pub(super) struct Window<'a> {
+    /// `(sweep index, sweep)` in sequence order.
+    pub sweeps: Vec<(usize, &'a SplitSweep)>,
+    /// Each sweep's `(origins, static points)` in the keyframe's ego frame.
+    pub in_ego: Vec<(Vec<Vec3>, Vec<Vec3>)>,
+    /// Sweeps of the window that could not be read.
+    pub skipped: usize,
+    /// The sweep registration aligns the others to: the keyframe's own, or with the keyframe
+    /// held out the nearest other one.
+    pub anchor: usize,
+}
+
+impl<'a> Window<'a> {
+    /// Keyframe `kf`'s window; fails when the keyframe's own sweep could not be read.
+    pub fn of(
+        seq: &Sequence,
+        scene: &'a SplitScene,
+        kf: usize,
+        config: &AggregationConfig,
+    ) -> Result<Window<'a>> {
+        let own = seq.keyframes[kf].lidar;
+        let to_ego = seq.sweeps[own]
+            .ego_to_global
+            .inverse()
+            .compose(&scene.scene_to_global());
+        let range = if config.enabled {
+            own.saturating_sub(config.static_window_sweeps)
+                ..(own + config.static_window_sweeps + 1).min(scene.sweeps.len())
+        } else {
+            own..own + 1
+        };
+        if let Err(e) = &scene.sweeps[own] {
+            return Err(Error::Invalid(e.clone()));
         }
-        _ => return vec![None; sweeps.len()],
-    };
-    sweeps
-        .par_iter()
-        .zip(in_ego)
-        .map(|((s, _), (_, points))| {
-            if *s == anchor {
-                None
-            } else {
-                target.align(points, config)
-            }
+        let window_len = range.len();
+        let sweeps: Vec<(usize, &SplitSweep)> = range
+            .filter_map(|s| scene.sweeps[s].as_ref().ok().map(|w| (s, w)))
+            .collect();
+        let in_ego = sweeps
+            .par_iter()
+            .map(|(_, sweep)| {
+                let at = |p: Vec3| to_ego.transform_point(p.as_dvec3()).as_vec3();
+                (
+                    sweep.origins.iter().map(|&o| at(o)).collect(),
+                    sweep.static_points.iter().map(|&p| at(p)).collect(),
+                )
+            })
+            .collect();
+        let anchor = if config.enabled && config.hold_out_keyframe {
+            (1..=config.static_window_sweeps)
+                .flat_map(|d| [own.checked_sub(d), Some(own + d)])
+                .flatten()
+                .find(|s| sweeps.iter().any(|(w, _)| w == s))
+                .unwrap_or(own)
+        } else {
+            own
+        };
+        Ok(Window {
+            skipped: window_len - sweeps.len(),
+            sweeps,
+            in_ego,
+            anchor,
         })
-        .collect()
+    }
+
+    /// Stage 2a: the correction of every sweep (`None`: recorded pose kept, always for the
+    /// anchor sweep).
+    pub fn register(&self, config: &RegisterConfig) -> Vec<Option<PlanarCorrection>> {
+        let anchor_points = self.sweeps.iter().position(|(s, _)| *s == self.anchor);
+        let target = match anchor_points {
+            Some(i) if config.enabled && self.sweeps.len() > 1 => {
+                RegistrationTarget::new(&self.in_ego[i].1, config)
+            }
+            _ => return vec![None; self.sweeps.len()],
+        };
+        self.sweeps
+            .par_iter()
+            .zip(&self.in_ego)
+            .map(|((s, _), (_, points))| {
+                if *s == self.anchor {
+                    None
+                } else {
+                    target.align(points, config)
+                }
+            })
+            .collect()
+    }
 }
 
 /// The aggregated cloud of keyframe `kf` in its ego frame, every point labelled: static points
 /// KNN could not label go through stage 3b (`unlabelled`), which labels them or drops them.
+/// `registration` is the keyframe's stage 2a result ([`super::anchor::register_sequence`]).
 /// Fails when a sweep of its window could not be read.
 pub fn aggregate_keyframe(
     seq: &Sequence,
-    scene: &SplitScene,
-    instances: &InstanceClouds,
-    kf: usize,
+    (scene, instances): (&SplitScene, &InstanceClouds),
+    (kf, registration): (usize, &KeyframeRegistration),
     pipeline: &PipelineConfig,
     (height_classes, painters): (HeightClasses, &[MaskedCamera]),
 ) -> Result<(Cloud, AggregationReport)> {
     let (config, knn) = (&pipeline.aggregation, &pipeline.knn);
     let keyframe = &seq.keyframes[kf];
     let own = keyframe.lidar;
-    let to_ego = seq.sweeps[own]
-        .ego_to_global
-        .inverse()
-        .compose(&scene.scene_to_global());
-    let window = if config.enabled {
-        own.saturating_sub(config.static_window_sweeps)
-            ..(own + config.static_window_sweeps + 1).min(scene.sweeps.len())
-    } else {
-        own..own + 1
-    };
-    if let Err(e) = &scene.sweeps[own] {
-        return Err(Error::Invalid(e.clone()));
-    }
-    let window_len = window.len();
-    let sweeps: Vec<(usize, &SplitSweep)> = window
-        .filter_map(|s| scene.sweeps[s].as_ref().ok().map(|w| (s, w)))
-        .collect();
-    let skipped_sweeps = window_len - sweeps.len();
-    let in_ego: Vec<(Vec<Vec3>, Vec<Vec3>)> = sweeps
-        .par_iter()
-        .map(|(_, sweep)| {
-            let at = |p: Vec3| to_ego.transform_point(p.as_dvec3()).as_vec3();
-            (
-                sweep.origins.iter().map(|&o| at(o)).collect(),
-                sweep.static_points.iter().map(|&p| at(p)).collect(),
-            )
-        })
-        .collect();
+    let Window {
+        sweeps,
+        in_ego,
+        skipped: skipped_sweeps,
+        ..
+    } = Window::of(seq, scene, kf, config)?;
     let hold_out = config.enabled && config.hold_out_keyframe;
-    // A held-out keyframe cannot anchor the registration: the nearest other sweep does.
-    let anchor = if hold_out {
-        (1..=config.static_window_sweeps)
-            .flat_map(|d| [own.checked_sub(d), Some(own + d)])
-            .flatten()
-            .find(|s| sweeps.iter().any(|(w, _)| w == s))
-            .unwrap_or(own)
-    } else {
-        own
-    };
-    let corrections = register_window(&sweeps, &in_ego, anchor, &pipeline.register);
+    let corrections = registration.corrections_of(&sweeps);
     let mut cloud = Cloud::default();
     for (((s, sweep), (origins, points)), correction) in
         sweeps.iter().zip(&in_ego).zip(&corrections)
@@ -250,7 +282,7 @@ pub fn aggregate_keyframe(
     let registered = corrections.iter().filter(|c| c.is_some()).count();
     let knn_missed = assign_labels(&cloud.points, &mut cloud.labels, knn.k, knn.max_distance);
     let statics = cloud.len();
-    let ego_inv = seq.sweeps[own].ego_to_global.inverse();
+    let ego_inv = registration.global_to_ego(&seq.sweeps[own].ego_to_global);
     for b in &keyframe.boxes {
         let Some(i) = scene
             .instances

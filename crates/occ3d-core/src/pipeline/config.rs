@@ -80,6 +80,11 @@ pub struct SplitConfig {
     /// A sweep outside an instance's annotated time span still uses its nearest box when it is
     /// at most this many seconds away (tracks start and end between keyframes).
     pub box_extrapolation_s: f64,
+    /// Once stage 2a has corrected a sweep's pose (`register.anchor_instances`), a point stays
+    /// an instance's only inside its box grown by this many metres, and the others become
+    /// static: `box_margin` also covers the recorded poses' errors, which put the box off its
+    /// points.
+    pub anchored_box_margin: f64,
     /// Points inside this ego-frame box are the ego vehicle's own and are removed (metres,
     /// `[xmin, ymin, zmin]`); covers the nuScenes Renault Zoe with the rear axle at the origin.
     pub ego_box_min: [f64; 3],
@@ -94,6 +99,7 @@ impl Default for SplitConfig {
     fn default() -> Self {
         SplitConfig {
             box_margin: 0.2,
+            anchored_box_margin: 0.1,
             box_extrapolation_s: 0.25,
             ego_box_min: [-1.1, -1.05, -0.5],
             ego_box_max: [3.9, 1.05, 2.0],
@@ -147,6 +153,15 @@ pub struct RegisterConfig {
     pub max_translation: f64,
     /// Degrees: a larger yaw correction is rejected.
     pub max_yaw_deg: f64,
+    /// Place the keyframe's boxes with its recorded pose corrected by the mean of the window's
+    /// corrections: each sweep's correction is the keyframe's pose error plus its own, so over
+    /// the window the sweeps' own errors average out and the keyframe's remains. Off: boxes go
+    /// where the recorded pose puts them, off the registered static world by its error.
+    pub anchor_boxes: bool,
+    /// Re-express the instances' box-frame points with the corrected pose of the sweep that
+    /// measured them (`pipeline/anchor.rs`). Off: with their recorded poses, so an object's
+    /// points from different sweeps smear by those poses' errors.
+    pub anchor_instances: bool,
 }
 
 impl Default for RegisterConfig {
@@ -161,6 +176,8 @@ impl Default for RegisterConfig {
             min_pairs: 200,
             max_translation: 0.5,
             max_yaw_deg: 1.5,
+            anchor_boxes: true,
+            anchor_instances: true,
         }
     }
 }
@@ -534,9 +551,13 @@ impl PipelineConfig {
                     .into(),
             ));
         }
-        if !(self.split.box_margin >= 0.0 && self.split.box_extrapolation_s >= 0.0) {
+        let split = &self.split;
+        if !(split.box_margin >= 0.0
+            && split.anchored_box_margin >= 0.0
+            && split.box_extrapolation_s >= 0.0)
+        {
             return Err(Error::Invalid(
-                "split.box_margin and split.box_extrapolation_s must be >= 0".into(),
+                "split.box_margin, split.anchored_box_margin and split.box_extrapolation_s must be >= 0".into(),
             ));
         }
         let non_negative = [

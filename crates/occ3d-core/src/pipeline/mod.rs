@@ -4,7 +4,9 @@
 //!
 //! 1. [`split`]: dynamic/static split by (interpolated, enlarged) boxes, ego points removed;
 //! 2. [`aggregate`]: multi-frame aggregation into one cloud per keyframe, each sweep first
-//!    aligned to the keyframe by [`register`] (2a, ICP in the ground plane);
+//!    aligned to the keyframe by [`register`] (2a, ICP in the ground plane, run for every
+//!    keyframe before any is aggregated by [`anchor`], which also corrects the keyframe's pose
+//!    that places its boxes and the poses that put the instances' points in their box frames);
 //! 3. [`knn`]: KNN label assignment of unlabelled points, then [`unlabelled`] (3b): for the
 //!    static points no labelled neighbour reaches (no lidarseg, far sweeps), the 2D masks'
 //!    classes where a camera sees them ([`paint`]) and a height rule;
@@ -26,6 +28,7 @@
 //! visibility").
 
 pub mod aggregate;
+pub mod anchor;
 pub mod config;
 pub mod evidence;
 pub mod flow;
@@ -57,6 +60,7 @@ use crate::label::{Flavour, OccLabel};
 use crate::scene::Sequence;
 use crate::visibility::{CameraCaster, CameraVisibilityOptions, camera_mask, field_of_view};
 use aggregate::{Cloud, InstanceClouds, Source};
+use anchor::KeyframeRegistration;
 use config::UnlabelledRule;
 use evidence::{EvidencePoint, VoxelEvidence};
 use knn::LabelIndex;
@@ -64,14 +68,22 @@ use refine::MaskedCamera;
 use split::{SplitScene, UNLABELLED};
 use tsdf::{Tsdf, TsdfRay};
 
-/// A sequence after the per-sequence stages (split, dynamic aggregation).
+/// A sequence after the per-sequence stages.
 pub struct PreparedSequence<'a> {
     /// The sequence.
     pub seq: &'a Sequence,
+    /// What they made of it.
+    pub stages: SequenceStages,
+}
+
+/// What the per-sequence stages (split, registration, dynamic aggregation) made of a sequence.
+pub struct SequenceStages {
     /// Stage 1 output.
     pub split: SplitScene,
     /// Stage 2 per-instance clouds.
     pub instances: InstanceClouds,
+    /// Stage 2a per keyframe.
+    pub registrations: Vec<KeyframeRegistration>,
 }
 
 /// What one keyframe produced, with its intermediate cloud (the ablation scores it).
@@ -149,14 +161,22 @@ pub fn prepare<'a>(
     config: &PipelineConfig,
     timings: &Timings,
 ) -> Result<PreparedSequence<'a>> {
-    let split = timings.time("1 split", || split::split_sequence(seq, &config.split))?;
+    let mut split = timings.time("1 split", || split::split_sequence(seq, &config.split))?;
+    let registrations = timings.time("2-3 aggregate and KNN labels", || {
+        let registrations = anchor::register_sequence(seq, &split, config);
+        anchor::anchor_instances(seq, &mut split, &registrations, config);
+        registrations
+    });
     let instances = timings.time("2-3 aggregate and KNN labels", || {
         aggregate::instance_clouds(&split, &config.knn)
     });
     Ok(PreparedSequence {
         seq,
-        split,
-        instances,
+        stages: SequenceStages {
+            split,
+            instances,
+            registrations,
+        },
     })
 }
 
@@ -197,9 +217,8 @@ pub fn keyframe_cloud(
     let (cloud, report) = timings.time("2-3 aggregate and KNN labels", || {
         aggregate::aggregate_keyframe(
             seq,
-            &prep.split,
-            &prep.instances,
-            kf,
+            (&prep.stages.split, &prep.stages.instances),
+            (kf, &prep.stages.registrations[kf]),
             config,
             (height_classes, painters.as_deref().unwrap_or_default()),
         )
@@ -321,13 +340,16 @@ pub fn generate_keyframe(
     };
     let flow = config.flow.enabled.then(|| {
         let keyframe = &seq.keyframes[kf];
-        let ego_to_global = &seq.sweeps[keyframe.lidar].ego_to_global;
+        // The anchored pose that placed the boxes (stage 2a).
+        let ego_to_global = &prep.stages.registrations[kf]
+            .global_to_ego(&seq.sweeps[keyframe.lidar].ego_to_global)
+            .inverse();
         timings.time("10 flow", || {
             flow::box_flow(
                 &grid,
                 taxonomy,
                 &semantics,
-                &prep.split.instances,
+                &prep.stages.split.instances,
                 (keyframe.timestamp, ego_to_global),
                 &config.flow,
             )

@@ -15,10 +15,11 @@
 //! than `register.min_pairs` pairs, is rejected and the recorded pose kept. Sums run in point
 //! order, so the result does not depend on the thread count.
 
-use glam::{DVec2, Vec3};
+use glam::{DQuat, DVec2, DVec3, Vec3};
 use rustc_hash::{FxHashMap, FxHashSet};
 
 use super::config::RegisterConfig;
+use crate::geometry::Pose;
 
 /// A rigid correction in the ground plane: `p -> R(yaw) p + t`, z unchanged.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -37,6 +38,31 @@ impl PlanarCorrection {
             let q = rotation.rotate(DVec2::new(p.x as f64, p.y as f64)) + t;
             Vec3::new(q.x as f32, q.y as f32, p.z)
         }
+    }
+
+    /// The correction as a pose of the frame it corrects.
+    pub fn pose(&self) -> Pose {
+        Pose {
+            rotation: DQuat::from_rotation_z(self.yaw),
+            translation: DVec3::new(self.translation.x, self.translation.y, 0.0),
+        }
+    }
+
+    /// The mean of `corrections` (yaw and translation averaged, exact to first order for the
+    /// small corrections registration accepts); `None` when there are none.
+    pub fn mean<'a>(
+        corrections: impl IntoIterator<Item = &'a PlanarCorrection>,
+    ) -> Option<PlanarCorrection> {
+        let (mut sum, mut n) = (PlanarCorrection::default(), 0usize);
+        for c in corrections {
+            sum.yaw += c.yaw;
+            sum.translation += c.translation;
+            n += 1;
+        }
+        (n > 0).then(|| PlanarCorrection {
+            yaw: sum.yaw / n as f64,
+            translation: sum.translation / n as f64,
+        })
     }
 
     /// `self` after `first`.

@@ -114,6 +114,8 @@ pub struct DynamicPoint {
     pub origin_local: Vec3,
     /// Occ3D class, or [`UNLABELLED`].
     pub label: u8,
+    /// Which of the sweep's origins measured it.
+    pub sensor: u8,
 }
 
 /// One sweep after the split.
@@ -146,6 +148,18 @@ pub struct SplitScene {
 }
 
 impl SplitSweep {
+    /// Adds a static point (scene frame) measured by origin `sensor`.
+    pub fn push_static(&mut self, point: Vec3, label: u8, sensor: u8) {
+        if sensor != 0 && self.static_sensors.is_empty() {
+            self.static_sensors.resize(self.static_points.len(), 0);
+        }
+        if !self.static_sensors.is_empty() {
+            self.static_sensors.push(sensor);
+        }
+        self.static_points.push(point);
+        self.static_labels.push(label);
+    }
+
     /// Which of `origins` measured static point `i`.
     pub fn static_sensor(&self, i: usize) -> usize {
         self.static_sensors.get(i).map_or(0, |&s| s as usize)
@@ -266,6 +280,7 @@ fn split_sweep(
                 local: local.as_vec3(),
                 origin_local: inv.transform_point(sensors_global[sensor]).as_vec3(),
                 label,
+                sensor: sensor as u8,
             }),
             None => {
                 out.static_points.push((global - origin).as_vec3());
