@@ -18,10 +18,10 @@
 
 use rayon::prelude::*;
 
-use super::aggregate::Window;
 use super::config::PipelineConfig;
 use super::register::PlanarCorrection;
 use super::split::{DynamicPoint, SplitScene, SplitSweep};
+use super::window::Window;
 use crate::geometry::Pose;
 use crate::scene::Sequence;
 

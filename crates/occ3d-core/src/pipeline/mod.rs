@@ -45,6 +45,7 @@ pub mod timings;
 pub mod tsdf;
 pub mod unlabelled;
 pub mod voxelize;
+pub mod window;
 
 use std::path::Path;
 
