@@ -78,8 +78,8 @@ impl LidarReport {
     }
 }
 
-/// The per-sequence stages (split, registration, instance clouds) of one scene of a generated root, kept to
-/// rebuild the rays of its keyframes.
+/// The per-sequence stages (split, registration, instance clouds) of one scene of a generated
+/// root, kept to rebuild the rays of its keyframes.
 #[derive(Default)]
 pub struct SceneStages {
     kept: Option<(String, SequenceStages)>,

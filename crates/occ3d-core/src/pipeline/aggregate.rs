@@ -190,7 +190,9 @@ pub fn aggregate_keyframe(
     let registered = corrections.iter().filter(|c| c.is_some()).count();
     let knn_missed = assign_labels(&cloud.points, &mut cloud.labels, knn.k, knn.max_distance);
     let statics = cloud.len();
-    let ego_inv = registration.global_to_ego(&seq.sweeps[own].ego_to_global);
+    let ego_inv = registration
+        .ego_to_global(&seq.sweeps[own].ego_to_global)
+        .inverse();
     for b in &keyframe.boxes {
         let Some(i) = scene
             .instances

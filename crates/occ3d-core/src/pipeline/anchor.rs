@@ -17,10 +17,11 @@
 //! than `split.box_margin`) is static after all.
 
 use rayon::prelude::*;
+use rustc_hash::FxHashMap;
 
 use super::config::PipelineConfig;
 use super::register::PlanarCorrection;
-use super::split::{DynamicPoint, SplitScene, SplitSweep};
+use super::split::{DynamicPoint, PlacedBox, SplitScene, SplitSweep};
 use super::window::Window;
 use crate::geometry::Pose;
 use crate::scene::Sequence;
@@ -44,10 +45,11 @@ impl KeyframeRegistration {
             .collect()
     }
 
-    /// Global -> the keyframe's ego frame, anchored: `ego_to_global` is its recorded pose.
-    pub fn global_to_ego(&self, ego_to_global: &Pose) -> Pose {
-        let inverse = ego_to_global.inverse();
-        self.anchor.map_or(inverse, |a| a.pose().compose(&inverse))
+    /// The keyframe's anchored ego -> global pose (the one that places its boxes), from its
+    /// recorded one.
+    pub fn ego_to_global(&self, recorded: &Pose) -> Pose {
+        self.anchor
+            .map_or(*recorded, |a| recorded.compose(&a.pose().inverse()))
     }
 
     /// Sweep `s`'s entry: `None` outside the window, `Some(None)` registration kept its pose.
@@ -114,14 +116,18 @@ pub fn anchor_instances(
                 return;
             };
             let timestamp = seq.sweeps[s].timestamp;
+            // Each instance's box at this sweep and its corrected global -> box transform, once.
+            let mut boxes: FxHashMap<u32, Option<(PlacedBox, Pose)>> = FxHashMap::default();
             for d in std::mem::take(&mut sweep.dynamic) {
-                let inst = &instances[d.instance as usize];
-                let Some(b) = inst.box_at(timestamp, extrapolation_us) else {
+                let placed = boxes.entry(d.instance).or_insert_with(|| {
+                    let b = instances[d.instance as usize].box_at(timestamp, extrapolation_us)?;
+                    Some((b, b.pose.inverse().compose(&fix)))
+                });
+                let Some((b, to_local)) = placed else {
                     sweep.dynamic.push(d);
                     continue;
                 };
                 let recorded = b.pose.transform_point(d.local.as_dvec3());
-                let to_local = b.pose.inverse().compose(&fix);
                 let local = to_local.transform_point(recorded);
                 if b.contains_local(local, margin) {
                     let o = b.pose.transform_point(d.origin_local.as_dvec3());
@@ -218,10 +224,7 @@ mod tests {
             sweeps: Vec::new(),
             anchor: Some(as_correction(&kf_error)),
         };
-        assert_same(
-            &registration.global_to_ego(&kf_recorded),
-            &kf_true.inverse(),
-        );
+        assert_same(&registration.ego_to_global(&kf_recorded), &kf_true);
         for (s, (x, yaw, e)) in [(-7.0, -2.0, -0.2), (4.0, 1.5, 0.25), (9.0, 3.0, 0.0)]
             .into_iter()
             .enumerate()

@@ -342,9 +342,8 @@ pub fn generate_keyframe(
     let flow = config.flow.enabled.then(|| {
         let keyframe = &seq.keyframes[kf];
         // The anchored pose that placed the boxes (stage 2a).
-        let ego_to_global = &prep.stages.registrations[kf]
-            .global_to_ego(&seq.sweeps[keyframe.lidar].ego_to_global)
-            .inverse();
+        let ego_to_global =
+            &prep.stages.registrations[kf].ego_to_global(&seq.sweeps[keyframe.lidar].ego_to_global);
         timings.time("10 flow", || {
             flow::box_flow(
                 &grid,

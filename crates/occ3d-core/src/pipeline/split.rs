@@ -248,7 +248,6 @@ fn split_sweep(
         DVec3::from(config.ego_box_min),
         DVec3::from(config.ego_box_max),
     );
-    let several = config.other_lidars && !loaded.sensors.is_empty();
     let mut out = SplitSweep {
         origins: sensors_global
             .iter()
@@ -282,13 +281,7 @@ fn split_sweep(
                 label,
                 sensor: sensor as u8,
             }),
-            None => {
-                out.static_points.push((global - origin).as_vec3());
-                out.static_labels.push(label);
-                if several {
-                    out.static_sensors.push(sensor as u8);
-                }
-            }
+            None => out.push_static((global - origin).as_vec3(), label, sensor as u8),
         }
     }
     Ok(out)

@@ -2,7 +2,8 @@
 //! `aggregation.static_window_sweeps` of it, their static points in its recorded ego frame, and
 //! their registration to it (stage 2a, [`super::register`]). Registration runs over every
 //! keyframe's window before any is aggregated ([`super::anchor`]); aggregation rebuilds the
-//! window and applies the corrections.
+//! window (a transform of the points, cheap beside registration) and applies the corrections,
+//! rather than every keyframe's window points being held at once.
 
 use glam::Vec3;
 use rayon::prelude::*;
