@@ -6,12 +6,14 @@
 //! the query's place in its own cell), or the cap is reached; in each column of cells only the
 //! z range that holds points is looked up (ground points fill a thin slab). A query whose 27
 //! surrounding cells of the cap's width hold no labelled point has none within the cap and is
-//! answered without visiting the fine cells (the common case far from labelled sweeps). Equal
-//! distances are ordered by point index, which makes the answer independent of the thread count.
+//! answered without visiting the fine cells (the common case far from labelled sweeps). Where
+//! those 27 cells hold points of one label only, a vote needs just one point within the cap, not
+//! the `k` nearest (ground and wall samples mostly lie in such regions). Equal distances are
+//! ordered by point index, which makes the answer independent of the thread count.
 
 use glam::Vec3;
 use rayon::prelude::*;
-use rustc_hash::{FxHashMap, FxHashSet};
+use rustc_hash::FxHashMap;
 
 use super::split::UNLABELLED;
 
@@ -36,9 +38,10 @@ pub struct LabelIndex<'a> {
     /// Width of the coarse cells: a little over the cap, so that rounding in the cell
     /// arithmetic cannot put a point within the cap two coarse cells away.
     coarse_cell: f32,
-    /// Keys of the coarse cells with a non-empty cell among their 27 (themselves included):
-    /// one lookup answers whether any point may be within the cap.
-    coarse: FxHashSet<u64>,
+    /// Keys of the coarse cells with a non-empty cell among their 27 (themselves included),
+    /// with the one label of the points in those 27 (`None` where they hold several): one
+    /// lookup answers whether any point may be within the cap, and which label it must have.
+    coarse: FxHashMap<u64, Option<u8>>,
 }
 
 fn cell_of(p: Vec3, cell: f32) -> [i32; 3] {
@@ -64,15 +67,23 @@ impl<'a> LabelIndex<'a> {
             .collect();
         keyed.par_sort_unstable();
         let coarse_cell = cap * 1.01;
-        let occupied: FxHashSet<[i32; 3]> =
-            points.iter().map(|p| cell_of(*p, coarse_cell)).collect();
-        let mut coarse = FxHashSet::default();
+        let mut occupied: FxHashMap<[i32; 3], Option<u8>> = FxHashMap::default();
+        for (p, &l) in points.iter().zip(labels) {
+            occupied
+                .entry(cell_of(*p, coarse_cell))
+                .and_modify(|u| *u = u.filter(|&v| v == l))
+                .or_insert(Some(l));
+        }
+        let mut coarse: FxHashMap<u64, Option<u8>> = FxHashMap::default();
         coarse.reserve(occupied.len() * 4);
-        for c in occupied {
+        for (c, label) in occupied {
             for dx in -1..=1 {
                 for dy in -1..=1 {
                     for dz in -1..=1 {
-                        coarse.insert(key([c[0] + dx, c[1] + dy, c[2] + dz]));
+                        coarse
+                            .entry(key([c[0] + dx, c[1] + dy, c[2] + dz]))
+                            .and_modify(|u| *u = u.filter(|&v| Some(v) == label))
+                            .or_insert(label);
                     }
                 }
             }
@@ -105,7 +116,20 @@ impl<'a> LabelIndex<'a> {
     /// Whether an indexed point may lie within the cap of `q`: one of the 27 coarse cells
     /// around `q`'s holds a point, that is `q`'s coarse cell is in the grown set.
     fn any_near(&self, q: Vec3) -> bool {
-        self.coarse.contains(&key(cell_of(q, self.coarse_cell)))
+        self.coarse.contains_key(&key(cell_of(q, self.coarse_cell)))
+    }
+
+    /// Whether some indexed point lies within the cap of `q`.
+    fn any_within(&self, q: Vec3) -> bool {
+        let c = cell_of(q, self.cell);
+        let mut found = false;
+        for r in 0..=self.shells {
+            self.shell(c, r, |_, p| found |= p.distance_squared(q) <= self.max_d2);
+            if found {
+                return true;
+            }
+        }
+        false
     }
 
     /// Visits the points of the cells at Chebyshev distance `r` from cell `c`, column by column
@@ -201,8 +225,17 @@ impl<'a> LabelIndex<'a> {
     /// The majority label of the `k` nearest points of `q`, or [`UNLABELLED`] when none is
     /// within the cap.
     pub fn vote(&self, q: Vec3, k: usize, scratch: &mut Vec<(f32, u32)>) -> u8 {
-        self.nearest(q, k, scratch);
-        majority(scratch.iter().map(|&(_, i)| self.labels[i as usize]))
+        match self.coarse.get(&key(cell_of(q, self.coarse_cell))) {
+            None => UNLABELLED,
+            Some(Some(label)) => match self.any_within(q) {
+                true => *label,
+                false => UNLABELLED,
+            },
+            Some(_) => {
+                self.nearest(q, k, scratch);
+                majority(scratch.iter().map(|&(_, i)| self.labels[i as usize]))
+            }
+        }
     }
 
     /// [`LabelIndex::vote`] for every query, in parallel.
@@ -316,6 +349,53 @@ mod tests {
                 assert!(none > 3000, "only {none} queries without neighbours");
             }
         }
+    }
+
+    #[test]
+    fn votes_in_regions_of_one_label_match_brute_force() {
+        // Labels by region (quadrants, with a strip of mixed labels along x = 0), so that most
+        // queries take the one-label answer and some lie on the regions' borders.
+        let mut r = Rng::new(11);
+        let points: Vec<Vec3> = (0..4000)
+            .map(|_| {
+                Vec3::new(
+                    r.f64() as f32 * 20.0 - 10.0,
+                    r.f64() as f32 * 20.0 - 10.0,
+                    r.f64() as f32 * 0.4,
+                )
+            })
+            .collect();
+        let labels: Vec<u8> = points
+            .iter()
+            .map(|p| match p.x.abs() < 0.5 {
+                true => (r.f64() * 3.0) as u8,
+                false => u8::from(p.x > 0.0) * 2 + u8::from(p.y > 0.0) + 3,
+            })
+            .collect();
+        let index = LabelIndex::new(&points, &labels, 0.8);
+        let uniform = (0..3000)
+            .map(|_| {
+                Vec3::new(
+                    r.f64() as f32 * 24.0 - 12.0,
+                    r.f64() as f32 * 24.0 - 12.0,
+                    r.f64() as f32 * 2.4 - 1.0,
+                )
+            })
+            .filter(|&q| {
+                for k in [1, 4] {
+                    let want = brute(&points, &labels, q, k, 0.8);
+                    assert_eq!(index.vote(q, k, &mut Vec::new()), want, "{q:?} k {k}");
+                }
+                matches!(
+                    index.coarse.get(&key(cell_of(q, index.coarse_cell))),
+                    Some(Some(_))
+                )
+            })
+            .count();
+        assert!(
+            uniform > 1000,
+            "only {uniform} queries took the one-label answer"
+        );
     }
 
     #[test]
