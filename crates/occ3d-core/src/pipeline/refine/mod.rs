@@ -98,7 +98,16 @@ pub fn refine(
     let want_of = |c: usize, u: u32, v: u32| {
         cameras[c].mask[v as usize * cameras[c].camera.width as usize + u as usize]
     };
-    let roles = RayRoles::new(grid, &cams, &skip, sem, free, &protect, unmatched_frees);
+    let roles = RayRoles::new(
+        grid,
+        &cams,
+        &skip,
+        sem,
+        free,
+        &protect,
+        &kept,
+        unmatched_frees,
+    );
     let cast = |c: usize, u: u32, v: u32, wanted: Role| {
         let want = want_of(c, u, v);
         match roles.of(c, u, v, want) {

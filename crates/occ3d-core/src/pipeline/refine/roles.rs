@@ -1,8 +1,9 @@
 //! Which pixel rays of refinement can change anything. What a tile's rays can meet beyond its
-//! safe depth ([`beyond_safe_depths`], the classes of those voxels) bounds what each of them
-//! can do: a ray that passes no voxel it could vote to free can at most vote to keep the voxel
-//! of its class that it stops at, and one that can never meet its class (under
-//! `refine.unmatched = "keep"`) can do nothing at all.
+//! safe depth ([`beyond_safe_depths`], the classes of those voxels, and of those among them that
+//! the points' evidence does not keep) bounds what each of them can do: a ray that passes no
+//! voxel it could vote to free (a kept voxel is never freed, so its votes do not count) can at
+//! most vote to keep the voxel of its class that it stops at, and one that can never meet its
+//! class (under `refine.unmatched = "keep"`) can do nothing at all.
 
 use crate::geometry::PinholeCamera;
 use crate::grid::GridSpec;
@@ -33,6 +34,11 @@ impl ClassSet {
             set.insert(class);
         }
         set
+    }
+
+    /// Whether the set holds no class.
+    fn is_empty(self) -> bool {
+        self.0 == [0; 4]
     }
 
     /// Every class but `free` and those marked in `except`.
@@ -72,10 +78,24 @@ impl std::ops::BitOrAssign for ClassSet {
     }
 }
 
+/// The classes of the voxels a tile's rays can meet: all of them, and those that may be freed.
+#[derive(Clone, Copy, Debug, Default)]
+struct Met {
+    occupied: ClassSet,
+    freeable: ClassSet,
+}
+
+impl std::ops::BitOrAssign for Met {
+    fn bitor_assign(&mut self, other: Met) {
+        self.occupied |= other.occupied;
+        self.freeable |= other.freeable;
+    }
+}
+
 /// The [`Role`] of each pixel ray of a refinement pass.
 pub(super) struct RayRoles {
     /// Per camera and tile, the classes beyond the safe depth (`None`: a camera with a lens).
-    met: Vec<Option<PerTile<ClassSet>>>,
+    met: Vec<Option<PerTile<Met>>>,
     /// The classes a ray may vote to free.
     votable: ClassSet,
     /// The classes in the grid.
@@ -86,7 +106,9 @@ pub(super) struct RayRoles {
 
 impl RayRoles {
     /// The roles of the pixel rays of `cameras` over the labels `sem`, whose rays skip what
-    /// `skip` allows; `protect[class]` for the classes never freed.
+    /// `skip` allows; `protect[class]` for the classes never freed, `kept(voxel)` for the
+    /// voxels the evidence keeps.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn new(
         grid: &GridSpec,
         cameras: &[PinholeCamera],
@@ -94,14 +116,23 @@ impl RayRoles {
         sem: &[u8],
         free: u8,
         protect: &[bool; 256],
+        kept: &(impl Fn(usize) -> bool + Sync),
         unmatched_frees: bool,
     ) -> RayRoles {
         let mut present = ClassSet::default();
         for &s in sem {
             present.insert(s);
         }
+        let met_of = |f: usize| {
+            let occupied = ClassSet::of_voxel(sem[f], free);
+            let freeable = match occupied.is_empty() || kept(f) {
+                true => ClassSet::default(),
+                false => occupied,
+            };
+            Met { occupied, freeable }
+        };
         RayRoles {
-            met: beyond_safe_depths(grid, cameras, skip, &|f| ClassSet::of_voxel(sem[f], free)),
+            met: beyond_safe_depths(grid, cameras, skip, &met_of),
             votable: ClassSet::all_but(protect, free),
             present,
             free,
@@ -120,9 +151,10 @@ impl RayRoles {
         let Some(tiles) = &self.met[c] else {
             return Role::Votes;
         };
-        let classes = *tiles.at(u, v);
-        let meets_its_class = classes.contains(want);
-        if classes.and(self.votable).any_but(want) && (meets_its_class || self.unmatched_frees) {
+        let met = *tiles.at(u, v);
+        let meets_its_class = met.occupied.contains(want);
+        let may_free = met.freeable.and(self.votable).any_but(want);
+        if may_free && (meets_its_class || self.unmatched_frees) {
             Role::Votes
         } else if meets_its_class {
             Role::KeepsOnly
