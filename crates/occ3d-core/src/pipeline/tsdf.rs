@@ -4,7 +4,8 @@
 //! weights. With `mesh.space_carving` the whole free part of the ray is integrated too.
 //! Voxels live in a sparse map of 8^3 bricks: memory follows the surface, not the volume.
 //!
-//! Determinism: updates are gathered per fixed-size chunk of rays, stably sorted by voxel and
+//! Determinism: updates are gathered per fixed-size chunk of rays, stably sorted by voxel (a
+//! least-significant-digit radix sort) and
 //! summed in ray order, so the floating-point sums do not depend on the thread count.
 
 use rustc_hash::FxHashMap;
@@ -55,7 +56,7 @@ impl Tsdf {
     /// Integrates `rays` into an empty field on `grid`.
     pub fn integrate(grid: GridSpec, truncation: f64, rays: &[TsdfRay]) -> Tsdf {
         let trunc = truncation;
-        let mut updates: Vec<(u32, f32)> = rays
+        let updates: Vec<(u32, f32)> = rays
             .par_chunks(CHUNK)
             .flat_map_iter(|chunk| {
                 let mut out = Vec::with_capacity(chunk.len() * 8);
@@ -65,7 +66,7 @@ impl Tsdf {
                 out
             })
             .collect();
-        updates.par_sort_by_key(|u| u.0);
+        let updates = sorted_by_voxel(updates);
         let mut tsdf = Tsdf {
             grid,
             truncation: trunc as f32,
@@ -158,6 +159,34 @@ fn ray_updates(grid: &GridSpec, trunc: f64, r: &TsdfRay, out: &mut Vec<(u32, f32
     });
 }
 
+/// Bits per radix digit.
+const DIGIT: u32 = 11;
+
+/// `updates` stably sorted by voxel: one counting pass per `DIGIT` bits of the largest key.
+fn sorted_by_voxel(mut updates: Vec<(u32, f32)>) -> Vec<(u32, f32)> {
+    let top = updates.iter().map(|u| u.0).max().unwrap_or(0);
+    let bits = u32::BITS - top.leading_zeros();
+    let mut spare = vec![(0u32, 0f32); updates.len()];
+    for shift in (0..bits).step_by(DIGIT as usize) {
+        let digit = |u: &(u32, f32)| (u.0 >> shift & ((1 << DIGIT) - 1)) as usize;
+        let mut start = vec![0usize; 1 << DIGIT];
+        for u in &updates {
+            start[digit(u)] += 1;
+        }
+        let mut at = 0;
+        for s in &mut start {
+            (*s, at) = (at, at + *s);
+        }
+        for u in &updates {
+            let d = digit(u);
+            spare[start[d]] = *u;
+            start[d] += 1;
+        }
+        std::mem::swap(&mut updates, &mut spare);
+    }
+    updates
+}
+
 /// Rays from the origin to an `n` x `n` lattice of points, `spacing` apart, on the wall
 /// x = `x` (centred on the x axis): a test scan.
 #[cfg(test)]
@@ -176,6 +205,25 @@ pub(crate) fn wall_rays(x: f32, n: usize, spacing: f32) -> Vec<TsdfRay> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_radix_sort_is_the_stable_sort() {
+        let mut r = crate::rng::Rng::new(5);
+        for (n, range) in [
+            (0, 1),
+            (1, 1),
+            (5000, 40),
+            (20000, 1 << 30),
+            (3000, u32::MAX),
+        ] {
+            let updates: Vec<(u32, f32)> = (0..n)
+                .map(|i| ((r.f64() * range as f64) as u32, i as f32))
+                .collect();
+            let mut want = updates.clone();
+            want.sort_by_key(|u| u.0);
+            assert_eq!(sorted_by_voxel(updates), want, "{n} keys below {range}");
+        }
+    }
 
     #[test]
     fn a_wall_scanned_head_on_has_its_zero_crossing_at_the_wall() {
