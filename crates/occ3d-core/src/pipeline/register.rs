@@ -78,6 +78,8 @@ impl PlanarCorrection {
 struct Buckets {
     cell: f32,
     cells: FxHashMap<(i32, i32, i32), Vec<u32>>,
+    /// The cubes with a non-empty cube among their 27: a query elsewhere has no point near.
+    reachable: FxHashSet<(i32, i32, i32)>,
 }
 
 impl Buckets {
@@ -86,21 +88,55 @@ impl Buckets {
         for (i, &p) in points.iter().enumerate() {
             cells.entry(cube(p, radius)).or_default().push(i as u32);
         }
+        let reachable = cells
+            .keys()
+            .flat_map(|&(x, y, z)| {
+                let around = std::iter::once((0, 0, 0)).chain(NEIGHBOURS);
+                around.map(move |(dx, dy, dz)| (x + dx, y + dy, z + dz))
+            })
+            .collect();
         Buckets {
             cell: radius,
             cells,
+            reachable,
         }
     }
 
-    /// The nearest of `points` (the ones bucketed) within `reach` of `q`, ties by index.
+    /// The nearest of `points` (the ones bucketed) within `reach` of `q`, ties by index. Of the
+    /// 27 cubes around `q`'s, those farther from `q` than the nearest point found so far (or
+    /// than `reach`) are not visited; `q`'s own cube is visited first.
     fn nearest(&self, points: &[Vec3], q: Vec3, reach: f32) -> Option<usize> {
+        let (x, y, z) = cube(q, self.cell);
+        if !self.reachable.contains(&(x, y, z)) {
+            return None;
+        }
+        // How far `q` lies from its cube's lower and upper faces, less a slack far above the
+        // rounding of `cube` (which may put a point a few ulps across a face).
+        let slack = 1e-3 * self.cell;
+        let lower = q - Vec3::new(x as f32, y as f32, z as f32) * self.cell;
+        let gap = |d: i32, axis: usize| match d {
+            -1 => (lower[axis] - slack).max(0.0),
+            1 => (self.cell - lower[axis] - slack).max(0.0),
+            _ => 0.0,
+        };
         let mut best: Option<(f32, u32)> = None;
-        self.around(q, |i| {
-            let d2 = points[i as usize].distance_squared(q);
-            if d2 <= reach * reach && best.is_none_or(|b| (d2, i) < b) {
-                best = Some((d2, i));
+        let offsets = std::iter::once((0, 0, 0)).chain(NEIGHBOURS);
+        for (dx, dy, dz) in offsets {
+            let limit = best.map_or(reach * reach, |b| b.0);
+            let near2 = gap(dx, 0).powi(2) + gap(dy, 1).powi(2) + gap(dz, 2).powi(2);
+            if near2 > limit {
+                continue;
             }
-        });
+            let Some(ids) = self.cells.get(&(x + dx, y + dy, z + dz)) else {
+                continue;
+            };
+            for &i in ids {
+                let d2 = points[i as usize].distance_squared(q);
+                if d2 <= reach * reach && best.is_none_or(|b| (d2, i) < b) {
+                    best = Some((d2, i));
+                }
+            }
+        }
         best.map(|(_, i)| i as usize)
     }
 
@@ -118,6 +154,21 @@ impl Buckets {
         }
     }
 }
+
+/// The 26 cubes around a cube, as offsets.
+const NEIGHBOURS: [(i32, i32, i32); 26] = {
+    let mut out = [(0, 0, 0); 26];
+    let mut n = 0;
+    let mut c = 0;
+    while c < 27 {
+        if c != 13 {
+            out[n] = (c / 9 - 1, c / 3 % 3 - 1, c % 3 - 1);
+            n += 1;
+        }
+        c += 1;
+    }
+    out
+};
 
 fn cube(p: Vec3, size: f32) -> (i32, i32, i32) {
     let c = (p / size).floor();
@@ -290,6 +341,41 @@ fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rng::Rng;
+
+    #[test]
+    fn nearest_matches_brute_force() {
+        let mut r = Rng::new(3);
+        let mut at = |span: f64| (r.f64() * span - span / 2.0) as f32;
+        let mut points: Vec<Vec3> = (0..3000)
+            .map(|_| Vec3::new(at(8.0), at(8.0), at(2.0)))
+            .collect();
+        // Duplicates (ties go to the lower index) and points on the cubes' faces.
+        points.extend_from_within(..50);
+        points.extend(
+            (0..40).map(|i| Vec3::new(0.6 * (i % 5) as f32, 0.6 * (i / 5) as f32 - 2.4, 0.0)),
+        );
+        let buckets = Buckets::new(&points, 0.6);
+        let queries: Vec<Vec3> = (0..4000)
+            .map(|_| Vec3::new(at(9.0), at(9.0), at(3.0)))
+            .collect();
+        let faces =
+            (0..40).map(|i| Vec3::new(0.6 * (i % 5) as f32 + 0.3, 0.6 * (i / 5) as f32 - 2.4, 0.0));
+        for q in queries.into_iter().chain(faces) {
+            for reach in [0.6f32, 0.35, 0.2] {
+                let want = (0..points.len())
+                    .map(|i| (points[i].distance_squared(q), i))
+                    .filter(|&(d2, _)| d2 <= reach * reach)
+                    .min_by(|a, b| a.partial_cmp(b).unwrap())
+                    .map(|(_, i)| i);
+                assert_eq!(
+                    buckets.nearest(&points, q, reach),
+                    want,
+                    "{q} reach {reach}"
+                );
+            }
+        }
+    }
 
     /// Two walls meeting at a corner and a flat ground, sampled densely; `shift` moves them.
     fn street(shift: &PlanarCorrection, offset: f32) -> Vec<Vec3> {
