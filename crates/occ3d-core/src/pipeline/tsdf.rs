@@ -5,8 +5,8 @@
 //! Voxels live in a sparse map of 8^3 bricks: memory follows the surface, not the volume.
 //!
 //! Determinism: updates are gathered per fixed-size chunk of rays, stably sorted by voxel (a
-//! least-significant-digit radix sort) and
-//! summed in ray order, so the floating-point sums do not depend on the thread count.
+//! least-significant-digit radix sort) and summed in ray order, so the floating-point sums do
+//! not depend on the thread count.
 
 use rustc_hash::FxHashMap;
 
