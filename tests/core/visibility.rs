@@ -724,7 +724,8 @@ fn what_lies_beyond_the_safe_depths_holds_every_voxel_a_ray_walks() {
     let cams = awkward_cameras_and_a_lens();
     let free = |f: usize| occ.as_slice()[f] == 0;
     let depths = safe_depths(&g, &cams, &free);
-    let beyond = beyond_safe_depths(&g, &cams, &depths, &|f| Voxels(Some(f), Vec::new()));
+    let of = |f| Voxels(Some(f), Vec::new());
+    let beyond = beyond_safe_depths(&g, &cams, &depths, &|_, _| true, &of);
     assert!(
         beyond.last().unwrap().is_none(),
         "a lens camera has no tile bound"
@@ -758,4 +759,15 @@ fn what_lies_beyond_the_safe_depths_holds_every_voxel_a_ray_walks() {
         }
     }
     assert!(walked > 1_000_000, "only {walked} voxels walked");
+    // Tiles not needed are not marched: in even columns of the first camera only.
+    let needed = |c: usize, (tx, _): (u32, u32)| c == 0 && tx % 2 == 0;
+    let some = beyond_safe_depths(&g, &cams, &depths, &needed, &of);
+    let (all, some) = (beyond[0].as_ref().unwrap(), some[0].as_ref().unwrap());
+    for (v, u) in (0..cams[0].height).flat_map(|v| (0..cams[0].width).map(move |u| (v, u))) {
+        let want = match (u / 32) % 2 {
+            0 => all.at(u, v).1.len(),
+            _ => 0,
+        };
+        assert_eq!(some.at(u, v).1.len(), want, "pixel ({u}, {v})");
+    }
 }

@@ -202,11 +202,13 @@ impl March {
 /// (`|=`) of `of(flat)` over every voxel that one of the tile's pixel rays can pass through
 /// after it skipped what `depths` allow, on the same conservative bound (nothing for a tile
 /// safe to its end). `None` for a camera with a lens, whose rays no pyramid bounds. A pass
-/// leaves out the rays that, by their tile's union, can change nothing.
+/// leaves out the rays that, by their tile's union, can change nothing. Tiles for which
+/// `needed(camera index, tile)` is false are not marched and get `T::default()`.
 pub fn beyond_safe_depths<T>(
     grid: &GridSpec,
     cameras: &[PinholeCamera],
     depths: &[SafeDepths],
+    needed: &(impl Fn(usize, (u32, u32)) -> bool + Sync),
     of: &(impl Fn(usize) -> T + Sync),
 ) -> Vec<Option<PerTile<T>>>
 where
@@ -215,13 +217,14 @@ where
     cameras
         .iter()
         .zip(depths)
-        .map(|(camera, depths)| {
+        .enumerate()
+        .map(|(c, (camera, depths))| {
             let march = camera.lens.is_none().then(|| March::of(grid, camera))?;
             let edge = depths.depth.edge;
             Some(PerTile::of_camera(camera, edge, |tile| {
                 let mut union = T::default();
                 let from = *depths.depth.of_tile(tile);
-                if from.is_finite() {
+                if from.is_finite() && needed(c, tile) {
                     march.slabs(grid, camera, edge, tile, Some(from), |_, range| {
                         all_runs_in(grid, range, |run| {
                             run.for_each(|f| union |= of(f));
@@ -273,7 +276,7 @@ impl<T> PerTile<T> {
     }
 
     /// The value of tile `(column, row)`.
-    fn of_tile(&self, (tx, ty): (u32, u32)) -> &T {
+    pub fn of_tile(&self, (tx, ty): (u32, u32)) -> &T {
         &self.values[(ty * self.tiles_across + tx) as usize]
     }
 }

@@ -155,7 +155,8 @@ pub fn refine(
     // all when a single vote to free is enough.
     let may_free = |f: usize| votes.counts[f] >> 32 > 0 && sem[f] != free && !kept(f);
     if config.min_free_fraction > 0.0 && (0..sem.len()).any(may_free) {
-        let matter = beyond_safe_depths(grid, &cams, &skip, &may_free);
+        let matter =
+            beyond_safe_depths(grid, &cams, &skip, &|c, t| roles.can_free(c, t), &may_free);
         let keeps_matter =
             |c: usize, u: u32, v: u32| matter[c].as_ref().is_some_and(|t| *t.at(u, v));
         let keeps: RayVotes = for_each_pixel_ray(

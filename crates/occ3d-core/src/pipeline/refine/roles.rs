@@ -132,12 +132,19 @@ impl RayRoles {
             Met { occupied, freeable }
         };
         RayRoles {
-            met: beyond_safe_depths(grid, cameras, skip, &met_of),
+            met: beyond_safe_depths(grid, cameras, skip, &|_, _| true, &met_of),
             votable: ClassSet::all_but(protect, free),
             present,
             free,
             unmatched_frees,
         }
+    }
+
+    /// Whether the rays of `tile` of camera `c` can meet a voxel that may be freed.
+    pub(super) fn can_free(&self, c: usize, tile: (u32, u32)) -> bool {
+        self.met[c]
+            .as_ref()
+            .is_none_or(|tiles| !tiles.of_tile(tile).freeable.is_empty())
     }
 
     /// The role of the ray through pixel `(u, v)` of camera `c`, whose pixel has class `want`.
