@@ -48,17 +48,17 @@ fn origin_of(k: Key) -> Vec3 {
     Vec3::from_array(k.map(f32::from_bits))
 }
 
-/// One chunk's distinct origins in order of first appearance, and its point indices sorted by
-/// origin (stably): the points of origin `l` are `sorted[starts[l]..starts[l + 1]]`.
+/// One chunk's distinct origins in order of first appearance, how many of its points each
+/// holds, and each point's origin as an index into `keys`.
 struct ChunkGroups {
     keys: Vec<Key>,
-    starts: Vec<u32>,
-    sorted: Vec<u32>,
+    counts: Vec<usize>,
+    local: Vec<u16>,
 }
 
-/// The [`ChunkGroups`] of the chunk of `origins` whose first point has index `first`, or `None`
-/// when it holds more than [`MAX_CHUNK_ORIGINS`] origins.
-fn chunk_groups(first: usize, origins: &[Vec3]) -> Option<ChunkGroups> {
+/// The [`ChunkGroups`] of a chunk of `origins`, or `None` when it holds more than
+/// [`MAX_CHUNK_ORIGINS`] origins.
+fn chunk_groups(origins: &[Vec3]) -> Option<ChunkGroups> {
     let mut index: FxHashMap<Key, u16> = FxHashMap::default();
     let mut keys = Vec::new();
     let mut last: Option<(Key, u16)> = None;
@@ -84,23 +84,14 @@ fn chunk_groups(first: usize, origins: &[Vec3]) -> Option<ChunkGroups> {
         };
         local.push(id);
     }
-    let mut starts = vec![0u32; keys.len() + 1];
+    let mut counts = vec![0; keys.len()];
     for &l in &local {
-        starts[l as usize + 1] += 1;
-    }
-    for g in 1..starts.len() {
-        starts[g] += starts[g - 1];
-    }
-    let mut next = starts.clone();
-    let mut sorted = vec![0u32; local.len()];
-    for (i, &l) in local.iter().enumerate() {
-        sorted[next[l as usize] as usize] = (first + i) as u32;
-        next[l as usize] += 1;
+        counts[l as usize] += 1;
     }
     Some(ChunkGroups {
         keys,
-        starts,
-        sorted,
+        counts,
+        local,
     })
 }
 
@@ -118,7 +109,7 @@ pub(super) fn group_by_origin(rays: LidarRays<'_>) -> Option<GroupedRays> {
         .origins
         .par_chunks(SCAN_CHUNK)
         .enumerate()
-        .map(|(c, origins)| chunk_groups(c * SCAN_CHUNK, origins))
+        .map(|(_, origins)| chunk_groups(origins))
         .collect::<Option<_>>()?;
     // Global group ids in order of first appearance, and where each chunk holds each group.
     let mut keys: Vec<Key> = Vec::new();
@@ -137,51 +128,70 @@ pub(super) fn group_by_origin(rays: LidarRays<'_>) -> Option<GroupedRays> {
     if keys.len() * MIN_COVERED_RAYS > n {
         return None;
     }
-    // The pieces (a group's points in one chunk) in their final order, each with the part of
-    // the output it fills: disjoint slices, so that the pieces are copied in parallel.
-    let (chunks, in_chunks) = (&chunks, &in_chunks);
-    let pieces: Vec<(&[u32], Vec3)> = nearest_neighbour_chain(&keys)
-        .into_iter()
-        .flat_map(|g| {
-            let origin = origin_of(keys[g]);
-            in_chunks[g].iter().map(move |&(c, l)| {
-                let chunk = &chunks[c];
-                let range = chunk.starts[l] as usize..chunk.starts[l + 1] as usize;
-                (&chunk.sorted[range], origin)
-            })
-        })
-        .collect();
     // Zeroed by the kernel, page by page as the parallel copies first touch them.
     let mut grouped = GroupedRays {
         points: bytemuck::zeroed_vec(n),
         origins: bytemuck::zeroed_vec(n),
         labels: vec![0; n],
     };
-    let mut outputs = Vec::with_capacity(pieces.len());
+    // The pieces (a group's points in one chunk) in their final order, each with the part of
+    // the output it fills, handed to its chunk: disjoint slices, so that the chunks scatter
+    // their points in parallel, each reading its own points in order.
+    let mut per_chunk: Vec<Vec<Option<Piece<'_>>>> = chunks
+        .iter()
+        .map(|c| (0..c.keys.len()).map(|_| None).collect())
+        .collect();
     let (mut points, mut origins, mut labels) = (
         &mut grouped.points[..],
         &mut grouped.origins[..],
         &mut grouped.labels[..],
     );
-    for &(indices, _) in &pieces {
-        let k = indices.len();
-        let (p, p_rest) = std::mem::take(&mut points).split_at_mut(k);
-        let (o, o_rest) = std::mem::take(&mut origins).split_at_mut(k);
-        let (l, l_rest) = std::mem::take(&mut labels).split_at_mut(k);
-        outputs.push((p, o, l));
-        (points, origins, labels) = (p_rest, o_rest, l_rest);
+    for g in nearest_neighbour_chain(&keys) {
+        for &(c, l) in &in_chunks[g] {
+            let k = chunks[c].counts[l];
+            let (p, p_rest) = std::mem::take(&mut points).split_at_mut(k);
+            let (o, o_rest) = std::mem::take(&mut origins).split_at_mut(k);
+            let (lb, l_rest) = std::mem::take(&mut labels).split_at_mut(k);
+            per_chunk[c][l] = Some(Piece {
+                points: p,
+                origins: (o, origin_of(keys[g])),
+                labels: lb,
+                filled: 0,
+            });
+            (points, origins, labels) = (p_rest, o_rest, l_rest);
+        }
     }
-    pieces
-        .into_par_iter()
-        .zip(outputs)
-        .for_each(|((indices, origin), (p, o, l))| {
-            for (k, &i) in indices.iter().enumerate() {
-                p[k] = rays.points[i as usize];
-                l[k] = rays.labels[i as usize];
+    chunks
+        .par_iter()
+        .zip(per_chunk)
+        .enumerate()
+        .for_each(|(c, (chunk, pieces))| {
+            let mut pieces: Vec<Piece<'_>> = pieces
+                .into_iter()
+                .map(|p| p.expect("every origin of a chunk is in the chain"))
+                .collect();
+            for piece in &mut pieces {
+                let (origins, origin) = &mut piece.origins;
+                origins.fill(*origin);
             }
-            o.fill(origin);
+            for (k, &l) in chunk.local.iter().enumerate() {
+                let i = c * SCAN_CHUNK + k;
+                let piece = &mut pieces[l as usize];
+                piece.points[piece.filled] = rays.points[i];
+                piece.labels[piece.filled] = rays.labels[i];
+                piece.filled += 1;
+            }
         });
     Some(grouped)
+}
+
+/// The part of the grouped output that one origin's points in one chunk fill, in their order.
+struct Piece<'a> {
+    points: &'a mut [Vec3],
+    /// Its part of the origins, all the one origin.
+    origins: (&'a mut [Vec3], Vec3),
+    labels: &'a mut [u8],
+    filled: usize,
 }
 
 /// Origins beyond which the groups keep the order their origins first appear in: chaining them
