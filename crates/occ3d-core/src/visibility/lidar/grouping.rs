@@ -98,18 +98,16 @@ fn chunk_groups(origins: &[Vec3]) -> Option<ChunkGroups> {
 /// `rays` with the points of each origin together, or `None` where grouping cannot help: the
 /// cloud's runs of one origin already average as many rays as a cover needs (a cloud grouped
 /// by sweep, as the pipeline aggregates it, is told by this one cheap scan, before any origin
-/// is hashed), or its origins are so many that a group would average fewer, or it has more
-/// points than 32-bit indices reach.
+/// is hashed), or its origins are so many that a group would average fewer.
 pub(super) fn group_by_origin(rays: LidarRays<'_>) -> Option<GroupedRays> {
     let n = rays.origins.len();
-    if runs(rays.origins) * MIN_COVERED_RAYS <= n || u32::try_from(n).is_err() {
+    if runs(rays.origins) * MIN_COVERED_RAYS <= n {
         return None;
     }
     let chunks: Vec<ChunkGroups> = rays
         .origins
         .par_chunks(SCAN_CHUNK)
-        .enumerate()
-        .map(|(_, origins)| chunk_groups(origins))
+        .map(chunk_groups)
         .collect::<Option<_>>()?;
     // Global group ids in order of first appearance, and where each chunk holds each group.
     let mut keys: Vec<Key> = Vec::new();
