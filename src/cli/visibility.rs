@@ -74,7 +74,11 @@ pub fn run(a: VisibilityArgs) -> Result<()> {
         _ => None,
     };
     let (points, origins) = match (&a.points, &a.origins, &keyframe) {
-        (Some(p), Some(o), _) => (read_point_array(p)?, read_point_array(o)?),
+        (Some(p), Some(o), _) => {
+            // Each read is a copy out of the page cache into fresh pages: one a core.
+            let (points, origins) = rayon::join(|| read_point_array(p), || read_point_array(o));
+            (points?, origins?)
+        }
         (None, None, Some((seq, kf))) => single_frame_rays(seq, *kf, &SplitConfig::default())?,
         _ => {
             return Err(Error::Invalid(
