@@ -30,7 +30,8 @@ use crate::scene::Sequence;
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct KeyframeRegistration {
     /// `(sweep, correction)` for the readable sweeps of the window, in sweep order (`None`:
-    /// recorded pose kept); empty when the keyframe's own sweep could not be read.
+    /// recorded pose kept); empty when the keyframe's own sweep could not be read or
+    /// registration is off (every sweep keeps its recorded pose).
     sweeps: Vec<(usize, Option<PlanarCorrection>)>,
     /// The mean correction, with anchoring on and some sweep registered.
     anchor: Option<PlanarCorrection>,
@@ -60,12 +61,15 @@ impl KeyframeRegistration {
 }
 
 /// Registers every keyframe's window (in parallel; each result is independent of the thread
-/// count).
+/// count). With registration off no window is built: every pose is the recorded one.
 pub fn register_sequence(
     seq: &Sequence,
     scene: &SplitScene,
     config: &PipelineConfig,
 ) -> Vec<KeyframeRegistration> {
+    if !config.register.enabled {
+        return vec![KeyframeRegistration::default(); seq.keyframes.len()];
+    }
     (0..seq.keyframes.len())
         .into_par_iter()
         .map(|kf| {

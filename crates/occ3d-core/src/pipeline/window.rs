@@ -82,11 +82,11 @@ impl<'a> Window<'a> {
     }
 
     /// Stage 2a: the correction of every sweep (`None`: recorded pose kept, always for the
-    /// anchor sweep).
+    /// anchor sweep). The caller decides whether registration runs (`register.enabled`).
     pub fn register(&self, config: &RegisterConfig) -> Vec<Option<PlanarCorrection>> {
         let anchor_points = self.sweeps.iter().position(|(s, _)| *s == self.anchor);
         let target = match anchor_points {
-            Some(i) if config.enabled && self.sweeps.len() > 1 => {
+            Some(i) if self.sweeps.len() > 1 => {
                 RegistrationTarget::new(&self.in_ego[i].1, config)
             }
             _ => return vec![None; self.sweeps.len()],
