@@ -90,10 +90,7 @@ impl Buckets {
         }
         let reachable = cells
             .keys()
-            .flat_map(|&(x, y, z)| {
-                let around = std::iter::once((0, 0, 0)).chain(NEIGHBOURS);
-                around.map(move |(dx, dy, dz)| (x + dx, y + dy, z + dz))
-            })
+            .flat_map(|&(x, y, z)| AROUND.map(|(dx, dy, dz)| (x + dx, y + dy, z + dz)))
             .collect();
         Buckets {
             cell: radius,
@@ -120,8 +117,8 @@ impl Buckets {
             _ => 0.0,
         };
         let mut best: Option<(f32, u32)> = None;
-        let offsets = std::iter::once((0, 0, 0)).chain(NEIGHBOURS);
-        for (dx, dy, dz) in offsets {
+        let others = AROUND.into_iter().filter(|&o| o != (0, 0, 0));
+        for (dx, dy, dz) in std::iter::once((0, 0, 0)).chain(others) {
             let limit = best.map_or(reach * reach, |b| b.0);
             let near2 = gap(dx, 0).powi(2) + gap(dy, 1).powi(2) + gap(dz, 2).powi(2);
             if near2 > limit {
@@ -143,28 +140,20 @@ impl Buckets {
     /// Calls `visit` with every point index in the 27 cubes around `q`.
     fn around(&self, q: Vec3, mut visit: impl FnMut(u32)) {
         let (x, y, z) = cube(q, self.cell);
-        for dx in -1..=1 {
-            for dy in -1..=1 {
-                for dz in -1..=1 {
-                    if let Some(ids) = self.cells.get(&(x + dx, y + dy, z + dz)) {
-                        ids.iter().for_each(|&i| visit(i));
-                    }
-                }
+        for (dx, dy, dz) in AROUND {
+            if let Some(ids) = self.cells.get(&(x + dx, y + dy, z + dz)) {
+                ids.iter().for_each(|&i| visit(i));
             }
         }
     }
 }
 
-/// The 26 cubes around a cube, as offsets.
-const NEIGHBOURS: [(i32, i32, i32); 26] = {
-    let mut out = [(0, 0, 0); 26];
-    let mut n = 0;
+/// A cube and the 26 around it, as offsets, x then y then z ascending.
+const AROUND: [(i32, i32, i32); 27] = {
+    let mut out = [(0, 0, 0); 27];
     let mut c = 0;
     while c < 27 {
-        if c != 13 {
-            out[n] = (c / 9 - 1, c / 3 % 3 - 1, c % 3 - 1);
-            n += 1;
-        }
+        out[c] = (c as i32 / 9 - 1, c as i32 / 3 % 3 - 1, c as i32 % 3 - 1);
         c += 1;
     }
     out

@@ -86,9 +86,7 @@ impl<'a> Window<'a> {
     pub fn register(&self, config: &RegisterConfig) -> Vec<Option<PlanarCorrection>> {
         let anchor_points = self.sweeps.iter().position(|(s, _)| *s == self.anchor);
         let target = match anchor_points {
-            Some(i) if self.sweeps.len() > 1 => {
-                RegistrationTarget::new(&self.in_ego[i].1, config)
-            }
+            Some(i) if self.sweeps.len() > 1 => RegistrationTarget::new(&self.in_ego[i].1, config),
             _ => return vec![None; self.sweeps.len()],
         };
         self.sweeps
