@@ -113,10 +113,11 @@ impl<'a> LabelIndex<'a> {
         }
     }
 
-    /// Whether an indexed point may lie within the cap of `q`: one of the 27 coarse cells
-    /// around `q`'s holds a point, that is `q`'s coarse cell is in the grown set.
-    fn any_near(&self, q: Vec3) -> bool {
-        self.coarse.contains_key(&key(cell_of(q, self.coarse_cell)))
+    /// `q`'s coarse cell in the grown set: absent when no indexed point may lie within the cap
+    /// of `q` (none of the 27 coarse cells around it holds one), else the one label of those
+    /// cells' points, if one.
+    fn coarse_of(&self, q: Vec3) -> Option<Option<u8>> {
+        self.coarse.get(&key(cell_of(q, self.coarse_cell))).copied()
     }
 
     /// Whether some indexed point lies within the cap of `q`.
@@ -161,7 +162,7 @@ impl<'a> LabelIndex<'a> {
     /// Every indexed point within the cap of `q`, in index order.
     pub fn within(&self, q: Vec3, out: &mut Vec<u32>) {
         out.clear();
-        if !self.any_near(q) {
+        if self.coarse_of(q).is_none() {
             return;
         }
         let c = cell_of(q, self.cell);
@@ -176,12 +177,9 @@ impl<'a> LabelIndex<'a> {
     }
 
     /// The `k` nearest indexed points within the cap as `(squared distance, index)`, nearest
-    /// first (ties by index).
-    pub fn nearest(&self, q: Vec3, k: usize, out: &mut Vec<(f32, u32)>) {
-        out.clear();
-        if !self.any_near(q) {
-            return;
-        }
+    /// first (ties by index), into an empty `out`; the caller has looked up that a point may be
+    /// near.
+    fn nearest(&self, q: Vec3, k: usize, out: &mut Vec<(f32, u32)>) {
         let c = cell_of(q, self.cell);
         let to_faces = self.distance_to_cell_faces(q, c);
         for r in 0..=self.shells {
@@ -225,13 +223,14 @@ impl<'a> LabelIndex<'a> {
     /// The majority label of the `k` nearest points of `q`, or [`UNLABELLED`] when none is
     /// within the cap.
     pub fn vote(&self, q: Vec3, k: usize, scratch: &mut Vec<(f32, u32)>) -> u8 {
-        match self.coarse.get(&key(cell_of(q, self.coarse_cell))) {
+        match self.coarse_of(q) {
             None => UNLABELLED,
             Some(Some(label)) => match self.any_within(q) {
-                true => *label,
+                true => label,
                 false => UNLABELLED,
             },
-            Some(_) => {
+            Some(None) => {
+                scratch.clear();
                 self.nearest(q, k, scratch);
                 majority(scratch.iter().map(|&(_, i)| self.labels[i as usize]))
             }
@@ -386,10 +385,7 @@ mod tests {
                     let want = brute(&points, &labels, q, k, 0.8);
                     assert_eq!(index.vote(q, k, &mut Vec::new()), want, "{q:?} k {k}");
                 }
-                matches!(
-                    index.coarse.get(&key(cell_of(q, index.coarse_cell))),
-                    Some(Some(_))
-                )
+                matches!(index.coarse_of(q), Some(Some(_)))
             })
             .count();
         assert!(
