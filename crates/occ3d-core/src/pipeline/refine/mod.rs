@@ -104,8 +104,7 @@ pub fn refine(
         &skip,
         sem,
         free,
-        &protect,
-        &kept,
+        &|f| !protect[sem[f] as usize] && !kept(f),
         unmatched_frees,
     );
     let cast = |c: usize, u: u32, v: u32, wanted: Role| {

@@ -1,9 +1,10 @@
 //! Which pixel rays of refinement can change anything. What a tile's rays can meet beyond its
 //! safe depth ([`beyond_safe_depths`], the classes of those voxels, and of those among them that
-//! the points' evidence does not keep) bounds what each of them can do: a ray that passes no
-//! voxel it could vote to free (a kept voxel is never freed, so its votes do not count) can at
-//! most vote to keep the voxel of its class that it stops at, and one that can never meet its
-//! class (under `refine.unmatched = "keep"`) can do nothing at all.
+//! may be freed: not of a protected class, not kept by the points' evidence) bounds what each of
+//! them can do: a ray that passes no voxel it could vote to free (a voxel that may not be freed
+//! never is, so votes on it do not count) can at most vote to keep the voxel of its class that
+//! it stops at, and one that can never meet its class (under `refine.unmatched = "keep"`) can do
+//! nothing at all.
 
 use crate::geometry::PinholeCamera;
 use crate::grid::GridSpec;
@@ -41,21 +42,8 @@ impl ClassSet {
         self.0 == [0; 4]
     }
 
-    /// Every class but `free` and those marked in `except`.
-    fn all_but(except: &[bool; 256], free: u8) -> ClassSet {
-        let mut set = ClassSet::default();
-        for class in (0..=255u8).filter(|&c| c != free && !except[c as usize]) {
-            set.insert(class);
-        }
-        set
-    }
-
     fn insert(&mut self, class: u8) {
         self.0[class as usize / 64] |= 1 << (class % 64);
-    }
-
-    fn and(self, other: ClassSet) -> ClassSet {
-        ClassSet(std::array::from_fn(|w| self.0[w] & other.0[w]))
     }
 
     fn contains(self, class: u8) -> bool {
@@ -96,8 +84,6 @@ impl std::ops::BitOrAssign for Met {
 pub(super) struct RayRoles {
     /// Per camera and tile, the classes beyond the safe depth (`None`: a camera with a lens).
     met: Vec<Option<PerTile<Met>>>,
-    /// The classes a ray may vote to free.
-    votable: ClassSet,
     /// The classes in the grid.
     present: ClassSet,
     free: u8,
@@ -106,17 +92,15 @@ pub(super) struct RayRoles {
 
 impl RayRoles {
     /// The roles of the pixel rays of `cameras` over the labels `sem`, whose rays skip what
-    /// `skip` allows; `protect[class]` for the classes never freed, `kept(voxel)` for the
-    /// voxels the evidence keeps.
-    #[allow(clippy::too_many_arguments)]
+    /// `skip` allows; `freeable(voxel)` for the occupied voxels refinement may free (not of a
+    /// protected class, not kept by the evidence).
     pub(super) fn new(
         grid: &GridSpec,
         cameras: &[PinholeCamera],
         skip: &[SafeDepths],
         sem: &[u8],
         free: u8,
-        protect: &[bool; 256],
-        kept: &(impl Fn(usize) -> bool + Sync),
+        freeable: &(impl Fn(usize) -> bool + Sync),
         unmatched_frees: bool,
     ) -> RayRoles {
         let mut present = ClassSet::default();
@@ -125,15 +109,14 @@ impl RayRoles {
         }
         let met_of = |f: usize| {
             let occupied = ClassSet::of_voxel(sem[f], free);
-            let freeable = match occupied.is_empty() || kept(f) {
-                true => ClassSet::default(),
-                false => occupied,
+            let freeable = match !occupied.is_empty() && freeable(f) {
+                true => occupied,
+                false => ClassSet::default(),
             };
             Met { occupied, freeable }
         };
         RayRoles {
             met: beyond_safe_depths(grid, cameras, skip, &|_, _| true, &met_of),
-            votable: ClassSet::all_but(protect, free),
             present,
             free,
             unmatched_frees,
@@ -160,7 +143,7 @@ impl RayRoles {
         };
         let met = *tiles.at(u, v);
         let meets_its_class = met.occupied.contains(want);
-        let may_free = met.freeable.and(self.votable).any_but(want);
+        let may_free = met.freeable.any_but(want);
         if may_free && (meets_its_class || self.unmatched_frees) {
             Role::Votes
         } else if meets_its_class {
