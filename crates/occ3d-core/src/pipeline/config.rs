@@ -31,6 +31,8 @@ pub struct PipelineConfig {
     pub mesh: MeshConfig,
     /// Stage 4: local surfaces of the ground classes.
     pub ground: GroundConfig,
+    /// Stage 5: voxelisation of the points and samples.
+    pub voxelize: VoxelizeConfig,
     /// Stages 6 and 8: LiDAR and camera visibility masks.
     pub visibility: VisibilityConfig,
     /// Stage 7: image-guided refinement.
@@ -306,6 +308,10 @@ pub struct GroundConfig {
     pub cell_size: f64,
     /// Ground points within this xy distance of the cell centre take part in its fit.
     pub radius: f64,
+    /// A cell with fewer than `min_points` within `radius` (the sparse far field, between
+    /// LiDAR rings) tries twice the radius, then twice that, up to this (metres; equal to
+    /// `radius`: never).
+    pub max_radius: f64,
     /// Cells with fewer points are left as they are.
     pub min_points: usize,
     /// Fits whose RMS residual exceeds this (metres) are rejected (curbs, clutter).
@@ -318,8 +324,27 @@ impl Default for GroundConfig {
             enabled: true,
             cell_size: 0.4,
             radius: 0.8,
+            max_radius: 6.4,
             min_points: 6,
             max_rms: 0.08,
+        }
+    }
+}
+
+/// Stage 5 parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VoxelizeConfig {
+    /// A voxel whose measured points all lie within this distance (metres) of a face shared
+    /// with a voxel of the same class that holds more points is left free, as the spill of that
+    /// voxel's surface (stage 5a, `spill.rs`); 0 turns it off.
+    pub spill_tolerance: f64,
+}
+
+impl Default for VoxelizeConfig {
+    fn default() -> Self {
+        VoxelizeConfig {
+            spill_tolerance: 0.04,
         }
     }
 }
@@ -543,6 +568,26 @@ impl PipelineConfig {
             if v == 0 {
                 return Err(Error::Invalid(format!("{name} must be at least 1")));
             }
+        }
+        let spill = self.voxelize.spill_tolerance;
+        let half_voxel = self
+            .grid
+            .voxel_size
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+            / 2.0;
+        if !(0.0..half_voxel).contains(&spill) {
+            return Err(Error::Invalid(format!(
+                "voxelize.spill_tolerance must be >= 0 and below half the smallest voxel edge ({half_voxel}), got {spill}"
+            )));
+        }
+        let g = &self.ground;
+        if !(g.max_radius >= g.radius && g.max_radius <= 64.0 * g.radius) {
+            return Err(Error::Invalid(format!(
+                "ground.max_radius must be at least ground.radius ({}) and at most 64 times it, got {}",
+                g.radius, g.max_radius
+            )));
         }
         let u = &self.unlabelled;
         if !((0.0..=1.0).contains(&u.ground_quantile) && u.ground_height >= 0.0) {

@@ -39,6 +39,7 @@ pub mod output;
 pub mod paint;
 pub mod refine;
 pub mod register;
+pub mod spill;
 pub mod split;
 pub mod surface;
 pub mod timings;
@@ -282,7 +283,13 @@ pub fn generate_keyframe(
         masked_cameras: painted_with,
     } = keyframe_cloud(prep, kf, config, timings)?;
     let vis = timings.time("5-6 voxelize and LiDAR visibility", || {
-        voxelize::voxelize(&grid, taxonomy, &cloud, (&samples, &sample_labels))
+        voxelize::voxelize(
+            &grid,
+            taxonomy,
+            &cloud,
+            (&samples, &sample_labels),
+            config.voxelize.spill_tolerance,
+        )
     })?;
     let mask_lidar = vis.mask();
     let mut semantics = vis.label;
@@ -457,18 +464,24 @@ fn ground_samples(
         .collect();
     let points: Vec<Vec3> = idx.iter().map(|&i| cloud.points[i]).collect();
     let labels: Vec<u8> = idx.iter().map(|&i| cloud.labels[i]).collect();
-    let flat: Vec<Vec3> = points.iter().map(|p| Vec3::new(p.x, p.y, 0.0)).collect();
-    let flat_index = LabelIndex::new(&flat, &labels, g.radius);
     let r = grid.range();
     let samples = ground::fit_ground(
         &points,
-        &flat_index,
+        &labels,
         [r[0], r[1], r[3], r[4]],
         g,
         config.mesh.sample_spacing,
+        config.knn.k,
     );
+    let (near, grown): (Vec<_>, Vec<_>) = samples.into_iter().partition(|s| s.label.is_none());
     let index = LabelIndex::new(&points, &labels, g.radius);
-    keep_labelled(samples, &index, config.knn.k)
+    let near: Vec<Vec3> = near.into_iter().map(|s| s.position).collect();
+    let (mut positions, mut classes) = keep_labelled(near, &index, config.knn.k);
+    for s in grown {
+        positions.push(s.position);
+        classes.push(s.label.expect("partitioned"));
+    }
+    (positions, classes)
 }
 
 /// Labels `samples` by KNN over `index`, dropping those with no labelled neighbour.

@@ -11,6 +11,7 @@
 use glam::Vec3;
 
 use super::aggregate::{Cloud, Source};
+use super::spill::spilled_voxels;
 use crate::error::Result;
 use crate::grid::GridSpec;
 use crate::taxonomy::Taxonomy;
@@ -35,12 +36,14 @@ pub fn ray_origins(cloud: &Cloud) -> Vec<Vec3> {
         .collect()
 }
 
-/// Voxelises `cloud` plus the labelled `samples` onto `grid`.
+/// Voxelises `cloud` plus the labelled `samples` onto `grid`; with a `spill_tolerance` above 0,
+/// the spills of the points' surfaces ([`spilled_voxels`]) are left free, samples included.
 pub fn voxelize(
     grid: &GridSpec,
     taxonomy: &Taxonomy,
     cloud: &Cloud,
     samples: (&[Vec3], &[u8]),
+    spill_tolerance: f64,
 ) -> Result<LidarVisibility> {
     let origins = ray_origins(cloud);
     let rays = |points, origins, labels| LidarRays {
@@ -55,6 +58,19 @@ pub fn voxelize(
         rays(&cloud.points, &origins, &cloud.labels),
         options,
     )?;
+    let spilled = match spill_tolerance > 0.0 {
+        true => spilled_voxels(
+            grid,
+            &cloud.points,
+            measured.label.as_slice(),
+            spill_tolerance,
+        ),
+        false => Vec::new(),
+    };
+    for &v in &spilled {
+        measured.state.as_mut_slice()[v] = VoxelState::Free as u8;
+        measured.label.as_mut_slice()[v] = taxonomy.free_id();
+    }
     if samples.0.is_empty() {
         return Ok(measured);
     }
@@ -65,11 +81,16 @@ pub fn voxelize(
         options,
     )?;
     let occupied = VoxelState::Occupied as u8;
+    let mut spilled = spilled.into_iter().peekable();
     let state = measured.state.as_mut_slice().iter_mut();
-    for ((s, l), (fs, fl)) in state
+    for (v, ((s, l), (fs, fl))) in state
         .zip(measured.label.as_mut_slice())
         .zip(filled.state.as_slice().iter().zip(filled.label.as_slice()))
+        .enumerate()
     {
+        if spilled.next_if_eq(&v).is_some() {
+            continue;
+        }
         if *fs == occupied && *s != occupied {
             *s = occupied;
             *l = *fl;
