@@ -14,6 +14,7 @@ use super::knn::assign_labels;
 use super::paint::paint_unlabelled;
 use super::refine::MaskedCamera;
 use super::split::{SplitScene, UNLABELLED};
+use super::trails::drop_trails;
 use super::unlabelled::{HeightClasses, label_unlabelled};
 use super::window::Window;
 use crate::error::Result;
@@ -144,6 +145,8 @@ pub struct AggregationReport {
     /// Sweeps of the window left out because they could not be read (each fails its own
     /// keyframe, which names the file and the problem).
     pub skipped_sweeps: usize,
+    /// Static points dropped as the trails of unboxed movers (stage 2b).
+    pub trail_points: usize,
 }
 
 /// The aggregated cloud of keyframe `kf` in its ego frame, every point labelled: static points
@@ -189,6 +192,10 @@ pub fn aggregate_keyframe(
     }
     let registered = corrections.iter().filter(|c| c.is_some()).count();
     let knn_missed = assign_labels(&cloud.points, &mut cloud.labels, knn.k, knn.max_distance);
+    let trail_points = match config.drop_trails {
+        true => drop_trails(&mut cloud, &pipeline.grid.spec()?, seq.flavour.taxonomy())?,
+        false => 0,
+    };
     let statics = cloud.len();
     let ego_inv = registration
         .ego_to_global(&seq.sweeps[own].ego_to_global)
@@ -252,6 +259,7 @@ pub fn aggregate_keyframe(
             painted,
             registered_sweeps: registered,
             skipped_sweeps,
+            trail_points,
         },
     ))
 }

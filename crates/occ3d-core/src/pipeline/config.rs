@@ -37,6 +37,8 @@ pub struct PipelineConfig {
     pub visibility: VisibilityConfig,
     /// Stage 7: image-guided refinement.
     pub refine: RefineConfig,
+    /// Stage 7b: one-voxel gaps closed.
+    pub gaps: GapsConfig,
     /// Stage 9: general-object instances.
     pub general_objects: GeneralObjectsConfig,
     /// Stage 10: flow labels of the annotated objects (off unless asked for).
@@ -121,6 +123,10 @@ pub struct AggregationConfig {
     /// Leave the keyframe's own sweep out of its label, so that `check` can cast it through the
     /// label as held-out LiDAR returns (an evaluation setting: the default labels use it).
     pub hold_out_keyframe: bool,
+    /// Stage 2b (`trails.rs`): static points of the other sweeps that KNN labels with a class
+    /// that moves (a box-annotated class found outside every box) are dropped where the
+    /// keyframe's own sweep saw through their voxel: the trail of an object no box follows.
+    pub drop_trails: bool,
 }
 
 impl Default for AggregationConfig {
@@ -129,6 +135,7 @@ impl Default for AggregationConfig {
             enabled: true,
             static_window_sweeps: 10,
             hold_out_keyframe: false,
+            drop_trails: true,
         }
     }
 }
@@ -375,6 +382,20 @@ pub enum UnmatchedRays {
     Keep,
     /// Free every occupied voxel it traverses before leaving the grid.
     FreeTraversed,
+}
+
+/// Stage 7b parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GapsConfig {
+    /// Off: free voxels between two of one class stay free.
+    pub enabled: bool,
+}
+
+impl Default for GapsConfig {
+    fn default() -> Self {
+        GapsConfig { enabled: true }
+    }
 }
 
 /// Stage 7 parameters.

@@ -32,6 +32,7 @@ pub mod anchor;
 pub mod config;
 pub mod evidence;
 pub mod flow;
+pub mod gaps;
 pub mod general_objects;
 pub mod ground;
 pub mod knn;
@@ -43,6 +44,7 @@ pub mod spill;
 pub mod split;
 pub mod surface;
 pub mod timings;
+pub mod trails;
 pub mod tsdf;
 pub mod unlabelled;
 pub mod voxelize;
@@ -118,6 +120,9 @@ pub struct KeyframeStats {
     /// Sweeps of the aggregation window left out because they could not be read.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub skipped_sweeps: usize,
+    /// Static points dropped as the trails of unboxed movers (stage 2b).
+    #[serde(default)]
+    pub trail_points: usize,
     /// TSDF bricks allocated.
     pub tsdf_bricks: usize,
     /// Mesh quads.
@@ -128,6 +133,9 @@ pub struct KeyframeStats {
     pub ground_samples: usize,
     /// Voxels freed by refinement.
     pub refined_voxels: usize,
+    /// Free voxels given the class of the two on either side (stage 7b).
+    #[serde(default)]
+    pub gaps_filled: usize,
     /// Cameras with a 2D mask.
     pub masked_cameras: usize,
     /// General-object instances.
@@ -143,11 +151,13 @@ impl KeyframeStats {
         self.painted += s.painted;
         self.registered_sweeps += s.registered_sweeps;
         self.skipped_sweeps += s.skipped_sweeps;
+        self.trail_points += s.trail_points;
         self.tsdf_bricks += s.tsdf_bricks;
         self.mesh_quads += s.mesh_quads;
         self.mesh_samples += s.mesh_samples;
         self.ground_samples += s.ground_samples;
         self.refined_voxels += s.refined_voxels;
+        self.gaps_filled += s.gaps_filled;
         self.masked_cameras += s.masked_cameras;
         self.general_objects += s.general_objects;
     }
@@ -238,6 +248,7 @@ pub fn keyframe_cloud(
         painted: report.painted,
         registered_sweeps: report.registered_sweeps,
         skipped_sweeps: report.skipped_sweeps,
+        trail_points: report.trail_points,
         ..KeyframeStats::default()
     };
     let (mut samples, mut sample_labels) = (Vec::new(), Vec::new());
@@ -320,6 +331,11 @@ pub fn generate_keyframe(
         })?;
     }
     let free = taxonomy.free_id();
+    if config.gaps.enabled {
+        let ground = ground::GroundClasses::of(taxonomy);
+        stats.gaps_filled =
+            timings.time("7b gaps", || gaps::fill_gaps(&mut semantics, free, ground));
+    }
     let mask_camera = timings.time("8 camera visibility", || {
         let occupied = semantics.map(|s| u8::from(s != free));
         let options = CameraVisibilityOptions {

@@ -149,7 +149,7 @@ impl Buckets {
 }
 
 /// A cube and the 26 around it, as offsets, x then y then z ascending.
-const AROUND: [(i32, i32, i32); 27] = {
+pub(super) const AROUND: [(i32, i32, i32); 27] = {
     let mut out = [(0, 0, 0); 27];
     let mut c = 0;
     while c < 27 {
