@@ -14,12 +14,14 @@ use super::knn::assign_labels;
 use super::paint::paint_unlabelled;
 use super::refine::MaskedCamera;
 use super::split::{SplitScene, UNLABELLED};
-use super::trails::drop_trails;
+use super::trails::{StaticPoints, trail_points};
 use super::unlabelled::{HeightClasses, label_unlabelled};
 use super::window::Window;
 use crate::error::Result;
 use crate::geometry::Pose;
+use crate::grid::GridSpec;
 use crate::scene::Sequence;
+use crate::taxonomy::Taxonomy;
 
 /// Where a point of a keyframe cloud comes from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -147,6 +149,25 @@ pub struct AggregationReport {
     pub skipped_sweeps: usize,
     /// Static points dropped as the trails of unboxed movers (stage 2b).
     pub trail_points: usize,
+}
+
+/// Drops the trail points of the static `cloud` (stage 2b); returns how many.
+fn drop_trails(cloud: &mut Cloud, grid: &GridSpec, taxonomy: &Taxonomy) -> Result<usize> {
+    let own: Vec<usize> = (0..cloud.len())
+        .filter(|&i| cloud.sources[i] == Source::StaticCurrent)
+        .collect();
+    let own_points: Vec<Vec3> = own.iter().map(|&i| cloud.points[i]).collect();
+    let own_origins: Vec<Vec3> = own.iter().map(|&i| cloud.origins[i]).collect();
+    let other_sweep: Vec<bool> = cloud.sources.iter().map(|&s| s == Source::Static).collect();
+    let statics = StaticPoints {
+        points: &cloud.points,
+        labels: &cloud.labels,
+        other_sweep: &other_sweep,
+        own: (&own_points, &own_origins),
+    };
+    let trail = trail_points(&statics, grid, taxonomy)?;
+    cloud.retain(|i| !trail[i]);
+    Ok(trail.iter().filter(|&&t| t).count())
 }
 
 /// The aggregated cloud of keyframe `kf` in its ego frame, every point labelled: static points

@@ -6,16 +6,18 @@
 //! 2. [`aggregate`]: multi-frame aggregation into one cloud per keyframe, each sweep first
 //!    aligned to the keyframe by [`register`] (2a, ICP in the ground plane, run for every
 //!    keyframe before any is aggregated by [`anchor`], which also corrects the keyframe's pose
-//!    that places its boxes and the poses that put the instances' points in their box frames);
+//!    that places its boxes and the poses that put the instances' points in their box frames),
+//!    then [`trails`] (2b, after stage 3's labels): the points unboxed movers left behind;
 //! 3. [`knn`]: KNN label assignment of unlabelled points, then [`unlabelled`] (3b): for the
 //!    static points no labelled neighbour reaches (no lidarseg, far sweeps), the 2D masks'
 //!    classes where a camera sees them ([`paint`]) and a height rule;
 //! 4. [`tsdf`] + [`surface`] (non-ground mesh) and [`ground`] (fitted ground), sampled densely
 //!    and labelled by KNN;
-//! 5. [`voxelize`]: onto the target grid,
+//! 5. [`voxelize`]: onto the target grid, leaving free the voxels only a surface's [`spill`]
+//!    reaches (5a),
 //! 6. with the LiDAR visibility (Algorithm 1) of the same rays;
 //! 7. [`refine`]: image-guided refinement with the 2D semantic masks, weighed by the points'
-//!    [`evidence`];
+//!    [`evidence`], then [`gaps`] (7b): one-voxel gaps between two voxels of a class closed;
 //! 8. camera visibility (Algorithm 3) of the refined occupancy;
 //! 9. [`general_objects`]: connected components of `others`;
 //! 10. [`flow`] (off unless `flow.enabled`, `generate --flow`): each annotated object's voxels

@@ -9,7 +9,6 @@
 
 use glam::Vec3;
 
-use super::aggregate::{Cloud, Source};
 use super::register::AROUND;
 use super::split::UNLABELLED;
 use crate::error::Result;
@@ -17,30 +16,41 @@ use crate::grid::GridSpec;
 use crate::taxonomy::Taxonomy;
 use crate::visibility::{LidarRays, LidarVisibilityOptions, VoxelState, lidar_visibility};
 
-/// Drops the trail points of the static `cloud` (its points so far are all static); returns how
-/// many.
-pub fn drop_trails(cloud: &mut Cloud, grid: &GridSpec, taxonomy: &Taxonomy) -> Result<usize> {
+/// The static points of a keyframe's window, labelled: where each lies, its class, and whether
+/// another sweep than the keyframe's measured it; and the keyframe sweep's own rays.
+pub struct StaticPoints<'a> {
+    /// Positions, keyframe ego frame.
+    pub points: &'a [Vec3],
+    /// Classes (or [`UNLABELLED`]).
+    pub labels: &'a [u8],
+    /// Measured by another sweep of the window.
+    pub other_sweep: &'a [bool],
+    /// The keyframe sweep's returns and their sensor origins.
+    pub own: (&'a [Vec3], &'a [Vec3]),
+}
+
+/// Which of the static points are trail points.
+pub fn trail_points(
+    s: &StaticPoints<'_>,
+    grid: &GridSpec,
+    taxonomy: &Taxonomy,
+) -> Result<Vec<bool>> {
     let moves = taxonomy.unboxed_static_table().map(|stays| !stays);
     let of_other_sweeps_moving = |i: usize| {
-        let label = cloud.labels[i];
-        cloud.sources[i] == Source::Static && label != UNLABELLED && moves[label as usize]
+        let label = s.labels[i];
+        s.other_sweep[i] && label != UNLABELLED && moves[label as usize]
     };
-    if !(0..cloud.len()).any(of_other_sweeps_moving) {
-        return Ok(0);
+    if !(0..s.points.len()).any(of_other_sweeps_moving) {
+        return Ok(vec![false; s.points.len()]);
     }
-    let own: Vec<usize> = (0..cloud.len())
-        .filter(|&i| cloud.sources[i] == Source::StaticCurrent)
-        .collect();
-    let points: Vec<Vec3> = own.iter().map(|&i| cloud.points[i]).collect();
-    let origins: Vec<Vec3> = own.iter().map(|&i| cloud.origins[i]).collect();
     // The classes do not matter here, only what the rays cross.
-    let labels = vec![0u8; own.len()];
+    let labels = vec![0u8; s.own.0.len()];
     let seen = lidar_visibility(
         grid,
         taxonomy,
         LidarRays {
-            points: &points,
-            origins: &origins,
+            points: s.own.0,
+            origins: s.own.1,
             labels: &labels,
         },
         LidarVisibilityOptions {
@@ -60,12 +70,9 @@ pub fn drop_trails(cloud: &mut Cloud, grid: &GridSpec, taxonomy: &Taxonomy) -> R
             is(ijk, VoxelState::Free) || !hit_near
         })
     };
-    let trail: Vec<bool> = (0..cloud.len())
-        .map(|i| of_other_sweeps_moving(i) && left(cloud.points[i]))
-        .collect();
-    let dropped = trail.iter().filter(|&&t| t).count();
-    cloud.retain(|i| !trail[i]);
-    Ok(dropped)
+    Ok((0..s.points.len())
+        .map(|i| of_other_sweeps_moving(i) && left(s.points[i]))
+        .collect())
 }
 
 #[cfg(test)]
@@ -73,53 +80,48 @@ mod tests {
     use super::*;
     use crate::taxonomy::OCC3D_NUSCENES;
 
-    fn cloud(points: &[(Vec3, u8, Source)]) -> Cloud {
-        Cloud {
-            points: points.iter().map(|p| p.0).collect(),
-            origins: vec![Vec3::new(0.2, 0.2, 0.2); points.len()],
-            labels: points.iter().map(|p| p.1).collect(),
-            sources: points.iter().map(|p| p.2).collect(),
-            sweeps: points
-                .iter()
-                .map(|p| (p.2 == Source::Static) as u32)
-                .collect(),
-        }
+    /// Whether each of `points` (position, class, measured by another sweep) is a trail point;
+    /// the keyframe sweep's returns are `own`, cast from (0.2, 0.2, 0.2).
+    fn trails(points: &[(Vec3, u8, bool)], own: &[Vec3]) -> Vec<bool> {
+        let grid = GridSpec::from_range([0.0, 0.0, 0.0, 8.0, 2.0, 0.4], [0.4; 3]).unwrap();
+        let p: Vec<Vec3> = points.iter().map(|p| p.0).collect();
+        let labels: Vec<u8> = points.iter().map(|p| p.1).collect();
+        let other: Vec<bool> = points.iter().map(|p| p.2).collect();
+        let origins = vec![Vec3::new(0.2, 0.2, 0.2); own.len()];
+        let s = StaticPoints {
+            points: &p,
+            labels: &labels,
+            other_sweep: &other,
+            own: (own, &origins),
+        };
+        trail_points(&s, &grid, &OCC3D_NUSCENES).unwrap()
     }
 
     #[test]
     fn a_mover_s_points_are_dropped_where_the_keyframe_sweep_saw_it_gone() {
-        // A row of 0.4 m voxels along x; the keyframe sweep's ray from voxel 0 hits a wall in
-        // voxel 6, passing voxels 1 to 5.
-        let grid = GridSpec::from_range([0.0, 0.0, 0.0, 8.0, 2.0, 0.4], [0.4; 3]).unwrap();
+        // A row of 0.4 m voxels along x; the keyframe sweep's rays from voxel 0 hit a wall and a
+        // car in voxel 6, passing voxels 1 to 5.
         let (car, wall) = (4, 15);
         let at = |x: f32, y: f32| Vec3::new(x, y, 0.2);
-        let mut c = cloud(&[
-            (at(2.6, 0.2), wall, Source::StaticCurrent),
+        let own = [at(2.6, 0.2), at(2.7, 0.3)];
+        let points = [
+            (own[0], wall, false),
             // Car points of other sweeps: seen through (voxels 3 and 5, the latter next to the
             // hit), beside the wall (voxel 7: the excavator's arm), and at y = 1.8, where the
             // keyframe sweep hit nothing near.
-            (at(1.4, 0.2), car, Source::Static),
-            (at(2.2, 0.2), car, Source::Static),
-            (at(3.0, 0.2), car, Source::Static),
-            (at(1.4, 1.8), car, Source::Static),
-            // A wall point seen through stays (walls do not move), as does a car point of the
-            // keyframe's own sweep, and one outside the grid.
-            (at(1.8, 0.2), wall, Source::Static),
-            (at(2.7, 0.3), car, Source::StaticCurrent),
-            (at(9.0, 0.2), car, Source::Static),
-        ]);
-        let dropped = drop_trails(&mut c, &grid, &OCC3D_NUSCENES).unwrap();
-        assert_eq!(dropped, 3);
-        let kept: Vec<(Vec3, u8)> = c.points.iter().copied().zip(c.labels.clone()).collect();
-        assert_eq!(
-            kept,
-            vec![
-                (at(2.6, 0.2), wall),
-                (at(3.0, 0.2), car),
-                (at(1.8, 0.2), wall),
-                (at(2.7, 0.3), car),
-                (at(9.0, 0.2), car)
-            ]
-        );
+            (at(1.4, 0.2), car, true),
+            (at(2.2, 0.2), car, true),
+            (at(3.0, 0.2), car, true),
+            (at(1.4, 1.8), car, true),
+            // A wall point seen through stays (walls do not move), as do a car point of the
+            // keyframe's own sweep, one outside the grid and an unlabelled one.
+            (at(1.8, 0.2), wall, true),
+            (own[1], car, false),
+            (at(9.0, 0.2), car, true),
+            (at(1.0, 0.2), UNLABELLED, true),
+        ];
+        let flags = trails(&points, &own);
+        let want = [false, true, true, false, true, false, false, false, false];
+        assert_eq!(flags, want);
     }
 }
