@@ -6,7 +6,8 @@
 //! line of sight and only occupy their voxel (a zero-length ray). Measured points outrank
 //! reconstructed samples: a voxel holding points takes their majority, and samples only label
 //! voxels no point fell in (dense samples would otherwise outvote the measured classes of small
-//! objects standing on the ground).
+//! objects standing on the ground). Stage 5a ([`spilled_voxels`]) leaves free the voxels only a
+//! neighbouring surface's noisy returns reach, before the samples fill: they fill none of them.
 
 use glam::Vec3;
 
