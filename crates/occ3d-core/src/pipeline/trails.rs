@@ -4,8 +4,9 @@
 //! with a class that moves (a box-annotated class: vehicles, people, cycles, cones, barriers)
 //! is dropped where the keyframe's own sweep saw through its voxel, or hit none of the 26
 //! around it (the object was there only while out of that sweep's sight): the object has
-//! left. Points outside the grid, where that sweep's view is not known, stay. A part of a parked object outside its box (an
-//! excavator's arm) stands where the keyframe sweep meets it, and stays.
+//! left. Points outside the grid, where that sweep's view is not known, stay. A part of a
+//! parked object outside its box (an excavator's arm) stands where the keyframe sweep meets
+//! it, and stays.
 
 use glam::Vec3;
 
