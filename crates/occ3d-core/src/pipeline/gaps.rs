@@ -44,18 +44,12 @@ mod tests {
     const FREE: u8 = 17;
 
     fn filled(dims: [usize; 3], set: &[([usize; 3], u8)]) -> (usize, Dense3<u8>) {
-        let mut sem = Dense3::from_vec(dims, vec![FREE; dims.iter().product()]).unwrap();
+        let mut sem = Dense3::filled(dims, FREE);
         for &(ijk, class) in set {
-            let f = (ijk[0] * dims[1] + ijk[1]) * dims[2] + ijk[2];
-            sem.as_mut_slice()[f] = class;
+            sem.set(ijk, class);
         }
         let n = fill_gaps(&mut sem, FREE, GroundClasses::of(&OCC3D_NUSCENES));
         (n, sem)
-    }
-
-    fn at(sem: &Dense3<u8>, ijk: [usize; 3]) -> u8 {
-        let d = sem.dims();
-        sem.as_slice()[(ijk[0] * d[1] + ijk[1]) * d[2] + ijk[2]]
     }
 
     #[test]
@@ -74,9 +68,9 @@ mod tests {
             ],
         );
         assert_eq!(n, 3);
-        assert_eq!(at(&sem, [1, 1, 2]), wall);
-        assert_eq!(at(&sem, [3, 4, 4]), car);
-        assert_eq!(at(&sem, [4, 2, 2]), wall);
+        assert_eq!(sem.get([1, 1, 2]), wall);
+        assert_eq!(sem.get([3, 4, 4]), car);
+        assert_eq!(sem.get([4, 2, 2]), wall);
     }
 
     #[test]
@@ -84,7 +78,7 @@ mod tests {
         let (car, wall, road) = (4, 15, 11);
         // Ground fills in x and y only.
         let (n, sem) = filled([3, 3, 3], &[([0, 1, 1], road), ([2, 1, 1], road)]);
-        assert_eq!((n, at(&sem, [1, 1, 1])), (1, road));
+        assert_eq!((n, sem.get([1, 1, 1])), (1, road));
         let (n, sem) = filled(
             [6, 6, 6],
             &[
@@ -104,14 +98,11 @@ mod tests {
             ],
         );
         assert_eq!(n, 0);
-        assert_eq!(at(&sem, [4, 4, 2]), wall);
+        assert_eq!(sem.get([4, 4, 2]), wall);
         // A gap filled is not a neighbour for another: only what was there counts. (0, 0, 1) is
         // filled in z; (1, 0, 1), between it and a wall in x, is not.
         let set = [([0, 0, 0], wall), ([0, 0, 2], wall), ([2, 0, 1], wall)];
         let (n, sem) = filled([3, 1, 3], &set);
-        assert_eq!(
-            (n, at(&sem, [0, 0, 1]), at(&sem, [1, 0, 1])),
-            (1, wall, FREE)
-        );
+        assert_eq!((n, sem.get([0, 0, 1]), sem.get([1, 0, 1])), (1, wall, FREE));
     }
 }
