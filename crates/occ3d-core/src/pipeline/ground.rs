@@ -171,6 +171,14 @@ impl Bins {
             .all(|(i, j)| self.count(i, j) > 0)
     }
 
+    /// The points in the square of bins that [`Bins::within`] searches: at least as many as
+    /// lie within `radius`.
+    fn around(&self, cx: f64, cy: f64, radius: f64) -> u32 {
+        let (ci, cj) = self.bin(cx, cy);
+        let n = (radius / self.cell).ceil() as i64;
+        self.count((ci - n, ci + n), (cj - n, cj + n))
+    }
+
     /// The indices of the points within `radius` of `(cx, cy)` in xy, bin by bin.
     fn within(&self, points: &[Vec3], cx: f64, cy: f64, radius: f64, out: &mut Vec<u32>) {
         out.clear();
@@ -230,7 +238,11 @@ pub fn fit_ground(
                 area[1] + (c % ny) as f64 * cell + cell / 2.0,
             );
             let fit_at = radii.iter().enumerate().position(|(i, &radius)| {
-                if i > 0 && !bins.surround(cx, cy, radius) {
+                // Most cells that find too few points find them in bins with too few (under
+                // buildings, beyond the scan): counted from the table, not gathered.
+                if (bins.around(cx, cy, radius) as usize) < config.min_points
+                    || (i > 0 && !bins.surround(cx, cy, radius))
+                {
                     return false;
                 }
                 bins.within(ground, cx, cy, radius, near);
@@ -359,6 +371,7 @@ mod tests {
                 })
                 .collect();
             assert_eq!(near, brute);
+            assert!(bins.around(cx, cy, radius) as usize >= near.len());
             // Each quadrant block, counted one by one.
             let (ci, cj) = bins.bin(cx, cy);
             let n = (radius / 0.4).ceil() as i64;
