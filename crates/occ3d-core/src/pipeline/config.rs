@@ -125,7 +125,8 @@ pub struct AggregationConfig {
     pub hold_out_keyframe: bool,
     /// Stage 2b (`trails.rs`): static points of the other sweeps that KNN labels with a class
     /// that moves (a box-annotated class found outside every box) are dropped where the
-    /// keyframe's own sweep saw through their voxel: the trail of an object no box follows.
+    /// keyframe's own sweep saw through their voxel or hit none of the 26 around it: the trail
+    /// of an object no box follows.
     pub drop_trails: bool,
 }
 

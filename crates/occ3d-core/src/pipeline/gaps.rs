@@ -3,9 +3,9 @@
 //! not ground (a voxel between two ground layers is not ground). On a vertical surface far
 //! away, LiDAR rings lie more than a voxel apart and graze past the voxels between them; on the
 //! thin side of an object the returns of two scan lines miss the voxel between; on the ground,
-//! a fit left out between two fitted cells. The gaps are
-//! found on the labels as they were before any is filled, axis z first, then x, then y, so the
-//! result does not depend on the order voxels are visited in.
+//! a fit left out between two fitted cells. The gaps are found on the labels as they were
+//! before any is filled, axis z first, then x, then y, so the result does not depend on the
+//! order voxels are visited in.
 
 use crate::grid::Dense3;
 

@@ -3,9 +3,8 @@
 //! cell fits a plane `z = a + b x + c y` by least squares to the ground points within
 //! `ground.radius` of its centre (where fewer than `ground.min_points` lie within it, the
 //! smallest of the doubled radii up to `ground.max_radius` that holds enough, with points in
-//! all four quadrants around the centre), rejects fits with
-//! too few points or an RMS residual above `ground.max_rms`, and samples the plane over its own
-//! square at `mesh.sample_spacing`.
+//! all four quadrants around the centre), rejects fits with too few points or an RMS residual
+//! above `ground.max_rms`, and samples the plane over its own square at `mesh.sample_spacing`.
 
 use glam::{DMat3, DVec3, Vec3};
 use rayon::prelude::*;

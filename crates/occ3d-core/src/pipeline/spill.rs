@@ -7,9 +7,9 @@
 //! points form a layer along the face (their extent along it, both ways, at least 1.5 times
 //! their extent across it): the surface is then parallel to the face and more likely on the
 //! neighbour's side of it. A surface crossing the face, or a LiDAR ring on the ground running
-//! along it, is no layer: its part in the voxel is real. Spills are left free (the rays that reach the
-//! neighbour's points cross them). Judged on the points' original counts, so the outcome does
-//! not depend on the order voxels are visited in.
+//! along it, is no layer: its part in the voxel is real. Spills are left free (the rays that
+//! reach the neighbour's points cross them). Judged on the points' original counts, so the
+//! outcome does not depend on the order voxels are visited in.
 
 use glam::{DVec3, Vec3};
 use rustc_hash::FxHashMap;
