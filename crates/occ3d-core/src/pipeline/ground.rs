@@ -64,10 +64,11 @@ pub fn fit_plane(points: &[Vec3], cx: f64, cy: f64) -> Option<([f64; 3], f64)> {
 /// The radii a cell's fit tries in turn: `radius`, doubled while below `max_radius`, and
 /// `max_radius` last.
 fn fit_radii(config: &GroundConfig) -> Vec<f64> {
-    let mut radii = vec![config.radius];
-    while radii[radii.len() - 1] < config.max_radius {
-        let next = (2.0 * radii[radii.len() - 1]).min(config.max_radius);
-        radii.push(next);
+    let mut radius = config.radius;
+    let mut radii = vec![radius];
+    while radius < config.max_radius {
+        radius = (2.0 * radius).min(config.max_radius);
+        radii.push(radius);
     }
     radii
 }
