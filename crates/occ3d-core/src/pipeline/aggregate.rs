@@ -259,7 +259,7 @@ pub fn aggregate_keyframe(
         &cloud.points,
         &mut cloud.labels[..statics],
         painters,
-        seq.flavour.taxonomy().num_classes(),
+        seq.flavour.taxonomy(),
     );
     let by_rule = painted
         + label_unlabelled(

@@ -5,14 +5,17 @@
 //! aggregated cloud (movers at their keyframe places included) over each 2x2-pixel cell, and a
 //! point may lie behind it by `DEPTH_SLACK_M` plus `DEPTH_SLACK_REL` of its depth (a surface
 //! seen at a grazing angle changes depth fast across a cell). Mask pixels without a class (255,
-//! sky) or with free or an unknown id paint nothing; points no camera paints are left for the
-//! height rule.
+//! sky), with free or an unknown id, or with a box-annotated class paint nothing: a static point
+//! lies outside every box, so a vehicle or person pixel under it means the point is misplaced (a
+//! pose error, the edge of the mask), not that it belongs to one. Points no camera paints are
+//! left for the height rule.
 
 use glam::Vec3;
 use rayon::prelude::*;
 
 use super::refine::MaskedCamera;
 use super::split::UNLABELLED;
+use crate::taxonomy::Taxonomy;
 
 /// Depth-buffer cells are this many pixels on a side.
 const CELL_PX: u32 = 2;
@@ -59,14 +62,14 @@ impl DepthCells {
 }
 
 /// Paints every [`UNLABELLED`] entry of `labels` (the first `labels.len()` points of `cloud`,
-/// all in the keyframe's ego frame, as `cameras` are) that some camera sees with a class pixel;
-/// `classes` is the taxonomy's class count with free, whose last id is free. Returns how many
-/// it painted. Each point is painted on its own, so the threads cannot change the result.
+/// all in the keyframe's ego frame, as `cameras` are) that some camera sees with a pixel of a
+/// static class of `taxonomy` ([`Taxonomy::is_unboxed_static`], free aside). Returns how many it
+/// painted. Each point is painted on its own, so the threads cannot change the result.
 pub fn paint_unlabelled(
     cloud: &[Vec3],
     labels: &mut [u8],
     cameras: &[MaskedCamera],
-    classes: usize,
+    taxonomy: &Taxonomy,
 ) -> usize {
     if cameras.is_empty() || !labels.contains(&UNLABELLED) {
         return 0;
@@ -75,7 +78,8 @@ pub fn paint_unlabelled(
         .par_iter()
         .map(|m| DepthCells::of(m, cloud))
         .collect();
-    let free = (classes - 1) as u8;
+    let free = taxonomy.free_id();
+    let paints = taxonomy.unboxed_static_table();
     let n = labels.len();
     labels
         .par_iter_mut()
@@ -88,7 +92,8 @@ pub fn paint_unlabelled(
                     continue;
                 };
                 let class = m.mask[(v * m.camera.width + u) as usize];
-                if class >= free || !cells.sees(u, v, d) || best.is_some_and(|(b, _)| b <= d) {
+                let paints = class < free && paints[class as usize];
+                if !paints || !cells.sees(u, v, d) || best.is_some_and(|(b, _)| b <= d) {
                     continue;
                 }
                 best = Some((d, class));
@@ -105,18 +110,20 @@ pub fn paint_unlabelled(
 mod tests {
     use super::*;
     use crate::geometry::PinholeCamera;
+    use crate::taxonomy::OCC3D_NUSCENES;
     use glam::DVec3;
 
-    /// A camera at the origin looking along +x, 64x48, every pixel of the left half class 3 and
-    /// of the right half class 9, the top row sky (255).
+    /// A camera at the origin looking along +x, 64x48: the top row sky (255), the bottom eight
+    /// rows car (4), the rest manmade (15) on the left half and vegetation (16) on the right.
     fn camera() -> MaskedCamera {
         let camera = PinholeCamera::level("CAM", [64, 48], DVec3::ZERO, 0.0, 40.0);
         let mask = (0..48u32)
             .flat_map(|v| (0..64u32).map(move |u| (u, v)))
             .map(|(u, v)| match (v, u < 32) {
                 (0, _) => 255,
-                (_, true) => 3,
-                _ => 9,
+                (40.., _) => 4,
+                (_, true) => 15,
+                _ => 16,
             })
             .collect();
         MaskedCamera { camera, mask }
@@ -132,13 +139,22 @@ mod tests {
         let labelled = Vec3::new(10.0, -1.0, 0.0);
         let behind_camera = Vec3::new(-5.0, 0.0, 0.0);
         let up_in_sky = Vec3::new(10.0, 0.0, 5.999);
-        let cloud = [left, right, hidden, labelled, behind_camera, up_in_sky];
-        let mut labels = [
-            UNLABELLED, UNLABELLED, UNLABELLED, 4, UNLABELLED, UNLABELLED,
+        let on_a_car_pixel = Vec3::new(10.0, 0.5, -5.0); // pixel row 44
+        let cloud = [
+            left,
+            right,
+            hidden,
+            labelled,
+            behind_camera,
+            up_in_sky,
+            on_a_car_pixel,
         ];
-        let n = paint_unlabelled(&cloud, &mut labels, &cams, 18);
-        assert_eq!(labels[0], 3, "left half");
-        assert_eq!(labels[1], 9, "right half");
+        let mut labels = [
+            UNLABELLED, UNLABELLED, UNLABELLED, 4, UNLABELLED, UNLABELLED, UNLABELLED,
+        ];
+        let n = paint_unlabelled(&cloud, &mut labels, &cams, &OCC3D_NUSCENES);
+        assert_eq!(labels[0], 15, "left half");
+        assert_eq!(labels[1], 16, "right half");
         assert_eq!(
             labels[2], UNLABELLED,
             "hidden behind a nearer point in its cell"
@@ -146,10 +162,17 @@ mod tests {
         assert_eq!(labels[3], 4, "labelled points keep their class");
         assert_eq!(labels[4], UNLABELLED, "behind the camera");
         assert_eq!(labels[5], UNLABELLED, "a sky pixel paints nothing");
+        assert_eq!(
+            labels[6], UNLABELLED,
+            "a box-annotated class paints nothing on a static point"
+        );
         assert_eq!(n, 2);
         // Without the occluder the far point is seen.
         let mut labels = [UNLABELLED];
-        assert_eq!(paint_unlabelled(&[hidden], &mut labels, &cams, 18), 1);
-        assert_eq!(labels[0], 3);
+        assert_eq!(
+            paint_unlabelled(&[hidden], &mut labels, &cams, &OCC3D_NUSCENES),
+            1
+        );
+        assert_eq!(labels[0], 15);
     }
 }
