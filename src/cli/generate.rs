@@ -129,7 +129,7 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path) -> Result<()> {
     let merged = summary.merged.as_ref().map(|m| {
         let stats = &summary.stats;
         format!(
-            "wrote {} keyframes of {} scenes to {} ({} points aggregated, {} mesh and {} ground samples, {} voxels refined, {} gaps filled, {} general objects)",
+            "wrote {} keyframes of {} scenes to {} ({} points aggregated, {} mesh and {} ground samples, {} voxels refined, {} ground voxels relabelled, {} gaps filled, {} general objects)",
             m.keyframes,
             m.scenes,
             out.display(),
@@ -137,6 +137,7 @@ fn generate(args: &GenerateArgs, root: &Path, out: &Path) -> Result<()> {
             thousands(stats.mesh_samples as u64),
             thousands(stats.ground_samples as u64),
             thousands(stats.refined_voxels as u64),
+            thousands(stats.relabelled_ground as u64),
             thousands(stats.gaps_filled as u64),
             stats.general_objects,
         )

@@ -89,17 +89,25 @@ fn masks(g: &GridSpec, sem: &Dense3<u8>, cams: &[PinholeCamera]) -> Vec<MaskedCa
 }
 
 /// The rule as documented, every ray in full: the occupied voxels a ray passes before the first
-/// voxel of its pixel's class get a vote to free, that voxel a vote to keep.
+/// voxel of its pixel's class get a vote to free, that voxel a vote to keep. With
+/// `relabel_ground`, a ground voxel to free whose free votes come mostly from rays wanting ground
+/// takes the ground class most of them want (ties: the lowest id). Returns the label, the voxels
+/// freed and the voxels relabelled.
 fn refine_every_ray(
     g: &GridSpec,
     sem: &Dense3<u8>,
     cams: &[MaskedCamera],
     config: &RefineConfig,
     evidence: Option<&VoxelEvidence>,
-) -> (Dense3<u8>, usize) {
+) -> (Dense3<u8>, usize, usize) {
     let free = OCC3D_NUSCENES.free_id();
     let protect: Vec<u8> = config.protect.iter().map(|n| id(n)).collect();
+    let ground: Vec<u8> = ["driveable_surface", "other_flat", "sidewalk", "terrain"]
+        .iter()
+        .map(|n| id(n))
+        .collect();
     let mut votes = vec![(0u64, 0u64); g.len()];
+    let mut wanted = vec![[0u64; 18]; g.len()];
     for c in cams {
         let cam = &c.camera;
         for v in 0..cam.height {
@@ -126,6 +134,9 @@ fn refine_every_ray(
                         let meets = |e: &VoxelEvidence| e.ray_meets(f, cam.center(), dir);
                         if !config.ray_must_meet_points || evidence.is_none_or(meets) {
                             votes[f].0 += 1;
+                            if ground.contains(&want) && ground.contains(&sem.as_slice()[f]) {
+                                wanted[f][want as usize] += 1;
+                            }
                         }
                     }
                 }
@@ -139,7 +150,7 @@ fn refine_every_ray(
         })
     };
     let mut out = sem.clone();
-    let mut freed = 0;
+    let (mut freed, mut relabelled) = (0, 0);
     for (f, &(to_free, to_keep)) in votes.iter().enumerate() {
         let (to_free, to_keep) = (to_free as f64, to_keep as f64);
         let s = &mut out.as_mut_slice()[f];
@@ -148,11 +159,21 @@ fn refine_every_ray(
             && to_free >= config.min_free_fraction * (to_free + to_keep)
             && *s != free
         {
-            *s = free;
-            freed += 1;
+            let total: u64 = wanted[f].iter().sum();
+            let most = (0..18u8).max_by_key(|&c| (wanted[f][c as usize], std::cmp::Reverse(c)));
+            match most {
+                Some(c) if config.relabel_ground && 2 * total > to_free as u64 => {
+                    *s = c;
+                    relabelled += 1;
+                }
+                _ => {
+                    *s = free;
+                    freed += 1;
+                }
+            }
         }
     }
-    (out, freed)
+    (out, freed, relabelled)
 }
 
 /// Points in a third of the occupied voxels, of one to three sweeps, some of the keyframe's own.
@@ -232,10 +253,17 @@ fn refinement_equals_every_ray_walked_in_full() {
     ];
     for (what, config, evidence) in configs {
         let mut got = sem.clone();
-        let freed = refine(&g, &OCC3D_NUSCENES, &mut got, &masked, &config, evidence).unwrap();
-        let (want, want_freed) = refine_every_ray(&g, &sem, &masked, &config, evidence);
+        let refined = refine(&g, &OCC3D_NUSCENES, &mut got, &masked, &config, evidence).unwrap();
+        let (want, want_freed, want_relabelled) =
+            refine_every_ray(&g, &sem, &masked, &config, evidence);
         assert_same_voxels(&g, got.as_slice(), want.as_slice(), what);
-        assert_eq!(freed, want_freed, "{what}");
-        assert!(freed >= 20, "{what}: only {freed} voxels freed");
+        assert_eq!(refined.freed, want_freed, "{what}");
+        assert_eq!(refined.relabelled, want_relabelled, "{what}");
+        assert!(
+            refined.freed >= 20,
+            "{what}: only {} voxels freed",
+            refined.freed
+        );
+        assert!(refined.relabelled > 0, "{what}: no ground relabelled");
     }
 }

@@ -422,6 +422,9 @@ pub struct RefineConfig {
     pub ray_must_meet_points: bool,
     /// Metres by which each voxel's box of points is grown.
     pub point_margin: f64,
+    /// A ground voxel that most of its freeing rays pass on their way to ground of another
+    /// class takes the class they show most instead of being freed.
+    pub relabel_ground: bool,
 }
 
 impl Default for RefineConfig {
@@ -436,6 +439,7 @@ impl Default for RefineConfig {
             keep_min_sweeps: 1,
             ray_must_meet_points: true,
             point_margin: 0.05,
+            relabel_ground: true,
         }
     }
 }

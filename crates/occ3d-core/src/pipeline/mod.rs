@@ -135,6 +135,9 @@ pub struct KeyframeStats {
     pub ground_samples: usize,
     /// Voxels freed by refinement.
     pub refined_voxels: usize,
+    /// Ground voxels refinement gave another ground class (`refine.relabel_ground`).
+    #[serde(default)]
+    pub relabelled_ground: usize,
     /// Free voxels given the class of the two on either side (stage 7b).
     #[serde(default)]
     pub gaps_filled: usize,
@@ -159,6 +162,7 @@ impl KeyframeStats {
         self.mesh_samples += s.mesh_samples;
         self.ground_samples += s.ground_samples;
         self.refined_voxels += s.refined_voxels;
+        self.relabelled_ground += s.relabelled_ground;
         self.gaps_filled += s.gaps_filled;
         self.masked_cameras += s.masked_cameras;
         self.general_objects += s.general_objects;
@@ -321,7 +325,7 @@ pub fn generate_keyframe(
                 voxel_evidence(&grid, &cloud, &samples, r.point_margin)
             })
         });
-        stats.refined_voxels = timings.time("7 refine", || {
+        let refined = timings.time("7 refine", || {
             refine::refine(
                 &grid,
                 taxonomy,
@@ -331,6 +335,8 @@ pub fn generate_keyframe(
                 evidence.as_ref(),
             )
         })?;
+        stats.refined_voxels = refined.freed;
+        stats.relabelled_ground = refined.relabelled;
     }
     let free = taxonomy.free_id();
     if config.gaps.enabled {

@@ -18,6 +18,12 @@
 //! `refine.ray_must_meet_points` a ray only votes to free a voxel when it passes through the box
 //! of that voxel's points, grown by `refine.point_margin`.
 //!
+//! With `refine.relabel_ground`, a ground voxel to be freed whose freeing rays mostly want a
+//! ground class takes the ground class they want most instead: the rays crossed it at a grazing
+//! angle on their way to more of the same ground, so the voxel is ground and only its class was
+//! wrong (the ground fit labels the shadow behind a curb from the points around it, which lie on
+//! the other side of the curb as often as not).
+//!
 //! Every ray reads the labels as they were before refinement and the voxels to free are the
 //! union over rays, so the result does not depend on ray order or thread count. Rays that can
 //! change nothing are not cast (`roles.rs`): one whose pixel class is nowhere in what its image
@@ -32,6 +38,7 @@
 
 use super::config::{RefineConfig, UnmatchedRays};
 use super::evidence::VoxelEvidence;
+use super::ground::GroundClasses;
 use crate::error::{Error, Result};
 use crate::geometry::PinholeCamera;
 use crate::grid::{Dense3, GridSpec};
@@ -53,8 +60,17 @@ pub struct MaskedCamera {
     pub mask: Vec<u8>,
 }
 
-/// Frees misaligned voxels of `semantics` in place, weighing the rays with `evidence` when given;
-/// returns how many were freed.
+/// What refinement changed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Refined {
+    /// Voxels set free.
+    pub freed: usize,
+    /// Ground voxels given another ground class (`refine.relabel_ground`).
+    pub relabelled: usize,
+}
+
+/// Frees misaligned voxels of `semantics` in place, weighing the rays with `evidence` when given,
+/// and gives ground voxels the ground class their rays want (`refine.relabel_ground`).
 pub fn refine(
     grid: &GridSpec,
     taxonomy: &Taxonomy,
@@ -62,7 +78,7 @@ pub fn refine(
     cameras: &[MaskedCamera],
     config: &RefineConfig,
     evidence: Option<&VoxelEvidence>,
-) -> Result<usize> {
+) -> Result<Refined> {
     let mut protect = [false; 256];
     for name in &config.protect {
         let id = taxonomy.id_of(name).ok_or_else(|| {
@@ -84,6 +100,7 @@ pub fn refine(
         }
     }
     let free = taxonomy.free_id();
+    let ground = GroundSlots::of(taxonomy, config.relabel_ground);
     let cams: Vec<PinholeCamera> = cameras.iter().map(|c| c.camera.clone()).collect();
     let sem = semantics.as_slice();
     let unmatched_frees = config.unmatched == UnmatchedRays::FreeTraversed;
@@ -134,10 +151,15 @@ pub fn refine(
             votes.counts[f] += 1;
         }
         if matched.is_some() || unmatched_frees {
+            let wanted_ground = ground.slot(want);
             for &f in &votes.passed {
                 let meets = |e: &VoxelEvidence| e.ray_meets(f, pixel.origin, pixel.direction);
                 if !must_meet || evidence.is_none_or(meets) {
                     votes.counts[f] += FREE_VOTE;
+                    if let Some(slot) = wanted_ground.filter(|_| ground.slot(sem[f]).is_some()) {
+                        let n = &mut votes.ground[f][slot];
+                        *n = n.saturating_add(1);
+                    }
                 }
             }
         }
@@ -167,20 +189,67 @@ pub fn refine(
         );
         votes.merge(std::slice::from_ref(&keeps));
     }
-    let mut freed = 0;
-    let per_voxel = semantics.as_mut_slice().iter_mut().zip(votes.counts);
-    for (f, (s, v)) in per_voxel.enumerate() {
+    let mut refined = Refined::default();
+    let per_voxel = semantics.as_mut_slice().iter_mut().zip(&votes.counts);
+    for (f, (s, &v)) in per_voxel.enumerate() {
         let (to_free, to_keep) = ((v >> 32) as f64, (v & 0xffff_ffff) as f64);
         if to_free > 0.0
             && !kept(f)
             && to_free >= config.min_free_fraction * (to_free + to_keep)
             && *s != free
         {
-            *s = free;
-            freed += 1;
+            match ground.relabel(&votes.ground[f], to_free) {
+                Some(class) => {
+                    *s = class;
+                    refined.relabelled += 1;
+                }
+                None => {
+                    *s = free;
+                    refined.freed += 1;
+                }
+            }
         }
     }
-    Ok(freed)
+    Ok(refined)
+}
+
+/// Ground classes a ray's votes can tally, one slot each.
+const GROUND_SLOTS: usize = 4;
+
+/// The ground classes of a taxonomy and their slots in [`RayVotes::ground`]; none when
+/// `refine.relabel_ground` is off.
+struct GroundSlots {
+    slots: [Option<usize>; 256],
+    classes: Vec<u8>,
+}
+
+impl GroundSlots {
+    fn of(taxonomy: &Taxonomy, relabel: bool) -> GroundSlots {
+        let ground = GroundClasses::of(taxonomy);
+        let classes: Vec<u8> = (0..taxonomy.free_id())
+            .filter(|&c| relabel && ground.contains(c))
+            .take(GROUND_SLOTS)
+            .collect();
+        let mut slots = [None; 256];
+        for (slot, &c) in classes.iter().enumerate() {
+            slots[c as usize] = Some(slot);
+        }
+        GroundSlots { slots, classes }
+    }
+
+    /// The slot of `class`, when it is a ground class.
+    fn slot(&self, class: u8) -> Option<usize> {
+        self.slots[class as usize]
+    }
+
+    /// The ground class a ground voxel with `to_free` votes to free, `wanted` of them by rays
+    /// wanting each ground class, takes instead of being freed: the most wanted (ties: the lowest
+    /// id), when rays wanting ground cast more than half of the votes.
+    fn relabel(&self, wanted: &[u16; GROUND_SLOTS], to_free: f64) -> Option<u8> {
+        let total: f64 = wanted.iter().map(|&n| f64::from(n)).sum();
+        let (slot, &most) = wanted.iter().enumerate().rev().max_by_key(|(_, n)| **n)?;
+        (2.0 * total > to_free && most > 0).then(|| self.classes[slot])
+    }
 }
 
 /// A vote to free, in the high 32 bits of a voxel's count.
@@ -188,10 +257,12 @@ const FREE_VOTE: u64 = 1 << 32;
 
 /// One thread's votes: per voxel, the rays that passed through it on the way to their label
 /// (high 32 bits, votes to free) and the rays that stopped at it because it has their label (low
-/// 32 bits, votes to keep); and the voxels the current ray passed, kept between rays so that no
-/// ray allocates.
+/// 32 bits, votes to keep); of the votes to free a ground voxel, those of rays wanting each
+/// ground class ([`GroundSlots`]); and the voxels the current ray passed, kept between rays so
+/// that no ray allocates.
 struct RayVotes {
     counts: Vec<u64>,
+    ground: Vec<[u16; GROUND_SLOTS]>,
     passed: Vec<usize>,
 }
 
@@ -199,6 +270,7 @@ impl RayMarks for RayVotes {
     fn zeroed(n_voxels: usize) -> Self {
         RayVotes {
             counts: vec![0; n_voxels],
+            ground: vec![[0; GROUND_SLOTS]; n_voxels],
             passed: Vec::new(),
         }
     }
@@ -206,6 +278,13 @@ impl RayMarks for RayVotes {
     fn merge(&mut self, others: &[Self]) {
         let counts: Vec<&[u64]> = others.iter().map(|o| o.counts.as_slice()).collect();
         merge_elementwise(&mut self.counts, &counts, |o, v| *o += v);
+        let ground: Vec<&[[u16; GROUND_SLOTS]]> =
+            others.iter().map(|o| o.ground.as_slice()).collect();
+        merge_elementwise(&mut self.ground, &ground, |o, v| {
+            for (a, b) in o.iter_mut().zip(v) {
+                *a = a.saturating_add(b);
+            }
+        });
     }
 }
 
@@ -238,7 +317,9 @@ mod tests {
                 camera: cam.clone(),
                 mask: vec![mask],
             }];
-            let n = refine(&grid, &OCC3D_NUSCENES, &mut sem, &cams, &config, None).unwrap();
+            let n = refine(&grid, &OCC3D_NUSCENES, &mut sem, &cams, &config, None)
+                .unwrap()
+                .freed;
             (n, sem.into_vec())
         };
         // Pixel says car: the wall in front of the first car goes; everything behind stays.
@@ -259,6 +340,84 @@ mod tests {
             run(255, UnmatchedRays::FreeTraversed, vec!["manmade".into()]),
             (2, vec![free, wall, free, wall, free, free])
         );
+    }
+
+    #[test]
+    fn ground_passed_on_the_way_to_other_ground_takes_its_class() {
+        let grid = GridSpec::from_range([0.0, 0.0, 0.0, 2.4, 0.4, 0.4], [0.4; 3]).unwrap();
+        let (sidewalk, terrain, wall, car, free) = (13u8, 14u8, 15u8, 4u8, 17u8);
+        let run = |row: [u8; 6], mask: u8, relabel_ground: bool| {
+            let mut sem = Dense3::from_vec(grid.dims, row.to_vec()).unwrap();
+            let config = RefineConfig {
+                relabel_ground,
+                ..RefineConfig::default()
+            };
+            let cams = [MaskedCamera {
+                camera: along_x(1),
+                mask: vec![mask],
+            }];
+            let r = refine(&grid, &OCC3D_NUSCENES, &mut sem, &cams, &config, None).unwrap();
+            (r, sem.into_vec())
+        };
+        let row = [free, sidewalk, terrain, terrain, free, free];
+        // The terrain pixel's ray passes the sidewalk voxel: relabelled, or freed without it.
+        let (r, sem) = run(row, terrain, true);
+        assert_eq!(
+            r,
+            Refined {
+                freed: 0,
+                relabelled: 1
+            }
+        );
+        assert_eq!(sem, vec![free, terrain, terrain, terrain, free, free]);
+        let (r, sem) = run(row, terrain, false);
+        assert_eq!(
+            r,
+            Refined {
+                freed: 1,
+                relabelled: 0
+            }
+        );
+        assert_eq!(sem, vec![free, free, terrain, terrain, free, free]);
+        // A wall on the way to terrain is no ground: freed.
+        let (r, sem) = run([free, wall, terrain, free, free, free], terrain, true);
+        assert_eq!(
+            r,
+            Refined {
+                freed: 1,
+                relabelled: 0
+            }
+        );
+        assert_eq!(sem[1], free);
+        // Ground on the way to a car is freed: the ray wants no ground.
+        let (r, sem) = run([free, sidewalk, car, free, free, free], car, true);
+        assert_eq!(
+            r,
+            Refined {
+                freed: 1,
+                relabelled: 0
+            }
+        );
+        assert_eq!(sem[1], free);
+    }
+
+    #[test]
+    fn relabelling_needs_most_of_the_votes_to_want_one_ground_class() {
+        let slots = GroundSlots::of(&OCC3D_NUSCENES, true);
+        let (driveable, terrain) = (11usize, 14usize);
+        let (d, t) = (slots.slot(11).unwrap(), slots.slot(14).unwrap());
+        let mut wanted = [0u16; GROUND_SLOTS];
+        wanted[t] = 3;
+        assert_eq!(slots.relabel(&wanted, 5.0), Some(terrain as u8), "3 of 5");
+        assert_eq!(slots.relabel(&wanted, 6.0), None, "3 of 6 is no majority");
+        wanted[d] = 3;
+        assert_eq!(
+            slots.relabel(&wanted, 6.0),
+            Some(driveable as u8),
+            "a tie goes to the lowest id"
+        );
+        assert_eq!(slots.relabel(&[0; GROUND_SLOTS], 1.0), None);
+        assert_eq!(GroundSlots::of(&OCC3D_NUSCENES, false).slot(14), None);
     }
 
     #[test]
