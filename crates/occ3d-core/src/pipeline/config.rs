@@ -134,7 +134,7 @@ impl Default for AggregationConfig {
     fn default() -> Self {
         AggregationConfig {
             enabled: true,
-            static_window_sweeps: 10,
+            static_window_sweeps: 20,
             hold_out_keyframe: false,
             drop_trails: true,
         }
@@ -207,7 +207,7 @@ impl Default for KnnConfig {
     fn default() -> Self {
         KnnConfig {
             k: 5,
-            max_distance: 1.0,
+            max_distance: 2.0,
         }
     }
 }
@@ -295,7 +295,7 @@ pub struct MeshConfig {
 impl Default for MeshConfig {
     fn default() -> Self {
         MeshConfig {
-            enabled: true,
+            enabled: false,
             voxel_size: 0.2,
             truncation: 0.5,
             min_weight: 1,
