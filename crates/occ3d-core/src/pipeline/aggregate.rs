@@ -51,6 +51,9 @@ pub struct Cloud {
     pub sources: Vec<Source>,
     /// Sweep each point was measured in.
     pub sweeps: Vec<u32>,
+    /// Whether each label is measured (lidarseg), not given by KNN, the box category or a rule:
+    /// a voxel holding measured labels takes their majority (`voxelize.rs`).
+    pub measured_label: Vec<bool>,
 }
 
 impl Source {
@@ -61,10 +64,17 @@ impl Source {
 }
 
 impl Cloud {
-    fn push(&mut self, p: Vec3, origin: Vec3, label: u8, (source, sweep): (Source, usize)) {
+    fn push(
+        &mut self,
+        p: Vec3,
+        origin: Vec3,
+        (label, measured): (u8, bool),
+        (source, sweep): (Source, usize),
+    ) {
         self.points.push(p);
         self.origins.push(origin);
         self.labels.push(label);
+        self.measured_label.push(measured);
         self.sources.push(source);
         self.sweeps.push(sweep as u32);
     }
@@ -77,6 +87,7 @@ impl Cloud {
         self.labels = idx.iter().map(|&i| self.labels[i]).collect();
         self.sources = idx.iter().map(|&i| self.sources[i]).collect();
         self.sweeps = idx.iter().map(|&i| self.sweeps[i]).collect();
+        self.measured_label = idx.iter().map(|&i| self.measured_label[i]).collect();
     }
 
     /// Number of points.
@@ -99,6 +110,8 @@ pub struct InstanceCloud {
     pub origins: Vec<Vec3>,
     /// Classes (labelled once per sequence).
     pub labels: Vec<u8>,
+    /// Whether each label is measured (lidarseg), not given by KNN or the box category.
+    pub measured_label: Vec<bool>,
     /// Sweep each point was measured in.
     pub sweeps: Vec<usize>,
 }
@@ -120,6 +133,7 @@ pub fn instance_clouds(scene: &SplitScene, knn: &KnnConfig) -> InstanceClouds {
             entry.points.push(d.local);
             entry.origins.push(d.origin_local);
             entry.labels.push(d.label);
+            entry.measured_label.push(d.label != UNLABELLED);
             entry.sweeps.push(s);
         }
     }
@@ -208,7 +222,8 @@ pub fn aggregate_keyframe(
         let fix = |p: Vec3| fix.as_ref().map_or(p, |f| f(p));
         let origins: Vec<Vec3> = origins.iter().map(|&o| fix(o)).collect();
         for (i, (&p, &l)) in points.iter().zip(&sweep.static_labels).enumerate() {
-            cloud.push(fix(p), origins[sweep.static_sensor(i)], l, (source, *s));
+            let label = (l, l != UNLABELLED);
+            cloud.push(fix(p), origins[sweep.static_sensor(i)], label, (source, *s));
         }
     }
     let registered = corrections.iter().filter(|c| c.is_some()).count();
@@ -248,7 +263,7 @@ pub fn aggregate_keyframe(
                 box_to_ego
                     .transform_point(inst.origins[j].as_dvec3())
                     .as_vec3(),
-                inst.labels[j],
+                (inst.labels[j], inst.measured_label[j]),
                 (source, inst.sweeps[j]),
             );
         }

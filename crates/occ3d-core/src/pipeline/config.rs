@@ -347,12 +347,16 @@ pub struct VoxelizeConfig {
     /// with a voxel of the same class that holds more points is left free, as the spill of that
     /// voxel's surface (stage 5a, `spill.rs`); 0 turns it off.
     pub spill_tolerance: f64,
+    /// A voxel holding returns with a measured (lidarseg) label takes their majority class, not
+    /// that of all its returns, KNN-labelled ones included.
+    pub measured_labels_first: bool,
 }
 
 impl Default for VoxelizeConfig {
     fn default() -> Self {
         VoxelizeConfig {
             spill_tolerance: 0.04,
+            measured_labels_first: true,
         }
     }
 }

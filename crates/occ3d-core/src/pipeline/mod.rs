@@ -305,7 +305,10 @@ pub fn generate_keyframe(
             taxonomy,
             &cloud,
             (&samples, &sample_labels),
-            config.voxelize.spill_tolerance,
+            (
+                config.voxelize.measured_labels_first,
+                config.voxelize.spill_tolerance,
+            ),
         )
     })?;
     let mask_lidar = vis.mask();

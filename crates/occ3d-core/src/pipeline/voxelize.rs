@@ -6,7 +6,10 @@
 //! line of sight and only occupy their voxel (a zero-length ray). Measured points outrank
 //! reconstructed samples: a voxel holding points takes their majority, and samples only label
 //! voxels no point fell in (dense samples would otherwise outvote the measured classes of small
-//! objects standing on the ground). Stage 5a ([`spilled_voxels`]) leaves free the voxels only a
+//! objects standing on the ground). With `voxelize.measured_labels_first`, measured labels
+//! likewise outrank the others: a voxel holding returns labelled by lidarseg takes their
+//! majority, not that of its KNN-labelled returns too (beside a curb, the KNN neighbours of a
+//! road return are often the dense returns of the curb's face). Stage 5a ([`spilled_voxels`]) leaves free the voxels only a
 //! neighbouring surface's noisy returns reach, before the samples fill: they fill none of them.
 
 use glam::Vec3;
@@ -37,14 +40,54 @@ pub fn ray_origins(cloud: &Cloud) -> Vec<Vec3> {
         .collect()
 }
 
-/// Voxelises `cloud` plus the labelled `samples` onto `grid`; with a `spill_tolerance` above 0,
-/// the spills of the points' surfaces ([`spilled_voxels`]) are left free, samples included.
+/// Gives every voxel of `measured` that holds returns with a measured label
+/// ([`Cloud::measured_label`]) the majority class of those returns.
+fn measured_labels_first(
+    grid: &GridSpec,
+    taxonomy: &Taxonomy,
+    cloud: &Cloud,
+    measured: &mut LidarVisibility,
+) -> Result<()> {
+    let exact: Vec<usize> = (0..cloud.len())
+        .filter(|&i| cloud.measured_label[i])
+        .collect();
+    if exact.is_empty() || exact.len() == cloud.len() {
+        return Ok(());
+    }
+    let points: Vec<Vec3> = exact.iter().map(|&i| cloud.points[i]).collect();
+    let labels: Vec<u8> = exact.iter().map(|&i| cloud.labels[i]).collect();
+    let rays = LidarRays {
+        points: &points,
+        origins: &points,
+        labels: &labels,
+    };
+    let by_measured = lidar_visibility(grid, taxonomy, rays, OPTIONS)?;
+    let occupied = VoxelState::Occupied as u8;
+    let label = measured.label.as_mut_slice().iter_mut();
+    for (l, (&s, &m)) in label.zip(
+        by_measured
+            .state
+            .as_slice()
+            .iter()
+            .zip(by_measured.label.as_slice()),
+    ) {
+        if s == occupied {
+            *l = m;
+        }
+    }
+    Ok(())
+}
+
+/// Voxelises `cloud` plus the labelled `samples` onto `grid`. With `measured_first`, a voxel
+/// holding returns with a measured label takes their majority class, not that of all its
+/// returns; with a `spill_tolerance` above 0, the spills of the points' surfaces
+/// ([`spilled_voxels`]) are left free, samples included.
 pub fn voxelize(
     grid: &GridSpec,
     taxonomy: &Taxonomy,
     cloud: &Cloud,
     samples: (&[Vec3], &[u8]),
-    spill_tolerance: f64,
+    (measured_first, spill_tolerance): (bool, f64),
 ) -> Result<LidarVisibility> {
     let origins = ray_origins(cloud);
     let rays = |points, origins, labels| LidarRays {
@@ -59,6 +102,9 @@ pub fn voxelize(
         rays(&cloud.points, &origins, &cloud.labels),
         options,
     )?;
+    if measured_first {
+        measured_labels_first(grid, taxonomy, cloud, &mut measured)?;
+    }
     let spilled = match spill_tolerance > 0.0 {
         true => spilled_voxels(
             grid,
@@ -98,4 +144,43 @@ pub fn voxelize(
         }
     }
     Ok(measured)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::taxonomy::OCC3D_NUSCENES;
+
+    #[test]
+    fn a_voxel_with_measured_labels_takes_their_majority() {
+        // Two voxels along x, each with three KNN-labelled sidewalk returns and one road return,
+        // measured (lidarseg) in the first voxel only.
+        let grid = GridSpec::from_range([0.0, 0.0, 0.0, 0.8, 0.4, 0.4], [0.4; 3]).unwrap();
+        let (road, sidewalk) = (11u8, 13u8);
+        let mut cloud = Cloud::default();
+        for (x, measured) in [(0.2f32, true), (0.6, false)] {
+            for (n, label) in [sidewalk, sidewalk, sidewalk, road].into_iter().enumerate() {
+                let p = Vec3::new(x, 0.1 + 0.05 * n as f32, 0.2);
+                cloud.points.push(p);
+                cloud.origins.push(p);
+                cloud.labels.push(label);
+                cloud.measured_label.push(measured && label == road);
+                cloud.sources.push(Source::DynamicMoved);
+                cloud.sweeps.push(0);
+            }
+        }
+        let classes = |measured_first: bool| {
+            let vis = voxelize(
+                &grid,
+                &OCC3D_NUSCENES,
+                &cloud,
+                (&[], &[]),
+                (measured_first, 0.0),
+            )
+            .unwrap();
+            vis.label.into_vec()
+        };
+        assert_eq!(classes(true), vec![road, sidewalk]);
+        assert_eq!(classes(false), vec![sidewalk, sidewalk]);
+    }
 }
