@@ -1,7 +1,9 @@
 //! The stage ablation of the paper's Table 2 on one scene: single-frame points, + multi-frame
-//! aggregation, + voxelisation, + mesh (TSDF and ground), + image-guided refinement. Each row is
-//! scored by 3D-2D consistency (points are splatted, voxels ray-traversed) and, where exact
-//! truth exists and the row is a voxel grid, by its mIoU against the truth.
+//! aggregation, + voxelisation, + mesh and ground (each as the base configuration has it; the
+//! mesh is off by default), + image-guided refinement, so the last row is the base
+//! configuration. Each row is scored by 3D-2D consistency (points are splatted, voxels
+//! ray-traversed) and, where exact truth exists and the row is a voxel grid, by its mIoU against
+//! the truth.
 
 use std::path::Path;
 
@@ -39,15 +41,21 @@ fn variants(base: &PipelineConfig) -> Vec<(&'static str, PipelineConfig, bool)> 
     let mut mfp = sfp.clone();
     mfp.aggregation.enabled = true;
     let mut mesh = mfp.clone();
-    mesh.mesh.enabled = true;
-    mesh.ground.enabled = true;
+    mesh.mesh.enabled = base.mesh.enabled;
+    mesh.ground.enabled = base.ground.enabled;
     let mut igr = mesh.clone();
-    igr.refine.enabled = true;
+    igr.refine.enabled = base.refine.enabled;
+    let densify = match (base.mesh.enabled, base.ground.enabled) {
+        (true, true) => "+ mesh and ground",
+        (true, false) => "+ mesh",
+        (false, true) => "+ ground (mesh off)",
+        (false, false) => "+ nothing (mesh and ground off)",
+    };
     vec![
         ("single-frame points", sfp, true),
         ("+ multi-frame", mfp.clone(), true),
         ("+ voxelisation", mfp, false),
-        ("+ mesh", mesh, false),
+        (densify, mesh, false),
         ("+ image-guided refinement", igr, false),
     ]
 }
