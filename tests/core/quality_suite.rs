@@ -255,9 +255,9 @@ fn the_report_means_worsts_and_ranks_as_computed_by_hand() {
 /// The scenes of the regression test, with their truth mIoU when the defaults were set and how
 /// far a change may move it before the test fails.
 const REGRESSION: [(&str, f64); 3] = [
-    ("clean-201", 80.07),
-    ("pose-noise-206", 79.96),
-    ("realism-214", 73.12),
+    ("clean-201", 82.50),
+    ("pose-noise-206", 82.10),
+    ("realism-214", 76.92),
 ];
 /// Truth mIoU points a scene may drop (or rise: then the figure here is updated) before the
 /// regression test fails. Generation is deterministic, so a change to the figures is a change
