@@ -43,7 +43,8 @@ pub struct ReviewArgs {
     pub desc: bool,
     /// Also the quality measures of a root written by `generate`, from its source scene: 3D-2D
     /// consistency mIoU, held-out returns in free voxels, dynamic trail rate (cached like the
-    /// others). Worst first: --quality --sort returns-in-free --desc.
+    /// others). Worst first: --quality --sort returns-in-free --desc, or --sort consistency where
+    /// no keyframe has held-out returns (a scene no longer than the aggregation window).
     #[arg(long)]
     pub quality: bool,
     /// A prediction folder (as `eval --pred` takes): each keyframe's prediction mIoU against its

@@ -511,21 +511,24 @@ fn refine_region_previews_the_library_result_and_applies_it() {
     let mut want = frame.label.clone();
     cmd.apply(&mut want).unwrap();
     let free = 17;
-    let removed = want
-        .semantics
-        .as_slice()
-        .iter()
-        .zip(frame.label.semantics.as_slice())
-        .filter(|(a, b)| **a == free && **b != free)
+    let pairs = || {
+        want.semantics
+            .as_slice()
+            .iter()
+            .zip(frame.label.semantics.as_slice())
+    };
+    let removed = pairs().filter(|(a, b)| **a == free && **b != free).count();
+    let relabelled = pairs()
+        .filter(|(a, b)| **a != free && **b != free && a != b)
         .count();
     assert_eq!(
         [counts.added, counts.removed, counts.relabelled],
-        [0, removed, 0],
-        "refinement only frees voxels"
+        [0, removed, relabelled],
+        "refinement frees voxels and relabels ground, never adds"
     );
     assert!(removed > 0, "the region has misaligned voxels to free");
     h.get_by_label(&format!(
-        "preview: 0 added · {removed} removed · 0 relabelled"
+        "preview: 0 added · {removed} removed · {relabelled} relabelled"
     ));
     click_in_panel(&mut h, "Apply");
     h.run_steps(2);
@@ -616,52 +619,49 @@ fn the_review_queue_fills_in_the_background_sorts_worst_first_and_shows_a_frame(
     h.run_steps(2);
     let rows = h.state().queue_rows().unwrap().to_vec();
     assert_eq!(rows.len(), 4);
-    // Highest share of held-out returns in free voxels first; keyframes without it last.
-    let free: Vec<Option<f64>> = rows
+    // The 20-sweep window spans the whole 1.5 s scene: no sweep is left to hold out, so worst
+    // first is the lowest consistency first.
+    assert!(
+        rows.iter()
+            .all(|r| r.quality.unwrap().returns_in_free.is_none())
+    );
+    let consistency: Vec<f64> = rows
         .iter()
-        .map(|r| r.quality.unwrap().returns_in_free)
+        .map(|r| r.quality.unwrap().consistency_miou.unwrap())
         .collect();
-    let measured = free.iter().take_while(|f| f.is_some()).count();
     assert!(
-        measured >= 1 && free[measured..].iter().all(Option::is_none),
-        "{free:?}"
+        consistency.windows(2).all(|w| w[0] <= w[1]),
+        "{consistency:?}"
     );
-    assert!(
-        free[..measured].windows(2).all(|w| w[0] >= w[1]),
-        "{free:?}"
-    );
-    // A click on the worst row shows it; F marks it, and the queue shows the live status.
-    let worst = &rows[0];
+    // Worst first is the frames' own order here (and so is fewest occupied voxels first, shifted
+    // by one); most occupied voxels first (two clicks on the header) is not. The frame index of
+    // each row, and a row whose successor in the queue is not the next frame (so that J
+    // following the queue differs from stepping through them).
+    for _ in 0..2 {
+        h.get_by_label("occupied").click();
+        h.run_steps(2);
+    }
+    let rows = h.state().queue_rows().unwrap().to_vec();
+    let frame_of = |row: &occ3d_core::review::queue::QueueRow| {
+        let frames = &h.state().source().unwrap().frames;
+        frames.iter().position(|f| f.token == row.token).unwrap()
+    };
+    let order: Vec<usize> = rows.iter().map(frame_of).collect();
+    let at = (0..3)
+        .find(|&i| order[i + 1] != (order[i] + 1) % 4)
+        .unwrap_or_else(|| panic!("the queue order {order:?} is the frames order"));
+    // A click on that row shows it; F marks it, and the queue shows the live status.
+    let worst = &rows[at];
     let link = format!("{} / {}", worst.scene, &worst.token[..12]);
     h.get_by_label(&link).click();
-    let index = h
-        .state()
-        .source()
-        .unwrap()
-        .frames
-        .iter()
-        .position(|f| f.token == worst.token)
-        .unwrap();
-    wait_for(&mut h, "the worst frame", loaded(index));
+    let (index, next) = (order[at], order[at + 1]);
+    wait_for(&mut h, "the clicked frame", loaded(index));
     h.key_press(egui::Key::F);
     h.run_steps(2);
     h.get_by_label("needs_fix");
     // J follows the queue's order: the next row, worst first, is shown.
-    let next = h
-        .state()
-        .source()
-        .unwrap()
-        .frames
-        .iter()
-        .position(|f| f.token == rows[1].token)
-        .unwrap();
-    assert_ne!(
-        next,
-        (index + 1) % 4,
-        "here the queue's order is not the frames' order"
-    );
     h.key_press(egui::Key::J);
-    wait_for(&mut h, "the second worst frame", loaded(next));
+    wait_for(&mut h, "the next row's frame", loaded(next));
     // Reopened, the root keeps the status, and the cached measures come back the same.
     let mut again = inspector(root);
     wait_for(&mut again, "the first frame", loaded(0));

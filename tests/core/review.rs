@@ -165,8 +165,7 @@ fn the_quality_columns_are_checks_measures_and_sort_worst_first() {
         r,
         "--quality",
         "--sort",
-        "returns-in-free",
-        "--desc",
+        "consistency",
         "--json",
         queue.to_str().unwrap(),
     ]);
@@ -177,14 +176,20 @@ fn the_quality_columns_are_checks_measures_and_sort_worst_first() {
     let (queue, check) = (read(&queue), read(&check));
     let rows = queue["keyframes"].as_array().unwrap();
     assert_eq!(rows.len(), 4);
-    let free: Vec<Option<f64>> = rows
+    // The default 20-sweep window spans the whole 1.5 s scene, so no keyframe has held-out
+    // returns (`check` agrees below) and worst first is the lowest consistency first.
+    assert!(
+        rows.iter()
+            .all(|k| k["quality"]["returns_in_free"].is_null())
+    );
+    let consistency: Vec<f64> = rows
         .iter()
-        .map(|k| k["quality"]["returns_in_free"].as_f64())
+        .map(|k| k["quality"]["consistency_miou"].as_f64().unwrap())
         .collect();
-    // Worst (most returns in free voxels) first; keyframes without held-out returns last.
-    let measured: Vec<f64> = free.iter().map_while(|f| *f).collect();
-    assert!(!measured.is_empty() && free[measured.len()..].iter().all(Option::is_none));
-    assert!(measured.windows(2).all(|w| w[0] >= w[1]), "{free:?}");
+    assert!(
+        consistency.windows(2).all(|w| w[0] <= w[1]),
+        "{consistency:?}"
+    );
     assert_eq!(check["rows"].as_array().unwrap().len(), 4);
     for row in check["rows"].as_array().unwrap() {
         let k = rows.iter().find(|k| k["token"] == row["keyframe"]).unwrap();

@@ -157,6 +157,19 @@ pub fn sort_queue(rows: &mut [QueueRow], column: Column, descending: bool) {
     });
 }
 
+/// What "worst first" sorts `rows` by, `(column, descending)`: the share of held-out returns in
+/// free voxels, highest first, when some row has it; else the 3D-2D consistency mIoU, lowest
+/// first (an aggregation window as long as the scene leaves no sweep to hold out).
+pub fn worst_first(rows: &[QueueRow]) -> (Column, bool) {
+    let held_out = rows
+        .iter()
+        .any(|r| r.quality.is_some_and(|q| q.returns_in_free.is_some()));
+    match held_out {
+        true => (Column::ReturnsInFree, true),
+        false => (Column::Consistency, false),
+    }
+}
+
 /// The label file of a frame found on disk.
 fn label_file(frame: &GtFrame) -> PathBuf {
     if frame.path.is_dir() {
@@ -278,4 +291,36 @@ fn measure(frame: &GtFrame) -> Result<LabelMeasures> {
         general_objects,
         edits,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(returns_in_free: Option<f64>) -> QueueRow {
+        QueueRow {
+            scene: "s".into(),
+            token: "t".into(),
+            path: PathBuf::new(),
+            review: Review::default(),
+            measures: LabelMeasures::default(),
+            quality: Some(QualityMeasures {
+                consistency_miou: Some(50.0),
+                returns_in_free,
+                trail_rate: None,
+            }),
+            prediction_miou: None,
+        }
+    }
+
+    #[test]
+    fn worst_first_falls_back_to_consistency_without_held_out_returns() {
+        let some = [row(None), row(Some(3.0))];
+        assert_eq!(worst_first(&some), (Column::ReturnsInFree, true));
+        assert_eq!(
+            worst_first(&[row(None), row(None)]),
+            (Column::Consistency, false)
+        );
+        assert_eq!(worst_first(&[]), (Column::Consistency, false));
+    }
 }

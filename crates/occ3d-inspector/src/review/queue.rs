@@ -2,8 +2,9 @@
 //! measures of its label (and, for generated roots, its quality measures), filled on a thread
 //! of its own with a progress figure while the inspector stays usable, cached on disk by the
 //! model (`occ3d_core::review::queue`). Columns sort on a click, "Worst first" sorts by the
-//! share of held-out returns in free voxels (the label-free measure closest to the truth), the
-//! scene and status filters narrow it, and a click on a row shows that keyframe. The window
+//! share of held-out returns in free voxels (the label-free measure closest to the truth), or by
+//! consistency where no keyframe has held-out returns (`worst_first`), the scene and status
+//! filters narrow it, and a click on a row shows that keyframe. The window
 //! owns its state; the statuses shown are the live ones of the review session.
 
 use std::collections::HashMap;
@@ -18,7 +19,9 @@ use crate::state::State;
 use occ3d_core::error::Result;
 use occ3d_core::inspect::review::ReviewSession;
 use occ3d_core::inspect::{Source, SourceKind};
-use occ3d_core::review::queue::{Column, QueueOptions, QueueRow, build_queue_counting, sort_queue};
+use occ3d_core::review::queue::{
+    Column, QueueOptions, QueueRow, build_queue_counting, sort_queue, worst_first,
+};
 use occ3d_core::review::state::{ReviewFile, Status};
 
 /// A fill running on its own thread.
@@ -231,10 +234,14 @@ fn table(q: &mut QueuePanel, app: &State, ui: &mut egui::Ui) -> Option<usize> {
     ui.horizontal(|ui| {
         if ui
             .button("Worst first")
-            .on_hover_text("by the share of held-out returns in free voxels, highest first")
+            .on_hover_text(
+                "by the share of held-out returns in free voxels, highest first; by \
+                 consistency, lowest first, where no keyframe has held-out returns",
+            )
             .clicked()
         {
-            q.sort_by(Column::ReturnsInFree, true, app.review.as_ref());
+            let (column, descending) = worst_first(q.rows.as_deref().unwrap_or_default());
+            q.sort_by(column, descending, app.review.as_ref());
         }
         let scenes = source.scenes();
         egui::ComboBox::from_label("scene")
