@@ -140,8 +140,10 @@ fn generated_labels_are_close_to_the_truth() {
     // Without refinement, one keyframe through the library.
     let ds = NuScenes::open(root().join("synth-0001"), None).unwrap();
     let seq = ds.sequence("synth-0001").unwrap();
+    // The mesh is off by default; switched on here so that the stage keeps running end to end.
     let mut config = PipelineConfig::default();
     config.refine.enabled = false;
+    config.mesh.enabled = true;
     let timings = Timings::default();
     let prep = prepare(&seq, &config, &timings).unwrap();
     let result = generate_keyframe(&prep, 2, &config, &timings, &CpuCameraCaster).unwrap();
@@ -184,14 +186,16 @@ fn check_reports_consistency_per_camera_and_truth_quality() {
     );
     let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
     assert_eq!(v["rows"].as_array().unwrap().len(), 4);
-    // The first and last keyframes have sweeps beyond their aggregation window to cast.
+    // The default 20-sweep window spans the whole 1.5 s scene: no sweep lies beyond it to cast
+    // (held_out_returns_in_free_voxels_tell_eroded_labels_from_whole_ones holds the keyframe
+    // sweep out instead).
     let rays: Vec<u64> = v["rows"]
         .as_array()
         .unwrap()
         .iter()
         .map(|r| r["label_free"]["held_out"]["rays"].as_u64().unwrap())
         .collect();
-    assert!(rays[0] > 10_000 && rays[3] > 10_000, "{rays:?}");
+    assert_eq!(rays, [0; 4]);
     assert_eq!(v["rank_correlation"].as_array().unwrap().len(), 6);
     assert_eq!(v["per_camera"].as_array().unwrap().len(), 6);
     // Three consecutive pairs; the static world of a clean scene agrees from frame to frame.

@@ -359,46 +359,41 @@ mod tests {
             let r = refine(&grid, &OCC3D_NUSCENES, &mut sem, &cams, &config, None).unwrap();
             (r, sem.into_vec())
         };
-        let row = [free, sidewalk, terrain, terrain, free, free];
-        // The terrain pixel's ray passes the sidewalk voxel: relabelled, or freed without it.
-        let (r, sem) = run(row, terrain, true);
-        assert_eq!(
-            r,
-            Refined {
-                freed: 0,
-                relabelled: 1
-            }
-        );
-        assert_eq!(sem, vec![free, terrain, terrain, terrain, free, free]);
-        let (r, sem) = run(row, terrain, false);
-        assert_eq!(
-            r,
-            Refined {
-                freed: 1,
-                relabelled: 0
-            }
-        );
-        assert_eq!(sem, vec![free, free, terrain, terrain, free, free]);
-        // A wall on the way to terrain is no ground: freed.
-        let (r, sem) = run([free, wall, terrain, free, free, free], terrain, true);
-        assert_eq!(
-            r,
-            Refined {
-                freed: 1,
-                relabelled: 0
-            }
-        );
-        assert_eq!(sem[1], free);
-        // Ground on the way to a car is freed: the ray wants no ground.
-        let (r, sem) = run([free, sidewalk, car, free, free, free], car, true);
-        assert_eq!(
-            r,
-            Refined {
-                freed: 1,
-                relabelled: 0
-            }
-        );
-        assert_eq!(sem[1], free);
+        // (label row, pixel class, relabel_ground) -> (freed, relabelled, refined row).
+        let cases = [
+            // The terrain pixel's ray passes the sidewalk voxel: relabelled, or freed without it.
+            (
+                [free, sidewalk, terrain, terrain, free, free],
+                terrain,
+                true,
+                (0, 1, [free, terrain, terrain, terrain, free, free]),
+            ),
+            (
+                [free, sidewalk, terrain, terrain, free, free],
+                terrain,
+                false,
+                (1, 0, [free, free, terrain, terrain, free, free]),
+            ),
+            // A wall on the way to terrain is no ground: freed.
+            (
+                [free, wall, terrain, free, free, free],
+                terrain,
+                true,
+                (1, 0, [free, free, terrain, free, free, free]),
+            ),
+            // Ground on the way to a car is freed: the ray wants no ground.
+            (
+                [free, sidewalk, car, free, free, free],
+                car,
+                true,
+                (1, 0, [free, free, car, free, free, free]),
+            ),
+        ];
+        for (row, mask, relabel, (freed, relabelled, want)) in cases {
+            let (r, sem) = run(row, mask, relabel);
+            assert_eq!(r, Refined { freed, relabelled }, "{row:?} for pixel {mask}");
+            assert_eq!(sem, want.to_vec(), "{row:?} for pixel {mask}");
+        }
     }
 
     #[test]
