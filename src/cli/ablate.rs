@@ -13,9 +13,9 @@ use occ3d_core::taxonomy::OCC3D_NUSCENES;
 ///
 /// Rows: single-frame points; + multi-frame aggregation; + voxelisation; + mesh (TSDF) and
 /// ground fitting, as the configuration has them (the mesh is off by default); + image-guided
-/// refinement, which is the configuration itself. Columns: per-class 3D-2D consistency IoU / recall /
-/// precision (percent) for the classes in the 2D masks, the consistency mIoU, and, when the
-/// scene has `truth/`, the truth mIoU inside the truth's camera mask and overall and the
+/// refinement, which is the configuration itself. Columns: per-class 3D-2D consistency IoU /
+/// recall / precision (percent) for the classes in the 2D masks, the consistency mIoU, and, when
+/// the scene has `truth/`, the truth mIoU inside the truth's camera mask and overall and the
 /// geometric IoU (voxel rows only). Prints a Markdown table.
 #[derive(clap::Args, Debug)]
 pub struct AblateArgs {

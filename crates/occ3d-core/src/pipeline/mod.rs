@@ -305,10 +305,7 @@ pub fn generate_keyframe(
             taxonomy,
             &cloud,
             (&samples, &sample_labels),
-            (
-                config.voxelize.measured_labels_first,
-                config.voxelize.spill_tolerance,
-            ),
+            &config.voxelize,
         )
     })?;
     let mask_lidar = vis.mask();

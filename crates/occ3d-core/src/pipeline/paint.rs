@@ -79,7 +79,7 @@ pub fn paint_unlabelled(
         .map(|m| DepthCells::of(m, cloud))
         .collect();
     let free = taxonomy.free_id();
-    let paints = taxonomy.unboxed_static_table();
+    let static_class = taxonomy.unboxed_static_table();
     let n = labels.len();
     labels
         .par_iter_mut()
@@ -92,7 +92,7 @@ pub fn paint_unlabelled(
                     continue;
                 };
                 let class = m.mask[(v * m.camera.width + u) as usize];
-                let paints = class < free && paints[class as usize];
+                let paints = class < free && static_class[class as usize];
                 if !paints || !cells.sees(u, v, d) || best.is_some_and(|(b, _)| b <= d) {
                     continue;
                 }

@@ -9,12 +9,14 @@
 //! objects standing on the ground). With `voxelize.measured_labels_first`, measured labels
 //! likewise outrank the others: a voxel holding returns labelled by lidarseg takes their
 //! majority, not that of its KNN-labelled returns too (beside a curb, the KNN neighbours of a
-//! road return are often the dense returns of the curb's face). Stage 5a ([`spilled_voxels`]) leaves free the voxels only a
-//! neighbouring surface's noisy returns reach, before the samples fill: they fill none of them.
+//! road return are often the dense returns of the curb's face). Stage 5a ([`spilled_voxels`])
+//! leaves free the voxels only a neighbouring surface's noisy returns reach, before the samples
+//! fill: they fill none of them.
 
 use glam::Vec3;
 
 use super::aggregate::{Cloud, Source};
+use super::config::VoxelizeConfig;
 use super::spill::spilled_voxels;
 use crate::error::Result;
 use crate::grid::GridSpec;
@@ -78,16 +80,16 @@ fn measured_labels_first(
     Ok(())
 }
 
-/// Voxelises `cloud` plus the labelled `samples` onto `grid`. With `measured_first`, a voxel
-/// holding returns with a measured label takes their majority class, not that of all its
-/// returns; with a `spill_tolerance` above 0, the spills of the points' surfaces
-/// ([`spilled_voxels`]) are left free, samples included.
+/// Voxelises `cloud` plus the labelled `samples` onto `grid`. With
+/// `config.measured_labels_first`, a voxel holding returns with a measured label takes their
+/// majority class, not that of all its returns; with a `config.spill_tolerance` above 0, the
+/// spills of the points' surfaces ([`spilled_voxels`]) are left free, samples included.
 pub fn voxelize(
     grid: &GridSpec,
     taxonomy: &Taxonomy,
     cloud: &Cloud,
     samples: (&[Vec3], &[u8]),
-    (measured_first, spill_tolerance): (bool, f64),
+    config: &VoxelizeConfig,
 ) -> Result<LidarVisibility> {
     let origins = ray_origins(cloud);
     let rays = |points, origins, labels| LidarRays {
@@ -102,15 +104,15 @@ pub fn voxelize(
         rays(&cloud.points, &origins, &cloud.labels),
         options,
     )?;
-    if measured_first {
+    if config.measured_labels_first {
         measured_labels_first(grid, taxonomy, cloud, &mut measured)?;
     }
-    let spilled = match spill_tolerance > 0.0 {
+    let spilled = match config.spill_tolerance > 0.0 {
         true => spilled_voxels(
             grid,
             &cloud.points,
             measured.label.as_slice(),
-            spill_tolerance,
+            config.spill_tolerance,
         ),
         false => Vec::new(),
     };
@@ -175,7 +177,10 @@ mod tests {
                 &OCC3D_NUSCENES,
                 &cloud,
                 (&[], &[]),
-                (measured_first, 0.0),
+                &VoxelizeConfig {
+                    measured_labels_first: measured_first,
+                    spill_tolerance: 0.0,
+                },
             )
             .unwrap();
             vis.label.into_vec()
