@@ -330,3 +330,50 @@ fn a_broken_sweep_fails_only_the_keyframes_that_need_it() {
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("narrow.toml") && err.contains("kay"), "{err}");
 }
+
+#[test]
+fn mirroring_symmetric_objects_fills_the_side_no_sensor_saw() {
+    // The bundled scene's cones and barriers line the road edges and are seen from the road
+    // only; their far halves enter voxels that no return reaches.
+    let ds = NuScenes::open(root().join("synth-0001"), None).unwrap();
+    let seq = ds.sequence("synth-0001").unwrap();
+    let taxonomy = seq.flavour.taxonomy();
+    let classes = [
+        taxonomy.id_of("barrier").unwrap(),
+        taxonomy.id_of("traffic_cone").unwrap(),
+    ];
+    let timings = Timings::default();
+    let (mut hits, mut false_positives) = (Vec::new(), Vec::new());
+    for mirror in [false, true] {
+        let mut config = PipelineConfig::default();
+        config.aggregation.mirror_symmetric = mirror;
+        let prep = prepare(&seq, &config, &timings).unwrap();
+        let (mut hit, mut false_positive) = (0, 0);
+        for kf in 0..seq.keyframes.len() {
+            let result = generate_keyframe(&prep, kf, &config, &timings, &CpuCameraCaster).unwrap();
+            let truth = load_label(
+                root()
+                    .join("synth-0001/truth/synth-0001")
+                    .join(&seq.keyframes[kf].token)
+                    .join("labels.npz"),
+            )
+            .unwrap();
+            let (t, g) = (
+                truth.semantics.as_slice(),
+                result.label.semantics.as_slice(),
+            );
+            let seen = truth.mask_camera.as_slice();
+            for v in (0..t.len()).filter(|&v| seen[v] != 0) {
+                let (truth_obj, ours) = (classes.contains(&t[v]), classes.contains(&g[v]));
+                hit += (truth_obj && t[v] == g[v]) as usize;
+                false_positive += (ours && t[v] != g[v]) as usize;
+            }
+        }
+        hits.push(hit);
+        false_positives.push(false_positive);
+    }
+    // Measured: 90 -> 114 right, 13 -> 19 wrong over the scene's keyframes.
+    eprintln!("cone and barrier voxels right {hits:?}, wrong {false_positives:?} (off, on)");
+    assert!(hits[1] > hits[0], "right {hits:?}");
+    assert!(hits[1] - hits[0] > 2 * false_positives[1].saturating_sub(false_positives[0]));
+}

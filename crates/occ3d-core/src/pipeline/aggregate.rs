@@ -4,13 +4,15 @@
 //! keyframe contributes all its box-frame points of the whole sequence, placed with the
 //! keyframe's box. Unlabelled points get their labels here (stage 3): static ones by KNN over the
 //! window's keyframe points, dynamic ones by KNN over their instance's labelled box-frame points,
-//! falling back to the instance's category.
+//! falling back to the instance's category. Symmetric rigid objects also count their points
+//! mirrored about their box (stage 2c, `mirror.rs`).
 
 use glam::Vec3;
 
 use super::anchor::KeyframeRegistration;
 use super::config::{KnnConfig, PipelineConfig};
 use super::knn::assign_labels;
+use super::mirror::Symmetry;
 use super::paint::paint_unlabelled;
 use super::refine::MaskedCamera;
 use super::split::{SplitScene, UNLABELLED};
@@ -246,6 +248,11 @@ pub fn aggregate_keyframe(
         };
         let box_to_ego: Pose = ego_inv.compose(&b.pose());
         let inst = &instances.per_instance[i];
+        let class = scene.instances[i].class;
+        let symmetry = match config.mirror_symmetric {
+            true => Symmetry::of(seq.flavour.taxonomy(), class, b.size),
+            false => Symmetry::none(class, b.size),
+        };
         for j in 0..inst.points.len() {
             let current = inst.sweeps[j] == own;
             if (!config.enabled && !current) || (hold_out && current) {
@@ -266,6 +273,12 @@ pub fn aggregate_keyframe(
                 (inst.labels[j], inst.measured_label[j]),
                 (source, inst.sweeps[j]),
             );
+            // Mirrored points were never measured where they land: no ray, no lidarseg label.
+            for m in symmetry.images(inst.points[j], inst.labels[j]) {
+                let m = box_to_ego.transform_point(m.as_dvec3()).as_vec3();
+                let source = (Source::DynamicMoved, inst.sweeps[j]);
+                cloud.push(m, m, (inst.labels[j], false), source);
+            }
         }
     }
     // Painted where a camera sees them past every point of the keyframe, movers included; the

@@ -128,6 +128,9 @@ pub struct AggregationConfig {
     /// keyframe's own sweep saw through their voxel or hit none of the 26 around it: the trail
     /// of an object no box follows.
     pub drop_trails: bool,
+    /// Stage 2c (`mirror.rs`): the points of a rigid symmetric object (barriers, cones) also
+    /// count mirrored across its box's planes of symmetry, filling the side no sensor saw.
+    pub mirror_symmetric: bool,
 }
 
 impl Default for AggregationConfig {
@@ -137,6 +140,7 @@ impl Default for AggregationConfig {
             static_window_sweeps: 20,
             hold_out_keyframe: false,
             drop_trails: true,
+            mirror_symmetric: true,
         }
     }
 }

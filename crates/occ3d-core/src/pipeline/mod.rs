@@ -7,7 +7,8 @@
 //!    aligned to the keyframe by [`register`] (2a, ICP in the ground plane, run for every
 //!    keyframe before any is aggregated by [`anchor`], which also corrects the keyframe's pose
 //!    that places its boxes and the poses that put the instances' points in their box frames),
-//!    then [`trails`] (2b, after stage 3's labels): the points unboxed movers left behind;
+//!    then [`trails`] (2b, after stage 3's labels): the points unboxed movers left behind,
+//!    and [`mirror`] (2c): symmetric rigid objects' points mirrored about their boxes;
 //! 3. [`knn`]: KNN label assignment of unlabelled points, then [`unlabelled`] (3b): for the
 //!    static points no labelled neighbour reaches (no lidarseg, far sweeps), the 2D masks'
 //!    classes where a camera sees them ([`paint`]) and a height rule;
@@ -38,6 +39,7 @@ pub mod gaps;
 pub mod general_objects;
 pub mod ground;
 pub mod knn;
+pub mod mirror;
 pub mod output;
 pub mod paint;
 pub mod refine;
