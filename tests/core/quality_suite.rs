@@ -255,9 +255,9 @@ fn the_report_means_worsts_and_ranks_as_computed_by_hand() {
 /// The scenes of the regression test, with their truth mIoU when the defaults were set and how
 /// far a change may move it before the test fails.
 const REGRESSION: [(&str, f64); 3] = [
-    ("clean-201", 82.50),
-    ("pose-noise-206", 82.10),
-    ("realism-214", 76.92),
+    ("clean-201", 82.86),
+    ("pose-noise-206", 83.48),
+    ("realism-214", 76.24),
 ];
 /// Truth mIoU points a scene may drop (or rise: then the figure here is updated) before the
 /// regression test fails. Generation is deterministic, so a change to the figures is a change
