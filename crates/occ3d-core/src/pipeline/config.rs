@@ -128,8 +128,9 @@ pub struct AggregationConfig {
     /// keyframe's own sweep saw through their voxel or hit none of the 26 around it: the trail
     /// of an object no box follows.
     pub drop_trails: bool,
-    /// Stage 2c (`mirror.rs`): the points of a rigid symmetric object (barriers, cones) also
-    /// count mirrored across its box's planes of symmetry, filling the side no sensor saw.
+    /// Stage 2c (`mirror.rs`): the points of a rigid symmetric object (barriers, motorcycles,
+    /// cones) also count mirrored across its box's planes of symmetry, filling the side no
+    /// sensor saw.
     pub mirror_symmetric: bool,
 }
 
