@@ -42,6 +42,22 @@ pub fn ray_origins(cloud: &Cloud) -> Vec<Vec3> {
         .collect()
 }
 
+/// The voxels `points` fall in, each with the majority of their `labels`: zero-length rays,
+/// which occupy and free nothing else.
+fn occupied_by(
+    grid: &GridSpec,
+    taxonomy: &Taxonomy,
+    points: &[Vec3],
+    labels: &[u8],
+) -> Result<LidarVisibility> {
+    let rays = LidarRays {
+        points,
+        origins: points,
+        labels,
+    };
+    lidar_visibility(grid, taxonomy, rays, OPTIONS)
+}
+
 /// Gives every voxel of `measured` that holds returns with a measured label
 /// ([`Cloud::measured_label`]) the majority class of those returns.
 fn measured_labels_first(
@@ -58,23 +74,12 @@ fn measured_labels_first(
     }
     let points: Vec<Vec3> = exact.iter().map(|&i| cloud.points[i]).collect();
     let labels: Vec<u8> = exact.iter().map(|&i| cloud.labels[i]).collect();
-    let rays = LidarRays {
-        points: &points,
-        origins: &points,
-        labels: &labels,
-    };
-    let by_measured = lidar_visibility(grid, taxonomy, rays, OPTIONS)?;
+    let by_measured = occupied_by(grid, taxonomy, &points, &labels)?;
+    let (state, label) = (by_measured.state.as_slice(), by_measured.label.as_slice());
     let occupied = VoxelState::Occupied as u8;
-    let label = measured.label.as_mut_slice().iter_mut();
-    for (l, (&s, &m)) in label.zip(
-        by_measured
-            .state
-            .as_slice()
-            .iter()
-            .zip(by_measured.label.as_slice()),
-    ) {
-        if s == occupied {
-            *l = m;
+    for (v, l) in measured.label.as_mut_slice().iter_mut().enumerate() {
+        if state[v] == occupied {
+            *l = label[v];
         }
     }
     Ok(())
@@ -92,18 +97,12 @@ pub fn voxelize(
     config: &VoxelizeConfig,
 ) -> Result<LidarVisibility> {
     let origins = ray_origins(cloud);
-    let rays = |points, origins, labels| LidarRays {
-        points,
-        origins,
-        labels,
+    let rays = LidarRays {
+        points: &cloud.points,
+        origins: &origins,
+        labels: &cloud.labels,
     };
-    let options = OPTIONS;
-    let mut measured = lidar_visibility(
-        grid,
-        taxonomy,
-        rays(&cloud.points, &origins, &cloud.labels),
-        options,
-    )?;
+    let mut measured = lidar_visibility(grid, taxonomy, rays, OPTIONS)?;
     if config.measured_labels_first {
         measured_labels_first(grid, taxonomy, cloud, &mut measured)?;
     }
@@ -123,12 +122,7 @@ pub fn voxelize(
     if samples.0.is_empty() {
         return Ok(measured);
     }
-    let filled = lidar_visibility(
-        grid,
-        taxonomy,
-        rays(samples.0, samples.0, samples.1),
-        options,
-    )?;
+    let filled = occupied_by(grid, taxonomy, samples.0, samples.1)?;
     let occupied = VoxelState::Occupied as u8;
     let mut spilled = spilled.into_iter().peekable();
     let state = measured.state.as_mut_slice().iter_mut();
